@@ -1,0 +1,181 @@
+cmake_minimum_required(VERSION 3.25)
+project(trinocular
+  VERSION 0.1.0
+  DESCRIPTION "Three-view geometry after Ponce, Hebert and Trager; network calibration after Courchay et al."
+  LANGUAGES C)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---------------------------------------------------------------- options
+set(TRN_WITH_CERES AUTO CACHE STRING "Ceres backend and benchmark peer: AUTO (on when found), ON, OFF")
+set(TRN_WITH_GLPK AUTO CACHE STRING "GLPK linear-programming backend: AUTO (on when found), ON, OFF")
+set_property(CACHE TRN_WITH_CERES PROPERTY STRINGS AUTO ON OFF)
+set_property(CACHE TRN_WITH_GLPK PROPERTY STRINGS AUTO ON OFF)
+option(TRN_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TRN_BUILD_TESTS "Build the Check test suites and register them with CTest" ON)
+option(TRN_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(TRN_BUILD_PYTHON_TESTS "Also register the pytest suite with CTest" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_C_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+endif()
+
+set(TRN_SANITIZE_FLAGS "")
+if(TRN_SANITIZE)
+  set(TRN_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${TRN_SANITIZE_FLAGS})
+  add_link_options(${TRN_SANITIZE_FLAGS})
+endif()
+
+# ---------------------------------------------------------------- dependencies
+find_package(PkgConfig REQUIRED)
+
+# LAPACKE + a BLAS/LAPACK (OpenBLAS on Debian provides both).
+find_path(TRN_LAPACKE_INCLUDE_DIR lapacke.h PATH_SUFFIXES openblas lapacke)
+find_library(TRN_LAPACKE_LIBRARY NAMES lapacke)
+find_package(LAPACK REQUIRED)
+if(NOT TRN_LAPACKE_INCLUDE_DIR OR NOT TRN_LAPACKE_LIBRARY)
+  message(FATAL_ERROR "LAPACKE not found: install liblapacke-dev (and libopenblas-dev)")
+endif()
+find_library(TRN_MATH_LIBRARY m)
+
+function(trn_optional_dependency option found_var name)
+  if(${option} STREQUAL "ON" AND NOT ${found_var})
+    message(FATAL_ERROR "${option}=ON but ${name} was not found")
+  endif()
+  if(${option} STREQUAL "OFF" OR NOT ${found_var})
+    set(${found_var} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
+set(TRN_HAVE_CERES FALSE)
+if(NOT TRN_WITH_CERES STREQUAL "OFF")
+  find_package(Ceres QUIET)
+  set(TRN_HAVE_CERES ${Ceres_FOUND})
+endif()
+trn_optional_dependency(TRN_WITH_CERES TRN_HAVE_CERES "Ceres (libceres-dev)")
+
+set(TRN_HAVE_GLPK FALSE)
+if(NOT TRN_WITH_GLPK STREQUAL "OFF")
+  find_path(TRN_GLPK_INCLUDE_DIR glpk.h)
+  find_library(TRN_GLPK_LIBRARY glpk)
+  if(TRN_GLPK_INCLUDE_DIR AND TRN_GLPK_LIBRARY)
+    set(TRN_HAVE_GLPK TRUE)
+  endif()
+endif()
+trn_optional_dependency(TRN_WITH_GLPK TRN_HAVE_GLPK "GLPK (libglpk-dev)")
+
+message(STATUS "trinocular ${PROJECT_VERSION}: Ceres=${TRN_HAVE_CERES} GLPK=${TRN_HAVE_GLPK} sanitize=${TRN_SANITIZE}")
+
+# ---------------------------------------------------------------- library
+foreach(v TRN_HAVE_CERES TRN_HAVE_GLPK TRN_SANITIZE)
+  if(${v})
+    set(${v}_01 1)
+  else()
+    set(${v}_01 0)
+  endif()
+endforeach()
+configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/include/trinocular/version.h @ONLY)
+configure_file(cmake/config.h.in ${CMAKE_BINARY_DIR}/src/trn_config.h @ONLY)
+
+set(TRN_SOURCES
+  src/common/status.c
+  src/common/version.c
+  src/common/rng.c
+  src/geometry/lines.c
+  src/geometry/minors.c
+  src/geometry/configuration.c)
+
+add_library(trinocular_objects OBJECT ${TRN_SOURCES})
+target_include_directories(trinocular_objects
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
+  PRIVATE
+    ${CMAKE_SOURCE_DIR}/src
+    ${CMAKE_BINARY_DIR}/src
+    ${TRN_LAPACKE_INCLUDE_DIR})
+target_compile_definitions(trinocular_objects PRIVATE TRN_BUILDING_LIBRARY)
+
+set(TRN_PRIVATE_LIBS ${TRN_LAPACKE_LIBRARY} ${LAPACK_LIBRARIES})
+if(TRN_MATH_LIBRARY)
+  list(APPEND TRN_PRIVATE_LIBS ${TRN_MATH_LIBRARY})
+endif()
+
+add_library(trinocular SHARED $<TARGET_OBJECTS:trinocular_objects>)
+add_library(trinocular_static STATIC $<TARGET_OBJECTS:trinocular_objects>)
+foreach(t trinocular trinocular_static)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${t} PRIVATE ${TRN_PRIVATE_LIBS})
+endforeach()
+set_target_properties(trinocular PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME trinocular)
+set_target_properties(trinocular_static PROPERTIES
+  OUTPUT_NAME trinocular
+  EXPORT_NAME trinocular_static)
+add_library(trinocular::trinocular ALIAS trinocular)
+add_library(trinocular::trinocular_static ALIAS trinocular_static)
+
+# Internal code (CLI, tests, bench) links the static library and may use src/ headers.
+add_library(trinocular_internal INTERFACE)
+target_link_libraries(trinocular_internal INTERFACE trinocular_static)
+target_include_directories(trinocular_internal INTERFACE
+  ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/src ${TRN_LAPACKE_INCLUDE_DIR})
+
+# ---------------------------------------------------------------- command-line tool
+add_executable(trinocular_cli src/cli/main.c src/cli/demo.c)
+set_target_properties(trinocular_cli PROPERTIES OUTPUT_NAME trinocular)
+target_link_libraries(trinocular_cli PRIVATE trinocular_internal)
+
+# ---------------------------------------------------------------- install
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_BINARY_DIR}/include/trinocular/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trinocular)
+install(TARGETS trinocular trinocular_static EXPORT trinocularTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS trinocular_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT trinocularTargets NAMESPACE trinocular::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trinocular)
+configure_package_config_file(cmake/trinocularConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/trinocularConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trinocular)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/trinocularConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/trinocularConfig.cmake ${CMAKE_BINARY_DIR}/trinocularConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trinocular)
+# Relocatable: the prefix is found from where the .pc file sits, so that
+# `cmake --install --prefix DIR` works for any DIR.
+file(RELATIVE_PATH TRN_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
+configure_file(cmake/trinocular.pc.in ${CMAKE_BINARY_DIR}/trinocular.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/trinocular.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# ---------------------------------------------------------------- tests and bench
+if(TRN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TRN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,17 @@
+/**
+ * @file trinocular.h
+ * @brief Umbrella header of trinocular: include this one.
+ *
+ * trinocular implements the three-view geometry of J. Ponce, M. Hebert and
+ * M. Trager, "Trinocular Geometry Revisited" (hal-01152348; "PHT" in the docs),
+ * and network calibration after J. Courchay, A. Dalalyan, R. Keriven and P. Sturm,
+ * "On Camera Calibration with Linear Programming and Loop Constraint
+ * Linearization" ("CDKS").
+ */
+#ifndef TRINOCULAR_H
+#define TRINOCULAR_H
+
+#include "trinocular/common.h"
+#include "trinocular/geometry.h"
+
+#endif

@@ -1,0 +1,9 @@
+/* Internal: subcommands of the `trinocular` command. Each returns a process exit code. */
+#ifndef TRN_CLI_H
+#define TRN_CLI_H
+
+#include <stdio.h>
+
+int trn_cli_demo(int argc, char **argv, FILE *out);
+
+#endif

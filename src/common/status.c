@@ -1,0 +1,21 @@
+#include "trinocular/common.h"
+
+static const char *const status_names[TRN_STATUS_COUNT] = {
+    "TRN_OK: success",
+    "TRN_ERR_NULL_POINTER: a required pointer argument is NULL",
+    "TRN_ERR_INVALID_ARGUMENT: an argument is out of its documented range",
+    "TRN_ERR_BAD_STRIDE: a stride is smaller than the item it steps over",
+    "TRN_ERR_NONFINITE: an input contains NaN or Inf",
+    "TRN_ERR_ZERO_VECTOR: a homogeneous input is the zero vector",
+    "TRN_ERR_NOT_A_LINE: a 6-vector required to be a line fails the Klein test",
+    "TRN_ERR_DEGENERATE: the inputs are degenerate for this call",
+    "TRN_ERR_OVERFLOW: a result is not representable as a finite double",
+    "TRN_ERR_LAPACK: LAPACK reported a failure",
+};
+
+const char *trn_status_string(int status)
+{
+    if (status < 0 || status >= TRN_STATUS_COUNT)
+        return "unknown status";
+    return status_names[status];
+}

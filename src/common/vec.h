@@ -1,0 +1,75 @@
+/* Internal: small dense vector helpers shared by the geometry code. */
+#ifndef TRN_VEC_H
+#define TRN_VEC_H
+
+#include <math.h>
+
+static inline int trn_all_finite(const double *v, int n)
+{
+    for (int i = 0; i < n; ++i)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+static inline double trn_max_abs(const double *v, int n)
+{
+    double m = 0.0;
+    for (int i = 0; i < n; ++i)
+        m = fmax(m, fabs(v[i]));
+    return m;
+}
+
+/* Euclidean norm without overflow or underflow for any finite input. */
+static inline double trn_norm(const double *v, int n)
+{
+    const double m = trn_max_abs(v, n);
+    if (m == 0.0)
+        return 0.0;
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double t = v[i] / m;
+        s += t * t;
+    }
+    return m * sqrt(s);
+}
+
+/* out = v / ‖v‖; returns ‖v‖ (0 leaves out untouched). */
+static inline double trn_normalize(const double *v, int n, double *out)
+{
+    const double nv = trn_norm(v, n);
+    if (nv == 0.0)
+        return 0.0;
+    const double m = trn_max_abs(v, n);
+    /* Divide in two steps so that a norm near DBL_MIN does not lose bits. */
+    const double r = m / nv;
+    for (int i = 0; i < n; ++i)
+        out[i] = (v[i] / m) * r;
+    return nv;
+}
+
+static inline double trn_dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void trn_cross3(const double *a, const double *b, double *out)
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static inline double trn_det3_rows(const double *r0, const double *r1, const double *r2)
+{
+    double c[3];
+    trn_cross3(r1, r2, c);
+    return trn_dot3(r0, c);
+}
+
+static inline int trn_tol_ok(double tol)
+{
+    return isfinite(tol) && tol >= 0.0;
+}
+
+#endif
