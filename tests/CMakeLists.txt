@@ -1,1 +1,35 @@
+pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 
+function(trn_check_suite name)
+  add_executable(${name} ${name}.c)
+  target_link_libraries(${name} PRIVATE trinocular_internal PkgConfig::CHECK ${TRN_PRIVATE_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME ${name} COMMAND ${name})
+  # Tests that need ../shared/data find it here (see README, "Data").
+  if(DEFINED ENV{TRINOCULAR_DATA})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "TRINOCULAR_DATA=$ENV{TRINOCULAR_DATA}")
+  endif()
+endfunction()
+
+trn_check_suite(test_common)
+trn_check_suite(test_geometry)
+
+# An external project built against the installed tree, through find_package and pkg-config.
+add_test(NAME test_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DTRN_BUILD_DIR=${CMAKE_BINARY_DIR}
+    -DTRN_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DTRN_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+    -DTRN_C_COMPILER=${CMAKE_C_COMPILER}
+    "-DTRN_C_FLAGS=${TRN_SANITIZE_FLAGS}"
+    -DTRN_GENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(test_consumer PROPERTIES TIMEOUT 300)
+
+if(TRN_BUILD_PYTHON_TESTS)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME test_python
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(test_python PROPERTIES
+    ENVIRONMENT "TRINOCULAR_LIB=$<TARGET_FILE:trinocular>;PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
+endif()

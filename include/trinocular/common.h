@@ -50,7 +50,7 @@ typedef enum trn_status {
     TRN_ERR_ZERO_VECTOR = 5,      /**< a homogeneous input (point, plane, line) is the zero vector */
     TRN_ERR_NOT_A_LINE = 6,       /**< a 6-vector required to be a line fails the Klein test */
     TRN_ERR_DEGENERATE = 7,       /**< the inputs are degenerate for this call (coincident points, lines not distinct, ...) */
-    TRN_ERR_OVERFLOW = 8,         /**< a result is not representable as a finite double */
+    TRN_ERR_RANGE = 8,            /**< a result is outside the range of double (overflow, or underflow to zero) */
     TRN_ERR_LAPACK = 9            /**< LAPACK reported a failure */
 } trn_status;
 

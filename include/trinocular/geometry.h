@@ -55,7 +55,7 @@ TRN_API double trn_default_tolerance(void);
  * @param xi    out: the line (double[6]).
  * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR
  *         if x or y is zero; ::TRN_ERR_DEGENERATE if the points coincide in P^3
- *         (‖xi‖ <= ::TRN_DEGENERACY_RTOL ‖x‖ ‖y‖); ::TRN_ERR_OVERFLOW.
+ *         (‖xi‖ <= ::TRN_DEGENERACY_RTOL ‖x‖ ‖y‖); ::TRN_ERR_RANGE.
  */
 TRN_API trn_status trn_plucker(const double x[4], const double y[4], double xi[6]);
 
@@ -64,7 +64,7 @@ TRN_API trn_status trn_plucker(const double x[4], const double y[4], double xi[6
  *
  * Two lines are coplanar (they intersect) iff (l|m) = 0; a non-zero xi is a line iff (xi|xi) = 0.
  * Defined for any 6-vectors (no Klein test).
- * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_OVERFLOW.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_RANGE.
  */
 TRN_API trn_status trn_bilinear(const double l[6], const double m[6], double *out);
 
@@ -125,7 +125,7 @@ TRN_API trn_status trn_point_on_line(const double xi[6], const double x[4], doub
  * @param xi out: the ray, double[6].
  * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR
  *         (c = 0, u = 0 or Pi u = 0); ::TRN_ERR_DEGENERATE if Pi u coincides with c
- *         (a degenerate camera); ::TRN_ERR_OVERFLOW.
+ *         (a degenerate camera); ::TRN_ERR_RANGE.
  */
 TRN_API trn_status trn_ray(const double c[4], const double Pi[12], const double u[3], double xi[6]);
 
@@ -137,7 +137,7 @@ TRN_API trn_status trn_ray(const double c[4], const double Pi[12], const double 
  * lines have a transversal through the fundamental point x_j. Defined for any
  * 6-vectors (no Klein test).
  * @param T out: double[4] = (T0, T1, T2, T3).
- * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_OVERFLOW.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_RANGE.
  */
 TRN_API trn_status trn_line_minors(const double xi1[6], const double xi2[6], const double xi3[6], double T[4]);
 
@@ -150,7 +150,7 @@ TRN_API trn_status trn_line_minors(const double xi1[6], const double xi2[6], con
  * >= 6 and strideT >= 4. n = 0 is a valid empty batch.
  * All inputs are checked before anything is written: on an error, T is untouched.
  * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER (also for NULL arrays with n = 0);
- *         ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE; ::TRN_ERR_OVERFLOW (then T holds
+ *         ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE; ::TRN_ERR_RANGE (then T holds
  *         the triples computed before the first overflowing one and is unspecified after it).
  */
 TRN_API trn_status trn_line_minors_batch(size_t n,

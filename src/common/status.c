@@ -9,7 +9,7 @@ static const char *const status_names[TRN_STATUS_COUNT] = {
     "TRN_ERR_ZERO_VECTOR: a homogeneous input is the zero vector",
     "TRN_ERR_NOT_A_LINE: a 6-vector required to be a line fails the Klein test",
     "TRN_ERR_DEGENERATE: the inputs are degenerate for this call",
-    "TRN_ERR_OVERFLOW: a result is not representable as a finite double",
+    "TRN_ERR_RANGE: a result is not representable as a finite double",
     "TRN_ERR_LAPACK: LAPACK reported a failure",
 };
 

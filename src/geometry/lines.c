@@ -46,11 +46,15 @@ static void plucker_raw(const double *x, const double *y, double *xi)
 static trn_status scale_out(const double *unit, int n, double scale, double *out)
 {
     double tmp[6];
+    int nonzero = 0;
     for (int i = 0; i < n; ++i) {
         tmp[i] = unit[i] * scale;
         if (!isfinite(tmp[i]))
-            return TRN_ERR_OVERFLOW;
+            return TRN_ERR_RANGE;
+        nonzero |= tmp[i] != 0.0;
     }
+    if (!nonzero) /* unit[] is non-zero: the result underflowed */
+        return TRN_ERR_RANGE;
     for (int i = 0; i < n; ++i)
         out[i] = tmp[i];
     return TRN_OK;
@@ -84,7 +88,7 @@ trn_status trn_bilinear(const double l[6], const double m[6], double *out)
         return TRN_ERR_NONFINITE;
     const double b = trn_geometry_bilinear(l, m);
     if (!isfinite(b))
-        return TRN_ERR_OVERFLOW;
+        return TRN_ERR_RANGE;
     *out = b;
     return TRN_OK;
 }
@@ -202,7 +206,7 @@ trn_status trn_ray(const double c[4], const double Pi[12], const double u[3], do
     for (int r = 0; r < 4; ++r) {
         y[r] = Pi[3 * r] * u[0] + Pi[3 * r + 1] * u[1] + Pi[3 * r + 2] * u[2];
         if (!isfinite(y[r]))
-            return TRN_ERR_OVERFLOW;
+            return TRN_ERR_RANGE;
     }
     if (trn_max_abs(y, 4) == 0.0)
         return TRN_ERR_ZERO_VECTOR;

@@ -35,7 +35,7 @@ trn_status trn_line_minors(const double xi1[6], const double xi2[6], const doubl
         return TRN_ERR_NONFINITE;
     double t[4];
     if (!minors_finite(xi1, xi2, xi3, t))
-        return TRN_ERR_OVERFLOW;
+        return TRN_ERR_RANGE;
     for (int j = 0; j < 4; ++j)
         T[j] = t[j];
     return TRN_OK;
@@ -63,6 +63,6 @@ trn_status trn_line_minors_batch(size_t n,
             return TRN_ERR_NONFINITE;
     for (size_t k = 0; k < n; ++k)
         if (!minors_finite(xi1 + k * stride1, xi2 + k * stride2, xi3 + k * stride3, T + k * strideT))
-            return TRN_ERR_OVERFLOW;
+            return TRN_ERR_RANGE;
     return TRN_OK;
 }

@@ -1,0 +1,74 @@
+/* Status codes, version and build features. */
+#include "trinocular.h"
+
+#include <check.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+START_TEST(test_status_strings_distinct)
+{
+    for (int s = 0; s < TRN_STATUS_COUNT; ++s) {
+        const char *str = trn_status_string(s);
+        ck_assert_ptr_nonnull(str);
+        ck_assert_int_gt((int)strlen(str), 10);
+        ck_assert_ptr_null(strstr(str, "unknown"));
+        for (int t = 0; t < s; ++t)
+            ck_assert_str_ne(str, trn_status_string(t));
+    }
+    ck_assert_int_eq(TRN_OK, 0);
+    ck_assert_str_eq(trn_status_string(-1), "unknown status");
+    ck_assert_str_eq(trn_status_string(TRN_STATUS_COUNT), "unknown status");
+    ck_assert_str_eq(trn_status_string(1 << 30), "unknown status");
+    /* the string names its own enumerator */
+    ck_assert_ptr_nonnull(strstr(trn_status_string(TRN_ERR_NOT_A_LINE), "TRN_ERR_NOT_A_LINE"));
+    ck_assert_ptr_nonnull(strstr(trn_status_string(TRN_ERR_LAPACK), "TRN_ERR_LAPACK"));
+}
+END_TEST
+
+START_TEST(test_version_matches_macros)
+{
+    char expect[64];
+    snprintf(expect, sizeof expect, "%d.%d.%d", TRN_VERSION_MAJOR, TRN_VERSION_MINOR, TRN_VERSION_PATCH);
+    ck_assert_str_eq(trn_version_string(), expect);
+    ck_assert_str_eq(trn_version_string(), TRN_VERSION_STRING);
+    ck_assert_uint_eq(trn_version_number(), (unsigned)TRN_VERSION_NUMBER);
+    ck_assert_uint_eq(trn_version_number(),
+                      (unsigned)(TRN_VERSION_MAJOR * 10000 + TRN_VERSION_MINOR * 100 + TRN_VERSION_PATCH));
+}
+END_TEST
+
+START_TEST(test_build_features)
+{
+    const char *f = trn_build_features();
+    ck_assert_ptr_nonnull(f);
+    ck_assert_ptr_nonnull(strstr(f, "lapacke"));
+    /* CI states which optional backends it built with; check that the library agrees. */
+    const char *expect = getenv("TRN_EXPECT_FEATURES");
+    if (expect) {
+        char buf[256];
+        snprintf(buf, sizeof buf, "%s", expect);
+        for (char *w = strtok(buf, " "); w; w = strtok(NULL, " ")) {
+            if (w[0] == '-')
+                ck_assert_msg(strstr(f, w + 1) == NULL, "feature '%s' present in '%s'", w + 1, f);
+            else
+                ck_assert_msg(strstr(f, w) != NULL, "feature '%s' missing from '%s'", w, f);
+        }
+    }
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("common");
+    TCase *t = tcase_create("common");
+    tcase_add_test(t, test_status_strings_distinct);
+    tcase_add_test(t, test_version_matches_macros);
+    tcase_add_test(t, test_build_features);
+    suite_add_tcase(s, t);
+    SRunner *sr = srunner_create(s);
+    srunner_run_all(sr, CK_NORMAL);
+    const int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}

@@ -1,0 +1,104 @@
+/* Helpers shared by the Check suites: random geometry and independent formulas. */
+#ifndef TRN_TEST_UTIL_H
+#define TRN_TEST_UTIL_H
+
+#include "common/rng.h"
+
+#include <math.h>
+#include <string.h>
+
+static inline double tu_norm(const double *v, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; ++i)
+        s += v[i] * v[i];
+    return sqrt(s);
+}
+
+/* Sarrus' rule on a row-major 3x3 matrix: independent of the library's cross products. */
+static inline double tu_det3(const double m[9])
+{
+    return m[0] * m[4] * m[8] + m[1] * m[5] * m[6] + m[2] * m[3] * m[7] -
+           m[2] * m[4] * m[6] - m[1] * m[3] * m[8] - m[0] * m[5] * m[7];
+}
+
+/* Determinant of a row-major 4x4 matrix by cofactor expansion along row 0. */
+static inline double tu_det4(const double m[16])
+{
+    double d = 0.0;
+    for (int c = 0; c < 4; ++c) {
+        double sub[9];
+        int k = 0;
+        for (int r = 1; r < 4; ++r)
+            for (int cc = 0; cc < 4; ++cc)
+                if (cc != c)
+                    sub[k++] = m[4 * r + cc];
+        d += ((c % 2) ? -1.0 : 1.0) * m[c] * tu_det3(sub);
+    }
+    return d;
+}
+
+/* The plane through three points: p_i = cofactor, so that p . x = det[x; a; b; c]. */
+static inline void tu_plane3(const double a[4], const double b[4], const double c[4], double p[4])
+{
+    for (int i = 0; i < 4; ++i) {
+        double m[16];
+        for (int k = 0; k < 4; ++k) {
+            m[k] = (k == i) ? 1.0 : 0.0;
+            m[4 + k] = a[k];
+            m[8 + k] = b[k];
+            m[12 + k] = c[k];
+        }
+        p[i] = tu_det4(m);
+    }
+}
+
+/* Plücker vector from the 2x2 minors p_ij = x_i y_j - x_j y_i (1-based):
+ * u = (p41, p42, p43), v = (p23, p31, p12): a second statement of Eq. 1. */
+static inline void tu_plucker_minors(const double x[4], const double y[4], double xi[6])
+{
+#define TU_P(i, j) (x[(i)-1] * y[(j)-1] - x[(j)-1] * y[(i)-1])
+    xi[0] = TU_P(4, 1);
+    xi[1] = TU_P(4, 2);
+    xi[2] = TU_P(4, 3);
+    xi[3] = TU_P(2, 3);
+    xi[4] = TU_P(3, 1);
+    xi[5] = TU_P(1, 2);
+#undef TU_P
+}
+
+static inline void tu_random(trn_rng *rng, double *v, int n)
+{
+    trn_rng_normal_vector(rng, v, n);
+}
+
+/* A random well-conditioned homography of P^3: I + 0.4 G, G standard normal. */
+static inline void tu_random_homography(trn_rng *rng, double H[16])
+{
+    for (int i = 0; i < 16; ++i)
+        H[i] = 0.4 * trn_rng_normal(rng) + ((i % 5) == 0 ? 1.0 : 0.0);
+}
+
+static inline void tu_apply4(const double H[16], const double x[4], double y[4])
+{
+    for (int r = 0; r < 4; ++r)
+        y[r] = H[4 * r] * x[0] + H[4 * r + 1] * x[1] + H[4 * r + 2] * x[2] + H[4 * r + 3] * x[3];
+}
+
+/* A random scale of either sign with magnitude in [1e-3, 1e3]. */
+static inline double tu_random_scale(trn_rng *rng)
+{
+    const double mag = pow(10.0, 6.0 * trn_rng_uniform(rng) - 3.0);
+    return trn_rng_uniform(rng) < 0.5 ? -mag : mag;
+}
+
+/* |cos| of the angle between two vectors. */
+static inline double tu_abs_cos(const double *a, const double *b, int n)
+{
+    double d = 0.0;
+    for (int i = 0; i < n; ++i)
+        d += a[i] * b[i];
+    return fabs(d) / (tu_norm(a, n) * tu_norm(b, n));
+}
+
+#endif
