@@ -1,0 +1,22 @@
+"""trinocular: three-view geometry (Ponce, Hebert, Trager, "Trinocular Geometry
+Revisited") and network calibration (Courchay, Dalalyan, Keriven, Sturm) — a thin
+ctypes binding over the C library libtrinocular. numpy in, numpy out, float64.
+"""
+from ._lib import Error, lib as _clib, library_path
+from ._lib import status_string
+from .geometry import *  # noqa: F401,F403
+from .geometry import __all__ as _geometry_all
+
+
+def version() -> str:
+    """Version of the loaded C library, "MAJOR.MINOR.PATCH"."""
+    return _clib.trn_version_string().decode()
+
+
+def build_features() -> str:
+    """Optional features compiled into the loaded library, e.g. "lapacke ceres glpk"."""
+    return _clib.trn_build_features().decode()
+
+
+__version__ = version()
+__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all]

@@ -1,0 +1,128 @@
+"""Loading libtrinocular and declaring its C signatures (ctypes).
+
+Search order (the first that exists wins):
+
+1. the path in the environment variable ``TRINOCULAR_LIB`` (an error if it does
+   not load: an explicit choice is never silently replaced);
+2. a ``libtrinocular`` shared library next to this package's files;
+3. the CMake build tree of a source checkout: ``<checkout>/build*/lib``;
+4. the system's library path (``ctypes.util.find_library("trinocular")``).
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+from numpy.ctypeslib import ndpointer
+
+__all__ = ["lib", "library_path", "Error", "check"]
+
+_SUFFIXES = {"darwin": ".dylib", "win32": ".dll"}
+_SUFFIX = _SUFFIXES.get(sys.platform, ".so")
+
+
+class Error(ValueError):
+    """A trinocular call failed.
+
+    ``status`` is the C library's ``trn_status`` code (``None`` for an error found
+    by the Python layer before calling C, such as a wrong shape); ``str(err)``
+    carries ``trn_status_string()``.
+    """
+
+    def __init__(self, message: str, status: int | None = None):
+        super().__init__(message)
+        self.status = status
+
+
+def _candidates():
+    here = Path(__file__).resolve().parent
+    yield from sorted(here.glob(f"libtrinocular*{_SUFFIX}*"))
+    checkout = here.parent.parent
+    for build in sorted(checkout.glob("build*")):
+        yield from sorted((build / "lib").glob(f"libtrinocular{_SUFFIX}*"))
+    system = ctypes.util.find_library("trinocular")
+    if system:
+        yield system
+
+
+def _load():
+    env = os.environ.get("TRINOCULAR_LIB")
+    if env:
+        try:
+            return ctypes.CDLL(env), env
+        except OSError as exc:
+            raise ImportError(f"TRINOCULAR_LIB={env!r} could not be loaded: {exc}") from exc
+    tried = []
+    for cand in _candidates():
+        try:
+            return ctypes.CDLL(str(cand)), str(cand)
+        except OSError as exc:
+            tried.append(f"{cand}: {exc}")
+    raise ImportError(
+        "libtrinocular not found: build it (see README.md) or set TRINOCULAR_LIB to its path"
+        + ("; tried " + "; ".join(tried) if tried else "")
+    )
+
+
+lib, library_path = _load()
+
+_d = ctypes.c_double
+_i = ctypes.c_int
+_sz = ctypes.c_size_t
+_ip = ctypes.POINTER(ctypes.c_int)
+_dp = ctypes.POINTER(ctypes.c_double)
+
+
+def _arr(n: int | None = None):
+    """A C-contiguous float64 array argument, of n elements when n is given."""
+    if n is None:
+        return ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    return ndpointer(dtype=np.float64, shape=(n,), flags="C_CONTIGUOUS")
+
+
+declared: dict = {}
+"""Every C function this binding declares, by name (tests compare them with include/)."""
+
+
+def _declare(name, restype, *argtypes):
+    fn = getattr(lib, name)
+    fn.restype = restype
+    fn.argtypes = list(argtypes)
+    declared[name] = fn
+    return fn
+
+
+_declare("trn_status_string", ctypes.c_char_p, _i)
+_declare("trn_version_string", ctypes.c_char_p)
+_declare("trn_version_number", ctypes.c_uint)
+_declare("trn_build_features", ctypes.c_char_p)
+_declare("trn_default_tolerance", _d)
+_declare("trn_line_config_string", ctypes.c_char_p, _i)
+_declare("trn_transversal_family_string", ctypes.c_char_p, _i)
+_declare("trn_plucker", _i, _arr(4), _arr(4), _arr(6))
+_declare("trn_bilinear", _i, _arr(6), _arr(6), _dp)
+_declare("trn_is_line", _i, _arr(6), _d, _ip)
+_declare("trn_lines_coplanar", _i, _arr(6), _arr(6), _d, _ip)
+_declare("trn_join_matrix", _i, _arr(6), _arr(16))
+_declare("trn_plane_through_line_point", _i, _arr(6), _arr(4), _arr(4))
+_declare("trn_point_on_line", _i, _arr(6), _arr(4), _d, _ip)
+_declare("trn_ray", _i, _arr(4), _arr(12), _arr(3), _arr(6))
+_declare("trn_line_minors", _i, _arr(6), _arr(6), _arr(6), _arr(4))
+_declare("trn_line_minors_batch", _i, _sz, _arr(), _sz, _arr(), _sz, _arr(), _sz, _arr(), _sz)
+_declare("trn_classify_lines", _i, _arr(6), _arr(6), _arr(6), _d, _ip)
+_declare("trn_lines_converge", _i, _arr(6), _arr(6), _arr(6), _d, _ip, _arr(4))
+_declare("trn_line_config_example", _i, _i, ctypes.c_uint64, _arr(6), _arr(6), _arr(6))
+
+
+def status_string(status: int) -> str:
+    return lib.trn_status_string(status).decode()
+
+
+def check(status: int, what: str) -> None:
+    """Raise :class:`Error` for a non-zero ``trn_status``."""
+    if status != 0:
+        raise Error(f"{what}: {status_string(status)}", status)

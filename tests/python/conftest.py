@@ -1,0 +1,24 @@
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+# Use the checkout's package when trinocular is not installed.
+_PY = Path(__file__).resolve().parents[2] / "python"
+try:
+    import trinocular  # noqa: F401
+except ImportError:
+    sys.path.insert(0, str(_PY))
+
+
+@pytest.fixture(scope="session")
+def data_dir():
+    """The folder named by TRINOCULAR_DATA. Missing: a loud skip, or a failure under CI."""
+    root = os.environ.get("TRINOCULAR_DATA")
+    if root and Path(root).is_dir():
+        return Path(root)
+    msg = f"TRINOCULAR_DATA is not set to a folder (got {root!r}): real-data tests cannot run"
+    if os.environ.get("CI") or os.environ.get("TRINOCULAR_REQUIRE_DATA"):
+        pytest.fail(msg)
+    pytest.skip(msg)
