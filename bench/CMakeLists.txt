@@ -1,1 +1,2 @@
-
+add_executable(bench_geometry bench_geometry.c)
+target_link_libraries(bench_geometry PRIVATE trinocular_internal)

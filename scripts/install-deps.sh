@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Install every build and test dependency of trinocular: Debian packages (apt-get)
+# and Python packages (pip). Optional backends (Ceres, GLPK) are installed too;
+# pass --minimal to leave them out.
+set -euo pipefail
+
+packages=(build-essential cmake ninja-build pkg-config check liblapacke-dev libopenblas-dev clang valgrind)
+if [ "${1:-}" != "--minimal" ]; then
+  packages+=(libceres-dev libglpk-dev)
+fi
+
+sudo=""
+if [ "$(id -u)" != 0 ]; then
+  sudo="sudo"
+fi
+export DEBIAN_FRONTEND=noninteractive
+missing=()
+for p in "${packages[@]}"; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: apt-get install ${missing[*]}"
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+python3 -m pip install -q --disable-pip-version-check numpy pytest
+echo "install-deps: done"
