@@ -6,6 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$(cd "${1:-build}" && pwd)
 
+# The data beside the project (../shared/data in this workplace) unless told otherwise.
+if [ -z "${TRINOCULAR_DATA:-}" ] && [ -d ../shared/data ]; then
+  export TRINOCULAR_DATA=$(cd ../shared/data && pwd)
+fi
+
 ctest --test-dir "$build" --output-on-failure -j2
 
 export TRINOCULAR_LIB="$build/lib/libtrinocular.so"
