@@ -97,9 +97,14 @@ set(TRN_SOURCES
   src/common/status.c
   src/common/version.c
   src/common/rng.c
+  src/common/linalg.c
   src/geometry/lines.c
   src/geometry/minors.c
-  src/geometry/configuration.c)
+  src/geometry/configuration.c
+  src/model/model.c
+  src/model/lines.c
+  src/model/params.c
+  src/model/scene.c)
 
 add_library(trinocular_objects OBJECT ${TRN_SOURCES})
 target_include_directories(trinocular_objects

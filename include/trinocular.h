@@ -13,5 +13,7 @@
 
 #include "trinocular/common.h"
 #include "trinocular/geometry.h"
+#include "trinocular/model.h"
+#include "trinocular/scene.h"
 
 #endif

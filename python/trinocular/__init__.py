@@ -6,6 +6,8 @@ from ._lib import Error, lib as _clib, library_path
 from ._lib import status_string
 from .geometry import *  # noqa: F401,F403
 from .geometry import __all__ as _geometry_all
+from .model import *  # noqa: F401,F403
+from .model import __all__ as _model_all
 
 
 def version() -> str:
@@ -19,4 +21,4 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all]
+__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all]

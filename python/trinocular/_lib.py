@@ -118,6 +118,47 @@ _declare("trn_lines_converge", _i, _arr(6), _arr(6), _arr(6), _d, _ip, _arr(4))
 _declare("trn_line_config_example", _i, _i, ctypes.c_uint64, _arr(6), _arr(6), _arr(6))
 
 
+class Model(ctypes.Structure):
+    """Mirror of the C struct trn_model (trinocular/model.h)."""
+
+    _fields_ = [("pi", ctypes.c_double * 36), ("H", ctypes.c_double * 16), ("collinear", ctypes.c_int)]
+
+
+class ModelOptions(ctypes.Structure):
+    """Mirror of the C struct trn_model_options."""
+
+    _fields_ = [
+        ("collinear_tol", ctypes.c_double),
+        ("collinear", ctypes.c_int),
+        ("x0", ctypes.POINTER(ctypes.c_double)),
+        ("x3", ctypes.POINTER(ctypes.c_double)),
+    ]
+
+
+_mp = ctypes.POINTER(Model)
+_i3 = ctypes.c_int * 3
+_i3p = ctypes.POINTER(ctypes.c_int)
+_declare("trn_model_options_init", None, ctypes.POINTER(ModelOptions))
+_declare("trn_model_from_cameras", _i, _arr(36), ctypes.POINTER(ModelOptions), _mp)
+_declare("trn_model_cameras", _i, _mp, _arr(36))
+_declare("trn_model_x0", _i, _mp, _arr(4), _arr(4))
+_declare("trn_model_fundamental", _i, _mp, _i, _i, _arr(9))
+_declare("trn_model_epipolar_line", _i, _mp, _i, _i, _arr(3), _arr(3))
+_declare("trn_model_trinocular_lines", _i, _mp, _arr(9), _arr(), _ip)
+_declare("trn_point_line_distance", _i, _arr(3), _arr(3), _dp)
+_declare("trn_model_trinocular_count", _i, _mp)
+_declare("trn_model_distances", _i, _mp, _sz, _arr(), _sz, _dp, _sz, _dp, _sz)
+_declare("trn_convergence_string", ctypes.c_char_p, _i)
+_declare("trn_model_converges", _i, _mp, _arr(9), _d, _ip)
+_declare("trn_param_count", _i, _i, _i)
+_declare("trn_model_chart_quality", _i, _mp, _i3p, _dp)
+_declare("trn_model_best_chart", _i, _mp, _i3p, _dp)
+_declare("trn_model_general_configuration", _i, _mp, _d, _ip, _dp)
+_declare("trn_model_normal_form", _i, _mp, _i3p, _mp)
+_declare("trn_model_to_params", _i, _mp, _i, _i3p, _arr())
+_declare("trn_model_from_params", _i, _i, _i, _i3p, _arr(), _dp, _mp)
+
+
 def status_string(status: int) -> str:
     return lib.trn_status_string(status).decode()
 

@@ -1,0 +1,29 @@
+/* Internal: small dense linear algebra on row-major matrices (LAPACKE underneath). */
+#ifndef TRN_LINALG_H
+#define TRN_LINALG_H
+
+/* Singular values (descending) and right singular vectors (rows of vt, n x n) of the
+ * m x n matrix a (m*n doubles, not modified). Returns 0, or -1 if LAPACK fails.
+ * Sizes up to 16 x 16. */
+int trn_la_svd(int m, int n, const double *a, double *s, double *vt);
+
+/* Unit null vector of an m x n matrix (the last right singular vector), its sign made
+ * so that the largest-magnitude entry is positive, and s_min / s_max (1 for a zero
+ * matrix: nothing to trust). Returns 0, or -1 if LAPACK fails. */
+int trn_la_null_vector(int m, int n, const double *a, double *v, double *ratio);
+
+/* Inverse of an n x n matrix (n <= 4) by LU with partial pivoting. Returns 0, or -1 if
+ * it is exactly singular or LAPACK fails. */
+int trn_la_inverse(int n, const double *a, double *inv);
+
+/* c = a b for row-major a (m x k) and b (k x n); c must not alias a or b. */
+void trn_la_matmul(int m, int k, int n, const double *a, const double *b, double *c);
+
+/* Solve the 2x2 system [a b; c d] x = r; returns the normalised |det| / (‖row 1‖ ‖row 2‖)
+ * (0 when a row is zero), and x only if it is non-zero. */
+double trn_la_solve2(double a, double b, double c, double d, const double r[2], double x[2]);
+
+/* Scale v (n entries) to unit norm with its largest-magnitude entry positive. */
+void trn_la_canonical_sign_unit(double *v, int n);
+
+#endif

@@ -1,0 +1,25 @@
+/* Internal helpers of the model layer. */
+#ifndef TRN_MODEL_INTERNAL_H
+#define TRN_MODEL_INTERNAL_H
+
+#include "trinocular/model.h"
+
+/* Row i (1..4) of Pi_j (j = 1..3): pi_ij, 3 doubles. */
+static inline const double *trn_model_row(const trn_model *m, int i, int j)
+{
+    return &m->pi[j - 1][3 * (i - 1)];
+}
+
+/* The pinhole of camera j (1..3) in the model frame. */
+void trn_model_pinhole(const trn_model *m, int j, double c[4]);
+
+/* omega3 = pi23 - pi13 (collinear models). */
+void trn_model_omega3(const trn_model *m, double w[3]);
+
+/* Zero the rows no constraint uses (row j of Pi_j; collinear camera 3: pi13 = 0, pi23 = omega3). */
+void trn_model_canonicalize(trn_model *m);
+
+/* Finite entries everywhere (pi and H). */
+int trn_model_finite(const trn_model *m);
+
+#endif
