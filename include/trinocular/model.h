@@ -64,12 +64,18 @@ typedef struct trn_model_options {
     /** -1: decide with collinear_tol (default); 0: non-collinear (fails if they are);
      *  1: collinear (c3 is projected onto the line c1 c2 and P3 onto the cameras with that centre). */
     int collinear;
-    /** The place of x0 in the caller frame (double[4]), or NULL (default): the point that
-     *  projects at infinity in all three images (PHT §4.1). */
+    /** The place of x0 in the caller frame (double[4]), or NULL (default): a point that
+     *  projects at infinity in all three images (PHT §4.1), the one farthest from the
+     *  trifocal plane when there are several (parallel principal planes). When all of them
+     *  lie within a sine of 0.05 of the trifocal plane (e.g. coplanar centres, one
+     *  orientation), it is tilted off the plane to that sine and projects some 20 focal
+     *  lengths from the principal points. */
     const double *x0;
     /** Collinear only: the place of x3 in the caller frame, or NULL (default): the point
-     *  orthogonal to x0 that comes nearest to projecting at infinity in all three images
-     *  (second-smallest right singular vector of the stacked third rows of the P_j). */
+     *  nearest to projecting at infinity in all three images once x0 is taken (right
+     *  singular vectors of the stacked unit third rows of the P_j), as far as possible
+     *  from the plane through the baseline and x0 and tilted off it to a sine of at least
+     *  0.05 (collinear x0 likewise keeps that sine from the baseline). */
     const double *x3;
 } trn_model_options;
 

@@ -8,6 +8,7 @@ from .geometry import *  # noqa: F401,F403
 from .geometry import __all__ as _geometry_all
 from .model import *  # noqa: F401,F403
 from .model import __all__ as _model_all
+from .scene import synthetic_scene
 
 
 def version() -> str:
@@ -21,4 +22,4 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all]
+__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene"]

@@ -159,6 +159,26 @@ _declare("trn_model_to_params", _i, _mp, _i, _i3p, _arr())
 _declare("trn_model_from_params", _i, _i, _i, _i3p, _arr(), _dp, _mp)
 
 
+class SceneOptions(ctypes.Structure):
+    """Mirror of the C struct trn_scene_options."""
+
+    _fields_ = [
+        ("collinear", ctypes.c_int),
+        ("focal", ctypes.c_double),
+        ("width", ctypes.c_double),
+        ("height", ctypes.c_double),
+        ("distance", ctypes.c_double),
+        ("baseline", ctypes.c_double),
+        ("radius", ctypes.c_double),
+        ("slab", ctypes.c_double),
+        ("noise", ctypes.c_double),
+    ]
+
+
+_declare("trn_scene_options_init", None, ctypes.POINTER(SceneOptions))
+_declare("trn_scene_generate", _i, ctypes.POINTER(SceneOptions), ctypes.c_uint64, _sz, _arr(36), _arr(), _arr())
+
+
 def status_string(status: int) -> str:
     return lib.trn_status_string(status).decode()
 

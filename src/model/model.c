@@ -104,118 +104,289 @@ static int point_ok(const double *x)
     return x && trn_all_finite(x, 4) && trn_max_abs(x, 4) > 0.0;
 }
 
-/* The stacked unit third rows of the cameras: their SVD places x0 (and x3). */
-static int third_rows_svd(const double P[3][12], double s[4], double vt[16])
+/* Right singular vectors of the stacked unit third rows of the cameras: the points that
+ * project (nearest to) at infinity in all three images come last. Returns the number d
+ * of them that do so exactly (s_k <= NULLSPACE_RTOL s_1; at least 1): rows 4-d..3 of vt. */
+static int third_rows_nullspace(const double P[3][12], double vt[16])
 {
-    double R[12];
+    double R[12], s[4];
     for (int j = 0; j < 3; ++j)
         if (trn_normalize(P[j] + 8, 4, R + 4 * j) == 0.0)
-            memcpy(R + 4 * j, P[j] + 8, 4 * sizeof(double)); /* a zero row: affine camera */
-    return trn_la_svd(3, 4, R, s, vt);
+            memset(R + 4 * j, 0, 4 * sizeof(double)); /* an affine camera */
+    if (trn_la_svd(3, 4, R, s, vt) != 0)
+        return -1;
+    int d = 1;
+    while (d < 4 && !(s[3 - d] > NULLSPACE_RTOL * s[0]))
+        ++d;
+    return d;
+}
+
+/* Orthonormal basis (rows of q, count returned) of the complement of span(rows of b). */
+static int complement(int nb, const double *b, double *q)
+{
+    double s[4], vt[16];
+    if (trn_la_svd(nb, 4, b, s, vt) != 0)
+        return -1;
+    memcpy(q, vt + 4 * nb, (size_t)(4 - nb) * 4 * sizeof(double));
+    return 4 - nb;
+}
+
+/* Among the unit vectors of span(rows 4-d..3 of vt), the one farthest from the subspace
+ * spanned by the nb rows of b: out, and the sine of its distance. */
+static int farthest_in_span(const double *vt, int d, int nb, const double *b, double out[4], double *sine)
+{
+    double q[16], M[16], s[4], yt[16];
+    const int nq = complement(nb, b, q);
+    if (nq < 0)
+        return -1;
+    /* M (nq x d): coordinates in the complement of the candidate basis vectors */
+    for (int r = 0; r < nq; ++r)
+        for (int k = 0; k < d; ++k)
+            M[d * r + k] = trn_dot4(q + 4 * r, vt + 4 * (4 - d + k));
+    if (trn_la_svd(nq, d, M, s, yt) != 0)
+        return -1;
+    for (int i = 0; i < 4; ++i) {
+        out[i] = 0.0;
+        for (int k = 0; k < d; ++k)
+            out[i] += yt[k] * vt[4 * (4 - d + k) + i];
+    }
+    *sine = s[0];
+    return 0;
+}
+
+/* Tilt the unit point v towards the unit direction n (orthogonal to the subspace to avoid)
+ * until its sine with that subspace is at least X0_MIN_SINE (see model.h). */
+#define X0_MIN_SINE 0.05
+static void tilt(double v[4], const double n[4], double sine)
+{
+    if (sine >= X0_MIN_SINE)
+        return;
+    const double a = trn_dot4(n, v);
+    double w[4];
+    for (int i = 0; i < 4; ++i)
+        w[i] = v[i] - a * n[i];
+    if (trn_normalize(w, 4, w) == 0.0)
+        return;
+    const double sg = a < 0.0 ? -1.0 : 1.0, c = sqrt(1.0 - X0_MIN_SINE * X0_MIN_SINE);
+    for (int i = 0; i < 4; ++i)
+        v[i] = c * w[i] + sg * X0_MIN_SINE * n[i];
+}
+
+/* Unit normal of the hyperplane of R^4 spanned by three vectors (rows of b). */
+static int hyperplane_normal(const double *b, double n[4])
+{
+    double ratio;
+    return trn_la_null_vector(3, 4, b, n, &ratio);
 }
 
 static trn_status place_x0_noncollinear(const double P[3][12], const double c[3][4], const double *given,
                                         double x0[4])
 {
-    double C[12], tau[4], ratio;
+    double C[12], tau[4], vt[16], sine;
     for (int j = 0; j < 3; ++j)
-        memcpy(C + 4 * j, c[j], 4 * sizeof(double));
-    if (trn_la_null_vector(3, 4, C, tau, &ratio) != 0)
+        trn_normalize(c[j], 4, C + 4 * j);
+    if (hyperplane_normal(C, tau) != 0)
         return TRN_ERR_LAPACK;
     if (given) {
         memcpy(x0, given, 4 * sizeof(double));
         return abs_cos4(tau, x0) > PLANE_RTOL ? TRN_OK : TRN_ERR_DEGENERATE;
     }
-    double s[4], vt[16];
-    if (third_rows_svd(P, s, vt) != 0)
+    const int d = third_rows_nullspace(P, vt);
+    if (d < 0 || farthest_in_span(vt, d, 3, C, x0, &sine) != 0)
         return TRN_ERR_LAPACK;
-    if (s[0] > 0.0 && s[2] / s[0] > NULLSPACE_RTOL) {
-        memcpy(x0, vt + 12, 4 * sizeof(double));
-    } else {
-        /* Parallel principal planes: every point of a line projects at infinity; take the
-         * one farthest from the trifocal plane. */
-        const double *v3 = vt + 8, *v4 = vt + 12;
-        const double a = trn_dot4(tau, v3), b = trn_dot4(tau, v4);
-        for (int i = 0; i < 4; ++i)
-            x0[i] = a * v3[i] + b * v4[i];
-    }
-    if (!point_ok(x0) || abs_cos4(tau, x0) <= PLANE_RTOL)
-        memcpy(x0, tau, 4 * sizeof(double)); /* the point "orthogonal" to the trifocal plane */
+    tilt(x0, tau, sine);
     return TRN_OK;
-}
-
-/* Orthonormal basis (n1, n2) of the complement of span(c1, c2). */
-static int complement2(const double *c1, const double *c2, double n1[4], double n2[4])
-{
-    double A[8] = {0.0}, s[4], vt[16];
-    trn_normalize(c1, 4, A);
-    trn_normalize(c2, 4, A + 4);
-    if (trn_la_svd(2, 4, A, s, vt) != 0)
-        return -1;
-    memcpy(n1, vt + 8, 4 * sizeof(double));
-    memcpy(n2, vt + 12, 4 * sizeof(double));
-    return 0;
 }
 
 static trn_status place_x0_x3_collinear(const double P[3][12], const double *b1, const double *b2,
                                         const trn_model_options *opt, double x3[4], double x0[4])
 {
-    double s[4], vt[16], ratio;
-    if (third_rows_svd(P, s, vt) != 0)
+    double B[12], vt[16], sine, ratio;
+    trn_normalize(b1, 4, B);
+    trn_normalize(b2, 4, B + 4);
+    const int d = third_rows_nullspace(P, vt);
+    if (d < 0)
         return TRN_ERR_LAPACK;
-    memcpy(x0, opt->x0 ? opt->x0 : vt + 12, 4 * sizeof(double));
-    memcpy(x3, opt->x3 ? opt->x3 : vt + 8, 4 * sizeof(double));
-    if (frame_conditioning(b1, b2, x3, x0, &ratio) != 0)
-        return TRN_ERR_LAPACK;
-    if (ratio > PLANE_RTOL)
-        return TRN_OK;
-    if (opt->x0 && opt->x3)
-        return TRN_ERR_DEGENERATE;
-    /* Complete the frame inside the complement of the baseline, keeping the given point. */
-    double n1[4], n2[4];
-    if (complement2(b1, b2, n1, n2) != 0)
-        return TRN_ERR_LAPACK;
-    double *keep = opt->x3 ? x3 : x0, *free_pt = opt->x3 ? x0 : x3;
-    const double a1 = trn_dot4(keep, n1), a2 = trn_dot4(keep, n2);
-    if (opt->x0 || opt->x3) {
-        if (hypot(a1, a2) <= PLANE_RTOL * trn_norm(keep, 4))
-            return TRN_ERR_DEGENERATE; /* the given point is on the baseline */
-        for (int i = 0; i < 4; ++i)
-            free_pt[i] = -a2 * n1[i] + a1 * n2[i];
+    if (opt->x0) {
+        memcpy(x0, opt->x0, 4 * sizeof(double));
     } else {
-        memcpy(x0, n2, 4 * sizeof(double));
-        memcpy(x3, n1, 4 * sizeof(double));
+        /* x0: projects at infinity everywhere, as far from the baseline as that allows */
+        double q[8];
+        if (farthest_in_span(vt, d, 2, B, x0, &sine) != 0 || complement(2, B, q) != 2)
+            return TRN_ERR_LAPACK;
+        double n[4]; /* the complement direction nearest x0 */
+        const double a = trn_dot4(q, x0), b = trn_dot4(q + 4, x0);
+        const double h = hypot(a, b) > 0.0 ? hypot(a, b) : 1.0;
+        for (int i = 0; i < 4; ++i)
+            n[i] = (hypot(a, b) > 0.0 ? (a * q[i] + b * q[4 + i]) / h : q[i]);
+        tilt(x0, n, sine);
+    }
+    trn_normalize(x0, 4, B + 8);
+    if (opt->x3) {
+        memcpy(x3, opt->x3, 4 * sizeof(double));
+    } else {
+        /* x3: the next point nearest infinity (two-dimensional null space: the other one),
+         * tilted off the hyperplane spanned by the baseline and x0 */
+        const int dd = d >= 2 ? d : 2;
+        double n[4];
+        if (farthest_in_span(vt, dd, 3, B, x3, &sine) != 0 || hyperplane_normal(B, n) != 0)
+            return TRN_ERR_LAPACK;
+        tilt(x3, n, sine);
     }
     if (frame_conditioning(b1, b2, x3, x0, &ratio) != 0)
         return TRN_ERR_LAPACK;
     return ratio > PLANE_RTOL ? TRN_OK : TRN_ERR_DEGENERATE;
 }
 
-/* Pi_j in the model frame from Pm = P_j H^-1 (see model.h). */
-static trn_status retinal_basis(const double Pm[12], int j, int collinear, double Pi[12])
+/* The frame and the retinal bases are computed in long double with cofactor formulas:
+ * the trinocular distances amplify the rounding of the Pi_j by the conditioning of the
+ * frame (up to ~1e4 for cameras far from the origin of the caller frame), and the
+ * extra bits of long double (x86: 64-bit mantissa) keep noiseless residuals near the
+ * limit set by the rounding of the inputs themselves. Where long double is double the
+ * code is the same and the residuals are some 100x larger (~1e-9 px). */
+typedef long double ld;
+
+static ld det3l(const ld *m)
 {
-    double S[9], Sinv[9];
+    return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+           m[2] * (m[3] * m[7] - m[4] * m[6]);
+}
+
+/* Inverse by the adjugate; 0 on success, -1 for a (relatively) singular matrix. */
+static int inv3l(const ld *m, ld *inv)
+{
+    const ld det = det3l(m);
+    ld scale = 0.0L;
+    for (int i = 0; i < 9; ++i)
+        scale = fmaxl(scale, fabsl(m[i]));
+    if (!(fabsl(det) > 1e-13L * scale * scale * scale))
+        return -1;
+    inv[0] = (m[4] * m[8] - m[5] * m[7]) / det;
+    inv[1] = (m[2] * m[7] - m[1] * m[8]) / det;
+    inv[2] = (m[1] * m[5] - m[2] * m[4]) / det;
+    inv[3] = (m[5] * m[6] - m[3] * m[8]) / det;
+    inv[4] = (m[0] * m[8] - m[2] * m[6]) / det;
+    inv[5] = (m[2] * m[3] - m[0] * m[5]) / det;
+    inv[6] = (m[3] * m[7] - m[4] * m[6]) / det;
+    inv[7] = (m[1] * m[6] - m[0] * m[7]) / det;
+    inv[8] = (m[0] * m[4] - m[1] * m[3]) / det;
+    return 0;
+}
+
+/* Unit null vector of a 3x4 matrix of rank 3 by cofactors. */
+static void null_cofactor_l(const ld *P, ld *c)
+{
+    ld n = 0.0L;
+    for (int k = 0; k < 4; ++k) {
+        ld sub[9];
+        for (int r = 0; r < 3; ++r)
+            for (int q = 0, col = 0; q < 4; ++q)
+                if (q != k)
+                    sub[3 * r + col++] = P[4 * r + q];
+        c[k] = ((k % 2) ? -1.0L : 1.0L) * det3l(sub);
+        n += c[k] * c[k];
+    }
+    n = sqrtl(n);
+    for (int k = 0; k < 4; ++k)
+        c[k] /= n;
+}
+
+static ld dot4l(const ld *a, const ld *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+}
+
+/* Pi_j in the model frame from Pm = P_j H^-1 (see model.h). */
+static trn_status retinal_basis(const ld Pm[12], int j, int collinear, double Pi[12])
+{
+    ld S[9], Sinv[9];
     memset(Pi, 0, 12 * sizeof(double));
     if (collinear && j == 3) {
         for (int r = 0; r < 3; ++r) {
-            S[3 * r] = -0.5 * (Pm[4 * r] - Pm[4 * r + 1]); /* -q, q = (col1 - col2) / 2 */
+            S[3 * r] = -0.5L * (Pm[4 * r] - Pm[4 * r + 1]); /* -q, q = (col1 - col2) / 2 */
             S[3 * r + 1] = Pm[4 * r + 2];
             S[3 * r + 2] = Pm[4 * r + 3];
         }
-        if (trn_la_inverse(3, S, Sinv) != 0)
+        if (inv3l(S, Sinv) != 0)
             return TRN_ERR_DEGENERATE;
-        memcpy(Pi + 3, Sinv, 9 * sizeof(double)); /* rows 2..4: omega3, pi33, pi43; pi13 = 0 */
+        for (int i = 0; i < 9; ++i) /* rows 2..4: omega3, pi33, pi43; pi13 = 0 */
+            Pi[3 + i] = (double)Sinv[i];
         return TRN_OK;
     }
     for (int r = 0; r < 3; ++r)
         for (int k = 0, col = 0; k < 4; ++k)
             if (k != j - 1)
                 S[3 * r + col++] = Pm[4 * r + k];
-    if (trn_la_inverse(3, S, Sinv) != 0)
+    if (inv3l(S, Sinv) != 0)
         return TRN_ERR_DEGENERATE;
-    for (int k = 0, row = 0; k < 4; ++k)
-        if (k != j - 1)
-            memcpy(Pi + 3 * k, Sinv + 3 * row++, 3 * sizeof(double));
+    for (int k = 0, row = 0; k < 4; ++k) {
+        if (k == j - 1)
+            continue;
+        for (int q = 0; q < 3; ++q)
+            Pi[3 * k + q] = (double)Sinv[3 * row + q];
+        ++row;
+    }
+    return TRN_OK;
+}
+
+/* The model frame H^-1 = [c1 c2 c3 x0] (collinear: [a c1, b c2, x3, x0], P3 moved onto
+ * the cameras centred at a c1 + b c2) and the retinal bases, in long double. */
+static trn_status build_frame(const double P[3][12], int collinear, const double x3[4], const double x0[4],
+                              trn_model *m, double Hinv_out[16])
+{
+    ld Pl[3][12], c[3][4], Hinv[16];
+    for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 12; ++i)
+            Pl[j][i] = P[j][i];
+        null_cofactor_l(Pl[j], c[j]);
+    }
+    ld cols[4][4];
+    for (int i = 0; i < 4; ++i) {
+        cols[3][i] = x0[i];
+        cols[2][i] = collinear ? (ld)x3[i] : c[2][i];
+        cols[0][i] = c[0][i];
+        cols[1][i] = c[1][i];
+    }
+    if (collinear) {
+        const ld g11 = dot4l(c[0], c[0]), g12 = dot4l(c[0], c[1]), g22 = dot4l(c[1], c[1]);
+        const ld r1 = dot4l(c[0], c[2]), r2 = dot4l(c[1], c[2]);
+        const ld det = g11 * g22 - g12 * g12;
+        if (!(fabsl(det) > 0.0L))
+            return TRN_ERR_DEGENERATE;
+        const ld a = (g22 * r1 - g12 * r2) / det, b = (g11 * r2 - g12 * r1) / det;
+        if (a == 0.0L || b == 0.0L)
+            return TRN_ERR_DEGENERATE;
+        ld c3[4], Pc[3];
+        for (int i = 0; i < 4; ++i) {
+            cols[0][i] = a * c[0][i];
+            cols[1][i] = b * c[1][i];
+            c3[i] = cols[0][i] + cols[1][i];
+        }
+        const ld n2 = dot4l(c3, c3);
+        for (int r = 0; r < 3; ++r)
+            Pc[r] = dot4l(Pl[2] + 4 * r, c3);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 4; ++k)
+                Pl[2][4 * r + k] -= Pc[r] * c3[k] / n2;
+    }
+    for (int r = 0; r < 4; ++r)
+        for (int k = 0; k < 4; ++k) {
+            Hinv[4 * r + k] = cols[k][r];
+            Hinv_out[4 * r + k] = (double)cols[k][r];
+        }
+    for (int j = 1; j <= 3; ++j) {
+        ld Pm[12];
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 4; ++k) {
+                ld acc = 0.0L;
+                for (int t = 0; t < 4; ++t)
+                    acc += Pl[j - 1][4 * r + t] * Hinv[4 * t + k];
+                Pm[4 * r + k] = acc;
+            }
+        const trn_status st = retinal_basis(Pm, j, collinear, m->pi[j - 1]);
+        if (st != TRN_OK)
+            return st;
+    }
     return TRN_OK;
 }
 
@@ -246,11 +417,12 @@ trn_status trn_model_from_cameras(const double P_in[36], const trn_model_options
     if (!trn_all_finite(P_in, 36))
         return TRN_ERR_NONFINITE;
 
-    double P[3][12], c[3][4];
+    double P[3][12], P_orig[3][12], c[3][4];
     for (int j = 0; j < 3; ++j) {
         double s[4], vt[16];
         if (trn_normalize(P_in + 12 * j, 12, P[j]) == 0.0)
             return TRN_ERR_DEGENERATE;
+        memcpy(P_orig[j], P[j], sizeof P[j]);
         if (trn_la_svd(3, 4, P[j], s, vt) != 0)
             return TRN_ERR_LAPACK;
         if (s[2] <= RANK_RTOL * s[0])
@@ -261,6 +433,7 @@ trn_status trn_model_from_cameras(const double P_in[36], const trn_model_options
         for (int b = a + 1; b < 3; ++b)
             if (sine4(c[a], c[b]) <= RANK_RTOL)
                 return TRN_ERR_DEGENERATE; /* coincident pinholes */
+
 
     double C[12], s[4], vt[16];
     for (int r = 0; r < 4; ++r)
@@ -312,18 +485,11 @@ trn_status trn_model_from_cameras(const double P_in[36], const trn_model_options
         if (st != TRN_OK)
             return st;
     }
-    for (int r = 0; r < 4; ++r)
-        for (int k = 0; k < 4; ++k)
-            Hinv[4 * r + k] = cols[k][r];
+    st = build_frame((const double(*)[12])P_orig, collinear, cols[2], cols[3], &m, Hinv);
+    if (st != TRN_OK)
+        return st;
     if (trn_la_inverse(4, Hinv, m.H) != 0)
         return TRN_ERR_DEGENERATE;
-    for (int j = 1; j <= 3; ++j) {
-        double Pm[12];
-        trn_la_matmul(3, 4, 4, P[j - 1], Hinv, Pm);
-        st = retinal_basis(Pm, j, collinear, m.pi[j - 1]);
-        if (st != TRN_OK)
-            return st;
-    }
     if (!trn_model_finite(&m))
         return TRN_ERR_RANGE;
     *model = m;

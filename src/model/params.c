@@ -9,6 +9,9 @@
 #include <math.h>
 #include <string.h>
 
+/* Largest relative error of the solved chart entries that the normal form accepts. */
+#define NORMAL_FORM_RTOL 1e-7
+
 int trn_param_count(int kind, int collinear)
 {
     if (kind == TRN_PARAMS_FULL)
@@ -251,10 +254,20 @@ trn_status trn_model_normal_form(const trn_model *model, const int chart[3], trn
         for (int i = 0; i < 12; ++i)
             m.pi[j - 1][i] /= s;
     }
-    set_chart_entries(&m, chart);
-    if (!trn_model_finite(&m))
+    /* Q solved the systems of Eq. 35 / the collinear ones: the chart entries are already
+     * (0, 1) up to rounding. Check it before writing the exact values. */
+    trn_model exact = m;
+    set_chart_entries(&exact, chart);
+    for (int j = 0; j < 3; ++j) {
+        double diff[12];
+        for (int i = 0; i < 12; ++i)
+            diff[i] = exact.pi[j][i] - m.pi[j][i];
+        if (!(trn_max_abs(diff, 12) <= NORMAL_FORM_RTOL * trn_max_abs(exact.pi[j], 12)))
+            return TRN_ERR_DEGENERATE;
+    }
+    if (!trn_model_finite(&exact))
         return TRN_ERR_DEGENERATE;
-    *out = m;
+    *out = exact;
     return TRN_OK;
 }
 
