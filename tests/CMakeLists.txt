@@ -13,6 +13,7 @@ endfunction()
 
 trn_check_suite(test_common)
 trn_check_suite(test_geometry)
+trn_check_suite(test_model)
 
 # An external project built against the installed tree, through find_package and pkg-config.
 add_test(NAME test_consumer

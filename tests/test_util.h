@@ -92,6 +92,14 @@ static inline double tu_random_scale(trn_rng *rng)
     return trn_rng_uniform(rng) < 0.5 ? -mag : mag;
 }
 
+static inline double tu_dot(const double *a, const double *b, int n)
+{
+    double d = 0.0;
+    for (int i = 0; i < n; ++i)
+        d += a[i] * b[i];
+    return d;
+}
+
 /* |cos| of the angle between two vectors. */
 static inline double tu_abs_cos(const double *a, const double *b, int n)
 {

@@ -155,6 +155,57 @@ static int demo_configurations(FILE *out, uint64_t seed, double tol)
     return check(out, bad == 0, "every example classified as built") ;
 }
 
+/* PHT §3-4 on a synthetic scene: the model, its epipolar and trinocular distances. */
+static int demo_model(FILE *out, uint64_t seed, double tol)
+{
+    enum { N = 20 };
+    int bad = 0;
+    for (int collinear = 0; collinear <= 1; ++collinear) {
+        trn_scene_options o;
+        trn_scene_options_init(&o);
+        o.collinear = collinear;
+        double P[36], X[4 * N], t[6 * N], epi[6 * N], tri[6 * N];
+        trn_model m;
+        if (trn_scene_generate(&o, seed, N, P, X, t) != TRN_OK || trn_model_from_cameras(P, NULL, &m) != TRN_OK) {
+            fprintf(out, "  scene %d: no model\n", collinear);
+            return 1;
+        }
+        const int ntri = trn_model_trinocular_count(&m);
+        fprintf(out, "\n%d. A synthetic scene with %s pinholes: %d points, 500 px images\n", 5 + collinear,
+                collinear ? "collinear" : "non-collinear", N);
+        if (trn_model_distances(&m, N, t, 6, epi, 6, tri, (size_t)ntri) != TRN_OK)
+            return 1;
+        double e = 0.0, d = 0.0;
+        for (int k = 0; k < 6 * N; ++k)
+            e = fmax(e, fabs(epi[k]));
+        for (int k = 0; k < ntri * N; ++k)
+            d = fmax(d, fabs(tri[k]));
+        fprintf(out, "  model: collinear = %d, noiseless max |epipolar| = %.1e px, max |trinocular| = %.1e px\n",
+                m.collinear, e, d);
+        bad += check(out, m.collinear == collinear && e < 1e-9 && d < 1e-9, "noiseless distances vanish");
+        /* one wrong match: move the third image point by 2 px */
+        double row[6];
+        memcpy(row, t, sizeof row);
+        row[4] += 2.0;
+        const double u[9] = {row[0], row[1], 1, row[2], row[3], 1, row[4], row[5], 1};
+        trn_convergence c;
+        trn_model_distances(&m, 1, row, 6, epi, 6, tri, (size_t)ntri);
+        trn_model_converges(&m, u, tol, &c);
+        fprintf(out, "  third point moved 2 px: Epi31 = %+.3f px, Tr3%s = %+.3f px: %s\n", epi[4],
+                collinear ? "A" : "", tri[collinear ? 4 : 2], trn_convergence_string(c));
+        bad += check(out, c != TRN_CONVERGENT, "the wrong match does not converge");
+        int chart[3];
+        double q, params[27];
+        if (trn_model_best_chart(&m, chart, &q) == TRN_OK &&
+            trn_model_to_params(&m, TRN_PARAMS_MINIMAL, chart, params) == TRN_OK)
+            fprintf(out, "  minimal form: %d parameters, chart (%d, %d, %d), quality %.3f\n",
+                    trn_param_count(TRN_PARAMS_MINIMAL, collinear), chart[0] + 1, chart[1] + 1, chart[2] + 1, q);
+        else
+            bad += check(out, 0, "a chart for the minimal form");
+    }
+    return bad;
+}
+
 int trn_cli_demo(int argc, char **argv, FILE *out)
 {
     uint64_t seed = 2015;
@@ -188,6 +239,7 @@ int trn_cli_demo(int argc, char **argv, FILE *out)
     int bad = demo_rays(out, &rng, cam, tol);
     bad += demo_trifocal_plane(out, &rng, cam, tol);
     bad += demo_configurations(out, seed, tol);
+    bad += demo_model(out, seed, tol);
     fprintf(out, "\n%s\n", bad ? "demo: some checks did not hold" : "demo: every check held");
     return bad ? 1 : 0;
 }
