@@ -104,7 +104,41 @@ set(TRN_SOURCES
   src/model/model.c
   src/model/lines.c
   src/model/params.c
-  src/model/scene.c)
+  src/model/scene.c
+  kernels/api.c
+  kernels/dispatch.c
+  kernels/residual_scalar.c)
+
+# Kernels per ISA: one body (kernels/residual_body.h), one file per ISA compiled with its
+# own flags; dispatch.c learns which exist through TRN_KERNEL_<ISA>.
+include(CheckCCompilerFlag)
+set(TRN_KERNEL_ISAS "")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  check_c_compiler_flag("-msse2" TRN_CC_SSE2)
+  check_c_compiler_flag("-mavx2 -mfma" TRN_CC_AVX2)
+  check_c_compiler_flag("-mavx512f" TRN_CC_AVX512)
+  if(TRN_CC_SSE2)
+    list(APPEND TRN_KERNEL_ISAS sse2)
+    set_source_files_properties(kernels/residual_sse2.c PROPERTIES COMPILE_OPTIONS "-msse2")
+  endif()
+  if(TRN_CC_AVX2)
+    list(APPEND TRN_KERNEL_ISAS avx2)
+    set_source_files_properties(kernels/residual_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  endif()
+  if(TRN_CC_AVX512)
+    list(APPEND TRN_KERNEL_ISAS avx512)
+    set_source_files_properties(kernels/residual_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f")
+  endif()
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
+  list(APPEND TRN_KERNEL_ISAS neon)
+endif()
+foreach(isa ${TRN_KERNEL_ISAS})
+  list(APPEND TRN_SOURCES kernels/residual_${isa}.c)
+  string(TOUPPER ${isa} ISA)
+  list(APPEND TRN_KERNEL_DEFINES TRN_KERNEL_${ISA})
+endforeach()
+message(STATUS "trinocular kernels: scalar ${TRN_KERNEL_ISAS}")
+find_package(Threads REQUIRED)
 
 add_library(trinocular_objects OBJECT ${TRN_SOURCES})
 target_include_directories(trinocular_objects
@@ -115,9 +149,9 @@ target_include_directories(trinocular_objects
     ${CMAKE_SOURCE_DIR}/src
     ${CMAKE_BINARY_DIR}/src
     ${TRN_LAPACKE_INCLUDE_DIR})
-target_compile_definitions(trinocular_objects PRIVATE TRN_BUILDING_LIBRARY)
+target_compile_definitions(trinocular_objects PRIVATE TRN_BUILDING_LIBRARY ${TRN_KERNEL_DEFINES})
 
-set(TRN_PRIVATE_LIBS ${TRN_LAPACKE_LIBRARY} ${LAPACK_LIBRARIES})
+set(TRN_PRIVATE_LIBS ${TRN_LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} Threads::Threads)
 if(TRN_MATH_LIBRARY)
   list(APPEND TRN_PRIVATE_LIBS ${TRN_MATH_LIBRARY})
 endif()

@@ -15,5 +15,6 @@
 #include "trinocular/geometry.h"
 #include "trinocular/model.h"
 #include "trinocular/scene.h"
+#include "trinocular/residual.h"
 
 #endif

@@ -14,6 +14,11 @@ endfunction()
 trn_check_suite(test_common)
 trn_check_suite(test_geometry)
 trn_check_suite(test_model)
+trn_check_suite(test_kernels)
+# TRINOCULAR_ISA naming an ISA this machine cannot run: every kernel call is refused.
+add_test(NAME test_kernels_env_refusal COMMAND test_kernels)
+set_tests_properties(test_kernels_env_refusal PROPERTIES
+  ENVIRONMENT "TRINOCULAR_ISA=vax;TRN_TEST_EXPECT_ISA_REFUSED=1")
 
 # An external project built against the installed tree, through find_package and pkg-config.
 add_test(NAME test_consumer

@@ -51,11 +51,12 @@ typedef enum trn_status {
     TRN_ERR_NOT_A_LINE = 6,       /**< a 6-vector required to be a line fails the Klein test */
     TRN_ERR_DEGENERATE = 7,       /**< the inputs are degenerate for this call (coincident points, lines not distinct, ...) */
     TRN_ERR_RANGE = 8,            /**< a result is outside the range of double (overflow, or underflow to zero) */
-    TRN_ERR_LAPACK = 9            /**< LAPACK reported a failure */
+    TRN_ERR_LAPACK = 9,           /**< LAPACK reported a failure */
+    TRN_ERR_UNSUPPORTED = 10      /**< not available in this build or on this machine (an ISA, a backend) */
 } trn_status;
 
 /** Number of status codes: valid codes are 0 .. TRN_STATUS_COUNT - 1. */
-#define TRN_STATUS_COUNT 10
+#define TRN_STATUS_COUNT 11
 
 /**
  * @brief Name and one-line meaning of a status code.

@@ -234,6 +234,17 @@ typedef enum trn_param_kind {
 TRN_API int trn_param_count(int kind, int collinear);
 
 /**
+ * @brief Where each parameter of a kind sits in the full vector: full_index[k] in 0..26.
+ *
+ * Full: the identity. Minimal: the entries that the chart leaves free, in the order of
+ * ::trn_model_to_params; a Jacobian with respect to the minimal parameters is the full
+ * one restricted to these columns (at a model in normal form for the chart).
+ * @param full_index out: ::trn_param_count entries.
+ * @return the count, or -1 for a bad kind, collinear flag or chart (NULL chart for minimal).
+ */
+TRN_API int trn_param_map(int kind, int collinear, const int chart[3], int *full_index);
+
+/**
  * @brief Quality of a chart for the minimal form: the smallest of the normalised
  *        determinants of the 2x2 systems of Eq. 35 (collinear: the systems of the
  *        normal form, see docs/model.md) and of |pi_4j^{c_j}| / ‖column c_j of the used rows‖.

@@ -151,6 +151,7 @@ _declare("trn_model_distances", _i, _mp, _sz, _arr(), _sz, _dp, _sz, _dp, _sz)
 _declare("trn_convergence_string", ctypes.c_char_p, _i)
 _declare("trn_model_converges", _i, _mp, _arr(9), _d, _ip)
 _declare("trn_param_count", _i, _i, _i)
+_declare("trn_param_map", _i, _i, _i, _i3p, ctypes.POINTER(ctypes.c_int))
 _declare("trn_model_chart_quality", _i, _mp, _i3p, _dp)
 _declare("trn_model_best_chart", _i, _mp, _i3p, _dp)
 _declare("trn_model_general_configuration", _i, _mp, _d, _ip, _dp)
@@ -177,6 +178,34 @@ class SceneOptions(ctypes.Structure):
 
 _declare("trn_scene_options_init", None, ctypes.POINTER(SceneOptions))
 _declare("trn_scene_generate", _i, ctypes.POINTER(SceneOptions), ctypes.c_uint64, _sz, _arr(36), _arr(), _arr())
+
+
+class NormalOptions(ctypes.Structure):
+    """Mirror of the C struct trn_normal_options."""
+
+    _fields_ = [
+        ("error", ctypes.c_int),
+        ("params", ctypes.c_int),
+        ("chart", ctypes.c_int * 3),
+        ("loss", ctypes.c_int),
+        ("loss_scale", ctypes.c_double),
+    ]
+
+
+_f32 = ndpointer(dtype=np.float32, flags="C_CONTIGUOUS")
+_declare("trn_residual_count", _i, _mp, _i)
+_declare("trn_residuals", _i, _mp, _i, _sz, _arr(), _sz, _arr(), _sz)
+_declare("trn_residuals_soa", _i, _mp, _i, _sz, _arr(), _sz, _arr(), _sz)
+_declare("trn_triplets_to_soa", _i, _sz, _arr(), _sz, _arr(), _sz)
+_declare("trn_residuals_jacobian", _i, _mp, _i, _i, _i3p, _sz, _arr(), _sz, _arr(), _arr())
+_declare("trn_normal_options_init", None, ctypes.POINTER(NormalOptions))
+_declare("trn_normal_equations", _i, _mp, ctypes.POINTER(NormalOptions), _sz, _arr(), _sz, _dp, _arr(), _arr())
+_declare("trn_residuals_f32", _i, _mp, _i, _sz, _f32, _sz, _f32, _sz)
+_declare("trn_kernel_isa", ctypes.c_char_p)
+_declare("trn_kernel_isa_list", ctypes.c_char_p)
+_declare("trn_kernel_isa_available", _i, ctypes.c_char_p)
+_declare("trn_kernel_isa_error", ctypes.c_char_p)
+_declare("trn_kernel_force_isa", _i, ctypes.c_char_p)
 
 
 def status_string(status: int) -> str:

@@ -19,9 +19,52 @@ from . import _lib
 from ._lib import Error, check, lib
 from .geometry import DEFAULT_TOLERANCE, _real_array, _tolerance, _vector
 
-__all__ = ["Model", "Convergence", "param_count", "point_line_distance"]
+__all__ = ["Model", "Convergence", "param_count", "param_map", "point_line_distance", "kernel_isa",
+           "kernel_isa_list", "kernel_isa_available", "force_isa"]
 
 _KINDS = {"full": 0, "minimal": 1}
+_ERRORS = {"tri-epi": 0, "epi": 1}
+_LOSSES = {"huber": 1, "cauchy": 2}
+
+
+def _error(kind: str) -> int:
+    try:
+        return _ERRORS[kind]
+    except (KeyError, TypeError):
+        raise Error(f"kind must be 'tri-epi' or 'epi', got {kind!r}") from None
+
+
+def kernel_isa() -> str:
+    """The instruction set the residual kernels run on ("scalar", "sse2", "avx2", "avx512", "neon")."""
+    return lib.trn_kernel_isa().decode()
+
+
+def kernel_isa_list() -> list:
+    """The instruction sets compiled into the loaded library."""
+    return lib.trn_kernel_isa_list().decode().split()
+
+
+def kernel_isa_available(name: str) -> bool:
+    """Is the ISA compiled in and runnable on this machine?"""
+    return bool(lib.trn_kernel_isa_available(str(name).encode()))
+
+
+def force_isa(name: str) -> None:
+    """Run the kernels on ``name`` from now on ("auto" for the best); Error if unavailable."""
+    st = lib.trn_kernel_force_isa(str(name).encode())
+    if st != 0:
+        raise Error(f"force_isa({name!r}): {_lib.status_string(st)}; this machine runs: "
+                    + " ".join(n for n in kernel_isa_list() if kernel_isa_available(n)), st)
+
+
+def param_map(kind: str, collinear: bool, chart=(3, 3, 3)) -> np.ndarray:
+    """Indices in the full (27,) vector of each parameter of ``kind`` (1-based chart)."""
+    k = _kind(kind)
+    out = (ctypes.c_int * 27)()
+    n = lib.trn_param_map(k, int(bool(collinear)), _chart_c(chart) if k == 1 else None, out)
+    if n < 0:
+        raise Error(f"param_map: bad arguments kind={kind!r} chart={chart!r}")
+    return np.array(out[:n])
 
 
 class Convergence(IntEnum):
@@ -278,6 +321,74 @@ class Model:
         out = np.empty(lib.trn_param_count(k, self._m.collinear))
         check(lib.trn_model_to_params(ctypes.byref(self._m), k, ch, out), "Model.to_params")
         return out
+
+    # ----------------------------------------------------------- kernels
+    def _params_args(self, params, chart):
+        k = _kind(params)
+        ch = None
+        if k == 1:
+            ch = _chart_c(self._chart_or_raise(chart))
+        return k, ch
+
+    def residuals(self, triplets, kind: str = "tri-epi", params: str = "full", jacobian: bool = False,
+                  chart=None):
+        """Residuals (n, k) of pixel triplets (n, 6): 6 epipolar then 3 (collinear 6)
+        trinocular distances for ``kind='tri-epi'``, the 6 epipolar ones for ``'epi'``.
+        With ``jacobian=True`` also J (n*k, p) with respect to the ``params`` ('full': 27;
+        'minimal': 18 / 16 for ``chart``, default ``self.chart``)."""
+        e = _error(kind)
+        t = _triplets(triplets)
+        n = t.shape[0]
+        k = lib.trn_residual_count(ctypes.byref(self._m), e)
+        r = np.empty((n, k))
+        if not jacobian:
+            if n:
+                check(lib.trn_residuals(ctypes.byref(self._m), e, n, t.reshape(-1), 6, r.reshape(-1), k),
+                      "Model.residuals")
+            return r
+        pk, ch = self._params_args(params, chart)
+        p = lib.trn_param_count(pk, self._m.collinear)
+        J = np.empty((n * k, p))
+        if n:
+            check(lib.trn_residuals_jacobian(ctypes.byref(self._m), e, pk, ch, n, t.reshape(-1), 6, r.reshape(-1),
+                                             J.reshape(-1)), "Model.residuals")
+        return r, J
+
+    def residuals_f32(self, triplets, kind: str = "tri-epi") -> np.ndarray:
+        """float32 residuals (n, k) of float32 triplets (for scoring many models)."""
+        e = _error(kind)
+        t = _triplets(triplets).astype(np.float32)
+        n = t.shape[0]
+        k = lib.trn_residual_count(ctypes.byref(self._m), e)
+        r = np.empty((n, k), dtype=np.float32)
+        if n:
+            check(lib.trn_residuals_f32(ctypes.byref(self._m), e, n, t.reshape(-1), 6, r.reshape(-1), k),
+                  "Model.residuals_f32")
+        return r
+
+    def normal_equations(self, triplets, kind: str = "tri-epi", params: str = "full", loss=None, chart=None):
+        """(cost, JtJ (p, p), Jtr (p,)) with cost = 1/2 sum rho(r^2), accumulated without storing J;
+        ``loss`` None, ('huber', scale) or ('cauchy', scale) in px (IRLS weights)."""
+        opts = _lib.NormalOptions()
+        lib.trn_normal_options_init(ctypes.byref(opts))
+        opts.error = _error(kind)
+        pk, ch = self._params_args(params, chart)
+        opts.params = pk
+        if ch is not None:
+            opts.chart[:] = ch[:]
+        if loss is not None:
+            try:
+                name, scale = loss
+                opts.loss = _LOSSES[name]
+                opts.loss_scale = float(scale)
+            except (KeyError, TypeError, ValueError):
+                raise Error(f"loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+        t = _triplets(triplets)
+        p = lib.trn_param_count(pk, self._m.collinear)
+        cost, JtJ, Jtr = ctypes.c_double(), np.empty((p, p)), np.empty(p)
+        check(lib.trn_normal_equations(ctypes.byref(self._m), ctypes.byref(opts), t.shape[0], t.reshape(-1), 6,
+                                       ctypes.byref(cost), JtJ.reshape(-1), Jtr), "Model.normal_equations")
+        return cost.value, JtJ, Jtr
 
     def __repr__(self) -> str:
         return f"Model(collinear={self.collinear}, chart={self.chart})"

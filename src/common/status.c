@@ -11,6 +11,7 @@ static const char *const status_names[TRN_STATUS_COUNT] = {
     "TRN_ERR_DEGENERATE: the inputs are degenerate for this call",
     "TRN_ERR_RANGE: a result is not representable as a finite double",
     "TRN_ERR_LAPACK: LAPACK reported a failure",
+    "TRN_ERR_UNSUPPORTED: not available in this build or on this machine",
 };
 
 const char *trn_status_string(int status)

@@ -291,6 +291,32 @@ static int is_chart_entry(int collinear, int j, int i, int k, const int *ch)
     return k == ch[j - 1];
 }
 
+int trn_param_map(int kind, int collinear, const int chart[3], int *full_index)
+{
+    if (!full_index || (collinear != 0 && collinear != 1))
+        return -1;
+    if (kind == TRN_PARAMS_FULL) {
+        for (int i = 0; i < 27; ++i)
+            full_index[i] = i;
+        return 27;
+    }
+    if (kind != TRN_PARAMS_MINIMAL || !chart_ok(chart))
+        return -1;
+    trn_model m;
+    memset(&m, 0, sizeof m);
+    m.collinear = collinear;
+    int n = 0;
+    for (int j = 1; j <= 3; ++j) {
+        int rows[3];
+        used_rows(&m, j, rows);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k)
+                if (!is_chart_entry(collinear, j, rows[r], k, chart))
+                    full_index[n++] = 9 * (j - 1) + 3 * r + k;
+    }
+    return n;
+}
+
 trn_status trn_model_to_params(const trn_model *model, int kind, const int chart[3], double *params)
 {
     if (!model || !params)

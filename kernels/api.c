@@ -1,0 +1,374 @@
+/* Public entry points of the residual kernels (trinocular/residual.h): argument checks,
+ * the structure-of-arrays blocks with padded tails, and the dispatch to the ISA table. */
+#include "kernel.h"
+#include "trinocular/residual.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Triplets per block: a multiple of every ISA's lanes (16 floats for AVX-512). */
+#define BLK 64
+#define BLK_J 16
+
+static int finite_n(const double *v, size_t n)
+{
+    for (size_t i = 0; i < n; ++i)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+static int finite_f(const float *v, size_t n)
+{
+    for (size_t i = 0; i < n; ++i)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+int trn_residual_count(const trn_model *model, int error)
+{
+    if (!model || (error != TRN_ERROR_TRI_EPI && error != TRN_ERROR_EPI))
+        return -1;
+    if (error == TRN_ERROR_EPI)
+        return 6;
+    return model->collinear ? 12 : 9;
+}
+
+/* Image (0..2) that residual t measures in (the order of res_order). */
+static int residual_image(int collinear, int t)
+{
+    static const int nc[9] = {0, 0, 1, 1, 2, 2, 0, 1, 2};
+    static const int co[12] = {0, 0, 1, 1, 2, 2, 0, 0, 1, 1, 2, 2};
+    return collinear ? co[t] : nc[t];
+}
+
+static trn_status make_args(const trn_model *model, int error, trn_kernel_args *a)
+{
+    const int k = trn_residual_count(model, error);
+    if (k < 0)
+        return model ? TRN_ERR_INVALID_ARGUMENT : TRN_ERR_NULL_POINTER;
+    if (!finite_n(&model->pi[0][0], 36))
+        return TRN_ERR_NONFINITE;
+    memset(a, 0, sizeof *a);
+    const trn_status st = trn_model_to_params(model, TRN_PARAMS_FULL, NULL, a->prm);
+    if (st != TRN_OK)
+        return st;
+    a->collinear = model->collinear;
+    a->nres = k;
+    return TRN_OK;
+}
+
+static trn_status check_rows(size_t n, const double *triplets, size_t stride)
+{
+    if (!triplets)
+        return TRN_ERR_NULL_POINTER;
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    for (size_t k = 0; k < n; ++k)
+        if (!finite_n(triplets + k * stride, 6))
+            return TRN_ERR_NONFINITE;
+    return TRN_OK;
+}
+
+/* Rows [k0, k0 + m) into a padded block (the last row repeated up to a multiple of `mult`);
+ * returns the padded count. */
+static size_t fill_block(const double *triplets, size_t stride, size_t k0, size_t m, size_t mult, double *soa,
+                         size_t ld)
+{
+    const size_t padded = (m + mult - 1) / mult * mult;
+    for (size_t k = 0; k < padded; ++k) {
+        const double *row = triplets + (k0 + (k < m ? k : m - 1)) * stride;
+        for (int c = 0; c < 6; ++c)
+            soa[c * ld + k] = row[c];
+    }
+    return padded;
+}
+
+static const trn_kernel_table *table_or_null(void)
+{
+    return trn_kernel_active();
+}
+
+trn_status trn_triplets_to_soa(size_t n, const double *triplets, size_t stride, double *soa, size_t ld)
+{
+    if (!triplets || !soa)
+        return TRN_ERR_NULL_POINTER;
+    if (stride < 6 || ld < n)
+        return TRN_ERR_BAD_STRIDE;
+    for (size_t k = 0; k < n; ++k)
+        for (int c = 0; c < 6; ++c)
+            soa[c * ld + k] = triplets[k * stride + c];
+    return TRN_OK;
+}
+
+trn_status trn_residuals(const trn_model *model, int error, size_t n, const double *triplets, size_t stride,
+                         double *r, size_t r_stride)
+{
+    if (!model || !triplets || !r)
+        return TRN_ERR_NULL_POINTER;
+    trn_kernel_args a;
+    trn_status st = make_args(model, error, &a);
+    if (st != TRN_OK)
+        return st;
+    if (r_stride < (size_t)a.nres)
+        return TRN_ERR_BAD_STRIDE;
+    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
+        return st;
+    const trn_kernel_table *t = table_or_null();
+    if (!t)
+        return TRN_ERR_UNSUPPORTED;
+    double soa[6 * BLK], rb[TRN_K_MAXRES * BLK];
+    for (size_t k0 = 0; k0 < n; k0 += BLK) {
+        const size_t m = n - k0 < BLK ? n - k0 : BLK;
+        const size_t padded = fill_block(triplets, stride, k0, m, (size_t)t->lanes, soa, BLK);
+        t->residuals(&a, padded, soa, BLK, rb);
+        for (size_t k = 0; k < m; ++k)
+            for (int q = 0; q < a.nres; ++q) {
+                const double v = rb[q * BLK + k];
+                if (!isfinite(v))
+                    return TRN_ERR_DEGENERATE;
+                r[(k0 + k) * r_stride + q] = v;
+            }
+    }
+    return TRN_OK;
+}
+
+trn_status trn_residuals_soa(const trn_model *model, int error, size_t n, const double *soa_in, size_t ld,
+                             double *r, size_t ldr)
+{
+    if (!model || !soa_in || !r)
+        return TRN_ERR_NULL_POINTER;
+    trn_kernel_args a;
+    trn_status st = make_args(model, error, &a);
+    if (st != TRN_OK)
+        return st;
+    if (ld < n || ldr < n)
+        return TRN_ERR_BAD_STRIDE;
+    for (int c = 0; c < 6; ++c)
+        if (!finite_n(soa_in + c * ld, n))
+            return TRN_ERR_NONFINITE;
+    const trn_kernel_table *t = table_or_null();
+    if (!t)
+        return TRN_ERR_UNSUPPORTED;
+    const size_t lanes = (size_t)t->lanes, body = n / lanes * lanes;
+    /* The whole vectors straight from the caller's arrays ... */
+    if (body) {
+        for (size_t k0 = 0; k0 < body; k0 += BLK) {
+            const size_t m = body - k0 < BLK ? body - k0 : BLK;
+            double rb[TRN_K_MAXRES * BLK];
+            double soa[6 * BLK];
+            for (int c = 0; c < 6; ++c)
+                memcpy(soa + c * BLK, soa_in + c * ld + k0, m * sizeof(double));
+            t->residuals(&a, m, soa, BLK, rb);
+            for (int q = 0; q < a.nres; ++q)
+                for (size_t k = 0; k < m; ++k) {
+                    if (!isfinite(rb[q * BLK + k]))
+                        return TRN_ERR_DEGENERATE;
+                    r[q * ldr + k0 + k] = rb[q * BLK + k];
+                }
+        }
+    }
+    /* ... and the tail through a padded copy, never reading past the arrays. */
+    if (body < n) {
+        double soa[6 * BLK], rb[TRN_K_MAXRES * BLK];
+        const size_t m = n - body;
+        for (int c = 0; c < 6; ++c)
+            for (size_t k = 0; k < lanes; ++k)
+                soa[c * BLK + k] = soa_in[c * ld + body + (k < m ? k : m - 1)];
+        t->residuals(&a, lanes, soa, BLK, rb);
+        for (int q = 0; q < a.nres; ++q)
+            for (size_t k = 0; k < m; ++k) {
+                if (!isfinite(rb[q * BLK + k]))
+                    return TRN_ERR_DEGENERATE;
+                r[q * ldr + body + k] = rb[q * BLK + k];
+            }
+    }
+    return TRN_OK;
+}
+
+trn_status trn_residuals_jacobian(const trn_model *model, int error, int params, const int chart[3], size_t n,
+                                  const double *triplets, size_t stride, double *r, double *J)
+{
+    if (!model || !triplets || !r || !J)
+        return TRN_ERR_NULL_POINTER;
+    trn_kernel_args a;
+    trn_status st = make_args(model, error, &a);
+    if (st != TRN_OK)
+        return st;
+    int map[TRN_K_NPARAM];
+    const int p = trn_param_map(params, model->collinear, chart, map);
+    if (p < 0)
+        return params == TRN_PARAMS_MINIMAL && !chart ? TRN_ERR_NULL_POINTER : TRN_ERR_INVALID_ARGUMENT;
+    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
+        return st;
+    const trn_kernel_table *t = table_or_null();
+    if (!t)
+        return TRN_ERR_UNSUPPORTED;
+    double soa[6 * BLK_J], rb[TRN_K_MAXRES * BLK_J], Jb[TRN_K_MAXRES * TRN_K_NPARAM * BLK_J];
+    const size_t k = (size_t)a.nres;
+    for (size_t k0 = 0; k0 < n; k0 += BLK_J) {
+        const size_t m = n - k0 < BLK_J ? n - k0 : BLK_J;
+        const size_t padded = fill_block(triplets, stride, k0, m, (size_t)t->lanes, soa, BLK_J);
+        t->jacobian(&a, padded, soa, BLK_J, rb, Jb);
+        for (size_t l = 0; l < m; ++l)
+            for (size_t q = 0; q < k; ++q) {
+                const size_t row = (k0 + l) * k + q;
+                const double v = rb[q * BLK_J + l];
+                if (!isfinite(v))
+                    return TRN_ERR_DEGENERATE;
+                r[row] = v;
+                for (int c = 0; c < p; ++c) {
+                    const double d = Jb[(q * TRN_K_NPARAM + (size_t)map[c]) * BLK_J + l];
+                    if (!isfinite(d))
+                        return TRN_ERR_DEGENERATE;
+                    J[row * (size_t)p + (size_t)c] = d;
+                }
+            }
+    }
+    return TRN_OK;
+}
+
+void trn_normal_options_init(trn_normal_options *o)
+{
+    if (!o)
+        return;
+    o->error = TRN_ERROR_TRI_EPI;
+    o->params = TRN_PARAMS_FULL;
+    o->chart[0] = o->chart[1] = o->chart[2] = 2;
+    o->loss = TRN_LOSS_NONE;
+    o->loss_scale = 1.0;
+}
+
+trn_status trn_normal_equations(const trn_model *model, const trn_normal_options *options, size_t n,
+                                const double *triplets, size_t stride, double *cost, double *JtJ, double *Jtr)
+{
+    if (!model || !triplets || !cost || !JtJ || !Jtr)
+        return TRN_ERR_NULL_POINTER;
+    trn_normal_options defaults;
+    trn_normal_options_init(&defaults);
+    const trn_normal_options *o = options ? options : &defaults;
+    trn_kernel_args a;
+    trn_status st = make_args(model, o->error, &a);
+    if (st != TRN_OK)
+        return st;
+    if (o->loss < TRN_LOSS_NONE || o->loss > TRN_LOSS_CAUCHY ||
+        (o->loss != TRN_LOSS_NONE && !(o->loss_scale > 0.0 && isfinite(o->loss_scale))))
+        return TRN_ERR_INVALID_ARGUMENT;
+    int map[TRN_K_NPARAM];
+    const int p = trn_param_map(o->params, model->collinear, o->chart, map);
+    if (p < 0)
+        return TRN_ERR_INVALID_ARGUMENT;
+    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
+        return st;
+    const trn_kernel_table *t = table_or_null();
+    if (!t)
+        return TRN_ERR_UNSUPPORTED;
+    a.loss = o->loss;
+    a.loss_scale = o->loss_scale;
+    const size_t lanes = (size_t)t->lanes;
+    double acc[TRN_K_NACC * 8], soa[6 * BLK], mask[BLK];
+    memset(acc, 0, sizeof acc);
+    for (size_t k0 = 0; k0 < n; k0 += BLK) {
+        const size_t m = n - k0 < BLK ? n - k0 : BLK;
+        const size_t padded = fill_block(triplets, stride, k0, m, lanes, soa, BLK);
+        for (size_t k = 0; k < padded; ++k)
+            mask[k] = k < m ? 1.0 : 0.0;
+        t->normal(&a, padded, soa, BLK, mask, acc);
+    }
+    double sum[TRN_K_NACC];
+    for (int e = 0; e < TRN_K_NACC; ++e) {
+        double s = 0.0;
+        for (size_t l = 0; l < lanes; ++l)
+            s += acc[(size_t)e * lanes + l];
+        sum[e] = s;
+    }
+    if (!finite_n(sum, TRN_K_NACC))
+        return TRN_ERR_DEGENERATE;
+    for (int i = 0; i < p; ++i) {
+        Jtr[i] = sum[TRN_K_NPACK + map[i]];
+        for (int j = i; j < p; ++j) {
+            const int a0 = map[i] < map[j] ? map[i] : map[j], b0 = map[i] < map[j] ? map[j] : map[i];
+            const double v = sum[a0 * (2 * TRN_K_NPARAM - a0 - 1) / 2 + b0];
+            JtJ[i * p + j] = JtJ[j * p + i] = v;
+        }
+    }
+    *cost = sum[TRN_K_NPACK + TRN_K_NPARAM];
+    return TRN_OK;
+}
+
+trn_status trn_residuals_f32(const trn_model *model, int error, size_t n, const float *triplets, size_t stride,
+                             float *r, size_t r_stride)
+{
+    if (!model || !triplets || !r)
+        return TRN_ERR_NULL_POINTER;
+    trn_kernel_args a;
+    trn_status st = make_args(model, error, &a);
+    if (st != TRN_OK)
+        return st;
+    if (stride < 6 || r_stride < (size_t)a.nres)
+        return TRN_ERR_BAD_STRIDE;
+    for (size_t k = 0; k < n; ++k)
+        if (!finite_f(triplets + k * stride, 6))
+            return TRN_ERR_NONFINITE;
+    const trn_kernel_table *t = table_or_null();
+    if (!t)
+        return TRN_ERR_UNSUPPORTED;
+    /* per-image similarity: centroid and RMS distance (double) */
+    double cx[3] = {0, 0, 0}, cy[3] = {0, 0, 0}, sc[3] = {1, 1, 1};
+    if (n) {
+        for (size_t k = 0; k < n; ++k)
+            for (int j = 0; j < 3; ++j) {
+                cx[j] += triplets[k * stride + 2 * j];
+                cy[j] += triplets[k * stride + 2 * j + 1];
+            }
+        for (int j = 0; j < 3; ++j) {
+            cx[j] /= (double)n;
+            cy[j] /= (double)n;
+            double s2 = 0.0;
+            for (size_t k = 0; k < n; ++k) {
+                const double dx = triplets[k * stride + 2 * j] - cx[j], dy = triplets[k * stride + 2 * j + 1] - cy[j];
+                s2 += dx * dx + dy * dy;
+            }
+            sc[j] = s2 > 0.0 ? sqrt(s2 / (double)n) : 1.0;
+        }
+    }
+    /* rows follow: rho . u = rho' . u' with u' = ((x - cx) / s, (y - cy) / s, 1) */
+    double prm[TRN_K_NPARAM];
+    for (int q = 0; q < TRN_K_ROWS; ++q) {
+        const int j = q / 3;
+        const double *rho = a.prm + 3 * q;
+        prm[3 * q] = sc[j] * rho[0];
+        prm[3 * q + 1] = sc[j] * rho[1];
+        prm[3 * q + 2] = cx[j] * rho[0] + cy[j] * rho[1] + rho[2];
+    }
+    for (int j = 0; j < 3; ++j) { /* each camera block to unit max: no distance changes */
+        double mx = 0.0;
+        for (int i = 0; i < 9; ++i)
+            mx = fmax(mx, fabs(prm[9 * j + i]));
+        for (int i = 0; i < 9; ++i)
+            a.prmf[9 * j + i] = (float)(mx > 0.0 ? prm[9 * j + i] / mx : prm[9 * j + i]);
+    }
+    float soa[6 * BLK], rb[TRN_K_MAXRES * BLK];
+    const size_t flanes = (size_t)t->flanes;
+    for (size_t k0 = 0; k0 < n; k0 += BLK) {
+        const size_t m = n - k0 < BLK ? n - k0 : BLK;
+        const size_t padded = (m + flanes - 1) / flanes * flanes;
+        for (size_t k = 0; k < padded; ++k) {
+            const float *row = triplets + (k0 + (k < m ? k : m - 1)) * stride;
+            for (int j = 0; j < 3; ++j) {
+                soa[(2 * j) * BLK + k] = (float)((row[2 * j] - cx[j]) / sc[j]);
+                soa[(2 * j + 1) * BLK + k] = (float)((row[2 * j + 1] - cy[j]) / sc[j]);
+            }
+        }
+        t->residuals_f32(&a, padded, soa, BLK, rb);
+        for (size_t k = 0; k < m; ++k)
+            for (int q = 0; q < a.nres; ++q) {
+                const float v = (float)(rb[q * BLK + k] * sc[residual_image(a.collinear, q)]);
+                if (!isfinite(v))
+                    return TRN_ERR_DEGENERATE;
+                r[(k0 + k) * r_stride + q] = v;
+            }
+    }
+    return TRN_OK;
+}

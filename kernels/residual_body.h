@@ -1,0 +1,478 @@
+/* The residual kernels, written once over the vocabulary of a simd_<isa>.h header and
+ * compiled once per ISA (SLEEF's way). The including file defines KSUFFIX (the ISA
+ * name) and includes its vocabulary first.
+ *
+ * Every residual is one constraint polynomial C of the nine dot products
+ * y_q = rho_q . u_j (rho_q the 9 rows of kernel.h, u_j = (x_j, y_j, 1)), linear in the
+ * rows of the image i it measures in: C = ca y_ma + cb y_mb, where ma, mb are two rows
+ * of camera i and ca, cb products of the other images' dot products. Its line in image
+ * i is l = ca rho_ma + cb rho_mb and the signed distance r = C / hypot(l_1, l_2).
+ *
+ * Jacobian (derived in docs/kernels.md): with h = hypot(l_1, l_2), g = (l_1, l_2) / h and
+ * the foot point u~_i = u_i - r (g_1, g_2, 0) of u_i on the line, every derivative is
+ * (1/h) times the derivative of C evaluated with u_i replaced by u~_i:
+ *   d r / d rho_ma = (ca / h) u~_i,  d r / d rho_mb = (cb / h) u~_i,
+ *   d r / d rho_q  = (1/h) (y~_ma d ca / d y_q + y~_mb d cb / d y_q) u_j   (q in camera j != i),
+ * with y~_m = rho_m . u~_i. So each residual touches 4 rows (epipolar) or 6 rows
+ * (trinocular) of the 9, i.e. 12 or 18 of the 27 parameters. */
+
+#include "kernel.h"
+
+#include <math.h>
+#include <string.h>
+
+#define KCAT2(a, b) a##_##b
+#define KCAT(a, b) KCAT2(a, b)
+#define KF(name) KCAT(name, KSUFFIX)
+
+/* One residual's sparse gradient: its rows (ascending), their coefficients s_k (before the
+ * 1/h factor) and the image point each row is multiplied by (0..2: u_1..u_3; 3: the foot
+ * point u~_i). */
+typedef struct KF(grad) {
+    int nrows;
+    int row[6];
+    int pt[6];
+    V s[6];
+} KF(grad);
+
+typedef struct KF(pt) {
+    V x[4], y[4]; /* u_1, u_2, u_3 and the foot point */
+} KF(pt);
+
+/* Shared part of one residual: r, 1/h, and (for gradients) the foot point and y~_ma, y~_mb. */
+static inline V KF(res2)(const V *p, V xi, V yi, int ma, int mb, V ca, V cb, V yma, V ymb, V *ih, V *fx, V *fy,
+                         V *yta, V *ytb, int want_grad)
+{
+    const V l0 = V_FMA(ca, p[3 * ma], V_MUL(cb, p[3 * mb]));
+    const V l1 = V_FMA(ca, p[3 * ma + 1], V_MUL(cb, p[3 * mb + 1]));
+    const V h = V_SQRT(V_FMA(l0, l0, V_MUL(l1, l1)));
+    const V inv = V_DIV(V_SET1(1.0), h);
+    const V r = V_MUL(V_FMA(ca, yma, V_MUL(cb, ymb)), inv);
+    *ih = inv;
+    if (want_grad) {
+        const V rg0 = V_MUL(r, V_MUL(l0, inv)), rg1 = V_MUL(r, V_MUL(l1, inv));
+        *fx = V_SUB(xi, rg0);
+        *fy = V_SUB(yi, rg1);
+        *yta = V_SUB(yma, V_FMA(rg0, p[3 * ma], V_MUL(rg1, p[3 * ma + 1])));
+        *ytb = V_SUB(ymb, V_FMA(rg0, p[3 * mb], V_MUL(rg1, p[3 * mb + 1])));
+    }
+    return r;
+}
+
+static inline V KF(neg)(V a)
+{
+    return V_SUB(V_SET1(0.0), a);
+}
+
+#define GSET(k, q, point, value) (g->row[k] = (q), g->pt[k] = (point), g->s[k] = (value))
+
+/* Evaluate residual t (0..nres-1, the order of model.h) at one vector of triplets.
+ * y: the nine dot products; u: the points; g (may be NULL): the gradient; foot: out. */
+static inline V KF(residual)(const V *p, int collinear, int t, const V *y, KF(pt) *u, KF(grad) *g)
+{
+    const int want = g != NULL;
+    V ih, fx = V_SET1(0.0), fy = V_SET1(0.0), ya = V_SET1(0.0), yb = V_SET1(0.0), r;
+    V ca, cb;
+#define RES(i, ma, mb) (r = KF(res2)(p, u->x[i], u->y[i], ma, mb, ca, cb, y[ma], y[mb], &ih, &fx, &fy, &ya, &yb, want))
+    if (!collinear) {
+        switch (t) {
+        case 0: /* Epi12: C = y32 y41 - y42 y31 */
+            ca = y[4], cb = KF(neg)(y[5]);
+            RES(0, 2, 1);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 1, 3, cb); GSET(1, 2, 3, ca); GSET(2, 4, 1, ya); GSET(3, 5, 1, KF(neg)(yb));
+            }
+            break;
+        case 1: /* Epi13: C = y23 y41 - y43 y21 */
+            ca = y[7], cb = KF(neg)(y[8]);
+            RES(0, 2, 0);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 0, 3, cb); GSET(1, 2, 3, ca); GSET(2, 7, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
+            }
+            break;
+        case 2: /* Epi23: C = y13 y42 - y43 y12 */
+            ca = y[6], cb = KF(neg)(y[8]);
+            RES(1, 5, 3);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 3, 3, cb); GSET(1, 5, 3, ca); GSET(2, 6, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
+            }
+            break;
+        case 3: /* Epi21: C = y41 y32 - y31 y42 */
+            ca = y[2], cb = KF(neg)(y[1]);
+            RES(1, 4, 5);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 1, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 4, 3, ca); GSET(3, 5, 3, cb);
+            }
+            break;
+        case 4: /* Epi31: C = y41 y23 - y21 y43 */
+            ca = y[2], cb = KF(neg)(y[0]);
+            RES(2, 7, 8);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 0, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 7, 3, ca); GSET(3, 8, 3, cb);
+            }
+            break;
+        case 5: /* Epi32: C = y42 y13 - y12 y43 */
+            ca = y[5], cb = KF(neg)(y[3]);
+            RES(2, 6, 8);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 3, 1, KF(neg)(yb)); GSET(1, 5, 1, ya); GSET(2, 6, 3, ca); GSET(3, 8, 3, cb);
+            }
+            break;
+        case 6: /* Tr1: C = y21 y32 y13 - y31 y12 y23 (Eq. 7), measured in image 1 */
+            ca = V_MUL(y[4], y[6]), cb = KF(neg)(V_MUL(y[3], y[7]));
+            RES(0, 0, 1);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 3, ca); GSET(1, 1, 3, cb);
+                GSET(2, 3, 1, KF(neg)(V_MUL(yb, y[7]))); GSET(3, 4, 1, V_MUL(ya, y[6]));
+                GSET(4, 6, 2, V_MUL(ya, y[4])); GSET(5, 7, 2, KF(neg)(V_MUL(yb, y[3])));
+            }
+            break;
+        case 7: /* Tr2, in image 2 */
+            ca = V_MUL(y[0], y[6]), cb = KF(neg)(V_MUL(y[1], y[7]));
+            RES(1, 4, 3);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 0, V_MUL(ya, y[6])); GSET(1, 1, 0, KF(neg)(V_MUL(yb, y[7])));
+                GSET(2, 3, 3, cb); GSET(3, 4, 3, ca);
+                GSET(4, 6, 2, V_MUL(ya, y[0])); GSET(5, 7, 2, KF(neg)(V_MUL(yb, y[1])));
+            }
+            break;
+        default: /* 8: Tr3, in image 3 */
+            ca = V_MUL(y[0], y[4]), cb = KF(neg)(V_MUL(y[1], y[3]));
+            RES(2, 6, 7);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 0, V_MUL(ya, y[4])); GSET(1, 1, 0, KF(neg)(V_MUL(yb, y[3])));
+                GSET(2, 3, 1, KF(neg)(V_MUL(yb, y[1]))); GSET(3, 4, 1, V_MUL(ya, y[0]));
+                GSET(4, 6, 3, ca); GSET(5, 7, 3, cb);
+            }
+            break;
+        }
+    } else {
+        /* collinear rows: 6 omega3, 7 pi33, 8 pi43; y[6] = omega3 . u3 */
+        switch (t) {
+        case 0: /* Epi12 */
+            ca = y[4], cb = KF(neg)(y[5]);
+            RES(0, 2, 1);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 1, 3, cb); GSET(1, 2, 3, ca); GSET(2, 4, 1, ya); GSET(3, 5, 1, KF(neg)(yb));
+            }
+            break;
+        case 1: /* Epi13: C = y33 y41 - y43 y31 */
+            ca = y[7], cb = KF(neg)(y[8]);
+            RES(0, 2, 1);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 1, 3, cb); GSET(1, 2, 3, ca); GSET(2, 7, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
+            }
+            break;
+        case 2: /* Epi23: C = y33 y42 - y43 y32 */
+            ca = y[7], cb = KF(neg)(y[8]);
+            RES(1, 5, 4);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 4, 3, cb); GSET(1, 5, 3, ca); GSET(2, 7, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
+            }
+            break;
+        case 3: /* Epi21 */
+            ca = y[2], cb = KF(neg)(y[1]);
+            RES(1, 4, 5);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 1, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 4, 3, ca); GSET(3, 5, 3, cb);
+            }
+            break;
+        case 4: /* Epi31: C = y41 y33 - y31 y43 */
+            ca = y[2], cb = KF(neg)(y[1]);
+            RES(2, 7, 8);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 1, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 7, 3, ca); GSET(3, 8, 3, cb);
+            }
+            break;
+        case 5: /* Epi32: C = y42 y33 - y32 y43 */
+            ca = y[5], cb = KF(neg)(y[4]);
+            RES(2, 7, 8);
+            if (want) {
+                g->nrows = 4;
+                GSET(0, 4, 1, KF(neg)(yb)); GSET(1, 5, 1, ya); GSET(2, 7, 3, ca); GSET(3, 8, 3, cb);
+            }
+            break;
+        case 6: /* Tr1A: C_A = y31 y32 yw + y33 (y31 y12 - y21 y32) (Eq. 13), image 1 */
+            ca = V_FMA(y[4], y[6], V_MUL(y[7], y[3])), cb = KF(neg)(V_MUL(y[7], y[4]));
+            RES(0, 1, 0);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 3, cb); GSET(1, 1, 3, ca);
+                GSET(2, 3, 1, V_MUL(ya, y[7])); GSET(3, 4, 1, V_SUB(V_MUL(ya, y[6]), V_MUL(yb, y[7])));
+                GSET(4, 6, 2, V_MUL(ya, y[4])); GSET(5, 7, 2, V_SUB(V_MUL(ya, y[3]), V_MUL(yb, y[4])));
+            }
+            break;
+        case 7: /* Tr1B: C_B = y41 y42 yw + y43 (y41 y12 - y21 y42), image 1 */
+            ca = V_FMA(y[5], y[6], V_MUL(y[8], y[3])), cb = KF(neg)(V_MUL(y[8], y[5]));
+            RES(0, 2, 0);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 3, cb); GSET(1, 2, 3, ca);
+                GSET(2, 3, 1, V_MUL(ya, y[8])); GSET(3, 5, 1, V_SUB(V_MUL(ya, y[6]), V_MUL(yb, y[8])));
+                GSET(4, 6, 2, V_MUL(ya, y[5])); GSET(5, 8, 2, V_SUB(V_MUL(ya, y[3]), V_MUL(yb, y[5])));
+            }
+            break;
+        case 8: /* Tr2A, image 2 */
+            ca = V_SUB(V_MUL(y[1], y[6]), V_MUL(y[7], y[0])), cb = V_MUL(y[7], y[1]);
+            RES(1, 4, 3);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 0, KF(neg)(V_MUL(ya, y[7]))); GSET(1, 1, 0, V_FMA(ya, y[6], V_MUL(yb, y[7])));
+                GSET(2, 3, 3, cb); GSET(3, 4, 3, ca);
+                GSET(4, 6, 2, V_MUL(ya, y[1])); GSET(5, 7, 2, V_SUB(V_MUL(yb, y[1]), V_MUL(ya, y[0])));
+            }
+            break;
+        case 9: /* Tr2B, image 2 */
+            ca = V_SUB(V_MUL(y[2], y[6]), V_MUL(y[8], y[0])), cb = V_MUL(y[8], y[2]);
+            RES(1, 5, 3);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 0, KF(neg)(V_MUL(ya, y[8]))); GSET(1, 2, 0, V_FMA(ya, y[6], V_MUL(yb, y[8])));
+                GSET(2, 3, 3, cb); GSET(3, 5, 3, ca);
+                GSET(4, 6, 2, V_MUL(ya, y[2])); GSET(5, 8, 2, V_SUB(V_MUL(yb, y[2]), V_MUL(ya, y[0])));
+            }
+            break;
+        case 10: /* Tr3A, image 3 */
+            ca = V_MUL(y[1], y[4]), cb = V_SUB(V_MUL(y[1], y[3]), V_MUL(y[0], y[4]));
+            RES(2, 6, 7);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 0, KF(neg)(V_MUL(yb, y[4]))); GSET(1, 1, 0, V_FMA(ya, y[4], V_MUL(yb, y[3])));
+                GSET(2, 3, 1, V_MUL(yb, y[1])); GSET(3, 4, 1, V_SUB(V_MUL(ya, y[1]), V_MUL(yb, y[0])));
+                GSET(4, 6, 3, ca); GSET(5, 7, 3, cb);
+            }
+            break;
+        default: /* 11: Tr3B, image 3 */
+            ca = V_MUL(y[2], y[5]), cb = V_SUB(V_MUL(y[2], y[3]), V_MUL(y[0], y[5]));
+            RES(2, 6, 8);
+            if (want) {
+                g->nrows = 6;
+                GSET(0, 0, 0, KF(neg)(V_MUL(yb, y[5]))); GSET(1, 2, 0, V_FMA(ya, y[5], V_MUL(yb, y[3])));
+                GSET(2, 3, 1, V_MUL(yb, y[2])); GSET(3, 5, 1, V_SUB(V_MUL(ya, y[2]), V_MUL(yb, y[0])));
+                GSET(4, 6, 3, ca); GSET(5, 8, 3, cb);
+            }
+            break;
+        }
+    }
+#undef RES
+    if (want) {
+        u->x[3] = fx;
+        u->y[3] = fy;
+        for (int k = 0; k < g->nrows; ++k)
+            g->s[k] = V_MUL(g->s[k], ih);
+    }
+    return r;
+}
+#undef GSET
+
+/* Broadcast parameters, points and the nine dot products of one vector of triplets. */
+static inline void KF(load)(const trn_kernel_args *a, const double *soa, size_t ld, size_t k, V *p, KF(pt) *u, V *y)
+{
+    for (int i = 0; i < 3; ++i) {
+        u->x[i] = V_LOAD(soa + (2 * i) * ld + k);
+        u->y[i] = V_LOAD(soa + (2 * i + 1) * ld + k);
+    }
+    for (int q = 0; q < TRN_K_ROWS; ++q) {
+        const int j = q / 3; /* camera of row q */
+        y[q] = V_FMA(p[3 * q], u->x[j], V_FMA(p[3 * q + 1], u->y[j], p[3 * q + 2]));
+    }
+    (void)a;
+}
+
+static inline void KF(broadcast)(const trn_kernel_args *a, V *p)
+{
+    for (int i = 0; i < TRN_K_NPARAM; ++i)
+        p[i] = V_SET1(a->prm[i]);
+}
+
+static void KF(residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS];
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        for (int t = 0; t < a->nres; ++t)
+            V_STORE(r + (size_t)t * ld + k, KF(residual)(p, a->collinear, t, y, &u, NULL));
+    }
+}
+
+/* The gradient entries of one residual: entry 3k + c is s_k times coordinate c of its point. */
+static inline void KF(expand)(const KF(grad) *g, const KF(pt) *u, V *e)
+{
+    for (int k = 0; k < g->nrows; ++k) {
+        const int pt = g->pt[k];
+        e[3 * k] = V_MUL(g->s[k], u->x[pt]);
+        e[3 * k + 1] = V_MUL(g->s[k], u->y[pt]);
+        e[3 * k + 2] = g->s[k];
+    }
+}
+
+static void KF(jacobian)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *J)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], e[18];
+    const V zero = V_SET1(0.0);
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(grad) g;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        for (int t = 0; t < a->nres; ++t) {
+            V_STORE(r + (size_t)t * ld + k, KF(residual)(p, a->collinear, t, y, &u, &g));
+            double *Jt = J + (size_t)t * TRN_K_NPARAM * ld + k;
+            for (int c = 0; c < TRN_K_NPARAM; ++c)
+                V_STORE(Jt + (size_t)c * ld, zero);
+            KF(expand)(&g, &u, e);
+            for (int m = 0; m < g.nrows; ++m)
+                for (int c = 0; c < 3; ++c)
+                    V_STORE(Jt + (size_t)(3 * g.row[m] + c) * ld, e[3 * m + c]);
+        }
+    }
+}
+
+/* Offset of (a, b), a <= b, in the packed upper triangle. */
+static inline int KF(pack)(int a, int b)
+{
+    return a * (2 * TRN_K_NPARAM - a - 1) / 2 + b;
+}
+
+static void KF(normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
+                       double *acc)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], e[18], we[18];
+    int idx[18];
+    const V one = V_SET1(1.0), half = V_SET1(0.5), delta = V_SET1(a->loss_scale);
+    const V d2 = V_SET1(a->loss_scale * a->loss_scale), zero = V_SET1(0.0);
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(grad) g;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        const V m = V_LOAD(mask + k);
+        for (int t = 0; t < a->nres; ++t) {
+            const V r = KF(residual)(p, a->collinear, t, y, &u, &g);
+            const V s = V_MUL(r, r);
+            V w, rho;
+            if (a->loss == TRN_K_LOSS_HUBER) {
+                /* rho(s) = s - max(|r| - delta, 0)^2; rho'(s) = min(1, delta / |r|) */
+                const V ar = V_ABS(r), ex = V_MAX(V_SUB(ar, delta), zero);
+                rho = V_SUB(s, V_MUL(ex, ex));
+                w = V_MIN(one, V_DIV(delta, ar));
+            } else if (a->loss == TRN_K_LOSS_CAUCHY) {
+                /* rho(s) = delta^2 log(1 + s / delta^2), rho'(s) = 1 / (1 + s / delta^2) */
+                const V q = V_FMA(s, V_DIV(one, d2), one);
+                double qs[VL], ls[VL];
+                V_STORE(qs, q);
+                for (int l = 0; l < VL; ++l)
+                    ls[l] = log(qs[l]);
+                rho = V_MUL(d2, V_LOAD(ls));
+                w = V_DIV(one, q);
+            } else {
+                rho = s;
+                w = one;
+            }
+            w = V_MUL(w, m);
+            double *c = acc + (size_t)(TRN_K_NPACK + TRN_K_NPARAM) * VL;
+            V_STORE(c, V_FMA(V_MUL(half, m), rho, V_LOAD(c)));
+            KF(expand)(&g, &u, e);
+            const int ne = 3 * g.nrows;
+            for (int i = 0; i < g.nrows; ++i)
+                for (int cc = 0; cc < 3; ++cc)
+                    idx[3 * i + cc] = 3 * g.row[i] + cc;
+            const V wr = V_MUL(w, r);
+            for (int i = 0; i < ne; ++i) {
+                we[i] = V_MUL(w, e[i]);
+                double *b = acc + (size_t)(TRN_K_NPACK + idx[i]) * VL;
+                V_STORE(b, V_FMA(wr, e[i], V_LOAD(b)));
+            }
+            for (int i = 0; i < ne; ++i) {
+                const int base = KF(pack)(idx[i], 0);
+                for (int j = i; j < ne; ++j) {
+                    double *q = acc + (size_t)(base + idx[j]) * VL;
+                    V_STORE(q, V_FMA(we[i], e[j], V_LOAD(q)));
+                }
+            }
+        }
+    }
+}
+
+/* ---------------------------------------------------------------- float32 residuals */
+
+static inline W KF(fres2)(const W *p, W xi, W yi, int ma, int mb, W ca, W cb, W yma, W ymb)
+{
+    const W l0 = W_FMA(ca, p[3 * ma], W_MUL(cb, p[3 * mb]));
+    const W l1 = W_FMA(ca, p[3 * ma + 1], W_MUL(cb, p[3 * mb + 1]));
+    const W h = W_SQRT(W_FMA(l0, l0, W_MUL(l1, l1)));
+    (void)xi, (void)yi;
+    return W_DIV(W_FMA(ca, yma, W_MUL(cb, ymb)), h);
+}
+
+static void KF(residuals_f32)(const trn_kernel_args *a, size_t n, const float *soa, size_t ld, float *r)
+{
+    W p[TRN_K_NPARAM], y[TRN_K_ROWS], x[3], yy[3];
+    const W zero = W_SET1(0.0f);
+    for (int i = 0; i < TRN_K_NPARAM; ++i)
+        p[i] = W_SET1(a->prmf[i]);
+    for (size_t k = 0; k < n; k += WL) {
+        for (int i = 0; i < 3; ++i) {
+            x[i] = W_LOAD(soa + (2 * i) * ld + k);
+            yy[i] = W_LOAD(soa + (2 * i + 1) * ld + k);
+        }
+        for (int q = 0; q < TRN_K_ROWS; ++q)
+            y[q] = W_FMA(p[3 * q], x[q / 3], W_FMA(p[3 * q + 1], yy[q / 3], p[3 * q + 2]));
+        W res[TRN_K_MAXRES];
+#define FR(t, i, ma, mb, CA, CB) res[t] = KF(fres2)(p, x[i], yy[i], ma, mb, CA, CB, y[ma], y[mb])
+        if (!a->collinear) {
+            FR(0, 0, 2, 1, y[4], W_SUB(zero, y[5]));
+            FR(1, 0, 2, 0, y[7], W_SUB(zero, y[8]));
+            FR(2, 1, 5, 3, y[6], W_SUB(zero, y[8]));
+            FR(3, 1, 4, 5, y[2], W_SUB(zero, y[1]));
+            FR(4, 2, 7, 8, y[2], W_SUB(zero, y[0]));
+            FR(5, 2, 6, 8, y[5], W_SUB(zero, y[3]));
+            if (a->nres > 6) {
+                FR(6, 0, 0, 1, W_MUL(y[4], y[6]), W_SUB(zero, W_MUL(y[3], y[7])));
+                FR(7, 1, 4, 3, W_MUL(y[0], y[6]), W_SUB(zero, W_MUL(y[1], y[7])));
+                FR(8, 2, 6, 7, W_MUL(y[0], y[4]), W_SUB(zero, W_MUL(y[1], y[3])));
+            }
+        } else {
+            FR(0, 0, 2, 1, y[4], W_SUB(zero, y[5]));
+            FR(1, 0, 2, 1, y[7], W_SUB(zero, y[8]));
+            FR(2, 1, 5, 4, y[7], W_SUB(zero, y[8]));
+            FR(3, 1, 4, 5, y[2], W_SUB(zero, y[1]));
+            FR(4, 2, 7, 8, y[2], W_SUB(zero, y[1]));
+            FR(5, 2, 7, 8, y[5], W_SUB(zero, y[4]));
+            if (a->nres > 6) {
+                FR(6, 0, 1, 0, W_FMA(y[4], y[6], W_MUL(y[7], y[3])), W_SUB(zero, W_MUL(y[7], y[4])));
+                FR(7, 0, 2, 0, W_FMA(y[5], y[6], W_MUL(y[8], y[3])), W_SUB(zero, W_MUL(y[8], y[5])));
+                FR(8, 1, 4, 3, W_SUB(W_MUL(y[1], y[6]), W_MUL(y[7], y[0])), W_MUL(y[7], y[1]));
+                FR(9, 1, 5, 3, W_SUB(W_MUL(y[2], y[6]), W_MUL(y[8], y[0])), W_MUL(y[8], y[2]));
+                FR(10, 2, 6, 7, W_MUL(y[1], y[4]), W_SUB(W_MUL(y[1], y[3]), W_MUL(y[0], y[4])));
+                FR(11, 2, 6, 8, W_MUL(y[2], y[5]), W_SUB(W_MUL(y[2], y[3]), W_MUL(y[0], y[5])));
+            }
+        }
+#undef FR
+        for (int t = 0; t < a->nres; ++t)
+            W_STORE(r + (size_t)t * ld + k, res[t]);
+    }
+}
+
+#define KSTR2(x) #x
+#define KSTR(x) KSTR2(x)
+
+const trn_kernel_table KCAT(trn_kernels, KSUFFIX) = {
+    KSTR(KSUFFIX), VL, WL, KF(residuals), KF(jacobian), KF(normal), KF(residuals_f32),
+};

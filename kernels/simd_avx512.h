@@ -1,0 +1,34 @@
+/* Vocabulary for AVX-512F: 8 doubles, 16 floats. */
+#ifndef TRN_SIMD_AVX512_H
+#define TRN_SIMD_AVX512_H
+
+#include <immintrin.h>
+
+typedef __m512d V;
+#define VL 8
+static inline V V_SET1(double x) { return _mm512_set1_pd(x); }
+static inline V V_LOAD(const double *p) { return _mm512_loadu_pd(p); }
+static inline void V_STORE(double *p, V v) { _mm512_storeu_pd(p, v); }
+static inline V V_ADD(V a, V b) { return _mm512_add_pd(a, b); }
+static inline V V_SUB(V a, V b) { return _mm512_sub_pd(a, b); }
+static inline V V_MUL(V a, V b) { return _mm512_mul_pd(a, b); }
+static inline V V_DIV(V a, V b) { return _mm512_div_pd(a, b); }
+static inline V V_SQRT(V a) { return _mm512_sqrt_pd(a); }
+static inline V V_FMA(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
+static inline V V_ABS(V a) { return _mm512_abs_pd(a); }
+static inline V V_MAX(V a, V b) { return _mm512_max_pd(a, b); }
+static inline V V_MIN(V a, V b) { return _mm512_min_pd(a, b); }
+
+typedef __m512 W;
+#define WL 16
+static inline W W_SET1(float x) { return _mm512_set1_ps(x); }
+static inline W W_LOAD(const float *p) { return _mm512_loadu_ps(p); }
+static inline void W_STORE(float *p, W v) { _mm512_storeu_ps(p, v); }
+static inline W W_ADD(W a, W b) { return _mm512_add_ps(a, b); }
+static inline W W_SUB(W a, W b) { return _mm512_sub_ps(a, b); }
+static inline W W_MUL(W a, W b) { return _mm512_mul_ps(a, b); }
+static inline W W_DIV(W a, W b) { return _mm512_div_ps(a, b); }
+static inline W W_SQRT(W a) { return _mm512_sqrt_ps(a); }
+static inline W W_FMA(W a, W b, W c) { return _mm512_fmadd_ps(a, b, c); }
+
+#endif
