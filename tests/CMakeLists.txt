@@ -39,3 +39,13 @@ if(TRN_BUILD_PYTHON_TESTS)
   set_tests_properties(test_python PROPERTIES
     ENVIRONMENT "TRINOCULAR_LIB=$<TARGET_FILE:trinocular>;PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
 endif()
+
+# The kernel tables of every compiled ISA against the scalar one (also cross-built for
+# aarch64 and run under qemu by .ci/run).
+if(TRN_KERNEL_ISAS)
+  add_executable(test_kernels_isa test_kernels_isa.c)
+  target_link_libraries(test_kernels_isa PRIVATE trinocular_internal)
+  target_include_directories(test_kernels_isa PRIVATE ${CMAKE_SOURCE_DIR}/kernels)
+  target_compile_definitions(test_kernels_isa PRIVATE ${TRN_KERNEL_DEFINES})
+  add_test(NAME test_kernels_isa COMMAND test_kernels_isa)
+endif()

@@ -15,6 +15,7 @@ static void usage(FILE *f)
             "                    of three lines (PHT Lemma 1) and convergence (Prop. 2) on\n"
             "                    generated data\n"
             "  version           print the library version and build features\n"
+            "  isa [--available] the kernels' instruction set (or every one this machine runs)\n"
             "  help              print this message\n");
 }
 
@@ -28,8 +29,25 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "demo") == 0)
         return trn_cli_demo(argc - 2, argv + 2, stdout);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0) {
-        printf("trinocular %s (%s)\n", trn_version_string(), trn_build_features());
+        printf("trinocular %s (%s; kernels: %s, running %s)\n", trn_version_string(), trn_build_features(),
+               trn_kernel_isa_list(), trn_kernel_isa());
         return 0;
+    }
+    if (strcmp(cmd, "isa") == 0) {
+        if (argc > 2 && strcmp(argv[2], "--available") == 0) {
+            char buf[128];
+            snprintf(buf, sizeof buf, "%s", trn_kernel_isa_list());
+            const char *sep = "";
+            for (char *w = strtok(buf, " "); w; w = strtok(NULL, " "))
+                if (trn_kernel_isa_available(w)) {
+                    printf("%s%s", sep, w);
+                    sep = " ";
+                }
+            printf("\n");
+            return 0;
+        }
+        printf("%s\n", trn_kernel_isa());
+        return strcmp(trn_kernel_isa(), "none") == 0 ? 1 : 0;
     }
     if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
         usage(stdout);

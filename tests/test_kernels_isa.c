@@ -1,0 +1,145 @@
+/* Every compiled SIMD kernel table against the scalar one, at the level of the kernel
+ * tables (kernels/kernel.h): no model, no LAPACK, no Check, so that it also builds with a
+ * cross compiler and runs under qemu (the NEON kernels in CI). Prints one line per check
+ * and closes with "N passed, N failed". */
+#include "kernel.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+static const trn_kernel_table *const tables[] = {
+#if defined(TRN_KERNEL_SSE2)
+    &trn_kernels_sse2,
+#endif
+#if defined(TRN_KERNEL_AVX2)
+    &trn_kernels_avx2,
+#endif
+#if defined(TRN_KERNEL_AVX512)
+    &trn_kernels_avx512,
+#endif
+#if defined(TRN_KERNEL_NEON)
+    &trn_kernels_neon,
+#endif
+    NULL,
+};
+
+static uint64_t state = 0x9e3779b97f4a7c15ULL;
+static double uniform(void)
+{
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return (double)(state >> 11) * 0x1.0p-53;
+}
+
+static int passed, failed;
+static void report(int ok, const char *what, const char *isa, double value, double bound)
+{
+    printf("%s %-8s %-34s %.3g (bound %.3g)\n", ok ? "ok  " : "FAIL", isa, what, value, bound);
+    ok ? ++passed : ++failed;
+}
+
+#define N 64 /* a multiple of every ISA's lanes */
+
+#if defined(__x86_64__)
+#include <cpuid.h>
+static int runnable(const char *name)
+{
+    unsigned a, b, c, d;
+    if (strcmp(name, "sse2") == 0)
+        return 1;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_OSXSAVE))
+        return 0;
+    unsigned lo, hi;
+    __asm__ volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    if (!__get_cpuid_count(7, 0, &a, &b, &c, &d))
+        return 0;
+    if (strcmp(name, "avx2") == 0)
+        return (lo & 6) == 6 && (b & bit_AVX2);
+    if (strcmp(name, "avx512") == 0)
+        return (lo & 0xe6) == 0xe6 && (b & bit_AVX512F);
+    return 0;
+}
+#else
+static int runnable(const char *name)
+{
+    (void)name;
+    return 1;
+}
+#endif
+
+int main(void)
+{
+    static double soa[6 * N], r0[12 * N], r1[12 * N], J0[12 * 27 * N], J1[12 * 27 * N], mask[N];
+    static double acc0[TRN_K_NACC * 8], acc1[TRN_K_NACC * 8];
+    static float sf[6 * N], f0[12 * N], f1[12 * N];
+    for (int k = 0; k < N; ++k)
+        mask[k] = k % 5 == 4 ? 0.0 : 1.0;
+    for (int collinear = 0; collinear <= 1; ++collinear)
+        for (int trial = 0; trial < 8; ++trial) {
+            trn_kernel_args a;
+            memset(&a, 0, sizeof a);
+            a.collinear = collinear;
+            a.nres = collinear ? 12 : 9;
+            a.loss = trial % 3;
+            a.loss_scale = 1.5;
+            for (int i = 0; i < 27; ++i) { /* rows like those of a model for 500 px images */
+                const double s = (i % 3 == 2) ? 1.0 : 1.0 / 500.0;
+                a.prm[i] = s * (2.0 * uniform() - 1.0);
+                a.prmf[i] = (float)(a.prm[i] * (i % 3 == 2 ? 1.0 : 500.0));
+            }
+            for (int i = 0; i < 6 * N; ++i) {
+                soa[i] = 500.0 * uniform();
+                sf[i] = (float)(soa[i] / 500.0);
+            }
+            trn_kernels_scalar.residuals(&a, N, soa, N, r0);
+            trn_kernels_scalar.jacobian(&a, N, soa, N, r0, J0);
+            memset(acc0, 0, sizeof acc0);
+            trn_kernels_scalar.normal(&a, N, soa, N, mask, acc0);
+            trn_kernels_scalar.residuals_f32(&a, N, sf, N, f0);
+            double sum0[TRN_K_NACC], norm = 0.0;
+            for (int e = 0; e < TRN_K_NACC; ++e) {
+                sum0[e] = acc0[e];
+                norm = fmax(norm, fabs(sum0[e]));
+            }
+            for (int t = 0; tables[t]; ++t) {
+                const trn_kernel_table *T = tables[t];
+                if (!runnable(T->name))
+                    continue;
+                double er = 0.0, ej = 0.0, en = 0.0, ef = 0.0;
+                T->residuals(&a, N, soa, N, r1);
+                for (int i = 0; i < a.nres * N; ++i)
+                    er = fmax(er, fabs(r1[i] - r0[i]) / fmax(fabs(r0[i]), 1.0));
+                T->jacobian(&a, N, soa, N, r1, J1);
+                double jmax = 0.0;
+                for (int i = 0; i < a.nres * 27 * N; ++i)
+                    jmax = fmax(jmax, fabs(J0[i]));
+                for (int i = 0; i < a.nres * 27 * N; ++i)
+                    ej = fmax(ej, fabs(J1[i] - J0[i]) / jmax);
+                memset(acc1, 0, sizeof acc1);
+                T->normal(&a, N, soa, N, mask, acc1);
+                for (int e = 0; e < TRN_K_NACC; ++e) {
+                    double s = 0.0;
+                    for (int l = 0; l < T->lanes; ++l)
+                        s += acc1[e * T->lanes + l];
+                    en = fmax(en, fabs(s - sum0[e]) / norm);
+                }
+                T->residuals_f32(&a, N, sf, N, f1);
+                for (int i = 0; i < a.nres * N; ++i)
+                    ef = fmax(ef, fabs((double)f1[i] - (double)f0[i]) / fmax(fabs((double)f0[i]), 1.0));
+                char what[64];
+                snprintf(what, sizeof what, "residuals collinear=%d trial=%d", collinear, trial);
+                report(er <= 1e-9, what, T->name, er, 1e-9);
+                snprintf(what, sizeof what, "jacobian collinear=%d trial=%d", collinear, trial);
+                report(ej <= 1e-10, what, T->name, ej, 1e-10);
+                snprintf(what, sizeof what, "normal eq. collinear=%d trial=%d", collinear, trial);
+                report(en <= 1e-12, what, T->name, en, 1e-12);
+                snprintf(what, sizeof what, "float32 collinear=%d trial=%d", collinear, trial);
+                report(ef <= 1e-3, what, T->name, ef, 1e-3);
+            }
+        }
+    printf("%d passed, %d failed\n", passed, failed);
+    return failed == 0 && passed > 0 ? 0 : 1;
+}
