@@ -4,18 +4,24 @@
 #include "trinocular/residual.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* Triplets per block: a multiple of every ISA's lanes (16 floats for AVX-512). */
 #define BLK 64
 #define BLK_J 16
 
+/* All finite? Tested on the exponent bits with no early exit, so that the loop vectorises
+ * (the checks run on every input and output element of the hot paths). */
 static int finite_n(const double *v, size_t n)
 {
-    for (size_t i = 0; i < n; ++i)
-        if (!isfinite(v[i]))
-            return 0;
-    return 1;
+    uint64_t bad = 0;
+    for (size_t i = 0; i < n; ++i) {
+        uint64_t b;
+        memcpy(&b, v + i, sizeof b);
+        bad |= (~b & 0x7ff0000000000000ULL) == 0;
+    }
+    return bad == 0;
 }
 
 static int finite_f(const float *v, size_t n)
@@ -65,6 +71,8 @@ static trn_status check_rows(size_t n, const double *triplets, size_t stride)
         return TRN_ERR_NULL_POINTER;
     if (stride < 6)
         return TRN_ERR_BAD_STRIDE;
+    if (stride == 6)
+        return finite_n(triplets, 6 * n) ? TRN_OK : TRN_ERR_NONFINITE;
     for (size_t k = 0; k < n; ++k)
         if (!finite_n(triplets + k * stride, 6))
             return TRN_ERR_NONFINITE;
@@ -119,17 +127,19 @@ trn_status trn_residuals(const trn_model *model, int error, size_t n, const doub
     if (!t)
         return TRN_ERR_UNSUPPORTED;
     double soa[6 * BLK], rb[TRN_K_MAXRES * BLK];
+    const size_t k = (size_t)a.nres;
     for (size_t k0 = 0; k0 < n; k0 += BLK) {
         const size_t m = n - k0 < BLK ? n - k0 : BLK;
         const size_t padded = fill_block(triplets, stride, k0, m, (size_t)t->lanes, soa, BLK);
         t->residuals(&a, padded, soa, BLK, rb);
-        for (size_t k = 0; k < m; ++k)
-            for (int q = 0; q < a.nres; ++q) {
-                const double v = rb[q * BLK + k];
-                if (!isfinite(v))
-                    return TRN_ERR_DEGENERATE;
-                r[(k0 + k) * r_stride + q] = v;
-            }
+        for (size_t q = 0; q < k; ++q) {
+            const double *src = rb + q * BLK;
+            if (!finite_n(src, m))
+                return TRN_ERR_DEGENERATE;
+            double *dst = r + k0 * r_stride + q;
+            for (size_t l = 0; l < m; ++l)
+                dst[l * r_stride] = src[l];
+        }
     }
     return TRN_OK;
 }
@@ -152,21 +162,20 @@ trn_status trn_residuals_soa(const trn_model *model, int error, size_t n, const 
     if (!t)
         return TRN_ERR_UNSUPPORTED;
     const size_t lanes = (size_t)t->lanes, body = n / lanes * lanes;
-    /* The whole vectors straight from the caller's arrays ... */
+    /* Whole vectors through L1-resident blocks: the caller's arrays, ld apart, would
+     * alias in the cache for power-of-two ld. */
     if (body) {
         for (size_t k0 = 0; k0 < body; k0 += BLK) {
             const size_t m = body - k0 < BLK ? body - k0 : BLK;
-            double rb[TRN_K_MAXRES * BLK];
-            double soa[6 * BLK];
+            double soa[6 * BLK], rb[TRN_K_MAXRES * BLK];
             for (int c = 0; c < 6; ++c)
                 memcpy(soa + c * BLK, soa_in + c * ld + k0, m * sizeof(double));
             t->residuals(&a, m, soa, BLK, rb);
-            for (int q = 0; q < a.nres; ++q)
-                for (size_t k = 0; k < m; ++k) {
-                    if (!isfinite(rb[q * BLK + k]))
-                        return TRN_ERR_DEGENERATE;
-                    r[q * ldr + k0 + k] = rb[q * BLK + k];
-                }
+            for (int q = 0; q < a.nres; ++q) {
+                if (!finite_n(rb + q * BLK, m))
+                    return TRN_ERR_DEGENERATE;
+                memcpy(r + (size_t)q * ldr + k0, rb + q * BLK, m * sizeof(double));
+            }
         }
     }
     /* ... and the tail through a padded copy, never reading past the arrays. */
@@ -177,12 +186,11 @@ trn_status trn_residuals_soa(const trn_model *model, int error, size_t n, const 
             for (size_t k = 0; k < lanes; ++k)
                 soa[c * BLK + k] = soa_in[c * ld + body + (k < m ? k : m - 1)];
         t->residuals(&a, lanes, soa, BLK, rb);
-        for (int q = 0; q < a.nres; ++q)
-            for (size_t k = 0; k < m; ++k) {
-                if (!isfinite(rb[q * BLK + k]))
-                    return TRN_ERR_DEGENERATE;
-                r[q * ldr + body + k] = rb[q * BLK + k];
-            }
+        for (int q = 0; q < a.nres; ++q) {
+            if (!finite_n(rb + q * BLK, m))
+                return TRN_ERR_DEGENERATE;
+            memcpy(r + (size_t)q * ldr + body, rb + q * BLK, m * sizeof(double));
+        }
     }
     return TRN_OK;
 }

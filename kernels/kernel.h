@@ -43,6 +43,9 @@ typedef struct trn_kernel_table {
     void (*normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
                    double *acc);
     void (*residuals_f32)(const trn_kernel_args *a, size_t n, const float *soa, size_t ld, float *r);
+    /* Benchmark probe: `iters` rounds of 8 independent FMA chains on full vectors; returns
+     * the flops executed (2 per lane per FMA) and writes a checksum so nothing is elided. */
+    double (*fma_probe)(long iters, double *checksum);
 } trn_kernel_table;
 
 extern const trn_kernel_table trn_kernels_scalar;

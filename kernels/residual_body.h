@@ -45,8 +45,7 @@ static inline V KF(res2)(const V *p, V xi, V yi, int ma, int mb, V ca, V cb, V y
 {
     const V l0 = V_FMA(ca, p[3 * ma], V_MUL(cb, p[3 * mb]));
     const V l1 = V_FMA(ca, p[3 * ma + 1], V_MUL(cb, p[3 * mb + 1]));
-    const V h = V_SQRT(V_FMA(l0, l0, V_MUL(l1, l1)));
-    const V inv = V_DIV(V_SET1(1.0), h);
+    const V inv = V_RSQRT(V_FMA(l0, l0, V_MUL(l1, l1))); /* 1 / h */
     const V r = V_MUL(V_FMA(ca, yma, V_MUL(cb, ymb)), inv);
     *ih = inv;
     if (want_grad) {
@@ -280,7 +279,7 @@ static inline V KF(residual)(const V *p, int collinear, int t, const V *y, KF(pt
 #undef GSET
 
 /* Broadcast parameters, points and the nine dot products of one vector of triplets. */
-static inline void KF(load)(const trn_kernel_args *a, const double *soa, size_t ld, size_t k, V *p, KF(pt) *u, V *y)
+static inline void KF(load)(const trn_kernel_args *a, const double *soa, size_t ld, size_t k, const V *p, KF(pt) *u, V *y)
 {
     for (int i = 0; i < 3; ++i) {
         u->x[i] = V_LOAD(soa + (2 * i) * ld + k);
@@ -299,16 +298,37 @@ static inline void KF(broadcast)(const trn_kernel_args *a, V *p)
         p[i] = V_SET1(a->prm[i]);
 }
 
+/* The residual loop with the residual index and the collinear flag as compile-time
+ * constants, so that the switch of KF(residual) folds away: one copy per case. */
+#define KRES(T) V_STORE(r + (size_t)(T) * ld + k, KF(residual)(p, COL, (T), y, &u, NULL))
+#define KRES_LOOP(NAME, COL_, COUNT)                                                                  \
+    static void NAME(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, const V *p) \
+    {                                                                                                 \
+        enum { COL = COL_ };                                                                          \
+        V y[TRN_K_ROWS];                                                                              \
+        for (size_t k = 0; k < n; k += VL) {                                                          \
+            KF(pt) u;                                                                                 \
+            KF(load)(a, soa, ld, k, p, &u, y);                                                        \
+            KRES(0); KRES(1); KRES(2); KRES(3); KRES(4); KRES(5);                                     \
+            if (COUNT > 6) { KRES(6); KRES(7); KRES(8); }                                             \
+            if (COUNT > 9) { KRES(9); KRES(10); KRES(11); }                                           \
+        }                                                                                             \
+    }
+KRES_LOOP(KF(res_epi), 0, 6)
+KRES_LOOP(KF(res_epi_col), 1, 6)
+KRES_LOOP(KF(res_tri), 0, 9)
+KRES_LOOP(KF(res_tri_col), 1, 12)
+#undef KRES_LOOP
+#undef KRES
+
 static void KF(residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r)
 {
-    V p[TRN_K_NPARAM], y[TRN_K_ROWS];
+    V p[TRN_K_NPARAM];
     KF(broadcast)(a, p);
-    for (size_t k = 0; k < n; k += VL) {
-        KF(pt) u;
-        KF(load)(a, soa, ld, k, p, &u, y);
-        for (int t = 0; t < a->nres; ++t)
-            V_STORE(r + (size_t)t * ld + k, KF(residual)(p, a->collinear, t, y, &u, NULL));
-    }
+    if (a->nres == 6)
+        (a->collinear ? KF(res_epi_col) : KF(res_epi))(a, n, soa, ld, r, p);
+    else
+        (a->collinear ? KF(res_tri_col) : KF(res_tri))(a, n, soa, ld, r, p);
 }
 
 /* The gradient entries of one residual: entry 3k + c is s_k times coordinate c of its point. */
@@ -416,9 +436,8 @@ static inline W KF(fres2)(const W *p, W xi, W yi, int ma, int mb, W ca, W cb, W 
 {
     const W l0 = W_FMA(ca, p[3 * ma], W_MUL(cb, p[3 * mb]));
     const W l1 = W_FMA(ca, p[3 * ma + 1], W_MUL(cb, p[3 * mb + 1]));
-    const W h = W_SQRT(W_FMA(l0, l0, W_MUL(l1, l1)));
     (void)xi, (void)yi;
-    return W_DIV(W_FMA(ca, yma, W_MUL(cb, ymb)), h);
+    return W_MUL(W_FMA(ca, yma, W_MUL(cb, ymb)), W_RSQRT(W_FMA(l0, l0, W_MUL(l1, l1))));
 }
 
 static void KF(residuals_f32)(const trn_kernel_args *a, size_t n, const float *soa, size_t ld, float *r)
@@ -470,9 +489,24 @@ static void KF(residuals_f32)(const trn_kernel_args *a, size_t n, const float *s
     }
 }
 
+static double KF(fma_probe)(long iters, double *checksum)
+{
+    V a0 = V_SET1(1.0), a1 = V_SET1(1.1), a2 = V_SET1(1.2), a3 = V_SET1(1.3);
+    V a4 = V_SET1(1.4), a5 = V_SET1(1.5), a6 = V_SET1(1.6), a7 = V_SET1(1.7);
+    const V m = V_SET1(0.9999999), c = V_SET1(1e-7);
+    for (long i = 0; i < iters; ++i) {
+        a0 = V_FMA(a0, m, c), a1 = V_FMA(a1, m, c), a2 = V_FMA(a2, m, c), a3 = V_FMA(a3, m, c);
+        a4 = V_FMA(a4, m, c), a5 = V_FMA(a5, m, c), a6 = V_FMA(a6, m, c), a7 = V_FMA(a7, m, c);
+    }
+    double out[VL];
+    V_STORE(out, V_ADD(V_ADD(V_ADD(a0, a1), V_ADD(a2, a3)), V_ADD(V_ADD(a4, a5), V_ADD(a6, a7))));
+    *checksum = out[0];
+    return 16.0 * VL * (double)iters;
+}
+
 #define KSTR2(x) #x
 #define KSTR(x) KSTR2(x)
 
 const trn_kernel_table KCAT(trn_kernels, KSUFFIX) = {
-    KSTR(KSUFFIX), VL, WL, KF(residuals), KF(jacobian), KF(normal), KF(residuals_f32),
+    KSTR(KSUFFIX), VL, WL, KF(residuals), KF(jacobian), KF(normal), KF(residuals_f32), KF(fma_probe),
 };

@@ -18,6 +18,15 @@ static inline V V_FMA(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }
 static inline V V_ABS(V a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
 static inline V V_MAX(V a, V b) { return _mm256_max_pd(a, b); }
 static inline V V_MIN(V a, V b) { return _mm256_min_pd(a, b); }
+/* 1 / sqrt(a): the 12-bit float estimate, then three Newton steps in double. */
+static inline V V_RSQRT(V a)
+{
+    V y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(a)));
+    const V h = _mm256_mul_pd(_mm256_set1_pd(0.5), a), t = _mm256_set1_pd(1.5);
+    for (int i = 0; i < 3; ++i)
+        y = _mm256_mul_pd(y, _mm256_fnmadd_pd(h, _mm256_mul_pd(y, y), t));
+    return y;
+}
 
 typedef __m256 W;
 #define WL 8
@@ -30,5 +39,11 @@ static inline W W_MUL(W a, W b) { return _mm256_mul_ps(a, b); }
 static inline W W_DIV(W a, W b) { return _mm256_div_ps(a, b); }
 static inline W W_SQRT(W a) { return _mm256_sqrt_ps(a); }
 static inline W W_FMA(W a, W b, W c) { return _mm256_fmadd_ps(a, b, c); }
+static inline W W_RSQRT(W a)
+{
+    const W y = _mm256_rsqrt_ps(a);
+    return _mm256_mul_ps(y, _mm256_fnmadd_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), a), _mm256_mul_ps(y, y),
+                                             _mm256_set1_ps(1.5f)));
+}
 
 #endif

@@ -18,6 +18,15 @@ static inline V V_FMA(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
 static inline V V_ABS(V a) { return _mm512_abs_pd(a); }
 static inline V V_MAX(V a, V b) { return _mm512_max_pd(a, b); }
 static inline V V_MIN(V a, V b) { return _mm512_min_pd(a, b); }
+/* 1 / sqrt(a): the 14-bit estimate of AVX-512F, then two Newton steps (14 -> 28 -> 56 bits). */
+static inline V V_RSQRT(V a)
+{
+    V y = _mm512_rsqrt14_pd(a);
+    const V h = _mm512_mul_pd(_mm512_set1_pd(0.5), a), t = _mm512_set1_pd(1.5);
+    for (int i = 0; i < 2; ++i)
+        y = _mm512_mul_pd(y, _mm512_fnmadd_pd(h, _mm512_mul_pd(y, y), t));
+    return y;
+}
 
 typedef __m512 W;
 #define WL 16
@@ -30,5 +39,11 @@ static inline W W_MUL(W a, W b) { return _mm512_mul_ps(a, b); }
 static inline W W_DIV(W a, W b) { return _mm512_div_ps(a, b); }
 static inline W W_SQRT(W a) { return _mm512_sqrt_ps(a); }
 static inline W W_FMA(W a, W b, W c) { return _mm512_fmadd_ps(a, b, c); }
+static inline W W_RSQRT(W a)
+{
+    const W y = _mm512_rsqrt14_ps(a); /* one Newton step: 14 -> 28 > 24 bits */
+    return _mm512_mul_ps(y, _mm512_fnmadd_ps(_mm512_mul_ps(_mm512_set1_ps(0.5f), a), _mm512_mul_ps(y, y),
+                                             _mm512_set1_ps(1.5f)));
+}
 
 #endif

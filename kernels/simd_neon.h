@@ -18,6 +18,14 @@ static inline V V_FMA(V a, V b, V c) { return vfmaq_f64(c, a, b); }
 static inline V V_ABS(V a) { return vabsq_f64(a); }
 static inline V V_MAX(V a, V b) { return vmaxq_f64(a, b); }
 static inline V V_MIN(V a, V b) { return vminq_f64(a, b); }
+/* 1 / sqrt(a): the 8-bit estimate, then four Newton steps (vrsqrtsq: (3 - a y^2) / 2). */
+static inline V V_RSQRT(V a)
+{
+    V y = vrsqrteq_f64(a);
+    for (int i = 0; i < 4; ++i)
+        y = vmulq_f64(y, vrsqrtsq_f64(vmulq_f64(a, y), y));
+    return y;
+}
 
 typedef float32x4_t W;
 #define WL 4
@@ -30,5 +38,12 @@ static inline W W_MUL(W a, W b) { return vmulq_f32(a, b); }
 static inline W W_DIV(W a, W b) { return vdivq_f32(a, b); }
 static inline W W_SQRT(W a) { return vsqrtq_f32(a); }
 static inline W W_FMA(W a, W b, W c) { return vfmaq_f32(c, a, b); }
+static inline W W_RSQRT(W a)
+{
+    W y = vrsqrteq_f32(a);
+    for (int i = 0; i < 2; ++i)
+        y = vmulq_f32(y, vrsqrtsq_f32(vmulq_f32(a, y), y));
+    return y;
+}
 
 #endif

@@ -21,6 +21,8 @@ static inline V V_FMA(V a, V b, V c) { return a * b + c; }
 static inline V V_ABS(V a) { return fabs(a); }
 static inline V V_MAX(V a, V b) { return a > b ? a : b; }
 static inline V V_MIN(V a, V b) { return a < b ? a : b; }
+/* 1 / sqrt(a); exact here (the reference), estimate + Newton in the SIMD vocabularies */
+static inline V V_RSQRT(V a) { return 1.0 / sqrt(a); }
 
 typedef float W;
 #define WL 1
@@ -33,5 +35,6 @@ static inline W W_MUL(W a, W b) { return a * b; }
 static inline W W_DIV(W a, W b) { return a / b; }
 static inline W W_SQRT(W a) { return sqrtf(a); }
 static inline W W_FMA(W a, W b, W c) { return a * b + c; }
+static inline W W_RSQRT(W a) { return 1.0f / sqrtf(a); }
 
 #endif

@@ -18,6 +18,16 @@ static inline V V_FMA(V a, V b, V c) { return _mm_add_pd(_mm_mul_pd(a, b), c); }
 static inline V V_ABS(V a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }
 static inline V V_MAX(V a, V b) { return _mm_max_pd(a, b); }
 static inline V V_MIN(V a, V b) { return _mm_min_pd(a, b); }
+/* 1 / sqrt(a): the 12-bit float estimate, then three Newton steps in double (12 -> 24 ->
+ * 48 -> full precision, a few ulp). Cheaper than sqrtpd + divpd, which bound the kernels. */
+static inline V V_RSQRT(V a)
+{
+    V y = _mm_cvtps_pd(_mm_rsqrt_ps(_mm_cvtpd_ps(a)));
+    const V h = _mm_mul_pd(_mm_set1_pd(0.5), a), t = _mm_set1_pd(1.5);
+    for (int i = 0; i < 3; ++i)
+        y = _mm_mul_pd(y, _mm_sub_pd(t, _mm_mul_pd(h, _mm_mul_pd(y, y))));
+    return y;
+}
 
 typedef __m128 W;
 #define WL 4
@@ -30,5 +40,10 @@ static inline W W_MUL(W a, W b) { return _mm_mul_ps(a, b); }
 static inline W W_DIV(W a, W b) { return _mm_div_ps(a, b); }
 static inline W W_SQRT(W a) { return _mm_sqrt_ps(a); }
 static inline W W_FMA(W a, W b, W c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
+static inline W W_RSQRT(W a)
+{
+    const W y = _mm_rsqrt_ps(a); /* one Newton step: 12 -> 23 bits */
+    return _mm_mul_ps(y, _mm_sub_ps(_mm_set1_ps(1.5f), _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), a), _mm_mul_ps(y, y))));
+}
 
 #endif

@@ -73,7 +73,8 @@ TRN_API trn_status trn_residuals(const trn_model *model, int error, size_t n, co
 
 /**
  * @brief ::trn_residuals on structure-of-arrays data: six arrays of length ld (x1, y1, ...,
- *        y3), residual t of triplet k written at r[t * ldr + k]. ld, ldr >= n.
+ *        y3), residual t of triplet k written at r[t * ldr + k]. ld, ldr >= n. On
+ *        ::TRN_ERR_DEGENERATE the residuals of that block and later ones are unspecified.
  * @return as ::trn_residuals.
  */
 TRN_API trn_status trn_residuals_soa(const trn_model *model, int error, size_t n, const double *soa, size_t ld,
