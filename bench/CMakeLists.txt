@@ -11,3 +11,11 @@ if(TRN_CBLAS_INCLUDE_DIR)
 else()
   message(STATUS "bench_kernels: cblas.h not found, benchmark not built")
 endif()
+
+# Peer: the same residuals through Ceres' autodiff, when Ceres was found.
+if(TRN_HAVE_CERES)
+  enable_language(CXX)
+  add_executable(bench_ceres bench_ceres.cc)
+  set_target_properties(bench_ceres PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_link_libraries(bench_ceres PRIVATE trinocular_static Ceres::ceres)
+endif()

@@ -199,6 +199,47 @@ int main(int argc, char **argv)
     }
     fprintf(stderr, "%-24s %-8s %9s %12s %9s %8s %8s\n", "entry", "isa", "n", "ns/triplet", "GFLOP/s", "%peak",
             "x scalar");
+    /* The kernels proper: the table functions on one L1-resident block of 64 triplets
+     * (structure of arrays), without the API's checks and layout conversions. */
+    {
+        static double bs[6 * 64], br[12 * 64], bmask[64], bacc[TRN_K_NACC * 8];
+        trn_kernel_args ka;
+        memset(&ka, 0, sizeof ka);
+        trn_model_to_params(&c.m, TRN_PARAMS_FULL, NULL, ka.prm);
+        ka.nres = 9;
+        trn_triplets_to_soa(64, t, 6, bs, 64);
+        for (int k = 0; k < 64; ++k)
+            bmask[k] = 1.0;
+        static const char *const kn[2] = {"kernel_residuals_block", "kernel_normal_block"};
+        const double kf[2] = {flops[E_RES], flops[E_NORMAL]};
+        for (int which = 0; which < 2; ++which) {
+            double best[8];
+            for (int i = 0; i < ni; ++i)
+                best[i] = 1e300;
+            const int reps = which ? 2000 : 20000;
+            for (int round = 0; round < rounds; ++round)
+                for (int i = 0; i < ni; ++i) {
+                    const double t0 = now();
+                    for (int rep = 0; rep < reps; ++rep) {
+                        if (which)
+                            tabs[i]->normal(&ka, 64, bs, 64, bmask, bacc);
+                        else
+                            tabs[i]->residuals(&ka, 64, bs, 64, br);
+                    }
+                    const double dt = (now() - t0) / reps;
+                    if (dt < best[i])
+                        best[i] = dt;
+                }
+            for (int i = 0; i < ni; ++i) {
+                const double ns = 1e9 * best[i] / 64.0, gf = kf[which] * 64.0 / best[i] * 1e-9;
+                printf("{\"bench\":\"kernels\",\"entry\":\"%s\",\"isa\":\"%s\",\"n\":64,\"ns_per_triplet\":%.3f,"
+                       "\"gflops\":%.3f,\"peak_gflops\":%.3f,\"fraction_of_peak\":%.4f,\"ratio_to_scalar\":%.3f}\n",
+                       kn[which], isas[i], ns, gf, peak[i], gf / peak[i], best[0] / best[i]);
+                fprintf(stderr, "%-24s %-8s %9d %12.2f %9.2f %7.1f%% %8.2f\n", kn[which], isas[i], 64, ns, gf,
+                        100.0 * gf / peak[i], best[0] / best[i]);
+            }
+        }
+    }
     for (int si = 0; si < nsizes; ++si) {
         const size_t n = sizes[si];
         c.n = n;

@@ -370,65 +370,103 @@ static inline int KF(pack)(int a, int b)
     return a * (2 * TRN_K_NPARAM - a - 1) / 2 + b;
 }
 
+/* IRLS weight w = rho'(r^2) and rho(r^2) of the loss. */
+static inline V KF(loss)(const trn_kernel_args *a, V r, V *rho)
+{
+    const V one = V_SET1(1.0), zero = V_SET1(0.0), delta = V_SET1(a->loss_scale);
+    const V s = V_MUL(r, r);
+    if (a->loss == TRN_K_LOSS_HUBER) {
+        /* rho(s) = s - max(|r| - delta, 0)^2; rho'(s) = min(1, delta / |r|) */
+        const V ar = V_ABS(r), ex = V_MAX(V_SUB(ar, delta), zero);
+        *rho = V_SUB(s, V_MUL(ex, ex));
+        return V_MIN(one, V_DIV(delta, ar));
+    }
+    if (a->loss == TRN_K_LOSS_CAUCHY) {
+        /* rho(s) = delta^2 log(1 + s / delta^2), rho'(s) = 1 / (1 + s / delta^2) */
+        const V d2 = V_SET1(a->loss_scale * a->loss_scale);
+        const V q = V_FMA(s, V_DIV(one, d2), one);
+        double qs[VL], ls[VL];
+        V_STORE(qs, q);
+        for (int l = 0; l < VL; ++l)
+            ls[l] = log(qs[l]);
+        *rho = V_MUL(d2, V_LOAD(ls));
+        return V_DIV(one, q);
+    }
+    *rho = s;
+    return one;
+}
+
+/* Vectors of triplets per block of the normal equations: the gradients of one residual
+ * for the whole block (2 x 18 x NB vectors) stay in L1 while the 3x3 tiles of J^T W J
+ * are accumulated in registers over the block. */
+#define NB 8
+
 static void KF(normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
                        double *acc)
 {
-    V p[TRN_K_NPARAM], y[TRN_K_ROWS], e[18], we[18];
-    int idx[18];
-    const V one = V_SET1(1.0), half = V_SET1(0.5), delta = V_SET1(a->loss_scale);
-    const V d2 = V_SET1(a->loss_scale * a->loss_scale), zero = V_SET1(0.0);
+    V p[TRN_K_NPARAM], Y[NB][TRN_K_ROWS], M[NB], E[18][NB], WE[18][NB];
+    KF(pt) U[NB];
+    const V half = V_SET1(0.5);
+    double *cost = acc + (size_t)(TRN_K_NPACK + TRN_K_NPARAM) * VL;
     KF(broadcast)(a, p);
-    for (size_t k = 0; k < n; k += VL) {
-        KF(pt) u;
-        KF(grad) g;
-        KF(load)(a, soa, ld, k, p, &u, y);
-        const V m = V_LOAD(mask + k);
+    for (size_t k0 = 0; k0 < n; k0 += (size_t)NB * VL) {
+        const size_t left = (n - k0) / VL;
+        const int nv = left < NB ? (int)left : NB;
+        for (int v = 0; v < nv; ++v) {
+            KF(load)(a, soa, ld, k0 + (size_t)v * VL, p, &U[v], Y[v]);
+            M[v] = V_LOAD(mask + k0 + (size_t)v * VL);
+        }
         for (int t = 0; t < a->nres; ++t) {
-            const V r = KF(residual)(p, a->collinear, t, y, &u, &g);
-            const V s = V_MUL(r, r);
-            V w, rho;
-            if (a->loss == TRN_K_LOSS_HUBER) {
-                /* rho(s) = s - max(|r| - delta, 0)^2; rho'(s) = min(1, delta / |r|) */
-                const V ar = V_ABS(r), ex = V_MAX(V_SUB(ar, delta), zero);
-                rho = V_SUB(s, V_MUL(ex, ex));
-                w = V_MIN(one, V_DIV(delta, ar));
-            } else if (a->loss == TRN_K_LOSS_CAUCHY) {
-                /* rho(s) = delta^2 log(1 + s / delta^2), rho'(s) = 1 / (1 + s / delta^2) */
-                const V q = V_FMA(s, V_DIV(one, d2), one);
-                double qs[VL], ls[VL];
-                V_STORE(qs, q);
-                for (int l = 0; l < VL; ++l)
-                    ls[l] = log(qs[l]);
-                rho = V_MUL(d2, V_LOAD(ls));
-                w = V_DIV(one, q);
-            } else {
-                rho = s;
-                w = one;
-            }
-            w = V_MUL(w, m);
-            double *c = acc + (size_t)(TRN_K_NPACK + TRN_K_NPARAM) * VL;
-            V_STORE(c, V_FMA(V_MUL(half, m), rho, V_LOAD(c)));
-            KF(expand)(&g, &u, e);
-            const int ne = 3 * g.nrows;
-            for (int i = 0; i < g.nrows; ++i)
-                for (int cc = 0; cc < 3; ++cc)
-                    idx[3 * i + cc] = 3 * g.row[i] + cc;
-            const V wr = V_MUL(w, r);
-            for (int i = 0; i < ne; ++i) {
-                we[i] = V_MUL(w, e[i]);
-                double *b = acc + (size_t)(TRN_K_NPACK + idx[i]) * VL;
-                V_STORE(b, V_FMA(wr, e[i], V_LOAD(b)));
-            }
-            for (int i = 0; i < ne; ++i) {
-                const int base = KF(pack)(idx[i], 0);
-                for (int j = i; j < ne; ++j) {
-                    double *q = acc + (size_t)(base + idx[j]) * VL;
-                    V_STORE(q, V_FMA(we[i], e[j], V_LOAD(q)));
+            KF(grad) g;
+            g.nrows = 0;
+            V R[NB], csum = V_SET1(0.0);
+            for (int v = 0; v < nv; ++v) {
+                KF(pt) u = U[v];
+                const V r = KF(residual)(p, a->collinear, t, Y[v], &u, &g);
+                V rho;
+                const V w = V_MUL(KF(loss)(a, r, &rho), M[v]);
+                csum = V_FMA(M[v], rho, csum);
+                R[v] = r;
+                V e[18];
+                KF(expand)(&g, &u, e);
+                for (int i = 0; i < 3 * g.nrows; ++i) {
+                    E[i][v] = e[i];
+                    WE[i][v] = V_MUL(w, e[i]);
                 }
             }
+            V_STORE(cost, V_FMA(half, csum, V_LOAD(cost)));
+            /* J^T W r, summed over the block */
+            for (int i = 0; i < 3 * g.nrows; ++i) {
+                V sum = V_SET1(0.0);
+                for (int v = 0; v < nv; ++v)
+                    sum = V_FMA(WE[i][v], R[v], sum);
+                double *b = acc + (size_t)(TRN_K_NPACK + 3 * g.row[i / 3] + i % 3) * VL;
+                V_STORE(b, V_ADD(sum, V_LOAD(b)));
+            }
+            /* J^T W J: one 3x3 tile per pair of rows (q1 <= q2), summed over the block */
+            for (int ra = 0; ra < g.nrows; ++ra)
+                for (int rb = ra; rb < g.nrows; ++rb) {
+                    V c00 = V_SET1(0.0), c01 = c00, c02 = c00, c10 = c00, c11 = c00, c12 = c00, c20 = c00,
+                      c21 = c00, c22 = c00;
+                    const V *w0 = WE[3 * ra], *w1 = WE[3 * ra + 1], *w2 = WE[3 * ra + 2];
+                    const V *e0 = E[3 * rb], *e1 = E[3 * rb + 1], *e2 = E[3 * rb + 2];
+                    for (int v = 0; v < nv; ++v) {
+                        c00 = V_FMA(w0[v], e0[v], c00), c01 = V_FMA(w0[v], e1[v], c01), c02 = V_FMA(w0[v], e2[v], c02);
+                        c10 = V_FMA(w1[v], e0[v], c10), c11 = V_FMA(w1[v], e1[v], c11), c12 = V_FMA(w1[v], e2[v], c12);
+                        c20 = V_FMA(w2[v], e0[v], c20), c21 = V_FMA(w2[v], e1[v], c21), c22 = V_FMA(w2[v], e2[v], c22);
+                    }
+                    const V c[9] = {c00, c01, c02, c10, c11, c12, c20, c21, c22};
+                    const int q1 = 3 * g.row[ra], q2 = 3 * g.row[rb];
+                    for (int i = 0; i < 3; ++i)
+                        for (int j = (ra == rb ? i : 0); j < 3; ++j) {
+                            double *q = acc + (size_t)KF(pack)(q1 + i, q2 + j) * VL;
+                            V_STORE(q, V_ADD(c[3 * i + j], V_LOAD(q)));
+                        }
+                }
         }
     }
 }
+#undef NB
 
 /* ---------------------------------------------------------------- float32 residuals */
 
