@@ -105,6 +105,7 @@ set(TRN_SOURCES
   src/model/lines.c
   src/model/params.c
   src/model/scene.c
+  src/lm/lm.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

@@ -16,5 +16,6 @@
 #include "trinocular/model.h"
 #include "trinocular/scene.h"
 #include "trinocular/residual.h"
+#include "trinocular/lm.h"
 
 #endif

@@ -1,0 +1,296 @@
+/* Dense Levenberg–Marquardt on callbacks (see trinocular/lm.h). Knows nothing about geometry. */
+#include "trinocular/lm.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <string.h>
+
+static const char *const termination_names[6] = {
+    "converged: function tolerance", "converged: gradient tolerance", "converged: parameter tolerance",
+    "maximum iterations",            "numerical failure",             "aborted by the iteration callback",
+};
+
+const char *trn_lm_termination_string(int termination)
+{
+    if (termination < 0 || termination > 5)
+        return "unknown";
+    return termination_names[termination];
+}
+
+void trn_lm_options_init(trn_lm_options *o)
+{
+    if (!o)
+        return;
+    o->max_iterations = 100;
+    o->function_tolerance = 1e-10;
+    o->gradient_tolerance = 1e-12;
+    o->parameter_tolerance = 1e-10;
+    o->initial_damping = 1e-4;
+    o->diagonal_scaling = 1;
+    o->min_diagonal = 1e-6;
+    o->max_diagonal = 1e32;
+}
+
+static int problem_ok(const trn_lm_problem *p)
+{
+    if (p->n_params <= 0 || p->n_params > 4096 || (!p->evaluate == !p->fused))
+        return 0;
+    return !p->evaluate || p->n_residuals > 0;
+}
+
+static int options_ok(const trn_lm_options *o)
+{
+    const double v[6] = {o->function_tolerance, o->gradient_tolerance, o->parameter_tolerance, o->initial_damping,
+                         o->min_diagonal, o->max_diagonal};
+    for (int i = 0; i < 6; ++i)
+        if (!isfinite(v[i]) || v[i] < 0.0)
+            return 0;
+    return o->max_iterations >= 0 && o->initial_damping > 0.0 && o->min_diagonal <= o->max_diagonal &&
+           (o->diagonal_scaling == 0 || o->diagonal_scaling == 1);
+}
+
+size_t trn_lm_workspace_size(const trn_lm_problem *p)
+{
+    if (!p || !problem_ok(p))
+        return 0;
+    const size_t n = (size_t)p->n_params, m = p->evaluate ? (size_t)p->n_residuals : 0;
+    /* A, M (factor / eigenvectors), g, D, delta, x_new, eigenvalues, dsyev work (3n),
+     * residuals and Jacobian for the evaluate path */
+    return 2 * n * n + 8 * n + m + m * n;
+}
+
+typedef struct lm_state {
+    const trn_lm_problem *p;
+    size_t n, m;
+    double *r, *J; /* evaluate path */
+    int evaluations, jacobian_evaluations;
+} lm_state;
+
+static int all_finite(const double *v, size_t n)
+{
+    for (size_t i = 0; i < n; ++i)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+/* Cost and, with A != NULL, the normal equations at x. Returns 0 if the point is rejected. */
+static int evaluate(lm_state *s, const double *x, double *cost, double *A, double *g)
+{
+    const trn_lm_problem *p = s->p;
+    const size_t n = s->n, m = s->m;
+    if (A)
+        ++s->jacobian_evaluations;
+    else
+        ++s->evaluations;
+    if (p->fused) {
+        if (p->fused(p->user, x, cost, A, g) != TRN_OK || !isfinite(*cost))
+            return 0;
+        return !A || (all_finite(A, n * n) && all_finite(g, n));
+    }
+    if (p->evaluate(p->user, x, s->r, A ? s->J : NULL) != TRN_OK || !all_finite(s->r, m))
+        return 0;
+    double c = 0.0;
+    for (size_t i = 0; i < m; ++i)
+        c += s->r[i] * s->r[i];
+    *cost = 0.5 * c;
+    if (!isfinite(*cost))
+        return 0;
+    if (!A)
+        return 1;
+    if (!all_finite(s->J, m * n))
+        return 0;
+    memset(A, 0, n * n * sizeof(double));
+    memset(g, 0, n * sizeof(double));
+    for (size_t i = 0; i < m; ++i) {
+        const double *row = s->J + i * n;
+        for (size_t a = 0; a < n; ++a) {
+            if (row[a] == 0.0)
+                continue;
+            g[a] += row[a] * s->r[i];
+            for (size_t b = a; b < n; ++b)
+                A[a * n + b] += row[a] * row[b];
+        }
+    }
+    for (size_t a = 0; a < n; ++a)
+        for (size_t b = 0; b < a; ++b)
+            A[a * n + b] = A[b * n + a];
+    return all_finite(A, n * n);
+}
+
+static double max_abs(const double *v, size_t n)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < n; ++i)
+        m = fmax(m, fabs(v[i]));
+    return m;
+}
+
+static double norm2(const double *v, size_t n)
+{
+    double s = 0.0;
+    for (size_t i = 0; i < n; ++i)
+        s += v[i] * v[i];
+    return sqrt(s);
+}
+
+/* Solve (A + mu D) delta = -g. M and the tail of the workspace are scratch. Returns 0 on
+ * success, 1 if the eigen fallback was used, -1 on failure. */
+static int solve_step(size_t n, const double *A, const double *D, double mu, const double *g, double *M, double *w,
+                      double *work, double *delta)
+{
+    const lapack_int N = (lapack_int)n;
+    for (size_t i = 0; i < n * n; ++i)
+        M[i] = A[i];
+    for (size_t i = 0; i < n; ++i)
+        M[i * n + i] += mu * D[i];
+    /* symmetric: row- and column-major are the same matrix; column-major needs no copy */
+    if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', N, M, N) == 0) {
+        for (size_t i = 0; i < n; ++i)
+            delta[i] = -g[i];
+        if (LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'U', N, 1, M, N, delta, N) == 0 && all_finite(delta, n))
+            return 0;
+    }
+    for (size_t i = 0; i < n * n; ++i)
+        M[i] = A[i];
+    for (size_t i = 0; i < n; ++i)
+        M[i * n + i] += mu * D[i];
+    if (LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'V', 'U', N, M, N, w, work, (lapack_int)(3 * n)) != 0)
+        return -1;
+    const double wmax = fmax(fabs(w[n - 1]), fabs(w[0]));
+    memset(delta, 0, n * sizeof(double));
+    for (size_t k = 0; k < n; ++k) {
+        if (!(w[k] > 1e-14 * wmax))
+            continue; /* the null space of a gauge freedom: no step along it */
+        const double *v = M + k * n; /* eigenvector k: column k in column-major */
+        double c = 0.0;
+        for (size_t i = 0; i < n; ++i)
+            c += v[i] * g[i];
+        c = -c / w[k];
+        for (size_t i = 0; i < n; ++i)
+            delta[i] += c * v[i];
+    }
+    return all_finite(delta, n) ? 1 : -1;
+}
+
+trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *options, double *x, double *workspace,
+                        size_t workspace_size, trn_lm_report *report)
+{
+    if (!problem || !x || !workspace || !report)
+        return TRN_ERR_NULL_POINTER;
+    trn_lm_options defaults;
+    trn_lm_options_init(&defaults);
+    const trn_lm_options *o = options ? options : &defaults;
+    if (!problem_ok(problem) || !options_ok(o))
+        return TRN_ERR_INVALID_ARGUMENT;
+    if (workspace_size < trn_lm_workspace_size(problem))
+        return TRN_ERR_BAD_STRIDE;
+    const size_t n = (size_t)problem->n_params;
+    if (!all_finite(x, n))
+        return TRN_ERR_NONFINITE;
+
+    lm_state s = {problem, n, problem->evaluate ? (size_t)problem->n_residuals : 0, NULL, NULL, 0, 0};
+    double *A = workspace, *M = A + n * n, *g = M + n * n, *D = g + n, *delta = D + n;
+    double *xn = delta + n, *w = xn + n, *eigwork = w + n; /* dsyev: 3n */
+    s.r = eigwork + 3 * n;
+    s.J = s.r + s.m;
+
+    trn_lm_report rep;
+    memset(&rep, 0, sizeof rep);
+    double cost;
+    if (!evaluate(&s, x, &cost, A, g)) {
+        rep.termination = TRN_LM_NUMERICAL_FAILURE;
+        rep.initial_cost = rep.final_cost = NAN;
+        rep.evaluations = s.evaluations;
+        rep.jacobian_evaluations = s.jacobian_evaluations;
+        *report = rep;
+        return TRN_OK;
+    }
+    rep.initial_cost = cost;
+    double mu = o->initial_damping, nu = 2.0;
+    int term = TRN_LM_MAX_ITERATIONS;
+    int it = 0;
+    for (; it < o->max_iterations; ++it) {
+        if (max_abs(g, n) <= o->gradient_tolerance) {
+            term = TRN_LM_CONVERGED_GRADIENT;
+            break;
+        }
+        for (size_t i = 0; i < n; ++i)
+            D[i] = o->diagonal_scaling ? fmin(fmax(A[i * n + i], o->min_diagonal), o->max_diagonal) : 1.0;
+        const int solved = solve_step(n, A, D, mu, g, M, w, eigwork, delta);
+        if (solved < 0) {
+            mu *= nu, nu *= 2.0;
+            if (!(mu < 1e32)) {
+                term = TRN_LM_NUMERICAL_FAILURE;
+                break;
+            }
+            continue;
+        }
+        rep.eigen_fallbacks += solved;
+        if (norm2(delta, n) <= o->parameter_tolerance * (norm2(x, n) + o->parameter_tolerance)) {
+            term = TRN_LM_CONVERGED_PARAMETER;
+            break;
+        }
+        for (size_t i = 0; i < n; ++i)
+            xn[i] = x[i] + delta[i];
+        /* predicted decrease of the quadratic model: -(g.delta + 1/2 delta^T A delta) */
+        double gd = 0.0, dAd = 0.0;
+        for (size_t a = 0; a < n; ++a) {
+            gd += g[a] * delta[a];
+            double Ad = 0.0;
+            for (size_t b = 0; b < n; ++b)
+                Ad += A[a * n + b] * delta[b];
+            dAd += delta[a] * Ad;
+        }
+        const double predicted = -(gd + 0.5 * dAd);
+        double cost_new;
+        const int ok = all_finite(xn, n) && evaluate(&s, xn, &cost_new, NULL, NULL);
+        const double rho = ok && predicted > 0.0 ? (cost - cost_new) / predicted : -1.0;
+        if (ok && rho > 1e-3) {
+            const double decrease = cost - cost_new;
+            memcpy(x, xn, n * sizeof(double));
+            const double old = cost;
+            if (!evaluate(&s, x, &cost, A, g)) {
+                term = TRN_LM_NUMERICAL_FAILURE; /* x is finite: it had a finite cost */
+                cost = cost_new;
+                ++it;
+                break;
+            }
+            ++rep.accepted_steps;
+            const double f = 1.0 - pow(2.0 * rho - 1.0, 3.0);
+            mu *= fmax(1.0 / 3.0, f);
+            nu = 2.0;
+            if (problem->iteration && problem->iteration(problem->user, it + 1, x, cost)) {
+                term = TRN_LM_ABORTED;
+                ++it;
+                break;
+            }
+            if (decrease <= o->function_tolerance * old) {
+                term = TRN_LM_CONVERGED_FUNCTION;
+                ++it;
+                break;
+            }
+        } else {
+            mu *= nu, nu *= 2.0;
+            if (problem->iteration && problem->iteration(problem->user, it + 1, x, cost)) {
+                term = TRN_LM_ABORTED;
+                ++it;
+                break;
+            }
+            if (!(mu < 1e32)) {
+                term = TRN_LM_NUMERICAL_FAILURE;
+                ++it;
+                break;
+            }
+        }
+    }
+    rep.iterations = it;
+    rep.final_cost = cost;
+    rep.gradient_max_norm = max_abs(g, n);
+    rep.final_damping = mu;
+    rep.termination = term;
+    rep.evaluations = s.evaluations;
+    rep.jacobian_evaluations = s.jacobian_evaluations;
+    *report = rep;
+    return TRN_OK;
+}
