@@ -50,3 +50,13 @@ if(TRN_KERNEL_ISAS)
   target_compile_definitions(test_kernels_isa PRIVATE ${TRN_KERNEL_DEFINES})
   add_test(NAME test_kernels_isa COMMAND test_kernels_isa)
 endif()
+
+# The LM driver against Ceres on the MGH problems, when Ceres is found.
+if(TRN_HAVE_CERES)
+  enable_language(CXX)
+  add_executable(test_lm_ceres test_lm_ceres.cc)
+  set_target_properties(test_lm_ceres PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(test_lm_ceres PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_lm_ceres PRIVATE trinocular_static Ceres::ceres)
+  add_test(NAME test_lm_ceres COMMAND test_lm_ceres)
+endif()

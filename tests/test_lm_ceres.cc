@@ -1,0 +1,76 @@
+// The MGH problems through Ceres (when it is found) reach the same minima as trinocular's
+// LM driver. Prints one line per problem and closes with "N passed, N failed".
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <cstdio>
+
+extern "C" {
+#include "trinocular.h"
+}
+#include "mgh.h"
+
+namespace {
+
+class MghCost : public ceres::CostFunction {
+  public:
+    explicit MghCost(const mgh *p) : p_(p)
+    {
+        set_num_residuals(p->m);
+        mutable_parameter_block_sizes()->push_back(p->n);
+    }
+    bool Evaluate(double const *const *x, double *r, double **J) const override
+    {
+        p_->f(x[0], r, J ? J[0] : nullptr);
+        return true;
+    }
+
+  private:
+    const mgh *p_;
+};
+
+trn_status eval(void *user, const double *x, double *r, double *J)
+{
+    static_cast<const mgh *>(user)->f(x, r, J);
+    return TRN_OK;
+}
+
+}  // namespace
+
+int main()
+{
+    int passed = 0, failed = 0;
+    for (int k = 0; k < MGH_COUNT; ++k) {
+        const mgh *p = &mgh_problems[k];
+        double xc[4], xt[4], ws[256];
+        std::memcpy(xc, p->x0, sizeof xc);
+        std::memcpy(xt, p->x0, sizeof xt);
+        ceres::Problem problem;
+        problem.AddResidualBlock(new MghCost(p), nullptr, xc);
+        ceres::Solver::Options o;
+        o.linear_solver_type = ceres::DENSE_QR;
+        o.max_num_iterations = 2000;
+        o.function_tolerance = 1e-15;
+        o.gradient_tolerance = 1e-20;
+        o.parameter_tolerance = 1e-15;
+        ceres::Solver::Summary summary;
+        ceres::Solve(o, &problem, &summary);
+        trn_lm_problem pr = {p->n, p->m, eval, nullptr, nullptr, const_cast<mgh *>(p)};
+        trn_lm_options lo;
+        trn_lm_options_init(&lo);
+        lo.max_iterations = 2000;
+        lo.function_tolerance = 1e-15;
+        lo.gradient_tolerance = 1e-20;
+        lo.parameter_tolerance = 1e-15;
+        trn_lm_report rep;
+        trn_lm_solve(&pr, &lo, xt, ws, 256, &rep);
+        const double Fc = 2 * summary.final_cost, Ft = 2 * rep.final_cost;
+        // same minimum: both zero (1e-12), or equal to 1e-8 relative
+        const bool ok = (Fc <= 1e-12 && Ft <= 1e-12) || std::fabs(Fc - Ft) <= 1e-8 * std::fmax(Fc, Ft);
+        std::printf("%s %-20s Ceres F = %.12g (%d it.), trinocular F = %.12g (%d it.)\n", ok ? "ok  " : "FAIL",
+                    p->name, Fc, static_cast<int>(summary.iterations.size()) - 1, Ft, rep.iterations);
+        ok ? ++passed : ++failed;
+    }
+    std::printf("%d passed, %d failed\n", passed, failed);
+    return failed == 0 && passed > 0 ? 0 : 1;
+}
