@@ -106,6 +106,7 @@ set(TRN_SOURCES
   src/model/params.c
   src/model/scene.c
   src/lm/lm.c
+  src/estimate/linear.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

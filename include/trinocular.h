@@ -17,5 +17,6 @@
 #include "trinocular/scene.h"
 #include "trinocular/residual.h"
 #include "trinocular/lm.h"
+#include "trinocular/estimate.h"
 
 #endif

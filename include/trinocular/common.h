@@ -52,11 +52,13 @@ typedef enum trn_status {
     TRN_ERR_DEGENERATE = 7,       /**< the inputs are degenerate for this call (coincident points, lines not distinct, ...) */
     TRN_ERR_RANGE = 8,            /**< a result is outside the range of double (overflow, or underflow to zero) */
     TRN_ERR_LAPACK = 9,           /**< LAPACK reported a failure */
-    TRN_ERR_UNSUPPORTED = 10      /**< not available in this build or on this machine (an ISA, a backend) */
+    TRN_ERR_UNSUPPORTED = 10,     /**< not available in this build or on this machine (an ISA, a backend) */
+    TRN_ERR_TOO_FEW_POINTS = 11,  /**< fewer data than the method needs */
+    TRN_ERR_NO_MEMORY = 12        /**< an allocation failed */
 } trn_status;
 
 /** Number of status codes: valid codes are 0 .. TRN_STATUS_COUNT - 1. */
-#define TRN_STATUS_COUNT 11
+#define TRN_STATUS_COUNT 13
 
 /**
  * @brief Name and one-line meaning of a status code.

@@ -9,6 +9,7 @@ from .geometry import __all__ as _geometry_all
 from .model import *  # noqa: F401,F403
 from .model import __all__ as _model_all
 from .scene import synthetic_scene
+from .lm import lm_solve, linear_cameras
 
 
 def version() -> str:
@@ -22,4 +23,4 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene"]
+__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras"]

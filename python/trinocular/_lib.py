@@ -208,6 +208,64 @@ _declare("trn_kernel_isa_error", ctypes.c_char_p)
 _declare("trn_kernel_force_isa", _i, ctypes.c_char_p)
 
 
+class LMOptions(ctypes.Structure):
+    """Mirror of the C struct trn_lm_options."""
+
+    _fields_ = [
+        ("max_iterations", ctypes.c_int),
+        ("function_tolerance", ctypes.c_double),
+        ("gradient_tolerance", ctypes.c_double),
+        ("parameter_tolerance", ctypes.c_double),
+        ("initial_damping", ctypes.c_double),
+        ("diagonal_scaling", ctypes.c_int),
+        ("min_diagonal", ctypes.c_double),
+        ("max_diagonal", ctypes.c_double),
+    ]
+
+
+class LMReport(ctypes.Structure):
+    """Mirror of the C struct trn_lm_report."""
+
+    _fields_ = [
+        ("initial_cost", ctypes.c_double),
+        ("final_cost", ctypes.c_double),
+        ("iterations", ctypes.c_int),
+        ("accepted_steps", ctypes.c_int),
+        ("evaluations", ctypes.c_int),
+        ("jacobian_evaluations", ctypes.c_int),
+        ("gradient_max_norm", ctypes.c_double),
+        ("final_damping", ctypes.c_double),
+        ("eigen_fallbacks", ctypes.c_int),
+        ("termination", ctypes.c_int),
+    ]
+
+
+LM_EVALUATE = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, _dp, _dp, _dp)
+LM_FUSED = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, _dp, _dp, _dp, _dp)
+LM_ITERATION = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_int, _dp, ctypes.c_double)
+
+
+class LMProblem(ctypes.Structure):
+    """Mirror of the C struct trn_lm_problem."""
+
+    _fields_ = [
+        ("n_params", ctypes.c_int),
+        ("n_residuals", ctypes.c_int),
+        ("evaluate", LM_EVALUATE),
+        ("fused", LM_FUSED),
+        ("iteration", LM_ITERATION),
+        ("user", ctypes.c_void_p),
+    ]
+
+
+_declare("trn_lm_termination_string", ctypes.c_char_p, _i)
+_declare("trn_lm_options_init", None, ctypes.POINTER(LMOptions))
+_declare("trn_lm_workspace_size", _sz, ctypes.POINTER(LMProblem))
+_declare("trn_lm_solve", _i, ctypes.POINTER(LMProblem), ctypes.POINTER(LMOptions), _arr(), _arr(), _sz,
+         ctypes.POINTER(LMReport))
+_declare("trn_linear_cameras", _i, _sz, _arr(), _sz, _arr(36))
+
+
 def status_string(status: int) -> str:
     return lib.trn_status_string(status).decode()
 

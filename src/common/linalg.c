@@ -7,8 +7,8 @@
 
 int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
 {
-    double work[256], superb[16];
-    if (m * n > 256 || m > 16 || n > 16)
+    double work[32 * 32], superb[32];
+    if (m > 32 || n > 32)
         return -1;
     memcpy(work, a, (size_t)(m * n) * sizeof(double));
     const lapack_int info =
@@ -18,8 +18,8 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
 
 void trn_la_canonical_sign_unit(double *v, int n)
 {
-    double u[16];
-    if (trn_normalize(v, n, u) == 0.0)
+    double u[32];
+    if (n > 32 || trn_normalize(v, n, u) == 0.0)
         return;
     int big = 0;
     for (int i = 1; i < n; ++i)
@@ -32,8 +32,8 @@ void trn_la_canonical_sign_unit(double *v, int n)
 
 int trn_la_null_vector(int m, int n, const double *a, double *v, double *ratio)
 {
-    double s[16], vt[256];
-    if (trn_la_svd(m, n, a, s, vt) != 0)
+    double s[32], vt[32 * 32];
+    if (n > 32 || trn_la_svd(m, n, a, s, vt) != 0)
         return -1;
     memcpy(v, vt + (n - 1) * n, (size_t)n * sizeof(double));
     trn_la_canonical_sign_unit(v, n);

@@ -4,7 +4,7 @@
 
 /* Singular values (descending) and right singular vectors (rows of vt, n x n) of the
  * m x n matrix a (m*n doubles, not modified). Returns 0, or -1 if LAPACK fails.
- * Sizes up to 16 x 16. */
+ * Sizes up to 32 x 32. */
 int trn_la_svd(int m, int n, const double *a, double *s, double *vt);
 
 /* Unit null vector of an m x n matrix (the last right singular vector), its sign made

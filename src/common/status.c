@@ -12,6 +12,8 @@ static const char *const status_names[TRN_STATUS_COUNT] = {
     "TRN_ERR_RANGE: a result is not representable as a finite double",
     "TRN_ERR_LAPACK: LAPACK reported a failure",
     "TRN_ERR_UNSUPPORTED: not available in this build or on this machine",
+    "TRN_ERR_TOO_FEW_POINTS: fewer data than the method needs",
+    "TRN_ERR_NO_MEMORY: an allocation failed",
 };
 
 const char *trn_status_string(int status)

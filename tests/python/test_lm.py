@@ -1,0 +1,58 @@
+"""pytest for trinocular.lm_solve (generic Python callbacks) and linear_cameras."""
+import numpy as np
+import pytest
+
+import trinocular as t
+
+BARD_Y = np.array([0.14, 0.18, 0.22, 0.25, 0.29, 0.32, 0.35, 0.39, 0.37, 0.58, 0.73, 0.96, 1.34, 2.10, 4.39])
+
+
+def bard(x):
+    u = np.arange(1, 16.0)
+    v = 16 - u
+    w = np.minimum(u, v)
+    return BARD_Y - (x[0] + u / (v * x[1] + w * x[2]))
+
+
+def test_rosenbrock_analytic_and_numeric_jacobian():
+    f = lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]])
+    jac = lambda x: np.array([[-20 * x[0], 10.0], [-1.0, 0.0]])
+    for j in (jac, None):
+        res = t.lm_solve(f, [-1.2, 1.0], jac=j, max_iterations=500)
+        np.testing.assert_allclose(res["x"], [1.0, 1.0], atol=1e-7)
+        assert res["cost"] < 1e-14
+        assert res["termination"].startswith("converged")
+        assert res["initial_cost"] == pytest.approx(0.5 * (4.4 ** 2 + 2.2 ** 2))
+
+
+def test_bard_published_minimum():
+    res = t.lm_solve(bard, [1.0, 1.0, 1.0], function_tolerance=1e-15, gradient_tolerance=1e-20)
+    assert 2 * res["cost"] == pytest.approx(8.21487730657897e-3, rel=1e-8)  # MGH: F = 8.21487e-3
+
+
+def test_callback_errors_and_bad_arguments():
+    def boom(x):
+        if x[0] > 0.5:
+            raise RuntimeError("boom")
+        return np.array([x[0] - 1.0])
+
+    with pytest.raises(RuntimeError, match="boom"):
+        t.lm_solve(boom, [0.0])
+    with pytest.raises(t.Error):
+        t.lm_solve(lambda x: x, [np.nan])
+    with pytest.raises(t.Error):
+        t.lm_solve(lambda x: x, [1.0], speed=3)
+    with pytest.raises(t.Error):
+        t.lm_solve(lambda x: np.array([]), [1.0])
+
+
+def test_linear_cameras():
+    for collinear in (False, True):
+        P, X, tr = t.synthetic_scene(20, 4, collinear=collinear)
+        L = t.linear_cameras(tr)
+        assert L.shape == (3, 3, 4)
+        m = t.Model.from_cameras(L, collinear=collinear)
+        assert np.abs(m.residuals(tr)).max() < 1e-8
+    with pytest.raises(t.Error) as err:
+        t.linear_cameras(tr[:6])
+    assert err.value.status == 11
