@@ -169,22 +169,9 @@ int main(int argc, char **argv)
     const char *isas[8];
     const trn_kernel_table *tabs[8];
     int ni = 0;
-    static const trn_kernel_table *const all[] = {
-        &trn_kernels_scalar,
-#if defined(TRN_KERNEL_SSE2)
-        &trn_kernels_sse2,
-#endif
-#if defined(TRN_KERNEL_AVX2)
-        &trn_kernels_avx2,
-#endif
-#if defined(TRN_KERNEL_AVX512)
-        &trn_kernels_avx512,
-#endif
-#if defined(TRN_KERNEL_NEON)
-        &trn_kernels_neon,
-#endif
-    };
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i)
+    size_t nall;
+    const trn_kernel_table *const *all = trn_kernel_tables(&nall);
+    for (size_t i = 0; i < nall; ++i)
         if (trn_kernel_isa_available(all[i]->name))
             isas[ni] = all[i]->name, tabs[ni++] = all[i];
     double peak[8];

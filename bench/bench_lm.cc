@@ -1,41 +1,14 @@
 // Time of trinocular's LM driver against Ceres (DENSE_QR) on the MGH problems, same
 // tolerances, alternating A B A B; JSON lines on stdout, a table on stderr.
 // usage: bench_lm [repetitions]
-#include <ceres/ceres.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 
-extern "C" {
-#include "trinocular.h"
-}
-#include "../tests/mgh.h"
+#include "mgh_ceres.h"
 
 namespace {
-
-class MghCost : public ceres::CostFunction {
-  public:
-    explicit MghCost(const mgh *p) : p_(p)
-    {
-        set_num_residuals(p->m);
-        mutable_parameter_block_sizes()->push_back(p->n);
-    }
-    bool Evaluate(double const *const *x, double *r, double **J) const override
-    {
-        p_->f(x[0], r, J ? J[0] : nullptr);
-        return true;
-    }
-
-  private:
-    const mgh *p_;
-};
-
-trn_status eval(void *user, const double *x, double *r, double *J)
-{
-    static_cast<const mgh *>(user)->f(x, r, J);
-    return TRN_OK;
-}
 
 double now()
 {
@@ -56,7 +29,7 @@ int main(int argc, char **argv)
             for (int r = 0; r < reps; ++r) {
                 double x[4], ws[256];
                 std::memcpy(x, p->x0, sizeof x);
-                trn_lm_problem pr = {p->n, p->m, eval, nullptr, nullptr, const_cast<mgh *>(p)};
+                trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p)};
                 trn_lm_options o;
                 trn_lm_options_init(&o);
                 trn_lm_report rep;

@@ -43,8 +43,14 @@ static unsigned long long xgetbv0(void)
 }
 #endif
 
+const trn_kernel_table *const *trn_kernel_tables(size_t *count)
+{
+    *count = NTABLES;
+    return all_tables;
+}
+
 /* Can this machine run the table named `name` (CPU feature and OS register state)? */
-static int cpu_supports(const char *name)
+int trn_kernel_cpu_supports(const char *name)
 {
     if (strcmp(name, "scalar") == 0)
         return 1;
@@ -93,7 +99,7 @@ static const trn_kernel_table *best_table(void)
 {
     const trn_kernel_table *best = &trn_kernels_scalar;
     for (size_t i = 0; i < NTABLES; ++i) /* tables are listed from the slowest to the fastest */
-        if (cpu_supports(all_tables[i]->name))
+        if (trn_kernel_cpu_supports(all_tables[i]->name))
             best = all_tables[i];
     return best;
 }
@@ -108,7 +114,7 @@ static void init(void)
     const char *env = getenv("TRINOCULAR_ISA");
     if (env && *env) {
         const trn_kernel_table *t = find_table(env);
-        if (t && cpu_supports(env)) {
+        if (t && trn_kernel_cpu_supports(env)) {
             active = t;
             return;
         }
@@ -145,7 +151,7 @@ const char *trn_kernel_isa_error(void)
 
 int trn_kernel_isa_available(const char *name)
 {
-    return name && find_table(name) && cpu_supports(name);
+    return name && find_table(name) && trn_kernel_cpu_supports(name);
 }
 
 const char *trn_kernel_isa_list(void)
@@ -173,7 +179,7 @@ trn_status trn_kernel_force_isa(const char *name)
         return TRN_ERR_NULL_POINTER;
     pthread_once(&once, init);
     const trn_kernel_table *t = strcmp(name, "auto") == 0 ? best_table() : find_table(name);
-    if (!t || !cpu_supports(t->name))
+    if (!t || !trn_kernel_cpu_supports(t->name))
         return TRN_ERR_UNSUPPORTED;
     pthread_mutex_lock(&lock);
     active = t;

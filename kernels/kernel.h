@@ -62,6 +62,12 @@ extern const trn_kernel_table trn_kernels_avx512;
 extern const trn_kernel_table trn_kernels_neon;
 #endif
 
+/* Every table compiled in, from the slowest to the fastest (scalar first). */
+const trn_kernel_table *const *trn_kernel_tables(size_t *count);
+
+/* Can this machine (CPU and OS state) run the named table? */
+int trn_kernel_cpu_supports(const char *name);
+
 /* The table in use (chosen once; see dispatch.c); NULL if TRINOCULAR_ISA named an ISA
  * that this machine or build cannot run and no ISA was forced since. */
 const trn_kernel_table *trn_kernel_active(void);

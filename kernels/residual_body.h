@@ -65,6 +65,26 @@ static inline V KF(neg)(V a)
 
 #define GSET(k, q, point, value) (g->row[k] = (q), g->pt[k] = (point), g->s[k] = (value))
 
+/* The gradient of an epipolar residual C = y_qa y_ma - y_qb y_mb (ma, mb rows of camera
+ * i, qa, qb rows of camera j): rows ma, mb get (ca, cb) times the foot point, rows qa, qb
+ * get (y~_ma, -y~_mb) times u_j; stored with the rows ascending. */
+static inline void KF(epi_grad)(KF(grad) *g, int ma, int mb, int qa, int qb, V ca, V cb, V ya, V yb)
+{
+    const int j = qa / 3;
+    int row[4] = {ma, mb, qa, qb}, pt[4] = {3, 3, j, j};
+    V sv[4] = {ca, cb, ya, KF(neg)(yb)};
+    for (int a = 1; a < 4; ++a) /* insertion sort of four rows, folded at compile time */
+        for (int b = a; b > 0 && row[b - 1] > row[b]; --b) {
+            const int tr = row[b], tp = pt[b];
+            const V tv = sv[b];
+            row[b] = row[b - 1], pt[b] = pt[b - 1], sv[b] = sv[b - 1];
+            row[b - 1] = tr, pt[b - 1] = tp, sv[b - 1] = tv;
+        }
+    g->nrows = 4;
+    for (int k = 0; k < 4; ++k)
+        GSET(k, row[k], pt[k], sv[k]);
+}
+
 /* Evaluate residual t (0..nres-1, the order of model.h) at one vector of triplets.
  * y: the nine dot products; u: the points; g (may be NULL): the gradient; foot: out. */
 static inline V KF(residual)(const V *p, int collinear, int t, const V *y, KF(pt) *u, KF(grad) *g)
@@ -75,54 +95,19 @@ static inline V KF(residual)(const V *p, int collinear, int t, const V *y, KF(pt
 #define RES(i, ma, mb) (r = KF(res2)(p, u->x[i], u->y[i], ma, mb, ca, cb, y[ma], y[mb], &ih, &fx, &fy, &ya, &yb, want))
     if (!collinear) {
         switch (t) {
-        case 0: /* Epi12: C = y32 y41 - y42 y31 */
-            ca = y[4], cb = KF(neg)(y[5]);
-            RES(0, 2, 1);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 1, 3, cb); GSET(1, 2, 3, ca); GSET(2, 4, 1, ya); GSET(3, 5, 1, KF(neg)(yb));
-            }
-            break;
-        case 1: /* Epi13: C = y23 y41 - y43 y21 */
-            ca = y[7], cb = KF(neg)(y[8]);
-            RES(0, 2, 0);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 0, 3, cb); GSET(1, 2, 3, ca); GSET(2, 7, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
-            }
-            break;
-        case 2: /* Epi23: C = y13 y42 - y43 y12 */
-            ca = y[6], cb = KF(neg)(y[8]);
-            RES(1, 5, 3);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 3, 3, cb); GSET(1, 5, 3, ca); GSET(2, 6, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
-            }
-            break;
-        case 3: /* Epi21: C = y41 y32 - y31 y42 */
-            ca = y[2], cb = KF(neg)(y[1]);
-            RES(1, 4, 5);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 1, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 4, 3, ca); GSET(3, 5, 3, cb);
-            }
-            break;
-        case 4: /* Epi31: C = y41 y23 - y21 y43 */
-            ca = y[2], cb = KF(neg)(y[0]);
-            RES(2, 7, 8);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 0, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 7, 3, ca); GSET(3, 8, 3, cb);
-            }
-            break;
-        case 5: /* Epi32: C = y42 y13 - y12 y43 */
-            ca = y[5], cb = KF(neg)(y[3]);
-            RES(2, 6, 8);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 3, 1, KF(neg)(yb)); GSET(1, 5, 1, ya); GSET(2, 6, 3, ca); GSET(3, 8, 3, cb);
-            }
-            break;
+        /* epipolar: C = y_qa y_ma - y_qb y_mb, measured in image i */
+#define EPI(i, ma, mb, qa, qb)                                                                     \
+    ca = y[qa], cb = KF(neg)(y[qb]);                                                               \
+    RES(i, ma, mb);                                                                                \
+    if (want)                                                                                      \
+        KF(epi_grad)(g, ma, mb, qa, qb, ca, cb, ya, yb);                                           \
+    break
+        case 0: EPI(0, 2, 1, 4, 5); /* Epi12: y32 y41 - y42 y31 */
+        case 1: EPI(0, 2, 0, 7, 8); /* Epi13: y23 y41 - y43 y21 */
+        case 2: EPI(1, 5, 3, 6, 8); /* Epi23: y13 y42 - y43 y12 */
+        case 3: EPI(1, 4, 5, 2, 1); /* Epi21: y41 y32 - y31 y42 */
+        case 4: EPI(2, 7, 8, 2, 0); /* Epi31: y41 y23 - y21 y43 */
+        case 5: EPI(2, 6, 8, 5, 3); /* Epi32: y42 y13 - y12 y43 */
         case 6: /* Tr1: C = y21 y32 y13 - y31 y12 y23 (Eq. 7), measured in image 1 */
             ca = V_MUL(y[4], y[6]), cb = KF(neg)(V_MUL(y[3], y[7]));
             RES(0, 0, 1);
@@ -157,54 +142,12 @@ static inline V KF(residual)(const V *p, int collinear, int t, const V *y, KF(pt
     } else {
         /* collinear rows: 6 omega3, 7 pi33, 8 pi43; y[6] = omega3 . u3 */
         switch (t) {
-        case 0: /* Epi12 */
-            ca = y[4], cb = KF(neg)(y[5]);
-            RES(0, 2, 1);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 1, 3, cb); GSET(1, 2, 3, ca); GSET(2, 4, 1, ya); GSET(3, 5, 1, KF(neg)(yb));
-            }
-            break;
-        case 1: /* Epi13: C = y33 y41 - y43 y31 */
-            ca = y[7], cb = KF(neg)(y[8]);
-            RES(0, 2, 1);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 1, 3, cb); GSET(1, 2, 3, ca); GSET(2, 7, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
-            }
-            break;
-        case 2: /* Epi23: C = y33 y42 - y43 y32 */
-            ca = y[7], cb = KF(neg)(y[8]);
-            RES(1, 5, 4);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 4, 3, cb); GSET(1, 5, 3, ca); GSET(2, 7, 2, ya); GSET(3, 8, 2, KF(neg)(yb));
-            }
-            break;
-        case 3: /* Epi21 */
-            ca = y[2], cb = KF(neg)(y[1]);
-            RES(1, 4, 5);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 1, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 4, 3, ca); GSET(3, 5, 3, cb);
-            }
-            break;
-        case 4: /* Epi31: C = y41 y33 - y31 y43 */
-            ca = y[2], cb = KF(neg)(y[1]);
-            RES(2, 7, 8);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 1, 0, KF(neg)(yb)); GSET(1, 2, 0, ya); GSET(2, 7, 3, ca); GSET(3, 8, 3, cb);
-            }
-            break;
-        case 5: /* Epi32: C = y42 y33 - y32 y43 */
-            ca = y[5], cb = KF(neg)(y[4]);
-            RES(2, 7, 8);
-            if (want) {
-                g->nrows = 4;
-                GSET(0, 4, 1, KF(neg)(yb)); GSET(1, 5, 1, ya); GSET(2, 7, 3, ca); GSET(3, 8, 3, cb);
-            }
-            break;
+        case 0: EPI(0, 2, 1, 4, 5); /* Epi12: y32 y41 - y42 y31 */
+        case 1: EPI(0, 2, 1, 7, 8); /* Epi13: y33 y41 - y43 y31 */
+        case 2: EPI(1, 5, 4, 7, 8); /* Epi23: y33 y42 - y43 y32 */
+        case 3: EPI(1, 4, 5, 2, 1); /* Epi21: y41 y32 - y31 y42 */
+        case 4: EPI(2, 7, 8, 2, 1); /* Epi31: y41 y33 - y31 y43 */
+        case 5: EPI(2, 7, 8, 5, 4); /* Epi32: y42 y33 - y32 y43 */
         case 6: /* Tr1A: C_A = y31 y32 yw + y33 (y31 y12 - y21 y32) (Eq. 13), image 1 */
             ca = V_FMA(y[4], y[6], V_MUL(y[7], y[3])), cb = KF(neg)(V_MUL(y[7], y[4]));
             RES(0, 1, 0);
@@ -267,6 +210,7 @@ static inline V KF(residual)(const V *p, int collinear, int t, const V *y, KF(pt
             break;
         }
     }
+#undef EPI
 #undef RES
     if (want) {
         u->x[3] = fx;

@@ -9,21 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static const trn_kernel_table *const tables[] = {
-#if defined(TRN_KERNEL_SSE2)
-    &trn_kernels_sse2,
-#endif
-#if defined(TRN_KERNEL_AVX2)
-    &trn_kernels_avx2,
-#endif
-#if defined(TRN_KERNEL_AVX512)
-    &trn_kernels_avx512,
-#endif
-#if defined(TRN_KERNEL_NEON)
-    &trn_kernels_neon,
-#endif
-    NULL,
-};
+
 
 static uint64_t state = 0x9e3779b97f4a7c15ULL;
 static double uniform(void)
@@ -43,32 +29,6 @@ static void report(int ok, const char *what, const char *isa, double value, doub
 
 #define N 64 /* a multiple of every ISA's lanes */
 
-#if defined(__x86_64__)
-#include <cpuid.h>
-static int runnable(const char *name)
-{
-    unsigned a, b, c, d;
-    if (strcmp(name, "sse2") == 0)
-        return 1;
-    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_OSXSAVE))
-        return 0;
-    unsigned lo, hi;
-    __asm__ volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
-    if (!__get_cpuid_count(7, 0, &a, &b, &c, &d))
-        return 0;
-    if (strcmp(name, "avx2") == 0)
-        return (lo & 6) == 6 && (b & bit_AVX2);
-    if (strcmp(name, "avx512") == 0)
-        return (lo & 0xe6) == 0xe6 && (b & bit_AVX512F);
-    return 0;
-}
-#else
-static int runnable(const char *name)
-{
-    (void)name;
-    return 1;
-}
-#endif
 
 int main(void)
 {
@@ -104,9 +64,11 @@ int main(void)
                 sum0[e] = acc0[e];
                 norm = fmax(norm, fabs(sum0[e]));
             }
-            for (int t = 0; tables[t]; ++t) {
+            size_t nt;
+            const trn_kernel_table *const *tables = trn_kernel_tables(&nt);
+            for (size_t t = 1; t < nt; ++t) { /* every table after scalar */
                 const trn_kernel_table *T = tables[t];
-                if (!runnable(T->name))
+                if (!trn_kernel_cpu_supports(T->name))
                     continue;
                 double er = 0.0, ej = 0.0, en = 0.0, ef = 0.0;
                 T->residuals(&a, N, soa, N, r1);

@@ -1,41 +1,11 @@
 // The MGH problems through Ceres (when it is found) reach the same minima as trinocular's
 // LM driver. Prints one line per problem and closes with "N passed, N failed".
-#include <ceres/ceres.h>
 
 #include <cmath>
 #include <cstdio>
 
-extern "C" {
-#include "trinocular.h"
-}
-#include "mgh.h"
+#include "mgh_ceres.h"
 
-namespace {
-
-class MghCost : public ceres::CostFunction {
-  public:
-    explicit MghCost(const mgh *p) : p_(p)
-    {
-        set_num_residuals(p->m);
-        mutable_parameter_block_sizes()->push_back(p->n);
-    }
-    bool Evaluate(double const *const *x, double *r, double **J) const override
-    {
-        p_->f(x[0], r, J ? J[0] : nullptr);
-        return true;
-    }
-
-  private:
-    const mgh *p_;
-};
-
-trn_status eval(void *user, const double *x, double *r, double *J)
-{
-    static_cast<const mgh *>(user)->f(x, r, J);
-    return TRN_OK;
-}
-
-}  // namespace
 
 int main()
 {
@@ -55,7 +25,7 @@ int main()
         o.parameter_tolerance = 1e-15;
         ceres::Solver::Summary summary;
         ceres::Solve(o, &problem, &summary);
-        trn_lm_problem pr = {p->n, p->m, eval, nullptr, nullptr, const_cast<mgh *>(p)};
+        trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p)};
         trn_lm_options lo;
         trn_lm_options_init(&lo);
         lo.max_iterations = 2000;
