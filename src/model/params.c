@@ -291,6 +291,29 @@ static int is_chart_entry(int collinear, int j, int i, int k, const int *ch)
     return k == ch[j - 1];
 }
 
+/* The 27 full parameters of a canonical model, and back (rows of the model set from them). */
+static void model_to_full(const trn_model *m, double full[27])
+{
+    for (int j = 1; j <= 3; ++j) {
+        int rows[3];
+        used_rows(m, j, rows);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k)
+                full[9 * (j - 1) + 3 * r + k] = E(m, rows[r], j, k);
+    }
+}
+
+static void full_to_model(const double full[27], trn_model *m)
+{
+    for (int j = 1; j <= 3; ++j) {
+        int rows[3];
+        used_rows(m, j, rows);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k)
+                m->pi[j - 1][3 * (rows[r] - 1) + k] = full[9 * (j - 1) + 3 * r + k];
+    }
+}
+
 int trn_param_map(int kind, int collinear, const int chart[3], int *full_index)
 {
     if (!full_index || (collinear != 0 && collinear != 1))
@@ -333,15 +356,12 @@ trn_status trn_model_to_params(const trn_model *model, int kind, const int chart
     } else {
         trn_model_canonicalize(&m);
     }
-    int n = 0;
-    for (int j = 1; j <= 3; ++j) {
-        int rows[3];
-        used_rows(&m, j, rows);
-        for (int r = 0; r < 3; ++r)
-            for (int k = 0; k < 3; ++k)
-                if (kind == TRN_PARAMS_FULL || !is_chart_entry(m.collinear, j, rows[r], k, chart))
-                    params[n++] = E(&m, rows[r], j, k);
-    }
+    double full[27];
+    int map[27];
+    model_to_full(&m, full);
+    const int count = trn_param_map(kind, m.collinear, chart, map);
+    for (int i = 0; i < count; ++i)
+        params[i] = full[map[i]];
     return TRN_OK;
 }
 
@@ -364,15 +384,13 @@ trn_status trn_model_from_params(int kind, int collinear, const int chart[3], co
     m.collinear = collinear;
     if (kind == TRN_PARAMS_MINIMAL)
         set_chart_entries(&m, chart);
-    int n = 0;
-    for (int j = 1; j <= 3; ++j) {
-        int rows[3];
-        used_rows(&m, j, rows);
-        for (int r = 0; r < 3; ++r)
-            for (int k = 0; k < 3; ++k)
-                if (kind == TRN_PARAMS_FULL || !is_chart_entry(collinear, j, rows[r], k, chart))
-                    m.pi[j - 1][3 * (rows[r] - 1) + k] = params[n++];
-    }
+    double full[27];
+    int map[27];
+    model_to_full(&m, full); /* zeros and, for the minimal kind, the chart entries */
+    trn_param_map(kind, collinear, chart, map); /* count entries, as checked above */
+    for (int i = 0; i < count; ++i)
+        full[map[i]] = params[i];
+    full_to_model(full, &m);
     if (H)
         memcpy(m.H, H, sizeof m.H);
     else
