@@ -107,6 +107,7 @@ set(TRN_SOURCES
   src/model/scene.c
   src/lm/lm.c
   src/estimate/linear.c
+  src/estimate/six_point.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

@@ -103,6 +103,112 @@ START_TEST(test_bad_input)
 }
 END_TEST
 
+/* ---------------------------------------------------------------- six points */
+
+static void project6(const double *P, const double *X, double *t)
+{
+    for (int k = 0; k < 6; ++k)
+        for (int j = 0; j < 3; ++j) {
+            double y[3];
+            for (int r = 0; r < 3; ++r)
+                y[r] = tu_dot(P + 12 * j + 4 * r, X + 4 * k, 4);
+            t[6 * k + 2 * j] = y[0] / y[2];
+            t[6 * k + 2 * j + 1] = y[1] / y[2];
+        }
+}
+
+/* F12 up to scale and sign: projectively invariant, so a true solution has the truth's. */
+static void unit_F12(const double *P, double F[9])
+{
+    trn_model m;
+    ck_assert_int_eq(trn_model_from_cameras(P, NULL, &m), TRN_OK);
+    ck_assert_int_eq(trn_model_fundamental(&m, 1, 2, F), TRN_OK);
+    const double n = tu_norm(F, 9);
+    int big = 0;
+    for (int i = 1; i < 9; ++i)
+        if (fabs(F[i]) > fabs(F[big]))
+            big = i;
+    for (int i = 0; i < 9; ++i)
+        F[i] *= (F[big] < 0 ? -1.0 : 1.0) / n;
+}
+
+START_TEST(test_six_point_recovers_the_scene)
+{
+    for (uint64_t seed = 0; seed < 40; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = (seed % 2) ? 1.0 : 0.0;
+        double P[36], X[24], t[36], C[108], Xs[72];
+        int n = -1;
+        ck_assert_int_eq(trn_scene_generate(&so, seed, 6, P, X, t), TRN_OK);
+        ck_assert_int_eq(trn_six_point(t, 6, C, Xs, &n), TRN_OK);
+        ck_assert(n >= 1 && n <= 3);
+        /* minimal: every solution reproduces the six triplets, noisy or not (< 1e-8 px) */
+        double worst = 0.0, t2[36];
+        for (int s = 0; s < n; ++s) {
+            project6(C + 36 * s, Xs + 24 * s, t2);
+            for (int i = 0; i < 36; ++i)
+                worst = fmax(worst, fabs(t2[i] - t[i]));
+        }
+        ck_assert_msg(worst < 1e-8, "seed %d: reprojection %g px", (int)seed, worst);
+        if (so.noise == 0.0) { /* one of them is the truth (its F12 to 1e-8) */
+            double Ft[9], best = 1e300;
+            unit_F12(P, Ft);
+            for (int s = 0; s < n; ++s) {
+                double Fs[9], d = 0.0;
+                unit_F12(C + 36 * s, Fs);
+                for (int i = 0; i < 9; ++i)
+                    d = fmax(d, fabs(Fs[i] - Ft[i]));
+                best = fmin(best, d);
+            }
+            ck_assert_msg(best < 1e-8, "seed %d: no solution has the true F12 (%g)", (int)seed, best);
+        }
+    }
+}
+END_TEST
+
+START_TEST(test_six_point_degenerate)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, 99);
+    for (uint64_t seed = 0; seed < 30; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        double P[36], X[24], t[36], C[108];
+        int n = -1;
+        ck_assert_int_eq(trn_scene_generate(&so, seed, 6, P, X, t), TRN_OK);
+        /* four coplanar points: point q moved into the plane of three others */
+        int idx[6] = {0, 1, 2, 3, 4, 5};
+        for (int i = 5; i > 0; --i) { /* a random quadruple */
+            const int j = (int)(trn_rng_uniform(&rng) * (i + 1));
+            const int tmp = idx[i];
+            idx[i] = idx[j], idx[j] = tmp;
+        }
+        double w[3] = {0.2 + trn_rng_uniform(&rng), 0.2 + trn_rng_uniform(&rng), 0.2 + trn_rng_uniform(&rng)};
+        const double sw = w[0] + w[1] + w[2];
+        double Xc[24];
+        memcpy(Xc, X, sizeof Xc);
+        for (int c = 0; c < 4; ++c)
+            Xc[4 * idx[3] + c] = (w[0] * X[4 * idx[0] + c] + w[1] * X[4 * idx[1] + c] + w[2] * X[4 * idx[2] + c]) / sw;
+        project6(P, Xc, t);
+        ck_assert_int_eq(trn_six_point(t, 6, C, NULL, &n), TRN_ERR_DEGENERATE);
+        /* three collinear image points in view 2 */
+        project6(P, X, t);
+        t[6 * 2 + 2] = 0.5 * (t[6 * 0 + 2] + t[6 * 1 + 2]);
+        t[6 * 2 + 3] = 0.5 * (t[6 * 0 + 3] + t[6 * 1 + 3]);
+        ck_assert_int_eq(trn_six_point(t, 6, C, NULL, &n), TRN_ERR_DEGENERATE);
+    }
+    double t[36] = {0}, C[108];
+    int n;
+    ck_assert_int_eq(trn_six_point(NULL, 6, C, NULL, &n), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_six_point(t, 5, C, NULL, &n), TRN_ERR_BAD_STRIDE);
+    t[7] = NAN;
+    ck_assert_int_eq(trn_six_point(t, 6, C, NULL, &n), TRN_ERR_NONFINITE);
+    t[7] = 0.0;
+    ck_assert_int_eq(trn_six_point(t, 6, C, NULL, &n), TRN_ERR_DEGENERATE); /* all points equal */
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("estimate");
@@ -110,6 +216,8 @@ int main(void)
     tcase_add_loop_test(t, test_noiseless_scenes, 0, 2);
     tcase_add_test(t, test_noisy_scenes);
     tcase_add_test(t, test_bad_input);
+    tcase_add_test(t, test_six_point_recovers_the_scene);
+    tcase_add_test(t, test_six_point_degenerate);
     suite_add_tcase(s, t);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);

@@ -1,9 +1,8 @@
 /**
  * @file trinocular/estimate.h
- * @brief Estimating three cameras from point triplets (PHT §4). So far: the linear
- *        initialisation. The estimator proper (six-point solver, RANSAC, refinement by
- *        Levenberg–Marquardt on the epipolar and trinocular-epipolar errors) is the
- *        subject of the estimator issue and not built yet.
+ * @brief Estimating three cameras from point triplets (PHT §4). So far: the initial
+ *        solvers, six-point and linear. RANSAC and the refinement by Levenberg–Marquardt on
+ *        the epipolar and trinocular-epipolar errors are the rest of the estimator issue.
  */
 #ifndef TRINOCULAR_ESTIMATE_H
 #define TRINOCULAR_ESTIMATE_H
@@ -32,6 +31,31 @@ extern "C" {
  *         camera comes out zero; ::TRN_ERR_LAPACK.
  */
 TRN_API trn_status trn_linear_cameras(size_t n, const double *triplets, size_t stride, double P[36]);
+
+/**
+ * @brief Projective reconstructions of six point triplets in three views (Quan 1995;
+ *        Schaffalitzky, Zisserman, Hartley, Torr 2000): every real solution, up to three.
+ *
+ * Points 1-4 are the projective basis of each image and of space (E1..E4), point 5 is
+ * (1, 1, 1, 1); each camera is then "reduced" to [[a,0,0,d],[0,b,0,d],[0,0,c,d]] and, by
+ * Carlsson's duality, the images of points 5 and 6 become seven correspondences of a dual
+ * two-view problem (with e_i <-> e_i). Its fundamental matrix has a zero diagonal and
+ * entries summing to 0, so three correspondences leave a pencil F1 + x F2 and det = 0 is
+ * a cubic. Each real root gives point 6 from the dual epipoles and the cameras by linear
+ * solves. Minimal: on noisy data too, every solution reproduces the six triplets exactly.
+ * @param triplets six pixel rows x1 y1 x2 y2 x3 y3 (row k at triplets + k * stride).
+ * @param cameras out: count x 36 doubles (108 room), pixel frame, each camera unit norm.
+ * @param points out (may be NULL): count x 24 doubles, the six homogeneous points.
+ * @param count out: 1..3.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE;
+ *         ::TRN_ERR_DEGENERATE for three collinear image points in a view (normalised
+ *         determinant <= 1e-9), four coplanar scene points (plane-parallax test <= 1e-7,
+ *         docs/estimate.md), a dual system without a two-dimensional null space, or a root
+ *         whose reconstruction does not reproduce the triplets to 1e-6 (normalised units);
+ *         ::TRN_ERR_LAPACK.
+ */
+TRN_API trn_status trn_six_point(const double *triplets, size_t stride, double cameras[108], double points[72],
+                                 int *count);
 
 #ifdef __cplusplus
 }

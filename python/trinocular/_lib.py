@@ -264,6 +264,7 @@ _declare("trn_lm_workspace_size", _sz, ctypes.POINTER(LMProblem))
 _declare("trn_lm_solve", _i, ctypes.POINTER(LMProblem), ctypes.POINTER(LMOptions), _arr(), _arr(), _sz,
          ctypes.POINTER(LMReport))
 _declare("trn_linear_cameras", _i, _sz, _arr(), _sz, _arr(36))
+_declare("trn_six_point", _i, _arr(), _sz, _arr(108), _dp, _ip)
 
 
 def status_string(status: int) -> str:

@@ -1,5 +1,5 @@
-"""A generic Levenberg–Marquardt solver (trinocular/lm.h) for Python callbacks, and the
-linear initialisation of three cameras. The estimator never goes through Python."""
+"""A generic Levenberg–Marquardt solver (trinocular/lm.h) for Python callbacks. The
+estimator never goes through Python."""
 from __future__ import annotations
 
 import ctypes
@@ -8,9 +8,8 @@ import numpy as np
 
 from . import _lib
 from ._lib import Error, check, lib
-from .model import _triplets
 
-__all__ = ["lm_solve", "linear_cameras"]
+__all__ = ["lm_solve"]
 
 _OPTION_NAMES = ("max_iterations", "function_tolerance", "gradient_tolerance", "parameter_tolerance",
                  "initial_damping", "diagonal_scaling", "min_diagonal", "max_diagonal")
@@ -86,12 +85,3 @@ def lm_solve(fun, x0, jac=None, **options):
     out["x"] = x
     out["cost"] = rep.final_cost
     return out
-
-
-def linear_cameras(triplets) -> np.ndarray:
-    """Three cameras (3, 3, 4) from >= 7 pixel triplets (n, 6) by the normalised linear
-    trifocal tensor (Hartley & Zisserman Alg. 16.1 and 15.1)."""
-    t = _triplets(triplets)
-    P = np.empty(36)
-    check(lib.trn_linear_cameras(t.shape[0], t.reshape(-1), 6, P), "linear_cameras")
-    return P.reshape(3, 3, 4)

@@ -56,3 +56,21 @@ def test_linear_cameras():
     with pytest.raises(t.Error) as err:
         t.linear_cameras(tr[:6])
     assert err.value.status == 11
+
+
+def test_six_point():
+    for seed in range(10):
+        P, X, tr = t.synthetic_scene(6, seed, noise=1.0 if seed % 2 else 0.0)
+        sols = t.six_point(tr)
+        assert 1 <= len(sols) <= 3
+        for C in sols:
+            m = t.Model.from_cameras(C)
+            assert np.abs(m.residuals(tr)).max() < 1e-7  # minimal: exact on noisy data too
+    P, X, tr = t.synthetic_scene(6, 3)
+    bad = tr.copy()
+    bad[2, 2:4] = 0.5 * (bad[0, 2:4] + bad[1, 2:4])  # three collinear points in view 2
+    with pytest.raises(t.Error) as err:
+        t.six_point(bad)
+    assert err.value.status == 7
+    with pytest.raises(t.Error):
+        t.six_point(tr[:5])
