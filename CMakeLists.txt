@@ -108,6 +108,7 @@ set(TRN_SOURCES
   src/lm/lm.c
   src/estimate/linear.c
   src/estimate/six_point.c
+  src/estimate/ransac.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

@@ -209,6 +209,97 @@ START_TEST(test_six_point_degenerate)
 }
 END_TEST
 
+/* ---------------------------------------------------------------- RANSAC */
+
+START_TEST(test_ransac_with_outliers)
+{
+    enum { M = 200 };
+    static double t[6 * M];
+    for (uint64_t seed = 0; seed < 5; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = 0.5;
+        double P[36];
+        ck_assert_int_eq(trn_scene_generate(&so, seed, M, P, NULL, t), TRN_OK);
+        trn_rng rng;
+        trn_rng_seed(&rng, 1000 + seed);
+        unsigned char truth[M];
+        for (int k = 0; k < M; ++k) { /* 30% outliers: image 3 replaced by a random point */
+            truth[k] = trn_rng_uniform(&rng) >= 0.3;
+            if (!truth[k]) {
+                t[6 * k + 4] = 500.0 * trn_rng_uniform(&rng);
+                t[6 * k + 5] = 500.0 * trn_rng_uniform(&rng);
+            }
+        }
+        trn_ransac_options o;
+        trn_ransac_options_init(&o);
+        o.seed = seed;
+        double C[36], C2[36];
+        unsigned char in[M], in2[M];
+        trn_ransac_report rep;
+        ck_assert_int_eq(trn_ransac_six_point(M, t, 6, &o, C, in, &rep), TRN_OK);
+        /* the reference: the triplets the true cameras accept at the same threshold */
+        trn_model mt;
+        ck_assert_int_eq(trn_model_from_cameras(P, NULL, &mt), TRN_OK);
+        static double epi[6 * M];
+        ck_assert_int_eq(trn_model_distances(&mt, M, t, 6, epi, 6, NULL, 0), TRN_OK);
+        int tp = 0, fp = 0, ninl = 0, ref = 0;
+        for (int k = 0; k < M; ++k) {
+            int ok = 1;
+            for (int q = 0; q < 6; ++q)
+                ok &= fabs(epi[6 * k + q]) <= o.threshold;
+            ref += ok && truth[k];
+            ninl += truth[k];
+            tp += in[k] && truth[k];
+            fp += in[k] && !truth[k];
+        }
+        /* >= 85% of what the true cameras accept (measured 91-100% over these seeds: the
+         * linear refit of LO-RANSAC is not the optimum), <= 3% of the outliers let in (a
+         * random point can land within 2 px of its epipolar lines; measured 0) */
+        ck_assert_msg(tp >= 0.85 * ref, "seed %d: %d inliers, the truth accepts %d of %d", (int)seed, tp, ref, ninl);
+        ck_assert_msg(fp <= 0.03 * (M - ninl) + 1, "seed %d: %d outliers accepted", (int)seed, fp);
+        ck_assert_uint_eq(rep.inliers, (size_t)(tp + fp));
+        ck_assert_int_le(rep.iterations, o.max_iterations);
+        /* deterministic for a seed */
+        ck_assert_int_eq(trn_ransac_six_point(M, t, 6, &o, C2, in2, NULL), TRN_OK);
+        ck_assert_int_eq(memcmp(C, C2, sizeof C), 0);
+        ck_assert_int_eq(memcmp(in, in2, sizeof in), 0);
+    }
+}
+END_TEST
+
+START_TEST(test_ransac_bad_input)
+{
+    double t[6 * 20], C[36] = {12345.0};
+    trn_scene_options so;
+    trn_scene_options_init(&so);
+    double P[36];
+    ck_assert_int_eq(trn_scene_generate(&so, 1, 20, P, NULL, t), TRN_OK);
+    trn_ransac_options o;
+    trn_ransac_options_init(&o);
+    ck_assert_int_eq(trn_ransac_six_point(5, t, 6, &o, C, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_ransac_six_point(20, NULL, 6, &o, C, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 4, &o, C, NULL, NULL), TRN_ERR_BAD_STRIDE);
+    o.threshold = 0.0;
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_ransac_options_init(&o);
+    o.confidence = 1.0;
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_ransac_options_init(&o);
+    t[11] = NAN;
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_NONFINITE);
+    /* every image point on one line: every sample is degenerate, no model */
+    for (int k = 0; k < 20; ++k)
+        for (int j = 0; j < 3; ++j)
+            t[6 * k + 2 * j] = 10.0 * k, t[6 * k + 2 * j + 1] = 3.0 * k + j;
+    trn_ransac_report rep;
+    o.max_iterations = 50;
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, &rep), TRN_ERR_DEGENERATE);
+    ck_assert_int_eq(rep.degenerate, rep.iterations);
+    ck_assert_double_eq(C[0], 12345.0);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("estimate");
@@ -218,6 +309,8 @@ int main(void)
     tcase_add_test(t, test_bad_input);
     tcase_add_test(t, test_six_point_recovers_the_scene);
     tcase_add_test(t, test_six_point_degenerate);
+    tcase_add_test(t, test_ransac_with_outliers);
+    tcase_add_test(t, test_ransac_bad_input);
     suite_add_tcase(s, t);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);

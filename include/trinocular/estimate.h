@@ -1,8 +1,8 @@
 /**
  * @file trinocular/estimate.h
  * @brief Estimating three cameras from point triplets (PHT §4). So far: the initial
- *        solvers, six-point and linear. RANSAC and the refinement by Levenberg–Marquardt on
- *        the epipolar and trinocular-epipolar errors are the rest of the estimator issue.
+ *        solvers (six-point, RANSAC over it, linear). The refinement by Levenberg–Marquardt
+ *        on the epipolar and trinocular-epipolar errors is the rest of the estimator issue.
  */
 #ifndef TRINOCULAR_ESTIMATE_H
 #define TRINOCULAR_ESTIMATE_H
@@ -56,6 +56,46 @@ TRN_API trn_status trn_linear_cameras(size_t n, const double *triplets, size_t s
  */
 TRN_API trn_status trn_six_point(const double *triplets, size_t stride, double cameras[108], double points[72],
                                  int *count);
+
+/** @brief RANSAC settings; ::trn_ransac_options_init sets the defaults written beside each field. */
+typedef struct trn_ransac_options {
+    double threshold;   /**< px: a triplet is an inlier when its six epipolar distances are below it; 2 */
+    double confidence;  /**< stop when a better model is this unlikely to be missed; 0.999 */
+    int max_iterations; /**< samples drawn at most; 2000 */
+    uint64_t seed;      /**< the sampler's seed; 0 */
+} trn_ransac_options;
+
+/** @brief The defaults documented in ::trn_ransac_options. */
+TRN_API void trn_ransac_options_init(trn_ransac_options *options);
+
+/** @brief What ::trn_ransac_six_point found. */
+typedef struct trn_ransac_report {
+    int iterations;     /**< samples drawn */
+    int models;         /**< reconstructions scored (up to three per sample) */
+    int degenerate;     /**< samples refused by ::trn_six_point */
+    int local_optimisations; /**< improvements by refitting the linear cameras to the inliers */
+    size_t inliers;     /**< inliers of the best model */
+} trn_ransac_report;
+
+/**
+ * @brief RANSAC over ::trn_six_point: draws six triplets at a time, scores every
+ *        reconstruction with the float32 residual kernel (epipolar distances; the
+ *        trinocular ones depend on x0 and are not used for the consensus), keeps the
+ *        model with most inliers and adapts the number of samples to the confidence.
+ *        Each new best model is refined by refitting ::trn_linear_cameras to its inliers and
+ *        rescoring, up to three times while the consensus grows (LO-RANSAC).
+ *        Deterministic for a given seed and ISA.
+ * @param cameras out: 36 doubles, the best model's cameras (pixel frame).
+ * @param inliers out (may be NULL): n bytes, 1 for an inlier of the best model.
+ * @param report out (may be NULL).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE;
+ *         ::TRN_ERR_INVALID_ARGUMENT (threshold <= 0, confidence outside (0, 1),
+ *         max_iterations < 1); ::TRN_ERR_TOO_FEW_POINTS (n < 6); ::TRN_ERR_DEGENERATE when no
+ *         sample gave a model with at least six inliers; ::TRN_ERR_NO_MEMORY.
+ */
+TRN_API trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
+                                        const trn_ransac_options *options, double cameras[36],
+                                        unsigned char *inliers, trn_ransac_report *report);
 
 #ifdef __cplusplus
 }

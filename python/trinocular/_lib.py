@@ -267,6 +267,25 @@ _declare("trn_linear_cameras", _i, _sz, _arr(), _sz, _arr(36))
 _declare("trn_six_point", _i, _arr(), _sz, _arr(108), _dp, _ip)
 
 
+class RansacOptions(ctypes.Structure):
+    """Mirror of the C struct trn_ransac_options."""
+
+    _fields_ = [("threshold", ctypes.c_double), ("confidence", ctypes.c_double), ("max_iterations", ctypes.c_int),
+                ("seed", ctypes.c_uint64)]
+
+
+class RansacReport(ctypes.Structure):
+    """Mirror of the C struct trn_ransac_report."""
+
+    _fields_ = [("iterations", ctypes.c_int), ("models", ctypes.c_int), ("degenerate", ctypes.c_int),
+                ("local_optimisations", ctypes.c_int), ("inliers", ctypes.c_size_t)]
+
+
+_declare("trn_ransac_options_init", None, ctypes.POINTER(RansacOptions))
+_declare("trn_ransac_six_point", _i, _sz, _arr(), _sz, ctypes.POINTER(RansacOptions), _arr(36),
+         ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS"), ctypes.POINTER(RansacReport))
+
+
 def status_string(status: int) -> str:
     return lib.trn_status_string(status).decode()
 

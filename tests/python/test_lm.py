@@ -74,3 +74,19 @@ def test_six_point():
     assert err.value.status == 7
     with pytest.raises(t.Error):
         t.six_point(tr[:5])
+
+
+def test_ransac():
+    P, X, tr = t.synthetic_scene(150, 2, noise=0.5)
+    rng = np.random.default_rng(0)
+    out = rng.random(150) < 0.25
+    tr[out, 4:6] = rng.uniform(0, 500, size=(out.sum(), 2))
+    C, inl, rep = t.ransac(tr, threshold=2.0, seed=3)
+    assert C.shape == (3, 3, 4) and inl.dtype == bool
+    assert (inl & out).sum() <= 0.03 * out.sum() + 1
+    assert (inl & ~out).sum() >= 0.8 * (~out).sum()
+    assert rep["inliers"] == inl.sum()
+    C2, inl2, _ = t.ransac(tr, threshold=2.0, seed=3)
+    np.testing.assert_array_equal(C, C2)
+    with pytest.raises(t.Error):
+        t.ransac(tr[:5])
