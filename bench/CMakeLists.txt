@@ -1,4 +1,6 @@
 add_executable(bench_geometry bench_geometry.c)
+add_executable(bench_solvers bench_solvers.c)
+target_link_libraries(bench_solvers PRIVATE trinocular_internal)
 target_link_libraries(bench_geometry PRIVATE trinocular_internal)
 
 find_path(TRN_CBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas x86_64-linux-gnu aarch64-linux-gnu)

@@ -1,19 +1,77 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 
+/* One-sided Jacobi (Hestenes): rotate pairs of columns of A until they are orthogonal;
+ * the column norms are the singular values and the accumulated rotations V the right
+ * singular vectors (all n of them, also for m < n: the columns that vanish span the null
+ * space). Plain C on purpose: for these sizes LAPACK's overhead, and OpenBLAS's threads
+ * for the BLAS inside it, cost far more than the arithmetic. */
 int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
 {
-    double work[32 * 32], superb[32];
-    if (m > 32 || n > 32)
+    double A[32 * 32], V[32 * 32];
+    if (m < 1 || n < 1 || m > 32 || n > 32)
         return -1;
-    memcpy(work, a, (size_t)(m * n) * sizeof(double));
-    const lapack_int info =
-        LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', m, n, work, n, s, NULL, 1, vt, n, superb);
-    return info == 0 ? 0 : -1;
+    memcpy(A, a, (size_t)(m * n) * sizeof(double));
+    for (int i = 0; i < n * n; ++i)
+        V[i] = (i % (n + 1)) == 0 ? 1.0 : 0.0;
+    double frob = 0.0;
+    for (int i = 0; i < m * n; ++i)
+        frob += A[i] * A[i];
+    /* columns below this are numerically zero: rotating them against others gains nothing */
+    const double tiny = 1e-32 * frob;
+    for (int sweep = 0; sweep < 60; ++sweep) {
+        double off = 0.0;
+        for (int p = 0; p < n - 1; ++p)
+            for (int q = p + 1; q < n; ++q) {
+                double alpha = 0.0, beta = 0.0, gamma = 0.0;
+                for (int i = 0; i < m; ++i) {
+                    const double x = A[i * n + p], y = A[i * n + q];
+                    alpha += x * x, beta += y * y, gamma += x * y;
+                }
+                if (gamma == 0.0 || alpha <= tiny || beta <= tiny || fabs(gamma) <= 1e-16 * sqrt(alpha * beta))
+                    continue;
+                off = fmax(off, fabs(gamma) / sqrt(alpha * beta));
+                const double zeta = (beta - alpha) / (2.0 * gamma);
+                const double t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
+                const double c = 1.0 / sqrt(1.0 + t * t), sn = c * t;
+                for (int i = 0; i < m; ++i) {
+                    const double x = A[i * n + p], y = A[i * n + q];
+                    A[i * n + p] = c * x - sn * y, A[i * n + q] = sn * x + c * y;
+                }
+                for (int i = 0; i < n; ++i) {
+                    const double x = V[i * n + p], y = V[i * n + q];
+                    V[i * n + p] = c * x - sn * y, V[i * n + q] = sn * x + c * y;
+                }
+            }
+        if (!(off > 1e-15))
+            break;
+    }
+    int order[32];
+    double norm[32];
+    for (int j = 0; j < n; ++j) {
+        double q = 0.0;
+        for (int i = 0; i < m; ++i)
+            q += A[i * n + j] * A[i * n + j];
+        norm[j] = sqrt(q);
+        order[j] = j;
+    }
+    for (int i = 1; i < n; ++i) /* descending */
+        for (int j = i; j > 0 && norm[order[j - 1]] < norm[order[j]]; --j) {
+            const int t = order[j];
+            order[j] = order[j - 1], order[j - 1] = t;
+        }
+    for (int k = 0; k < n; ++k) {
+        if (k < (m < n ? m : n))
+            s[k] = norm[order[k]];
+        for (int i = 0; i < n; ++i)
+            vt[k * n + i] = V[i * n + order[k]];
+    }
+    for (int k = (m < n ? m : n); k < n && k < m; ++k)
+        s[k] = 0.0;
+    return trn_all_finite(vt, n * n) ? 0 : -1;
 }
 
 void trn_la_canonical_sign_unit(double *v, int n)
@@ -45,16 +103,40 @@ int trn_la_null_vector(int m, int n, const double *a, double *v, double *ratio)
 
 int trn_la_inverse(int n, const double *a, double *inv)
 {
-    double lu[16];
-    lapack_int piv[4];
-    if (n > 4)
+    /* Gauss-Jordan with partial pivoting (n <= 4): no LAPACK for these sizes, see trn_la_svd */
+    double M[4 * 8];
+    if (n < 1 || n > 4)
         return -1;
-    memcpy(lu, a, (size_t)(n * n) * sizeof(double));
-    for (int i = 0; i < n * n; ++i)
-        inv[i] = (i % (n + 1)) == 0 ? 1.0 : 0.0;
-    const lapack_int info = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, n, lu, n, piv, inv, n);
-    if (info != 0)
-        return -1;
+    for (int r = 0; r < n; ++r)
+        for (int c = 0; c < 2 * n; ++c)
+            M[r * 2 * n + c] = c < n ? a[r * n + c] : (c - n == r ? 1.0 : 0.0);
+    for (int col = 0; col < n; ++col) {
+        int piv = col;
+        for (int r = col + 1; r < n; ++r)
+            if (fabs(M[r * 2 * n + col]) > fabs(M[piv * 2 * n + col]))
+                piv = r;
+        if (M[piv * 2 * n + col] == 0.0)
+            return -1;
+        if (piv != col)
+            for (int c = 0; c < 2 * n; ++c) {
+                const double t = M[col * 2 * n + c];
+                M[col * 2 * n + c] = M[piv * 2 * n + c], M[piv * 2 * n + c] = t;
+            }
+        const double d = M[col * 2 * n + col];
+        for (int c = 0; c < 2 * n; ++c)
+            M[col * 2 * n + c] /= d;
+        for (int r = 0; r < n; ++r) {
+            if (r == col)
+                continue;
+            const double f = M[r * 2 * n + col];
+            if (f != 0.0)
+                for (int c = 0; c < 2 * n; ++c)
+                    M[r * 2 * n + c] -= f * M[col * 2 * n + c];
+        }
+    }
+    for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c)
+            inv[r * n + c] = M[r * 2 * n + n + c];
     return trn_all_finite(inv, n * n) ? 0 : -1;
 }
 
