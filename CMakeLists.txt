@@ -109,6 +109,7 @@ set(TRN_SOURCES
   src/estimate/linear.c
   src/estimate/six_point.c
   src/estimate/ransac.c
+  src/estimate/estimate.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

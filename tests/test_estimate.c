@@ -300,10 +300,163 @@ START_TEST(test_ransac_bad_input)
 }
 END_TEST
 
+/* ---------------------------------------------------------------- the estimator */
+
+START_TEST(test_estimate_noiseless)
+{
+    /* both pinhole kinds, both parameterisations, trinocular-epipolar error, linear start:
+     * every distance of the data below 1e-8 px */
+    const int collinear = _i;
+    for (int params = 0; params <= 1; ++params)
+        for (uint64_t seed = 0; seed < 10; ++seed) {
+            trn_scene_options so;
+            trn_scene_options_init(&so);
+            so.collinear = collinear;
+            double P[36], t[6 * N], e, d;
+            ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+            trn_estimate_options o;
+            trn_estimate_options_init(&o);
+            o.init = TRN_INIT_LINEAR;
+            o.params = params;
+            o.pinholes = collinear;
+            trn_estimate_result r;
+            r.inliers = NULL;
+            ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+            ck_assert_int_eq(r.collinear, collinear);
+            ck_assert_int_eq(r.table_count, collinear ? 12 : 9);
+            /* the recovered cameras (with the default x0: the distances of the minimal fit's own
+             * x0 are as exact but less well conditioned) */
+            worst_distances(r.cameras, collinear, t, N, &e, &d);
+            ck_assert_msg(e < 1e-8 && d < 1e-8, "collinear=%d params=%d seed=%d: %g %g px", collinear, params,
+                          (int)seed, e, d);
+        }
+}
+END_TEST
+
+START_TEST(test_estimate_noisy_minimal)
+{
+    /* 1 px noise on 20 points: the trinocular-epipolar refinement (MINIMAL, linear start)
+     * lowers the error of the initial estimate on every seed */
+    for (uint64_t seed = 0; seed < 20; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = 1.0;
+        double P[36], t[6 * N];
+        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+        trn_estimate_options o;
+        trn_estimate_options_init(&o);
+        o.init = TRN_INIT_LINEAR;
+        trn_estimate_result r;
+        r.inliers = NULL;
+        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+        ck_assert_double_le(r.report.final_cost, r.report.initial_cost);
+        ck_assert_msg(r.final_rms <= r.initial_rms, "seed %d: %g -> %g px", (int)seed, r.initial_rms, r.final_rms);
+        ck_assert_int_ne(r.report.termination, TRN_LM_NUMERICAL_FAILURE);
+    }
+}
+END_TEST
+
+/* Mean of the trinocular columns of a collinear result's table (px). */
+static double mean_trinocular(const trn_estimate_result *r)
+{
+    double sum = 0.0;
+    for (int k = 0; k < r->table_count; ++k)
+        if (trn_table_column_name(1, k)[0] == 'T')
+            sum += r->table[k];
+    return sum / 6.0;
+}
+
+START_TEST(test_estimate_collinear_epi_vs_tri)
+{
+    /* collinear pinholes, 1 px noise: an epipolar fit leaves large trinocular distances
+     * (the epipolar error does not see pi21, pi12, omega3), the trinocular-epipolar one
+     * does not. Measured over these seeds: EPI 8-818 px, TRI_EPI 1.2-2.3 px. */
+    for (uint64_t seed = 0; seed < 8; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.collinear = 1;
+        so.noise = 1.0;
+        double P[36], t[6 * N];
+        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+        trn_estimate_options o;
+        trn_estimate_options_init(&o);
+        o.init = TRN_INIT_LINEAR;
+        o.pinholes = TRN_PINHOLES_COLLINEAR;
+        trn_estimate_result tri, epi;
+        tri.inliers = epi.inliers = NULL;
+        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &tri), TRN_OK);
+        o.error = TRN_ERROR_EPI;
+        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &epi), TRN_OK);
+        ck_assert_int_eq(tri.collinear, 1);
+        ck_assert_double_lt(mean_trinocular(&tri), 3.0);
+        ck_assert_msg(mean_trinocular(&epi) > 3.0 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
+                      (int)seed, mean_trinocular(&epi), mean_trinocular(&tri));
+    }
+}
+END_TEST
+
+START_TEST(test_estimate_ransac_and_bad_input)
+{
+    enum { M = 100 };
+    static double t[6 * M];
+    trn_scene_options so;
+    trn_scene_options_init(&so);
+    so.noise = 0.5;
+    double P[36];
+    ck_assert_int_eq(trn_scene_generate(&so, 3, M, P, NULL, t), TRN_OK);
+    for (int k = 0; k < M; k += 5) /* 20% outliers */
+        t[6 * k + 4] += 60.0, t[6 * k + 5] -= 45.0;
+    trn_estimate_options o;
+    trn_estimate_options_init(&o);
+    unsigned char in[M];
+    trn_estimate_result r;
+    r.inliers = in;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_OK);
+    int out_in = 0, count = 0;
+    for (int k = 0; k < M; ++k) {
+        out_in += (k % 5 == 0) && in[k];
+        count += in[k];
+    }
+    ck_assert_int_eq(out_in, 0); /* no outlier used by the fit */
+    ck_assert_uint_eq(r.inlier_count, (size_t)count);
+    ck_assert_int_gt(r.ransac.iterations, 0);
+    ck_assert_double_le(r.report.final_cost, r.report.initial_cost);
+    /* bad input */
+    r.inliers = NULL;
+    ck_assert_int_eq(trn_estimate(NULL, M, 6, &o, &r), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_estimate(t, 5, 6, &o, &r), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_estimate(t, M, 5, &o, &r), TRN_ERR_BAD_STRIDE);
+    o.init = TRN_INIT_GIVEN;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    trn_estimate_options_init(&o);
+    o.error = 9;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    trn_estimate_options_init(&o);
+    t[17] = NAN;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_NONFINITE);
+    /* all image points on one line: RANSAC finds no model */
+    for (int k = 0; k < M; ++k)
+        for (int j = 0; j < 3; ++j)
+            t[6 * k + 2 * j] = 3.0 * k, t[6 * k + 2 * j + 1] = 2.0 * k + 7.0 * j;
+    o.ransac.max_iterations = 50;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_DEGENERATE);
+    /* duplicated triplets: the linear start is not fixed */
+    for (int k = 0; k < M; ++k)
+        memcpy(t + 6 * k, t, 6 * sizeof(double));
+    o.init = TRN_INIT_LINEAR;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_DEGENERATE);
+    ck_assert_str_eq(trn_table_column_name(0, 2), "Tr1");
+    ck_assert_str_eq(trn_table_column_name(1, 3), "Tr1B");
+    ck_assert_str_eq(trn_table_column_name(0, 9), "");
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("estimate");
     TCase *t = tcase_create("linear");
+    tcase_set_timeout(t, 120);
     tcase_add_loop_test(t, test_noiseless_scenes, 0, 2);
     tcase_add_test(t, test_noisy_scenes);
     tcase_add_test(t, test_bad_input);
@@ -311,6 +464,10 @@ int main(void)
     tcase_add_test(t, test_six_point_degenerate);
     tcase_add_test(t, test_ransac_with_outliers);
     tcase_add_test(t, test_ransac_bad_input);
+    tcase_add_loop_test(t, test_estimate_noiseless, 0, 2);
+    tcase_add_test(t, test_estimate_noisy_minimal);
+    tcase_add_test(t, test_estimate_collinear_epi_vs_tri);
+    tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);

@@ -1,13 +1,17 @@
 /**
  * @file trinocular/estimate.h
- * @brief Estimating three cameras from point triplets (PHT §4). So far: the initial
- *        solvers (six-point, RANSAC over it, linear). The refinement by Levenberg–Marquardt
- *        on the epipolar and trinocular-epipolar errors is the rest of the estimator issue.
+ * @brief Estimating three cameras from point triplets (PHT §4): the initial solvers
+ *        (six-point, RANSAC over it, linear) and the estimator, which refines the cameras
+ *        by Levenberg–Marquardt on the epipolar (Eq. 16) or trinocular-epipolar (Eq. 17 /
+ *        18) error through the fused normal-equation kernels.
  */
 #ifndef TRINOCULAR_ESTIMATE_H
 #define TRINOCULAR_ESTIMATE_H
 
 #include "trinocular/common.h"
+#include "trinocular/lm.h"
+#include "trinocular/model.h"
+#include "trinocular/residual.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -96,6 +100,90 @@ typedef struct trn_ransac_report {
 TRN_API trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
                                         const trn_ransac_options *options, double cameras[36],
                                         unsigned char *inliers, trn_ransac_report *report);
+
+/* ------------------------------------------------------------------ the estimator */
+
+/** @brief How the estimator starts. */
+typedef enum trn_init {
+    TRN_INIT_SIX_POINT_RANSAC = 0, /**< ::trn_ransac_six_point; the refinement uses its inliers */
+    TRN_INIT_LINEAR = 1,           /**< ::trn_linear_cameras on every triplet */
+    TRN_INIT_GIVEN = 2             /**< the caller's cameras (trn_estimate_options.cameras) */
+} trn_init;
+
+/** @brief Pinhole arrangement the estimator assumes. */
+typedef enum trn_pinholes {
+    TRN_PINHOLES_AUTO = -1, /**< decide from the initial cameras (the model options' tolerance) */
+    TRN_PINHOLES_NONCOLLINEAR = 0,
+    TRN_PINHOLES_COLLINEAR = 1
+} trn_pinholes;
+
+/** @brief Options; ::trn_estimate_options_init sets the defaults written beside each field. */
+typedef struct trn_estimate_options {
+    int error;                 /**< ::trn_error_kind: ::TRN_ERROR_TRI_EPI */
+    int params;                /**< ::trn_param_kind: ::TRN_PARAMS_MINIMAL (see the note on FULL below) */
+    int pinholes;              /**< ::trn_pinholes: ::TRN_PINHOLES_AUTO */
+    int init;                  /**< ::trn_init: ::TRN_INIT_SIX_POINT_RANSAC */
+    const double *cameras;     /**< 36 doubles (pixel frame) for ::TRN_INIT_GIVEN; NULL */
+    int loss;                  /**< ::trn_loss: ::TRN_LOSS_NONE */
+    double loss_scale;         /**< px: 1 */
+    trn_ransac_options ransac; /**< ::trn_ransac_options_init */
+    trn_lm_options lm;         /**< ::trn_lm_options_init with max_iterations 200, function_tolerance 1e-8 */
+} trn_estimate_options;
+
+/** @brief The defaults documented in ::trn_estimate_options. */
+TRN_API void trn_estimate_options_init(trn_estimate_options *options);
+
+/** @brief Columns of the paper's Table 1 (9) / Table 3 (12). */
+#define TRN_TABLE_MAX 12
+
+/** @brief What ::trn_estimate found. Set `inliers` (n bytes, or NULL) before the call. */
+typedef struct trn_estimate_result {
+    unsigned char *inliers;       /**< in: n bytes or NULL; out: 1 for the triplets the fit used */
+    size_t inlier_count;          /**< triplets the refinement used */
+    double cameras[36];           /**< the three 3x4 cameras, pixel frame, unit Frobenius norm */
+    double initial_cameras[36];   /**< the start, same frame */
+    trn_model model;              /**< the fitted model of the pixel cameras (x0 where the fit held it) */
+    int collinear;                /**< 1 if fitted with collinear pinholes */
+    int table_count;              /**< 9 or 12 */
+    double table[TRN_TABLE_MAX];  /**< mean |distance| in px per column (::trn_table_column_name), inliers */
+    double initial_table[TRN_TABLE_MAX]; /**< the same at the start, with the same x0 */
+    double initial_rms;           /**< RMS of the error's residuals in px at the start */
+    double final_rms;             /**< and at the end */
+    trn_lm_report report;         /**< costs in normalised units (px / scale)^2 */
+    trn_ransac_report ransac;     /**< with ::TRN_INIT_SIX_POINT_RANSAC */
+    double scale;                 /**< px per normalised unit */
+} trn_estimate_result;
+
+/**
+ * @brief Name of table column k: non-collinear Epi12 Epi13 Tr1 Epi23 Epi21 Tr2 Epi31 Epi32 Tr3
+ *        (Table 1); collinear Epi12 Epi13 Tr1A Tr1B Epi23 Epi21 Tr2A Tr2B Epi31 Epi32 Tr3A Tr3B
+ *        (Table 3). "" out of range.
+ */
+TRN_API const char *trn_table_column_name(int collinear, int k);
+
+/**
+ * @brief Estimate three cameras from n pixel triplets.
+ *
+ * Initial cameras (RANSAC over six points, linear, or given), the model (collinear or
+ * not; x0 where it projects at infinity), then LM through ::trn_normal_equations.
+ * Inside, each image is centred and all are scaled by one common factor, so that the
+ * minimiser is the pixels' one; cameras and tables come back in pixels.
+ * Parameterisations: ::TRN_PARAMS_MINIMAL runs on the normal form of Prop. 7 / 8 (its x0
+ * is where the normal form puts it, see model.h). ::TRN_PARAMS_FULL runs on the 27 entries
+ * of the model with x0 at infinity, restricted to the complement of the directions that
+ * move x0 (Eq. 33 / 42) and of the gauge (block scales, diagonal homographies) at the
+ * start: 18 / 16 variables. Caution: on noisy data FULL can drive a camera towards rank
+ * deficiency at equal cost (measured: 10-35% of 20-point scenes with 1 px noise); the
+ * result is then refused with ::TRN_ERR_DEGENERATE. MINIMAL had no such failure (docs/estimate.md).
+ * @return ::TRN_OK (see result->report for how LM ended); ::TRN_ERR_NULL_POINTER;
+ *         ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE; ::TRN_ERR_INVALID_ARGUMENT (bad options,
+ *         ::TRN_INIT_GIVEN without cameras); ::TRN_ERR_TOO_FEW_POINTS (n < 6, or < 7 linear);
+ *         ::TRN_ERR_DEGENERATE (no RANSAC model with 7 inliers, no chart for the minimal
+ *         form, degenerate cameras); the errors of ::trn_linear_cameras and
+ *         ::trn_model_from_cameras; ::TRN_ERR_NO_MEMORY.
+ */
+TRN_API trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
+                                trn_estimate_result *result);
 
 #ifdef __cplusplus
 }

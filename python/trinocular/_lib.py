@@ -281,7 +281,47 @@ class RansacReport(ctypes.Structure):
                 ("local_optimisations", ctypes.c_int), ("inliers", ctypes.c_size_t)]
 
 
+class EstimateOptions(ctypes.Structure):
+    """Mirror of the C struct trn_estimate_options."""
+
+    _fields_ = [
+        ("error", ctypes.c_int),
+        ("params", ctypes.c_int),
+        ("pinholes", ctypes.c_int),
+        ("init", ctypes.c_int),
+        ("cameras", ctypes.POINTER(ctypes.c_double)),
+        ("loss", ctypes.c_int),
+        ("loss_scale", ctypes.c_double),
+        ("ransac", RansacOptions),
+        ("lm", LMOptions),
+    ]
+
+
+class EstimateResult(ctypes.Structure):
+    """Mirror of the C struct trn_estimate_result."""
+
+    _fields_ = [
+        ("inliers", ctypes.POINTER(ctypes.c_ubyte)),
+        ("inlier_count", ctypes.c_size_t),
+        ("cameras", ctypes.c_double * 36),
+        ("initial_cameras", ctypes.c_double * 36),
+        ("model", Model),
+        ("collinear", ctypes.c_int),
+        ("table_count", ctypes.c_int),
+        ("table", ctypes.c_double * 12),
+        ("initial_table", ctypes.c_double * 12),
+        ("initial_rms", ctypes.c_double),
+        ("final_rms", ctypes.c_double),
+        ("report", LMReport),
+        ("ransac", RansacReport),
+        ("scale", ctypes.c_double),
+    ]
+
+
 _declare("trn_ransac_options_init", None, ctypes.POINTER(RansacOptions))
+_declare("trn_estimate_options_init", None, ctypes.POINTER(EstimateOptions))
+_declare("trn_estimate", _i, _arr(), _sz, _sz, ctypes.POINTER(EstimateOptions), ctypes.POINTER(EstimateResult))
+_declare("trn_table_column_name", ctypes.c_char_p, _i, _i)
 _declare("trn_ransac_six_point", _i, _sz, _arr(), _sz, ctypes.POINTER(RansacOptions), _arr(36),
          ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS"), ctypes.POINTER(RansacReport))
 

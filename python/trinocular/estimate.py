@@ -9,7 +9,7 @@ from . import _lib
 from ._lib import Error, check, lib
 from .model import _triplets
 
-__all__ = ["six_point", "linear_cameras", "ransac"]
+__all__ = ["six_point", "linear_cameras", "ransac", "estimate", "Estimate"]
 
 
 def six_point(triplets6) -> list:
@@ -48,3 +48,69 @@ def ransac(triplets, threshold: float = 2.0, confidence: float = 0.999, max_iter
     check(lib.trn_ransac_six_point(t.shape[0], t.reshape(-1), 6, ctypes.byref(o), C, mask, ctypes.byref(rep)),
           "ransac")
     return C.reshape(3, 3, 4), mask.astype(bool), {name: getattr(rep, name) for name, _ in rep._fields_}
+
+
+_INITS = {"six-point": 0, "linear": 1, "given": 2}
+_PINHOLES = {"auto": -1, "noncollinear": 0, "collinear": 1}
+
+
+class Estimate:
+    """Result of :func:`estimate`: ``cameras`` (3, 3, 4) in pixels, ``initial_cameras``,
+    ``model`` (a :class:`trinocular.Model` of the pixel cameras), ``collinear``, ``table``
+    (column name -> mean distance in px, Table 1 / 3 order), ``initial_table``,
+    ``inliers`` (n,) bool, ``report`` (the LM report as a dict), ``ransac`` (dict),
+    ``initial_rms`` and ``final_rms`` (px)."""
+
+    def __repr__(self) -> str:
+        return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
+
+
+def estimate(triplets, error: str = "tri-epi", params: str = "minimal", pinholes: str = "auto",
+             init: str = "six-point", cameras=None, loss=None, ransac_threshold: float = 2.0, seed: int = 0,
+             max_iterations: int = 200):
+    """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h)."""
+    from .model import Model, _ERRORS, _KINDS, _LOSSES
+
+    t = _triplets(triplets)
+    o = _lib.EstimateOptions()
+    lib.trn_estimate_options_init(ctypes.byref(o))
+    try:
+        o.error, o.params = _ERRORS[error], _KINDS[params]
+        o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
+    except KeyError as exc:
+        raise Error(f"estimate: unknown value {exc.args[0]!r}") from None
+    keep = None
+    if cameras is not None:
+        keep = np.ascontiguousarray(np.asarray(cameras, dtype=np.float64)).reshape(-1)
+        if keep.shape != (36,):
+            raise Error("estimate: cameras must have shape (3, 3, 4)")
+        o.cameras = keep.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+    if loss is not None:
+        try:
+            name, scale = loss
+            o.loss, o.loss_scale = _LOSSES[name], float(scale)
+        except (KeyError, TypeError, ValueError):
+            raise Error(f"estimate: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+    o.ransac.threshold = float(ransac_threshold)
+    o.ransac.seed = int(seed)
+    o.lm.max_iterations = int(max_iterations)
+    mask = np.zeros(t.shape[0], dtype=np.uint8)
+    res = _lib.EstimateResult()
+    res.inliers = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
+    check(lib.trn_estimate(t.reshape(-1), t.shape[0], 6, ctypes.byref(o), ctypes.byref(res)), "estimate")
+    out = Estimate()
+    out.cameras = np.array(res.cameras[:]).reshape(3, 3, 4)
+    out.initial_cameras = np.array(res.initial_cameras[:]).reshape(3, 3, 4)
+    model = _lib.Model()
+    ctypes.memmove(ctypes.byref(model), ctypes.byref(res.model), ctypes.sizeof(model))
+    out.model = Model(model)
+    out.collinear = bool(res.collinear)
+    names = [lib.trn_table_column_name(res.collinear, k).decode() for k in range(res.table_count)]
+    out.table = dict(zip(names, res.table[:res.table_count]))
+    out.initial_table = dict(zip(names, res.initial_table[:res.table_count]))
+    out.inliers = mask.astype(bool)
+    out.report = {name: getattr(res.report, name) for name, _ in _lib.LMReport._fields_}
+    out.report["termination"] = lib.trn_lm_termination_string(res.report.termination).decode()
+    out.ransac = {name: getattr(res.ransac, name) for name, _ in _lib.RansacReport._fields_}
+    out.initial_rms, out.final_rms = res.initial_rms, res.final_rms
+    return out

@@ -90,3 +90,26 @@ def test_ransac():
     np.testing.assert_array_equal(C, C2)
     with pytest.raises(t.Error):
         t.ransac(tr[:5])
+
+
+def test_estimate():
+    P, X, tr = t.synthetic_scene(60, 4, noise=1.0)
+    est = t.estimate(tr, init="linear")
+    assert est.cameras.shape == (3, 3, 4) and not est.collinear
+    assert list(est.table) == ["Epi12", "Epi13", "Tr1", "Epi23", "Epi21", "Tr2", "Epi31", "Epi32", "Tr3"]
+    assert est.final_rms <= est.initial_rms
+    assert est.report["final_cost"] <= est.report["initial_cost"]
+    assert est.inliers.all()
+    # with RANSAC (the default), 0.5 px noise and 20% outliers: no outlier is used
+    P, X, tr = t.synthetic_scene(60, 4, noise=0.5)
+    bad = tr.copy()
+    bad[::5, 4:6] += [60.0, -45.0]
+    est2 = t.estimate(bad, seed=1)
+    assert not est2.inliers[::5].any() and est2.inliers.sum() >= 30
+    np.testing.assert_allclose(np.abs(est2.model.epipolar_distances(bad[est2.inliers])).mean(),
+                               np.mean([v for k, v in est2.table.items() if k.startswith("Epi")]), rtol=1e-9)
+    with pytest.raises(t.Error):
+        t.estimate(tr, error="bundle")
+    with pytest.raises(t.Error) as err:
+        t.estimate(tr[:5])
+    assert err.value.status == 11

@@ -1,0 +1,416 @@
+/* The estimator (trinocular/estimate.h): normalisation, initial cameras, model,
+ * Levenberg–Marquardt through the fused normal equations, report in pixels. */
+#include "trinocular/estimate.h"
+#include "common/linalg.h"
+#include "common/vec.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void trn_estimate_options_init(trn_estimate_options *o)
+{
+    if (!o)
+        return;
+    o->error = TRN_ERROR_TRI_EPI;
+    o->params = TRN_PARAMS_MINIMAL;
+    o->pinholes = TRN_PINHOLES_AUTO;
+    o->init = TRN_INIT_SIX_POINT_RANSAC;
+    trn_ransac_options_init(&o->ransac);
+    o->cameras = NULL;
+    o->loss = TRN_LOSS_NONE;
+    o->loss_scale = 1.0;
+    trn_lm_options_init(&o->lm);
+    o->lm.max_iterations = 200;
+    /* Stop once the relative decrease falls below 1e-8: past that, fits on noisy data
+     * were seen creeping at equal cost towards degenerate cameras (docs/estimate.md). */
+    o->lm.function_tolerance = 1e-8;
+}
+
+static const char *const table_nc[9] = {"Epi12", "Epi13", "Tr1", "Epi23", "Epi21", "Tr2", "Epi31", "Epi32", "Tr3"};
+static const char *const table_co[12] = {"Epi12", "Epi13", "Tr1A", "Tr1B", "Epi23", "Epi21",
+                                         "Tr2A",  "Tr2B",  "Epi31", "Epi32", "Tr3A", "Tr3B"};
+/* residual index (residual.h order) of each table column */
+static const int table_index_nc[9] = {0, 1, 6, 2, 3, 7, 4, 5, 8};
+static const int table_index_co[12] = {0, 1, 6, 7, 2, 3, 8, 9, 4, 5, 10, 11};
+
+const char *trn_table_column_name(int collinear, int k)
+{
+    if (k < 0 || k >= (collinear ? 12 : 9))
+        return "";
+    return collinear ? table_co[k] : table_nc[k];
+}
+
+typedef struct fit {
+    trn_model frame; /* H and collinear of the parameterisation */
+    int kind;
+    int chart[3];
+    trn_normal_options nopt;
+    size_t n;
+    const double *t;   /* normalised triplets, stride 6 */
+    double x0[27];     /* FULL: the start; the LM variable z gives x = x0 + B z */
+    double B[27 * 27]; /* FULL: columns 0..nz-1, orthonormal, complement of the x0-moving directions */
+    int nz;
+    double A[27 * 27], g[27]; /* scratch */
+} fit;
+
+/* Directions of the parameter space (the 27 rows of kernel order) along which the
+ * homographies that fix the pinholes (Eq. 33 / Eq. 42) move x0 (and x3) at parameters p:
+ * non-collinear kappa, lambda, mu (row i += row 4); collinear beta, gamma, delta,
+ * epsilon, mu, nu. The camera geometry does not change along them, the trinocular
+ * distances do (they depend on where x0 is): a FULL fit holds x0 by staying in their
+ * orthogonal complement. Returns their number. */
+static int x0_directions(const double *p, int collinear, double U[12][27])
+{
+    memset(U, 0, 12 * 27 * sizeof(double));
+#define ROW(q) (p + 3 * (q))
+#define ADD(d, q, src, sign) for (int k = 0; k < 3; ++k) U[d][3 * (q) + k] += (sign) * ROW(src)[k]
+    if (!collinear) { /* rows: 0 pi21 1 pi31 2 pi41 3 pi12 4 pi32 5 pi42 6 pi13 7 pi23 8 pi43 */
+        ADD(0, 3, 5, 1); ADD(0, 6, 8, 1); /* kappa: row 1 += row 4 (cameras 2, 3) */
+        ADD(1, 0, 2, 1); ADD(1, 7, 8, 1); /* lambda: row 2 += row 4 (cameras 1, 3) */
+        ADD(2, 1, 2, 1); ADD(2, 4, 5, 1); /* mu: row 3 += row 4 (cameras 1, 2) */
+        return 3;
+    }
+    /* rows: 0 pi21 1 pi31 2 pi41 3 pi12 4 pi32 5 pi42 6 omega3 7 pi33 8 pi43 */
+    ADD(0, 3, 4, 1); ADD(0, 6, 7, -1); /* beta: row 1 += row 3 */
+    ADD(1, 3, 5, 1); ADD(1, 6, 8, -1); /* gamma: row 1 += row 4 */
+    ADD(2, 0, 1, 1); ADD(2, 6, 7, 1);  /* delta: row 2 += row 3 */
+    ADD(3, 0, 2, 1); ADD(3, 6, 8, 1);  /* epsilon: row 2 += row 4 */
+    ADD(4, 1, 2, 1); ADD(4, 4, 5, 1); ADD(4, 7, 8, 1); /* mu: row 3 += row 4 */
+    ADD(5, 2, 1, 1); ADD(5, 5, 4, 1); ADD(5, 8, 7, 1); /* nu: row 4 += row 3 */
+#undef ADD
+#undef ROW
+    return 6;
+}
+
+/* The gauge: the scale of each camera block, and the diagonal homographies (collinear:
+ * diag(a, a, c, d)) scaling rows of every camera. No distance changes along them. */
+static int gauge_directions(const double *p, int collinear, double U[][27])
+{
+    int d = 0;
+    for (int j = 0; j < 3; ++j, ++d) { /* block scales */
+        memset(U[d], 0, sizeof U[d]);
+        memcpy(U[d] + 9 * j, p + 9 * j, 9 * sizeof(double));
+    }
+    /* diag: the fundamental coordinate i scales the rows i of every camera; rows of the
+     * parameter vector by coordinate (kernel order) */
+    static const int coord_nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
+    static const int coord_co[9] = {2, 3, 4, 1, 3, 4, 2, 3, 4}; /* omega3 = pi23 - pi13 scales with a */
+    const int *coord = collinear ? coord_co : coord_nc;
+    for (int i = 1; i <= 4; ++i) {
+        if (collinear && i == 2)
+            continue; /* x1 and x2 scale together: diag(a, a, c, d) */
+        memset(U[d], 0, sizeof U[d]);
+        for (int q = 0; q < 9; ++q) {
+            const int ci = coord[q] == 2 && collinear ? 1 : coord[q];
+            if (ci == i)
+                for (int k = 0; k < 3; ++k)
+                    U[d][3 * q + k] = p[3 * q + k];
+        }
+        ++d;
+    }
+    return d;
+}
+
+static trn_status fused(void *user, const double *z, double *cost, double *JtJ, double *Jtr)
+{
+    fit *f = (fit *)user;
+    double x[27];
+    const double *px = z;
+    if (f->kind == TRN_PARAMS_FULL) {
+        for (int i = 0; i < 27; ++i) {
+            x[i] = f->x0[i];
+            for (int k = 0; k < f->nz; ++k)
+                x[i] += f->B[27 * i + k] * z[k];
+        }
+        px = x;
+    }
+    trn_model m;
+    trn_status st = trn_model_from_params(f->kind, f->frame.collinear, f->kind == TRN_PARAMS_MINIMAL ? f->chart : NULL,
+                                          px, f->frame.H, &m);
+    if (st != TRN_OK)
+        return st;
+    if (f->kind != TRN_PARAMS_FULL)
+        return trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, JtJ ? JtJ : f->A, JtJ ? Jtr : f->g);
+    st = trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, f->A, f->g);
+    if (st != TRN_OK || !JtJ)
+        return st;
+    /* B^T A B and B^T g */
+    double AB[27 * 27];
+    for (int i = 0; i < 27; ++i)
+        for (int k = 0; k < f->nz; ++k) {
+            double acc = 0.0;
+            for (int j = 0; j < 27; ++j)
+                acc += f->A[27 * i + j] * f->B[27 * j + k];
+            AB[27 * i + k] = acc;
+        }
+    for (int a = 0; a < f->nz; ++a) {
+        double acc = 0.0;
+        for (int i = 0; i < 27; ++i)
+            acc += f->B[27 * i + a] * f->g[i];
+        Jtr[a] = acc;
+        for (int b = 0; b < f->nz; ++b) {
+            double s = 0.0;
+            for (int i = 0; i < 27; ++i)
+                s += f->B[27 * i + a] * AB[27 * i + b];
+            JtJ[a * f->nz + b] = s;
+        }
+    }
+    return TRN_OK;
+}
+
+/* The complement basis B of the x0-moving directions at f->x0. */
+static trn_status complement_basis(fit *f)
+{
+    double U[12][27], sv[27], vt[27 * 27];
+    int d = x0_directions(f->x0, f->frame.collinear, U);
+    d += gauge_directions(f->x0, f->frame.collinear, U + d);
+    /* right singular vectors of U (d x 27): those past its rank span the complement */
+    if (trn_la_svd(d, 27, &U[0][0], sv, vt) != 0)
+        return TRN_ERR_LAPACK;
+    int rank = 0;
+    while (rank < d && sv[rank] > 1e-10 * sv[0])
+        ++rank;
+    f->nz = 27 - rank;
+    for (int k = 0; k < f->nz; ++k)
+        for (int i = 0; i < 27; ++i)
+            f->B[27 * i + k] = vt[27 * (rank + k) + i];
+    return TRN_OK;
+}
+
+/* Mean |distance| per table column and the RMS of the error's residuals, in px. */
+static trn_status tabulate(const trn_model *m, int error, size_t n, const double *t, size_t stride, double *r,
+                           double *table, double *rms)
+{
+    const int k = trn_residual_count(m, TRN_ERROR_TRI_EPI);
+    trn_status st = trn_residuals(m, TRN_ERROR_TRI_EPI, n, t, stride, r, (size_t)k);
+    if (st != TRN_OK)
+        return st;
+    const int *idx = m->collinear ? table_index_co : table_index_nc;
+    double sum[TRN_TABLE_MAX] = {0}, ss = 0.0;
+    const int used = error == TRN_ERROR_EPI ? 6 : k;
+    for (size_t i = 0; i < n; ++i)
+        for (int q = 0; q < k; ++q) {
+            sum[q] += fabs(r[i * (size_t)k + (size_t)q]);
+            if (q < used)
+                ss += r[i * (size_t)k + (size_t)q] * r[i * (size_t)k + (size_t)q];
+        }
+    for (int c = 0; c < k; ++c)
+        table[c] = sum[idx[c]] / (double)n;
+    *rms = sqrt(ss / ((double)n * (double)used));
+    return TRN_OK;
+}
+
+/* The model of pixel cameras P with x0 (x3) where `m` has them. */
+static trn_status pixel_model(const double *P, const trn_model *m, trn_model *out)
+{
+    double x0[4], x3[4];
+    trn_status st = trn_model_x0(m, x0, x3);
+    if (st != TRN_OK)
+        return st;
+    trn_model_options mo;
+    trn_model_options_init(&mo);
+    mo.collinear = m->collinear;
+    mo.x0 = x0;
+    mo.x3 = m->collinear ? x3 : NULL;
+    return trn_model_from_cameras(P, &mo, out);
+}
+
+static int options_ok(const trn_estimate_options *o)
+{
+    return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI) &&
+           (o->params == TRN_PARAMS_FULL || o->params == TRN_PARAMS_MINIMAL) && o->pinholes >= -1 &&
+           o->pinholes <= 1 &&
+           (o->init == TRN_INIT_LINEAR || o->init == TRN_INIT_SIX_POINT_RANSAC ||
+            (o->init == TRN_INIT_GIVEN && o->cameras)) &&
+           o->loss >= TRN_LOSS_NONE && o->loss <= TRN_LOSS_CAUCHY;
+}
+
+trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
+                        trn_estimate_result *result)
+{
+    if (!triplets || !result)
+        return TRN_ERR_NULL_POINTER;
+    trn_estimate_options defaults;
+    trn_estimate_options_init(&defaults);
+    const trn_estimate_options *o = options ? options : &defaults;
+    if (!options_ok(o))
+        return TRN_ERR_INVALID_ARGUMENT;
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    for (size_t k = 0; k < n; ++k)
+        if (!trn_all_finite(triplets + k * stride, 6))
+            return TRN_ERR_NONFINITE;
+    if (o->cameras && !trn_all_finite(o->cameras, 36))
+        return TRN_ERR_NONFINITE;
+    if (n < (o->init == TRN_INIT_LINEAR ? 7u : 6u))
+        return TRN_ERR_TOO_FEW_POINTS;
+    memset(&result->ransac, 0, sizeof result->ransac);
+    /* RANSAC first, on the pixels: the refinement then runs on its inliers */
+    double Pr[36];
+    unsigned char *mask = NULL;
+    if (o->init == TRN_INIT_SIX_POINT_RANSAC) {
+        mask = malloc(n);
+        if (!mask)
+            return TRN_ERR_NO_MEMORY;
+        const trn_status rs = trn_ransac_six_point(n, triplets, stride, &o->ransac, Pr, mask, &result->ransac);
+        if (rs != TRN_OK) {
+            free(mask);
+            return rs;
+        }
+        size_t m = 0;
+        for (size_t k = 0; k < n; ++k)
+            m += mask[k];
+        if (m < 7) {
+            free(mask);
+            return TRN_ERR_DEGENERATE;
+        }
+    }
+    const size_t nall = n;
+    double *sel = NULL; /* the inliers, contiguous */
+    if (mask) {
+        sel = malloc(n * 6 * sizeof *sel);
+        if (!sel) {
+            free(mask);
+            return TRN_ERR_NO_MEMORY;
+        }
+        size_t m = 0;
+        for (size_t k = 0; k < n; ++k)
+            if (mask[k])
+                memcpy(sel + 6 * m++, triplets + k * stride, 6 * sizeof(double));
+        triplets = sel, stride = 6, n = m;
+    }
+
+    /* per-image centring, one common scale */
+    double c[3][2] = {{0}}, s = 0.0;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            c[j][0] += triplets[k * stride + 2 * j] / (double)n, c[j][1] += triplets[k * stride + 2 * j + 1] / (double)n;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            s += hypot(triplets[k * stride + 2 * j] - c[j][0], triplets[k * stride + 2 * j + 1] - c[j][1]);
+    s /= 3.0 * (double)n;
+    if (!(s > 0.0)) {
+        free(mask), free(sel);
+        return TRN_ERR_DEGENERATE; /* every image point the same */
+    }
+    double *t = malloc(n * 6 * sizeof *t);
+    double *r = malloc(n * TRN_TABLE_MAX * sizeof *r);
+    if (!t || !r) {
+        free(t), free(r), free(mask), free(sel);
+        return TRN_ERR_NO_MEMORY;
+    }
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j) {
+            t[6 * k + 2 * j] = (triplets[k * stride + 2 * j] - c[j][0]) / s;
+            t[6 * k + 2 * j + 1] = (triplets[k * stride + 2 * j + 1] - c[j][1]) / s;
+        }
+    /* S_j maps pixels to the normalised coordinates */
+    double S[3][9], Si[3][9];
+    for (int j = 0; j < 3; ++j) {
+        const double M[9] = {1.0 / s, 0.0, -c[j][0] / s, 0.0, 1.0 / s, -c[j][1] / s, 0.0, 0.0, 1.0};
+        const double Mi[9] = {s, 0.0, c[j][0], 0.0, s, c[j][1], 0.0, 0.0, 1.0};
+        memcpy(S[j], M, sizeof M);
+        memcpy(Si[j], Mi, sizeof Mi);
+    }
+    trn_status st = TRN_OK;
+    double P0[36], Pn[36];
+    if (o->init == TRN_INIT_LINEAR)
+        st = trn_linear_cameras(n, t, 6, Pn);
+    else
+        for (int j = 0; j < 3; ++j)
+            trn_la_matmul(3, 3, 4, S[j], (o->init == TRN_INIT_GIVEN ? o->cameras : Pr) + 12 * j, Pn + 12 * j);
+    trn_model m0, start;
+    trn_model_options mo;
+    trn_model_options_init(&mo);
+    mo.collinear = o->pinholes;
+    if (st == TRN_OK)
+        st = trn_model_from_cameras(Pn, &mo, &m0);
+    fit f;
+    memset(&f, 0, sizeof f);
+    double x[27];
+    if (st == TRN_OK) {
+        f.kind = o->params;
+        start = m0;
+        if (o->params == TRN_PARAMS_MINIMAL) {
+            double q;
+            st = trn_model_best_chart(&m0, f.chart, &q);
+            if (st == TRN_OK)
+                st = trn_model_normal_form(&m0, f.chart, &start);
+        }
+    }
+    if (st == TRN_OK)
+        st = trn_model_to_params(&start, o->params, f.chart, x);
+    trn_lm_report rep;
+    double z[27];
+    int nvar = trn_param_count(o->params, start.collinear);
+    f.frame = start;
+    if (st == TRN_OK && o->params == TRN_PARAMS_FULL) {
+        memcpy(f.x0, x, sizeof f.x0);
+        st = complement_basis(&f);
+        nvar = f.nz;
+        memset(z, 0, sizeof z);
+    } else {
+        memcpy(z, x, sizeof z);
+    }
+    if (st == TRN_OK) {
+        trn_normal_options_init(&f.nopt);
+        f.nopt.error = o->error;
+        f.nopt.params = o->params;
+        memcpy(f.nopt.chart, f.chart, sizeof f.chart);
+        f.nopt.loss = o->loss;
+        f.nopt.loss_scale = o->loss_scale / s;
+        f.n = n;
+        f.t = t;
+        trn_lm_problem pr = {nvar, 0, NULL, fused, NULL, &f};
+        double ws[2 * 27 * 27 + 8 * 27];
+        st = trn_lm_solve(&pr, &o->lm, z, ws, sizeof ws / sizeof ws[0], &rep);
+        if (o->params == TRN_PARAMS_FULL)
+            for (int i = 0; i < 27; ++i) {
+                x[i] = f.x0[i];
+                for (int k = 0; k < f.nz; ++k)
+                    x[i] += f.B[27 * i + k] * z[k];
+            }
+        else
+            memcpy(x, z, sizeof(double) * (size_t)nvar);
+    }
+    trn_model fitted, pix_final, pix_initial;
+    double Pf[36];
+    if (st == TRN_OK)
+        st = trn_model_from_params(o->params, start.collinear, o->params == TRN_PARAMS_MINIMAL ? f.chart : NULL, x,
+                                   start.H, &fitted);
+    if (st == TRN_OK)
+        st = trn_model_cameras(&fitted, Pf);
+    if (st == TRN_OK) {
+        double Pm0[36];
+        st = trn_model_cameras(&m0, Pm0);
+        for (int j = 0; j < 3 && st == TRN_OK; ++j) { /* back to pixels */
+            trn_la_matmul(3, 3, 4, Si[j], Pf + 12 * j, result->cameras + 12 * j);
+            trn_la_matmul(3, 3, 4, Si[j], Pm0 + 12 * j, P0 + 12 * j);
+            trn_la_canonical_sign_unit(result->cameras + 12 * j, 12);
+            trn_la_canonical_sign_unit(P0 + 12 * j, 12);
+        }
+    }
+    if (st == TRN_OK)
+        st = pixel_model(result->cameras, &fitted, &pix_final);
+    if (st == TRN_OK)
+        st = pixel_model(P0, &start, &pix_initial); /* x0 where the fit starts: comparable tables */
+    if (st == TRN_OK)
+        st = tabulate(&pix_final, o->error, n, triplets, stride, r, result->table, &result->final_rms);
+    if (st == TRN_OK)
+        st = tabulate(&pix_initial, o->error, n, triplets, stride, r, result->initial_table, &result->initial_rms);
+    if (st == TRN_OK) {
+        memcpy(result->initial_cameras, P0, sizeof P0);
+        result->model = pix_final;
+        result->collinear = pix_final.collinear;
+        result->table_count = pix_final.collinear ? 12 : 9;
+        result->report = rep;
+        result->scale = s;
+        result->inlier_count = n;
+        if (result->inliers)
+            for (size_t k = 0; k < nall; ++k)
+                result->inliers[k] = mask ? mask[k] : 1;
+    }
+    free(t), free(r), free(mask), free(sel);
+    return st;
+}
