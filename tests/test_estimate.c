@@ -5,6 +5,7 @@
 
 #include <check.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -356,6 +357,92 @@ START_TEST(test_estimate_noisy_minimal)
 }
 END_TEST
 
+START_TEST(test_estimate_epi_full_equals_minimal)
+{
+    /* The epipolar error does not see x0: from the same linear start FULL and MINIMAL
+     * minimise the same function. 1 px noise on 20 points, function tolerance 1e-14.
+     * FULL (steps in the tangent space off the gauge and x0 orbits, see estimate.h)
+     * converges on every seed (measured: 8-15 iterations on average); wherever MINIMAL
+     * (the normal-form chart) converges too, the costs agree to 1e-9 relative; where it
+     * does not (it crawls: measured 9 of 20 seeds unconverged after 1000 iterations, 2
+     * ending on degenerate cameras), it stays above FULL's cost. */
+    int both = 0;
+    for (uint64_t seed = 0; seed < 20; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = 1.0;
+        double P[36], t[6 * N], cost[2];
+        int term[2];
+        trn_status st[2];
+        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+        for (int params = 0; params <= 1; ++params) {
+            trn_estimate_options o;
+            trn_estimate_options_init(&o);
+            o.init = TRN_INIT_LINEAR;
+            o.error = TRN_ERROR_EPI;
+            o.params = params;
+            o.lm.function_tolerance = 1e-14;
+            o.lm.max_iterations = 1000;
+            trn_estimate_result r;
+            r.inliers = NULL;
+            st[params] = trn_estimate(t, N, 6, &o, &r);
+            cost[params] = r.report.final_cost;
+            term[params] = r.report.termination;
+        }
+        ck_assert_msg(st[TRN_PARAMS_FULL] == TRN_OK && term[TRN_PARAMS_FULL] <= TRN_LM_CONVERGED_PARAMETER,
+                      "seed %d: FULL status %d termination %d", (int)seed, st[0], term[0]);
+        if (st[TRN_PARAMS_MINIMAL] != TRN_OK) {
+            ck_assert_int_eq(st[TRN_PARAMS_MINIMAL], TRN_ERR_DEGENERATE);
+            continue;
+        }
+        const double rel = (cost[TRN_PARAMS_MINIMAL] - cost[TRN_PARAMS_FULL]) / cost[TRN_PARAMS_FULL];
+        if (term[TRN_PARAMS_MINIMAL] <= TRN_LM_CONVERGED_PARAMETER) {
+            ck_assert_msg(fabs(rel) < 1e-9, "seed %d: FULL %.15g MINIMAL %.15g", (int)seed, cost[0], cost[1]);
+            ++both;
+        } else {
+            ck_assert_msg(rel > -1e-9, "seed %d: FULL %.15g MINIMAL %.15g", (int)seed, cost[0], cost[1]);
+        }
+    }
+    ck_assert_int_ge(both, 8);
+}
+END_TEST
+
+START_TEST(test_estimate_full_tri_epi)
+{
+    /* FULL on the trinocular-epipolar error, 1 px noise on 20 points, both pinhole kinds,
+     * 20 seeds each: a result lowers the error of its start, or the fit is refused as
+     * degenerate (the iterate crept towards degenerate cameras); measured 5 of 40
+     * non-collinear and 0 of 40 collinear scenes refused: at most 8 of the 40 here. */
+    int refused = 0;
+    for (int collinear = 0; collinear <= 1; ++collinear)
+        for (uint64_t seed = 0; seed < 20; ++seed) {
+            trn_scene_options so;
+            trn_scene_options_init(&so);
+            so.noise = 1.0;
+            so.collinear = collinear;
+            double P[36], t[6 * N];
+            ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+            trn_estimate_options o;
+            trn_estimate_options_init(&o);
+            o.init = TRN_INIT_LINEAR;
+            o.params = TRN_PARAMS_FULL;
+            o.pinholes = collinear;
+            trn_estimate_result r;
+            r.inliers = NULL;
+            const trn_status st = trn_estimate(t, N, 6, &o, &r);
+            if (st == TRN_ERR_DEGENERATE) {
+                ++refused;
+                continue;
+            }
+            ck_assert_int_eq(st, TRN_OK);
+            ck_assert_msg(r.final_rms <= r.initial_rms, "collinear %d seed %d: %g -> %g px", collinear, (int)seed,
+                          r.initial_rms, r.final_rms);
+            ck_assert_int_ne(r.report.termination, TRN_LM_NUMERICAL_FAILURE);
+        }
+    ck_assert_int_le(refused, 8);
+}
+END_TEST
+
 /* Mean of the trinocular columns of a collinear result's table (px). */
 static double mean_trinocular(const trn_estimate_result *r)
 {
@@ -466,6 +553,8 @@ int main(void)
     tcase_add_test(t, test_ransac_bad_input);
     tcase_add_loop_test(t, test_estimate_noiseless, 0, 2);
     tcase_add_test(t, test_estimate_noisy_minimal);
+    tcase_add_test(t, test_estimate_epi_full_equals_minimal);
+    tcase_add_test(t, test_estimate_full_tri_epi);
     tcase_add_test(t, test_estimate_collinear_epi_vs_tri);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);

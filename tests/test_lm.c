@@ -23,7 +23,7 @@ static trn_status eval_mgh(void *user, const double *x, double *r, double *J)
 /* Solve one problem through the evaluate path; returns F = 2 cost. */
 static double solve(const mgh *p, const trn_lm_options *o, double *x, trn_lm_report *rep)
 {
-    trn_lm_problem pr = {p->n, p->m, eval_mgh, NULL, NULL, (void *)p};
+    trn_lm_problem pr = {p->n, p->m, eval_mgh, NULL, NULL, (void *)p, NULL, 0};
     double ws[256];
     ck_assert_uint_le(trn_lm_workspace_size(&pr), 256);
     memcpy(x, p->x0, sizeof(double) * (size_t)p->n);
@@ -107,7 +107,7 @@ START_TEST(test_fused_path_same_minima)
     trn_lm_report rep, repf;
     const double F = solve(p, &o, x, &rep);
     fused_user u = {p};
-    trn_lm_problem pr = {p->n, 0, NULL, fused_mgh, NULL, &u};
+    trn_lm_problem pr = {p->n, 0, NULL, fused_mgh, NULL, &u, NULL, 0};
     memcpy(xf, p->x0, sizeof xf);
     ck_assert_int_eq(trn_lm_solve(&pr, &o, xf, ws, 256, &repf), TRN_OK);
     ck_assert_double_eq_tol(2.0 * repf.final_cost, F, 1e-10 * (1.0 + F));
@@ -130,7 +130,7 @@ static trn_status rank_deficient(void *user, const double *x, double *r, double 
 START_TEST(test_rank_deficient)
 {
     for (int scaling = 0; scaling <= 1; ++scaling) {
-        trn_lm_problem pr = {2, 3, rank_deficient, NULL, NULL, NULL};
+        trn_lm_problem pr = {2, 3, rank_deficient, NULL, NULL, NULL, NULL, 0};
         trn_lm_options o;
         trn_lm_options_init(&o);
         o.diagonal_scaling = scaling;
@@ -153,7 +153,7 @@ static int abort_at_3(void *user, int iteration, const double *x, double cost)
 
 START_TEST(test_callback_abort)
 {
-    trn_lm_problem pr = {2, 2, eval_mgh, NULL, abort_at_3, (void *)&problems[0]};
+    trn_lm_problem pr = {2, 2, eval_mgh, NULL, abort_at_3, (void *)&problems[0], NULL, 0};
     double x[2] = {-1.2, 1}, ws[64];
     trn_lm_report rep;
     ck_assert_int_eq(trn_lm_solve(&pr, NULL, x, ws, 64, &rep), TRN_OK);
@@ -194,7 +194,7 @@ START_TEST(test_nan_from_callback)
 {
     double x[2] = {-1.2, 1}, ws[64];
     trn_lm_report rep;
-    trn_lm_problem pr = {2, 2, nan_region, NULL, NULL, NULL};
+    trn_lm_problem pr = {2, 2, nan_region, NULL, NULL, NULL, NULL, 0};
     ck_assert_int_eq(trn_lm_solve(&pr, NULL, x, ws, 64, &rep), TRN_OK);
     ck_assert(isfinite(x[0]) && isfinite(x[1]));
     ck_assert(isfinite(rep.final_cost));
@@ -218,7 +218,7 @@ START_TEST(test_bad_arguments)
 {
     double x[2] = {1, 1}, ws[64];
     trn_lm_report rep;
-    trn_lm_problem pr = {2, 2, eval_mgh, NULL, NULL, (void *)&problems[0]};
+    trn_lm_problem pr = {2, 2, eval_mgh, NULL, NULL, (void *)&problems[0], NULL, 0};
     trn_lm_options o;
     ck_assert_int_eq(trn_lm_solve(NULL, NULL, x, ws, 64, &rep), TRN_ERR_NULL_POINTER);
     ck_assert_int_eq(trn_lm_solve(&pr, NULL, NULL, ws, 64, &rep), TRN_ERR_NULL_POINTER);
@@ -243,9 +243,86 @@ START_TEST(test_bad_arguments)
 }
 END_TEST
 
+/* ---------------------------------------------------------------- manifold steps */
+
+/* The point of the unit sphere S^2 nearest a target b: residuals x - b on the sphere,
+ * tangent basis at x from the two unit vectors orthogonal to x. Minimum x = b / |b|,
+ * cost 1/2 (|b| - 1)^2. */
+static void sphere_tangent(const double *x, double T[3][2])
+{
+    /* the axis least aligned with x, Gram-Schmidt */
+    int k = fabs(x[0]) < fabs(x[1]) ? (fabs(x[0]) < fabs(x[2]) ? 0 : 2) : (fabs(x[1]) < fabs(x[2]) ? 1 : 2);
+    double a[3] = {0, 0, 0}, d = 0.0;
+    a[k] = 1.0;
+    for (int i = 0; i < 3; ++i)
+        d += a[i] * x[i];
+    double na = 0.0;
+    for (int i = 0; i < 3; ++i)
+        a[i] -= d * x[i], na += a[i] * a[i];
+    na = sqrt(na);
+    const double b[3] = {x[1] * a[2] - x[2] * a[1], x[2] * a[0] - x[0] * a[2], x[0] * a[1] - x[1] * a[0]};
+    for (int i = 0; i < 3; ++i)
+        T[i][0] = a[i] / na, T[i][1] = b[i] / na;
+}
+
+static trn_status sphere_eval(void *user, const double *x, double *r, double *J)
+{
+    const double *b = (const double *)user;
+    for (int i = 0; i < 3; ++i)
+        r[i] = x[i] - b[i];
+    if (J) {
+        double T[3][2];
+        sphere_tangent(x, T);
+        for (int i = 0; i < 3; ++i)
+            J[2 * i] = T[i][0], J[2 * i + 1] = T[i][1];
+    }
+    return TRN_OK;
+}
+
+static int plus_calls;
+
+static trn_status sphere_plus(void *user, const double *x, const double *delta, double *xn)
+{
+    (void)user;
+    double T[3][2], nn = 0.0;
+    sphere_tangent(x, T);
+    for (int i = 0; i < 3; ++i)
+        xn[i] = x[i] + T[i][0] * delta[0] + T[i][1] * delta[1], nn += xn[i] * xn[i];
+    for (int i = 0; i < 3; ++i)
+        xn[i] /= sqrt(nn);
+    ++plus_calls;
+    return TRN_OK;
+}
+
+START_TEST(test_manifold_plus)
+{
+    double b[3] = {3.0, -1.0, 2.0}, x[3] = {0.0, 0.0, 1.0}, ws[64];
+    const double nb = sqrt(14.0);
+    trn_lm_problem pr = {2, 3, sphere_eval, NULL, NULL, b, sphere_plus, 3};
+    ck_assert_uint_le(trn_lm_workspace_size(&pr), 64);
+    trn_lm_options o;
+    trn_lm_options_init(&o);
+    o.function_tolerance = 0.0; /* stop on the gradient or the step */
+    o.parameter_tolerance = 1e-14;
+    trn_lm_report rep;
+    plus_calls = 0;
+    ck_assert_int_eq(trn_lm_solve(&pr, &o, x, ws, 64, &rep), TRN_OK);
+    ck_assert_int_le(rep.termination, TRN_LM_CONVERGED_PARAMETER);
+    ck_assert_int_gt(plus_calls, 0);
+    for (int i = 0; i < 3; ++i)
+        ck_assert_double_eq_tol(x[i], b[i] / nb, 1e-9);
+    ck_assert_double_eq_tol(rep.final_cost, 0.5 * (nb - 1.0) * (nb - 1.0), 1e-12);
+    /* n_ambient without plus, or smaller than n_params, is a bad problem */
+    trn_lm_problem bad = {2, 3, sphere_eval, NULL, NULL, b, NULL, 3};
+    ck_assert_int_eq(trn_lm_solve(&bad, &o, x, ws, 64, &rep), TRN_ERR_INVALID_ARGUMENT);
+    bad.plus = sphere_plus, bad.n_ambient = 1;
+    ck_assert_int_eq(trn_lm_solve(&bad, &o, x, ws, 64, &rep), TRN_ERR_INVALID_ARGUMENT);
+}
+END_TEST
+
 int main(void)
 {
-    Suite *s = suite_create("lm");
+Suite *s = suite_create("lm");
     TCase *t = tcase_create("lm");
     tcase_add_loop_test(t, test_mgh_minima, 0, NPROB);
     tcase_add_loop_test(t, test_fused_path_same_minima, 0, NPROB);
@@ -253,6 +330,7 @@ int main(void)
     tcase_add_test(t, test_callback_abort);
     tcase_add_test(t, test_nan_from_callback);
     tcase_add_test(t, test_bad_arguments);
+    tcase_add_test(t, test_manifold_plus);
     suite_add_tcase(s, t);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);

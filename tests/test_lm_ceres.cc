@@ -25,7 +25,7 @@ int main()
         o.parameter_tolerance = 1e-15;
         ceres::Solver::Summary summary;
         ceres::Solve(o, &problem, &summary);
-        trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p)};
+        trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p), nullptr, 0};
         trn_lm_options lo;
         trn_lm_options_init(&lo);
         lo.max_iterations = 2000;

@@ -169,12 +169,15 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * Inside, each image is centred and all are scaled by one common factor, so that the
  * minimiser is the pixels' one; cameras and tables come back in pixels.
  * Parameterisations: ::TRN_PARAMS_MINIMAL runs on the normal form of Prop. 7 / 8 (its x0
- * is where the normal form puts it, see model.h). ::TRN_PARAMS_FULL runs on the 27 entries
- * of the model with x0 at infinity, restricted to the complement of the directions that
- * move x0 (Eq. 33 / 42) and of the gauge (block scales, diagonal homographies) at the
- * start: 18 / 16 variables. Caution: on noisy data FULL can drive a camera towards rank
- * deficiency at equal cost (measured: 10-35% of 20-point scenes with 1 px noise); the
- * result is then refused with ::TRN_ERR_DEGENERATE. MINIMAL had no such failure (docs/estimate.md).
+ * is where the normal form puts it, see model.h); its chart is often badly conditioned
+ * (hundreds of iterations, Ceres alike). ::TRN_PARAMS_FULL runs on the 27 entries of the
+ * model with x0 at infinity as a manifold: each step lies in the tangent space orthogonal
+ * to the gauge (block scales, diagonal homographies) and to the directions that move x0
+ * (Eq. 33 / 42) at the current point, 18 / 16 variables, and the new point is moved back
+ * along the gauge (and, for EPI, along the x0 orbits) to a balanced representative.
+ * Measured on 20-point scenes with 1 px noise: EPI FULL converged on 80 / 80 in about 8
+ * iterations; TRI_EPI FULL refused 5 / 40 non-collinear scenes with ::TRN_ERR_DEGENERATE
+ * (the iterate drifting to degenerate cameras) and none collinear (docs/estimate.md).
  * @return ::TRN_OK (see result->report for how LM ended); ::TRN_ERR_NULL_POINTER;
  *         ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE; ::TRN_ERR_INVALID_ARGUMENT (bad options,
  *         ::TRN_INIT_GIVEN without cameras); ::TRN_ERR_TOO_FEW_POINTS (n < 6, or < 7 linear);

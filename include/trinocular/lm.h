@@ -15,6 +15,9 @@
  * decrease the quadratic model predicts (ratio > 1e-3); mu then shrinks by
  * max(1/3, 1 - (2 rho - 1)^3) (Nielsen), otherwise it grows by 2, 4, 8, ... A step whose
  * cost is not finite is rejected like any other, so the parameters never come back NaN.
+ * With a plus callback the iterate lives on a manifold of dimension n_params embedded in
+ * R^n_ambient (gauge-free parameterisations); the parameter tolerance then compares
+ * |delta| with |x| of the ambient vector.
  * Termination, as in Ceres: |delta cost| / cost <= function_tolerance after an accepted
  * step; max_i |g_i| <= gradient_tolerance; |delta| <= parameter_tolerance (|x| +
  * parameter_tolerance); or max_iterations. The solver allocates nothing: the caller
@@ -57,14 +60,25 @@ typedef trn_status (*trn_lm_fused_fn)(void *user, const double *x, double *cost,
 /** @brief Called after every iteration (accepted or not); a non-zero return stops the solver. */
 typedef int (*trn_lm_iteration_fn)(void *user, int iteration, const double *x, double cost);
 
-/** @brief A least-squares problem. Exactly one of evaluate and fused is set. */
+/**
+ * @brief Optional manifold step (as Ceres' Manifold::Plus): x_new = x [+] delta, x of
+ *        n_ambient doubles, delta of n_params (the tangent space at x, in which the
+ *        callbacks return J, J^T J and J^T r at x). Return ::TRN_OK, or an error to have
+ *        the step rejected like a non-finite one.
+ */
+typedef trn_status (*trn_lm_plus_fn)(void *user, const double *x, const double *delta, double *x_new);
+
+/** @brief A least-squares problem. Exactly one of evaluate and fused is set; plus and
+ *         n_ambient are zero (NULL) for an ordinary vector of n_params unknowns. */
 typedef struct trn_lm_problem {
-    int n_params;                  /**< > 0 */
+    int n_params;                  /**< > 0: the tangent dimension (the size of x without plus) */
     int n_residuals;               /**< > 0 with evaluate; ignored with fused */
     trn_lm_evaluate_fn evaluate;   /**< residuals / Jacobian callback, or NULL */
     trn_lm_fused_fn fused;         /**< cost / normal equations callback, or NULL */
     trn_lm_iteration_fn iteration; /**< optional */
     void *user;                    /**< passed to the callbacks */
+    trn_lm_plus_fn plus;           /**< optional: steps go x [+] delta instead of x + delta */
+    int n_ambient;                 /**< with plus: the size of x (>= n_params); 0 = n_params */
 } trn_lm_problem;
 
 /** @brief Options; ::trn_lm_options_init sets the defaults written beside each field. */

@@ -243,6 +243,7 @@ class LMReport(ctypes.Structure):
 LM_EVALUATE = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, _dp, _dp, _dp)
 LM_FUSED = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, _dp, _dp, _dp, _dp)
 LM_ITERATION = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_int, _dp, ctypes.c_double)
+LM_PLUS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, _dp, _dp, _dp)
 
 
 class LMProblem(ctypes.Structure):
@@ -255,6 +256,8 @@ class LMProblem(ctypes.Structure):
         ("fused", LM_FUSED),
         ("iteration", LM_ITERATION),
         ("user", ctypes.c_void_p),
+        ("plus", LM_PLUS),
+        ("n_ambient", ctypes.c_int),
     ]
 
 

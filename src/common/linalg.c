@@ -164,3 +164,71 @@ double trn_la_solve2(double a, double b, double c, double d, const double r[2], 
     }
     return q;
 }
+
+int trn_la_row_complement(int m, int n, const double *a, double rtol, double *basis, int *rank)
+{
+    /* w = a^T (n x m, row-major); Householder vectors stored below the diagonal of w */
+    double w[32 * 32], beta[32], cn[32];
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < m; ++j)
+            w[i * m + j] = a[j * n + i];
+    int r = 0;
+    double first = 0.0;
+    for (int k = 0; k < m; ++k) {
+        /* pivot: the remaining column of largest norm (below row k) */
+        int best = k;
+        for (int j = k; j < m; ++j) {
+            double ss = 0.0;
+            for (int i = k; i < n; ++i)
+                ss += w[i * m + j] * w[i * m + j];
+            cn[j] = ss;
+            if (ss > cn[best])
+                best = j;
+        }
+        if (best != k)
+            for (int i = 0; i < n; ++i) {
+                const double tmp = w[i * m + k];
+                w[i * m + k] = w[i * m + best], w[i * m + best] = tmp;
+            }
+        const double nrm = sqrt(cn[best]);
+        if (k == 0)
+            first = nrm;
+        if (!(nrm > rtol * first) || nrm == 0.0)
+            break;
+        /* reflector v = x - alpha e_k, alpha = -sign(x_k) |x| */
+        const double alpha = w[k * m + k] > 0.0 ? -nrm : nrm;
+        w[k * m + k] -= alpha;
+        double vv = 0.0;
+        for (int i = k; i < n; ++i)
+            vv += w[i * m + k] * w[i * m + k];
+        beta[k] = 2.0 / vv;
+        for (int j = k + 1; j < m; ++j) {
+            double d = 0.0;
+            for (int i = k; i < n; ++i)
+                d += w[i * m + k] * w[i * m + j];
+            d *= beta[k];
+            for (int i = k; i < n; ++i)
+                w[i * m + j] -= d * w[i * m + k];
+        }
+        ++r;
+    }
+    /* columns r .. n-1 of Q = H_0 ... H_{r-1}: apply the reflectors, last first, to e_c */
+    const int nz = n - r;
+    for (int c = 0; c < nz; ++c) {
+        double q[32];
+        for (int i = 0; i < n; ++i)
+            q[i] = i == r + c ? 1.0 : 0.0;
+        for (int k = r - 1; k >= 0; --k) {
+            double d = 0.0;
+            for (int i = k; i < n; ++i)
+                d += w[i * m + k] * q[i];
+            d *= beta[k];
+            for (int i = k; i < n; ++i)
+                q[i] -= d * w[i * m + k];
+        }
+        for (int i = 0; i < n; ++i)
+            basis[i * n + c] = q[i];
+    }
+    *rank = r;
+    return nz;
+}

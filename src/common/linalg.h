@@ -12,6 +12,12 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt);
  * matrix: nothing to trust). Returns 0, or -1 if LAPACK fails. */
 int trn_la_null_vector(int m, int n, const double *a, double *v, double *ratio);
 
+/* Orthonormal basis of the orthogonal complement of the row space of the m x n matrix a
+ * (m <= n <= 32): Householder QR with column pivoting of a^T; rank = the pivots above
+ * rtol times the first. basis is n x n row-major, its columns 0 .. n-rank-1 the basis.
+ * Returns n - rank. */
+int trn_la_row_complement(int m, int n, const double *a, double rtol, double *basis, int *rank);
+
 /* Inverse of an n x n matrix (n <= 4) by LU with partial pivoting. Returns 0, or -1 if
  * it is exactly singular or LAPACK fails. */
 int trn_la_inverse(int n, const double *a, double *inv);

@@ -3,8 +3,10 @@
 #include "trinocular/estimate.h"
 #include "common/linalg.h"
 #include "common/vec.h"
+#include "normalise.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -48,39 +50,85 @@ typedef struct fit {
     trn_normal_options nopt;
     size_t n;
     const double *t;   /* normalised triplets, stride 6 */
-    double x0[27];     /* FULL: the start; the LM variable z gives x = x0 + B z */
-    double B[27 * 27]; /* FULL: columns 0..nz-1, orthonormal, complement of the x0-moving directions */
-    int nz;
+    double xb[27];     /* FULL: the point at which B was computed */
+    double B[27 * 27]; /* FULL: columns 0..nz-1, orthonormal: the tangent space at xb, the
+                        * complement of the gauge and x0-moving directions there */
+    int nz, have_B;
+    int hold_x0;       /* FULL: the error does not see x0 (EPI): step off and balance its orbits */
     double A[27 * 27], g[27]; /* scratch */
 } fit;
 
-/* Directions of the parameter space (the 27 rows of kernel order) along which the
- * homographies that fix the pinholes (Eq. 33 / Eq. 42) move x0 (and x3) at parameters p:
- * non-collinear kappa, lambda, mu (row i += row 4); collinear beta, gamma, delta,
- * epsilon, mu, nu. The camera geometry does not change along them, the trinocular
- * distances do (they depend on where x0 is): a FULL fit holds x0 by staying in their
- * orthogonal complement. Returns their number. */
+/* The homographies that fix the pinholes (Eq. 33 / Eq. 42) and move x0 (and x3), as
+ * one-parameter groups acting on the 27 rows (kernel order): row dst += t sign row src,
+ * for each listed pair. Non-collinear kappa, lambda, mu (row i += row 4); collinear beta,
+ * gamma, delta, epsilon, mu, nu. Each generator is nilpotent, so the finite action is
+ * exactly this row operation. The camera geometry does not change along them; the
+ * trinocular distances do (they depend on where x0 is), the epipolar ones do not. */
+typedef struct x0_move {
+    int count;
+    int dst[3], src[3];
+    double sign[3];
+} x0_move;
+
+/* rows: 0 pi21 1 pi31 2 pi41 3 pi12 4 pi32 5 pi42 6 pi13 7 pi23 8 pi43 */
+static const x0_move moves_nc[3] = {
+    {2, {3, 6}, {5, 8}, {1, 1}}, /* kappa: row 1 += row 4 (cameras 2, 3) */
+    {2, {0, 7}, {2, 8}, {1, 1}}, /* lambda: row 2 += row 4 (cameras 1, 3) */
+    {2, {1, 4}, {2, 5}, {1, 1}}, /* mu: row 3 += row 4 (cameras 1, 2) */
+};
+/* rows: 0 pi21 1 pi31 2 pi41 3 pi12 4 pi32 5 pi42 6 omega3 7 pi33 8 pi43 */
+static const x0_move moves_co[6] = {
+    {2, {3, 6}, {4, 7}, {1, -1}},         /* beta: row 1 += row 3 */
+    {2, {3, 6}, {5, 8}, {1, -1}},         /* gamma: row 1 += row 4 */
+    {2, {0, 6}, {1, 7}, {1, 1}},          /* delta: row 2 += row 3 */
+    {2, {0, 6}, {2, 8}, {1, 1}},          /* epsilon: row 2 += row 4 */
+    {3, {1, 4, 7}, {2, 5, 8}, {1, 1, 1}}, /* mu: row 3 += row 4 */
+    {3, {2, 5, 8}, {1, 4, 7}, {1, 1, 1}}, /* nu: row 4 += row 3 */
+};
+
+static const x0_move *x0_moves(int collinear, int *count)
+{
+    *count = collinear ? 6 : 3;
+    return collinear ? moves_co : moves_nc;
+}
+
+/* The tangent directions of those groups at p; returns their number. */
 static int x0_directions(const double *p, int collinear, double U[12][27])
 {
     memset(U, 0, 12 * 27 * sizeof(double));
-#define ROW(q) (p + 3 * (q))
-#define ADD(d, q, src, sign) for (int k = 0; k < 3; ++k) U[d][3 * (q) + k] += (sign) * ROW(src)[k]
-    if (!collinear) { /* rows: 0 pi21 1 pi31 2 pi41 3 pi12 4 pi32 5 pi42 6 pi13 7 pi23 8 pi43 */
-        ADD(0, 3, 5, 1); ADD(0, 6, 8, 1); /* kappa: row 1 += row 4 (cameras 2, 3) */
-        ADD(1, 0, 2, 1); ADD(1, 7, 8, 1); /* lambda: row 2 += row 4 (cameras 1, 3) */
-        ADD(2, 1, 2, 1); ADD(2, 4, 5, 1); /* mu: row 3 += row 4 (cameras 1, 2) */
-        return 3;
-    }
-    /* rows: 0 pi21 1 pi31 2 pi41 3 pi12 4 pi32 5 pi42 6 omega3 7 pi33 8 pi43 */
-    ADD(0, 3, 4, 1); ADD(0, 6, 7, -1); /* beta: row 1 += row 3 */
-    ADD(1, 3, 5, 1); ADD(1, 6, 8, -1); /* gamma: row 1 += row 4 */
-    ADD(2, 0, 1, 1); ADD(2, 6, 7, 1);  /* delta: row 2 += row 3 */
-    ADD(3, 0, 2, 1); ADD(3, 6, 8, 1);  /* epsilon: row 2 += row 4 */
-    ADD(4, 1, 2, 1); ADD(4, 4, 5, 1); ADD(4, 7, 8, 1); /* mu: row 3 += row 4 */
-    ADD(5, 2, 1, 1); ADD(5, 5, 4, 1); ADD(5, 8, 7, 1); /* nu: row 4 += row 3 */
-#undef ADD
-#undef ROW
-    return 6;
+    int count;
+    const x0_move *mv = x0_moves(collinear, &count);
+    for (int d = 0; d < count; ++d)
+        for (int k = 0; k < mv[d].count; ++k)
+            for (int c = 0; c < 3; ++c)
+                U[d][3 * mv[d].dst[k] + c] += mv[d].sign[k] * p[3 * mv[d].src[k] + c];
+    return count;
+}
+
+/* Move p along those groups to (near) the smallest |p|: exact line minimisation along
+ * each group in turn (one sweep is exact non-collinear, where they act on distinct rows;
+ * collinear, a few sweeps). Only for errors that do not see x0 (EPI): there the cost is
+ * unchanged and the iterate cannot drift along these unbounded orbits towards a
+ * degenerate camera. */
+static void x0_balance(double *p, int collinear)
+{
+    int count;
+    const x0_move *mv = x0_moves(collinear, &count);
+    for (int sweep = 0; sweep < (collinear ? 4 : 1); ++sweep)
+        for (int d = 0; d < count; ++d) {
+            double num = 0.0, den = 0.0;
+            for (int k = 0; k < mv[d].count; ++k)
+                for (int c = 0; c < 3; ++c) {
+                    const double ps = mv[d].sign[k] * p[3 * mv[d].src[k] + c];
+                    num += p[3 * mv[d].dst[k] + c] * ps, den += ps * ps;
+                }
+            if (!(den > 0.0))
+                continue;
+            const double t = -num / den;
+            for (int k = 0; k < mv[d].count; ++k)
+                for (int c = 0; c < 3; ++c)
+                    p[3 * mv[d].dst[k] + c] += t * mv[d].sign[k] * p[3 * mv[d].src[k] + c];
+        }
 }
 
 /* The gauge: the scale of each camera block, and the diagonal homographies (collinear:
@@ -112,28 +160,91 @@ static int gauge_directions(const double *p, int collinear, double U[][27])
     return d;
 }
 
-static trn_status fused(void *user, const double *z, double *cost, double *JtJ, double *Jtr)
+/* The tangent basis B at x (see fit.B); reused while x stays xb. */
+static trn_status complement_basis(fit *f, const double *x)
+{
+    if (f->have_B && memcmp(x, f->xb, sizeof f->xb) == 0)
+        return TRN_OK;
+    double U[12][27];
+    int d = x0_directions(x, f->frame.collinear, U);
+    d += gauge_directions(x, f->frame.collinear, U + d);
+    int rank;
+    const int nz = trn_la_row_complement(d, 27, &U[0][0], 1e-10, f->B, &rank);
+    if (f->have_B && nz != f->nz)
+        return TRN_ERR_DEGENERATE; /* the gauge orbit lost dimension: a degenerate camera */
+    f->nz = nz;
+    memcpy(f->xb, x, sizeof f->xb);
+    f->have_B = 1;
+    return TRN_OK;
+}
+
+/* Move p along the gauge to its balanced representative: every coordinate's group of
+ * rows (the diagonal homographies, collinear x1 and x2 together) and then every camera
+ * block to unit norm. No distance changes; the iterate cannot drift to rank deficiency
+ * along the gauge. */
+static trn_status balance_gauge(double *p, int collinear)
+{
+    static const int coord_nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
+    static const int coord_co[9] = {1, 3, 4, 1, 3, 4, 1, 3, 4}; /* x1, x2 as one group */
+    const int *coord = collinear ? coord_co : coord_nc;
+    for (int i = 1; i <= 4; ++i) {
+        double ss = 0.0;
+        for (int q = 0; q < 9; ++q)
+            if (coord[q] == i)
+                ss += p[3 * q] * p[3 * q] + p[3 * q + 1] * p[3 * q + 1] + p[3 * q + 2] * p[3 * q + 2];
+        if (collinear && i == 2)
+            continue;
+        if (!(ss > 0.0) || !isfinite(ss))
+            return TRN_ERR_DEGENERATE;
+        const double k = 1.0 / sqrt(ss);
+        for (int q = 0; q < 9; ++q)
+            if (coord[q] == i)
+                for (int c = 0; c < 3; ++c)
+                    p[3 * q + c] *= k;
+    }
+    for (int j = 0; j < 3; ++j) {
+        const double nrm = trn_norm(p + 9 * j, 9);
+        if (!(nrm > 0.0))
+            return TRN_ERR_DEGENERATE;
+        for (int i = 0; i < 9; ++i)
+            p[9 * j + i] /= nrm;
+    }
+    return TRN_OK;
+}
+
+/* FULL's manifold step: x_new = balance(x + B(x) delta). */
+static trn_status plus(void *user, const double *x, const double *delta, double *xn)
 {
     fit *f = (fit *)user;
-    double x[27];
-    const double *px = z;
-    if (f->kind == TRN_PARAMS_FULL) {
-        for (int i = 0; i < 27; ++i) {
-            x[i] = f->x0[i];
-            for (int k = 0; k < f->nz; ++k)
-                x[i] += f->B[27 * i + k] * z[k];
-        }
-        px = x;
+    trn_status st = complement_basis(f, x);
+    if (st != TRN_OK)
+        return st;
+    for (int i = 0; i < 27; ++i) {
+        double acc = x[i];
+        for (int k = 0; k < f->nz; ++k)
+            acc += f->B[27 * i + k] * delta[k];
+        xn[i] = acc;
     }
+    if (f->hold_x0)
+        x0_balance(xn, f->frame.collinear);
+    return balance_gauge(xn, f->frame.collinear);
+}
+
+static trn_status fused(void *user, const double *x, double *cost, double *JtJ, double *Jtr)
+{
+    fit *f = (fit *)user;
     trn_model m;
     trn_status st = trn_model_from_params(f->kind, f->frame.collinear, f->kind == TRN_PARAMS_MINIMAL ? f->chart : NULL,
-                                          px, f->frame.H, &m);
+                                          x, f->frame.H, &m);
     if (st != TRN_OK)
         return st;
     if (f->kind != TRN_PARAMS_FULL)
         return trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, JtJ ? JtJ : f->A, JtJ ? Jtr : f->g);
     st = trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, f->A, f->g);
     if (st != TRN_OK || !JtJ)
+        return st;
+    st = complement_basis(f, x);
+    if (st != TRN_OK)
         return st;
     /* B^T A B and B^T g */
     double AB[27 * 27];
@@ -150,31 +261,12 @@ static trn_status fused(void *user, const double *z, double *cost, double *JtJ, 
             acc += f->B[27 * i + a] * f->g[i];
         Jtr[a] = acc;
         for (int b = 0; b < f->nz; ++b) {
-            double s = 0.0;
+            double s2 = 0.0;
             for (int i = 0; i < 27; ++i)
-                s += f->B[27 * i + a] * AB[27 * i + b];
-            JtJ[a * f->nz + b] = s;
+                s2 += f->B[27 * i + a] * AB[27 * i + b];
+            JtJ[a * f->nz + b] = s2;
         }
     }
-    return TRN_OK;
-}
-
-/* The complement basis B of the x0-moving directions at f->x0. */
-static trn_status complement_basis(fit *f)
-{
-    double U[12][27], sv[27], vt[27 * 27];
-    int d = x0_directions(f->x0, f->frame.collinear, U);
-    d += gauge_directions(f->x0, f->frame.collinear, U + d);
-    /* right singular vectors of U (d x 27): those past its rank span the complement */
-    if (trn_la_svd(d, 27, &U[0][0], sv, vt) != 0)
-        return TRN_ERR_LAPACK;
-    int rank = 0;
-    while (rank < d && sv[rank] > 1e-10 * sv[0])
-        ++rank;
-    f->nz = 27 - rank;
-    for (int k = 0; k < f->nz; ++k)
-        for (int i = 0; i < 27; ++i)
-            f->B[27 * i + k] = vt[27 * (rank + k) + i];
     return TRN_OK;
 }
 
@@ -282,36 +374,16 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     }
 
     /* per-image centring, one common scale */
-    double c[3][2] = {{0}}, s = 0.0;
-    for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j)
-            c[j][0] += triplets[k * stride + 2 * j] / (double)n, c[j][1] += triplets[k * stride + 2 * j + 1] / (double)n;
-    for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j)
-            s += hypot(triplets[k * stride + 2 * j] - c[j][0], triplets[k * stride + 2 * j + 1] - c[j][1]);
-    s /= 3.0 * (double)n;
-    if (!(s > 0.0)) {
-        free(mask), free(sel);
-        return TRN_ERR_DEGENERATE; /* every image point the same */
-    }
     double *t = malloc(n * 6 * sizeof *t);
     double *r = malloc(n * TRN_TABLE_MAX * sizeof *r);
     if (!t || !r) {
         free(t), free(r), free(mask), free(sel);
         return TRN_ERR_NO_MEMORY;
     }
-    for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j) {
-            t[6 * k + 2 * j] = (triplets[k * stride + 2 * j] - c[j][0]) / s;
-            t[6 * k + 2 * j + 1] = (triplets[k * stride + 2 * j + 1] - c[j][1]) / s;
-        }
-    /* S_j maps pixels to the normalised coordinates */
-    double S[3][9], Si[3][9];
-    for (int j = 0; j < 3; ++j) {
-        const double M[9] = {1.0 / s, 0.0, -c[j][0] / s, 0.0, 1.0 / s, -c[j][1] / s, 0.0, 0.0, 1.0};
-        const double Mi[9] = {s, 0.0, c[j][0], 0.0, s, c[j][1], 0.0, 0.0, 1.0};
-        memcpy(S[j], M, sizeof M);
-        memcpy(Si[j], Mi, sizeof Mi);
+    double S[3][9], Si[3][9], s;
+    if (trn_normalise_triplets(n, triplets, stride, t, S, Si, &s) != 0) {
+        free(t), free(r), free(mask), free(sel);
+        return TRN_ERR_DEGENERATE; /* every image point the same */
     }
     trn_status st = TRN_OK;
     double P0[36], Pn[36];
@@ -342,16 +414,16 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     if (st == TRN_OK)
         st = trn_model_to_params(&start, o->params, f.chart, x);
     trn_lm_report rep;
-    double z[27];
     int nvar = trn_param_count(o->params, start.collinear);
     f.frame = start;
     if (st == TRN_OK && o->params == TRN_PARAMS_FULL) {
-        memcpy(f.x0, x, sizeof f.x0);
-        st = complement_basis(&f);
+        f.hold_x0 = o->error == TRN_ERROR_EPI;
+        if (f.hold_x0)
+            x0_balance(x, start.collinear);
+        st = balance_gauge(x, start.collinear);
+        if (st == TRN_OK)
+            st = complement_basis(&f, x);
         nvar = f.nz;
-        memset(z, 0, sizeof z);
-    } else {
-        memcpy(z, x, sizeof z);
     }
     if (st == TRN_OK) {
         trn_normal_options_init(&f.nopt);
@@ -362,17 +434,11 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         f.nopt.loss_scale = o->loss_scale / s;
         f.n = n;
         f.t = t;
-        trn_lm_problem pr = {nvar, 0, NULL, fused, NULL, &f};
-        double ws[2 * 27 * 27 + 8 * 27];
-        st = trn_lm_solve(&pr, &o->lm, z, ws, sizeof ws / sizeof ws[0], &rep);
+        trn_lm_problem pr = {nvar, 0, NULL, fused, NULL, &f, NULL, 0};
         if (o->params == TRN_PARAMS_FULL)
-            for (int i = 0; i < 27; ++i) {
-                x[i] = f.x0[i];
-                for (int k = 0; k < f.nz; ++k)
-                    x[i] += f.B[27 * i + k] * z[k];
-            }
-        else
-            memcpy(x, z, sizeof(double) * (size_t)nvar);
+            pr.plus = plus, pr.n_ambient = 27;
+        double ws[2 * 27 * 27 + 8 * 27];
+        st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], &rep);
     }
     trn_model fitted, pix_final, pix_initial;
     double Pf[36];
@@ -413,4 +479,33 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     }
     free(t), free(r), free(mask), free(sel);
     return st;
+}
+
+int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, double *t, double S[3][9],
+                           double Si[3][9], double *scale)
+{
+    double c[3][2] = {{0}}, s = 0.0;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            c[j][0] += triplets[k * stride + 2 * j] / (double)n, c[j][1] += triplets[k * stride + 2 * j + 1] / (double)n;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            s += hypot(triplets[k * stride + 2 * j] - c[j][0], triplets[k * stride + 2 * j + 1] - c[j][1]);
+    s /= 3.0 * (double)n;
+    if (!(s > 0.0))
+        return -1;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j) {
+            t[6 * k + 2 * j] = (triplets[k * stride + 2 * j] - c[j][0]) / s;
+            t[6 * k + 2 * j + 1] = (triplets[k * stride + 2 * j + 1] - c[j][1]) / s;
+        }
+    /* S_j maps pixels to the normalised coordinates */
+    for (int j = 0; j < 3; ++j) {
+        const double M[9] = {1.0 / s, 0.0, -c[j][0] / s, 0.0, 1.0 / s, -c[j][1] / s, 0.0, 0.0, 1.0};
+        const double Mi[9] = {s, 0.0, c[j][0], 0.0, s, c[j][1], 0.0, 0.0, 1.0};
+        memcpy(S[j], M, sizeof M);
+        memcpy(Si[j], Mi, sizeof Mi);
+    }
+    *scale = s;
+    return 0;
 }

@@ -35,6 +35,8 @@ static int problem_ok(const trn_lm_problem *p)
 {
     if (p->n_params <= 0 || p->n_params > 4096 || (!p->evaluate == !p->fused))
         return 0;
+    if (p->plus ? (p->n_ambient != 0 && (p->n_ambient < p->n_params || p->n_ambient > 4096)) : p->n_ambient != 0)
+        return 0;
     return !p->evaluate || p->n_residuals > 0;
 }
 
@@ -49,14 +51,19 @@ static int options_ok(const trn_lm_options *o)
            (o->diagonal_scaling == 0 || o->diagonal_scaling == 1);
 }
 
+static size_t ambient(const trn_lm_problem *p)
+{
+    return (size_t)(p->plus && p->n_ambient ? p->n_ambient : p->n_params);
+}
+
 size_t trn_lm_workspace_size(const trn_lm_problem *p)
 {
     if (!p || !problem_ok(p))
         return 0;
     const size_t n = (size_t)p->n_params, m = p->evaluate ? (size_t)p->n_residuals : 0;
-    /* A, M (factor / eigenvectors), g, D, delta, x_new, eigenvalues, dsyev work (3n),
-     * residuals and Jacobian for the evaluate path */
-    return 2 * n * n + 8 * n + m + m * n;
+    /* A, M (factor / eigenvectors), g, D, delta, x_new (ambient), eigenvalues, dsyev work
+     * (3n), residuals and Jacobian for the evaluate path */
+    return 2 * n * n + 7 * n + ambient(p) + m + m * n;
 }
 
 typedef struct lm_state {
@@ -185,13 +192,13 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
         return TRN_ERR_INVALID_ARGUMENT;
     if (workspace_size < trn_lm_workspace_size(problem))
         return TRN_ERR_BAD_STRIDE;
-    const size_t n = (size_t)problem->n_params;
-    if (!all_finite(x, n))
+    const size_t n = (size_t)problem->n_params, na = ambient(problem);
+    if (!all_finite(x, na))
         return TRN_ERR_NONFINITE;
 
     lm_state s = {problem, n, problem->evaluate ? (size_t)problem->n_residuals : 0, NULL, NULL, 0, 0};
     double *A = workspace, *M = A + n * n, *g = M + n * n, *D = g + n, *delta = D + n;
-    double *xn = delta + n, *w = xn + n, *eigwork = w + n; /* dsyev: 3n */
+    double *xn = delta + n, *w = xn + na, *eigwork = w + n; /* dsyev: 3n */
     s.r = eigwork + 3 * n;
     s.J = s.r + s.m;
 
@@ -227,12 +234,16 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
             continue;
         }
         rep.eigen_fallbacks += solved;
-        if (norm2(delta, n) <= o->parameter_tolerance * (norm2(x, n) + o->parameter_tolerance)) {
+        if (norm2(delta, n) <= o->parameter_tolerance * (norm2(x, na) + o->parameter_tolerance)) {
             term = TRN_LM_CONVERGED_PARAMETER;
             break;
         }
-        for (size_t i = 0; i < n; ++i)
-            xn[i] = x[i] + delta[i];
+        int stepped = 1;
+        if (problem->plus)
+            stepped = problem->plus(problem->user, x, delta, xn) == TRN_OK;
+        else
+            for (size_t i = 0; i < n; ++i)
+                xn[i] = x[i] + delta[i];
         /* predicted decrease of the quadratic model: -(g.delta + 1/2 delta^T A delta) */
         double gd = 0.0, dAd = 0.0;
         for (size_t a = 0; a < n; ++a) {
@@ -244,11 +255,11 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
         }
         const double predicted = -(gd + 0.5 * dAd);
         double cost_new;
-        const int ok = all_finite(xn, n) && evaluate(&s, xn, &cost_new, NULL, NULL);
+        const int ok = stepped && all_finite(xn, na) && evaluate(&s, xn, &cost_new, NULL, NULL);
         const double rho = ok && predicted > 0.0 ? (cost - cost_new) / predicted : -1.0;
         if (ok && rho > 1e-3) {
             const double decrease = cost - cost_new;
-            memcpy(x, xn, n * sizeof(double));
+            memcpy(x, xn, na * sizeof(double));
             const double old = cost;
             if (!evaluate(&s, x, &cost, A, g)) {
                 term = TRN_LM_NUMERICAL_FAILURE; /* x is finite: it had a finite cost */

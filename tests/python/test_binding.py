@@ -42,3 +42,33 @@ def test_every_public_function_is_bound():
     declared = set(_lib.declared)
     missing = sorted(set(prototypes()) - declared)
     assert not missing, f"public C functions without a binding: {missing}"
+
+
+STRUCT = re.compile(r"typedef\s+struct\s+(trn_\w+)\s*\{(.*?)\}\s*\1\s*;", re.S)
+
+
+def struct_fields():
+    out = {}
+    for h in sorted(HEADERS.glob("*.h")):
+        text = re.sub(r"/\*.*?\*/", "", h.read_text(), flags=re.S)
+        for name, body in STRUCT.findall(text):
+            fields = []
+            for decl in body.split(";"):
+                decl = decl.strip()
+                if decl:
+                    fields.append(re.search(r"(\w+)\s*(\[[^\]]*\])*$", decl).group(1))
+            out[name] = fields
+    return out
+
+
+def test_every_mirrored_struct_has_the_c_fields_in_order():
+    # a ctypes Structure shorter than its C struct lets C read past it
+    structs = struct_fields()
+    mirrors = [c for c in vars(_lib).values()
+               if isinstance(c, type) and issubclass(c, ctypes.Structure) and c.__doc__
+               and c.__doc__.startswith("Mirror of the C struct")]
+    assert len(mirrors) >= 10
+    for cls in mirrors:
+        cname = cls.__doc__.split()[5].rstrip(".")
+        assert cname in structs, f"{cls.__name__}: no struct {cname} in include/"
+        assert [f[0] for f in cls._fields_] == structs[cname], f"{cls.__name__} vs {cname}"

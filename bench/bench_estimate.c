@@ -1,0 +1,151 @@
+/* Time and iterations of trn_estimate (TRI_EPI, MINIMAL and FULL, from the same initial
+ * cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
+ * (same residuals, same normalised data, same start, DENSE_NORMAL_CHOLESKY) when Ceres
+ * was found. Rounds alternate A B C A B C; the best time of each is kept. JSON lines on
+ * stdout, a table on stderr.
+ * usage: bench_estimate [n ...]   (default 20 1000 100000; non-collinear scenes, 1 px noise) */
+#define _POSIX_C_SOURCE 199309L
+#include "trinocular.h"
+#include "estimate/normalise.h"
+#include "common/linalg.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifdef TRN_BENCH_CERES
+#include "bench_estimate_ceres.h"
+#endif
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct run {
+    double seconds, initial_cost, final_cost, rms_px;
+    int iterations, status;
+} run;
+
+static void run_trinocular(size_t n, const double *t, const double *P0, int params, run *out)
+{
+    trn_estimate_options o;
+    trn_estimate_options_init(&o);
+    o.init = TRN_INIT_GIVEN;
+    o.cameras = P0;
+    o.params = params;
+    o.pinholes = TRN_PINHOLES_NONCOLLINEAR;
+    trn_estimate_result r;
+    memset(&r, 0, sizeof r);
+    const double t0 = now();
+    out->status = trn_estimate(t, n, 6, &o, &r);
+    out->seconds = now() - t0;
+    out->initial_cost = r.report.initial_cost;
+    out->final_cost = r.report.final_cost;
+    out->iterations = r.report.iterations;
+    out->rms_px = r.final_rms;
+}
+
+int main(int argc, char **argv)
+{
+    size_t ns[16] = {20, 1000, 100000};
+    int count = 3;
+    if (argc > 1) {
+        count = 0;
+        for (int a = 1; a < argc && count < 16; ++a)
+            ns[count++] = strtoul(argv[a], NULL, 10);
+    }
+    fprintf(stderr, "%8s %-9s %10s %6s %12s %14s %10s\n", "n", "solver", "ms", "iters", "us/iter/1k", "final cost",
+            "rms px");
+    for (int c = 0; c < count; ++c) {
+        const size_t n = ns[c];
+        if (n < 7) {
+            fprintf(stderr, "n = %zu: need >= 7\n", n);
+            return 2;
+        }
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = 1.0;
+        double P[36], P0[36], Pn[36], S[3][9], Si[3][9], s;
+        double *u = malloc(6 * n * sizeof *u), *t = malloc(6 * n * sizeof *t);
+        if (!u || !t || trn_scene_generate(&so, 7, n, P, NULL, u) != TRN_OK ||
+            trn_normalise_triplets(n, u, 6, t, S, Si, &s) != 0 || trn_linear_cameras(n, t, 6, Pn) != TRN_OK) {
+            fprintf(stderr, "n = %zu: scene or linear start failed\n", n);
+            return 1;
+        }
+        for (int j = 0; j < 3; ++j) /* the linear start, in pixels: every solver starts here */
+            trn_la_matmul(3, 3, 4, Si[j], Pn + 12 * j, P0 + 12 * j);
+        run best[3];
+        for (int k = 0; k < 3; ++k)
+            best[k].seconds = 1e300;
+        int have_ceres = 0;
+        for (int round = 0; round < 2; ++round) {
+            run r;
+            run_trinocular(n, u, P0, TRN_PARAMS_MINIMAL, &r);
+            if (r.seconds < best[0].seconds)
+                best[0] = r;
+            run_trinocular(n, u, P0, TRN_PARAMS_FULL, &r);
+            if (r.seconds < best[1].seconds)
+                best[1] = r;
+#ifdef TRN_BENCH_CERES
+            /* the same start as trn_estimate's MINIMAL: normalised cameras, best chart, normal form */
+            trn_model m0, start;
+            int chart[3], idx[27];
+            double q, x[27];
+            for (int j = 0; j < 3; ++j)
+                trn_la_matmul(3, 3, 4, S[j], P0 + 12 * j, Pn + 12 * j);
+            trn_model_options mo;
+            trn_model_options_init(&mo);
+            mo.collinear = 0;
+            if (trn_model_from_cameras(Pn, &mo, &m0) != TRN_OK || trn_model_best_chart(&m0, chart, &q) != TRN_OK ||
+                trn_model_normal_form(&m0, chart, &start) != TRN_OK ||
+                trn_model_to_params(&start, TRN_PARAMS_FULL, NULL, x) != TRN_OK) {
+                fprintf(stderr, "n = %zu: no normal form for the start\n", n);
+                return 1;
+            }
+            const int nfree = trn_param_map(TRN_PARAMS_MINIMAL, 0, chart, idx);
+            trn_estimate_options eo;
+            trn_estimate_options_init(&eo);
+            bench_ceres_result cr;
+            bench_estimate_ceres(n, t, x, idx, nfree, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
+            r.seconds = cr.seconds;
+            r.initial_cost = cr.initial_cost;
+            r.final_cost = cr.final_cost;
+            r.iterations = cr.iterations;
+            r.rms_px = s * sqrt(2.0 * cr.final_cost / (9.0 * (double)n));
+            r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
+            if (r.seconds < best[2].seconds)
+                best[2] = r;
+            have_ceres = 1;
+#endif
+        }
+        static const char *const names[3] = {"minimal", "full", "ceres"};
+        for (int k = 0; k < (have_ceres ? 3 : 2); ++k) {
+            const run *r = &best[k];
+            const double per = r->iterations > 0 ? r->seconds / r->iterations : 0.0;
+            printf("{\"bench\":\"estimate\",\"error\":\"tri-epi\",\"n\":%zu,\"solver\":\"%s\",\"status\":%d,"
+                   "\"seconds\":%.6g,\"iterations\":%d,\"seconds_per_iteration\":%.6g,\"initial_cost\":%.12g,"
+                   "\"final_cost\":%.12g,\"rms_px\":%.6g,\"isa\":\"%s\"}\n",
+                   n, names[k], r->status, r->seconds, r->iterations, per, r->initial_cost, r->final_cost, r->rms_px,
+                   trn_kernel_isa());
+            fprintf(stderr, "%8zu %-9s %10.3f %6d %12.3f %14.8g %10.4f%s\n", n, names[k], 1e3 * r->seconds,
+                    r->iterations, 1e9 * per / (double)n, r->final_cost, r->rms_px,
+                    r->status == TRN_OK ? "" : "  (failed)");
+        }
+        if (have_ceres) {
+            const double same_start = fabs(best[0].initial_cost - best[2].initial_cost) / best[2].initial_cost;
+            const double rel_final = (best[0].final_cost - best[2].final_cost) / best[2].final_cost;
+            printf("{\"bench\":\"estimate_ratio\",\"n\":%zu,\"ceres_over_minimal\":%.3f,"
+                   "\"start_cost_rel_diff\":%.3g,\"final_cost_rel_diff\":%.3g}\n",
+                   n, best[2].seconds / best[0].seconds, same_start, rel_final);
+            fprintf(stderr, "%8zu Ceres / minimal: %.1fx time; start costs agree to %.1e, final costs differ by %.1e\n",
+                    n, best[2].seconds / best[0].seconds, same_start, rel_final);
+        }
+        free(u), free(t);
+    }
+    return 0;
+}

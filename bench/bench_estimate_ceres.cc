@@ -1,0 +1,50 @@
+// The Ceres side of bench_estimate: the estimator's TRI_EPI problem with the minimal
+// parameterisation (the 27 normal-form rows, the entries the chart fixes held constant by
+// a SubsetManifold), solved by Ceres' Levenberg-Marquardt with DENSE_NORMAL_CHOLESKY.
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "tri_epi_ceres.h"
+
+extern "C" {
+#include "bench_estimate_ceres.h"
+}
+
+extern "C" int bench_estimate_ceres(size_t n, const double *t, double x[27], const int *free_index, int nfree,
+                                    int max_iterations, double function_tolerance, bench_ceres_result *out)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    for (size_t k = 0; k < n; ++k) {
+        auto *f = new TriEpi;
+        for (int c = 0; c < 6; ++c)
+            f->u[c] = t[6 * k + c];
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TriEpi, 9, 27>(f), nullptr, x);
+    }
+    std::vector<int> fixed;
+    for (int i = 0; i < 27; ++i)
+        if (std::find(free_index, free_index + nfree, i) == free_index + nfree)
+            fixed.push_back(i);
+    if (!fixed.empty())
+        problem.SetManifold(x, new ceres::SubsetManifold(27, fixed));
+    ceres::Solver::Options o;
+    o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    o.max_num_iterations = max_iterations;
+    o.function_tolerance = function_tolerance;
+    o.gradient_tolerance = 1e-12;
+    o.parameter_tolerance = 1e-10;
+    o.num_threads = 1;
+    ceres::Solver::Summary s;
+    ceres::Solve(o, &problem, &s);
+    out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out->solve_seconds = s.total_time_in_seconds;
+    out->initial_cost = s.initial_cost;
+    out->final_cost = s.final_cost;
+    out->iterations = static_cast<int>(s.iterations.size()) - 1;
+    out->usable = s.IsSolutionUsable() ? 1 : 0;
+    return 0;
+}

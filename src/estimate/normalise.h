@@ -1,0 +1,16 @@
+/* Internal: the estimator's normalisation of pixel triplets (per-image centring, one
+ * common scale), shared by trn_estimate and bench/bench_estimate so that both solve
+ * exactly the same problem. */
+#ifndef TRN_ESTIMATE_NORMALISE_H
+#define TRN_ESTIMATE_NORMALISE_H
+
+#include <stddef.h>
+
+/* t (n x 6, contiguous) = S_j u_j for each image j, where S_j centres image j on the mean
+ * of its points and divides by s, the mean distance of all points to their image's
+ * centre; Si_j is the inverse of S_j (both 3x3, row-major). Returns 0, or -1 when s is
+ * not positive (every point of each image the same). */
+int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, double *t, double S[3][9],
+                           double Si[3][9], double *s);
+
+#endif
