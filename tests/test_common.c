@@ -2,6 +2,9 @@
 #include "trinocular.h"
 
 #include <check.h>
+#include <math.h>
+
+#include "common/linalg.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,6 +61,42 @@ START_TEST(test_build_features)
 }
 END_TEST
 
+START_TEST(test_row_complement)
+{
+    /* 10 x 27 with row 9 = row 0 + 2 row 3 (rank 9): an orthonormal basis of 18 columns
+     * orthogonal to every row, checked against the SVD's null space dimension */
+    double a[10 * 27], B[27 * 27], sv[27], vt[27 * 27];
+    unsigned x = 12345u;
+    for (int i = 0; i < 9 * 27; ++i) {
+        x = x * 1103515245u + 12345u;
+        a[i] = (double)(x >> 8) / 16777216.0 - 0.5;
+    }
+    for (int k = 0; k < 27; ++k)
+        a[9 * 27 + k] = a[k] + 2.0 * a[3 * 27 + k];
+    int rank = -1;
+    const int nz = trn_la_row_complement(10, 27, a, 1e-10, B, &rank);
+    ck_assert_int_eq(rank, 9);
+    ck_assert_int_eq(nz, 18);
+    for (int c = 0; c < nz; ++c) {
+        for (int d = 0; d < nz; ++d) {
+            double dot = 0.0;
+            for (int i = 0; i < 27; ++i)
+                dot += B[i * 27 + c] * B[i * 27 + d];
+            ck_assert_double_eq_tol(dot, c == d ? 1.0 : 0.0, 1e-13);
+        }
+        for (int r = 0; r < 10; ++r) {
+            double dot = 0.0;
+            for (int i = 0; i < 27; ++i)
+                dot += a[r * 27 + i] * B[i * 27 + c];
+            ck_assert_double_eq_tol(dot, 0.0, 1e-13);
+        }
+    }
+    ck_assert_int_eq(trn_la_svd(10, 27, a, sv, vt), 0);
+    ck_assert_double_lt(sv[9], 1e-12 * sv[0]);
+    ck_assert_double_gt(sv[8], 1e-3 * sv[0]);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("common");
@@ -65,6 +104,7 @@ int main(void)
     tcase_add_test(t, test_status_strings_distinct);
     tcase_add_test(t, test_version_matches_macros);
     tcase_add_test(t, test_build_features);
+    tcase_add_test(t, test_row_complement);
     suite_add_tcase(s, t);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);
