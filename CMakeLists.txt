@@ -110,6 +110,7 @@ set(TRN_SOURCES
   src/estimate/six_point.c
   src/estimate/ransac.c
   src/estimate/estimate.c
+  src/estimate/triangulate.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

@@ -27,7 +27,7 @@ static double now(void)
 }
 
 typedef struct run {
-    double seconds, initial_cost, final_cost, rms_px;
+    double seconds, initial_cost, final_cost, rms_px, geometric_px;
     int iterations, status;
 } run;
 
@@ -48,6 +48,9 @@ static void run_trinocular(size_t n, const double *t, const double *P0, int para
     out->final_cost = r.report.final_cost;
     out->iterations = r.report.iterations;
     out->rms_px = r.final_rms;
+    out->geometric_px = NAN;
+    if (out->status == TRN_OK && trn_geometric_error(r.cameras, n, t, 6, &out->geometric_px, NULL) != TRN_OK)
+        out->geometric_px = INFINITY;
 }
 
 int main(int argc, char **argv)
@@ -59,8 +62,8 @@ int main(int argc, char **argv)
         for (int a = 1; a < argc && count < 16; ++a)
             ns[count++] = strtoul(argv[a], NULL, 10);
     }
-    fprintf(stderr, "%8s %-9s %10s %6s %12s %14s %10s\n", "n", "solver", "ms", "iters", "us/iter/1k", "final cost",
-            "rms px");
+    fprintf(stderr, "%8s %-9s %10s %6s %12s %14s %10s %10s\n", "n", "solver", "ms", "iters", "us/iter/1k", "final cost",
+            "rms px", "geom px");
     for (int c = 0; c < count; ++c) {
         const size_t n = ns[c];
         if (n < 7) {
@@ -118,6 +121,17 @@ int main(int argc, char **argv)
             r.iterations = cr.iterations;
             r.rms_px = s * sqrt(2.0 * cr.final_cost / (9.0 * (double)n));
             r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
+            /* Ceres' cameras, back in pixels, for the geometric error */
+            trn_model mc;
+            double Pc[36], Pcn[36];
+            r.geometric_px = INFINITY;
+            if (trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, x, start.H, &mc) == TRN_OK &&
+                trn_model_cameras(&mc, Pcn) == TRN_OK) {
+                for (int j = 0; j < 3; ++j)
+                    trn_la_matmul(3, 3, 4, Si[j], Pcn + 12 * j, Pc + 12 * j);
+                if (trn_geometric_error(Pc, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
+                    r.geometric_px = INFINITY;
+            }
             if (r.seconds < best[2].seconds)
                 best[2] = r;
             have_ceres = 1;
@@ -129,11 +143,11 @@ int main(int argc, char **argv)
             const double per = r->iterations > 0 ? r->seconds / r->iterations : 0.0;
             printf("{\"bench\":\"estimate\",\"error\":\"tri-epi\",\"n\":%zu,\"solver\":\"%s\",\"status\":%d,"
                    "\"seconds\":%.6g,\"iterations\":%d,\"seconds_per_iteration\":%.6g,\"initial_cost\":%.12g,"
-                   "\"final_cost\":%.12g,\"rms_px\":%.6g,\"isa\":\"%s\"}\n",
+                   "\"final_cost\":%.12g,\"rms_px\":%.6g,\"geometric_px\":%.6g,\"isa\":\"%s\"}\n",
                    n, names[k], r->status, r->seconds, r->iterations, per, r->initial_cost, r->final_cost, r->rms_px,
-                   trn_kernel_isa());
-            fprintf(stderr, "%8zu %-9s %10.3f %6d %12.3f %14.8g %10.4f%s\n", n, names[k], 1e3 * r->seconds,
-                    r->iterations, 1e9 * per / (double)n, r->final_cost, r->rms_px,
+                   r->geometric_px, trn_kernel_isa());
+            fprintf(stderr, "%8zu %-9s %10.3f %6d %12.3f %14.8g %10.4f %10.4f%s\n", n, names[k], 1e3 * r->seconds,
+                    r->iterations, 1e9 * per / (double)n, r->final_cost, r->rms_px, r->geometric_px,
                     r->status == TRN_OK ? "" : "  (failed)");
         }
         if (have_ceres) {

@@ -18,5 +18,6 @@
 #include "trinocular/residual.h"
 #include "trinocular/lm.h"
 #include "trinocular/estimate.h"
+#include "trinocular/triangulate.h"
 
 #endif

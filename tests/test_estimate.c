@@ -347,6 +347,7 @@ START_TEST(test_estimate_noisy_minimal)
         trn_estimate_options o;
         trn_estimate_options_init(&o);
         o.init = TRN_INIT_LINEAR;
+        o.params = TRN_PARAMS_MINIMAL;
         trn_estimate_result r;
         r.inliers = NULL;
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
@@ -443,6 +444,42 @@ START_TEST(test_estimate_full_tri_epi)
 }
 END_TEST
 
+START_TEST(test_estimate_geometric_error)
+{
+    /* The geometric error (Eq. 15, trn_geometric_error) of the fits, 1 px noise on 20
+     * points, linear start, 18 seeds, non-collinear: EPI FULL stays below 1.2 px on every
+     * seed (measured 0.71-1.04 px) and lowers the start's mean (measured 2.12 -> 0.86 px;
+     * not on every seed: seed 15 starts at 0.84 and ends at 0.89, the epipolar minimiser is
+     * not the geometric one); two noiseless seeds reach < 1e-8 px. (TRI_EPI: see
+     * docs/estimate.md.) */
+    double sum0 = 0.0, sum = 0.0;
+    for (uint64_t seed = 0; seed < 20; ++seed) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = seed < 18 ? 1.0 : 0.0;
+        double P[36], t[6 * N], g0, g;
+        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+        trn_estimate_options o;
+        trn_estimate_options_init(&o);
+        o.init = TRN_INIT_LINEAR;
+        o.error = TRN_ERROR_EPI;
+        ck_assert_int_eq(o.params, TRN_PARAMS_FULL); /* the default */
+        trn_estimate_result r;
+        r.inliers = NULL;
+        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+        ck_assert_int_eq(trn_geometric_error(r.initial_cameras, N, t, 6, &g0, NULL), TRN_OK);
+        ck_assert_int_eq(trn_geometric_error(r.cameras, N, t, 6, &g, NULL), TRN_OK);
+        if (so.noise > 0.0) {
+            ck_assert_msg(g < 1.2, "seed %d: %g -> %g px", (int)seed, g0, g);
+            sum0 += g0, sum += g;
+        } else {
+            ck_assert_msg(g < 1e-8, "seed %d: noiseless %g px", (int)seed, g);
+        }
+    }
+    ck_assert_msg(sum < 0.8 * sum0, "mean %g -> %g px", sum0 / 18.0, sum / 18.0);
+}
+END_TEST
+
 /* Mean of the trinocular columns of a collinear result's table (px). */
 static double mean_trinocular(const trn_estimate_result *r)
 {
@@ -457,7 +494,8 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
 {
     /* collinear pinholes, 1 px noise: an epipolar fit leaves large trinocular distances
      * (the epipolar error does not see pi21, pi12, omega3), the trinocular-epipolar one
-     * does not. Measured over these seeds: EPI 8-818 px, TRI_EPI 1.2-2.3 px. */
+     * does not. MINIMAL (x0 where the normal form puts it); measured over these seeds:
+     * EPI 8-818 px, TRI_EPI 1.2-2.3 px. */
     for (uint64_t seed = 0; seed < 8; ++seed) {
         trn_scene_options so;
         trn_scene_options_init(&so);
@@ -469,6 +507,7 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
         trn_estimate_options_init(&o);
         o.init = TRN_INIT_LINEAR;
         o.pinholes = TRN_PINHOLES_COLLINEAR;
+        o.params = TRN_PARAMS_MINIMAL;
         trn_estimate_result tri, epi;
         tri.inliers = epi.inliers = NULL;
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &tri), TRN_OK);
@@ -555,6 +594,7 @@ int main(void)
     tcase_add_test(t, test_estimate_noisy_minimal);
     tcase_add_test(t, test_estimate_epi_full_equals_minimal);
     tcase_add_test(t, test_estimate_full_tri_epi);
+    tcase_add_test(t, test_estimate_geometric_error);
     tcase_add_test(t, test_estimate_collinear_epi_vs_tri);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);

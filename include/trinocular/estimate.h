@@ -120,7 +120,7 @@ typedef enum trn_pinholes {
 /** @brief Options; ::trn_estimate_options_init sets the defaults written beside each field. */
 typedef struct trn_estimate_options {
     int error;                 /**< ::trn_error_kind: ::TRN_ERROR_TRI_EPI */
-    int params;                /**< ::trn_param_kind: ::TRN_PARAMS_MINIMAL (see the note on FULL below) */
+    int params;                /**< ::trn_param_kind: ::TRN_PARAMS_FULL (see the note below on both) */
     int pinholes;              /**< ::trn_pinholes: ::TRN_PINHOLES_AUTO */
     int init;                  /**< ::trn_init: ::TRN_INIT_SIX_POINT_RANSAC */
     const double *cameras;     /**< 36 doubles (pixel frame) for ::TRN_INIT_GIVEN; NULL */

@@ -329,6 +329,10 @@ _declare("trn_ransac_six_point", _i, _sz, _arr(), _sz, ctypes.POINTER(RansacOpti
          ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS"), ctypes.POINTER(RansacReport))
 
 
+_declare("trn_triangulate", _i, _arr(36), _sz, _arr(), _sz, _arr(), _arr())
+_declare("trn_geometric_error", _i, _arr(36), _sz, _arr(), _sz, ctypes.POINTER(ctypes.c_double), _arr(3))
+
+
 def status_string(status: int) -> str:
     return lib.trn_status_string(status).decode()
 

@@ -65,7 +65,7 @@ class Estimate:
         return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
 
 
-def estimate(triplets, error: str = "tri-epi", params: str = "minimal", pinholes: str = "auto",
+def estimate(triplets, error: str = "tri-epi", params: str = "full", pinholes: str = "auto",
              init: str = "six-point", cameras=None, loss=None, ransac_threshold: float = 2.0, seed: int = 0,
              max_iterations: int = 200):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h)."""

@@ -15,7 +15,7 @@ void trn_estimate_options_init(trn_estimate_options *o)
     if (!o)
         return;
     o->error = TRN_ERROR_TRI_EPI;
-    o->params = TRN_PARAMS_MINIMAL;
+    o->params = TRN_PARAMS_FULL; /* MINIMAL's chart is badly conditioned: docs/estimate.md */
     o->pinholes = TRN_PINHOLES_AUTO;
     o->init = TRN_INIT_SIX_POINT_RANSAC;
     trn_ransac_options_init(&o->ransac);

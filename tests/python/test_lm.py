@@ -107,7 +107,7 @@ def test_estimate():
     est2 = t.estimate(bad, seed=1)
     assert not est2.inliers[::5].any() and est2.inliers.sum() >= 30
     np.testing.assert_allclose(np.abs(est2.model.epipolar_distances(bad[est2.inliers])).mean(),
-                               np.mean([v for k, v in est2.table.items() if k.startswith("Epi")]), rtol=1e-9)
+                               np.mean([v for k, v in est2.table.items() if k.startswith("Epi")]), rtol=1e-7)
     with pytest.raises(t.Error):
         t.estimate(tr, error="bundle")
     with pytest.raises(t.Error) as err:

@@ -1,0 +1,177 @@
+/* Optimal three-view triangulation and the geometric error of PHT Eq. 15
+ * (trinocular/triangulate.h): DLT start, LM on the unit sphere of homogeneous points. */
+#include "trinocular/triangulate.h"
+#include "trinocular/lm.h"
+#include "common/linalg.h"
+#include "common/vec.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct point_problem {
+    const double *P; /* 36 */
+    const double *u; /* 6 */
+} point_problem;
+
+/* Orthonormal basis (4x3, row-major) of the tangent space of S^3 at X. */
+static void tangent(const double X[4], double T[16])
+{
+    int rank;
+    trn_la_row_complement(1, 4, X, 0.0, T, &rank);
+}
+
+/* Reprojection residuals of X in the three views; 0 if X projects at infinity in one. */
+static int reproject(const double *P, const double *u, const double X[4], double r[6], double D[6][4])
+{
+    for (int j = 0; j < 3; ++j) {
+        const double *Pj = P + 12 * j;
+        double p[3];
+        for (int a = 0; a < 3; ++a)
+            p[a] = Pj[4 * a] * X[0] + Pj[4 * a + 1] * X[1] + Pj[4 * a + 2] * X[2] + Pj[4 * a + 3] * X[3];
+        if (!(fabs(p[2]) > 1e-300) || !isfinite(p[0] / p[2]) || !isfinite(p[1] / p[2]))
+            return 0;
+        const double x = p[0] / p[2], y = p[1] / p[2];
+        r[2 * j] = x - u[2 * j];
+        r[2 * j + 1] = y - u[2 * j + 1];
+        if (D)
+            for (int c = 0; c < 4; ++c) {
+                D[2 * j][c] = (Pj[c] - x * Pj[8 + c]) / p[2];
+                D[2 * j + 1][c] = (Pj[4 + c] - y * Pj[8 + c]) / p[2];
+            }
+    }
+    return 1;
+}
+
+static trn_status point_eval(void *user, const double *X, double *r, double *J)
+{
+    const point_problem *pp = (const point_problem *)user;
+    double D[6][4];
+    if (!reproject(pp->P, pp->u, X, r, J ? D : NULL))
+        return TRN_ERR_RANGE;
+    if (J) {
+        double T[16];
+        tangent(X, T);
+        for (int i = 0; i < 6; ++i)
+            for (int k = 0; k < 3; ++k)
+                J[3 * i + k] = D[i][0] * T[k] + D[i][1] * T[4 + k] + D[i][2] * T[8 + k] + D[i][3] * T[12 + k];
+    }
+    return TRN_OK;
+}
+
+static trn_status point_plus(void *user, const double *X, const double *delta, double *Xn)
+{
+    (void)user;
+    double T[16];
+    tangent(X, T);
+    for (int i = 0; i < 4; ++i)
+        Xn[i] = X[i] + T[4 * i] * delta[0] + T[4 * i + 1] * delta[1] + T[4 * i + 2] * delta[2];
+    const double nrm = trn_norm(Xn, 4);
+    if (!(nrm > 0.0))
+        return TRN_ERR_DEGENERATE;
+    for (int i = 0; i < 4; ++i)
+        Xn[i] /= nrm;
+    return TRN_OK;
+}
+
+static trn_status check(const double *cameras, size_t n, const double *triplets, size_t stride)
+{
+    if (!cameras || !triplets)
+        return TRN_ERR_NULL_POINTER;
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    if (n == 0)
+        return TRN_ERR_TOO_FEW_POINTS;
+    if (!trn_all_finite(cameras, 36))
+        return TRN_ERR_NONFINITE;
+    for (size_t k = 0; k < n; ++k)
+        if (!trn_all_finite(triplets + k * stride, 6))
+            return TRN_ERR_NONFINITE;
+    for (int j = 0; j < 3; ++j) {
+        double s[3], vt[16];
+        if (trn_la_svd(3, 4, cameras + 12 * j, s, vt) != 0)
+            return TRN_ERR_LAPACK;
+        if (!(s[2] > 1e-12 * s[0]))
+            return TRN_ERR_DEGENERATE;
+    }
+    return TRN_OK;
+}
+
+/* One triplet: X (4) and its delta (px^2, +INFINITY at infinity). */
+static void triangulate_one(const double *P, const double *u, double X[4], double *delta)
+{
+    double A[6 * 4], ratio;
+    for (int j = 0; j < 3; ++j)
+        for (int c = 0; c < 4; ++c) {
+            A[(2 * j) * 4 + c] = u[2 * j] * P[12 * j + 8 + c] - P[12 * j + c];
+            A[(2 * j + 1) * 4 + c] = u[2 * j + 1] * P[12 * j + 8 + c] - P[12 * j + 4 + c];
+        }
+    /* rows scaled to unit norm: the DLT's algebraic residuals then weigh the views alike */
+    for (int i = 0; i < 6; ++i) {
+        const double nrm = trn_norm(A + 4 * i, 4);
+        if (nrm > 0.0)
+            for (int c = 0; c < 4; ++c)
+                A[4 * i + c] /= nrm;
+    }
+    trn_la_null_vector(6, 4, A, X, &ratio);
+    point_problem pp = {P, u};
+    trn_lm_problem pr = {3, 6, point_eval, NULL, NULL, &pp, point_plus, 4};
+    trn_lm_options o;
+    trn_lm_options_init(&o);
+    o.max_iterations = 50;
+    o.function_tolerance = 1e-12;
+    double ws[2 * 9 + 7 * 3 + 4 + 6 + 18], Xs[4];
+    trn_lm_report rep;
+    memcpy(Xs, X, sizeof Xs);
+    if (trn_lm_solve(&pr, &o, X, ws, sizeof ws / sizeof ws[0], &rep) != TRN_OK || !isfinite(rep.final_cost))
+        memcpy(X, Xs, sizeof Xs); /* the DLT point; its delta below says what it is worth */
+    trn_la_canonical_sign_unit(X, 4);
+    double r[6];
+    if (!reproject(P, u, X, r, NULL)) {
+        *delta = INFINITY;
+        return;
+    }
+    *delta = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+}
+
+trn_status trn_triangulate(const double cameras[36], size_t n, const double *triplets, size_t stride, double *points,
+                           double *delta)
+{
+    if (!points)
+        return TRN_ERR_NULL_POINTER;
+    const trn_status st = check(cameras, n, triplets, stride);
+    if (st != TRN_OK)
+        return st;
+    for (size_t k = 0; k < n; ++k) {
+        double d;
+        triangulate_one(cameras, triplets + k * stride, points + 4 * k, &d);
+        if (delta)
+            delta[k] = d;
+    }
+    return TRN_OK;
+}
+
+trn_status trn_geometric_error(const double cameras[36], size_t n, const double *triplets, size_t stride, double *rms,
+                               double per_view[3])
+{
+    if (!rms)
+        return TRN_ERR_NULL_POINTER;
+    const trn_status st = check(cameras, n, triplets, stride);
+    if (st != TRN_OK)
+        return st;
+    double sum[3] = {0.0, 0.0, 0.0};
+    for (size_t k = 0; k < n; ++k) {
+        double X[4], d, r[6];
+        const double *u = triplets + k * stride;
+        triangulate_one(cameras, u, X, &d);
+        if (!isfinite(d) || !reproject(cameras, u, X, r, NULL))
+            return TRN_ERR_DEGENERATE;
+        for (int j = 0; j < 3; ++j)
+            sum[j] += r[2 * j] * r[2 * j] + r[2 * j + 1] * r[2 * j + 1];
+    }
+    *rms = sqrt((sum[0] + sum[1] + sum[2]) / (3.0 * (double)n));
+    if (per_view)
+        for (int j = 0; j < 3; ++j)
+            per_view[j] = sqrt(sum[j] / (double)n);
+    return TRN_OK;
+}

@@ -1,0 +1,51 @@
+"""triangulate / geometric_error through the binding: noiseless recovery, the chi-square
+expectation at the true cameras, and Python-side errors for bad shapes."""
+import numpy as np
+import pytest
+
+import trinocular as trn
+
+
+def scene(n, noise, seed, collinear=False):
+    return trn.synthetic_scene(n=n, noise=noise, seed=seed, collinear=collinear)
+
+
+def test_noiseless_points_are_recovered():
+    P, X, t = scene(50, 0.0, 3)[:3]
+    Xh, d = trn.triangulate(P, t, return_delta=True)
+    assert Xh.shape == (50, 4) and d.shape == (50,)
+    Xt = X / np.linalg.norm(X, axis=1, keepdims=True)
+    cos = np.abs(np.sum(Xh * Xt, axis=1))
+    assert np.all(1.0 - cos < 1e-12)
+    assert np.all(d < 1e-18)
+    assert trn.geometric_error(P, t) < 1e-9
+
+
+def test_geometric_error_is_sigma_at_the_true_cameras():
+    P, _, t = scene(3000, 0.5, 11)[:3]
+    rms, pv = trn.geometric_error(P, t, per_view=True)
+    assert rms == pytest.approx(0.5, rel=0.03)
+    assert 3 * rms**2 == pytest.approx(np.sum(pv**2), rel=1e-12)
+
+
+def test_estimated_cameras_beat_the_truth_on_their_own_data():
+    # the geometric error is a minimum over points only; the truth is not its minimiser
+    P, _, t = scene(20, 1.0, 5)[:3]
+    est = trn.estimate(t, init="linear", params="full")
+    assert trn.geometric_error(est.cameras, t) < 1.5 * trn.geometric_error(P, t)
+
+
+@pytest.mark.parametrize("bad", ["cameras", "triplets", "nan"])
+def test_bad_input_raises(bad):
+    P, _, t = scene(10, 0.0, 1)[:3]
+    if bad == "cameras":
+        with pytest.raises(trn.Error, match="cameras must have shape"):
+            trn.triangulate(P[:2], t)
+    elif bad == "triplets":
+        with pytest.raises(trn.Error, match="triplets must have shape"):
+            trn.geometric_error(P, t[:, :5])
+    else:
+        t = t.copy()
+        t[2, 3] = np.nan
+        with pytest.raises(trn.Error, match="status 4|non-finite|NaN"):
+            trn.triangulate(P, t)
