@@ -397,8 +397,10 @@ START_TEST(test_estimate_epi_full_equals_minimal)
             continue;
         }
         const double rel = (cost[TRN_PARAMS_MINIMAL] - cost[TRN_PARAMS_FULL]) / cost[TRN_PARAMS_FULL];
-        if (term[TRN_PARAMS_MINIMAL] <= TRN_LM_CONVERGED_PARAMETER) {
-            ck_assert_msg(fabs(rel) < 1e-9, "seed %d: FULL %.15g MINIMAL %.15g", (int)seed, cost[0], cost[1]);
+        /* a stop on the parameter tolerance is MINIMAL crawling (steps tiny against |x|
+         * while far from the minimum: seen at 37% above FULL's cost), not convergence */
+        if (term[TRN_PARAMS_MINIMAL] <= TRN_LM_CONVERGED_GRADIENT) {
+            ck_assert_msg(fabs(rel) < 1e-9, "seed %d: FULL %.15g MINIMAL %.15g (termination %d)", (int)seed, cost[0], cost[1], term[1]);
             ++both;
         } else {
             ck_assert_msg(rel > -1e-9, "seed %d: FULL %.15g MINIMAL %.15g", (int)seed, cost[0], cost[1]);
@@ -412,8 +414,9 @@ START_TEST(test_estimate_full_tri_epi)
 {
     /* FULL on the trinocular-epipolar error, 1 px noise on 20 points, both pinhole kinds,
      * 20 seeds each: a result lowers the error of its start, or the fit is refused as
-     * degenerate (the iterate crept towards degenerate cameras); measured 5 of 40
-     * non-collinear and 0 of 40 collinear scenes refused: at most 8 of the 40 here. */
+     * degenerate (the iterate crept towards degenerate cameras). With x0 at the scene's
+     * centre (the default) measured 0 of 40 refused per pinhole kind (x0 at infinity:
+     * 5 of 40 non-collinear): at most 2 of the 40 here, whatever the ISA's rounding. */
     int refused = 0;
     for (int collinear = 0; collinear <= 1; ++collinear)
         for (uint64_t seed = 0; seed < 20; ++seed) {
@@ -440,7 +443,7 @@ START_TEST(test_estimate_full_tri_epi)
                           r.initial_rms, r.final_rms);
             ck_assert_int_ne(r.report.termination, TRN_LM_NUMERICAL_FAILURE);
         }
-    ck_assert_int_le(refused, 8);
+    ck_assert_int_le(refused, 2);
 }
 END_TEST
 

@@ -117,11 +117,23 @@ typedef enum trn_pinholes {
     TRN_PINHOLES_COLLINEAR = 1
 } trn_pinholes;
 
+/** @brief Where the FULL fit puts x0 (the point the trinocular lines are built on, PHT
+ *         §3.3), held there while it runs. MINIMAL ignores it (the normal form decides). */
+typedef enum trn_x0_placement {
+    /** The point the initial cameras see at the centroid of every image's points
+     *  (triangulated): in the middle of the scene. Measured on 20-point scenes with 1 px
+     *  noise, it removed the bad tails of TRI_EPI: docs/estimate.md. */
+    TRN_X0_CENTRE = 0,
+    /** Where ::trn_model_from_cameras puts it by default (it projects at infinity). */
+    TRN_X0_INFINITY = 1
+} trn_x0_placement;
+
 /** @brief Options; ::trn_estimate_options_init sets the defaults written beside each field. */
 typedef struct trn_estimate_options {
     int error;                 /**< ::trn_error_kind: ::TRN_ERROR_TRI_EPI */
     int params;                /**< ::trn_param_kind: ::TRN_PARAMS_FULL (see the note below on both) */
     int pinholes;              /**< ::trn_pinholes: ::TRN_PINHOLES_AUTO */
+    int x0;                    /**< ::trn_x0_placement: ::TRN_X0_CENTRE */
     int init;                  /**< ::trn_init: ::TRN_INIT_SIX_POINT_RANSAC */
     const double *cameras;     /**< 36 doubles (pixel frame) for ::TRN_INIT_GIVEN; NULL */
     int loss;                  /**< ::trn_loss: ::TRN_LOSS_NONE */
@@ -165,13 +177,13 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * @brief Estimate three cameras from n pixel triplets.
  *
  * Initial cameras (RANSAC over six points, linear, or given), the model (collinear or
- * not; x0 where it projects at infinity), then LM through ::trn_normal_equations.
+ * not; x0 as options->x0 says), then LM through ::trn_normal_equations.
  * Inside, each image is centred and all are scaled by one common factor, so that the
  * minimiser is the pixels' one; cameras and tables come back in pixels.
  * Parameterisations: ::TRN_PARAMS_MINIMAL runs on the normal form of Prop. 7 / 8 (its x0
  * is where the normal form puts it, see model.h); its chart is often badly conditioned
  * (hundreds of iterations, Ceres alike). ::TRN_PARAMS_FULL runs on the 27 entries of the
- * model with x0 at infinity as a manifold: each step lies in the tangent space orthogonal
+ * model (x0 placed by options->x0) as a manifold: each step lies in the tangent space orthogonal
  * to the gauge (block scales, diagonal homographies) and to the directions that move x0
  * (Eq. 33 / 42) at the current point, 18 / 16 variables, and the new point is moved back
  * along the gauge (and, for EPI, along the x0 orbits) to a balanced representative.

@@ -291,6 +291,7 @@ class EstimateOptions(ctypes.Structure):
         ("error", ctypes.c_int),
         ("params", ctypes.c_int),
         ("pinholes", ctypes.c_int),
+        ("x0", ctypes.c_int),
         ("init", ctypes.c_int),
         ("cameras", ctypes.POINTER(ctypes.c_double)),
         ("loss", ctypes.c_int),

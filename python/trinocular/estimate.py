@@ -52,6 +52,7 @@ def ransac(triplets, threshold: float = 2.0, confidence: float = 0.999, max_iter
 
 _INITS = {"six-point": 0, "linear": 1, "given": 2}
 _PINHOLES = {"auto": -1, "noncollinear": 0, "collinear": 1}
+_X0 = {"centre": 0, "infinity": 1}
 
 
 class Estimate:
@@ -67,8 +68,10 @@ class Estimate:
 
 def estimate(triplets, error: str = "tri-epi", params: str = "full", pinholes: str = "auto",
              init: str = "six-point", cameras=None, loss=None, ransac_threshold: float = 2.0, seed: int = 0,
-             max_iterations: int = 200):
-    """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h)."""
+             max_iterations: int = 200, x0: str = "centre"):
+    """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
+    x0: 'centre' (the point seen at every image's centroid) or 'infinity' (the model's
+    default), where the FULL fit holds the point its trinocular lines are built on."""
     from .model import Model, _ERRORS, _KINDS, _LOSSES
 
     t = _triplets(triplets)
@@ -77,6 +80,7 @@ def estimate(triplets, error: str = "tri-epi", params: str = "full", pinholes: s
     try:
         o.error, o.params = _ERRORS[error], _KINDS[params]
         o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
+        o.x0 = _X0[x0]
     except KeyError as exc:
         raise Error(f"estimate: unknown value {exc.args[0]!r}") from None
     keep = None

@@ -4,6 +4,7 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "normalise.h"
+#include "trinocular/triangulate.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +18,7 @@ void trn_estimate_options_init(trn_estimate_options *o)
     o->error = TRN_ERROR_TRI_EPI;
     o->params = TRN_PARAMS_FULL; /* MINIMAL's chart is badly conditioned: docs/estimate.md */
     o->pinholes = TRN_PINHOLES_AUTO;
+    o->x0 = TRN_X0_CENTRE;
     o->init = TRN_INIT_SIX_POINT_RANSAC;
     trn_ransac_options_init(&o->ransac);
     o->cameras = NULL;
@@ -311,7 +313,8 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
 static int options_ok(const trn_estimate_options *o)
 {
     return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI) &&
-           (o->params == TRN_PARAMS_FULL || o->params == TRN_PARAMS_MINIMAL) && o->pinholes >= -1 &&
+           (o->params == TRN_PARAMS_FULL || o->params == TRN_PARAMS_MINIMAL) &&
+           (o->x0 == TRN_X0_CENTRE || o->x0 == TRN_X0_INFINITY) && o->pinholes >= -1 &&
            o->pinholes <= 1 &&
            (o->init == TRN_INIT_LINEAR || o->init == TRN_INIT_SIX_POINT_RANSAC ||
             (o->init == TRN_INIT_GIVEN && o->cameras)) &&
@@ -396,6 +399,13 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     trn_model_options mo;
     trn_model_options_init(&mo);
     mo.collinear = o->pinholes;
+    double xc[4];
+    if (st == TRN_OK && o->x0 == TRN_X0_CENTRE) {
+        /* the point seen at the centroid of every image (normalised coordinates 0) */
+        const double zero[6] = {0, 0, 0, 0, 0, 0};
+        if (trn_triangulate(Pn, 1, zero, 6, xc, NULL) == TRN_OK)
+            mo.x0 = xc;
+    }
     if (st == TRN_OK)
         st = trn_model_from_cameras(Pn, &mo, &m0);
     fit f;
