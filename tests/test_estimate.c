@@ -562,6 +562,9 @@ START_TEST(test_estimate_ransac_and_bad_input)
     o.error = 9;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     trn_estimate_options_init(&o);
+    o.x0 = 2;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    trn_estimate_options_init(&o);
     t[17] = NAN;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_NONFINITE);
     /* all image points on one line: RANSAC finds no model */

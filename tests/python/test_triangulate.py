@@ -28,11 +28,19 @@ def test_geometric_error_is_sigma_at_the_true_cameras():
     assert 3 * rms**2 == pytest.approx(np.sum(pv**2), rel=1e-12)
 
 
-def test_estimated_cameras_beat_the_truth_on_their_own_data():
-    # the geometric error is a minimum over points only; the truth is not its minimiser
+@pytest.mark.parametrize("x0", ["centre", "infinity"])
+def test_estimated_cameras_fit_about_as_well_as_the_truth(x0):
+    # 1 px noise on 20 points: the fitted cameras' geometric error is within 1.5x of the
+    # true cameras' (which do not minimise it on noisy data); x0 placement both ways
     P, _, t = scene(20, 1.0, 5)[:3]
-    est = trn.estimate(t, init="linear", params="full")
+    est = trn.estimate(t, init="linear", params="full", x0=x0)
     assert trn.geometric_error(est.cameras, t) < 1.5 * trn.geometric_error(P, t)
+
+
+def test_unknown_x0_placement_raises():
+    t = scene(20, 1.0, 5)[2]
+    with pytest.raises(trn.Error, match="unknown value 'middle'"):
+        trn.estimate(t, init="linear", x0="middle")
 
 
 @pytest.mark.parametrize("bad", ["cameras", "triplets", "nan"])
