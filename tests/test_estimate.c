@@ -303,6 +303,26 @@ END_TEST
 
 /* ---------------------------------------------------------------- the estimator */
 
+/* The estimator's defaults with the linear start. */
+static trn_estimate_options linear_start(void)
+{
+    trn_estimate_options o;
+    trn_estimate_options_init(&o);
+    o.init = TRN_INIT_LINEAR;
+    return o;
+}
+
+/* A scene of N points (asserting that it was generated). */
+static void scene(uint64_t seed, int collinear, double noise, double P[36], double t[6 * N])
+{
+    trn_scene_options so;
+    trn_scene_options_init(&so);
+    so.collinear = collinear;
+    so.noise = noise;
+    ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+}
+
+
 START_TEST(test_estimate_noiseless)
 {
     /* both pinhole kinds, both parameterisations, trinocular-epipolar error, linear start:
@@ -310,14 +330,9 @@ START_TEST(test_estimate_noiseless)
     const int collinear = _i;
     for (int params = 0; params <= 1; ++params)
         for (uint64_t seed = 0; seed < 10; ++seed) {
-            trn_scene_options so;
-            trn_scene_options_init(&so);
-            so.collinear = collinear;
             double P[36], t[6 * N], e, d;
-            ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
-            trn_estimate_options o;
-            trn_estimate_options_init(&o);
-            o.init = TRN_INIT_LINEAR;
+            scene(seed, collinear, 0.0, P, t);
+            trn_estimate_options o = linear_start();
             o.params = params;
             o.pinholes = collinear;
             trn_estimate_result r;
@@ -339,14 +354,9 @@ START_TEST(test_estimate_noisy_minimal)
     /* 1 px noise on 20 points: the trinocular-epipolar refinement (MINIMAL, linear start)
      * lowers the error of the initial estimate on every seed */
     for (uint64_t seed = 0; seed < 20; ++seed) {
-        trn_scene_options so;
-        trn_scene_options_init(&so);
-        so.noise = 1.0;
         double P[36], t[6 * N];
-        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
-        trn_estimate_options o;
-        trn_estimate_options_init(&o);
-        o.init = TRN_INIT_LINEAR;
+        scene(seed, 0, 1.0, P, t);
+        trn_estimate_options o = linear_start();
         o.params = TRN_PARAMS_MINIMAL;
         trn_estimate_result r;
         r.inliers = NULL;
@@ -369,17 +379,12 @@ START_TEST(test_estimate_epi_full_equals_minimal)
      * ending on degenerate cameras), it stays above FULL's cost. */
     int both = 0;
     for (uint64_t seed = 0; seed < 20; ++seed) {
-        trn_scene_options so;
-        trn_scene_options_init(&so);
-        so.noise = 1.0;
         double P[36], t[6 * N], cost[2];
         int term[2];
         trn_status st[2];
-        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
+        scene(seed, 0, 1.0, P, t);
         for (int params = 0; params <= 1; ++params) {
-            trn_estimate_options o;
-            trn_estimate_options_init(&o);
-            o.init = TRN_INIT_LINEAR;
+            trn_estimate_options o = linear_start();
             o.error = TRN_ERROR_EPI;
             o.params = params;
             o.lm.function_tolerance = 1e-14;
@@ -420,15 +425,9 @@ START_TEST(test_estimate_full_tri_epi)
     int refused = 0;
     for (int collinear = 0; collinear <= 1; ++collinear)
         for (uint64_t seed = 0; seed < 20; ++seed) {
-            trn_scene_options so;
-            trn_scene_options_init(&so);
-            so.noise = 1.0;
-            so.collinear = collinear;
             double P[36], t[6 * N];
-            ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
-            trn_estimate_options o;
-            trn_estimate_options_init(&o);
-            o.init = TRN_INIT_LINEAR;
+            scene(seed, collinear, 1.0, P, t);
+            trn_estimate_options o = linear_start();
             o.params = TRN_PARAMS_FULL;
             o.pinholes = collinear;
             trn_estimate_result r;
@@ -457,14 +456,9 @@ START_TEST(test_estimate_geometric_error)
      * docs/estimate.md.) */
     double sum0 = 0.0, sum = 0.0;
     for (uint64_t seed = 0; seed < 20; ++seed) {
-        trn_scene_options so;
-        trn_scene_options_init(&so);
-        so.noise = seed < 18 ? 1.0 : 0.0;
         double P[36], t[6 * N], g0, g;
-        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
-        trn_estimate_options o;
-        trn_estimate_options_init(&o);
-        o.init = TRN_INIT_LINEAR;
+        scene(seed, 0, seed < 18 ? 1.0 : 0.0, P, t);
+        trn_estimate_options o = linear_start();
         o.error = TRN_ERROR_EPI;
         ck_assert_int_eq(o.params, TRN_PARAMS_FULL); /* the default */
         trn_estimate_result r;
@@ -472,7 +466,7 @@ START_TEST(test_estimate_geometric_error)
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
         ck_assert_int_eq(trn_geometric_error(r.initial_cameras, N, t, 6, &g0, NULL), TRN_OK);
         ck_assert_int_eq(trn_geometric_error(r.cameras, N, t, 6, &g, NULL), TRN_OK);
-        if (so.noise > 0.0) {
+        if (seed < 18) {
             ck_assert_msg(g < 1.2, "seed %d: %g -> %g px", (int)seed, g0, g);
             sum0 += g0, sum += g;
         } else {
@@ -500,15 +494,9 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
      * does not. MINIMAL (x0 where the normal form puts it); measured over these seeds:
      * EPI 8-818 px, TRI_EPI 1.2-2.3 px. */
     for (uint64_t seed = 0; seed < 8; ++seed) {
-        trn_scene_options so;
-        trn_scene_options_init(&so);
-        so.collinear = 1;
-        so.noise = 1.0;
         double P[36], t[6 * N];
-        ck_assert_int_eq(trn_scene_generate(&so, seed, N, P, NULL, t), TRN_OK);
-        trn_estimate_options o;
-        trn_estimate_options_init(&o);
-        o.init = TRN_INIT_LINEAR;
+        scene(seed, 1, 1.0, P, t);
+        trn_estimate_options o = linear_start();
         o.pinholes = TRN_PINHOLES_COLLINEAR;
         o.params = TRN_PARAMS_MINIMAL;
         trn_estimate_result tri, epi;
