@@ -111,6 +111,7 @@ set(TRN_SOURCES
   src/estimate/ransac.c
   src/estimate/estimate.c
   src/estimate/triangulate.c
+  src/estimate/ba.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

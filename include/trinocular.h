@@ -19,5 +19,6 @@
 #include "trinocular/lm.h"
 #include "trinocular/estimate.h"
 #include "trinocular/triangulate.h"
+#include "trinocular/ba.h"
 
 #endif

@@ -11,7 +11,7 @@ from .model import __all__ as _model_all
 from .scene import synthetic_scene
 from .lm import lm_solve
 from .estimate import six_point, linear_cameras, ransac, estimate, Estimate
-from .triangulate import triangulate, geometric_error
+from .triangulate import triangulate, geometric_error, bundle_adjust
 
 
 def version() -> str:
@@ -25,4 +25,4 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "Estimate", "triangulate", "geometric_error"]
+__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "Estimate", "triangulate", "geometric_error", "bundle_adjust"]

@@ -6,11 +6,12 @@ import ctypes
 
 import numpy as np
 
+from . import _lib
 from ._lib import Error, check, lib
 from .geometry import _real_array
 from .model import _triplets
 
-__all__ = ["triangulate", "geometric_error"]
+__all__ = ["triangulate", "geometric_error", "bundle_adjust"]
 
 
 def _cameras(cameras, who: str) -> np.ndarray:
@@ -38,3 +39,22 @@ def geometric_error(cameras, triplets, per_view: bool = False):
     rms, pv = ctypes.c_double(), np.empty(3)
     check(lib.trn_geometric_error(C, t.shape[0], t.reshape(-1), 6, ctypes.byref(rms), pv), "geometric_error")
     return (rms.value, pv) if per_view else rms.value
+
+
+def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int = 100):
+    """Projective bundle adjustment (trinocular/ba.h) from cameras (3, 3, 4) on pixel
+    triplets (n, 6): returns (cameras (3, 3, 4), points (n, 4), report dict with the final
+    geometric error 'rms' in px). backend: 'own' (variable projection on the LM driver)."""
+    if backend != "own":
+        raise Error(f"bundle_adjust: backend {backend!r} is not available (available: 'own')")
+    C, t = _cameras(cameras, "bundle_adjust"), _triplets(triplets)
+    o = _lib.LMOptions()
+    lib.trn_lm_options_init(ctypes.byref(o))
+    o.max_iterations, o.function_tolerance = int(max_iterations), 1e-10
+    out, X, rms, rep = np.empty(36), np.empty(4 * t.shape[0]), ctypes.c_double(), _lib.LMReport()
+    check(lib.trn_bundle_adjust(C, t.shape[0], t.reshape(-1), 6, ctypes.byref(o), out, X, ctypes.byref(rms),
+                                ctypes.byref(rep)), "bundle_adjust")
+    report = {name: getattr(rep, name) for name, _ in rep._fields_}
+    report["termination"] = lib.trn_lm_termination_string(rep.termination).decode()
+    report["rms"] = rms.value
+    return out.reshape(3, 3, 4), X.reshape(-1, 4), report

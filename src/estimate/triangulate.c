@@ -4,6 +4,7 @@
 #include "trinocular/lm.h"
 #include "common/linalg.h"
 #include "common/vec.h"
+#include "triangulate_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -14,15 +15,13 @@ typedef struct point_problem {
     const double *u; /* 6 */
 } point_problem;
 
-/* Orthonormal basis (4x3, row-major) of the tangent space of S^3 at X. */
-static void tangent(const double X[4], double T[16])
+void trn_tri_tangent(const double X[4], double T[16])
 {
     int rank;
     trn_la_row_complement(1, 4, X, 0.0, T, &rank);
 }
 
-/* Reprojection residuals of X in the three views; 0 if X projects at infinity in one. */
-static int reproject(const double *P, const double *u, const double X[4], double r[6], double D[6][4])
+int trn_tri_reproject(const double *P, const double *u, const double X[4], double r[6], double D[6][4])
 {
     for (int j = 0; j < 3; ++j) {
         const double *Pj = P + 12 * j;
@@ -47,11 +46,11 @@ static trn_status point_eval(void *user, const double *X, double *r, double *J)
 {
     const point_problem *pp = (const point_problem *)user;
     double D[6][4];
-    if (!reproject(pp->P, pp->u, X, r, J ? D : NULL))
+    if (!trn_tri_reproject(pp->P, pp->u, X, r, J ? D : NULL))
         return TRN_ERR_RANGE;
     if (J) {
         double T[16];
-        tangent(X, T);
+        trn_tri_tangent(X, T);
         for (int i = 0; i < 6; ++i)
             for (int k = 0; k < 3; ++k)
                 J[3 * i + k] = D[i][0] * T[k] + D[i][1] * T[4 + k] + D[i][2] * T[8 + k] + D[i][3] * T[12 + k];
@@ -63,7 +62,7 @@ static trn_status point_plus(void *user, const double *X, const double *delta, d
 {
     (void)user;
     double T[16];
-    tangent(X, T);
+    trn_tri_tangent(X, T);
     for (int i = 0; i < 4; ++i)
         Xn[i] = X[i] + T[4 * i] * delta[0] + T[4 * i + 1] * delta[1] + T[4 * i + 2] * delta[2];
     const double nrm = trn_norm(Xn, 4);
@@ -74,7 +73,7 @@ static trn_status point_plus(void *user, const double *X, const double *delta, d
     return TRN_OK;
 }
 
-static trn_status check(const double *cameras, size_t n, const double *triplets, size_t stride)
+trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets, size_t stride)
 {
     if (!cameras || !triplets)
         return TRN_ERR_NULL_POINTER;
@@ -97,8 +96,7 @@ static trn_status check(const double *cameras, size_t n, const double *triplets,
     return TRN_OK;
 }
 
-/* One triplet: X (4) and its delta (px^2, +INFINITY at infinity). */
-static void triangulate_one(const double *P, const double *u, double X[4], double *delta)
+void trn_tri_one(const double *P, const double *u, double X[4], double *delta)
 {
     double A[6 * 4], ratio;
     for (int j = 0; j < 3; ++j)
@@ -127,7 +125,7 @@ static void triangulate_one(const double *P, const double *u, double X[4], doubl
         memcpy(X, Xs, sizeof Xs); /* the DLT point; its delta below says what it is worth */
     trn_la_canonical_sign_unit(X, 4);
     double r[6];
-    if (!reproject(P, u, X, r, NULL)) {
+    if (!trn_tri_reproject(P, u, X, r, NULL)) {
         *delta = INFINITY;
         return;
     }
@@ -139,12 +137,12 @@ trn_status trn_triangulate(const double cameras[36], size_t n, const double *tri
 {
     if (!points)
         return TRN_ERR_NULL_POINTER;
-    const trn_status st = check(cameras, n, triplets, stride);
+    const trn_status st = trn_tri_check(cameras, n, triplets, stride);
     if (st != TRN_OK)
         return st;
     for (size_t k = 0; k < n; ++k) {
         double d;
-        triangulate_one(cameras, triplets + k * stride, points + 4 * k, &d);
+        trn_tri_one(cameras, triplets + k * stride, points + 4 * k, &d);
         if (delta)
             delta[k] = d;
     }
@@ -156,15 +154,15 @@ trn_status trn_geometric_error(const double cameras[36], size_t n, const double 
 {
     if (!rms)
         return TRN_ERR_NULL_POINTER;
-    const trn_status st = check(cameras, n, triplets, stride);
+    const trn_status st = trn_tri_check(cameras, n, triplets, stride);
     if (st != TRN_OK)
         return st;
     double sum[3] = {0.0, 0.0, 0.0};
     for (size_t k = 0; k < n; ++k) {
         double X[4], d, r[6];
         const double *u = triplets + k * stride;
-        triangulate_one(cameras, u, X, &d);
-        if (!isfinite(d) || !reproject(cameras, u, X, r, NULL))
+        trn_tri_one(cameras, u, X, &d);
+        if (!isfinite(d) || !trn_tri_reproject(cameras, u, X, r, NULL))
             return TRN_ERR_DEGENERATE;
         for (int j = 0; j < 3; ++j)
             sum[j] += r[2 * j] * r[2 * j] + r[2 * j + 1] * r[2 * j + 1];

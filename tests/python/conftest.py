@@ -4,12 +4,10 @@ from pathlib import Path
 
 import pytest
 
-# Use the checkout's package when trinocular is not installed.
+# Always test this checkout's package (an installed trinocular, even an editable install
+# of another clone, must not shadow it).
 _PY = Path(__file__).resolve().parents[2] / "python"
-try:
-    import trinocular  # noqa: F401
-except ImportError:
-    sys.path.insert(0, str(_PY))
+sys.path.insert(0, str(_PY))
 
 
 @pytest.fixture(scope="session")

@@ -57,3 +57,17 @@ def test_bad_input_raises(bad):
         t[2, 3] = np.nan
         with pytest.raises(trn.Error, match="status 4|non-finite|NaN"):
             trn.triangulate(P, t)
+
+
+def test_bundle_adjust_is_the_lowest_geometric_error():
+    P, _, t = scene(20, 1.0, 2)[:3]
+    epi = trn.estimate(t, init="linear", error="epi")
+    C, X, rep = trn.bundle_adjust(epi.initial_cameras, t)
+    assert C.shape == (3, 3, 4) and X.shape == (20, 4)
+    assert rep["rms"] == pytest.approx(trn.geometric_error(C, t), rel=1e-12)
+    assert rep["rms"] <= trn.geometric_error(P, t) and rep["rms"] <= trn.geometric_error(epi.cameras, t)
+    with pytest.raises(trn.Error, match="backend 'ceres' is not available"):
+        trn.bundle_adjust(P, t, backend="ceres")
+    with pytest.raises(trn.Error) as err:
+        trn.bundle_adjust(P, t[:6])
+    assert err.value.status == 11

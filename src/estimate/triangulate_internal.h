@@ -1,0 +1,23 @@
+/* Internal: the pieces of triangulate.c that the bundle adjustment (ba.c) shares. */
+#ifndef TRN_TRIANGULATE_INTERNAL_H
+#define TRN_TRIANGULATE_INTERNAL_H
+
+#include "trinocular/common.h"
+
+#include <stddef.h>
+
+/* Orthonormal basis (4x3, row-major) of the tangent space of S^3 at X. */
+void trn_tri_tangent(const double X[4], double T[16]);
+
+/* Reprojection residuals r of X in the three views (P: 36) of the triplet u, and, if D is
+ * not NULL, their derivatives with respect to X (6x4); 0 if X projects at infinity in one. */
+int trn_tri_reproject(const double *P, const double *u, const double X[4], double r[6], double D[6][4]);
+
+/* The argument checks of trn_triangulate (cameras of rank 3, finite data, stride, n > 0). */
+trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets, size_t stride);
+
+/* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
+ * +INFINITY when X projects at infinity). */
+void trn_tri_one(const double *P, const double *u, double X[4], double *delta);
+
+#endif
