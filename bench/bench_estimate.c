@@ -1,7 +1,9 @@
 /* Time and iterations of trn_estimate (TRI_EPI, MINIMAL and FULL, from the same initial
  * cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
  * (same residuals, same normalised data, same start, DENSE_NORMAL_CHOLESKY) when Ceres
- * was found. Rounds alternate A B C A B C; the best time of each is kept. JSON lines on
+ * was found, and the bundle adjustment (trinocular/ba.h, error in px^2 / 2 of the
+ * geometric distances) from the same start. Rounds alternate A B C D A B C D; the best
+ * time of each is kept. JSON lines on
  * stdout, a table on stderr.
  * usage: bench_estimate [n ...]   (default 20 1000 100000; non-collinear scenes, 1 px noise) */
 #define _POSIX_C_SOURCE 199309L
@@ -82,8 +84,8 @@ int main(int argc, char **argv)
         }
         for (int j = 0; j < 3; ++j) /* the linear start, in pixels: every solver starts here */
             trn_la_matmul(3, 3, 4, Si[j], Pn + 12 * j, P0 + 12 * j);
-        run best[3];
-        for (int k = 0; k < 3; ++k)
+        run best[4];
+        for (int k = 0; k < 4; ++k)
             best[k].seconds = 1e300;
         int have_ceres = 0;
         for (int round = 0; round < 2; ++round) {
@@ -94,6 +96,18 @@ int main(int argc, char **argv)
             run_trinocular(n, u, P0, TRN_PARAMS_FULL, &r);
             if (r.seconds < best[1].seconds)
                 best[1] = r;
+            { /* bundle adjustment (trinocular/ba.h) from the same start */
+                double C[36];
+                trn_lm_report rep;
+                const double t0 = now();
+                r.status = trn_bundle_adjust(P0, n, u, 6, NULL, C, NULL, &r.geometric_px, &rep);
+                r.seconds = now() - t0;
+                r.iterations = rep.iterations;
+                r.initial_cost = rep.initial_cost, r.final_cost = rep.final_cost;
+                r.rms_px = r.geometric_px;
+                if (r.seconds < best[3].seconds)
+                    best[3] = r;
+            }
 #ifdef TRN_BENCH_CERES
             /* the same start as trn_estimate's MINIMAL: normalised cameras, best chart, normal form */
             trn_model m0, start;
@@ -143,8 +157,10 @@ int main(int argc, char **argv)
             have_ceres = 1;
 #endif
         }
-        static const char *const names[3] = {"minimal", "full", "ceres"};
-        for (int k = 0; k < (have_ceres ? 3 : 2); ++k) {
+        static const char *const names[4] = {"minimal", "full", "ceres", "ba"};
+        for (int k = 0; k < 4; ++k) {
+            if (k == 2 && !have_ceres)
+                continue;
             const run *r = &best[k];
             const double per = r->iterations > 0 ? r->seconds / r->iterations : 0.0;
             printf("{\"bench\":\"estimate\",\"error\":\"tri-epi\",\"n\":%zu,\"solver\":\"%s\",\"status\":%d,"
