@@ -477,6 +477,41 @@ START_TEST(test_estimate_geometric_error)
 }
 END_TEST
 
+START_TEST(test_estimate_geometric)
+{
+    /* error GEOMETRIC = the bundle adjustment from the estimator's start: 1 px noise on 20
+     * points, 10 seeds; its final_rms is the geometric error of its cameras (Eq. 15) and
+     * never above the EPI or TRI_EPI fits' from the same start; a loss is refused. */
+    for (uint64_t seed = 0; seed < 10; ++seed) {
+        double P[36], t[6 * N], g[3];
+        scene(seed, 0, 1.0, P, t);
+        for (int e = 0; e < 3; ++e) {
+            trn_estimate_options o = linear_start();
+            o.error = e == 0 ? TRN_ERROR_GEOMETRIC : e == 1 ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
+            trn_estimate_result r;
+            r.inliers = NULL;
+            ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+            ck_assert_int_eq(trn_geometric_error(r.cameras, N, t, 6, &g[e], NULL), TRN_OK);
+            if (e == 0) {
+                ck_assert_double_eq_tol(r.final_rms, g[0], 1e-9 * g[0]);
+                ck_assert_double_le(r.final_rms, r.initial_rms);
+                ck_assert_int_le(r.report.termination, TRN_LM_CONVERGED_PARAMETER);
+            }
+        }
+        ck_assert_msg(g[0] <= g[1] * (1 + 1e-9) && g[0] <= g[2] * (1 + 1e-9), "seed %d: BA %g EPI %g TRI_EPI %g",
+                      (int)seed, g[0], g[1], g[2]);
+    }
+    double P[36], t[6 * N];
+    scene(1, 0, 1.0, P, t);
+    trn_estimate_options o = linear_start();
+    o.error = TRN_ERROR_GEOMETRIC;
+    o.loss = TRN_LOSS_HUBER;
+    trn_estimate_result r;
+    r.inliers = NULL;
+    ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+}
+END_TEST
+
 /* Mean of the trinocular columns of a collinear result's table (px). */
 static double mean_trinocular(const trn_estimate_result *r)
 {
@@ -589,6 +624,7 @@ int main(void)
     tcase_add_test(t, test_estimate_epi_full_equals_minimal);
     tcase_add_test(t, test_estimate_full_tri_epi);
     tcase_add_test(t, test_estimate_geometric_error);
+    tcase_add_test(t, test_estimate_geometric);
     tcase_add_test(t, test_estimate_collinear_epi_vs_tri);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);

@@ -190,6 +190,9 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * Measured on 20-point scenes with 1 px noise: EPI FULL converged on 80 / 80 in about 8
  * iterations; TRI_EPI FULL refused 5 / 40 non-collinear scenes with ::TRN_ERR_DEGENERATE
  * (the iterate drifting to degenerate cameras) and none collinear (docs/estimate.md).
+ * Error ::TRN_ERROR_GEOMETRIC runs ::trn_bundle_adjust from the same start in the same
+ * normalised frame (no robust loss: ::TRN_ERR_INVALID_ARGUMENT otherwise); params is then
+ * ignored, and initial_rms / final_rms are the geometric error of Eq. 15 in px.
  * @return ::TRN_OK (see result->report for how LM ended); ::TRN_ERR_NULL_POINTER;
  *         ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE; ::TRN_ERR_INVALID_ARGUMENT (bad options,
  *         ::TRN_INIT_GIVEN without cameras); ::TRN_ERR_TOO_FEW_POINTS (n < 6, or < 7 linear);

@@ -46,7 +46,10 @@ extern "C" {
 /** @brief Which error the residuals make up (PHT §4). */
 typedef enum trn_error_kind {
     TRN_ERROR_TRI_EPI = 0, /**< trinocular-epipolar, Eq. 17 / Eq. 18 */
-    TRN_ERROR_EPI = 1      /**< epipolar only, Eq. 16 */
+    TRN_ERROR_EPI = 1,     /**< epipolar only, Eq. 16 */
+    /** the geometric distance of Eq. 15: the estimator only (bundle adjustment,
+     *  trinocular/ba.h); the residual kernels refuse it */
+    TRN_ERROR_GEOMETRIC = 2
 } trn_error_kind;
 
 /** @brief Robust losses of the fused normal equations (IRLS form). */

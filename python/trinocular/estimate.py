@@ -78,7 +78,7 @@ def estimate(triplets, error: str = "tri-epi", params: str = "full", pinholes: s
     o = _lib.EstimateOptions()
     lib.trn_estimate_options_init(ctypes.byref(o))
     try:
-        o.error, o.params = _ERRORS[error], _KINDS[params]
+        o.error, o.params = {**_ERRORS, "geometric": 2}[error], _KINDS[params]
         o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
         o.x0 = _X0[x0]
     except KeyError as exc:

@@ -5,6 +5,7 @@
 #include "common/vec.h"
 #include "normalise.h"
 #include "trinocular/triangulate.h"
+#include "trinocular/ba.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -312,7 +313,8 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
 
 static int options_ok(const trn_estimate_options *o)
 {
-    return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI) &&
+    return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI ||
+            (o->error == TRN_ERROR_GEOMETRIC && o->loss == TRN_LOSS_NONE)) &&
            (o->params == TRN_PARAMS_FULL || o->params == TRN_PARAMS_MINIMAL) &&
            (o->x0 == TRN_X0_CENTRE || o->x0 == TRN_X0_INFINITY) && o->pinholes >= -1 &&
            o->pinholes <= 1 &&
@@ -411,7 +413,17 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     fit f;
     memset(&f, 0, sizeof f);
     double x[27];
-    if (st == TRN_OK) {
+    trn_lm_report rep;
+    trn_model fitted, pix_final, pix_initial;
+    const int geometric = o->error == TRN_ERROR_GEOMETRIC;
+    if (st == TRN_OK && geometric) { /* bundle adjustment (ba.h) in the normalised frame */
+        start = m0;
+        double Pb[36];
+        st = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep);
+        if (st == TRN_OK)
+            st = trn_model_from_cameras(Pb, &mo, &fitted);
+    }
+    if (st == TRN_OK && !geometric) {
         f.kind = o->params;
         start = m0;
         if (o->params == TRN_PARAMS_MINIMAL) {
@@ -421,12 +433,11 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
                 st = trn_model_normal_form(&m0, f.chart, &start);
         }
     }
-    if (st == TRN_OK)
+    if (st == TRN_OK && !geometric)
         st = trn_model_to_params(&start, o->params, f.chart, x);
-    trn_lm_report rep;
     int nvar = trn_param_count(o->params, start.collinear);
     f.frame = start;
-    if (st == TRN_OK && o->params == TRN_PARAMS_FULL) {
+    if (st == TRN_OK && !geometric && o->params == TRN_PARAMS_FULL) {
         f.hold_x0 = o->error == TRN_ERROR_EPI;
         if (f.hold_x0)
             x0_balance(x, start.collinear);
@@ -435,7 +446,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
             st = complement_basis(&f, x);
         nvar = f.nz;
     }
-    if (st == TRN_OK) {
+    if (st == TRN_OK && !geometric) {
         trn_normal_options_init(&f.nopt);
         f.nopt.error = o->error;
         f.nopt.params = o->params;
@@ -450,9 +461,8 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         double ws[2 * 27 * 27 + 8 * 27];
         st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], &rep);
     }
-    trn_model fitted, pix_final, pix_initial;
     double Pf[36];
-    if (st == TRN_OK)
+    if (st == TRN_OK && !geometric)
         st = trn_model_from_params(o->params, start.collinear, o->params == TRN_PARAMS_MINIMAL ? f.chart : NULL, x,
                                    start.H, &fitted);
     if (st == TRN_OK)
@@ -475,6 +485,11 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         st = tabulate(&pix_final, o->error, n, triplets, stride, r, result->table, &result->final_rms);
     if (st == TRN_OK)
         st = tabulate(&pix_initial, o->error, n, triplets, stride, r, result->initial_table, &result->initial_rms);
+    if (st == TRN_OK && geometric) { /* the RMS of the error minimised: Eq. 15 */
+        st = trn_geometric_error(result->cameras, n, triplets, stride, &result->final_rms, NULL);
+        if (st == TRN_OK)
+            st = trn_geometric_error(P0, n, triplets, stride, &result->initial_rms, NULL);
+    }
     if (st == TRN_OK) {
         memcpy(result->initial_cameras, P0, sizeof P0);
         result->model = pix_final;

@@ -71,3 +71,14 @@ def test_bundle_adjust_is_the_lowest_geometric_error():
     with pytest.raises(trn.Error) as err:
         trn.bundle_adjust(P, t[:6])
     assert err.value.status == 11
+
+
+def test_estimate_geometric_is_bundle_adjustment():
+    P, _, t = scene(20, 1.0, 4)[:3]
+    ba = trn.estimate(t, init="linear", error="geometric")
+    assert ba.final_rms == pytest.approx(trn.geometric_error(ba.cameras, t), rel=1e-9)
+    for err in ("epi", "tri-epi"):
+        other = trn.estimate(t, init="linear", error=err)
+        assert ba.final_rms <= trn.geometric_error(other.cameras, t) * (1 + 1e-9)
+    with pytest.raises(trn.Error, match="unknown value 'bundle'"):
+        trn.estimate(t, error="bundle")
