@@ -5,5 +5,6 @@
 #include <stdio.h>
 
 int trn_cli_demo(int argc, char **argv, FILE *out);
+int trn_cli_estimate(int argc, char **argv, FILE *out);
 
 #endif

@@ -14,6 +14,8 @@ static void usage(FILE *f)
             "  demo [--seed N]   walk through rays, the minors T0..T3, the six configurations\n"
             "                    of three lines (PHT Lemma 1) and convergence (Prop. 2) on\n"
             "                    generated data\n"
+            "  estimate FILE|-   cameras from pixel triplets (x1 y1 x2 y2 x3 y3 per line);\n"
+            "                    'trinocular estimate --help' for its options\n"
             "  version           print the library version and build features\n"
             "  isa [--available] the kernels' instruction set (or every one this machine runs)\n"
             "  help              print this message\n");
@@ -28,6 +30,8 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (strcmp(cmd, "demo") == 0)
         return trn_cli_demo(argc - 2, argv + 2, stdout);
+    if (strcmp(cmd, "estimate") == 0)
+        return trn_cli_estimate(argc - 2, argv + 2, stdout);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0) {
         printf("trinocular %s (%s; kernels: %s, running %s)\n", trn_version_string(), trn_build_features(),
                trn_kernel_isa_list(), trn_kernel_isa());

@@ -1,0 +1,232 @@
+/* `trinocular estimate FILE`: cameras from pixel triplets (trinocular/estimate.h). */
+#include "cli/cli.h"
+#include "trinocular.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { EXIT_ESTIMATE_FAILED = 1, EXIT_USAGE = 2, EXIT_INPUT = 3 };
+
+static void estimate_usage(FILE *f)
+{
+    fprintf(f, "usage: trinocular estimate FILE|- [--error tri-epi|epi|geometric] [--params full|minimal]\n"
+               "                           [--pinholes auto|collinear|noncollinear] [--x0 centre|infinity]\n"
+               "                           [--ransac PX | --no-ransac] [--seed N] [--json]\n"
+               "FILE: one triplet 'x1 y1 x2 y2 x3 y3' (px) per line, '#' starts a comment.\n"
+               "exit: 0 estimated, 1 the estimation failed (status printed), 2 usage, 3 unreadable or\n"
+               "malformed input (every bad line reported; nothing is estimated).\n");
+}
+
+static int pick(const char *value, const char *const *names, int count)
+{
+    for (int k = 0; k < count; ++k)
+        if (value && strcmp(value, names[k]) == 0)
+            return k;
+    return -1;
+}
+
+/* Read every triplet; 0 on success, else EXIT_INPUT after reporting each bad line. */
+static int read_triplets(FILE *in, const char *name, double **out, size_t *count)
+{
+    size_t cap = 256, n = 0, lineno = 0;
+    int bad = 0;
+    double *t = malloc(cap * 6 * sizeof *t);
+    char line[4096];
+    if (!t) {
+        fprintf(stderr, "trinocular estimate: out of memory\n");
+        return EXIT_INPUT;
+    }
+    while (fgets(line, sizeof line, in)) {
+        ++lineno;
+        const size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n' && !feof(in)) {
+            fprintf(stderr, "%s:%zu: line longer than %zu characters\n", name, lineno, sizeof line - 2);
+            ++bad;
+            int c;
+            while ((c = fgetc(in)) != EOF && c != '\n')
+                ;
+            continue;
+        }
+        char *hash = strchr(line, '#');
+        if (hash)
+            *hash = '\0';
+        char *p = line;
+        while (isspace((unsigned char)*p))
+            ++p;
+        if (*p == '\0')
+            continue;
+        double v[6];
+        int k = 0, ok = 1;
+        while (ok && *p) {
+            char *end;
+            errno = 0;
+            const double x = strtod(p, &end);
+            if (end == p || errno == ERANGE || !isfinite(x) || (*end && !isspace((unsigned char)*end)))
+                ok = 0;
+            else if (k < 6)
+                v[k++] = x;
+            else
+                ok = 0, k = 7;
+            p = end;
+            while (isspace((unsigned char)*p))
+                ++p;
+        }
+        if (!ok || k != 6) {
+            fprintf(stderr, "%s:%zu: expected six finite numbers x1 y1 x2 y2 x3 y3\n", name, lineno);
+            ++bad;
+            continue;
+        }
+        if (n == cap) {
+            double *g = realloc(t, 2 * cap * 6 * sizeof *t);
+            if (!g) {
+                free(t);
+                fprintf(stderr, "trinocular estimate: out of memory\n");
+                return EXIT_INPUT;
+            }
+            t = g, cap *= 2;
+        }
+        memcpy(t + 6 * n++, v, sizeof v);
+    }
+    if (ferror(in)) {
+        fprintf(stderr, "%s: read error\n", name);
+        ++bad;
+    }
+    if (bad) {
+        fprintf(stderr, "trinocular estimate: %d bad line(s) in %s; nothing estimated\n", bad, name);
+        free(t);
+        return EXIT_INPUT;
+    }
+    *out = t, *count = n;
+    return 0;
+}
+
+int trn_cli_estimate(int argc, char **argv, FILE *out)
+{
+    static const char *const errors[] = {"tri-epi", "epi", "geometric"};
+    static const char *const params[] = {"full", "minimal"};
+    static const char *const pinholes[] = {"noncollinear", "collinear", "auto"};
+    static const char *const x0s[] = {"centre", "infinity"};
+    const char *file = NULL;
+    int json = 0;
+    trn_estimate_options o;
+    trn_estimate_options_init(&o);
+    for (int a = 0; a < argc; ++a) {
+        const char *arg = argv[a], *val = a + 1 < argc ? argv[a + 1] : NULL;
+        int k;
+        if (strcmp(arg, "--json") == 0) {
+            json = 1;
+        } else if (strcmp(arg, "--no-ransac") == 0) {
+            o.init = TRN_INIT_LINEAR;
+        } else if (strcmp(arg, "--error") == 0 && (k = pick(val, errors, 3)) >= 0) {
+            o.error = k, ++a; /* TRN_ERROR_TRI_EPI 0, EPI 1, GEOMETRIC 2 */
+        } else if (strcmp(arg, "--params") == 0 && (k = pick(val, params, 2)) >= 0) {
+            o.params = k == 0 ? TRN_PARAMS_FULL : TRN_PARAMS_MINIMAL, ++a;
+        } else if (strcmp(arg, "--pinholes") == 0 && (k = pick(val, pinholes, 3)) >= 0) {
+            o.pinholes = k == 2 ? TRN_PINHOLES_AUTO : k, ++a;
+        } else if (strcmp(arg, "--x0") == 0 && (k = pick(val, x0s, 2)) >= 0) {
+            o.x0 = k, ++a;
+        } else if ((strcmp(arg, "--ransac") == 0 || strcmp(arg, "--seed") == 0) && val) {
+            char *end;
+            const double x = strtod(val, &end);
+            if (*end || !isfinite(x) || x <= 0.0 || (arg[2] == 's' && (x != floor(x) || x > 1e18))) {
+                fprintf(stderr, "trinocular estimate: bad value '%s' for %s\n", val, arg);
+                return EXIT_USAGE;
+            }
+            if (arg[2] == 'r')
+                o.ransac.threshold = x, o.init = TRN_INIT_SIX_POINT_RANSAC;
+            else
+                o.ransac.seed = (uint64_t)x;
+            ++a;
+        } else if ((strcmp(arg, "-") == 0 || arg[0] != '-') && !file) {
+            file = arg;
+        } else if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+            estimate_usage(out);
+            return 0;
+        } else {
+            fprintf(stderr, "trinocular estimate: bad argument '%s'%s\n\n", arg,
+                    val && arg[0] == '-' ? " (or its value)" : "");
+            estimate_usage(stderr);
+            return EXIT_USAGE;
+        }
+    }
+    if (!file) {
+        estimate_usage(stderr);
+        return EXIT_USAGE;
+    }
+    FILE *in = strcmp(file, "-") == 0 ? stdin : fopen(file, "r");
+    if (!in) {
+        fprintf(stderr, "trinocular estimate: cannot open %s: %s\n", file, strerror(errno));
+        return EXIT_INPUT;
+    }
+    double *t = NULL;
+    size_t n = 0;
+    const int rc = read_triplets(in, strcmp(file, "-") == 0 ? "<stdin>" : file, &t, &n);
+    if (in != stdin)
+        fclose(in);
+    if (rc)
+        return rc;
+    unsigned char *mask = malloc(n ? n : 1);
+    trn_estimate_result r;
+    memset(&r, 0, sizeof r);
+    r.inliers = mask;
+    const trn_status st = mask ? trn_estimate(t, n, 6, &o, &r) : TRN_ERR_NO_MEMORY;
+    double geo = NAN;
+    if (st == TRN_OK) {
+        /* the geometric error (Eq. 15) over the triplets the fit used */
+        size_t m = 0;
+        for (size_t k = 0; k < n; ++k)
+            if (mask[k])
+                memmove(t + 6 * m++, t + 6 * k, 6 * sizeof *t);
+        if (trn_geometric_error(r.cameras, m, t, 6, &geo, NULL) != TRN_OK)
+            geo = NAN;
+    }
+    free(t), free(mask);
+    if (st != TRN_OK) {
+        if (json)
+            fprintf(out, "{\"status\":\"%s\",\"code\":%d,\"n\":%zu}\n", trn_status_string(st), (int)st, n);
+        fprintf(stderr, "trinocular estimate: %s (%d triplets read)\n", trn_status_string(st), (int)n);
+        return EXIT_ESTIMATE_FAILED;
+    }
+    if (json) {
+        fprintf(out, "{\"status\":\"ok\",\"n\":%zu,\"inliers\":%zu,\"collinear\":%s,\"cameras\":[", n, r.inlier_count,
+                r.collinear ? "true" : "false");
+        for (int j = 0; j < 3; ++j) {
+            fprintf(out, "%s[", j ? "," : "");
+            for (int e = 0; e < 12; ++e)
+                fprintf(out, "%s%.17g", e ? "," : "", r.cameras[12 * j + e]);
+            fprintf(out, "]");
+        }
+        fprintf(out, "],\"table\":{");
+        for (int c = 0; c < r.table_count; ++c)
+            fprintf(out, "%s\"%s\":%.10g", c ? "," : "", trn_table_column_name(r.collinear, c), r.table[c]);
+        fprintf(out, "},\"initial_rms_px\":%.10g,\"final_rms_px\":%.10g,", r.initial_rms, r.final_rms);
+        if (isfinite(geo))
+            fprintf(out, "\"geometric_error_px\":%.10g,", geo);
+        else
+            fprintf(out, "\"geometric_error_px\":null,");
+        fprintf(out, "\"lm\":{\"iterations\":%d,\"termination\":\"%s\",\"initial_cost\":%.10g,\"final_cost\":%.10g},"
+                     "\"ransac_iterations\":%d}\n",
+                r.report.iterations, trn_lm_termination_string(r.report.termination), r.report.initial_cost,
+                r.report.final_cost, r.ransac.iterations);
+        return 0;
+    }
+    fprintf(out, "%zu triplets, %zu used by the fit; %s pinholes; error %s\n", n, r.inlier_count,
+            r.collinear ? "collinear" : "non-collinear", errors[o.error]);
+    for (int j = 0; j < 3; ++j) {
+        fprintf(out, "P%d =\n", j + 1);
+        for (int a = 0; a < 3; ++a)
+            fprintf(out, "  % .10e % .10e % .10e % .10e\n", r.cameras[12 * j + 4 * a], r.cameras[12 * j + 4 * a + 1],
+                    r.cameras[12 * j + 4 * a + 2], r.cameras[12 * j + 4 * a + 3]);
+    }
+    fprintf(out, "mean distances (px):");
+    for (int c = 0; c < r.table_count; ++c)
+        fprintf(out, " %s %.4f", trn_table_column_name(r.collinear, c), r.table[c]);
+    fprintf(out, "\nRMS of the error: %.4f -> %.4f px; geometric error (Eq. 15): %.4f px\n", r.initial_rms,
+            r.final_rms, geo);
+    fprintf(out, "LM: %d iterations, %s, cost %.6g -> %.6g\n", r.report.iterations,
+            trn_lm_termination_string(r.report.termination), r.report.initial_cost, r.report.final_cost);
+    return 0;
+}

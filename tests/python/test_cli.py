@@ -1,0 +1,84 @@
+"""`trinocular estimate FILE`: results, JSON, exit codes and line-numbered input errors.
+The command is the one built beside the library this binding loaded."""
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import trinocular as trn
+
+BIN = Path(trn.library_path).resolve().parent.parent / "bin" / "trinocular"
+
+
+def run(*args, stdin=None):
+    assert BIN.exists(), f"the trinocular command is not built at {BIN}"
+    env = dict(os.environ)
+    return subprocess.run([str(BIN), *args], input=stdin, capture_output=True, text=True, env=env, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def triplet_file(tmp_path_factory):
+    P, _, t = trn.synthetic_scene(n=40, noise=0.5, seed=8)[:3]
+    path = tmp_path_factory.mktemp("cli") / "triplets.txt"
+    np.savetxt(path, t, header="x1 y1 x2 y2 x3 y3")
+    return path, P, t
+
+
+def test_estimate_json_matches_the_library(triplet_file):
+    path, P, t = triplet_file
+    out = run("estimate", str(path), "--json", "--no-ransac", "--error", "epi")
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res["status"] == "ok" and res["n"] == 40 and res["inliers"] == 40
+    C = np.array(res["cameras"]).reshape(3, 3, 4)
+    est = trn.estimate(t, init="linear", error="epi")
+    np.testing.assert_allclose(C, est.cameras, rtol=0, atol=1e-12)
+    assert res["geometric_error_px"] == pytest.approx(trn.geometric_error(C, t), rel=1e-9)
+    assert list(res["table"]) == ["Epi12", "Epi13", "Tr1", "Epi23", "Epi21", "Tr2", "Epi31", "Epi32", "Tr3"]
+
+
+def test_estimate_text_and_stdin(triplet_file):
+    path, _, _ = triplet_file
+    out = run("estimate", "-", "--error", "geometric", stdin=path.read_text())
+    assert out.returncode == 0, out.stderr
+    assert "geometric error (Eq. 15)" in out.stdout and "P3 =" in out.stdout
+
+
+def test_malformed_lines_are_reported_and_nothing_is_estimated(tmp_path, triplet_file):
+    _, _, t = triplet_file
+    lines = [" ".join(f"{v:.6f}" for v in row) for row in t[:12]]
+    lines[4] = "1 2 3 4 5"           # five numbers
+    lines[7] = "1 2 3 4 5 six"       # not a number
+    lines.insert(2, "   # a comment line")
+    lines.append("1 2 3 4 5 nan")    # not finite
+    bad = tmp_path / "bad.txt"
+    bad.write_text("\n".join(lines) + "\n")
+    out = run("estimate", str(bad), "--json")
+    assert out.returncode == 3
+    assert out.stdout == ""
+    for lineno in (6, 9, 14):
+        assert f"bad.txt:{lineno}: expected six finite numbers" in out.stderr
+    assert "3 bad line(s)" in out.stderr
+
+
+@pytest.mark.parametrize("args, code", [
+    (["estimate"], 2),
+    (["estimate", "x.txt", "--error", "bundle"], 2),
+    (["estimate", "x.txt", "--ransac", "-1"], 2),
+    (["estimate", "/nonexistent/triplets.txt"], 3),
+])
+def test_usage_and_open_errors(args, code):
+    out = run(*args)
+    assert out.returncode == code, out.stderr
+    assert out.stderr
+
+
+def test_too_few_triplets_fail_with_the_status(tmp_path):
+    f = tmp_path / "five.txt"
+    f.write_text("\n".join("1 2 3 4 5 6" for _ in range(5)) + "\n")
+    out = run("estimate", str(f), "--json")
+    assert out.returncode == 1
+    assert json.loads(out.stdout)["code"] == 11
