@@ -84,8 +84,8 @@ int main(int argc, char **argv)
         }
         for (int j = 0; j < 3; ++j) /* the linear start, in pixels: every solver starts here */
             trn_la_matmul(3, 3, 4, Si[j], Pn + 12 * j, P0 + 12 * j);
-        run best[4];
-        for (int k = 0; k < 4; ++k)
+        run best[5];
+        for (int k = 0; k < 5; ++k)
             best[k].seconds = 1e300;
         int have_ceres = 0;
         for (int round = 0; round < 2; ++round) {
@@ -155,11 +155,38 @@ int main(int argc, char **argv)
             if (r.seconds < best[2].seconds)
                 best[2] = r;
             have_ceres = 1;
+            { /* the bundle adjustment through Ceres, same start (normalised frame), points
+               * triangulated from it (counted in the time) */
+                const double t0 = now();
+                double Pb[36], Pp[36];
+                double *Xb = malloc(4 * n * sizeof *Xb);
+                for (int j = 0; j < 3; ++j)
+                    trn_la_matmul(3, 3, 4, S[j], P0 + 12 * j, Pb + 12 * j);
+                for (int j = 0; j < 3; ++j)
+                    trn_la_canonical_sign_unit(Pb + 12 * j, 12);
+                if (!Xb || trn_triangulate(Pb, n, t, 6, Xb, NULL) != TRN_OK) {
+                    fprintf(stderr, "n = %zu: triangulation for Ceres BA failed\n", n);
+                    return 1;
+                }
+                bench_ba_ceres(n, t, Pb, Xb, 100, 1e-10, &cr);
+                r.seconds = now() - t0;
+                r.iterations = cr.iterations;
+                r.initial_cost = cr.initial_cost, r.final_cost = cr.final_cost;
+                r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
+                for (int j = 0; j < 3; ++j)
+                    trn_la_matmul(3, 3, 4, Si[j], Pb + 12 * j, Pp + 12 * j);
+                if (trn_geometric_error(Pp, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
+                    r.geometric_px = INFINITY;
+                r.rms_px = r.geometric_px;
+                free(Xb);
+                if (r.seconds < best[4].seconds)
+                    best[4] = r;
+            }
 #endif
         }
-        static const char *const names[4] = {"minimal", "full", "ceres", "ba"};
-        for (int k = 0; k < 4; ++k) {
-            if (k == 2 && !have_ceres)
+        static const char *const names[5] = {"minimal", "full", "ceres", "ba", "ba_ceres"};
+        for (int k = 0; k < 5; ++k) {
+            if ((k == 2 || k == 4) && !have_ceres)
                 continue;
             const run *r = &best[k];
             const double per = r->iterations > 0 ? r->seconds / r->iterations : 0.0;

@@ -48,3 +48,58 @@ extern "C" int bench_estimate_ceres(size_t n, const double *t, double x[27], con
     out->usable = s.IsSolutionUsable() ? 1 : 0;
     return 0;
 }
+
+namespace {
+
+// Reprojection residual of one homogeneous point in one camera (Eq. 15's terms).
+struct Reprojection {
+    double x, y;
+    template <typename T>
+    bool operator()(const T *P, const T *X, T *r) const
+    {
+        const T p0 = P[0] * X[0] + P[1] * X[1] + P[2] * X[2] + P[3] * X[3];
+        const T p1 = P[4] * X[0] + P[5] * X[1] + P[6] * X[2] + P[7] * X[3];
+        const T p2 = P[8] * X[0] + P[9] * X[1] + P[10] * X[2] + P[11] * X[3];
+        r[0] = p0 / p2 - x;
+        r[1] = p1 / p2 - y;
+        return true;
+    }
+};
+
+}  // namespace
+
+extern "C" int bench_ba_ceres(size_t n, const double *t, double P[36], double *X, int max_iterations,
+                              double function_tolerance, bench_ceres_result *out)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j) {
+            auto *f = new Reprojection{t[6 * k + 2 * j], t[6 * k + 2 * j + 1]};
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Reprojection, 2, 12, 4>(f), nullptr,
+                                     P + 12 * j, X + 4 * k);
+        }
+    for (size_t k = 0; k < n; ++k)
+        problem.SetManifold(X + 4 * k, new ceres::SphereManifold<4>());
+    for (int j = 0; j < 3; ++j)
+        problem.SetManifold(P + 12 * j, new ceres::SphereManifold<12>());
+    ceres::Solver::Options o;
+    o.linear_solver_type = ceres::DENSE_SCHUR;
+    o.max_num_iterations = max_iterations;
+    o.function_tolerance = function_tolerance;
+    o.gradient_tolerance = 1e-12;
+    o.parameter_tolerance = 1e-10;
+    o.num_threads = 1;
+    ceres::Solver::Summary s;
+    ceres::Solve(o, &problem, &s);
+    out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out->solve_seconds = s.total_time_in_seconds;
+    out->initial_cost = s.initial_cost;
+    out->final_cost = s.final_cost;
+    out->iterations = static_cast<int>(s.iterations.size()) - 1;
+    out->usable = s.IsSolutionUsable() ? 1 : 0;
+    return 0;
+}
