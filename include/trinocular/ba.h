@@ -4,7 +4,8 @@
  *        cameras and the points), the comparator of the paper's §4.
  *
  * Variable projection: the cost is a function of the 36 camera entries alone, each point
- * being optimally triangulated (trinocular/triangulate.h) at every evaluation; LM
+ * being optimally triangulated (trinocular/triangulate.h) at every evaluation, starting
+ * from where it was at the previous one; LM
  * (::trn_lm_solve, fused path) runs on the reduced normal equations, the Schur complement
  * S = sum_k (U_k - W_k V_k^-1 W_k^T) of the 3x3 point blocks V_k (tangent of the sphere)
  * and the reduced gradient. Time and memory are linear in n; nothing of size n x n or
@@ -32,7 +33,7 @@ extern "C" {
  * @return ::TRN_OK; the errors of ::trn_triangulate (NULL, stride, non-finite, degenerate
  *         camera, n = 0); ::TRN_ERR_TOO_FEW_POINTS for n < 7 (fewer residuals than the 18
  *         dof); ::TRN_ERR_DEGENERATE if a point projects at infinity at the start or end;
- *         ::TRN_ERR_INVALID_ARGUMENT for bad LM options.
+ *         ::TRN_ERR_INVALID_ARGUMENT for bad LM options; ::TRN_ERR_NO_MEMORY (4n doubles).
  */
 TRN_API trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, const double *triplets, size_t stride,
                                      const trn_lm_options *lm, double cameras_out[36], double *points, double *rms,

@@ -1,6 +1,7 @@
 /* Projective bundle adjustment of three cameras by variable projection
  * (trinocular/ba.h): LM on the 36 camera entries, points optimally triangulated at every
- * evaluation, reduced normal equations by the Schur complement of the point blocks. */
+ * evaluation (from its place at the previous evaluation), reduced normal equations by the
+ * Schur complement of the point blocks. */
 #include "trinocular/ba.h"
 #include "trinocular/triangulate.h"
 #include "common/linalg.h"
@@ -8,12 +9,15 @@
 #include "triangulate_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct ba_problem {
     size_t n;
     const double *t;
     size_t stride;
+    double *X;  /* 4n: the points of the last evaluation, the next one's start */
+    int have_X; /* 0 before the first evaluation: start from the DLT */
 } ba_problem;
 
 /* One point's contribution to S (36x36) and g (36) at cameras P and point X. */
@@ -75,7 +79,7 @@ static int accumulate(const double *P, const double *u, const double X[4], doubl
 
 static trn_status ba_fused(void *user, const double *x, double *cost, double *JtJ, double *Jtr)
 {
-    const ba_problem *bp = (const ba_problem *)user;
+    ba_problem *bp = (ba_problem *)user;
     double c = 0.0;
     if (JtJ) {
         memset(JtJ, 0, 36 * 36 * sizeof(double));
@@ -84,7 +88,8 @@ static trn_status ba_fused(void *user, const double *x, double *cost, double *Jt
     for (size_t k = 0; k < bp->n; ++k) {
         const double *u = bp->t + k * bp->stride;
         double X[4], d;
-        trn_tri_one(x, u, X, &d);
+        trn_tri_refine(x, u, bp->have_X ? bp->X + 4 * k : NULL, X, &d);
+        memcpy(bp->X + 4 * k, X, sizeof X);
         if (!isfinite(d))
             return TRN_ERR_RANGE; /* a point at infinity: the step is rejected */
         c += 0.5 * d;
@@ -92,6 +97,7 @@ static trn_status ba_fused(void *user, const double *x, double *cost, double *Jt
             return TRN_ERR_RANGE;
     }
     *cost = c;
+    bp->have_X = 1;
     return TRN_OK;
 }
 
@@ -118,11 +124,14 @@ trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, const double
     memcpy(x, cameras_in, sizeof x);
     for (int j = 0; j < 3; ++j)
         trn_la_canonical_sign_unit(x + 12 * j, 12);
-    ba_problem bp = {n, triplets, stride};
+    ba_problem bp = {n, triplets, stride, malloc(4 * n * sizeof(double)), 0};
+    if (!bp.X)
+        return TRN_ERR_NO_MEMORY;
     trn_lm_problem pr = {36, 0, NULL, ba_fused, NULL, &bp, NULL, 0};
     double ws[2 * 36 * 36 + 8 * 36];
     trn_lm_report rep;
     st = trn_lm_solve(&pr, &o, x, ws, sizeof ws / sizeof ws[0], &rep);
+    free(bp.X);
     if (st != TRN_OK)
         return st;
     if (!isfinite(rep.initial_cost))

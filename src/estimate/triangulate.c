@@ -96,7 +96,7 @@ trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets
     return TRN_OK;
 }
 
-void trn_tri_one(const double *P, const double *u, double X[4], double *delta)
+void trn_tri_dlt(const double *P, const double *u, double X[4])
 {
     double A[6 * 4], ratio;
     for (int j = 0; j < 3; ++j)
@@ -112,6 +112,20 @@ void trn_tri_one(const double *P, const double *u, double X[4], double *delta)
                 A[4 * i + c] /= nrm;
     }
     trn_la_null_vector(6, 4, A, X, &ratio);
+}
+
+void trn_tri_one(const double *P, const double *u, double X[4], double *delta)
+{
+    trn_tri_refine(P, u, NULL, X, delta);
+}
+
+void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta)
+{
+    if (start) {
+        memcpy(X, start, 4 * sizeof(double));
+    } else {
+        trn_tri_dlt(P, u, X);
+    }
     point_problem pp = {P, u};
     trn_lm_problem pr = {3, 6, point_eval, NULL, NULL, &pp, point_plus, 4};
     trn_lm_options o;
@@ -122,7 +136,7 @@ void trn_tri_one(const double *P, const double *u, double X[4], double *delta)
     trn_lm_report rep;
     memcpy(Xs, X, sizeof Xs);
     if (trn_lm_solve(&pr, &o, X, ws, sizeof ws / sizeof ws[0], &rep) != TRN_OK || !isfinite(rep.final_cost))
-        memcpy(X, Xs, sizeof Xs); /* the DLT point; its delta below says what it is worth */
+        memcpy(X, Xs, sizeof Xs); /* the start; its delta below says what it is worth */
     trn_la_canonical_sign_unit(X, 4);
     double r[6];
     if (!trn_tri_reproject(P, u, X, r, NULL)) {

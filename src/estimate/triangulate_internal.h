@@ -20,4 +20,10 @@ trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets
  * +INFINITY when X projects at infinity). */
 void trn_tri_one(const double *P, const double *u, double X[4], double *delta);
 
+/* The linear (DLT) point of a triplet, rows scaled to unit norm (unit X, canonical sign). */
+void trn_tri_dlt(const double *P, const double *u, double X[4]);
+
+/* trn_tri_one from a given start (unit 4-vector; NULL: the DLT point). X may not alias start. */
+void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta);
+
 #endif
