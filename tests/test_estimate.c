@@ -480,13 +480,17 @@ END_TEST
 START_TEST(test_estimate_geometric)
 {
     /* error GEOMETRIC = the bundle adjustment from the estimator's start: 1 px noise on 20
-     * points, 10 seeds; its final_rms is the geometric error of its cameras (Eq. 15) and
-     * never above the EPI or TRI_EPI fits' from the same start; a loss is refused. */
-    for (uint64_t seed = 0; seed < 10; ++seed) {
+     * points, 10 seeds per pinhole kind; its final_rms is the geometric error of its
+     * cameras (Eq. 15) and never above the EPI or TRI_EPI fits' from the same start (the
+     * collinear case caught cameras forced back to collinear pinholes after the
+     * adjustment); a loss is refused. */
+    for (uint64_t seed = 0; seed < 20; ++seed) {
         double P[36], t[6 * N], g[3];
-        scene(seed, 0, 1.0, P, t);
+        const int collinear = seed >= 10;
+        scene(seed, collinear, 1.0, P, t);
         for (int e = 0; e < 3; ++e) {
             trn_estimate_options o = linear_start();
+            o.pinholes = collinear;
             o.error = e == 0 ? TRN_ERROR_GEOMETRIC : e == 1 ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
             trn_estimate_result r;
             r.inliers = NULL;

@@ -6,5 +6,6 @@
 
 int trn_cli_demo(int argc, char **argv, FILE *out);
 int trn_cli_estimate(int argc, char **argv, FILE *out);
+int trn_cli_experiment(int argc, char **argv, FILE *out);
 
 #endif

@@ -241,5 +241,8 @@ int trn_cli_demo(int argc, char **argv, FILE *out)
     bad += demo_configurations(out, seed, tol);
     bad += demo_model(out, seed, tol);
     fprintf(out, "\n%s\n", bad ? "demo: some checks did not hold" : "demo: every check held");
-    return bad ? 1 : 0;
+    fprintf(out, "\nThe paper's synthetic experiments (trinocular experiment):\n");
+    fflush(out);
+    const int rc = trn_cli_experiment(0, NULL, out);
+    return bad ? 1 : rc;
 }

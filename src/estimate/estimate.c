@@ -416,9 +416,10 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     trn_lm_report rep;
     trn_model fitted, pix_final, pix_initial;
     const int geometric = o->error == TRN_ERROR_GEOMETRIC;
+    double Pb[36]; /* GEOMETRIC: the adjusted cameras, returned as they are (their pinholes
+                    * need not stay collinear; the model is built for the tables only) */
     if (st == TRN_OK && geometric) { /* bundle adjustment (ba.h) in the normalised frame */
         start = m0;
-        double Pb[36];
         st = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep);
         if (st == TRN_OK)
             st = trn_model_from_cameras(Pb, &mo, &fitted);
@@ -467,6 +468,8 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
                                    start.H, &fitted);
     if (st == TRN_OK)
         st = trn_model_cameras(&fitted, Pf);
+    if (st == TRN_OK && geometric)
+        memcpy(Pf, Pb, sizeof Pf);
     if (st == TRN_OK) {
         double Pm0[36];
         st = trn_model_cameras(&m0, Pm0);

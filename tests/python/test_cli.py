@@ -82,3 +82,23 @@ def test_too_few_triplets_fail_with_the_status(tmp_path):
     out = run("estimate", str(f), "--json")
     assert out.returncode == 1
     assert json.loads(out.stdout)["code"] == 11
+
+
+def test_experiment_tables():
+    out = run("experiment", "--runs", "3", "--json")
+    assert out.returncode == 0, out.stderr
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [r["experiment"] for r in rows] == ["fig7"] * 5 + ["fig8"] * 5 + ["fig10"] * 5
+    for r in rows:
+        g = {k: r[k]["geometric_px"] for k in ("Initial", "Epi", "Tri-Epi", "BA")}
+        assert all(r[k]["failed"] == 0 for k in g), r
+        # BA minimises the geometric error from the same start (5% slack: one local minimum
+        # at 2 px noise was measured 2% above Epi)
+        assert g["BA"] <= 1.05 * min(g["Epi"], g["Tri-Epi"]), r
+    # the paper's finding for collinear pinholes (Fig. 10): Epi fails, Tri-Epi does not
+    fig10 = [r for r in rows if r["experiment"] == "fig10"]
+    assert sum(r["Tri-Epi"]["geometric_px"] for r in fig10) < 0.7 * sum(r["Epi"]["geometric_px"] for r in fig10)
+
+
+def test_experiment_usage():
+    assert run("experiment", "--runs", "0").returncode == 2

@@ -1,0 +1,150 @@
+/* `trinocular experiment`: the paper's synthetic experiments (PHT §4, Fig. 7, 8, 10) on
+ * generated scenes: geometric error (Eq. 15) of the initial cameras, the EPI, TRI_EPI and
+ * bundle-adjustment fits from them, and the time of each fit. */
+#define _POSIX_C_SOURCE 199309L
+#include "cli/cli.h"
+#include "trinocular.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+enum { FITS = 4, POINTS = 20, MAX_RUNS = 100 };
+static const char *const fit_names[FITS] = {"Initial", "Epi", "Tri-Epi", "BA"};
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct setting {
+    const char *figure, *label;
+    int collinear;
+    double noise, slab;
+} setting;
+
+/* One scene: the geometric error (px) and time (s) of each fit; 0, or a status. */
+static trn_status one_run(const setting *st, uint64_t seed, double g[FITS], double sec[FITS])
+{
+    trn_scene_options so;
+    trn_scene_options_init(&so);
+    so.collinear = st->collinear;
+    so.noise = st->noise;
+    so.slab = st->slab;
+    double P[36], t[6 * POINTS];
+    trn_status s = trn_scene_generate(&so, seed, POINTS, P, NULL, t);
+    if (s != TRN_OK)
+        return s;
+    static const int errors[FITS] = {-1, TRN_ERROR_EPI, TRN_ERROR_TRI_EPI, TRN_ERROR_GEOMETRIC};
+    for (int f = 1; f < FITS; ++f) {
+        trn_estimate_options o;
+        trn_estimate_options_init(&o);
+        o.init = TRN_INIT_LINEAR;
+        o.error = errors[f];
+        o.pinholes = st->collinear;
+        trn_estimate_result r;
+        memset(&r, 0, sizeof r);
+        const double t0 = now();
+        s = trn_estimate(t, POINTS, 6, &o, &r);
+        sec[f] = now() - t0;
+        if (s == TRN_OK)
+            s = trn_geometric_error(r.cameras, POINTS, t, 6, &g[f], NULL);
+        if (s == TRN_OK && f == 1) {
+            sec[0] = 0.0;
+            s = trn_geometric_error(r.initial_cameras, POINTS, t, 6, &g[0], NULL);
+        }
+        if (s != TRN_OK)
+            g[f] = NAN;
+    }
+    return TRN_OK;
+}
+
+int trn_cli_experiment(int argc, char **argv, FILE *out)
+{
+    int runs = 10, json = 0;
+    for (int a = 0; a < argc; ++a) {
+        if (strcmp(argv[a], "--json") == 0) {
+            json = 1;
+        } else if (strcmp(argv[a], "--runs") == 0 && a + 1 < argc) {
+            char *end;
+            const long v = strtol(argv[++a], &end, 10);
+            if (*end || v < 1 || v > MAX_RUNS) {
+                fprintf(stderr, "trinocular experiment: --runs takes 1..%d\n", MAX_RUNS);
+                return 2;
+            }
+            runs = (int)v;
+        } else {
+            fprintf(stderr, "usage: trinocular experiment [--runs N] [--json]\n");
+            return 2;
+        }
+    }
+    static const setting settings[] = {
+        {"fig7", "noise 0.25 px", 0, 0.25, -1}, {"fig7", "noise 0.5 px", 0, 0.5, -1},
+        {"fig7", "noise 1 px", 0, 1.0, -1},     {"fig7", "noise 1.5 px", 0, 1.5, -1},
+        {"fig7", "noise 2 px", 0, 2.0, -1},     {"fig8", "slab 1.0", 0, 1.0, 1.0},
+        {"fig8", "slab 0.3", 0, 1.0, 0.3},      {"fig8", "slab 0.1", 0, 1.0, 0.1},
+        {"fig8", "slab 0.03", 0, 1.0, 0.03},    {"fig8", "slab 0.01", 0, 1.0, 0.01},
+        {"fig10", "noise 0.25 px", 1, 0.25, -1}, {"fig10", "noise 0.5 px", 1, 0.5, -1},
+        {"fig10", "noise 1 px", 1, 1.0, -1},     {"fig10", "noise 1.5 px", 1, 1.5, -1},
+        {"fig10", "noise 2 px", 1, 2.0, -1},
+    };
+    const int count = (int)(sizeof settings / sizeof settings[0]);
+    const char *figure = "";
+    const double t_all = now();
+    for (int k = 0; k < count; ++k) {
+        const setting *st = &settings[k];
+        if (!json && strcmp(figure, st->figure) != 0) {
+            figure = st->figure;
+            fprintf(out, "\n%s: %s pinholes, %d points, %d runs; geometric error (Eq. 15, px, mean; failed "
+                         "fits excluded) and mean ms per fit\n%-16s",
+                    figure, st->collinear ? "collinear" : "non-collinear", POINTS, runs, "");
+            for (int f = 0; f < FITS; ++f)
+                fprintf(out, " %10s", fit_names[f]);
+            fprintf(out, "   | %8s %8s %8s\n", "Epi ms", "Tri ms", "BA ms");
+        }
+        double sum[FITS] = {0}, sec[FITS] = {0};
+        int ok[FITS] = {0};
+        for (int r = 0; r < runs; ++r) {
+            double g[FITS], s[FITS];
+            if (one_run(st, 1000 * (uint64_t)k + (uint64_t)r, g, s) != TRN_OK)
+                continue;
+            for (int f = 0; f < FITS; ++f)
+                if (isfinite(g[f]))
+                    sum[f] += g[f], sec[f] += s[f], ++ok[f];
+        }
+        if (json) {
+            fprintf(out, "{\"experiment\":\"%s\",\"setting\":\"%s\",\"collinear\":%s,\"noise_px\":%g,\"slab\":%g,"
+                         "\"runs\":%d",
+                    st->figure, st->label, st->collinear ? "true" : "false", st->noise, st->slab, runs);
+            for (int f = 0; f < FITS; ++f) {
+                fprintf(out, ",\"%s\":{\"geometric_px\":", fit_names[f]);
+                if (ok[f])
+                    fprintf(out, "%.6g", sum[f] / ok[f]);
+                else
+                    fprintf(out, "null");
+                fprintf(out, ",\"failed\":%d,\"ms\":%.4g}", runs - ok[f], ok[f] ? 1e3 * sec[f] / ok[f] : 0.0);
+            }
+            fprintf(out, "}\n");
+            continue;
+        }
+        fprintf(out, "%-16s", st->label);
+        for (int f = 0; f < FITS; ++f) {
+            if (ok[f])
+                fprintf(out, " %10.3f", sum[f] / ok[f]);
+            else
+                fprintf(out, " %10s", "-");
+            if (ok[f] < runs)
+                fprintf(out, "(%d failed)", runs - ok[f]);
+        }
+        fprintf(out, "   | %8.2f %8.2f %8.2f\n", ok[1] ? 1e3 * sec[1] / ok[1] : 0.0,
+                ok[2] ? 1e3 * sec[2] / ok[2] : 0.0, ok[3] ? 1e3 * sec[3] / ok[3] : 0.0);
+    }
+    if (!json)
+        fprintf(out, "\n%.1f s in all. Paper: Tri-Epi within a few %% of BA everywhere; Epi close for "
+                     "non-collinear pinholes,\ndegrading near the trifocal plane, failing for collinear ones.\n",
+                now() - t_all);
+    return 0;
+}
