@@ -1,0 +1,41 @@
+"""Readers for the real data the project is tested on (``$TRINOCULAR_DATA``, see README)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ._lib import Error
+
+__all__ = ["model_house", "model_house_triplets"]
+
+
+def model_house(root):
+    """The Oxford VGG Model House: (corners, matches, cameras). ``corners`` is a list of ten
+    (k_v, 2) arrays (px), ``matches`` (672, 10) int with -1 where a point is not seen,
+    ``cameras`` (10, 3, 4) the ground-truth projection matrices."""
+    root = Path(root)
+    if not (root / "house.nview-corners").is_file():
+        raise Error(f"model_house: no house.nview-corners in {root}")
+    corners = [np.loadtxt(root / f"house.{v:03d}.corners", ndmin=2) for v in range(10)]
+    rows = []
+    for lineno, line in enumerate((root / "house.nview-corners").read_text().splitlines(), 1):
+        tok = line.split()
+        if not tok:
+            continue
+        if len(tok) != 10:
+            raise Error(f"model_house: house.nview-corners:{lineno}: expected 10 entries, got {len(tok)}")
+        rows.append([-1 if x in ("*", "-1") else int(x) for x in tok])
+    matches = np.array(rows, dtype=np.int64)
+    cameras = np.stack([np.loadtxt(root / f"house.{v:03d}.P").reshape(3, 4) for v in range(10)])
+    return corners, matches, cameras
+
+
+def model_house_triplets(root, views):
+    """Pixel triplets (n, 6) of the points seen in all three of ``views`` (e.g. (0, 1, 2))."""
+    corners, matches, _ = model_house(root)
+    views = tuple(int(v) for v in views)
+    if len(views) != 3 or not all(0 <= v < 10 for v in views):
+        raise Error(f"model_house_triplets: views must be three indices in 0..9, got {views}")
+    sel = matches[np.all(matches[:, views] >= 0, axis=1)]
+    return np.hstack([corners[v][sel[:, v]] for v in views])

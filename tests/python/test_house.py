@@ -1,0 +1,38 @@
+"""The VGG Model House, every three consecutive views (issue 6 §3, real data): RANSAC, then
+Tri-Epi, Epi and bundle adjustment, compared by the geometric error (Eq. 15) on the
+inliers. Measured (docs/estimate.md): BA 0.18-0.41 px; Epi within 0.7-4.7% of BA; Tri-Epi
+within 3-22% of BA (the issue's 5% target holds on 3 of 8 triples: issue 9)."""
+import numpy as np
+import pytest
+
+import trinocular as trn
+
+TRIPLES = [(a, a + 1, a + 2) for a in range(8)]
+
+
+@pytest.mark.parametrize("views", TRIPLES, ids=[f"{a}{b}{c}" for a, b, c in TRIPLES])
+def test_model_house_triple(data_dir, views):
+    t = trn.model_house_triplets(data_dir / "vgg-model-house", views)
+    assert t.shape[0] >= 40
+    fits = {err: trn.estimate(t, error=err) for err in ("tri-epi", "epi", "geometric")}
+    mask = fits["tri-epi"].inliers
+    assert 0.9 * len(t) <= mask.sum() < len(t) + 1
+    for f in fits.values():  # RANSAC does not depend on the error: the same inliers
+        assert (f.inliers == mask).all()
+    g = {k: trn.geometric_error(f.cameras, t[mask]) for k, f in fits.items()}
+    assert g["geometric"] < 0.45
+    assert g["geometric"] <= g["epi"] and g["geometric"] <= g["tri-epi"]
+    assert g["epi"] <= 1.05 * g["geometric"]
+    assert g["tri-epi"] <= 1.25 * g["geometric"]
+    # the Table 1 style distances of the Tri-Epi fit are sub-pixel on real data
+    assert max(fits["tri-epi"].table.values()) < 1.0
+
+
+def test_model_house_ground_truth_cameras(data_dir):
+    # the shipped cameras reproject the matches to about 0.62 px RMS (DESIGN.md); on
+    # consecutive triples their Eq. 15 error is below that of nothing we fit
+    corners, matches, P = trn.model_house(data_dir / "vgg-model-house")
+    assert matches.shape == (672, 10) and P.shape == (10, 3, 4)
+    t = trn.model_house_triplets(data_dir / "vgg-model-house", (0, 1, 2))
+    ba = trn.estimate(t, error="geometric")
+    assert trn.geometric_error(ba.cameras, t[ba.inliers]) <= trn.geometric_error(P[:3], t[ba.inliers])
