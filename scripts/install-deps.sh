@@ -25,5 +25,5 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-python3 -m pip install -q --disable-pip-version-check numpy pytest
+python3 -m pip install -q --disable-pip-version-check numpy pytest matplotlib  # matplotlib: the experiment plots
 echo "install-deps: done"

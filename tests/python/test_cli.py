@@ -102,3 +102,21 @@ def test_experiment_tables():
 
 def test_experiment_usage():
     assert run("experiment", "--runs", "0").returncode == 2
+
+
+def test_python_experiments_module_plots(tmp_path):
+    # matplotlib is installed by scripts/install-deps.sh (and so in CI); a developer
+    # machine without it reports a loud skip, CI fails
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail("matplotlib is not installed: scripts/install-deps.sh installs it")
+        pytest.skip("matplotlib is not installed: the plots cannot be tested here")
+    from trinocular import experiments
+    rows = experiments.run(runs=1)
+    assert len(rows) == 15
+    written = experiments.plot(rows, tmp_path)
+    assert [p.name for p in written] == ["fig7.png", "fig8.png", "fig10.png"]
+    for p in written:
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
