@@ -11,6 +11,32 @@ extern "C" {
 #include "bench_estimate_ceres.h"
 }
 
+namespace {
+
+// Ceres' LM with the estimator's tolerances, one thread; the result in out.
+int solve(ceres::Problem &problem, ceres::LinearSolverType linear, int max_iterations, double function_tolerance,
+          std::chrono::steady_clock::time_point t0, bench_ceres_result *out)
+{
+    ceres::Solver::Options o;
+    o.linear_solver_type = linear;
+    o.max_num_iterations = max_iterations;
+    o.function_tolerance = function_tolerance;
+    o.gradient_tolerance = 1e-12;
+    o.parameter_tolerance = 1e-10;
+    o.num_threads = 1;
+    ceres::Solver::Summary s;
+    ceres::Solve(o, &problem, &s);
+    out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out->solve_seconds = s.total_time_in_seconds;
+    out->initial_cost = s.initial_cost;
+    out->final_cost = s.final_cost;
+    out->iterations = static_cast<int>(s.iterations.size()) - 1;
+    out->usable = s.IsSolutionUsable() ? 1 : 0;
+    return 0;
+}
+
+}  // namespace
+
 extern "C" int bench_estimate_ceres(size_t n, const double *t, double x[27], const int *free_index, int nfree,
                                     int max_iterations, double function_tolerance, bench_ceres_result *out)
 {
@@ -31,22 +57,7 @@ extern "C" int bench_estimate_ceres(size_t n, const double *t, double x[27], con
             fixed.push_back(i);
     if (!fixed.empty())
         problem.SetManifold(x, new ceres::SubsetManifold(27, fixed));
-    ceres::Solver::Options o;
-    o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    o.max_num_iterations = max_iterations;
-    o.function_tolerance = function_tolerance;
-    o.gradient_tolerance = 1e-12;
-    o.parameter_tolerance = 1e-10;
-    o.num_threads = 1;
-    ceres::Solver::Summary s;
-    ceres::Solve(o, &problem, &s);
-    out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out->solve_seconds = s.total_time_in_seconds;
-    out->initial_cost = s.initial_cost;
-    out->final_cost = s.final_cost;
-    out->iterations = static_cast<int>(s.iterations.size()) - 1;
-    out->usable = s.IsSolutionUsable() ? 1 : 0;
-    return 0;
+    return solve(problem, ceres::DENSE_NORMAL_CHOLESKY, max_iterations, function_tolerance, t0, out);
 }
 
 namespace {
@@ -86,20 +97,5 @@ extern "C" int bench_ba_ceres(size_t n, const double *t, double P[36], double *X
         problem.SetManifold(X + 4 * k, new ceres::SphereManifold<4>());
     for (int j = 0; j < 3; ++j)
         problem.SetManifold(P + 12 * j, new ceres::SphereManifold<12>());
-    ceres::Solver::Options o;
-    o.linear_solver_type = ceres::DENSE_SCHUR;
-    o.max_num_iterations = max_iterations;
-    o.function_tolerance = function_tolerance;
-    o.gradient_tolerance = 1e-12;
-    o.parameter_tolerance = 1e-10;
-    o.num_threads = 1;
-    ceres::Solver::Summary s;
-    ceres::Solve(o, &problem, &s);
-    out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out->solve_seconds = s.total_time_in_seconds;
-    out->initial_cost = s.initial_cost;
-    out->final_cost = s.final_cost;
-    out->iterations = static_cast<int>(s.iterations.size()) - 1;
-    out->usable = s.IsSolutionUsable() ? 1 : 0;
-    return 0;
+    return solve(problem, ceres::DENSE_SCHUR, max_iterations, function_tolerance, t0, out);
 }

@@ -3,6 +3,7 @@
  * the Eq. 15 cost computed through trn_triangulate (stationarity at the result), and the
  * noiseless scene (exact recovery). */
 #include "trinocular.h"
+#include "test_util.h"
 #include "common/rng.h"
 
 #include <check.h>
@@ -130,9 +131,5 @@ int main(void)
     tcase_add_test(tc, test_noiseless_recovery);
     tcase_add_test(tc, test_bad_input);
     suite_add_tcase(s, tc);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+    return tu_run(s);
 }

@@ -3,6 +3,7 @@
  * stationarity of the reprojection error by central finite differences on the sphere,
  * and the chi-square expectation of the error at the true cameras. */
 #include "trinocular.h"
+#include "test_util.h"
 
 #include <check.h>
 #include <math.h>
@@ -154,9 +155,5 @@ int main(void)
     tcase_add_test(tc, test_geometric_error_statistics);
     tcase_add_test(tc, test_bad_input);
     suite_add_tcase(s, tc);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+    return tu_run(s);
 }

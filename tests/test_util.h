@@ -4,7 +4,9 @@
 
 #include "common/rng.h"
 
+#include <check.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 static inline double tu_norm(const double *v, int n)
@@ -107,6 +109,16 @@ static inline double tu_abs_cos(const double *a, const double *b, int n)
     for (int i = 0; i < n; ++i)
         d += a[i] * b[i];
     return fabs(d) / (tu_norm(a, n) * tu_norm(b, n));
+}
+
+/* Run a suite (normal output) and return the process exit code. */
+static inline int tu_run(Suite *s)
+{
+    SRunner *sr = srunner_create(s);
+    srunner_run_all(sr, CK_NORMAL);
+    const int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
 }
 
 #endif
