@@ -16,6 +16,7 @@ option(TRN_SANITIZE "Build everything with AddressSanitizer and UndefinedBehavio
 option(TRN_BUILD_TESTS "Build the Check test suites and register them with CTest" ON)
 option(TRN_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(TRN_BUILD_PYTHON_TESTS "Also register the pytest suite with CTest" OFF)
+option(TRN_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; configure with -DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link,address,undefined)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -189,9 +190,19 @@ target_include_directories(trinocular_internal INTERFACE
   ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/src ${TRN_LAPACKE_INCLUDE_DIR})
 
 # ---------------------------------------------------------------- command-line tool
-add_executable(trinocular_cli src/cli/main.c src/cli/demo.c src/cli/estimate.c src/cli/experiment.c)
+add_executable(trinocular_cli src/cli/main.c src/cli/demo.c src/cli/estimate.c src/cli/experiment.c src/cli/triplets.c)
 set_target_properties(trinocular_cli PROPERTIES OUTPUT_NAME trinocular)
 target_link_libraries(trinocular_cli PRIVATE trinocular_internal)
+
+if(TRN_BUILD_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TRN_BUILD_FUZZ needs clang (libFuzzer)")
+  endif()
+  add_executable(fuzz_triplets tests/fuzz/fuzz_triplets.c src/cli/triplets.c)
+  target_link_libraries(fuzz_triplets PRIVATE trinocular_internal)
+  target_compile_options(fuzz_triplets PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_triplets PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
 
 # ---------------------------------------------------------------- install
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -2,7 +2,6 @@
 #include "cli/cli.h"
 #include "trinocular.h"
 
-#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -26,81 +25,6 @@ static int pick(const char *value, const char *const *names, int count)
         if (value && strcmp(value, names[k]) == 0)
             return k;
     return -1;
-}
-
-/* Read every triplet; 0 on success, else EXIT_INPUT after reporting each bad line. */
-static int read_triplets(FILE *in, const char *name, double **out, size_t *count)
-{
-    size_t cap = 256, n = 0, lineno = 0;
-    int bad = 0;
-    double *t = malloc(cap * 6 * sizeof *t);
-    char line[4096];
-    if (!t) {
-        fprintf(stderr, "trinocular estimate: out of memory\n");
-        return EXIT_INPUT;
-    }
-    while (fgets(line, sizeof line, in)) {
-        ++lineno;
-        const size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n' && !feof(in)) {
-            fprintf(stderr, "%s:%zu: line longer than %zu characters\n", name, lineno, sizeof line - 2);
-            ++bad;
-            int c;
-            while ((c = fgetc(in)) != EOF && c != '\n')
-                ;
-            continue;
-        }
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = '\0';
-        char *p = line;
-        while (isspace((unsigned char)*p))
-            ++p;
-        if (*p == '\0')
-            continue;
-        double v[6];
-        int k = 0, ok = 1;
-        while (ok && *p) {
-            char *end;
-            errno = 0;
-            const double x = strtod(p, &end);
-            if (end == p || errno == ERANGE || !isfinite(x) || (*end && !isspace((unsigned char)*end)))
-                ok = 0;
-            else if (k < 6)
-                v[k++] = x;
-            else
-                ok = 0, k = 7;
-            p = end;
-            while (isspace((unsigned char)*p))
-                ++p;
-        }
-        if (!ok || k != 6) {
-            fprintf(stderr, "%s:%zu: expected six finite numbers x1 y1 x2 y2 x3 y3\n", name, lineno);
-            ++bad;
-            continue;
-        }
-        if (n == cap) {
-            double *g = realloc(t, 2 * cap * 6 * sizeof *t);
-            if (!g) {
-                free(t);
-                fprintf(stderr, "trinocular estimate: out of memory\n");
-                return EXIT_INPUT;
-            }
-            t = g, cap *= 2;
-        }
-        memcpy(t + 6 * n++, v, sizeof v);
-    }
-    if (ferror(in)) {
-        fprintf(stderr, "%s: read error\n", name);
-        ++bad;
-    }
-    if (bad) {
-        fprintf(stderr, "trinocular estimate: %d bad line(s) in %s; nothing estimated\n", bad, name);
-        free(t);
-        return EXIT_INPUT;
-    }
-    *out = t, *count = n;
-    return 0;
 }
 
 int trn_cli_estimate(int argc, char **argv, FILE *out)
@@ -163,7 +87,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     }
     double *t = NULL;
     size_t n = 0;
-    const int rc = read_triplets(in, strcmp(file, "-") == 0 ? "<stdin>" : file, &t, &n);
+    const int rc = trn_cli_read_triplets(in, strcmp(file, "-") == 0 ? "<stdin>" : file, stderr, &t, &n) ? EXIT_INPUT : 0;
     if (in != stdin)
         fclose(in);
     if (rc)

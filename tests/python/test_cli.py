@@ -106,7 +106,11 @@ def test_experiment_usage():
 
 def test_python_experiments_module_plots(tmp_path):
     # matplotlib is installed by scripts/install-deps.sh (and so in CI); a developer
-    # machine without it reports a loud skip, CI fails
+    # machine without it reports a loud skip, CI fails. Under the sanitizer run (ASan
+    # preloaded into python) matplotlib's own C++ extension aborts in ASan's __cxa_throw
+    # interceptor before any of our code runs: skipped there, run by every other CI job.
+    if "libasan" in os.environ.get("LD_PRELOAD", ""):
+        pytest.skip("matplotlib's C++ extension cannot load under a preloaded ASan runtime")
     try:
         import matplotlib  # noqa: F401
     except ImportError:
