@@ -19,6 +19,8 @@ trn_check_suite(test_lm)
 trn_check_suite(test_estimate)
 trn_check_suite(test_triangulate)
 trn_check_suite(test_ba)
+trn_check_suite(test_threads)
+target_link_libraries(test_threads PRIVATE Threads::Threads)
 # TRINOCULAR_ISA naming an ISA this machine cannot run: every kernel call is refused.
 add_test(NAME test_kernels_env_refusal COMMAND test_kernels)
 set_tests_properties(test_kernels_env_refusal PROPERTIES
