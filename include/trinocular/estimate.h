@@ -117,8 +117,10 @@ typedef enum trn_pinholes {
     TRN_PINHOLES_COLLINEAR = 1
 } trn_pinholes;
 
-/** @brief Where the FULL fit puts x0 (the point the trinocular lines are built on, PHT
- *         §3.3), held there while it runs. MINIMAL ignores it (the normal form decides). */
+/** @brief Where the start model puts x0 (the point the trinocular lines are built on, PHT
+ *         §3.3). FULL holds it there while it runs; MINIMAL computes its normal form from
+ *         that model, which then moves x0 where the normal form's Q puts it (so the
+ *         choice changes MINIMAL's chart and path, not where its x0 ends). */
 typedef enum trn_x0_placement {
     /** The point the initial cameras see at the centroid of every image's points
      *  (triangulated): in the middle of the scene. Measured on 20-point scenes with 1 px
