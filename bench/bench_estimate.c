@@ -1,5 +1,5 @@
-/* Time and iterations of trn_estimate (TRI_EPI, MINIMAL and FULL, from the same initial
- * cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
+/* Time and iterations of trn_estimate (TRI_EPI, MINIMAL and FULL; EPI FULL; from the same
+ * initial cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
  * (same residuals, same normalised data, same start, DENSE_NORMAL_CHOLESKY) when Ceres
  * was found, and the bundle adjustment (trinocular/ba.h, error in px^2 / 2 of the
  * geometric distances) from the same start. Rounds alternate A B C D A B C D; the best
@@ -33,10 +33,11 @@ typedef struct run {
     int iterations, status;
 } run;
 
-static void run_trinocular(size_t n, const double *t, const double *P0, int params, run *out)
+static void run_trinocular(size_t n, const double *t, const double *P0, int params, int error, run *out)
 {
     trn_estimate_options o;
     trn_estimate_options_init(&o);
+    o.error = error;
     o.init = TRN_INIT_GIVEN;
     o.cameras = P0;
     o.params = params;
@@ -84,18 +85,21 @@ int main(int argc, char **argv)
         }
         for (int j = 0; j < 3; ++j) /* the linear start, in pixels: every solver starts here */
             trn_la_matmul(3, 3, 4, Si[j], Pn + 12 * j, P0 + 12 * j);
-        run best[5];
-        for (int k = 0; k < 5; ++k)
+        run best[6];
+        for (int k = 0; k < 6; ++k)
             best[k].seconds = 1e300;
         int have_ceres = 0;
         for (int round = 0; round < 2; ++round) {
             run r;
-            run_trinocular(n, u, P0, TRN_PARAMS_MINIMAL, &r);
+            run_trinocular(n, u, P0, TRN_PARAMS_MINIMAL, TRN_ERROR_TRI_EPI, &r);
             if (r.seconds < best[0].seconds)
                 best[0] = r;
-            run_trinocular(n, u, P0, TRN_PARAMS_FULL, &r);
+            run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_TRI_EPI, &r);
             if (r.seconds < best[1].seconds)
                 best[1] = r;
+            run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_EPI, &r);
+            if (r.seconds < best[5].seconds)
+                best[5] = r;
             { /* bundle adjustment (trinocular/ba.h) from the same start */
                 double C[36];
                 trn_lm_report rep;
@@ -184,16 +188,17 @@ int main(int argc, char **argv)
             }
 #endif
         }
-        static const char *const names[5] = {"minimal", "full", "ceres", "ba", "ba_ceres"};
-        for (int k = 0; k < 5; ++k) {
+        static const char *const names[6] = {"minimal", "full", "ceres", "ba", "ba_ceres", "epi_full"};
+        static const char *const errs[6] = {"tri-epi", "tri-epi", "tri-epi", "geometric", "geometric", "epi"};
+        for (int k = 0; k < 6; ++k) {
             if ((k == 2 || k == 4) && !have_ceres)
                 continue;
             const run *r = &best[k];
             const double per = r->iterations > 0 ? r->seconds / r->iterations : 0.0;
-            printf("{\"bench\":\"estimate\",\"error\":\"tri-epi\",\"n\":%zu,\"solver\":\"%s\",\"status\":%d,"
+            printf("{\"bench\":\"estimate\",\"error\":\"%s\",\"n\":%zu,\"solver\":\"%s\",\"status\":%d,"
                    "\"seconds\":%.6g,\"iterations\":%d,\"seconds_per_iteration\":%.6g,\"initial_cost\":%.12g,"
                    "\"final_cost\":%.12g,\"rms_px\":%.6g,\"geometric_px\":%.6g,\"isa\":\"%s\"}\n",
-                   n, names[k], r->status, r->seconds, r->iterations, per, r->initial_cost, r->final_cost, r->rms_px,
+                   errs[k], n, names[k], r->status, r->seconds, r->iterations, per, r->initial_cost, r->final_cost, r->rms_px,
                    r->geometric_px, trn_kernel_isa());
             fprintf(stderr, "%8zu %-9s %10.3f %6d %12.3f %14.8g %10.4f %10.4f%s\n", n, names[k], 1e3 * r->seconds,
                     r->iterations, 1e9 * per / (double)n, r->final_cost, r->rms_px, r->geometric_px,
