@@ -1,4 +1,20 @@
-"""``python -m trinocular``: print the loaded library and its version."""
-import trinocular
+"""`python -m trinocular ARGS...` runs the `trinocular` command (built beside the library
+this package loaded, or on PATH) with ARGS and exits with its exit code."""
+import subprocess
+import sys
 
-print(f"trinocular {trinocular.version()} ({trinocular.build_features()}) from {trinocular.library_path}")
+from ._lib import Error
+from .experiments import command
+
+
+def main() -> int:
+    try:
+        exe = command()
+    except Error as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    return subprocess.call([exe, *sys.argv[1:]])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

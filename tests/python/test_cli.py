@@ -124,3 +124,17 @@ def test_python_experiments_module_plots(tmp_path):
     assert [p.name for p in written] == ["fig7.png", "fig8.png", "fig10.png"]
     for p in written:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
+
+
+def test_python_dash_m_trinocular_runs_the_command(triplet_file):
+    import sys
+    path = triplet_file[0]
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[2] / "python")
+    out = subprocess.run([sys.executable, "-m", "trinocular", "estimate", str(path), "--json", "--no-ransac"],
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["n"] == 40
+    bad = subprocess.run([sys.executable, "-m", "trinocular", "nonsense"], capture_output=True, text=True, env=env,
+                         timeout=60)
+    assert bad.returncode == 2 and "unknown command" in bad.stderr
