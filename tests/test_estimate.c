@@ -591,6 +591,14 @@ START_TEST(test_estimate_ransac_and_bad_input)
     trn_estimate_options_init(&o);
     o.x0 = 2;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    double Pnan[36];
+    for (int i = 0; i < 36; ++i)
+        Pnan[i] = i % 5 == 0 ? 1.0 : 0.0;
+    Pnan[7] = NAN;
+    trn_estimate_options_init(&o);
+    o.init = TRN_INIT_GIVEN;
+    o.cameras = Pnan;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_NONFINITE);
     trn_estimate_options_init(&o);
     t[17] = NAN;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_NONFINITE);

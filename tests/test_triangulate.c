@@ -125,6 +125,8 @@ START_TEST(test_bad_input)
     ck_assert_int_eq(trn_triangulate(P, N, t, 5, X, d), TRN_ERR_BAD_STRIDE);
     ck_assert_int_eq(trn_triangulate(P, 0, t, 6, X, d), TRN_ERR_TOO_FEW_POINTS);
     ck_assert_int_eq(trn_geometric_error(P, N, t, 6, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_geometric_error(P, 0, t, 6, &rms, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_geometric_error(P, N, t, 5, &rms, NULL), TRN_ERR_BAD_STRIDE);
     double Pbad[36];
     memcpy(Pbad, P, sizeof P);
     Pbad[5] = NAN;

@@ -82,3 +82,18 @@ def test_estimate_geometric_is_bundle_adjustment():
         assert ba.final_rms <= trn.geometric_error(other.cameras, t) * (1 + 1e-9)
     with pytest.raises(trn.Error, match="unknown value 'bundle'"):
         trn.estimate(t, error="bundle")
+
+
+def test_degenerate_input_raises_status_7():
+    P, _, t = scene(20, 0.5, 3)[:3]
+    Z = P.copy()
+    Z[2] = 0.0  # third camera zero
+    for call in (lambda: trn.triangulate(Z, t), lambda: trn.geometric_error(Z, t),
+                 lambda: trn.bundle_adjust(Z, t)):
+        with pytest.raises(trn.Error) as err:
+            call()
+        assert err.value.status == 7
+    line = np.array([[k, 2.0 * k, k, 2.0 * k, k, 2.0 * k] for k in range(20)], dtype=float)
+    with pytest.raises(trn.Error) as err:
+        trn.estimate(line, init="linear")
+    assert err.value.status == 7
