@@ -2,7 +2,10 @@
 #ifndef TRN_VEC_H
 #define TRN_VEC_H
 
+#include "trinocular/common.h"
+
 #include <math.h>
+#include <stddef.h>
 
 static inline int trn_all_finite(const double *v, int n)
 {
@@ -10,6 +13,19 @@ static inline int trn_all_finite(const double *v, int n)
         if (!isfinite(v[i]))
             return 0;
     return 1;
+}
+
+/* The checks every entry point taking n pixel triplets (x1 y1 x2 y2 x3 y3, rows `stride`
+ * doubles apart) makes: TRN_ERR_BAD_STRIDE for stride < 6, TRN_ERR_NONFINITE for a NaN or
+ * Inf in a row, else TRN_OK. */
+static inline trn_status trn_check_triplets(const double *triplets, size_t n, size_t stride)
+{
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    for (size_t k = 0; k < n; ++k)
+        if (!trn_all_finite(triplets + k * stride, 6))
+            return TRN_ERR_NONFINITE;
+    return TRN_OK;
 }
 
 static inline double trn_max_abs(const double *v, int n)

@@ -333,11 +333,9 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     const trn_estimate_options *o = options ? options : &defaults;
     if (!options_ok(o))
         return TRN_ERR_INVALID_ARGUMENT;
-    if (stride < 6)
-        return TRN_ERR_BAD_STRIDE;
-    for (size_t k = 0; k < n; ++k)
-        if (!trn_all_finite(triplets + k * stride, 6))
-            return TRN_ERR_NONFINITE;
+    const trn_status checked = trn_check_triplets(triplets, n, stride);
+    if (checked != TRN_OK)
+        return checked;
     if (o->cameras && !trn_all_finite(o->cameras, 36))
         return TRN_ERR_NONFINITE;
     if (n < (o->init == TRN_INIT_LINEAR ? 7u : 6u))

@@ -42,11 +42,9 @@ trn_status trn_linear_cameras(size_t n, const double *triplets, size_t stride, d
 {
     if (!triplets || !P)
         return TRN_ERR_NULL_POINTER;
-    if (stride < 6)
-        return TRN_ERR_BAD_STRIDE;
-    for (size_t k = 0; k < n; ++k)
-        if (!trn_all_finite(triplets + k * stride, 6))
-            return TRN_ERR_NONFINITE;
+    const trn_status checked = trn_check_triplets(triplets, n, stride);
+    if (checked != TRN_OK)
+        return checked;
     if (n < 7)
         return TRN_ERR_TOO_FEW_POINTS;
     double Tn[3][9];

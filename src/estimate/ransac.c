@@ -58,11 +58,9 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
     if (!(o->threshold > 0.0 && isfinite(o->threshold)) || !(o->confidence > 0.0 && o->confidence < 1.0) ||
         o->max_iterations < 1)
         return TRN_ERR_INVALID_ARGUMENT;
-    if (stride < 6)
-        return TRN_ERR_BAD_STRIDE;
-    for (size_t k = 0; k < n; ++k)
-        if (!trn_all_finite(triplets + k * stride, 6))
-            return TRN_ERR_NONFINITE;
+    const trn_status checked = trn_check_triplets(triplets, n, stride);
+    if (checked != TRN_OK)
+        return checked;
     if (n < 6)
         return TRN_ERR_TOO_FEW_POINTS;
     float *tf = malloc(6 * n * sizeof *tf), *rf = malloc(6 * n * sizeof *rf);

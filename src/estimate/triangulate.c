@@ -77,15 +77,13 @@ trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets
 {
     if (!cameras || !triplets)
         return TRN_ERR_NULL_POINTER;
-    if (stride < 6)
-        return TRN_ERR_BAD_STRIDE;
+    const trn_status checked = trn_check_triplets(triplets, n, stride);
+    if (checked != TRN_OK)
+        return checked;
     if (n == 0)
         return TRN_ERR_TOO_FEW_POINTS;
     if (!trn_all_finite(cameras, 36))
         return TRN_ERR_NONFINITE;
-    for (size_t k = 0; k < n; ++k)
-        if (!trn_all_finite(triplets + k * stride, 6))
-            return TRN_ERR_NONFINITE;
     for (int j = 0; j < 3; ++j) {
         double s[3], vt[16];
         if (trn_la_svd(3, 4, cameras + 12 * j, s, vt) != 0)
