@@ -3,7 +3,6 @@
  * evaluation (from its place at the previous evaluation), reduced normal equations by the
  * Schur complement of the point blocks. */
 #include "trinocular/ba.h"
-#include "trinocular/triangulate.h"
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "triangulate_internal.h"
@@ -131,21 +130,28 @@ trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, const double
     double ws[2 * 36 * 36 + 8 * 36];
     trn_lm_report rep;
     st = trn_lm_solve(&pr, &o, x, ws, sizeof ws / sizeof ws[0], &rep);
+    if (st == TRN_OK && !isfinite(rep.initial_cost))
+        st = TRN_ERR_DEGENERATE;
+    for (int j = 0; j < 3; ++j)
+        trn_la_canonical_sign_unit(x + 12 * j, 12);
+    /* one final triangulation (from the DLT, as trn_triangulate) gives the points and the
+     * geometric error of the adjusted cameras, which must still be of rank 3 */
+    if (st == TRN_OK)
+        st = trn_tri_check(x, n, triplets, stride);
+    double sum = 0.0;
+    for (size_t k = 0; k < n && st == TRN_OK; ++k) {
+        double d;
+        trn_tri_one(x, triplets + k * stride, bp.X + 4 * k, &d);
+        if (!isfinite(d))
+            st = TRN_ERR_DEGENERATE; /* a point at infinity */
+        sum += d;
+    }
+    if (st == TRN_OK && points)
+        memcpy(points, bp.X, 4 * n * sizeof(double));
     free(bp.X);
     if (st != TRN_OK)
         return st;
-    if (!isfinite(rep.initial_cost))
-        return TRN_ERR_DEGENERATE;
-    for (int j = 0; j < 3; ++j)
-        trn_la_canonical_sign_unit(x + 12 * j, 12);
-    double g = 0.0;
-    st = trn_geometric_error(x, n, triplets, stride, &g, NULL);
-    if (st != TRN_OK)
-        return st;
-    if (points)
-        st = trn_triangulate(x, n, triplets, stride, points, NULL);
-    if (st != TRN_OK)
-        return st;
+    const double g = sqrt(sum / (3.0 * (double)n));
     memcpy(cameras_out, x, sizeof x);
     if (rms)
         *rms = g;
