@@ -124,9 +124,8 @@ int main(int argc, char **argv)
             mo.collinear = 0;
             /* x0 as trn_estimate's default (TRN_X0_CENTRE) puts it: the start-cost check
              * below says whether this still matches */
-            const double zero[6] = {0, 0, 0, 0, 0, 0};
             double xc[4];
-            if (trn_triangulate(Pn, 1, zero, 6, xc, NULL) == TRN_OK)
+            if (trn_estimate_centre_x0(Pn, xc) == TRN_OK)
                 mo.x0 = xc;
             if (trn_model_from_cameras(Pn, &mo, &m0) != TRN_OK || trn_model_best_chart(&m0, chart, &q) != TRN_OK ||
                 trn_model_normal_form(&m0, chart, &start) != TRN_OK ||

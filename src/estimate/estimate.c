@@ -400,12 +400,8 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     trn_model_options_init(&mo);
     mo.collinear = o->pinholes;
     double xc[4];
-    if (st == TRN_OK && o->x0 == TRN_X0_CENTRE) {
-        /* the point seen at the centroid of every image (normalised coordinates 0) */
-        const double zero[6] = {0, 0, 0, 0, 0, 0};
-        if (trn_triangulate(Pn, 1, zero, 6, xc, NULL) == TRN_OK)
-            mo.x0 = xc;
-    }
+    if (st == TRN_OK && o->x0 == TRN_X0_CENTRE && trn_estimate_centre_x0(Pn, xc) == TRN_OK)
+        mo.x0 = xc;
     if (st == TRN_OK)
         st = trn_model_from_cameras(Pn, &mo, &m0);
     fit f;
@@ -534,4 +530,10 @@ int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, doub
     }
     *scale = s;
     return 0;
+}
+
+trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4])
+{
+    const double zero[6] = {0, 0, 0, 0, 0, 0};
+    return trn_triangulate(Pn, 1, zero, 6, x0, NULL);
 }

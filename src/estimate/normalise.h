@@ -4,6 +4,8 @@
 #ifndef TRN_ESTIMATE_NORMALISE_H
 #define TRN_ESTIMATE_NORMALISE_H
 
+#include "trinocular/common.h"
+
 #include <stddef.h>
 
 /* t (n x 6, contiguous) = S_j u_j for each image j, where S_j centres image j on the mean
@@ -12,5 +14,9 @@
  * not positive (every point of each image the same). */
 int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, double *t, double S[3][9],
                            double Si[3][9], double *s);
+
+/* TRN_X0_CENTRE's x0 for normalised cameras Pn (36): the point they see at the centroid
+ * of every image (normalised coordinates 0), triangulated. Returns trn_triangulate's status. */
+trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4]);
 
 #endif
