@@ -1,5 +1,6 @@
 /* Status codes, version and build features. */
 #include "trinocular.h"
+#include "test_util.h"
 
 #include <check.h>
 #include <math.h>
@@ -106,9 +107,5 @@ int main(void)
     tcase_add_test(t, test_build_features);
     tcase_add_test(t, test_row_complement);
     suite_add_tcase(s, t);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return tu_run(s);
 }

@@ -744,9 +744,5 @@ static Suite *geometry_suite(void)
 
 int main(void)
 {
-    SRunner *sr = srunner_create(geometry_suite());
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return tu_run(geometry_suite());
 }

@@ -3,6 +3,7 @@
  * plus a rank-deficient problem, a callback abort, NaN from the callback, and the fused
  * path. */
 #include "trinocular.h"
+#include "test_util.h"
 
 #include <check.h>
 #include <math.h>
@@ -332,9 +333,5 @@ Suite *s = suite_create("lm");
     tcase_add_test(t, test_bad_arguments);
     tcase_add_test(t, test_manifold_plus);
     suite_add_tcase(s, t);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return tu_run(s);
 }

@@ -663,9 +663,5 @@ int main(void)
     tcase_add_test(t, test_bad_queries);
     tcase_add_test(t, test_scene_generator);
     suite_add_tcase(s, t);
-    SRunner *sr = srunner_create(s);
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return tu_run(s);
 }
