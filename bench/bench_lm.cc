@@ -41,16 +41,8 @@ int main(int argc, char **argv)
             for (int r = 0; r < reps; ++r) {
                 double x[4];
                 std::memcpy(x, p->x0, sizeof x);
-                ceres::Problem problem;
-                problem.AddResidualBlock(new MghCost(p), nullptr, x);
-                ceres::Solver::Options o;
-                o.linear_solver_type = ceres::DENSE_QR;
-                o.max_num_iterations = 100;
-                o.function_tolerance = 1e-10;
-                o.gradient_tolerance = 1e-12;
-                o.parameter_tolerance = 1e-10;
                 ceres::Solver::Summary s;
-                ceres::Solve(o, &problem, &s);
+                mgh_ceres_solve(p, x, 100, 1e-10, 1e-12, 1e-10, &s);
                 Fc = 2 * s.final_cost;
             }
             best_c = std::min(best_c, (now() - t0) / reps);

@@ -33,4 +33,20 @@ inline trn_status mgh_evaluate(void *user, const double *x, double *r, double *J
     return TRN_OK;
 }
 
+// Solve MGH problem p from x (in: start, out: end) with Ceres' LM (DENSE_QR) and the
+// given tolerances; the summary says how it ended.
+inline void mgh_ceres_solve(const mgh *p, double *x, int max_iterations, double function_tolerance,
+                            double gradient_tolerance, double parameter_tolerance, ceres::Solver::Summary *summary)
+{
+    ceres::Problem problem;
+    problem.AddResidualBlock(new MghCost(p), nullptr, x);
+    ceres::Solver::Options o;
+    o.linear_solver_type = ceres::DENSE_QR;
+    o.max_num_iterations = max_iterations;
+    o.function_tolerance = function_tolerance;
+    o.gradient_tolerance = gradient_tolerance;
+    o.parameter_tolerance = parameter_tolerance;
+    ceres::Solve(o, &problem, summary);
+}
+
 #endif

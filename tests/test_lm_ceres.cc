@@ -15,16 +15,8 @@ int main()
         double xc[4], xt[4], ws[256];
         std::memcpy(xc, p->x0, sizeof xc);
         std::memcpy(xt, p->x0, sizeof xt);
-        ceres::Problem problem;
-        problem.AddResidualBlock(new MghCost(p), nullptr, xc);
-        ceres::Solver::Options o;
-        o.linear_solver_type = ceres::DENSE_QR;
-        o.max_num_iterations = 2000;
-        o.function_tolerance = 1e-15;
-        o.gradient_tolerance = 1e-20;
-        o.parameter_tolerance = 1e-15;
         ceres::Solver::Summary summary;
-        ceres::Solve(o, &problem, &summary);
+        mgh_ceres_solve(p, xc, 2000, 1e-15, 1e-20, 1e-15, &summary);
         trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p), nullptr, 0};
         trn_lm_options lo;
         trn_lm_options_init(&lo);
