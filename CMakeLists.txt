@@ -102,6 +102,8 @@ set(TRN_SOURCES
   src/geometry/lines.c
   src/geometry/minors.c
   src/geometry/configuration.c
+  src/geometry/join_system.c
+  src/geometry/ambiguity.c
   src/model/model.c
   src/model/lines.c
   src/model/params.c

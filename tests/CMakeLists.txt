@@ -13,6 +13,7 @@ endfunction()
 
 trn_check_suite(test_common)
 trn_check_suite(test_geometry)
+trn_check_suite(test_appendix)
 trn_check_suite(test_model)
 trn_check_suite(test_kernels)
 trn_check_suite(test_lm)

@@ -1,7 +1,8 @@
 /**
  * @file trinocular/geometry.h
  * @brief Line geometry of P^3: Plücker vectors, join matrices, the minors T0..T3,
- *        the six configurations of three lines and their convergence (PHT §2).
+ *        the six configurations of three lines and their convergence (PHT §2);
+ *        the join-matrix system, reduced minors and Prop. A/B of Appendices I and II.
  *
  * Coordinates (PHT §2.2.1): points and planes are 4-vectors; the fundamental
  * points are x0 = (0,0,0,1), x1 = (1,0,0,0), x2 = (0,1,0,0), x3 = (0,0,1,0) (x0 is
@@ -231,6 +232,143 @@ TRN_API trn_status trn_lines_converge(const double xi1[6], const double xi2[6], 
  */
 TRN_API trn_status trn_line_config_example(int config, uint64_t seed,
                                            double xi1[6], double xi2[6], double xi3[6]);
+
+/* ------------------------------------------------------------------------------------
+ * Appendix I: the join-matrix system (Eq. 19) and the reduced minors (Eq. 20-21)
+ * ---------------------------------------------------------------------------------- */
+
+/**
+ * @brief Do three lines meet in a point: the 12x4 system of Eq. 19 of PHT (Appendix I).
+ *
+ * Stacks the join matrices of the three lines, each scaled to unit norm, into a
+ * 12x4 matrix M and takes its singular values s1 >= .. >= s4 (LAPACKE). A point x
+ * lies on every line iff M x = 0. Since [xi∨]^T [xi∨] = ‖xi‖² (I - P) with P the
+ * projector on the 2-plane of R^4 spanned by the points of xi, s4² / 3 is the mean
+ * over the three lines of sin² of the angle between the best unit point and that
+ * 2-plane: the normalised residual r = s4 / √3 lies in [0, 1] and reads as a sine,
+ * as in @ref tolerances. The lines meet iff r <= tol. This route needs no
+ * distinctness: two equal lines and a third meeting them converge.
+ * An independent second route to the answer of ::trn_lines_converge (Prop. 2).
+ * @param converge out: 1 or 0.
+ * @param point    out (may be NULL): the unit right singular vector of s4 with its
+ *                 largest-magnitude entry positive, i.e. the common point when the
+ *                 lines converge and the least-squares point otherwise.
+ * @param residual out (may be NULL): r = s4 / √3.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER (xi1, xi2, xi3 or converge);
+ *         ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR; ::TRN_ERR_NOT_A_LINE (Klein test
+ *         at `tol`); ::TRN_ERR_INVALID_ARGUMENT for a bad tol; ::TRN_ERR_DEGENERATE if
+ *         s3 / √3 <= tol as well (the three are the same line: no unique common point);
+ *         ::TRN_ERR_LAPACK. Outputs are untouched on an error.
+ */
+TRN_API trn_status trn_join_system_converges(const double xi1[6], const double xi2[6], const double xi3[6],
+                                             double tol, int *converge, double point[4], double *residual);
+
+/**
+ * @brief The reduced minor A_ijkl of three lines λ = xi1, μ = xi2, ν = xi3 (PHT Eq. 20).
+ *
+ * Row r of a join matrix (r = 0..3) is the plane ξ̄_r = [ξ∨]^T x_r through the line
+ * and the fundamental point x_r: rows 1, 2, 3 are the first three rows of the
+ * matrix and row 0 is the fourth (Appendix I). The reduced minor is
+ *
+ *     A_ijkl = Det[λ̄_i; λ̄_j; μ̄_k; ν̄_l] / (λ | x_i ∨ x_j),
+ *
+ * where the divisor is one Plücker coordinate of λ: (0,1) -> v1, (0,2) -> v2,
+ * (0,3) -> v3, (1,2) -> u3, (1,3) -> -u2, (2,3) -> u1 (x_i ∨ x_j by Eq. 1). For
+ * (i, j) = (1, 2) the divisor is λ3 = u3 and this is Eq. 20 as printed; Eq. 20 keeps
+ * 1/λ3 for every pair, which makes A_ijkl a rational function for the other pairs,
+ * while dividing by the pair's own coordinate keeps it trilinear, as Appendices I and
+ * II use it. Indeed Det[λ̄_i; λ̄_j; p; q] = -(λ | x_i ∨ x_j) λ · (p ∨ q), where p ∨ q
+ * is Eq. 1 applied to the planes p, q (their intersection line in dual coordinates),
+ * so that
+ *
+ *     A_ijkl = -λ · (μ̄_k ∨ ν̄_l),
+ *
+ * the same for every pair i != j, defined (and computed, without a division) even
+ * when λ meets the line x_i x_j. A_ijkl = 0 iff the line μ̄_k ∧ ν̄_l where the two
+ * planes meet is a transversal of the three lines (Fig. 13). With this definition
+ * Eq. 21 holds: A_1211 = -D234, A_1222 = -D315, A_1212 + A_1221 = D134 - D235,
+ * A_1212 - A_1221 = λ3 (μ|ν) - μ3 (ν|λ) - ν3 (λ|μ) (D_abc as in ::trn_line_minors).
+ * |A_ijkl| <= ‖λ‖ ‖μ‖ ‖ν‖.
+ * @param i, j rows of [λ∨], 0..3, i != j;  k row of [μ∨];  l row of [ν∨] (0..3).
+ * @param A    out: the reduced minor.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR;
+ *         ::TRN_ERR_NOT_A_LINE (Klein test at ::trn_default_tolerance());
+ *         ::TRN_ERR_INVALID_ARGUMENT for an index outside 0..3 or i == j;
+ *         ::TRN_ERR_RANGE on overflow.
+ */
+TRN_API trn_status trn_reduced_minor(const double xi1[6], const double xi2[6], const double xi3[6],
+                                     int i, int j, int k, int l, double *A);
+
+/**
+ * @brief Prop. B of PHT (Appendix II): convergence from the four reduced minors of a pair.
+ *
+ * For a pair 0 <= j < k <= 3, three distinct lines λ = xi1, μ = xi2, ν = xi3 such
+ * that the line x_j x_k meets neither μ nor ν converge if A_jkjj = A_jkjk = A_jkkj =
+ * A_jkkk = 0 (::trn_reduced_minor). The converse holds too: when the lines meet in z,
+ * every line μ̄_a ∧ ν̄_b passes through z and meets λ there. So under its hypotheses
+ * the test is exact: converge iff max |A| <= tol ‖λ‖ ‖μ‖ ‖ν‖.
+ * The general-position hypothesis is checked as abs((μ | x_j ∨ x_k)) > tol ‖μ‖ and the
+ * same for ν (x_j ∨ x_k has unit norm). With j = k = -1 the pair is chosen
+ * automatically: the one that maximises min(abs((μ|x_j∨x_k)) / ‖μ‖, abs((ν|x_j∨x_k)) / ‖ν‖),
+ * the best-conditioned choice.
+ * @param j, k  the pair (0 <= j < k <= 3), or both -1.
+ * @param converge out: 1 or 0.
+ * @param pair  out (may be NULL): the pair used, {j, k}.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR;
+ *         ::TRN_ERR_NOT_A_LINE (Klein test at `tol`); ::TRN_ERR_INVALID_ARGUMENT for a
+ *         bad tol or pair; ::TRN_ERR_DEGENERATE if two lines are the same line, or the
+ *         line x_j x_k meets μ or ν (for the automatic choice: for every pair).
+ *         Outputs are untouched on an error.
+ */
+TRN_API trn_status trn_reduced_minors_converge(const double xi1[6], const double xi2[6], const double xi3[6],
+                                               int j, int k, double tol, int *converge, int pair[2]);
+
+/* ------------------------------------------------------------------------------------
+ * Appendix II, Prop. A: triples of rays that satisfy T0..T3 = 0 and do not meet
+ * ---------------------------------------------------------------------------------- */
+
+/**
+ * @brief The quadrics through the four fundamental points and three pinholes (PHT Eq. 23).
+ *
+ * A quadric through x0..x3 is a x1x2 + b x1x3 + c x1x4 + d x2x3 + e x2x4 + f x3x4 = 0
+ * (Eq. 23; symmetric matrix Eq. 24). Passing through c1, c2, c3 is three linear
+ * equations in (a, .., f); their solutions form the 3-dimensional subspace Q of R^6
+ * (a projective plane of quadrics). For the paper's pinholes (1,0,1,1), (0,1,1,1),
+ * (1,1,0,1), Q is the family of Eq. 26: (a, b, c, a+b+2c, -a-c, -b-c).
+ * @param Q out: row-major 3x6, an orthonormal basis of Q (rows (a, b, c, d, e, f)).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR;
+ *         ::TRN_ERR_DEGENERATE if the three equations are dependent (smallest over largest
+ *         singular value <= ::trn_default_tolerance()), e.g. a pinhole at a fundamental
+ *         point or two equal pinholes; ::TRN_ERR_LAPACK.
+ */
+TRN_API trn_status trn_fundamental_quadrics(const double c1[4], const double c2[4], const double c3[4],
+                                            double Q[18]);
+
+/**
+ * @brief Random triples of pairwise skew rays through c1, c2, c3 with T0 = .. = T3 = 0 (PHT Prop. A).
+ *
+ * Each triple is drawn from the two-dimensional family of Prop. A: a random quadric
+ * of ::trn_fundamental_quadrics (standard normal coordinates in its basis) is kept
+ * when it is ruled and well away from degenerate, det A / ‖(a..f)‖⁴ >= 1e-3 (det A is
+ * a0 of Eq. 25: positive with trace 0 forces two positive and two negative
+ * eigenvalues); through each pinhole c_j pass two lines of the quadric (solutions y of
+ * (A c_j)·y = 0, y^T A y = 0: Eq. 27 in homogeneous form); the three rays are taken
+ * in one ruling (a random one for the first pinhole; for the others the line skew to
+ * the first ray). The lines of the other ruling through x0..x3 meet all three rays, so
+ * T0..T3 vanish by Lemma 3, while the rays are pairwise skew. Kept only when the rays
+ * are clearly skew, abs((ξ_a|ξ_b)) >= 1e-3 for unit rays, and max |T_j| <= 1e-10.
+ * The same seed gives the same rays, bit for bit, with the same C math library.
+ * @param n   number of triples (0 is a valid empty request).
+ * @param xi  out: n x 18 doubles, triple t at xi + 18 t as (ray through c1, ray
+ *            through c2, ray through c3), each a unit Plücker vector.
+ * @return ::TRN_OK; the errors of ::trn_fundamental_quadrics; ::TRN_ERR_NULL_POINTER
+ *         (also xi = NULL with n = 0); ::TRN_ERR_RANGE if n * 18 overflows size_t;
+ *         ::TRN_ERR_DEGENERATE if 1000 draws in a row give no acceptable quadric (the
+ *         pinholes are not in the "general configuration" of Prop. A's proof); then xi
+ *         holds zeros.
+ */
+TRN_API trn_status trn_ambiguous_ray_triples(const double c1[4], const double c2[4], const double c3[4],
+                                             size_t n, uint64_t seed, double *xi);
 
 #ifdef __cplusplus
 }

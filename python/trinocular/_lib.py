@@ -116,6 +116,11 @@ _declare("trn_line_minors_batch", _i, _sz, _arr(), _sz, _arr(), _sz, _arr(), _sz
 _declare("trn_classify_lines", _i, _arr(6), _arr(6), _arr(6), _d, _ip)
 _declare("trn_lines_converge", _i, _arr(6), _arr(6), _arr(6), _d, _ip, _arr(4))
 _declare("trn_line_config_example", _i, _i, ctypes.c_uint64, _arr(6), _arr(6), _arr(6))
+_declare("trn_join_system_converges", _i, _arr(6), _arr(6), _arr(6), _d, _ip, _arr(4), _dp)
+_declare("trn_reduced_minor", _i, _arr(6), _arr(6), _arr(6), _i, _i, _i, _i, _dp)
+_declare("trn_reduced_minors_converge", _i, _arr(6), _arr(6), _arr(6), _i, _i, _d, _ip, _ip)
+_declare("trn_fundamental_quadrics", _i, _arr(4), _arr(4), _arr(4), _arr(18))
+_declare("trn_ambiguous_ray_triples", _i, _arr(4), _arr(4), _arr(4), _sz, ctypes.c_uint64, _arr())
 
 
 class Model(ctypes.Structure):

@@ -30,6 +30,11 @@ __all__ = [
     "classify_lines",
     "lines_converge",
     "line_config_example",
+    "join_system_converges",
+    "reduced_minor",
+    "reduced_minors_converge",
+    "fundamental_quadrics",
+    "ambiguous_ray_triples",
     "line_config_string",
     "transversal_family_string",
 ]
@@ -218,3 +223,97 @@ def line_config_string(config: int) -> str:
 def transversal_family_string(config: int) -> str:
     """The family of transversals of a configuration (PHT Lemma 2)."""
     return lib.trn_transversal_family_string(int(config)).decode()
+
+
+def _three_lines(xi1, xi2, xi3):
+    return tuple(_vector(x, 6, n) for x, n in ((xi1, "xi1"), (xi2, "xi2"), (xi3, "xi3")))
+
+
+def _index(value, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise Error(f"{name} must be an integer, got {value!r}")
+    return int(value)
+
+
+def join_system_converges(xi1, xi2, xi3, tol: float = DEFAULT_TOLERANCE):
+    """Do three lines meet in a point, by the 12x4 join-matrix system of PHT Eq. 19?
+
+    The smallest singular value s4 of the stacked join matrices of the unit lines gives
+    the residual s4 / sqrt(3) in [0, 1] (a sine); the lines meet when it is <= tol.
+    Unlike :func:`lines_converge` (Prop. 2) two equal lines are allowed.
+    Returns ``(True, point)`` with the unit common point (4,), or ``(False, None)``.
+    Raises :class:`trinocular.Error` when the three are the same line.
+    """
+    a, b, c = _three_lines(xi1, xi2, xi3)
+    conv = ctypes.c_int()
+    point = np.empty(4)
+    res = ctypes.c_double()
+    check(lib.trn_join_system_converges(a, b, c, _tolerance(tol), ctypes.byref(conv), point,
+                                        ctypes.byref(res)), "join_system_converges")
+    return (True, point) if conv.value else (False, None)
+
+
+def reduced_minor(xi1, xi2, xi3, i: int, j: int, k: int, l: int) -> float:
+    """The reduced minor A_ijkl of PHT Eq. 20 of the lines λ = xi1, μ = xi2, ν = xi3.
+
+    Rows i != j of [λ∨], k of [μ∨], l of [ν∨], each in 0..3 (row r is the plane
+    through the line and the fundamental point x_r; row 0 is the matrix's fourth row).
+    A_ijkl = Det[λ̄_i; λ̄_j; μ̄_k; ν̄_l] / (λ | x_i ∨ x_j), which is Eq. 20 for
+    (i, j) = (1, 2) and the same value for every pair (see ``trn_reduced_minor``).
+    Eq. 21: A_1211 = -D234, A_1222 = -D315, ...
+    """
+    a, b, c = _three_lines(xi1, xi2, xi3)
+    out = ctypes.c_double()
+    idx = [_index(v, n) for v, n in ((i, "i"), (j, "j"), (k, "k"), (l, "l"))]
+    check(lib.trn_reduced_minor(a, b, c, *idx, ctypes.byref(out)), "reduced_minor")
+    return out.value
+
+
+def reduced_minors_converge(xi1, xi2, xi3, pair=None, tol: float = DEFAULT_TOLERANCE):
+    """Do three distinct lines meet, by Prop. B of PHT (Appendix II)?
+
+    Tests A_jkjj = A_jkjk = A_jkkj = A_jkkk = 0 for the pair ``(j, k)``, 0 <= j < k <= 3,
+    or for the best-conditioned pair when ``pair`` is None. Returns ``(converge, (j, k))``.
+    Raises :class:`trinocular.Error` when two lines are the same line or the line x_j x_k
+    meets xi2 or xi3 (the hypothesis of Prop. B).
+    """
+    a, b, c = _three_lines(xi1, xi2, xi3)
+    if pair is None:
+        j, k = -1, -1
+    else:
+        try:
+            j, k = pair
+        except (TypeError, ValueError) as exc:
+            raise Error(f"pair must be two integers (j, k), got {pair!r}") from exc
+        j, k = _index(j, "pair[0]"), _index(k, "pair[1]")
+    conv = ctypes.c_int()
+    used = (ctypes.c_int * 2)()
+    check(lib.trn_reduced_minors_converge(a, b, c, j, k, _tolerance(tol), ctypes.byref(conv), used),
+          "reduced_minors_converge")
+    return bool(conv.value), (used[0], used[1])
+
+
+def fundamental_quadrics(c1, c2, c3) -> np.ndarray:
+    """Orthonormal basis (3, 6) of the quadrics through x0..x3 and the points c1, c2, c3
+    (PHT Eq. 23): rows of coefficients (a, b, c, d, e, f) of
+    a x1x2 + b x1x3 + c x1x4 + d x2x3 + e x2x4 + f x3x4 = 0."""
+    p = [_vector(x, 4, n) for x, n in ((c1, "c1"), (c2, "c2"), (c3, "c3"))]
+    out = np.empty(18)
+    check(lib.trn_fundamental_quadrics(*p, out), "fundamental_quadrics")
+    return out.reshape(3, 6)
+
+
+def ambiguous_ray_triples(c1, c2, c3, n: int, seed: int = 0) -> np.ndarray:
+    """``n`` triples (n, 3, 6) of pairwise skew unit rays through the pinholes c1, c2, c3
+    (4,) that satisfy T0 = T1 = T2 = T3 = 0 (PHT Prop. A): each triple lies in one ruling
+    of a random ruled quadric through the pinholes and the fundamental points."""
+    p = [_vector(x, 4, name) for x, name in ((c1, "c1"), (c2, "c2"), (c3, "c3"))]
+    n = _index(n, "n")
+    if n < 0:
+        raise Error(f"n must be >= 0, got {n}")
+    if not 0 <= seed < 2**64:
+        raise Error(f"seed must be in [0, 2**64), got {seed}")
+    out = np.empty((n, 3, 6))
+    check(lib.trn_ambiguous_ray_triples(*p, n, int(seed), out.reshape(-1) if n else np.empty(1)),
+          "ambiguous_ray_triples")
+    return out

@@ -3,7 +3,6 @@
 #include "common/rng.h"
 #include "common/vec.h"
 
-#include <lapacke.h>
 #include <math.h>
 
 double trn_geometry_sine6(const double l[6], const double m[6])
@@ -51,30 +50,7 @@ const char *trn_transversal_family_string(int config)
     return family_names[config];
 }
 
-/* Three validated unit lines, and whether two of them are the same line. */
-typedef struct unit_triple {
-    double l[3][6];
-    int distinct;
-} unit_triple;
-
-static trn_status unit_triple_make(const double *xi1, const double *xi2, const double *xi3,
-                                   double tol, unit_triple *t)
-{
-    if (!trn_tol_ok(tol))
-        return TRN_ERR_INVALID_ARGUMENT;
-    const double *in[3] = {xi1, xi2, xi3};
-    for (int k = 0; k < 3; ++k) {
-        const trn_status st = trn_geometry_unit_line(in[k], tol, t->l[k]);
-        if (st != TRN_OK)
-            return st;
-    }
-    t->distinct = trn_geometry_sine6(t->l[0], t->l[1]) > tol &&
-                  trn_geometry_sine6(t->l[0], t->l[2]) > tol &&
-                  trn_geometry_sine6(t->l[1], t->l[2]) > tol;
-    return TRN_OK;
-}
-
-static int coplanar_pairs(const unit_triple *t, double tol)
+static int coplanar_pairs(const trn_unit_triple *t, double tol)
 {
     return (fabs(trn_geometry_bilinear(t->l[0], t->l[1])) <= tol) +
            (fabs(trn_geometry_bilinear(t->l[0], t->l[2])) <= tol) +
@@ -102,8 +78,8 @@ trn_status trn_classify_lines(const double xi1[6], const double xi2[6], const do
 {
     if (!xi1 || !xi2 || !xi3 || !config)
         return TRN_ERR_NULL_POINTER;
-    unit_triple t;
-    const trn_status st = unit_triple_make(xi1, xi2, xi3, tol, &t);
+    trn_unit_triple t;
+    const trn_status st = trn_geometry_unit_triple(xi1, xi2, xi3, tol, &t);
     if (st != TRN_OK)
         return st;
     if (!t.distinct) {
@@ -130,43 +106,25 @@ trn_status trn_classify_lines(const double xi1[6], const double xi2[6], const do
     return TRN_OK;
 }
 
-/* The common point of three concurrent unit lines: null vector of the 12x4 stack (Eq. 19). */
-static trn_status common_point(const unit_triple *t, double point[4])
-{
-    double A[48], s[4], vt[16], superb[3];
-    for (int k = 0; k < 3; ++k)
-        trn_geometry_join(t->l[k], A + 16 * k);
-    const lapack_int info =
-        LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', 12, 4, A, 4, s, NULL, 1, vt, 4, superb);
-    if (info != 0)
-        return TRN_ERR_LAPACK;
-    const double *p = vt + 12;
-    int big = 0;
-    for (int i = 1; i < 4; ++i)
-        if (fabs(p[i]) > fabs(p[big]))
-            big = i;
-    const double sign = p[big] < 0.0 ? -1.0 : 1.0;
-    for (int i = 0; i < 4; ++i)
-        point[i] = sign * p[i];
-    return TRN_OK;
-}
-
 trn_status trn_lines_converge(const double xi1[6], const double xi2[6], const double xi3[6],
                               double tol, int *converge, double point[4])
 {
     if (!xi1 || !xi2 || !xi3 || !converge)
         return TRN_ERR_NULL_POINTER;
-    unit_triple t;
-    trn_status st = unit_triple_make(xi1, xi2, xi3, tol, &t);
+    trn_unit_triple t;
+    trn_status st = trn_geometry_unit_triple(xi1, xi2, xi3, tol, &t);
     if (st != TRN_OK)
         return st;
     if (!t.distinct)
         return TRN_ERR_DEGENERATE;
     const int meets = coplanar_pairs(&t, tol) == 3 && minors_residual(t.l[0], t.l[1], t.l[2]) <= tol;
     if (meets && point) {
-        st = common_point(&t, point);
+        double s[4], p[4];
+        st = trn_geometry_join_svd(&t, s, p);
         if (st != TRN_OK)
             return st;
+        for (int i = 0; i < 4; ++i)
+            point[i] = p[i];
     }
     *converge = meets;
     return TRN_OK;

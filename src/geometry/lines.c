@@ -35,8 +35,7 @@ trn_status trn_geometry_unit_line(const double xi[6], double tol, double unit[6]
     return TRN_OK;
 }
 
-/* Line through two unit points, Eq. 1. */
-static void plucker_raw(const double *x, const double *y, double *xi)
+void trn_geometry_join_points(const double x[4], const double y[4], double xi[6])
 {
     for (int i = 0; i < 3; ++i)
         xi[i] = x[3] * y[i] - y[3] * x[i];
@@ -71,7 +70,7 @@ trn_status trn_plucker(const double x[4], const double y[4], double xi[6])
     const double ny = trn_normalize(y, 4, yu);
     if (nx == 0.0 || ny == 0.0)
         return TRN_ERR_ZERO_VECTOR;
-    plucker_raw(xu, yu, l);
+    trn_geometry_join_points(xu, yu, l);
     if (trn_norm(l, 6) <= TRN_DEGENERACY_RTOL)
         return TRN_ERR_DEGENERATE;
     /* nx * ny may overflow while the product with l does not: scale twice. */
