@@ -436,7 +436,7 @@ static void check_ambiguous(const double c[3][4], uint64_t seed, size_t n, int c
 
 START_TEST(test_ambiguous_paper_pinholes)
 {
-    check_ambiguous(paper_c, 7, 2000, 1);
+    check_ambiguous(paper_c, 7, 10000, 1);
 }
 END_TEST
 

@@ -206,6 +206,29 @@ static int demo_model(FILE *out, uint64_t seed, double tol)
     return bad;
 }
 
+/* Appendix II, Prop. A: rays with T0..T3 = 0 that do not meet, judged by three routes. */
+static int demo_ambiguity(FILE *out, uint64_t seed, double tol)
+{
+    static const double c[3][4] = {{1, 0, 1, 1}, {0, 1, 1, 1}, {1, 1, 0, 1}};
+    double xi[18], T[4];
+    fprintf(out, "\n7. Trilinearities alone do not guarantee convergence (PHT Appendix II, Prop. A)\n");
+    if (trn_ambiguous_ray_triples(c[0], c[1], c[2], 1, seed, xi) != TRN_OK ||
+        trn_line_minors(xi, xi + 6, xi + 12, T) != TRN_OK)
+        return check(out, 0, "a ray triple of the Prop. A family");
+    fprintf(out, "  pinholes (1,0,1,1), (0,1,1,1), (1,1,0,1); rays in one ruling of a quadric of Eq. 26\n");
+    fprintf(out, "  max |T_j| = %.1e (unit rays)\n", max_abs_normalised_minor(T, xi, xi + 6, xi + 12));
+    int c2 = 1, c19 = 1, cb = 1, pair[2] = {0, 0};
+    double r = 0.0;
+    const int ok = trn_lines_converge(xi, xi + 6, xi + 12, tol, &c2, NULL) == TRN_OK &&
+                   trn_join_system_converges(xi, xi + 6, xi + 12, tol, &c19, NULL, &r) == TRN_OK &&
+                   trn_reduced_minors_converge(xi, xi + 6, xi + 12, -1, -1, tol, &cb, pair) == TRN_OK;
+    fprintf(out, "  Prop. 2: %s; Eq. 19: %s (s4/sqrt 3 = %.3f); Prop. B with A_%d%d..: %s\n",
+            c2 ? "meet" : "do not meet", c19 ? "meet" : "do not meet", r, pair[0], pair[1],
+            cb ? "meet" : "do not meet");
+    return check(out, ok && !c2 && !c19 && !cb && max_abs_normalised_minor(T, xi, xi + 6, xi + 12) < 1e-10,
+                 "T0..T3 vanish, yet all three tests say the rays do not meet");
+}
+
 int trn_cli_demo(int argc, char **argv, FILE *out)
 {
     uint64_t seed = 2015;
@@ -240,6 +263,7 @@ int trn_cli_demo(int argc, char **argv, FILE *out)
     bad += demo_trifocal_plane(out, &rng, cam, tol);
     bad += demo_configurations(out, seed, tol);
     bad += demo_model(out, seed, tol);
+    bad += demo_ambiguity(out, seed, tol);
     fprintf(out, "\n%s\n", bad ? "demo: some checks did not hold" : "demo: every check held");
     fprintf(out, "\nThe paper's synthetic experiments (trinocular experiment):\n");
     fflush(out);
