@@ -104,6 +104,9 @@ set(TRN_SOURCES
   src/geometry/configuration.c
   src/geometry/join_system.c
   src/geometry/ambiguity.c
+  src/network/two_view.c
+  src/network/triplet.c
+  src/network/loop.c
   src/model/model.c
   src/model/lines.c
   src/model/params.c

@@ -20,5 +20,6 @@
 #include "trinocular/estimate.h"
 #include "trinocular/triangulate.h"
 #include "trinocular/ba.h"
+#include "trinocular/network.h"
 
 #endif

@@ -1,0 +1,237 @@
+/* The 4-vector parameterisation of a triplet (CDKS Prop. 1): cameras (Eq. 3), trifocal
+ * tensor (Eq. 2), the linear system of three-view correspondences (Eq. 9), least-squares
+ * gamma, and the homography between adjacent triplets (Eq. 5, re-derived). */
+#include "network/internal.h"
+#include "common/vec.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* What the cameras of a triplet need from F_ij and F_ik. */
+typedef struct triplet_frame {
+    double e_ij[3], e_ik[3];
+    double Gj[9]; /* [e^{ij}]x F^{ji} */
+    double Gk[9]; /* [e^{ik}]x F^{ki} */
+} triplet_frame;
+
+static trn_status frame_make(const double F_ij[9], const double F_ik[9], triplet_frame *t)
+{
+    double e_ji[3], e_ki[3], S[9], Ft[9];
+    trn_status st = trn_net_epipoles(F_ij, t->e_ij, e_ji);
+    if (st == TRN_OK)
+        st = trn_net_epipoles(F_ik, t->e_ik, e_ki);
+    if (st != TRN_OK)
+        return st;
+    trn_net_skew(t->e_ij, S);
+    trn_net_transpose3(F_ij, Ft);
+    trn_net_mul3(S, Ft, t->Gj);
+    trn_net_skew(t->e_ik, S);
+    trn_net_transpose3(F_ik, Ft);
+    trn_net_mul3(S, Ft, t->Gk);
+    return TRN_OK;
+}
+
+static void frame_cameras(const triplet_frame *t, const double g[4], double P[36])
+{
+    memset(P, 0, 36 * sizeof(double));
+    for (int r = 0; r < 3; ++r) {
+        P[4 * r + r] = 1.0; /* P^i = [I | 0] */
+        for (int c = 0; c < 3; ++c) {
+            P[12 + 4 * r + c] = t->e_ij[r] * g[1 + c] - g[0] * t->Gj[3 * r + c];
+            P[24 + 4 * r + c] = t->Gk[3 * r + c];
+        }
+        P[12 + 4 * r + 3] = t->e_ij[r];
+        P[24 + 4 * r + 3] = t->e_ik[r];
+    }
+}
+
+static trn_status check_two_f(const double *F_ij, const double *F_ik, const double *gamma)
+{
+    if (!F_ij || !F_ik || !gamma)
+        return TRN_ERR_NULL_POINTER;
+    if (!trn_all_finite(F_ij, 9) || !trn_all_finite(F_ik, 9) || !trn_all_finite(gamma, 4))
+        return TRN_ERR_NONFINITE;
+    return TRN_OK;
+}
+
+trn_status trn_triplet_cameras(const double F_ij[9], const double F_ik[9], const double gamma[4], double P[36])
+{
+    trn_status st = check_two_f(F_ij, F_ik, gamma);
+    if (st != TRN_OK)
+        return st;
+    if (!P)
+        return TRN_ERR_NULL_POINTER;
+    triplet_frame t;
+    st = frame_make(F_ij, F_ik, &t);
+    if (st != TRN_OK)
+        return st;
+    frame_cameras(&t, gamma, P);
+    return TRN_OK;
+}
+
+trn_status trn_triplet_trifocal(const double F_ij[9], const double F_ik[9], const double gamma[4], double T[27])
+{
+    double P[36];
+    const trn_status st = T ? trn_triplet_cameras(F_ij, F_ik, gamma, P) : TRN_ERR_NULL_POINTER;
+    if (st != TRN_OK)
+        return st;
+    const double *Pj = P + 12, *Pk = P + 24;
+    for (int t = 0; t < 3; ++t)
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                T[9 * t + 3 * r + c] = Pj[4 * r + t] * Pk[4 * c + 3] - Pj[4 * r + 3] * Pk[4 * c + t];
+    return TRN_OK;
+}
+
+/* The four rows of one correspondence: l_j^T (sum_t x_i[t] T_t) l_k = 0, T_t affine in gamma:
+ * T_t = (e g_t - g0 Gj[:,t]) b4^T - e B[:,t]^T with P^k = [B | b4]. */
+static void correspondence_rows(const triplet_frame *t, const double *x, double M[16], double m[4])
+{
+    const double xi[3] = {x[0], x[1], 1.0};
+    const double lj[2][3] = {{1.0, 0.0, -x[2]}, {0.0, 1.0, -x[3]}};
+    const double lk[2][3] = {{1.0, 0.0, -x[4]}, {0.0, 1.0, -x[5]}};
+    double Gx[3], Bx[3];
+    for (int r = 0; r < 3; ++r) {
+        Gx[r] = t->Gj[3 * r] * xi[0] + t->Gj[3 * r + 1] * xi[1] + t->Gj[3 * r + 2] * xi[2];
+        Bx[r] = t->Gk[3 * r] * xi[0] + t->Gk[3 * r + 1] * xi[1] + t->Gk[3 * r + 2] * xi[2];
+    }
+    int row = 0;
+    for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b, ++row) {
+            const double le = trn_dot3(lj[a], t->e_ij), lb4 = trn_dot3(lk[b], t->e_ik);
+            M[4 * row] = -lb4 * trn_dot3(lj[a], Gx);
+            for (int c = 0; c < 3; ++c)
+                M[4 * row + 1 + c] = le * lb4 * xi[c];
+            m[row] = le * trn_dot3(lk[b], Bx);
+        }
+}
+
+trn_status trn_triplet_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                              size_t stride, double *M, double *m)
+{
+    if (!F_ij || !F_ik || !x || !M || !m)
+        return TRN_ERR_NULL_POINTER;
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    if (!trn_all_finite(F_ij, 9) || !trn_all_finite(F_ik, 9))
+        return TRN_ERR_NONFINITE;
+    for (size_t p = 0; p < n; ++p)
+        if (!trn_all_finite(x + p * stride, 6))
+            return TRN_ERR_NONFINITE;
+    triplet_frame t;
+    const trn_status st = frame_make(F_ij, F_ik, &t);
+    if (st != TRN_OK)
+        return st;
+    for (size_t p = 0; p < n; ++p)
+        correspondence_rows(&t, x + p * stride, M + 16 * p, m + 4 * p);
+    return TRN_OK;
+}
+
+trn_status trn_triplet_gamma(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                             size_t stride, double gamma[4], double *rms)
+{
+    if (!gamma)
+        return TRN_ERR_NULL_POINTER;
+    if (x && stride >= 6 && n < 4)
+        return TRN_ERR_TOO_FEW_POINTS;
+    double *M = malloc((n ? n : 1) * 20 * sizeof(double));
+    if (!M)
+        return TRN_ERR_NO_MEMORY;
+    double *m = M + 16 * n;
+    trn_status st = trn_triplet_system(F_ij, F_ik, n, x, stride, M, m);
+    if (st == TRN_OK && n < 4)
+        st = TRN_ERR_TOO_FEW_POINTS;
+    if (st != TRN_OK) {
+        free(M);
+        return st;
+    }
+    const size_t rows = 4 * n;
+    for (size_t r = 0; r < rows; ++r) {
+        const double s = trn_norm(M + 4 * r, 4);
+        const double inv = s > 0.0 ? 1.0 / s : 0.0;
+        for (int c = 0; c < 4; ++c)
+            M[4 * r + c] *= inv;
+        m[r] *= inv;
+    }
+    double *A = malloc(rows * 5 * sizeof(double));
+    if (!A) {
+        free(M);
+        return TRN_ERR_NO_MEMORY;
+    }
+    double *b = A + 4 * rows;
+    memcpy(A, M, rows * 4 * sizeof(double));
+    memcpy(b, m, rows * sizeof(double));
+    /* QR least squares; the conditioning of R decides degeneracy */
+    lapack_int info = LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', (lapack_int)rows, 4, 1, A, 4, b, 1);
+    if (info != 0) {
+        st = info > 0 ? TRN_ERR_DEGENERATE : TRN_ERR_LAPACK;
+    } else {
+        double rcond = 0.0;
+        info = LAPACKE_dtrcon(LAPACK_ROW_MAJOR, '1', 'U', 'N', 4, A, 4, &rcond);
+        if (info != 0)
+            st = TRN_ERR_LAPACK;
+        else if (!(rcond > 1e-12))
+            st = TRN_ERR_DEGENERATE;
+    }
+    if (st == TRN_OK) {
+        double g[4] = {b[0], b[1], b[2], b[3]};
+        if (!trn_all_finite(g, 4)) {
+            st = TRN_ERR_DEGENERATE;
+        } else {
+            if (rms) {
+                double ss = 0.0;
+                for (size_t r = 0; r < rows; ++r) {
+                    const double e = trn_dot4(M + 4 * r, g) - m[r];
+                    ss += e * e;
+                }
+                *rms = sqrt(ss / (double)rows);
+            }
+            memcpy(gamma, g, sizeof g);
+        }
+    }
+    free(A);
+    free(M);
+    return st;
+}
+
+trn_status trn_triplet_homography(const double F_ik[9], const double gamma_B[4], double H[16], double dH[64])
+{
+    if (!F_ik || !gamma_B || !H)
+        return TRN_ERR_NULL_POINTER;
+    if (!trn_all_finite(F_ik, 9) || !trn_all_finite(gamma_B, 4))
+        return TRN_ERR_NONFINITE;
+    double e_ik[3], e_ki[3];
+    const trn_status st = trn_net_epipoles(F_ik, e_ik, e_ki);
+    if (st != TRN_OK)
+        return st;
+    double S_ik[9], S_ki[9], F_ki[9], G[9], K[9], GK[9];
+    trn_net_skew(e_ik, S_ik);
+    trn_net_skew(e_ki, S_ki);
+    trn_net_transpose3(F_ik, F_ki);
+    trn_net_mul3(S_ik, F_ki, G); /* [e^{ik}]x F^{ki} */
+    trn_net_mul3(S_ki, F_ik, K); /* [e^{ki}]x F^{ik} */
+    trn_net_mul3(G, K, GK);
+    const double lambda = -0.5 * (GK[0] + GK[4] + GK[8]);
+    /* basis matrices: H = D0 + sum_a gamma_a D_a */
+    double D[5][16];
+    memset(D, 0, sizeof D);
+    for (int r = 0; r < 3; ++r) {
+        D[4][4 * r + 3] = e_ki[r]; /* constant part (index 4 here) */
+        for (int c = 0; c < 3; ++c) {
+            D[0][4 * r + c] = -K[3 * r + c];
+            D[1 + c][4 * r + c] = e_ki[r];
+        }
+        D[0][12 + r] = lambda * e_ik[r];
+    }
+    for (int i = 0; i < 16; ++i) {
+        H[i] = D[4][i];
+        for (int a = 0; a < 4; ++a)
+            H[i] += gamma_B[a] * D[a][i];
+    }
+    if (dH)
+        for (int a = 0; a < 4; ++a)
+            memcpy(dH + 16 * a, D[a], 16 * sizeof(double));
+    return TRN_OK;
+}

@@ -1,0 +1,478 @@
+/* Network calibration (CDKS): two-view geometry, the 4-vector parameterisation of a
+ * triplet (Eq. 2, 3, 9), the homography between triplets (Eq. 5) and the loop
+ * constraints (Eq. 7-8). Oracles: the bilinear-determinant formula of F (independent of
+ * the eight-point algorithm), projections of known 3D points, finite differences. */
+#include "test_util.h"
+#include "trinocular.h"
+
+#include <check.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* A ring of m cameras around the origin looking at it, f = 800 px, 720 x 576, placed in
+ * a random projective frame (so that nothing depends on a Euclidean one). */
+static void ring_cameras(trn_rng *rng, int m, double *P)
+{
+    double G[16];
+    tu_random_homography(rng, G);
+    for (int v = 0; v < m; ++v) {
+        const double a = 6.283185307179586 * v / m;
+        const double C[3] = {4.0 * cos(a), 4.0 * sin(a), 0.3 * sin(3.0 * a)};
+        double z[3] = {-C[0], -C[1], -C[2]}, x[3], y[3];
+        const double nz = tu_norm(z, 3);
+        for (int i = 0; i < 3; ++i)
+            z[i] /= nz;
+        x[0] = z[1], x[1] = -z[0], x[2] = 0.0; /* up x z with up = (0, 0, 1) */
+        const double nx = tu_norm(x, 3);
+        for (int i = 0; i < 3; ++i)
+            x[i] /= nx;
+        y[0] = z[1] * x[2] - z[2] * x[1];
+        y[1] = z[2] * x[0] - z[0] * x[2];
+        y[2] = z[0] * x[1] - z[1] * x[0];
+        const double *R[3] = {x, y, z};
+        const double K[9] = {800, 0, 360, 0, 800, 288, 0, 0, 1};
+        double Rt[12];
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c)
+                Rt[4 * r + c] = R[r][c];
+            Rt[4 * r + 3] = -tu_dot(R[r], C, 3);
+        }
+        double KRt[12] = {0}, out[12] = {0};
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c)
+                for (int k = 0; k < 3; ++k)
+                    KRt[4 * r + c] += K[3 * r + k] * Rt[4 * k + c];
+        /* P G^{-1} in the new frame: points X' = G X; use P' = P G^{-1}. Simpler: points are
+         * drawn in the Euclidean frame and mapped, cameras multiplied by the inverse. */
+        double Gi[16];
+        /* invert G by Gauss-Jordan (4x4) */
+        double A[32];
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 8; ++c)
+                A[8 * r + c] = c < 4 ? G[4 * r + c] : (c - 4 == r);
+        for (int c = 0; c < 4; ++c) {
+            int piv = c;
+            for (int r = c + 1; r < 4; ++r)
+                if (fabs(A[8 * r + c]) > fabs(A[8 * piv + c]))
+                    piv = r;
+            for (int k = 0; k < 8; ++k) {
+                const double t = A[8 * c + k];
+                A[8 * c + k] = A[8 * piv + k];
+                A[8 * piv + k] = t;
+            }
+            const double d = A[8 * c + c];
+            for (int k = 0; k < 8; ++k)
+                A[8 * c + k] /= d;
+            for (int r = 0; r < 4; ++r)
+                if (r != c) {
+                    const double f = A[8 * r + c];
+                    for (int k = 0; k < 8; ++k)
+                        A[8 * r + k] -= f * A[8 * c + k];
+                }
+        }
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                Gi[4 * r + c] = A[8 * r + 4 + c];
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c)
+                for (int k = 0; k < 4; ++k)
+                    out[4 * r + c] += KRt[4 * r + k] * Gi[4 * k + c];
+        memcpy(P + 12 * v, out, sizeof out);
+        (void)G;
+    }
+    /* remember G for the points: store it after the cameras */
+    memcpy(P + 12 * m, G, sizeof G);
+}
+
+/* n random points in the unit ball, mapped into the cameras' frame by G. */
+static void ring_points(trn_rng *rng, const double G[16], int n, double *X)
+{
+    for (int p = 0; p < n; ++p) {
+        double e[4];
+        do
+            tu_random(rng, e, 3);
+        while (tu_norm(e, 3) > 1.5);
+        e[3] = 1.0;
+        tu_apply4(G, e, X + 4 * p);
+    }
+}
+
+static void project(const double *P, const double *X, double *x)
+{
+    double y[3];
+    for (int r = 0; r < 3; ++r)
+        y[r] = tu_dot(P + 4 * r, X, 4);
+    x[0] = y[0] / y[2];
+    x[1] = y[1] / y[2];
+}
+
+/* F^{ab} from the cameras by the bilinear-determinant formula: F[r][c] = (-1)^(r+c)
+ * det[P_a without row r; P_b without row c] (up to sign, fixed below by the test). */
+static void f_from_cameras(const double *Pa, const double *Pb, double F[9])
+{
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            double M[16];
+            int k = 0;
+            for (int i = 0; i < 3; ++i)
+                if (i != r)
+                    memcpy(M + 4 * k++, Pa + 4 * i, 4 * sizeof(double));
+            for (int i = 0; i < 3; ++i)
+                if (i != c)
+                    memcpy(M + 4 * k++, Pb + 4 * i, 4 * sizeof(double));
+            F[3 * r + c] = (((r + c) % 2) ? -1.0 : 1.0) * tu_det4(M);
+        }
+}
+
+static double sine_between(const double *a, const double *b, int n)
+{
+    const double c = tu_abs_cos(a, b, n);
+    return sqrt(fmax(0.0, 1.0 - c * c));
+}
+
+static double epipolar(const double F[9], const double *xa, const double *xb)
+{
+    const double a[3] = {xa[0], xa[1], 1}, b[3] = {xb[0], xb[1], 1};
+    double Fb[3];
+    for (int r = 0; r < 3; ++r)
+        Fb[r] = tu_dot(F + 3 * r, b, 3);
+    return tu_dot(a, Fb, 3);
+}
+
+/* ---------------------------------------------------------------- two views */
+
+START_TEST(test_eight_point_noiseless)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, 201);
+    enum { M = 6, N = 40 };
+    double P[12 * M + 16], X[4 * N], xa[2 * N], xb[2 * N];
+    ring_cameras(&rng, M, P);
+    ring_points(&rng, P + 12 * M, N, X);
+    for (int p = 0; p < N; ++p) {
+        project(P, X + 4 * p, xa + 2 * p);
+        project(P + 12, X + 4 * p, xb + 2 * p);
+    }
+    double F[9], Fref[9], d[N];
+    ck_assert_int_eq(trn_fundamental_8point(N, xa, 2, xb, 2, F), TRN_OK);
+    f_from_cameras(P, P + 12, Fref);
+    for (int p = 0; p < N; ++p)
+        ck_assert_double_le(fabs(epipolar(Fref, xa + 2 * p, xb + 2 * p)), 1e-9 * tu_norm(Fref, 9) * 1e6);
+    ck_assert_double_le(sine_between(F, Fref, 9), 1e-9);
+    ck_assert_double_eq_tol(tu_norm(F, 9), 1.0, 1e-14);
+    ck_assert_int_eq(trn_sampson_distances(F, N, xa, 2, xb, 2, d), TRN_OK);
+    for (int p = 0; p < N; ++p)
+        ck_assert_double_le(fabs(d[p]), 1e-7);
+    double eab[3], eba[3];
+    ck_assert_int_eq(trn_fundamental_epipoles(F, eab, eba), TRN_OK);
+    double Fe[3], eF[3];
+    for (int r = 0; r < 3; ++r) {
+        Fe[r] = tu_dot(F + 3 * r, eab, 3);
+        eF[r] = F[r] * eba[0] + F[3 + r] * eba[1] + F[6 + r] * eba[2];
+    }
+    ck_assert_double_le(tu_norm(Fe, 3), 1e-12);
+    ck_assert_double_le(tu_norm(eF, 3), 1e-12);
+    /* e^{a,b} is the image in view b of the centre of camera a */
+    double s[3], vt[16];
+    (void)s;
+    (void)vt;
+    double Ca[4];
+    { /* centre of P_a: the 4 signed 3x3 minors */
+        for (int c = 0; c < 4; ++c) {
+            double m3[9];
+            int k = 0;
+            for (int r = 0; r < 3; ++r)
+                for (int cc = 0; cc < 4; ++cc)
+                    if (cc != c)
+                        m3[k++] = P[4 * r + cc];
+            Ca[c] = ((c % 2) ? -1.0 : 1.0) * tu_det3(m3);
+        }
+    }
+    double img[3];
+    for (int r = 0; r < 3; ++r)
+        img[r] = tu_dot(P + 12 + 4 * r, Ca, 4);
+    ck_assert_double_le(sine_between(img, eab, 3), 1e-9);
+}
+END_TEST
+
+START_TEST(test_two_view_bad_input)
+{
+    double x[16] = {0}, F[9], d[8];
+    ck_assert_int_eq(trn_fundamental_8point(8, NULL, 2, x, 2, F), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_fundamental_8point(8, x, 1, x, 2, F), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(trn_fundamental_8point(7, x, 2, x, 2, F), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_fundamental_8point(8, x, 2, x, 2, F), TRN_ERR_DEGENERATE); /* all equal */
+    x[3] = NAN;
+    ck_assert_int_eq(trn_fundamental_8point(8, x, 2, x, 2, F), TRN_ERR_NONFINITE);
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    double e1[3], e2[3];
+    ck_assert_int_eq(trn_fundamental_epipoles(I, e1, e2), TRN_ERR_DEGENERATE);
+    const double Z[9] = {0};
+    ck_assert_int_eq(trn_fundamental_epipoles(Z, e1, e2), TRN_ERR_ZERO_VECTOR);
+    ck_assert_int_eq(trn_fundamental_epipoles(NULL, e1, e2), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_sampson_distances(I, 8, x, 2, x, 2, d), TRN_ERR_NONFINITE);
+}
+END_TEST
+
+/* ---------------------------------------------------------------- triplets */
+
+typedef struct ring {
+    int m, n;
+    double *P, *X, *x; /* cameras m x 12 (+ G), points n x 4, images n x m x 2 */
+} ring;
+
+static ring ring_make(uint64_t seed, int m, int n)
+{
+    ring r = {m, n, malloc((12 * (size_t)m + 16) * sizeof(double)), malloc(4 * (size_t)n * sizeof(double)),
+              malloc(2 * (size_t)n * (size_t)m * sizeof(double))};
+    trn_rng rng;
+    trn_rng_seed(&rng, seed);
+    ring_cameras(&rng, m, r.P);
+    ring_points(&rng, r.P + 12 * m, n, r.X);
+    for (int p = 0; p < n; ++p)
+        for (int v = 0; v < m; ++v)
+            project(r.P + 12 * v, r.X + 4 * p, r.x + 2 * ((size_t)p * m + v));
+    return r;
+}
+
+static void ring_free(ring *r)
+{
+    free(r->P);
+    free(r->X);
+    free(r->x);
+}
+
+/* F^{ab} of the ring by the eight-point algorithm on all points. */
+static void ring_f(const ring *r, int a, int b, double F[9])
+{
+    ck_assert_int_eq(trn_fundamental_8point((size_t)r->n, r->x + 2 * a, 2 * (size_t)r->m, r->x + 2 * b,
+                                            2 * (size_t)r->m, F), TRN_OK);
+}
+
+/* Correspondences (x_i, x_j, x_k) of views i, j, k. */
+static double *ring_corr(const ring *r, int i, int j, int k)
+{
+    double *c = malloc(6 * (size_t)r->n * sizeof(double));
+    for (int p = 0; p < r->n; ++p) {
+        const double *row = r->x + 2 * (size_t)p * r->m;
+        c[6 * p] = row[2 * i], c[6 * p + 1] = row[2 * i + 1];
+        c[6 * p + 2] = row[2 * j], c[6 * p + 3] = row[2 * j + 1];
+        c[6 * p + 4] = row[2 * k], c[6 * p + 5] = row[2 * k + 1];
+    }
+    return c;
+}
+
+START_TEST(test_triplet_cameras_keep_fundamentals)
+{
+    ring r = ring_make(202, 6, 30);
+    double Fij[9], Fik[9];
+    ring_f(&r, 1, 0, Fij);
+    ring_f(&r, 1, 2, Fik);
+    trn_rng rng;
+    trn_rng_seed(&rng, 203);
+    for (int trial = 0; trial < 20; ++trial) {
+        double g[4], P[36], F1[9], F2[9];
+        tu_random(&rng, g, 4);
+        ck_assert_int_eq(trn_triplet_cameras(Fij, Fik, g, P), TRN_OK);
+        f_from_cameras(P, P + 12, F1);
+        f_from_cameras(P, P + 24, F2);
+        ck_assert_double_le(sine_between(F1, Fij, 9), 1e-10);
+        ck_assert_double_le(sine_between(F2, Fik, 9), 1e-10);
+    }
+    ring_free(&r);
+}
+END_TEST
+
+/* Noiseless correspondences of the true ring give one gamma that reproduces every
+ * correspondence: the cameras of Eq. 3 are the true ones up to a homography. */
+START_TEST(test_triplet_gamma_noiseless)
+{
+    ring r = ring_make(204, 6, 30);
+    double Fij[9], Fik[9], g[4], rms = -1.0, P[36], T[27];
+    ring_f(&r, 1, 0, Fij);
+    ring_f(&r, 1, 2, Fik);
+    double *c = ring_corr(&r, 1, 0, 2);
+    ck_assert_int_eq(trn_triplet_gamma(Fij, Fik, (size_t)r.n, c, 6, g, &rms), TRN_OK);
+    ck_assert_double_le(rms, 1e-10);
+    ck_assert_int_eq(trn_triplet_cameras(Fij, Fik, g, P), TRN_OK);
+    ck_assert_int_eq(trn_triplet_trifocal(Fij, Fik, g, T), TRN_OK);
+    /* Triangulate each point from views i and k of the triplet (linear, 4x4 null vector by
+     * cofactors of 3 of the 4 rows) and reproject into view j. */
+    double worst = 0.0;
+    for (int p = 0; p < r.n; ++p) {
+        const double *q = c + 6 * p;
+        double A[16];
+        for (int k = 0; k < 4; ++k) {
+            A[k] = q[0] * P[8 + k] - P[k];
+            A[4 + k] = q[1] * P[8 + k] - P[4 + k];
+            A[8 + k] = q[4] * P[24 + 8 + k] - P[24 + k];
+            A[12 + k] = q[5] * P[24 + 8 + k] - P[24 + 4 + k];
+        }
+        double Xh[4];
+        tu_plane3(A, A + 4, A + 8, Xh); /* the point on three of the planes */
+        double xj[2];
+        project(P + 12, Xh, xj);
+        worst = fmax(worst, hypot(xj[0] - q[2], xj[1] - q[3]));
+        /* Eq. 1 with the vertical lines through x_j and x_k */
+        const double xi[3] = {q[0], q[1], 1}, lj[3] = {1, 0, -q[2]}, lk[3] = {0, 1, -q[5]};
+        double s = 0.0;
+        for (int t = 0; t < 3; ++t)
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    s += xi[t] * lj[a] * T[9 * t + 3 * a + b] * lk[b];
+        ck_assert_double_le(fabs(s), 1e-9 * tu_norm(T, 27) * 400 * 400 * 400);
+    }
+    ck_assert_double_le(worst, 1e-6);
+    free(c);
+    ring_free(&r);
+}
+END_TEST
+
+/* Eq. 5 re-derived: P_A^i H = P_B^{i} (B's j-role) and P_A^k H ≅ [I|0] = P_B^k. */
+START_TEST(test_triplet_homography)
+{
+    ring r = ring_make(205, 6, 30);
+    /* A = (1, 0, 2), B = (2, 1, 3) share F^{12} */
+    double F10[9], F12[9], F21[9], F23[9], gA[4], gB[4];
+    ring_f(&r, 1, 0, F10);
+    ring_f(&r, 1, 2, F12);
+    ring_f(&r, 2, 1, F21);
+    ring_f(&r, 2, 3, F23);
+    /* the library's F^{21} must be the transpose of F^{12} up to scale */
+    double t[9];
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+            t[3 * a + b] = F12[3 * b + a];
+    ck_assert_double_le(sine_between(t, F21, 9), 1e-9);
+    double *cA = ring_corr(&r, 1, 0, 2), *cB = ring_corr(&r, 2, 1, 3);
+    /* use F^{21} = (F^{12})^T exactly so that the epipoles are shared bit for bit */
+    ck_assert_int_eq(trn_triplet_gamma(F10, F12, (size_t)r.n, cA, 6, gA, NULL), TRN_OK);
+    ck_assert_int_eq(trn_triplet_gamma(t, F23, (size_t)r.n, cB, 6, gB, NULL), TRN_OK);
+    double PA[36], PB[36], H[16], dH[64];
+    ck_assert_int_eq(trn_triplet_cameras(F10, F12, gA, PA), TRN_OK);
+    ck_assert_int_eq(trn_triplet_cameras(t, F23, gB, PB), TRN_OK);
+    ck_assert_int_eq(trn_triplet_homography(F12, gB, H, dH), TRN_OK);
+    double Q1[12] = {0}, Q2[12] = {0};
+    for (int rr = 0; rr < 3; ++rr)
+        for (int cc = 0; cc < 4; ++cc)
+            for (int k = 0; k < 4; ++k) {
+                Q1[4 * rr + cc] += PA[4 * rr + k] * H[4 * k + cc];      /* view 1 */
+                Q2[4 * rr + cc] += PA[24 + 4 * rr + k] * H[4 * k + cc]; /* view 2 */
+            }
+    ck_assert_double_le(sine_between(Q1, PB + 12, 12), 1e-9);
+    ck_assert_double_le(sine_between(Q2, PB, 12), 1e-9);
+    /* affine in gamma_B: H(g) = H(0) + sum g_a dH_a */
+    const double zero[4] = {0};
+    double H0[16];
+    ck_assert_int_eq(trn_triplet_homography(F12, zero, H0, NULL), TRN_OK);
+    for (int i = 0; i < 16; ++i) {
+        double h = H0[i];
+        for (int a = 0; a < 4; ++a)
+            h += gB[a] * dH[16 * a + i];
+        ck_assert_double_eq_tol(h, H[i], 1e-13 * tu_norm(H, 16));
+    }
+    /* Eq. 5 as printed (last row lambda e^T, without g0) fails unless g0 = 1 */
+    double Hp[16];
+    memcpy(Hp, H, sizeof Hp);
+    for (int c = 0; c < 3; ++c)
+        Hp[12 + c] = H[12 + c] / gB[0];
+    for (int i = 0; i < 12; ++i)
+        Q2[i] = 0.0;
+    for (int rr = 0; rr < 3; ++rr)
+        for (int cc = 0; cc < 4; ++cc)
+            for (int k = 0; k < 4; ++k)
+                Q2[4 * rr + cc] += PA[24 + 4 * rr + k] * Hp[4 * k + cc];
+    ck_assert_double_gt(sine_between(Q2, PB, 12), 1e-3 * fabs(1.0 - gB[0]));
+    free(cA);
+    free(cB);
+    ring_free(&r);
+}
+END_TEST
+
+/* The noiseless ring of m triplets (v, v+1, v+2), base v+1: Eq. 7 holds, and the
+ * gradient matches central differences. */
+static void ring_loop(const ring *r, double *F, double *gamma)
+{
+    const int m = r->m;
+    for (int v = 0; v < m; ++v) {
+        const int i = (v + 1) % m, j = v, k = (v + 2) % m;
+        double Fij[9], Fik[9], Fki[9];
+        /* one F per unordered pair: F^{ab} for a < b, transposed otherwise */
+        const int a1 = i < j ? i : j, b1 = i < j ? j : i, a2 = i < k ? i : k, b2 = i < k ? k : i;
+        double T1[9], T2[9];
+        ring_f(r, a1, b1, T1);
+        ring_f(r, a2, b2, T2);
+        for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y) {
+                Fij[3 * x + y] = i < j ? T1[3 * x + y] : T1[3 * y + x];
+                Fik[3 * x + y] = i < k ? T2[3 * x + y] : T2[3 * y + x];
+            }
+        (void)Fki;
+        double *c = ring_corr(r, i, j, k);
+        ck_assert_int_eq(trn_triplet_gamma(Fij, Fik, (size_t)r->n, c, 6, gamma + 4 * v, NULL), TRN_OK);
+        free(c);
+        memcpy(F + 9 * v, Fik, sizeof Fik);
+    }
+}
+
+START_TEST(test_loop_constraints_noiseless_and_gradient)
+{
+    ring r = ring_make(206, 8, 30);
+    const int m = r.m;
+    double F[9 * 8], gamma[4 * 8], f[15], grad[15 * 32], closure = -1.0;
+    ring_loop(&r, F, gamma);
+    ck_assert_int_eq(trn_loop_constraints((size_t)m, F, gamma, f, grad), TRN_OK);
+    for (int k = 0; k < 15; ++k)
+        ck_assert_double_le(fabs(f[k]), 1e-9);
+    ck_assert_int_eq(trn_loop_closure_error((size_t)m, F, gamma, &closure), TRN_OK);
+    ck_assert_double_le(closure, 1e-9);
+    /* perturbed gamma: the loop opens, and the analytic gradient matches central differences */
+    trn_rng rng;
+    trn_rng_seed(&rng, 207);
+    for (int i = 0; i < 4 * m; ++i)
+        gamma[i] += 0.05 * trn_rng_normal(&rng);
+    ck_assert_int_eq(trn_loop_constraints((size_t)m, F, gamma, f, grad), TRN_OK);
+    ck_assert_double_gt(tu_norm(f, 15), 1e-3);
+    for (int c = 0; c < 4 * m; ++c) {
+        double gp[32], gm[32], fp[15], fm[15];
+        memcpy(gp, gamma, sizeof gp);
+        memcpy(gm, gamma, sizeof gm);
+        const double h = 1e-6 * (1.0 + fabs(gamma[c]));
+        gp[c] += h;
+        gm[c] -= h;
+        ck_assert_int_eq(trn_loop_constraints((size_t)m, F, gp, fp, NULL), TRN_OK);
+        ck_assert_int_eq(trn_loop_constraints((size_t)m, F, gm, fm, NULL), TRN_OK);
+        for (int k = 0; k < 15; ++k) {
+            const double fd = (fp[k] - fm[k]) / (2 * h);
+            ck_assert_double_eq_tol(grad[k * 4 * m + c], fd, 1e-6 * (1.0 + fabs(fd)));
+        }
+    }
+    ck_assert_int_eq(trn_loop_constraints(1, F, gamma, f, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_constraints((size_t)m, NULL, gamma, f, NULL), TRN_ERR_NULL_POINTER);
+    gamma[3] = NAN;
+    ck_assert_int_eq(trn_loop_constraints((size_t)m, F, gamma, f, NULL), TRN_ERR_NONFINITE);
+    ring_free(&r);
+}
+END_TEST
+
+static Suite *network_suite(void)
+{
+    Suite *s = suite_create("network");
+    TCase *t = tcase_create("two_view");
+    tcase_add_test(t, test_eight_point_noiseless);
+    tcase_add_test(t, test_two_view_bad_input);
+    suite_add_tcase(s, t);
+    t = tcase_create("triplet");
+    tcase_add_test(t, test_triplet_cameras_keep_fundamentals);
+    tcase_add_test(t, test_triplet_gamma_noiseless);
+    tcase_add_test(t, test_triplet_homography);
+    tcase_add_test(t, test_loop_constraints_noiseless_and_gradient);
+    suite_add_tcase(s, t);
+    return s;
+}
+
+int main(void)
+{
+    return tu_run(network_suite());
+}
