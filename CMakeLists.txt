@@ -107,6 +107,10 @@ set(TRN_SOURCES
   src/network/two_view.c
   src/network/triplet.c
   src/network/loop.c
+  src/network/lp_glpk.c
+  src/network/calibrate.c
+  src/network/dproj.c
+  src/network/scene.c
   src/model/model.c
   src/model/lines.c
   src/model/params.c
@@ -165,6 +169,12 @@ target_include_directories(trinocular_objects
 target_compile_definitions(trinocular_objects PRIVATE TRN_BUILDING_LIBRARY ${TRN_KERNEL_DEFINES})
 
 set(TRN_PRIVATE_LIBS ${TRN_LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} Threads::Threads)
+set(TRN_PC_GLPK "")
+if(TRN_HAVE_GLPK)
+  list(APPEND TRN_PRIVATE_LIBS ${TRN_GLPK_LIBRARY})
+  target_include_directories(trinocular_objects PRIVATE ${TRN_GLPK_INCLUDE_DIR})
+  set(TRN_PC_GLPK " -lglpk")
+endif()
 if(TRN_MATH_LIBRARY)
   list(APPEND TRN_PRIVATE_LIBS ${TRN_MATH_LIBRARY})
 endif()

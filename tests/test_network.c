@@ -4,6 +4,7 @@
  * the eight-point algorithm), projections of known 3D points, finite differences. */
 #include "test_util.h"
 #include "trinocular.h"
+#include "trn_config.h"
 
 #include <check.h>
 #include <math.h>
@@ -456,6 +457,182 @@ START_TEST(test_loop_constraints_noiseless_and_gradient)
 }
 END_TEST
 
+/* ---------------------------------------------------------------- the pipeline */
+
+typedef struct scene {
+    size_t m, n;
+    double *P, *X, *t, *Pe;
+} scene;
+
+static scene scene_make(uint64_t seed, size_t m, size_t n, double noise, int closed)
+{
+    scene s = {m, n, malloc(12 * m * sizeof(double)), malloc(4 * n * sizeof(double)),
+               malloc(2 * n * m * sizeof(double)), malloc(12 * m * sizeof(double))};
+    trn_ring_scene_options o;
+    trn_ring_scene_options_init(&o);
+    o.noise = noise;
+    o.closed = closed;
+    ck_assert_int_eq(trn_network_ring_scene(&o, seed, m, n, s.P, s.X, s.t), TRN_OK);
+    return s;
+}
+
+static void scene_free(scene *s)
+{
+    free(s->P), free(s->X), free(s->t), free(s->Pe);
+}
+
+START_TEST(test_transfer_gamma_noiseless)
+{
+    ring r = ring_make(208, 6, 30);
+    double Fij[9], Fik[9], g1[4], g2[4], rms = -1.0;
+    ring_f(&r, 1, 0, Fij);
+    ring_f(&r, 1, 2, Fik);
+    double *c = ring_corr(&r, 1, 0, 2);
+    ck_assert_int_eq(trn_triplet_gamma(Fij, Fik, (size_t)r.n, c, 6, g1, NULL), TRN_OK);
+    ck_assert_int_eq(trn_triplet_gamma_transfer(Fij, Fik, (size_t)r.n, c, 6, g2, &rms), TRN_OK);
+    ck_assert_double_le(rms, 1e-9);
+    for (int a = 0; a < 4; ++a)
+        ck_assert_double_eq_tol(g1[a], g2[a], 1e-8 * (1 + fabs(g1[a])));
+    double M[4 * 30], m[30];
+    ck_assert_int_eq(trn_triplet_transfer_system(Fij, Fik, 3, c, 5, NULL, M, m), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(trn_triplet_gamma_transfer(Fij, Fik, 3, c, 6, g2, NULL), TRN_ERR_TOO_FEW_POINTS);
+    free(c);
+    ring_free(&r);
+}
+END_TEST
+
+START_TEST(test_dproj_invariance)
+{
+    scene s = scene_make(209, 12, 10, 0.0, 1);
+    trn_rng rng;
+    trn_rng_seed(&rng, 210);
+    double H[16];
+    tu_random_homography(&rng, H);
+    for (size_t v = 0; v < s.m; ++v) {
+        const double a = tu_random_scale(&rng);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) {
+                double q = 0.0;
+                for (int k = 0; k < 4; ++k)
+                    q += s.P[12 * v + 4 * r + k] * H[4 * k + c];
+                s.Pe[12 * v + 4 * r + c] = a * q;
+            }
+    }
+    double d = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_double_le(d, 1e-20);
+    s.Pe[5] *= 1.01;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_double_gt(d, 1e-8);
+    ck_assert_int_eq(trn_network_dproj(1, s.Pe, s.P, &d), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_dproj(s.m, NULL, s.P, &d), TRN_ERR_NULL_POINTER);
+    memset(s.Pe, 0, 12 * sizeof(double));
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_ERR_ZERO_VECTOR);
+    s.Pe[0] = NAN;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_ERR_NONFINITE);
+    scene_free(&s);
+}
+END_TEST
+
+/* Noiseless ring and chain: the cameras are recovered exactly up to a homography. */
+START_TEST(test_calibrate_noiseless)
+{
+    for (int closed = 0; closed <= 1; ++closed)
+        for (int approach = 0; approach <= (closed && TRN_HAVE_GLPK ? 1 : 0); ++approach) {
+            scene s = scene_make(211, 36, 2000, 0.0, closed);
+            trn_network_options o;
+            trn_network_options_init(&o);
+            o.closed = closed;
+            o.approach = approach;
+            trn_network_report rep;
+            ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+            double d = -1.0;
+            ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+            ck_assert_double_le(d, 1e-18);
+            ck_assert_double_le(rep.rmse, 1e-6);
+            ck_assert_int_eq(rep.triplets, closed ? 36 : 34);
+            if (closed)
+                ck_assert_double_le(rep.closure_final, approach ? 1e-5 : 1e-9);
+            scene_free(&s);
+        }
+}
+END_TEST
+
+/* The paper's Dinosaur setting (36 views, 0.5 px): the loop closes to epsilon, and the
+ * cameras reproject the tracks to within 0.8 px (noise 0.5 px, before bundle adjustment). */
+START_TEST(test_calibrate_noisy_ring)
+{
+    scene s = scene_make(212, 36, 2000, 0.5, 1);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    trn_network_report rep;
+    const trn_status st = trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep);
+#if TRN_HAVE_GLPK
+    ck_assert_int_eq(st, TRN_OK);
+    ck_assert_double_gt(rep.closure_initial, 1e-2);
+    ck_assert_double_le(rep.closure_final, 1e-5);
+    ck_assert_int_ge(rep.lp_iterations, 2);
+    ck_assert_double_eq(rep.lp_epsilon, 1e-6);
+    ck_assert_double_le(rep.rmse, 0.8);
+    double d = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_double_le(d, 5e-3);
+#else
+    ck_assert_int_eq(st, TRN_ERR_UNSUPPORTED);
+#endif
+    o.approach = TRN_NETWORK_NONE;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_double_le(rep.rmse, 0.8);
+    ck_assert_double_eq(rep.closure_final, rep.closure_initial);
+    scene_free(&s);
+}
+END_TEST
+
+START_TEST(test_calibrate_bad_input)
+{
+    scene s = scene_make(213, 8, 400, 0.5, 1);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    o.approach = TRN_NETWORK_NONE;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, NULL, s.Pe, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_calibrate(&o, 3, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_network_options bad = o;
+    bad.approach = 7;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.lp_epsilon = 0.0;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.lp_step_bound = NAN;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    /* a NaN paired with a number, an Inf */
+    double keep = s.t[1];
+    for (size_t i = 0; i < 2 * s.n * s.m; i += 2)
+        if (!isnan(s.t[i])) {
+            keep = s.t[i + 1];
+            s.t[i + 1] = NAN;
+            ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_NONFINITE);
+            s.t[i + 1] = INFINITY;
+            ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_NONFINITE);
+            s.t[i + 1] = keep;
+            break;
+        }
+    /* too few tracks for the pairs */
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, 5, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
+    /* a view that sees nothing */
+    for (size_t t = 0; t < s.n; ++t)
+        s.t[2 * (t * s.m + 3)] = s.t[2 * (t * s.m + 3) + 1] = NAN;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
+    trn_ring_scene_options so;
+    trn_ring_scene_options_init(&so);
+    so.min_length = 1;
+    ck_assert_int_eq(trn_network_ring_scene(&so, 1, 8, 10, NULL, NULL, s.t), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_ring_scene(NULL, 1, 8, 10, NULL, NULL, NULL), TRN_ERR_NULL_POINTER);
+    scene_free(&s);
+}
+END_TEST
+
 static Suite *network_suite(void)
 {
     Suite *s = suite_create("network");
@@ -468,6 +645,14 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_triplet_gamma_noiseless);
     tcase_add_test(t, test_triplet_homography);
     tcase_add_test(t, test_loop_constraints_noiseless_and_gradient);
+    tcase_add_test(t, test_transfer_gamma_noiseless);
+    suite_add_tcase(s, t);
+    t = tcase_create("pipeline");
+    tcase_set_timeout(t, 120);
+    tcase_add_test(t, test_dproj_invariance);
+    tcase_add_test(t, test_calibrate_noiseless);
+    tcase_add_test(t, test_calibrate_noisy_ring);
+    tcase_add_test(t, test_calibrate_bad_input);
     suite_add_tcase(s, t);
     return s;
 }

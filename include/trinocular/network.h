@@ -22,6 +22,7 @@
 #include "trinocular/common.h"
 
 #include <stddef.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -132,6 +133,42 @@ TRN_API trn_status trn_triplet_gamma(const double F_ij[9], const double F_ik[9],
                                      size_t stride, double gamma[4], double *rms);
 
 /**
+ * @brief One well-conditioned row of Eq. 1 per correspondence: the transfer distance.
+ *
+ * Eq. 9 with the axis lines (::trn_triplet_system) mixes one informative equation with
+ * three that, on a turntable where the epipoles lie near the horizon, are close to
+ * epipolar constraints: their coefficients of g vanish while their noise does not, and
+ * they bias gamma (measured: on a 52-view ring with 0.5 px noise one triplet's residual
+ * RMS was 20x the others'). This function uses, for each correspondence, the lines
+ * through x_j and x_k perpendicular to their epipolar lines (through e^{ij}, e^{ik}): the
+ * only pair whose equation is not implied by F^{ij}, F^{ik}. With gamma_w given, each row
+ * is divided by the third coordinate at gamma_w of the point transferred into view j,
+ * y = (sum_t x_i[t] T_t) l_k, so that the residual at gamma = gamma_w is the signed
+ * distance (in the F's coordinates) of the transferred point from x_j along its epipolar
+ * line; without it rows are scaled to unit norm.
+ * @param gamma_w  (may be NULL) the 4-vector for the weights.
+ * @param M out: n x 4.  @param m out: n.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE;
+ *         ::TRN_ERR_DEGENERATE (a point at its epipole, or a transferred point at infinity);
+ *         the errors of ::trn_fundamental_epipoles.
+ */
+TRN_API trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9], size_t n,
+                                               const double *x, size_t stride, const double *gamma_w,
+                                               double *M, double *m);
+
+/**
+ * @brief gamma minimising the transfer distances of n >= 4 correspondences (iteratively reweighted).
+ *
+ * Least squares on ::trn_triplet_transfer_system, unweighted, then three passes
+ * reweighted at the previous gamma (each pass the linearisation of the transfer
+ * distance). The pipeline's per-triplet estimate.
+ * @param rms out (may be NULL): RMS transfer distance at gamma (the F's coordinates).
+ * @return as ::trn_triplet_gamma.
+ */
+TRN_API trn_status trn_triplet_gamma_transfer(const double F_ij[9], const double F_ik[9], size_t n,
+                                              const double *x, size_t stride, double gamma[4], double *rms);
+
+/**
  * @brief The homography between adjacent triplets A = (i, j, k) and B = (k, i, l) (CDKS Eq. 5).
  *
  * The two triplets share F^{ik}. With P_A the cameras of A and P_B those of B,
@@ -184,6 +221,123 @@ TRN_API trn_status trn_loop_constraints(size_t n, const double *F, const double 
  * @return as ::trn_loop_constraints (without grad).
  */
 TRN_API trn_status trn_loop_closure_error(size_t n, const double *F, const double *gamma, double *error);
+
+/* ------------------------------------------------------------------------------------
+ * The pipeline on an ordered sequence of views (CDKS §3)
+ * ---------------------------------------------------------------------------------- */
+
+/** @brief How the loop constraints are handled. */
+typedef enum trn_network_approach {
+    TRN_NETWORK_NONE = 0, /**< no loop constraints: least-squares gammas, then registration */
+    TRN_NETWORK_LP = 1    /**< sequential LP on the linearised loop constraints (CDKS §3.1-3.2, GLPK) */
+} trn_network_approach;
+
+/** @brief Options of ::trn_network_calibrate; ::trn_network_options_init sets the defaults. */
+typedef struct trn_network_options {
+    int approach;           /**< ::trn_network_approach; TRN_NETWORK_LP */
+    int closed;             /**< 1: the views form a ring (view m-1 meets view 0); 1 */
+    int max_correspondences; /**< per triplet, the ones most compatible with the two F's; 50 (0: all) */
+    double lp_epsilon;      /**< initial epsilon of Eq. 11; 1e-6 (multiplied by 10 while the LP is infeasible, up to 1e-1) */
+    int lp_max_iterations;  /**< sequential LP iterations; 20 */
+    double lp_step_bound;   /**< max |Gamma - Gamma_k| per entry and iteration, 0 = none; 0 */
+    int weighted;           /**< 1: per-triplet weights 1/sigma_v (CDKS §3.2); 1 */
+} trn_network_options;
+
+/** @brief The defaults documented in ::trn_network_options. */
+TRN_API void trn_network_options_init(trn_network_options *options);
+
+/** @brief What ::trn_network_calibrate did and measured. */
+typedef struct trn_network_report {
+    int triplets;              /**< nodes of the graph of triplets */
+    int loops;                 /**< independent loops (0 or 1 for a sequence) */
+    double closure_initial;    /**< loop-closure error (::trn_loop_closure_error) of the least-squares gammas */
+    double closure_final;      /**< after the loop-constraint solver */
+    int lp_iterations;         /**< sequential LP iterations run */
+    double lp_epsilon;         /**< the epsilon of the last LP */
+    double algebraic_initial;  /**< ‖M Gamma - m‖_1 / rows (weighted rows), least squares */
+    double algebraic_final;    /**< the same after the solver */
+    double rmse;               /**< reprojection RMSE (px) of the tracks triangulated with the final cameras */
+    double seconds_fundamental, seconds_gamma, seconds_loop, seconds_registration;
+} trn_network_report;
+
+/**
+ * @brief Calibrate an ordered sequence (or ring) of m uncalibrated views from point tracks (CDKS §3).
+ *
+ * The graph of cameras links consecutive views (and view m-1 to view 0 when closed);
+ * its triplets are (v, v+1, v+2) with base view v+1 and the fundamental matrices
+ * F^{v+1,v}, F^{v+1,v+2}; consecutive triplets share one F, so the graph of triplets
+ * is a chain, or one loop when closed. Steps: per-view normalisation (Hartley);
+ * F by the eight-point algorithm on the tracks seen by both views; per triplet, gamma by
+ * least squares on Eq. 9 (::trn_triplet_gamma) over the correspondences with the
+ * smallest Sampson distances (at most max_correspondences), and sigma_v, the RMS of its
+ * residuals; for a ring with TRN_NETWORK_LP, the sequential LP of Eq. 11
+ * (min sum_v ‖M_v gamma_v - m_v‖_1 / sigma_v subject to the linearised Eq. 7,
+ * |f + grad f (Gamma - Gamma_k)| <= epsilon, iterated while max |f| > epsilon, within a
+ * box |Gamma - Gamma_k| <= lp_step_bound (by default 0.25 (1 + max |Gamma_k|)), halved
+ * while a step would increase the loop-closure error); then homography registration (Prop. 2,
+ * Eq. 14: the four eigenvectors of the smallest eigenvalues of the 4n x 4n quadratic
+ * form) and the cameras of Eq. 18 (per view, the unit-norm least-squares P over its
+ * estimates from every triplet that contains it), mapped back to pixels.
+ * @param m       views (>= 3; >= 4 when closed).
+ * @param n       tracks.
+ * @param tracks  n x m x 2 pixel coordinates, track t view v at tracks + 2 (t m + v);
+ *                NaN (both coordinates) where the view does not see the track.
+ * @param P       out: m x 12, the cameras (projective frame, pixel coordinates).
+ * @param report  out (may be NULL).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (bad options, m too
+ *         small); ::TRN_ERR_NONFINITE (an Inf, or a NaN paired with a number);
+ *         ::TRN_ERR_TOO_FEW_POINTS (fewer than 8 tracks for a pair, or 4 for a triplet);
+ *         ::TRN_ERR_DEGENERATE; ::TRN_ERR_UNSUPPORTED (TRN_NETWORK_LP in a build without
+ *         GLPK); ::TRN_ERR_NO_MEMORY; ::TRN_ERR_LAPACK.
+ */
+TRN_API trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
+                                         const double *tracks, double *P, trn_network_report *report);
+
+/**
+ * @brief d_proj of CDKS Eq. 23: inf over scales a_j and a homography H of sum_j ‖a_j P_j H - P*_j‖²_F.
+ *
+ * Both camera sets are first scaled to unit Frobenius norm per camera (as in §5.4).
+ * Solved as in the paper: the unit-norm least-squares solution of
+ * min sum_j ‖P_j H - b_j P*_j‖² in (H, b), then alternating minimisation (a_j in closed
+ * form, H by linear least squares) until the decrease is below 1e-12 relative, at most
+ * 200 rounds.
+ * @param m  cameras.  @param P, P_true  m x 12 each.  @param d out.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 2);
+ *         ::TRN_ERR_NONFINITE; ::TRN_ERR_ZERO_VECTOR (a zero camera); ::TRN_ERR_NO_MEMORY;
+ *         ::TRN_ERR_LAPACK.
+ */
+TRN_API trn_status trn_network_dproj(size_t m, const double *P, const double *P_true, double *d);
+
+/** @brief Options of ::trn_network_ring_scene; ::trn_ring_scene_options_init sets the defaults. */
+typedef struct trn_ring_scene_options {
+    double radius;      /**< camera distance to the centre of the object (unit ball); 4 */
+    double height;      /**< amplitude of the cameras' height, h sin(3 a); 0.3 */
+    double focal;       /**< px; 800 */
+    double width, height_px; /**< image size, principal point at the centre; 720, 576 */
+    double noise;       /**< Gaussian noise on each image coordinate, px; 0.5 */
+    int min_length, max_length; /**< each track is seen by a run of consecutive views of a
+                                     length drawn uniformly in [min, max]; 4, 8 */
+    int closed;         /**< 1: runs wrap around (a turntable); 0: clipped to views 0..m-1; 1 */
+} trn_ring_scene_options;
+
+/** @brief The defaults documented in ::trn_ring_scene_options. */
+TRN_API void trn_ring_scene_options_init(trn_ring_scene_options *options);
+
+/**
+ * @brief A synthetic turntable: m cameras on a circle around n points of the unit ball.
+ *
+ * Camera v sits at angle 2 pi v / m, looks at the origin (y axis along the turntable's
+ * axis), K = [f 0 w/2; 0 f h/2; 0 0 1]; the tracks are the noisy projections over each
+ * track's run of views, NaN elsewhere (the paper's Dinosaur setting: 36 views; Calvary:
+ * 52). The same seed gives the same scene, bit for bit, with the same C math library.
+ * @param P  out (may be NULL): m x 12 true cameras.  @param X out (may be NULL): n x 4 points.
+ * @param tracks out: n x m x 2 (layout of ::trn_network_calibrate).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 3, n = 0, a
+ *         non-positive size, radius <= 1.5, negative noise, bad lengths);
+ *         ::TRN_ERR_RANGE if n m overflows.
+ */
+TRN_API trn_status trn_network_ring_scene(const trn_ring_scene_options *options, uint64_t seed, size_t m,
+                                          size_t n, double *P, double *X, double *tracks);
 
 #ifdef __cplusplus
 }

@@ -16,4 +16,23 @@ void trn_net_transpose3(const double a[9], double t[9]);
 /* Epipoles of F without argument checks beyond rank (status as trn_fundamental_epipoles). */
 trn_status trn_net_epipoles(const double F[9], double e_ab[3], double e_ba[3]);
 
+/* The linear programs of CDKS Eq. 11 with the weights of §3.2, one per iteration of the
+ * sequential LP, sharing one problem (and its last basis, a warm start):
+ *   min sum_r w_r |M_r gamma_{node_r} - m_r|
+ *   s.t. |f_c + G_c (Gamma - Gamma_k)| <= eps for the nc linearised constraints,
+ *        |Gamma - Gamma_k| <= bound entrywise when bound > 0,
+ * over Gamma (4 T), written for GLPK as M_r gamma - p_r + q_r = m_r with p, q >= 0; each
+ * linearised row is divided by its gradient's norm (and eps with it). */
+typedef struct trn_net_lp trn_net_lp;
+/* NULL when out of memory or without GLPK. */
+trn_net_lp *trn_net_lp_create(size_t T, size_t R, const int *node, const double *M, const double *m,
+                              const double *w, size_t nc);
+/* TRN_OK with gamma_out; TRN_ERR_DEGENERATE when infeasible; TRN_ERR_LAPACK when GLPK fails. */
+trn_status trn_net_lp_solve(trn_net_lp *lp, const double *f, const double *G, const double *gamma_k,
+                            double eps, double bound, double *gamma_out);
+void trn_net_lp_free(trn_net_lp *lp);
+
+/* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
+int trn_net_lp_available(void);
+
 #endif

@@ -235,3 +235,135 @@ trn_status trn_triplet_homography(const double F_ik[9], const double gamma_B[4],
             memcpy(dH + 16 * a, D[a], 16 * sizeof(double));
     return TRN_OK;
 }
+
+/* The line through p perpendicular to the line joining p and the epipole e (unit normal). */
+static int perpendicular_line(const double e[3], const double *p, double l[3])
+{
+    const double x[3] = {p[0], p[1], 1.0};
+    double le[3];
+    trn_cross3(e, x, le); /* the epipolar line through p */
+    const double nn = hypot(le[0], le[1]);
+    if (!(nn > 0.0))
+        return -1;
+    l[0] = -le[1] / nn;
+    l[1] = le[0] / nn;
+    l[2] = -(l[0] * x[0] + l[1] * x[1]);
+    return 0;
+}
+
+/* The transfer row of one correspondence, and y3(gamma) = (a3; a) . (1, gamma) of the
+ * transferred point's third coordinate (affine in gamma). Returns -1 at an epipole. */
+static int transfer_row(const triplet_frame *t, const double *x, double row[4], double *rhs, double y3[5])
+{
+    double lj[3], lk[3];
+    if (perpendicular_line(t->e_ij, x + 2, lj) != 0 || perpendicular_line(t->e_ik, x + 4, lk) != 0)
+        return -1;
+    const double xi[3] = {x[0], x[1], 1.0};
+    double Gx[3], Bx[3];
+    for (int r = 0; r < 3; ++r) {
+        Gx[r] = trn_dot3(t->Gj + 3 * r, xi);
+        Bx[r] = trn_dot3(t->Gk + 3 * r, xi);
+    }
+    const double le = trn_dot3(lj, t->e_ij), lb4 = trn_dot3(lk, t->e_ik), lkB = trn_dot3(lk, Bx);
+    row[0] = -lb4 * trn_dot3(lj, Gx);
+    for (int c = 0; c < 3; ++c)
+        row[1 + c] = le * lb4 * xi[c];
+    *rhs = le * lkB;
+    /* y = lb4 (e (g . x_i) - g0 G x_i) - e lkB */
+    y3[0] = -t->e_ij[2] * lkB;
+    y3[1] = -lb4 * Gx[2];
+    for (int c = 0; c < 3; ++c)
+        y3[2 + c] = lb4 * t->e_ij[2] * xi[c];
+    return 0;
+}
+
+trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                                       size_t stride, const double *gamma_w, double *M, double *m)
+{
+    if (!F_ij || !F_ik || !x || !M || !m)
+        return TRN_ERR_NULL_POINTER;
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    if (!trn_all_finite(F_ij, 9) || !trn_all_finite(F_ik, 9) || (gamma_w && !trn_all_finite(gamma_w, 4)))
+        return TRN_ERR_NONFINITE;
+    for (size_t p = 0; p < n; ++p)
+        if (!trn_all_finite(x + p * stride, 6))
+            return TRN_ERR_NONFINITE;
+    triplet_frame t;
+    const trn_status st = frame_make(F_ij, F_ik, &t);
+    if (st != TRN_OK)
+        return st;
+    for (size_t p = 0; p < n; ++p) {
+        double y3[5];
+        if (transfer_row(&t, x + p * stride, M + 4 * p, m + p, y3) != 0)
+            return TRN_ERR_DEGENERATE;
+        double s;
+        if (gamma_w) {
+            s = fabs(y3[0] + y3[1] * gamma_w[0] + y3[2] * gamma_w[1] + y3[3] * gamma_w[2] + y3[4] * gamma_w[3]);
+        } else {
+            s = trn_norm(M + 4 * p, 4);
+        }
+        if (!(s > 0.0) || !isfinite(1.0 / s))
+            return TRN_ERR_DEGENERATE;
+        for (int c = 0; c < 4; ++c)
+            M[4 * p + c] /= s;
+        m[p] /= s;
+    }
+    return TRN_OK;
+}
+
+/* Least squares on an n x 4 system (rows modified); rms of the residual. */
+static trn_status solve_ls4(size_t n, double *A, double *b, double g[4])
+{
+    const lapack_int info = LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', (lapack_int)n, 4, 1, A, 4, b, 1);
+    if (info > 0)
+        return TRN_ERR_DEGENERATE;
+    if (info < 0)
+        return TRN_ERR_LAPACK;
+    double rcond = 0.0;
+    if (LAPACKE_dtrcon(LAPACK_ROW_MAJOR, '1', 'U', 'N', 4, A, 4, &rcond) != 0)
+        return TRN_ERR_LAPACK;
+    if (!(rcond > 1e-12))
+        return TRN_ERR_DEGENERATE;
+    memcpy(g, b, 4 * sizeof(double));
+    return trn_all_finite(g, 4) ? TRN_OK : TRN_ERR_DEGENERATE;
+}
+
+trn_status trn_triplet_gamma_transfer(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                                      size_t stride, double gamma[4], double *rms)
+{
+    if (!gamma)
+        return TRN_ERR_NULL_POINTER;
+    double *buf = malloc((n ? n : 1) * 10 * sizeof(double));
+    if (!buf)
+        return TRN_ERR_NO_MEMORY;
+    double *M = buf, *m = buf + 4 * n, *A = m + n, *b = A + 4 * n;
+    double g[4] = {0};
+    trn_status st = trn_triplet_transfer_system(F_ij, F_ik, n, x, stride, NULL, M, m);
+    if (st == TRN_OK && n < 4)
+        st = TRN_ERR_TOO_FEW_POINTS;
+    for (int pass = 0; pass < 4 && st == TRN_OK; ++pass) {
+        if (pass > 0)
+            st = trn_triplet_transfer_system(F_ij, F_ik, n, x, stride, g, M, m);
+        if (st != TRN_OK)
+            break;
+        memcpy(A, M, 4 * n * sizeof(double));
+        memcpy(b, m, n * sizeof(double));
+        st = solve_ls4(n, A, b, g);
+    }
+    if (st == TRN_OK) {
+        st = trn_triplet_transfer_system(F_ij, F_ik, n, x, stride, g, M, m);
+        if (st == TRN_OK && rms) {
+            double ss = 0.0;
+            for (size_t r = 0; r < n; ++r) {
+                const double e = trn_dot4(M + 4 * r, g) - m[r];
+                ss += e * e;
+            }
+            *rms = sqrt(ss / (double)n);
+        }
+        if (st == TRN_OK)
+            memcpy(gamma, g, sizeof g);
+    }
+    free(buf);
+    return st;
+}

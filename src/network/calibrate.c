@@ -1,0 +1,622 @@
+/* The CDKS pipeline on an ordered sequence or ring of views (§3): F per consecutive pair,
+ * gamma per triplet, sequential LP on the loop constraints, homography registration
+ * (Prop. 2, Eq. 14) and the cameras of Eq. 18. */
+#define _POSIX_C_SOURCE 199309L
+#include "network/internal.h"
+#include "common/linalg.h"
+#include "common/vec.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+void trn_network_options_init(trn_network_options *o)
+{
+    if (!o)
+        return;
+    o->approach = TRN_NETWORK_LP;
+    o->closed = 1;
+    o->max_correspondences = 50;
+    o->lp_epsilon = 1e-6;
+    o->lp_max_iterations = 20;
+    o->lp_step_bound = 0.0;
+    o->weighted = 1;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Everything the pipeline keeps, freed by net_free. */
+typedef struct net {
+    size_t m, n, T, R;
+    int closed;
+    double *S;     /* m x 9: normalising similarity of each view */
+    double *u;     /* n x m x 2: normalised tracks (NaN where missing) */
+    double *Fpair; /* m x 9: F^{v,v+1} (normalised coordinates) */
+    double *Fij, *Fik; /* T x 9 per triplet */
+    double *gamma; /* 4T */
+    double *sigma; /* T */
+    double *M, *mm, *w; /* R x 4, R, R */
+    int *node;     /* R */
+    double *X;     /* 4T x 4: absolute homographies */
+} net;
+
+static void net_free(net *s)
+{
+    free(s->S);
+    free(s->u);
+    free(s->Fpair);
+    free(s->Fij);
+    free(s->Fik);
+    free(s->gamma);
+    free(s->sigma);
+    free(s->M);
+    free(s->mm);
+    free(s->w);
+    free(s->node);
+    free(s->X);
+}
+
+static int seen(const double *p)
+{
+    return !isnan(p[0]);
+}
+
+static trn_status check_tracks(size_t m, size_t n, const double *tracks)
+{
+    for (size_t i = 0; i < 2 * m * n; i += 2) {
+        const double x = tracks[i], y = tracks[i + 1];
+        if (isnan(x) != isnan(y) || isinf(x) || isinf(y))
+            return TRN_ERR_NONFINITE;
+    }
+    return TRN_OK;
+}
+
+/* Per view: centre on the mean, mean distance sqrt(2). */
+static trn_status normalise_views(net *s, const double *tracks)
+{
+    for (size_t v = 0; v < s->m; ++v) {
+        double cx = 0.0, cy = 0.0, d = 0.0;
+        size_t k = 0;
+        for (size_t t = 0; t < s->n; ++t) {
+            const double *p = tracks + 2 * (t * s->m + v);
+            if (seen(p))
+                cx += p[0], cy += p[1], ++k;
+        }
+        if (k == 0)
+            return TRN_ERR_TOO_FEW_POINTS;
+        cx /= (double)k, cy /= (double)k;
+        for (size_t t = 0; t < s->n; ++t) {
+            const double *p = tracks + 2 * (t * s->m + v);
+            if (seen(p))
+                d += hypot(p[0] - cx, p[1] - cy);
+        }
+        d /= (double)k;
+        if (!(d > 0.0))
+            return TRN_ERR_DEGENERATE;
+        const double sc = sqrt(2.0) / d;
+        double *S = s->S + 9 * v;
+        const double Sv[9] = {sc, 0, -sc * cx, 0, sc, -sc * cy, 0, 0, 1};
+        memcpy(S, Sv, sizeof Sv);
+        for (size_t t = 0; t < s->n; ++t) {
+            const double *p = tracks + 2 * (t * s->m + v);
+            double *q = s->u + 2 * (t * s->m + v);
+            q[0] = seen(p) ? sc * (p[0] - cx) : NAN;
+            q[1] = seen(p) ? sc * (p[1] - cy) : NAN;
+        }
+    }
+    return TRN_OK;
+}
+
+static trn_status pair_fundamentals(net *s)
+{
+    const size_t pairs = s->closed ? s->m : s->m - 1;
+    double *a = malloc(4 * s->n * sizeof(double));
+    if (!a)
+        return TRN_ERR_NO_MEMORY;
+    double *b = a + 2 * s->n;
+    trn_status st = TRN_OK;
+    for (size_t v = 0; v < pairs && st == TRN_OK; ++v) {
+        const size_t w = (v + 1) % s->m;
+        size_t k = 0;
+        for (size_t t = 0; t < s->n; ++t) {
+            const double *p = s->u + 2 * (t * s->m + v), *q = s->u + 2 * (t * s->m + w);
+            if (seen(p) && seen(q)) {
+                memcpy(a + 2 * k, p, 2 * sizeof(double));
+                memcpy(b + 2 * k, q, 2 * sizeof(double));
+                ++k;
+            }
+        }
+        st = trn_fundamental_8point(k, a, 2, b, 2, s->Fpair + 9 * v);
+    }
+    free(a);
+    return st;
+}
+
+typedef struct scored {
+    double score;
+    size_t track;
+} scored;
+
+static int by_score(const void *x, const void *y)
+{
+    const scored *a = x, *b = y;
+    return (a->score > b->score) - (a->score < b->score);
+}
+
+static double sampson1(const double F[9], const double *xa, const double *xb)
+{
+    double d = 0.0;
+    return trn_sampson_distances(F, 1, xa, 2, xb, 2, &d) == TRN_OK ? fabs(d) : INFINITY;
+}
+
+/* The correspondences of node v and its gamma; fills the node's rows of M, m. */
+static trn_status node_gamma(net *s, size_t v, int max_corr, double **rows_M, double **rows_m, size_t *rows)
+{
+    const size_t m = s->m, i = (v + 1) % m, j = v, k = (v + 2) % m;
+    const double *Fij = s->Fij + 9 * v, *Fik = s->Fik + 9 * v;
+    scored *sc = malloc((s->n ? s->n : 1) * sizeof(scored));
+    double *c = malloc((s->n ? s->n : 1) * 6 * sizeof(double));
+    if (!sc || !c) {
+        free(sc);
+        free(c);
+        return TRN_ERR_NO_MEMORY;
+    }
+    size_t K = 0;
+    for (size_t t = 0; t < s->n; ++t) {
+        const double *pi = s->u + 2 * (t * m + i), *pj = s->u + 2 * (t * m + j), *pk = s->u + 2 * (t * m + k);
+        if (!seen(pi) || !seen(pj) || !seen(pk))
+            continue;
+        sc[K].score = fmax(sampson1(Fij, pi, pj), sampson1(Fik, pi, pk));
+        sc[K].track = t;
+        ++K;
+    }
+    if (max_corr > 0 && K > (size_t)max_corr) {
+        qsort(sc, K, sizeof(scored), by_score);
+        K = (size_t)max_corr;
+    }
+    for (size_t q = 0; q < K; ++q) {
+        const size_t t = sc[q].track;
+        memcpy(c + 6 * q, s->u + 2 * (t * m + i), 2 * sizeof(double));
+        memcpy(c + 6 * q + 2, s->u + 2 * (t * m + j), 2 * sizeof(double));
+        memcpy(c + 6 * q + 4, s->u + 2 * (t * m + k), 2 * sizeof(double));
+    }
+    free(sc);
+    double rms = 0.0;
+    trn_status st =
+        K < 4 ? TRN_ERR_TOO_FEW_POINTS : trn_triplet_gamma_transfer(Fij, Fik, K, c, 6, s->gamma + 4 * v, &rms);
+    if (st == TRN_OK) {
+        s->sigma[v] = fmax(rms, 1e-6); /* a floor for noiseless data: weights stay within 1e6 */
+        double *M = malloc(K * 5 * sizeof(double));
+        if (!M) {
+            free(c);
+            return TRN_ERR_NO_MEMORY;
+        }
+        /* rows weighted at the least-squares gamma: residuals are transfer distances */
+        st = trn_triplet_transfer_system(Fij, Fik, K, c, 6, s->gamma + 4 * v, M, M + 4 * K);
+        *rows_M = M;
+        *rows_m = M + 4 * K;
+        *rows = K;
+    }
+    free(c);
+    return st;
+}
+
+static void transpose_into(const double *a, double *t)
+{
+    trn_net_transpose3(a, t);
+}
+
+static trn_status triplet_gammas(net *s, int max_corr, int weighted)
+{
+    const size_t T = s->T;
+    double **Ms = calloc(T, sizeof(double *)), **ms = calloc(T, sizeof(double *));
+    size_t *rows = calloc(T, sizeof(size_t));
+    if (!Ms || !ms || !rows) {
+        free(Ms), free(ms), free(rows);
+        return TRN_ERR_NO_MEMORY;
+    }
+    trn_status st = TRN_OK;
+    for (size_t v = 0; v < T && st == TRN_OK; ++v) {
+        transpose_into(s->Fpair + 9 * v, s->Fij + 9 * v);               /* F^{v+1,v} */
+        memcpy(s->Fik + 9 * v, s->Fpair + 9 * ((v + 1) % s->m), 9 * sizeof(double)); /* F^{v+1,v+2} */
+        st = node_gamma(s, v, max_corr, &Ms[v], &ms[v], &rows[v]);
+        if (st == TRN_OK && getenv("TRN_NETWORK_VERBOSE"))
+            fprintf(stderr, "node %zu: gamma %+.4f %+.4f %+.4f %+.4f sigma %.3e rows %zu\n", v, s->gamma[4 * v],
+                    s->gamma[4 * v + 1], s->gamma[4 * v + 2], s->gamma[4 * v + 3], s->sigma[v], rows[v]);
+    }
+    if (st == TRN_OK) {
+        size_t R = 0;
+        for (size_t v = 0; v < T; ++v)
+            R += rows[v];
+        s->R = R;
+        s->M = malloc(4 * R * sizeof(double));
+        s->mm = malloc(R * sizeof(double));
+        s->w = malloc(R * sizeof(double));
+        s->node = malloc(R * sizeof(int));
+        if (!s->M || !s->mm || !s->w || !s->node) {
+            st = TRN_ERR_NO_MEMORY;
+        } else {
+            /* 1/sigma_v scaled by the mean sigma: the same optimum, an LP of moderate magnitudes */
+            double mean_sigma = 0.0;
+            for (size_t v = 0; v < T; ++v)
+                mean_sigma += s->sigma[v] / (double)T;
+            size_t r0 = 0;
+            for (size_t v = 0; v < T; ++v) {
+                memcpy(s->M + 4 * r0, Ms[v], 4 * rows[v] * sizeof(double));
+                memcpy(s->mm + r0, ms[v], rows[v] * sizeof(double));
+                for (size_t r = 0; r < rows[v]; ++r) {
+                    s->w[r0 + r] = weighted ? mean_sigma / s->sigma[v] : 1.0;
+                    s->node[r0 + r] = (int)v;
+                }
+                r0 += rows[v];
+            }
+        }
+    }
+    for (size_t v = 0; v < T; ++v)
+        free(Ms[v]);
+    free(Ms), free(ms), free(rows);
+    return st;
+}
+
+static double algebraic_error(const net *s, const double *gamma)
+{
+    double e = 0.0;
+    for (size_t r = 0; r < s->R; ++r)
+        e += s->w[r] * fabs(trn_dot4(s->M + 4 * r, gamma + 4 * s->node[r]) - s->mm[r]);
+    return s->R ? e / (double)s->R : 0.0;
+}
+
+/* The loop's shared F's: node v shares F^{ik}_v with node v+1. Iterates Eq. 11; a step
+ * that does not reduce the closure error is retried with half the step bound. */
+static trn_status sequential_lp(net *s, const trn_network_options *o, trn_network_report *rep)
+{
+    const size_t T = s->T, ng = 4 * T;
+    double *G = malloc(15 * ng * sizeof(double)), *next = malloc(ng * sizeof(double));
+    trn_net_lp *lp = trn_net_lp_create(T, s->R, s->node, s->M, s->mm, s->w, 15);
+    if (!G || !next || !lp) {
+        free(G), free(next);
+        trn_net_lp_free(lp);
+        return TRN_ERR_NO_MEMORY;
+    }
+    double eps = o->lp_epsilon, f[15], closure = 0.0;
+    trn_status st = trn_loop_closure_error(T, s->Fik, s->gamma, &closure);
+    int it = 0;
+    const int verbose = getenv("TRN_NETWORK_VERBOSE") != NULL;
+    for (; st == TRN_OK && it < o->lp_max_iterations; ++it) {
+        st = trn_loop_constraints(T, s->Fik, s->gamma, f, G);
+        if (st != TRN_OK)
+            break;
+        double worst = 0.0;
+        for (int c = 0; c < 15; ++c)
+            worst = fmax(worst, fabs(f[c]));
+        if (worst <= 2.0 * eps) /* the loop constraints hold (to the LP's own slack): converged */
+            break;
+        double size = 0.0;
+        for (size_t c = 0; c < ng; ++c)
+            size = fmax(size, fabs(s->gamma[c]));
+        double bound = o->lp_step_bound > 0.0 ? o->lp_step_bound : 0.25 * (1.0 + size);
+        double trial = closure;
+        for (int shrink = 0; shrink < 30; ++shrink) {
+            st = trn_net_lp_solve(lp, f, G, s->gamma, eps, bound, next);
+            while (st == TRN_ERR_DEGENERATE && eps < 1e-1) {
+                eps *= 10.0;
+                st = trn_net_lp_solve(lp, f, G, s->gamma, eps, bound, next);
+            }
+            if (st != TRN_OK)
+                break;
+            if (trn_loop_closure_error(T, s->Fik, next, &trial) == TRN_OK && trial <= closure + 1e-12)
+                break;
+            bound *= 0.5;
+        }
+        if (st != TRN_OK)
+            break;
+        double step = 0.0;
+        for (size_t c = 0; c < ng; ++c)
+            step = fmax(step, fabs(next[c] - s->gamma[c]));
+        if (verbose)
+            fprintf(stderr, "lp %d: closure %.3e -> %.3e, step %.3e, bound %.3e, eps %.1e\n", it, closure, trial,
+                    step, bound, eps);
+        memcpy(s->gamma, next, ng * sizeof(double));
+        closure = trial;
+        if (step <= 1e-10 * (1.0 + size)) {
+            ++it;
+            break;
+        }
+    }
+    rep->lp_iterations = it;
+    rep->lp_epsilon = eps;
+    free(G), free(next);
+    trn_net_lp_free(lp);
+    return st;
+}
+
+static double det4(const double *a)
+{
+    double lu[16];
+    lapack_int ipiv[4];
+    memcpy(lu, a, sizeof lu);
+    if (LAPACKE_dgetrf(LAPACK_ROW_MAJOR, 4, 4, lu, 4, ipiv) < 0)
+        return 0.0;
+    double d = 1.0;
+    for (int i = 0; i < 4; ++i)
+        d *= lu[5 * i] * (ipiv[i] != i + 1 ? -1.0 : 1.0);
+    return d;
+}
+
+/* Prop. 2 / Eq. 14 for a ring, or the chain propagated from the last node when open. */
+static trn_status register_homographies(net *s)
+{
+    const size_t T = s->T, links = s->closed ? T : T - 1, N = 4 * T;
+    double *H = malloc(16 * T * sizeof(double));
+    s->X = malloc(16 * T * sizeof(double));
+    if (!H || !s->X) {
+        free(H);
+        return TRN_ERR_NO_MEMORY;
+    }
+    trn_status st = TRN_OK;
+    for (size_t v = 0; v < links && st == TRN_OK; ++v) {
+        st = trn_triplet_homography(s->Fik + 9 * v, s->gamma + 4 * ((v + 1) % T), H + 16 * v, NULL);
+        if (st != TRN_OK)
+            break;
+        const double d = det4(H + 16 * v);
+        if (!(fabs(d) > 0.0) || !isfinite(d)) {
+            st = TRN_ERR_DEGENERATE;
+            break;
+        }
+        const double sc = pow(fabs(d), -0.25);
+        for (int i = 0; i < 16; ++i)
+            H[16 * v + i] *= sc;
+    }
+    if (st != TRN_OK) {
+        free(H);
+        return st;
+    }
+    if (!s->closed) {
+        static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        memcpy(s->X + 16 * (T - 1), eye, sizeof eye);
+        for (size_t v = T - 1; v-- > 0;)
+            trn_la_matmul(4, 4, 4, H + 16 * v, s->X + 16 * (v + 1), s->X + 16 * v);
+        free(H);
+        return TRN_OK;
+    }
+    /* alpha = tr(prod H) / 4 */
+    double Pr[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, tmp[16];
+    for (size_t v = 0; v < T; ++v) {
+        trn_la_matmul(4, 4, 4, Pr, H + 16 * v, tmp);
+        memcpy(Pr, tmp, sizeof tmp);
+    }
+    const double alpha = 0.25 * (Pr[0] + Pr[5] + Pr[10] + Pr[15]);
+    double *A = calloc(N * N, sizeof(double)), *wv = malloc(N * sizeof(double));
+    if (!A || !wv) {
+        free(H), free(A), free(wv);
+        return TRN_ERR_NO_MEMORY;
+    }
+    /* term v: ‖a X_v - H_v X_{v+1}‖² / max(sigma_v², sigma_{v+1}²), a = 1 except the last (alpha) */
+    for (size_t v = 0; v < T; ++v) {
+        const size_t b = (v + 1) % T;
+        const double a = v == T - 1 ? alpha : 1.0;
+        const double wt = 1.0 / fmax(s->sigma[v] * s->sigma[v], s->sigma[b] * s->sigma[b]);
+        const double *Hv = H + 16 * v;
+        /* D = [a I at v, -Hv at b]; D^T D blocks: (v,v) a² I, (v,b) -a Hv, (b,v) -a Hv^T, (b,b) Hv^T Hv */
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) {
+                double hth = 0.0;
+                for (int k = 0; k < 4; ++k)
+                    hth += Hv[4 * k + r] * Hv[4 * k + c];
+                A[(4 * v + r) * N + 4 * v + c] += wt * (r == c ? a * a : 0.0);
+                A[(4 * v + r) * N + 4 * b + c] += -wt * a * Hv[4 * r + c];
+                A[(4 * b + r) * N + 4 * v + c] += -wt * a * Hv[4 * c + r];
+                A[(4 * b + r) * N + 4 * b + c] += wt * hth;
+            }
+    }
+    lapack_int found = 0;
+    double *Z = malloc(N * 4 * sizeof(double));
+    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int));
+    if (!Z || !isuppz) {
+        st = TRN_ERR_NO_MEMORY;
+    } else if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4,
+                              0.0, &found, wv, Z, 4, isuppz) != 0 || found != 4) {
+        st = TRN_ERR_LAPACK;
+    } else {
+        for (size_t v = 0; v < T; ++v)
+            for (int r = 0; r < 4; ++r)
+                for (int c = 0; c < 4; ++c)
+                    s->X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
+    }
+    free(Z), free(isuppz), free(A), free(wv), free(H);
+    return st;
+}
+
+/* Eq. 18 for view c: unit-norm least squares over its estimates P_role X_v / ‖.‖. */
+static trn_status view_camera(const net *s, size_t c, double P[12])
+{
+    const size_t m = s->m, T = s->T;
+    double Q[3][12], wt[3];
+    int S = 0;
+    for (size_t v = 0; v < T; ++v) {
+        const size_t views[3] = {(v + 1) % m, v, (v + 2) % m}; /* roles i, j, k */
+        for (int role = 0; role < 3; ++role) {
+            if (views[role] != c)
+                continue;
+            double Pt[36];
+            const trn_status st = trn_triplet_cameras(s->Fij + 9 * v, s->Fik + 9 * v, s->gamma + 4 * v, Pt);
+            if (st != TRN_OK)
+                return st;
+            trn_la_matmul(3, 4, 4, Pt + 12 * role, s->X + 16 * v, Q[S]);
+            const double nq = trn_norm(Q[S], 12);
+            if (!(nq > 0.0))
+                return TRN_ERR_DEGENERATE;
+            for (int i = 0; i < 12; ++i)
+                Q[S][i] /= nq;
+            wt[S] = 1.0 / s->sigma[v];
+            ++S;
+        }
+    }
+    if (S == 0)
+        return TRN_ERR_TOO_FEW_POINTS;
+    /* rows (alpha_s Q_s - P) / sigma: unknowns (P (12), alpha (S)) */
+    const int rows = 12 * S, cols = 12 + S;
+    double B[36 * 15] = {0}, sv[15], vt[15 * 15], superb[15];
+    for (int q = 0; q < S; ++q)
+        for (int i = 0; i < 12; ++i) {
+            B[(12 * q + i) * cols + i] = -wt[q];
+            B[(12 * q + i) * cols + 12 + q] = wt[q] * Q[q][i];
+        }
+    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, cols, B, cols, sv, NULL, 1, vt, cols, superb) != 0)
+        return TRN_ERR_LAPACK;
+    for (int i = 0; i < 12; ++i)
+        P[i] = vt[(cols - 1) * cols + i];
+    return TRN_OK;
+}
+
+/* Reprojection RMSE (px) of every track seen twice or more, triangulated by DLT in
+ * normalised coordinates with the normalised cameras Pn. */
+static double tracks_rmse(const net *s, const double *Pn, const double *tracks, const double *P)
+{
+    const size_t m = s->m;
+    double ss = 0.0;
+    size_t count = 0;
+    double *A = malloc(2 * m * 4 * sizeof(double));
+    if (!A)
+        return NAN;
+    for (size_t t = 0; t < s->n; ++t) {
+        int rows = 0;
+        for (size_t v = 0; v < m; ++v) {
+            const double *u = s->u + 2 * (t * m + v);
+            if (!seen(u))
+                continue;
+            const double *Pv = Pn + 12 * v;
+            const double sc = 1.0 / trn_norm(Pv, 12);
+            for (int k = 0; k < 4; ++k) {
+                A[4 * rows + k] = sc * (u[0] * Pv[8 + k] - Pv[k]);
+                A[4 * (rows + 1) + k] = sc * (u[1] * Pv[8 + k] - Pv[4 + k]);
+            }
+            rows += 2;
+        }
+        if (rows < 4)
+            continue;
+        double sv[4], vt[16], superb[3];
+        if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, 4, A, 4, sv, NULL, 1, vt, 4, superb) != 0)
+            continue;
+        const double *X = vt + 12;
+        for (size_t v = 0; v < m; ++v) {
+            const double *p = tracks + 2 * (t * m + v);
+            if (!seen(p))
+                continue;
+            const double *Pv = P + 12 * v;
+            const double z = trn_dot4(Pv + 8, X);
+            const double dx = trn_dot4(Pv, X) / z - p[0], dy = trn_dot4(Pv + 4, X) / z - p[1];
+            ss += dx * dx + dy * dy;
+            ++count;
+        }
+    }
+    free(A);
+    return count ? sqrt(ss / (double)count) : NAN;
+}
+
+trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
+                                 const double *tracks, double *P, trn_network_report *report)
+{
+    if (!tracks || !P)
+        return TRN_ERR_NULL_POINTER;
+    trn_network_options o;
+    if (options)
+        o = *options;
+    else
+        trn_network_options_init(&o);
+    if ((o.approach != TRN_NETWORK_NONE && o.approach != TRN_NETWORK_LP) || (o.closed != 0 && o.closed != 1) ||
+        o.max_correspondences < 0 || o.lp_max_iterations < 0 || !(o.lp_epsilon > 0.0) ||
+        !(o.lp_epsilon < 1.0) || !(o.lp_step_bound >= 0.0) || !isfinite(o.lp_step_bound) ||
+        (o.weighted != 0 && o.weighted != 1))
+        return TRN_ERR_INVALID_ARGUMENT;
+    if (m < (o.closed ? 4u : 3u) || m > 100000)
+        return TRN_ERR_INVALID_ARGUMENT;
+    if (n > SIZE_MAX / (2 * m * sizeof(double)))
+        return TRN_ERR_INVALID_ARGUMENT;
+    trn_status st = check_tracks(m, n, tracks);
+    if (st != TRN_OK)
+        return st;
+    if (o.approach == TRN_NETWORK_LP && o.closed && !trn_net_lp_available())
+        return TRN_ERR_UNSUPPORTED;
+    trn_network_report rep;
+    memset(&rep, 0, sizeof rep);
+    net s;
+    memset(&s, 0, sizeof s);
+    s.m = m, s.n = n, s.closed = o.closed;
+    s.T = o.closed ? m : m - 2;
+    s.S = malloc(9 * m * sizeof(double));
+    s.u = malloc(2 * n * m * sizeof(double) + 1);
+    s.Fpair = malloc(9 * m * sizeof(double));
+    s.Fij = malloc(9 * s.T * sizeof(double));
+    s.Fik = malloc(9 * s.T * sizeof(double));
+    s.gamma = malloc(4 * s.T * sizeof(double));
+    s.sigma = malloc(s.T * sizeof(double));
+    if (!s.S || !s.u || !s.Fpair || !s.Fij || !s.Fik || !s.gamma || !s.sigma) {
+        net_free(&s);
+        return TRN_ERR_NO_MEMORY;
+    }
+    rep.triplets = (int)s.T;
+    rep.loops = o.closed;
+    double t0 = now_seconds();
+    st = normalise_views(&s, tracks);
+    if (st == TRN_OK)
+        st = pair_fundamentals(&s);
+    double t1 = now_seconds();
+    rep.seconds_fundamental = t1 - t0;
+    if (st == TRN_OK)
+        st = triplet_gammas(&s, o.max_correspondences, o.weighted);
+    double t2 = now_seconds();
+    rep.seconds_gamma = t2 - t1;
+    if (st == TRN_OK) {
+        rep.algebraic_initial = rep.algebraic_final = algebraic_error(&s, s.gamma);
+        if (o.closed) {
+            st = trn_loop_closure_error(s.T, s.Fik, s.gamma, &rep.closure_initial);
+            rep.closure_final = rep.closure_initial;
+        }
+    }
+    if (st == TRN_OK && o.closed && o.approach == TRN_NETWORK_LP) {
+        st = sequential_lp(&s, &o, &rep);
+        if (st == TRN_OK)
+            st = trn_loop_closure_error(s.T, s.Fik, s.gamma, &rep.closure_final);
+        rep.algebraic_final = algebraic_error(&s, s.gamma);
+    }
+    double t3 = now_seconds();
+    rep.seconds_loop = t3 - t2;
+    double *Pn = malloc(12 * m * sizeof(double)), *Pout = malloc(12 * m * sizeof(double));
+    if (!Pn || !Pout)
+        st = st == TRN_OK ? TRN_ERR_NO_MEMORY : st;
+    if (st == TRN_OK)
+        st = register_homographies(&s);
+    for (size_t c = 0; c < m && st == TRN_OK; ++c)
+        st = view_camera(&s, c, Pn + 12 * c);
+    if (st == TRN_OK) {
+        for (size_t c = 0; c < m; ++c) {
+            const double *S = s.S + 9 * c;
+            /* S^{-1} = [1/s 0 cx; 0 1/s cy; 0 0 1] with S = [s 0 -s cx; 0 s -s cy; 0 0 1] */
+            const double sc = S[0], cx = -S[2] / sc, cy = -S[5] / sc;
+            const double Si[9] = {1.0 / sc, 0, cx, 0, 1.0 / sc, cy, 0, 0, 1};
+            trn_la_matmul(3, 3, 4, Si, Pn + 12 * c, Pout + 12 * c);
+            trn_la_canonical_sign_unit(Pout + 12 * c, 12);
+        }
+        if (!trn_all_finite(Pout, 12 * (int)m))
+            st = TRN_ERR_DEGENERATE;
+    }
+    rep.seconds_registration = now_seconds() - t3;
+    if (st == TRN_OK) {
+        rep.rmse = tracks_rmse(&s, Pn, tracks, Pout);
+        memcpy(P, Pout, 12 * m * sizeof(double));
+        if (report)
+            *report = rep;
+    }
+    free(Pn), free(Pout);
+    net_free(&s);
+    return st;
+}
