@@ -257,7 +257,10 @@ typedef struct trn_network_report {
     double algebraic_initial;  /**< ‖M Gamma - m‖_1 / rows (weighted rows), least squares */
     double algebraic_final;    /**< the same after the solver */
     double rmse;               /**< reprojection RMSE (px) of the tracks triangulated with the final cameras */
-    double seconds_fundamental, seconds_gamma, seconds_loop, seconds_registration;
+    double seconds_fundamental;  /**< time per phase: F of every pair */
+    double seconds_gamma;        /**< the gammas */
+    double seconds_loop;         /**< the loop-constraint solver */
+    double seconds_registration; /**< registration, cameras and the RMSE */
 } trn_network_report;
 
 /**
@@ -313,10 +316,12 @@ typedef struct trn_ring_scene_options {
     double radius;      /**< camera distance to the centre of the object (unit ball); 4 */
     double height;      /**< amplitude of the cameras' height, h sin(3 a); 0.3 */
     double focal;       /**< px; 800 */
-    double width, height_px; /**< image size, principal point at the centre; 720, 576 */
+    double width;       /**< image width, px (principal point at the centre); 720 */
+    double height_px;   /**< image height, px; 576 */
     double noise;       /**< Gaussian noise on each image coordinate, px; 0.5 */
-    int min_length, max_length; /**< each track is seen by a run of consecutive views of a
-                                     length drawn uniformly in [min, max]; 4, 8 */
+    int min_length;     /**< each track is seen by a run of consecutive views of a length
+                             drawn uniformly in [min_length, max_length]; 4 */
+    int max_length;     /**< 8 */
     int closed;         /**< 1: runs wrap around (a turntable); 0: clipped to views 0..m-1; 1 */
 } trn_ring_scene_options;
 

@@ -349,3 +349,74 @@ def check(status: int, what: str) -> None:
     """Raise :class:`Error` for a non-zero ``trn_status``."""
     if status != 0:
         raise Error(f"{what}: {status_string(status)}", status)
+
+
+class NetworkOptions(ctypes.Structure):
+    """Mirror of the C struct trn_network_options (trinocular/network.h)."""
+
+    _fields_ = [
+        ("approach", ctypes.c_int),
+        ("closed", ctypes.c_int),
+        ("max_correspondences", ctypes.c_int),
+        ("lp_epsilon", ctypes.c_double),
+        ("lp_max_iterations", ctypes.c_int),
+        ("lp_step_bound", ctypes.c_double),
+        ("weighted", ctypes.c_int),
+    ]
+
+
+class NetworkReport(ctypes.Structure):
+    """Mirror of the C struct trn_network_report (trinocular/network.h)."""
+
+    _fields_ = [
+        ("triplets", ctypes.c_int),
+        ("loops", ctypes.c_int),
+        ("closure_initial", ctypes.c_double),
+        ("closure_final", ctypes.c_double),
+        ("lp_iterations", ctypes.c_int),
+        ("lp_epsilon", ctypes.c_double),
+        ("algebraic_initial", ctypes.c_double),
+        ("algebraic_final", ctypes.c_double),
+        ("rmse", ctypes.c_double),
+        ("seconds_fundamental", ctypes.c_double),
+        ("seconds_gamma", ctypes.c_double),
+        ("seconds_loop", ctypes.c_double),
+        ("seconds_registration", ctypes.c_double),
+    ]
+
+
+class RingSceneOptions(ctypes.Structure):
+    """Mirror of the C struct trn_ring_scene_options (trinocular/network.h)."""
+
+    _fields_ = [
+        ("radius", ctypes.c_double),
+        ("height", ctypes.c_double),
+        ("focal", ctypes.c_double),
+        ("width", ctypes.c_double),
+        ("height_px", ctypes.c_double),
+        ("noise", ctypes.c_double),
+        ("min_length", ctypes.c_int),
+        ("max_length", ctypes.c_int),
+        ("closed", ctypes.c_int),
+    ]
+
+
+_declare("trn_fundamental_8point", _i, _sz, _arr(), _sz, _arr(), _sz, _arr(9))
+_declare("trn_fundamental_epipoles", _i, _arr(9), _arr(3), _arr(3))
+_declare("trn_sampson_distances", _i, _arr(9), _sz, _arr(), _sz, _arr(), _sz, _arr())
+_declare("trn_triplet_cameras", _i, _arr(9), _arr(9), _arr(4), _arr(36))
+_declare("trn_triplet_trifocal", _i, _arr(9), _arr(9), _arr(4), _arr(27))
+_declare("trn_triplet_system", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _arr(), _arr())
+_declare("trn_triplet_gamma", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _arr(4), _dp)
+_declare("trn_triplet_transfer_system", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _dp, _arr(), _arr())
+_declare("trn_triplet_gamma_transfer", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _arr(4), _dp)
+_declare("trn_triplet_homography", _i, _arr(9), _arr(4), _arr(16), _dp)
+_declare("trn_loop_constraints", _i, _sz, _arr(), _arr(), _arr(15), _dp)
+_declare("trn_loop_closure_error", _i, _sz, _arr(), _arr(), _dp)
+_declare("trn_network_options_init", None, ctypes.POINTER(NetworkOptions))
+_declare("trn_network_calibrate", _i, ctypes.POINTER(NetworkOptions), _sz, _sz, _arr(), _arr(),
+         ctypes.POINTER(NetworkReport))
+_declare("trn_network_dproj", _i, _sz, _arr(), _arr(), _dp)
+_declare("trn_ring_scene_options_init", None, ctypes.POINTER(RingSceneOptions))
+_declare("trn_network_ring_scene", _i, ctypes.POINTER(RingSceneOptions), ctypes.c_uint64, _sz, _sz, _dp, _dp,
+         _arr())

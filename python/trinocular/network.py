@@ -1,0 +1,111 @@
+"""Calibrating a network of uncalibrated cameras from its graph of triplets (Courchay,
+Dalalyan, Keriven, Sturm; see ``include/trinocular/network.h``).
+
+Conventions: ``F[a, b]`` satisfies x_a^T F x_b = 0; cameras are (3, 4) arrays in a
+projective frame, pixel coordinates; tracks are (t, m, 2) arrays with NaN where a view
+does not see a track.
+"""
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+
+from ._lib import Error, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
+from .geometry import _real_array
+
+__all__ = ["fundamental", "ring_scene", "calibrate_network", "dproj"]
+
+_APPROACHES = {"none": 0, "lp": 1}
+
+
+def _points2(x, name: str) -> np.ndarray:
+    a = _real_array(x, name)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise Error(f"{name} must have shape (n, 2), got {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+def fundamental(x1, x2) -> np.ndarray:
+    """F (3, 3) with x1^T F x2 = 0 from n >= 8 pixel pairs (n, 2) by the normalised
+    eight-point algorithm (unit Frobenius norm)."""
+    a, b = _points2(x1, "x1"), _points2(x2, "x2")
+    if a.shape != b.shape:
+        raise Error(f"x1 and x2 must have the same shape, got {a.shape} and {b.shape}")
+    F = np.empty(9)
+    check(lib.trn_fundamental_8point(a.shape[0], a.reshape(-1) if a.size else np.empty(1), 2,
+                                     b.reshape(-1) if b.size else np.empty(1), 2, F), "fundamental")
+    return F.reshape(3, 3)
+
+
+def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, closed: bool = True,
+               **options):
+    """A synthetic turntable: cameras (m, 3, 4) on a circle, points (n, 4) in the unit
+    ball, tracks (n, m, 2) over runs of consecutive views (NaN elsewhere), noise in px.
+    Other options: radius, height, focal, width, height_px, min_length, max_length."""
+    o = RingSceneOptions()
+    lib.trn_ring_scene_options_init(ctypes.byref(o))
+    o.noise = float(noise)
+    o.closed = int(bool(closed))
+    for key, value in options.items():
+        if key not in dict(RingSceneOptions._fields_):
+            raise Error(f"ring_scene: unknown option {key!r}")
+        setattr(o, key, value)
+    if not 0 <= seed < 2**64:
+        raise Error(f"seed must be in [0, 2**64), got {seed}")
+    m, n = int(m), int(n)
+    if m < 3 or n < 1:
+        raise Error(f"ring_scene needs m >= 3 views and n >= 1 tracks, got m = {m}, n = {n}")
+    P = np.empty((m, 3, 4))
+    X = np.empty((n, 4))
+    t = np.empty((n, m, 2))
+    check(lib.trn_network_ring_scene(ctypes.byref(o), int(seed), m, n,
+                                     P.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+                                     X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), t.reshape(-1)),
+          "ring_scene")
+    return P, X, t
+
+
+def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_correspondences: int = 50,
+                      lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
+                      weighted: bool = True):
+    """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
+    (t, m, 2), NaN where missing (``trn_network_calibrate``).
+
+    ``approach``: ``'lp'`` (sequential LP on the loop constraints, CDKS §3; needs a build
+    with GLPK) or ``'none'`` (least-squares gammas and registration only). Returns
+    ``(cameras, report)`` with ``report`` a dict of the C report's fields.
+    """
+    t = _real_array(tracks, "tracks")
+    if t.ndim != 3 or t.shape[2] != 2:
+        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+    if approach not in _APPROACHES:
+        raise Error(f"unknown value {approach!r} for approach; expected one of {sorted(_APPROACHES)}")
+    o = NetworkOptions()
+    lib.trn_network_options_init(ctypes.byref(o))
+    o.approach = _APPROACHES[approach]
+    o.closed = int(bool(closed))
+    o.max_correspondences = int(max_correspondences)
+    o.lp_epsilon = float(lp_epsilon)
+    o.lp_max_iterations = int(lp_max_iterations)
+    o.lp_step_bound = float(lp_step_bound)
+    o.weighted = int(bool(weighted))
+    n, m = t.shape[0], t.shape[1]
+    P = np.empty((m, 3, 4))
+    rep = NetworkReport()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_network_calibrate(ctypes.byref(o), m, n, tt if tt.size else np.empty(1), P.reshape(-1),
+                                    ctypes.byref(rep)), "calibrate_network")
+    report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
+    return P, report
+
+
+def dproj(P, P_true) -> float:
+    """d_proj of CDKS Eq. 23 between two camera sets (m, 3, 4), each camera scaled to unit norm."""
+    a, b = _real_array(P, "P"), _real_array(P_true, "P_true")
+    if a.ndim != 3 or a.shape[1:] != (3, 4) or a.shape != b.shape:
+        raise Error(f"P and P_true must both have shape (m, 3, 4), got {a.shape} and {b.shape}")
+    d = ctypes.c_double()
+    check(lib.trn_network_dproj(a.shape[0], np.ascontiguousarray(a).reshape(-1),
+                                np.ascontiguousarray(b).reshape(-1), ctypes.byref(d)), "dproj")
+    return d.value

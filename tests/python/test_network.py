@@ -1,0 +1,66 @@
+"""The network pipeline through the binding (CDKS). Oracles: the true cameras of the
+synthetic ring (d_proj), numpy's epipolar residuals."""
+import numpy as np
+import pytest
+
+import trinocular as t
+
+
+def have_glpk():
+    return "glpk" in t.build_features().lower()
+
+
+def test_fundamental_noiseless():
+    P, X, tr = t.ring_scene(8, 200, seed=3, noise=0.0)
+    both = ~np.isnan(tr[:, 0, 0]) & ~np.isnan(tr[:, 1, 0])
+    F = t.fundamental(tr[both, 0], tr[both, 1])
+    h = lambda x: np.c_[x, np.ones(len(x))]
+    r = np.einsum("ni,ij,nj->n", h(tr[both, 0]), F, h(tr[both, 1]))
+    assert np.abs(r).max() <= 1e-9
+    with pytest.raises(t.Error, match="TRN_ERR_TOO_FEW_POINTS"):
+        t.fundamental(tr[both, 0][:7], tr[both, 1][:7])
+    with pytest.raises(t.Error, match="shape"):
+        t.fundamental(np.zeros((8, 3)), np.zeros((8, 3)))
+
+
+@pytest.mark.parametrize("approach", ["none", "lp"])
+def test_calibrate_noiseless(approach):
+    P, X, tr = t.ring_scene(36, 2000, seed=4, noise=0.0)
+    if approach == "lp" and not have_glpk():
+        with pytest.raises(t.Error, match="TRN_ERR_UNSUPPORTED"):
+            t.calibrate_network(tr, approach=approach)
+        return
+    cams, rep = t.calibrate_network(tr, approach=approach)
+    assert cams.shape == (36, 3, 4)
+    assert t.dproj(cams, P) <= 1e-18
+    assert rep["rmse"] <= 1e-6 and rep["triplets"] == 36
+
+
+def test_calibrate_noisy_ring():
+    P, X, tr = t.ring_scene(36, 2000, seed=5, noise=0.5)
+    cams, rep = t.calibrate_network(tr, approach="none")
+    assert rep["rmse"] <= 0.8
+    assert t.dproj(cams, P) <= 5e-3
+    if have_glpk():
+        cams, rep = t.calibrate_network(tr, approach="lp")
+        assert rep["closure_final"] <= 1e-5 < rep["closure_initial"]
+        assert rep["rmse"] <= 0.8
+
+
+def test_calibrate_errors():
+    P, X, tr = t.ring_scene(8, 400, seed=6)
+    with pytest.raises(t.Error, match="shape"):
+        t.calibrate_network(tr[:, :, 0])
+    with pytest.raises(t.Error, match="unknown value"):
+        t.calibrate_network(tr, approach="alternating")
+    bad = tr.copy()
+    i = np.argwhere(~np.isnan(bad[:, :, 0]))[0]
+    bad[i[0], i[1], 1] = np.nan
+    with pytest.raises(t.Error, match="TRN_ERR_NONFINITE"):
+        t.calibrate_network(bad, approach="none")
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.calibrate_network(tr[:, :3], approach="none")
+    with pytest.raises(t.Error, match="unknown option"):
+        t.ring_scene(8, 10, bogus=1)
+    with pytest.raises(t.Error, match="shape"):
+        t.dproj(P, P[:, :2])
