@@ -108,20 +108,30 @@ static void correspondence_rows(const triplet_frame *t, const double *x, double 
         }
 }
 
-trn_status trn_triplet_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
-                              size_t stride, double *M, double *m)
+/* The argument checks of the correspondence systems (NULL, stride, finite F's, optional
+ * gamma and correspondences, in that order), then the triplet's frame. */
+static trn_status system_frame(const double *F_ij, const double *F_ik, size_t n, const double *x, size_t stride,
+                               const double *gamma, triplet_frame *t)
 {
-    if (!F_ij || !F_ik || !x || !M || !m)
+    if (!F_ij || !F_ik || !x)
         return TRN_ERR_NULL_POINTER;
     if (stride < 6)
         return TRN_ERR_BAD_STRIDE;
-    if (!trn_all_finite(F_ij, 9) || !trn_all_finite(F_ik, 9))
+    if (!trn_all_finite(F_ij, 9) || !trn_all_finite(F_ik, 9) || (gamma && !trn_all_finite(gamma, 4)))
         return TRN_ERR_NONFINITE;
     for (size_t p = 0; p < n; ++p)
         if (!trn_all_finite(x + p * stride, 6))
             return TRN_ERR_NONFINITE;
+    return frame_make(F_ij, F_ik, t);
+}
+
+trn_status trn_triplet_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                              size_t stride, double *M, double *m)
+{
+    if (!M || !m)
+        return TRN_ERR_NULL_POINTER;
     triplet_frame t;
-    const trn_status st = frame_make(F_ij, F_ik, &t);
+    const trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, &t);
     if (st != TRN_OK)
         return st;
     for (size_t p = 0; p < n; ++p)
@@ -280,17 +290,10 @@ static int transfer_row(const triplet_frame *t, const double *x, double row[4], 
 trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
                                        size_t stride, const double *gamma_w, double *M, double *m)
 {
-    if (!F_ij || !F_ik || !x || !M || !m)
+    if (!M || !m)
         return TRN_ERR_NULL_POINTER;
-    if (stride < 6)
-        return TRN_ERR_BAD_STRIDE;
-    if (!trn_all_finite(F_ij, 9) || !trn_all_finite(F_ik, 9) || (gamma_w && !trn_all_finite(gamma_w, 4)))
-        return TRN_ERR_NONFINITE;
-    for (size_t p = 0; p < n; ++p)
-        if (!trn_all_finite(x + p * stride, 6))
-            return TRN_ERR_NONFINITE;
     triplet_frame t;
-    const trn_status st = frame_make(F_ij, F_ik, &t);
+    const trn_status st = system_frame(F_ij, F_ik, n, x, stride, gamma_w, &t);
     if (st != TRN_OK)
         return st;
     for (size_t p = 0; p < n; ++p) {

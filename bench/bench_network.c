@@ -1,0 +1,49 @@
+/* The network pipeline on the paper's ring sizes (36 views: Dinosaur; 52: Calvary), 0.5 px:
+ * time per phase, per sequential-LP iteration, and the quality figures, as JSON lines.
+ * Usage: bench_network [--runs N]   (each size runs N seeds, default 3). */
+#include "trinocular.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int main(int argc, char **argv)
+{
+    int runs = 3;
+    if (argc == 3 && strcmp(argv[1], "--runs") == 0)
+        runs = atoi(argv[2]);
+    const size_t sizes[2] = {36, 52};
+    for (int k = 0; k < 2; ++k) {
+        const size_t m = sizes[k], n = 60 * m;
+        double *P = malloc(12 * m * sizeof(double)), *t = malloc(2 * n * m * sizeof(double));
+        double *E = malloc(12 * m * sizeof(double));
+        if (!P || !t || !E)
+            return 1;
+        for (int seed = 0; seed < runs; ++seed) {
+            trn_ring_scene_options so;
+            trn_ring_scene_options_init(&so);
+            if (trn_network_ring_scene(&so, (uint64_t)seed, m, n, P, NULL, t) != TRN_OK)
+                return 1;
+            for (int approach = 0; approach <= 1; ++approach) {
+                trn_network_options o;
+                trn_network_options_init(&o);
+                o.approach = approach;
+                trn_network_report r;
+                const trn_status st = trn_network_calibrate(&o, m, n, t, E, &r);
+                double d = -1.0;
+                if (st == TRN_OK)
+                    trn_network_dproj(m, E, P, &d);
+                printf("{\"views\": %zu, \"tracks\": %zu, \"seed\": %d, \"approach\": \"%s\", \"status\": %d, "
+                       "\"closure_initial\": %.3e, \"closure_final\": %.3e, \"lp_iterations\": %d, "
+                       "\"seconds_per_lp_iteration\": %.4f, \"seconds_fundamental\": %.4f, \"seconds_gamma\": %.4f, "
+                       "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"rmse_px\": %.4f, \"dproj\": %.3e}\n",
+                       m, n, seed, approach ? "lp" : "none", (int)st, r.closure_initial, r.closure_final,
+                       r.lp_iterations, r.lp_iterations ? r.seconds_loop / r.lp_iterations : 0.0,
+                       r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.rmse, d);
+                fflush(stdout);
+            }
+        }
+        free(P), free(t), free(E);
+    }
+    return 0;
+}
