@@ -111,6 +111,8 @@ set(TRN_SOURCES
   src/network/calibrate.c
   src/network/dproj.c
   src/network/scene.c
+  src/network/views.c
+  src/network/bundle.c
   src/model/model.c
   src/model/lines.c
   src/model/params.c

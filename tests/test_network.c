@@ -5,6 +5,7 @@
 #include "test_util.h"
 #include "trinocular.h"
 #include "trn_config.h"
+#include "network/internal.h"
 
 #include <check.h>
 #include <math.h>
@@ -574,9 +575,10 @@ START_TEST(test_calibrate_noisy_ring)
     ck_assert_int_ge(rep.lp_iterations, 2);
     ck_assert_double_eq(rep.lp_epsilon, 1e-6);
     ck_assert_double_le(rep.rmse, 0.8);
+    ck_assert_double_lt(rep.rmse_ba, rep.rmse);
     double d = -1.0;
     ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
-    ck_assert_double_le(d, 5e-3);
+    ck_assert_double_le(d, 1e-4); /* after the final bundle adjustment */
 #else
     ck_assert_int_eq(st, TRN_ERR_UNSUPPORTED);
 #endif
@@ -633,6 +635,87 @@ START_TEST(test_calibrate_bad_input)
 }
 END_TEST
 
+/* The bundle adjustment's analytic Jacobian against central differences. */
+START_TEST(test_reprojection_jacobian)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, 214);
+    for (int trial = 0; trial < 50; ++trial) {
+        double P[12], X[4], u[2], r[2], JP[24], JX[8];
+        tu_random(&rng, P, 12);
+        tu_random(&rng, X, 4);
+        tu_random(&rng, u, 2);
+        const double scale = 300.0;
+        ck_assert_int_eq(trn_net_reprojection(P, X, u, scale, r, JP, JX), 0);
+        for (int c = 0; c < 16; ++c) {
+            double Pp[12], Pm[12], Xp[4], Xm[4], rp[2], rm[2];
+            memcpy(Pp, P, sizeof P), memcpy(Pm, P, sizeof P), memcpy(Xp, X, sizeof X), memcpy(Xm, X, sizeof X);
+            const double h = 1e-6;
+            if (c < 12)
+                Pp[c] += h, Pm[c] -= h;
+            else
+                Xp[c - 12] += h, Xm[c - 12] -= h;
+            trn_net_reprojection(Pp, Xp, u, scale, rp, NULL, NULL);
+            trn_net_reprojection(Pm, Xm, u, scale, rm, NULL, NULL);
+            for (int a = 0; a < 2; ++a) {
+                const double fd = (rp[a] - rm[a]) / (2 * h);
+                const double an = c < 12 ? JP[12 * a + c] : JX[4 * a + c - 12];
+                ck_assert_double_eq_tol(an, fd, 1e-5 * (1.0 + fabs(fd)));
+            }
+        }
+    }
+}
+END_TEST
+
+/* From the pipeline's cameras the adjustment reaches the optimum found from the true cameras. */
+START_TEST(test_bundle_adjust_reaches_truth_optimum)
+{
+    scene s = scene_make(215, 36, 2160, 0.5, 1);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    o.approach = TRN_NETWORK_NONE;
+    o.final_ba = 0;
+    trn_network_report rep;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_double_eq(rep.rmse_ba, rep.rmse);
+    trn_network_ba_report a, b;
+    double *X = malloc(4 * s.n * sizeof(double));
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, s.Pe, X, 50, &a), TRN_OK);
+    double *Pt = malloc(12 * s.m * sizeof(double));
+    memcpy(Pt, s.P, 12 * s.m * sizeof(double));
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Pt, NULL, 50, &b), TRN_OK);
+    ck_assert_double_lt(a.rmse_final, a.rmse_initial);
+    ck_assert_double_eq_tol(a.rmse_final, b.rmse_final, 1e-6 * b.rmse_final);
+    /* the 2D RMSE of a least-squares fit with 0.5 px noise: below 0.5 sqrt(2), above 0.5 */
+    ck_assert_double_le(a.rmse_final, 0.5 * sqrt(2.0));
+    ck_assert_double_ge(a.rmse_final, 0.5);
+    double d1 = -1.0, d2 = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d1), TRN_OK);
+    ck_assert_int_eq(trn_network_dproj(s.m, Pt, s.P, &d2), TRN_OK);
+    ck_assert_double_eq_tol(d1, d2, 1e-3 * d2);
+    /* the points reproject with the adjusted cameras */
+    size_t seen_twice = 0;
+    for (size_t t = 0; t < s.n; ++t)
+        seen_twice += tu_norm(X + 4 * t, 4) > 0.5;
+    ck_assert_uint_gt(seen_twice, s.n / 2);
+    /* the pipeline with its final adjustment gives the same */
+    o.final_ba = 50;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_double_eq_tol(rep.rmse_ba, b.rmse_final, 1e-6 * b.rmse_final);
+    ck_assert_int_ge(rep.ba_iterations, 1);
+    /* bad input */
+    ck_assert_int_eq(trn_network_bundle_adjust(1, s.n, s.t, Pt, NULL, 5, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Pt, NULL, -1, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, NULL, Pt, NULL, 5, NULL), TRN_ERR_NULL_POINTER);
+    Pt[3] = NAN;
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Pt, NULL, 5, NULL), TRN_ERR_NONFINITE);
+    memset(Pt, 0, 12 * sizeof(double));
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Pt, NULL, 5, NULL), TRN_ERR_DEGENERATE);
+    free(X), free(Pt);
+    scene_free(&s);
+}
+END_TEST
+
 static Suite *network_suite(void)
 {
     Suite *s = suite_create("network");
@@ -653,6 +736,8 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_calibrate_noiseless);
     tcase_add_test(t, test_calibrate_noisy_ring);
     tcase_add_test(t, test_calibrate_bad_input);
+    tcase_add_test(t, test_reprojection_jacobian);
+    tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
     suite_add_tcase(s, t);
     return s;
 }

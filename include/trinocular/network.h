@@ -241,6 +241,7 @@ typedef struct trn_network_options {
     int lp_max_iterations;  /**< sequential LP iterations; 20 */
     double lp_step_bound;   /**< max |Gamma - Gamma_k| per entry and iteration, 0 = none; 0 */
     int weighted;           /**< 1: per-triplet weights 1/sigma_v (CDKS §3.2); 1 */
+    int final_ba;           /**< max iterations of the final ::trn_network_bundle_adjust, 0 = none; 50 */
 } trn_network_options;
 
 /** @brief The defaults documented in ::trn_network_options. */
@@ -256,11 +257,14 @@ typedef struct trn_network_report {
     double lp_epsilon;         /**< the epsilon of the last LP */
     double algebraic_initial;  /**< ‖M Gamma - m‖_1 / rows (weighted rows), least squares */
     double algebraic_final;    /**< the same after the solver */
-    double rmse;               /**< reprojection RMSE (px) of the tracks triangulated with the final cameras */
+    double rmse;               /**< reprojection RMSE (px) of the tracks triangulated with the cameras of Eq. 18 */
+    double rmse_ba;            /**< after the final bundle adjustment (= rmse without it) */
+    int ba_iterations;         /**< its iterations */
     double seconds_fundamental;  /**< time per phase: F of every pair */
     double seconds_gamma;        /**< the gammas */
     double seconds_loop;         /**< the loop-constraint solver */
     double seconds_registration; /**< registration, cameras and the RMSE */
+    double seconds_ba;           /**< the final bundle adjustment */
 } trn_network_report;
 
 /**
@@ -280,7 +284,8 @@ typedef struct trn_network_report {
  * while a step would increase the loop-closure error); then homography registration (Prop. 2,
  * Eq. 14: the four eigenvectors of the smallest eigenvalues of the 4n x 4n quadratic
  * form) and the cameras of Eq. 18 (per view, the unit-norm least-squares P over its
- * estimates from every triplet that contains it), mapped back to pixels.
+ * estimates from every triplet that contains it), mapped back to pixels; finally, unless
+ * final_ba is 0, the projective bundle adjustment of ::trn_network_bundle_adjust.
  * @param m       views (>= 3; >= 4 when closed).
  * @param n       tracks.
  * @param tracks  n x m x 2 pixel coordinates, track t view v at tracks + 2 (t m + v);
@@ -343,6 +348,37 @@ TRN_API void trn_ring_scene_options_init(trn_ring_scene_options *options);
  */
 TRN_API trn_status trn_network_ring_scene(const trn_ring_scene_options *options, uint64_t seed, size_t m,
                                           size_t n, double *P, double *X, double *tracks);
+
+/** @brief What ::trn_network_bundle_adjust did. */
+typedef struct trn_network_ba_report {
+    double rmse_initial;  /**< reprojection RMSE (px) of the start: cameras and DLT points */
+    double rmse_final;    /**< after the adjustment */
+    int iterations;       /**< LM iterations, accepted or not */
+    int observations;     /**< image points used (tracks seen by >= 2 views) */
+} trn_network_ba_report;
+
+/**
+ * @brief Projective bundle adjustment of m cameras and every track seen twice or more (CDKS §3.4, step 7).
+ *
+ * Minimises the sum of squared reprojection errors (px) over all cameras (12 entries
+ * each) and homogeneous points (4 each) by Levenberg's method with identity damping
+ * on unit-norm blocks (the scale and projective gauges are left to the damping), solving
+ * each step through the Schur complement on the points: a dense 12m x 12m reduced camera
+ * system (LAPACKE Cholesky), then 4x4 point back-substitution. Points start from DLT
+ * triangulation with the given cameras; work is done in per-view normalised coordinates.
+ * Stops when the cost decreases by less than 1e-10 relative, or after max_iterations.
+ * @param m, n, tracks  as ::trn_network_calibrate.
+ * @param P   in: m x 12 start cameras; out: the adjusted cameras (each of unit norm).
+ * @param X   out (may be NULL): n x 4 points (zeros for tracks seen by fewer than 2 views).
+ * @param max_iterations  >= 0 (0: only measure the start).
+ * @param report out (may be NULL).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 2, max_iterations < 0);
+ *         ::TRN_ERR_NONFINITE; ::TRN_ERR_TOO_FEW_POINTS (no track seen twice);
+ *         ::TRN_ERR_DEGENERATE (a zero camera, a view with no point); ::TRN_ERR_NO_MEMORY;
+ *         ::TRN_ERR_LAPACK.
+ */
+TRN_API trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, double *P, double *X,
+                                             int max_iterations, trn_network_ba_report *report);
 
 #ifdef __cplusplus
 }

@@ -362,6 +362,7 @@ class NetworkOptions(ctypes.Structure):
         ("lp_max_iterations", ctypes.c_int),
         ("lp_step_bound", ctypes.c_double),
         ("weighted", ctypes.c_int),
+        ("final_ba", ctypes.c_int),
     ]
 
 
@@ -378,10 +379,13 @@ class NetworkReport(ctypes.Structure):
         ("algebraic_initial", ctypes.c_double),
         ("algebraic_final", ctypes.c_double),
         ("rmse", ctypes.c_double),
+        ("rmse_ba", ctypes.c_double),
+        ("ba_iterations", ctypes.c_int),
         ("seconds_fundamental", ctypes.c_double),
         ("seconds_gamma", ctypes.c_double),
         ("seconds_loop", ctypes.c_double),
         ("seconds_registration", ctypes.c_double),
+        ("seconds_ba", ctypes.c_double),
     ]
 
 
@@ -417,6 +421,20 @@ _declare("trn_network_options_init", None, ctypes.POINTER(NetworkOptions))
 _declare("trn_network_calibrate", _i, ctypes.POINTER(NetworkOptions), _sz, _sz, _arr(), _arr(),
          ctypes.POINTER(NetworkReport))
 _declare("trn_network_dproj", _i, _sz, _arr(), _arr(), _dp)
+
+
+class NetworkBAReport(ctypes.Structure):
+    """Mirror of the C struct trn_network_ba_report (trinocular/network.h)."""
+
+    _fields_ = [
+        ("rmse_initial", ctypes.c_double),
+        ("rmse_final", ctypes.c_double),
+        ("iterations", ctypes.c_int),
+        ("observations", ctypes.c_int),
+    ]
+
+
+_declare("trn_network_bundle_adjust", _i, _sz, _sz, _arr(), _arr(), _dp, _i, ctypes.POINTER(NetworkBAReport))
 _declare("trn_ring_scene_options_init", None, ctypes.POINTER(RingSceneOptions))
 _declare("trn_network_ring_scene", _i, ctypes.POINTER(RingSceneOptions), ctypes.c_uint64, _sz, _sz, _dp, _dp,
          _arr())

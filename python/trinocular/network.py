@@ -11,10 +11,10 @@ import ctypes
 
 import numpy as np
 
-from ._lib import Error, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
+from ._lib import Error, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
 from .geometry import _real_array
 
-__all__ = ["fundamental", "ring_scene", "calibrate_network", "dproj"]
+__all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj"]
 
 _APPROACHES = {"none": 0, "lp": 1}
 
@@ -68,7 +68,7 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
 
 def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
-                      weighted: bool = True):
+                      weighted: bool = True, final_ba: bool | int = True):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
     (t, m, 2), NaN where missing (``trn_network_calibrate``).
 
@@ -90,6 +90,7 @@ def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_cor
     o.lp_max_iterations = int(lp_max_iterations)
     o.lp_step_bound = float(lp_step_bound)
     o.weighted = int(bool(weighted))
+    o.final_ba = 50 if final_ba is True else int(final_ba)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
@@ -98,6 +99,25 @@ def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_cor
                                     ctypes.byref(rep)), "calibrate_network")
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
     return P, report
+
+
+def network_bundle_adjust(tracks, cameras, max_iterations: int = 50):
+    """Projective bundle adjustment (``trn_network_bundle_adjust``) of cameras (m, 3, 4)
+    over tracks (t, m, 2). Returns ``(cameras, points (t, 4), report dict)``."""
+    t = _real_array(tracks, "tracks")
+    P = _real_array(cameras, "cameras")
+    if t.ndim != 3 or t.shape[2] != 2:
+        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+    if P.shape != (t.shape[1], 3, 4):
+        raise Error(f"cameras must have shape ({t.shape[1]}, 3, 4), got {P.shape}")
+    out = np.ascontiguousarray(P).copy()
+    X = np.empty((t.shape[0], 4))
+    rep = NetworkBAReport()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_network_bundle_adjust(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), out.reshape(-1),
+                                        X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), int(max_iterations),
+                                        ctypes.byref(rep)), "network_bundle_adjust")
+    return out, X, {name: getattr(rep, name) for name, _ in NetworkBAReport._fields_}
 
 
 def dproj(P, P_true) -> float:

@@ -24,6 +24,7 @@ void trn_network_options_init(trn_network_options *o)
     o->lp_max_iterations = 20;
     o->lp_step_bound = 0.0;
     o->weighted = 1;
+    o->final_ba = 50;
 }
 
 static double now_seconds(void)
@@ -64,56 +65,6 @@ static void net_free(net *s)
     free(s->X);
 }
 
-static int seen(const double *p)
-{
-    return !isnan(p[0]);
-}
-
-static trn_status check_tracks(size_t m, size_t n, const double *tracks)
-{
-    for (size_t i = 0; i < 2 * m * n; i += 2) {
-        const double x = tracks[i], y = tracks[i + 1];
-        if (isnan(x) != isnan(y) || isinf(x) || isinf(y))
-            return TRN_ERR_NONFINITE;
-    }
-    return TRN_OK;
-}
-
-/* Per view: centre on the mean, mean distance sqrt(2). */
-static trn_status normalise_views(net *s, const double *tracks)
-{
-    for (size_t v = 0; v < s->m; ++v) {
-        double cx = 0.0, cy = 0.0, d = 0.0;
-        size_t k = 0;
-        for (size_t t = 0; t < s->n; ++t) {
-            const double *p = tracks + 2 * (t * s->m + v);
-            if (seen(p))
-                cx += p[0], cy += p[1], ++k;
-        }
-        if (k == 0)
-            return TRN_ERR_TOO_FEW_POINTS;
-        cx /= (double)k, cy /= (double)k;
-        for (size_t t = 0; t < s->n; ++t) {
-            const double *p = tracks + 2 * (t * s->m + v);
-            if (seen(p))
-                d += hypot(p[0] - cx, p[1] - cy);
-        }
-        d /= (double)k;
-        if (!(d > 0.0))
-            return TRN_ERR_DEGENERATE;
-        const double sc = sqrt(2.0) / d;
-        double *S = s->S + 9 * v;
-        const double Sv[9] = {sc, 0, -sc * cx, 0, sc, -sc * cy, 0, 0, 1};
-        memcpy(S, Sv, sizeof Sv);
-        for (size_t t = 0; t < s->n; ++t) {
-            const double *p = tracks + 2 * (t * s->m + v);
-            double *q = s->u + 2 * (t * s->m + v);
-            q[0] = seen(p) ? sc * (p[0] - cx) : NAN;
-            q[1] = seen(p) ? sc * (p[1] - cy) : NAN;
-        }
-    }
-    return TRN_OK;
-}
 
 static trn_status pair_fundamentals(net *s)
 {
@@ -128,7 +79,7 @@ static trn_status pair_fundamentals(net *s)
         size_t k = 0;
         for (size_t t = 0; t < s->n; ++t) {
             const double *p = s->u + 2 * (t * s->m + v), *q = s->u + 2 * (t * s->m + w);
-            if (seen(p) && seen(q)) {
+            if (trn_net_seen(p) && trn_net_seen(q)) {
                 memcpy(a + 2 * k, p, 2 * sizeof(double));
                 memcpy(b + 2 * k, q, 2 * sizeof(double));
                 ++k;
@@ -172,7 +123,7 @@ static trn_status node_gamma(net *s, size_t v, int max_corr, double **rows_M, do
     size_t K = 0;
     for (size_t t = 0; t < s->n; ++t) {
         const double *pi = s->u + 2 * (t * m + i), *pj = s->u + 2 * (t * m + j), *pk = s->u + 2 * (t * m + k);
-        if (!seen(pi) || !seen(pj) || !seen(pk))
+        if (!trn_net_seen(pi) || !trn_net_seen(pj) || !trn_net_seen(pk))
             continue;
         sc[K].score = fmax(sampson1(Fij, pi, pj), sampson1(Fik, pi, pk));
         sc[K].track = t;
@@ -477,51 +428,6 @@ static trn_status view_camera(const net *s, size_t c, double P[12])
     return TRN_OK;
 }
 
-/* Reprojection RMSE (px) of every track seen twice or more, triangulated by DLT in
- * normalised coordinates with the normalised cameras Pn. */
-static double tracks_rmse(const net *s, const double *Pn, const double *tracks, const double *P)
-{
-    const size_t m = s->m;
-    double ss = 0.0;
-    size_t count = 0;
-    double *A = malloc(2 * m * 4 * sizeof(double));
-    if (!A)
-        return NAN;
-    for (size_t t = 0; t < s->n; ++t) {
-        int rows = 0;
-        for (size_t v = 0; v < m; ++v) {
-            const double *u = s->u + 2 * (t * m + v);
-            if (!seen(u))
-                continue;
-            const double *Pv = Pn + 12 * v;
-            const double sc = 1.0 / trn_norm(Pv, 12);
-            for (int k = 0; k < 4; ++k) {
-                A[4 * rows + k] = sc * (u[0] * Pv[8 + k] - Pv[k]);
-                A[4 * (rows + 1) + k] = sc * (u[1] * Pv[8 + k] - Pv[4 + k]);
-            }
-            rows += 2;
-        }
-        if (rows < 4)
-            continue;
-        double sv[4], vt[16], superb[3];
-        if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, 4, A, 4, sv, NULL, 1, vt, 4, superb) != 0)
-            continue;
-        const double *X = vt + 12;
-        for (size_t v = 0; v < m; ++v) {
-            const double *p = tracks + 2 * (t * m + v);
-            if (!seen(p))
-                continue;
-            const double *Pv = P + 12 * v;
-            const double z = trn_dot4(Pv + 8, X);
-            const double dx = trn_dot4(Pv, X) / z - p[0], dy = trn_dot4(Pv + 4, X) / z - p[1];
-            ss += dx * dx + dy * dy;
-            ++count;
-        }
-    }
-    free(A);
-    return count ? sqrt(ss / (double)count) : NAN;
-}
-
 trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
                                  const double *tracks, double *P, trn_network_report *report)
 {
@@ -535,13 +441,13 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     if ((o.approach != TRN_NETWORK_NONE && o.approach != TRN_NETWORK_LP) || (o.closed != 0 && o.closed != 1) ||
         o.max_correspondences < 0 || o.lp_max_iterations < 0 || !(o.lp_epsilon > 0.0) ||
         !(o.lp_epsilon < 1.0) || !(o.lp_step_bound >= 0.0) || !isfinite(o.lp_step_bound) ||
-        (o.weighted != 0 && o.weighted != 1))
+        (o.weighted != 0 && o.weighted != 1) || o.final_ba < 0)
         return TRN_ERR_INVALID_ARGUMENT;
     if (m < (o.closed ? 4u : 3u) || m > 100000)
         return TRN_ERR_INVALID_ARGUMENT;
     if (n > SIZE_MAX / (2 * m * sizeof(double)))
         return TRN_ERR_INVALID_ARGUMENT;
-    trn_status st = check_tracks(m, n, tracks);
+    trn_status st = trn_net_check_tracks(m, n, tracks);
     if (st != TRN_OK)
         return st;
     if (o.approach == TRN_NETWORK_LP && o.closed && !trn_net_lp_available())
@@ -566,7 +472,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     rep.triplets = (int)s.T;
     rep.loops = o.closed;
     double t0 = now_seconds();
-    st = normalise_views(&s, tracks);
+    st = trn_net_normalise_views(m, n, tracks, s.S, s.u);
     if (st == TRN_OK)
         st = pair_fundamentals(&s);
     double t1 = now_seconds();
@@ -611,7 +517,17 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     }
     rep.seconds_registration = now_seconds() - t3;
     if (st == TRN_OK) {
-        rep.rmse = tracks_rmse(&s, Pn, tracks, Pout);
+        rep.rmse = rep.rmse_ba = trn_net_rmse(m, n, tracks, s.u, Pn, Pout, NULL);
+        if (o.final_ba > 0) {
+            const double t4 = now_seconds();
+            trn_network_ba_report br;
+            st = trn_network_bundle_adjust(m, n, tracks, Pout, NULL, o.final_ba, &br);
+            rep.rmse_ba = br.rmse_final;
+            rep.ba_iterations = br.iterations;
+            rep.seconds_ba = now_seconds() - t4;
+        }
+    }
+    if (st == TRN_OK) {
         memcpy(P, Pout, 12 * m * sizeof(double));
         if (report)
             *report = rep;

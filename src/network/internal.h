@@ -32,6 +32,32 @@ trn_status trn_net_lp_solve(trn_net_lp *lp, const double *f, const double *G, co
                             double eps, double bound, double *gamma_out);
 void trn_net_lp_free(trn_net_lp *lp);
 
+/* Tracks (n x m x 2, NaN pairs where missing). */
+static inline int trn_net_seen(const double *p)
+{
+    return p[0] == p[0]; /* not NaN */
+}
+/* TRN_ERR_NONFINITE for an Inf or a NaN paired with a number. */
+trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks);
+/* Per view v the similarity S + 9v centring its points at sqrt(2) mean distance, and the
+ * normalised tracks u (n x m x 2, NaN kept). TRN_ERR_TOO_FEW_POINTS for a view with no
+ * point, TRN_ERR_DEGENERATE when all its points coincide. */
+trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u);
+/* DLT point (unit 4-vector) of track t from the normalised tracks u and cameras Pn; returns
+ * the number of views used (< 2: X untouched). */
+int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *work, double X[4]);
+/* Reprojection RMSE (px) of every track seen twice or more, triangulated (DLT) with Pn in
+ * normalised coordinates, measured with P in pixels; X (n x 4, may be NULL) receives the
+ * points (zeros when not triangulated). NaN when no track is seen twice. */
+double trn_net_rmse(size_t m, size_t n, const double *tracks, const double *u, const double *Pn,
+                    const double *P, double *X);
+
+/* Reprojection residual scale * (proj(Pv Xp) - u) of one observation, and when JP is
+ * given its Jacobians with respect to the 12 entries of Pv (2x12) and the 4 of Xp (2x4).
+ * Returns -1 for a point on the camera's focal plane. */
+int trn_net_reprojection(const double Pv[12], const double Xp[4], const double u[2], double scale, double r[2],
+                         double *JP, double *JX);
+
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);
 
