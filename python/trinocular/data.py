@@ -7,7 +7,7 @@ import numpy as np
 
 from ._lib import Error
 
-__all__ = ["model_house", "model_house_triplets"]
+__all__ = ["model_house", "model_house_triplets", "model_house_tracks"]
 
 
 def model_house(root):
@@ -39,3 +39,14 @@ def model_house_triplets(root, views):
         raise Error(f"model_house_triplets: views must be three indices in 0..9, got {views}")
     sel = matches[np.all(matches[:, views] >= 0, axis=1)]
     return np.hstack([corners[v][sel[:, v]] for v in views])
+
+
+def model_house_tracks(root):
+    """The Model House as tracks (672, 10, 2), px, NaN where a point is not seen (the layout
+    of :func:`trinocular.calibrate_network`), and the ground-truth cameras (10, 3, 4)."""
+    corners, matches, cameras = model_house(root)
+    tracks = np.full(matches.shape + (2,), np.nan)
+    for v in range(matches.shape[1]):
+        seen = matches[:, v] >= 0
+        tracks[seen, v] = corners[v][matches[seen, v]]
+    return tracks, cameras

@@ -64,3 +64,18 @@ def test_calibrate_errors():
         t.ring_scene(8, 10, bogus=1)
     with pytest.raises(t.Error, match="shape"):
         t.dproj(P, P[:, :2])
+
+
+def test_model_house_sequence(data_dir):
+    """Real data: the ten Model House views as an open sequence. Measured: 0.74 px before
+    and 0.625 px after the final bundle adjustment, the optimum that the adjustment reaches
+    from the ground-truth cameras; d_proj 1.3e-5."""
+    tracks, truth = t.model_house_tracks(data_dir / "vgg-model-house")
+    assert tracks.shape == (672, 10, 2)
+    cams, rep = t.calibrate_network(tracks, approach="none", closed=False)
+    assert rep["triplets"] == 8 and rep["loops"] == 0
+    assert rep["rmse"] <= 0.8
+    _, _, gt = t.network_bundle_adjust(tracks, truth)
+    assert rep["rmse_ba"] == pytest.approx(gt["rmse_final"], rel=1e-6)
+    assert rep["rmse_ba"] <= 0.63
+    assert t.dproj(cams, truth) <= 2e-5
