@@ -207,7 +207,7 @@ target_include_directories(trinocular_internal INTERFACE
   ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/src ${TRN_LAPACKE_INCLUDE_DIR})
 
 # ---------------------------------------------------------------- command-line tool
-add_executable(trinocular_cli src/cli/main.c src/cli/demo.c src/cli/estimate.c src/cli/experiment.c src/cli/triplets.c)
+add_executable(trinocular_cli src/cli/main.c src/cli/demo.c src/cli/estimate.c src/cli/experiment.c src/cli/triplets.c src/cli/calibrate.c)
 set_target_properties(trinocular_cli PROPERTIES OUTPUT_NAME trinocular)
 target_link_libraries(trinocular_cli PRIVATE trinocular_internal)
 

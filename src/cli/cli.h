@@ -15,4 +15,15 @@ int trn_cli_experiment(int argc, char **argv, FILE *out);
  * *count. Returns 0, or -1 (bad lines, read error, no memory). */
 int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, size_t *count);
 
+/* Most numbers on one line of a text file the readers accept (256 views of x y). */
+#define TRN_CLI_MAX_COLS 512
+
+/* Read tracks in the Dinosaur viff.xy style: one track per line, 'x y' per view, '-1 -1'
+ * where the view does not see it (becoming NaN), the same number of views on every line;
+ * comments and errors as trn_cli_read_triplets. *out (n x views x 2, malloc'd), *count,
+ * *views. Returns 0 or -1. */
+int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, size_t *count, size_t *views);
+
+int trn_cli_calibrate(int argc, char **argv, FILE *out);
+
 #endif

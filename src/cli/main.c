@@ -16,6 +16,9 @@ static void usage(FILE *f)
             "                    generated data\n"
             "  estimate FILE|-   cameras from pixel triplets (x1 y1 x2 y2 x3 y3 per line);\n"
             "                    'trinocular estimate --help' for its options\n"
+            "  calibrate TRACKS|- [--approach lp|none] [--open] [--no-ba] [--json]\n"
+            "                    cameras of a sequence or ring of views from point tracks (CDKS);\n"
+            "                    'trinocular calibrate --help' for the file format\n"
             "  experiment [--runs N] [--json]\n"
             "                    the paper's synthetic experiments (Fig. 7, 8, 10): geometric\n"
             "                    error and time of Initial, Epi, Tri-Epi and bundle adjustment\n"
@@ -35,6 +38,8 @@ int main(int argc, char **argv)
         return trn_cli_demo(argc - 2, argv + 2, stdout);
     if (strcmp(cmd, "estimate") == 0)
         return trn_cli_estimate(argc - 2, argv + 2, stdout);
+    if (strcmp(cmd, "calibrate") == 0)
+        return trn_cli_calibrate(argc - 2, argv + 2, stdout);
     if (strcmp(cmd, "experiment") == 0)
         return trn_cli_experiment(argc - 2, argv + 2, stdout);
     if (strcmp(cmd, "version") == 0 || strcmp(cmd, "--version") == 0) {

@@ -1,5 +1,5 @@
-/* The triplet-file reader of `trinocular estimate` (cli.h), also the fuzz target's input
- * (tests/fuzz/fuzz_triplets.c). */
+/* The text readers of `trinocular estimate` (triplets) and `trinocular calibrate`
+ * (tracks) (cli.h), also the fuzz targets' input (tests/fuzz/). */
 #include "cli/cli.h"
 
 #include <ctype.h>
@@ -10,16 +10,15 @@
 
 #define REPORT(...) (err ? (void)fprintf(err, __VA_ARGS__) : (void)0)
 
-int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, size_t *count)
+/* Rows of finite numbers, `cols` per row (0: as many as the first row has, at most
+ * TRN_CLI_MAX_COLS); what the two readers below share. */
+static int read_rows(FILE *in, const char *name, FILE *err, const char *what, const char *cmd, int *cols,
+                     double **out, size_t *count)
 {
     size_t cap = 256, n = 0, lineno = 0;
-    int bad = 0;
-    double *t = malloc(cap * 6 * sizeof *t);
+    int bad = 0, k_want = *cols;
+    double *t = NULL, v[TRN_CLI_MAX_COLS];
     char line[4096];
-    if (!t) {
-        REPORT("trinocular estimate: out of memory\n");
-        return -1;
-    }
     while (fgets(line, sizeof line, in)) {
         ++lineno;
         const size_t len = strlen(line);
@@ -39,48 +38,81 @@ int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, s
             ++p;
         if (*p == '\0')
             continue;
-        double v[6];
         int k = 0, ok = 1;
+        const int limit = k_want ? k_want : TRN_CLI_MAX_COLS;
         while (ok && *p) {
             char *end;
             errno = 0;
             const double x = strtod(p, &end);
             if (end == p || errno == ERANGE || !isfinite(x) || (*end && !isspace((unsigned char)*end)))
                 ok = 0;
-            else if (k < 6)
+            else if (k < limit)
                 v[k++] = x;
             else
-                ok = 0, k = 7;
+                ok = 0, k = limit + 1;
             p = end;
             while (isspace((unsigned char)*p))
                 ++p;
         }
-        if (!ok || k != 6) {
-            REPORT("%s:%zu: expected six finite numbers x1 y1 x2 y2 x3 y3\n", name, lineno);
+        if (ok && !k_want)
+            k_want = k;
+        if (!ok || k != k_want) {
+            REPORT("%s:%zu: expected %s\n", name, lineno, what);
             ++bad;
             continue;
         }
-        if (n == cap) {
-            double *g = realloc(t, 2 * cap * 6 * sizeof *t);
+        if (!t || n == cap) {
+            const size_t newcap = t ? 2 * cap : cap;
+            double *g = realloc(t, newcap * (size_t)k_want * sizeof *t);
             if (!g) {
                 free(t);
-                REPORT("trinocular estimate: out of memory\n");
+                REPORT("trinocular %s: out of memory\n", cmd);
                 return -1;
             }
-            t = g, cap *= 2;
+            t = g, cap = newcap;
         }
-        memcpy(t + 6 * n++, v, sizeof v);
+        memcpy(t + (size_t)k_want * n++, v, (size_t)k_want * sizeof *v);
     }
     if (ferror(in)) {
         REPORT("%s: read error\n", name);
         ++bad;
     }
     if (bad) {
-        REPORT("trinocular estimate: %d bad line(s) in %s; nothing estimated\n", bad, name);
+        REPORT("trinocular %s: %d bad line(s) in %s; nothing %s\n", cmd, bad, name,
+               strcmp(cmd, "estimate") == 0 ? "estimated" : "calibrated");
         free(t);
         return -1;
     }
-    *out = t, *count = n;
+    if (!t && !(t = malloc(sizeof *t))) { /* an empty file: an empty, non-NULL array */
+        REPORT("trinocular %s: out of memory\n", cmd);
+        return -1;
+    }
+    *out = t, *count = n, *cols = k_want;
     return 0;
 }
 
+int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, size_t *count)
+{
+    int cols = 6;
+    return read_rows(in, name, err, "six finite numbers x1 y1 x2 y2 x3 y3", "estimate", &cols, out, count);
+}
+
+int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, size_t *count, size_t *views)
+{
+    int cols = 0;
+    double *t = NULL;
+    size_t n = 0;
+    if (read_rows(in, name, err, "the same even number of finite numbers on every line (x y per view)",
+                  "calibrate", &cols, &t, &n) != 0)
+        return -1;
+    if (n == 0 || cols % 2 != 0) {
+        REPORT("%s: %s\n", name, n == 0 ? "no track" : "an odd number of coordinates per line");
+        free(t);
+        return -1;
+    }
+    for (size_t i = 0; i < n * (size_t)cols; i += 2)
+        if (t[i] == -1.0 && t[i + 1] == -1.0)
+            t[i] = t[i + 1] = NAN;
+    *out = t, *count = n, *views = (size_t)cols / 2;
+    return 0;
+}

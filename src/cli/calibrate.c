@@ -1,0 +1,125 @@
+/* `trinocular calibrate TRACKS`: the CDKS pipeline on an ordered sequence or ring of views. */
+#include "cli/cli.h"
+#include "trinocular.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void calibrate_usage(FILE *f)
+{
+    fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach lp|none] [--open] [--no-ba] [--json]\n"
+               "  TRACKS: one track per line, 'x y' (px) per view, '-1 -1' where the view misses it\n"
+               "  (the Dinosaur viff.xy layout); '#' starts a comment.\n"
+               "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
+               "  consecutive views. --approach lp (default; needs GLPK) enforces the loop\n"
+               "  constraints by sequential LP (CDKS Sec. 3), none only registers the triplets;\n"
+               "  --no-ba skips the final projective bundle adjustment.\n"
+               "  Exit: 0 cameras written, 1 the calibration failed (status printed), 2 bad usage,\n"
+               "  3 unreadable or malformed input.\n");
+}
+
+int trn_cli_calibrate(int argc, char **argv, FILE *out)
+{
+    const char *path = NULL;
+    int json = 0;
+    trn_network_options o;
+    trn_network_options_init(&o);
+    for (int i = 0; i < argc; ++i) {
+        const char *arg = argv[i];
+        if (strcmp(arg, "--json") == 0) {
+            json = 1;
+        } else if (strcmp(arg, "--open") == 0) {
+            o.closed = 0;
+        } else if (strcmp(arg, "--no-ba") == 0) {
+            o.final_ba = 0;
+        } else if (strcmp(arg, "--approach") == 0 && i + 1 < argc) {
+            const char *v = argv[++i];
+            if (strcmp(v, "lp") == 0)
+                o.approach = TRN_NETWORK_LP;
+            else if (strcmp(v, "none") == 0)
+                o.approach = TRN_NETWORK_NONE;
+            else {
+                fprintf(stderr, "trinocular calibrate: unknown value '%s' for --approach (lp, none)\n", v);
+                return 2;
+            }
+        } else if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+            calibrate_usage(out);
+            return 0;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            fprintf(stderr, "trinocular calibrate: unknown option '%s'\n", arg);
+            calibrate_usage(stderr);
+            return 2;
+        } else if (!path) {
+            path = arg;
+        } else {
+            fprintf(stderr, "trinocular calibrate: one TRACKS file only\n");
+            return 2;
+        }
+    }
+    if (!path) {
+        calibrate_usage(stderr);
+        return 2;
+    }
+    FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
+    if (!in) {
+        fprintf(stderr, "trinocular calibrate: cannot open %s\n", path);
+        return 3;
+    }
+    double *tracks = NULL;
+    size_t n = 0, m = 0;
+    const int rc = trn_cli_read_tracks(in, path, stderr, &tracks, &n, &m);
+    if (in != stdin)
+        fclose(in);
+    if (rc != 0)
+        return 3;
+    double *P = malloc((m ? m : 1) * 12 * sizeof(double));
+    if (!P) {
+        free(tracks);
+        fprintf(stderr, "trinocular calibrate: out of memory\n");
+        return 1;
+    }
+    trn_network_report r;
+    const trn_status st = trn_network_calibrate(&o, m, n, tracks, P, &r);
+    free(tracks);
+    if (st != TRN_OK) {
+        if (json)
+            fprintf(out, "{\"status\":\"%s\",\"code\":%d,\"views\":%zu,\"tracks\":%zu}\n", trn_status_string(st),
+                    (int)st, m, n);
+        else
+            fprintf(out, "calibration failed: %s\n", trn_status_string(st));
+        free(P);
+        return 1;
+    }
+    if (json) {
+        fprintf(out, "{\"status\":\"ok\",\"views\":%zu,\"tracks\":%zu,\"triplets\":%d,\"loops\":%d,\"cameras\":[", m, n,
+                r.triplets, r.loops);
+        for (size_t v = 0; v < m; ++v) {
+            fprintf(out, "%s[", v ? "," : "");
+            for (int e = 0; e < 12; ++e)
+                fprintf(out, "%s%.17g", e ? "," : "", P[12 * v + (size_t)e]);
+            fprintf(out, "]");
+        }
+        fprintf(out, "],\"closure_initial\":%.6g,\"closure_final\":%.6g,\"lp_iterations\":%d,\"lp_epsilon\":%g,"
+                     "\"rmse_px\":%.10g,\"rmse_ba_px\":%.10g,\"ba_iterations\":%d,\"seconds\":{\"fundamental\":%.6f,"
+                     "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f}}\n",
+                r.closure_initial, r.closure_final, r.lp_iterations, r.lp_epsilon, r.rmse, r.rmse_ba,
+                r.ba_iterations, r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration,
+                r.seconds_ba);
+    } else {
+        fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)\n", m, n, r.triplets, r.loops);
+        if (r.loops)
+            fprintf(out, "loop-closure error %.3e -> %.3e (%d LP iterations, epsilon %g)\n", r.closure_initial,
+                    r.closure_final, r.lp_iterations, r.lp_epsilon);
+        fprintf(out, "reprojection RMSE %.4f px, after bundle adjustment %.4f px (%d iterations)\n", r.rmse,
+                r.rmse_ba, r.ba_iterations);
+        for (size_t v = 0; v < m; ++v) {
+            fprintf(out, "P%zu =\n", v);
+            for (int a = 0; a < 3; ++a)
+                fprintf(out, "  % .10e % .10e % .10e % .10e\n", P[12 * v + 4 * (size_t)a], P[12 * v + 4 * (size_t)a + 1],
+                        P[12 * v + 4 * (size_t)a + 2], P[12 * v + 4 * (size_t)a + 3]);
+        }
+    }
+    free(P);
+    return 0;
+}

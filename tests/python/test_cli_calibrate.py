@@ -1,0 +1,67 @@
+"""`trinocular calibrate TRACKS`: the network pipeline from a viff.xy-style file; results
+equal the library's, exit codes and line-numbered input errors."""
+import json
+
+import numpy as np
+import pytest
+
+import trinocular as trn
+from test_cli import run
+
+
+def have_glpk():
+    return "glpk" in trn.build_features().lower()
+
+
+@pytest.fixture(scope="module")
+def ring_file(tmp_path_factory):
+    P, _, tr = trn.ring_scene(36, 2160, seed=9)
+    path = tmp_path_factory.mktemp("calibrate") / "ring.xy"
+    np.savetxt(path, np.where(np.isnan(tr), -1.0, tr).reshape(len(tr), -1), fmt="%.17g",
+               header="36 views, x y per view, -1 -1 missing")
+    return path, P, tr
+
+
+@pytest.mark.parametrize("approach", ["lp", "none"])
+def test_calibrate_json_matches_the_library(ring_file, approach):
+    path, P, tr = ring_file
+    out = run("calibrate", str(path), "--json", "--approach", approach)
+    if approach == "lp" and not have_glpk():
+        assert out.returncode == 1 and json.loads(out.stdout)["status"].startswith("TRN_ERR_UNSUPPORTED")
+        return
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res["status"] == "ok" and res["views"] == 36 and res["tracks"] == 2160 and res["loops"] == 1
+    C = np.array(res["cameras"]).reshape(36, 3, 4)
+    cams, rep = trn.calibrate_network(tr, approach=approach)
+    np.testing.assert_allclose(C, cams, rtol=0, atol=1e-12)
+    assert res["rmse_ba_px"] == pytest.approx(rep["rmse_ba"], rel=1e-9)
+    assert res["rmse_ba_px"] < 0.7 and trn.dproj(C, P) < 1e-4
+
+
+def test_calibrate_text_and_open(ring_file):
+    path, P, tr = ring_file
+    out = run("calibrate", str(path), "--open", "--approach", "none", "--no-ba")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("36 views, 2160 tracks, 34 triplets, 0 loop(s)")
+    assert "P35 =" in out.stdout
+
+
+def test_calibrate_bad_input(tmp_path):
+    bad = tmp_path / "bad.xy"
+    bad.write_text("1 2 3 4 5 6 7 8\n1 2 3 4 5 6\n1 2 nan 4 5 6 7 8\n")
+    out = run("calibrate", str(bad))
+    assert out.returncode == 3
+    assert f"{bad}:2:" in out.stderr and f"{bad}:3:" in out.stderr
+    odd = tmp_path / "odd.xy"
+    odd.write_text("1 2 3\n")
+    assert run("calibrate", str(odd)).returncode == 3
+    assert run("calibrate", str(tmp_path / "missing.xy")).returncode == 3
+    assert run("calibrate").returncode == 2
+    assert run("calibrate", str(odd), "--approach", "sdp").returncode == 2
+    assert run("calibrate", str(odd), "--bogus").returncode == 2
+    few = tmp_path / "few.xy"
+    few.write_text("".join(f"{i} {i} {i + 1} {i} {i + 2} {i} {i} {i + 3}\n" for i in range(5)))
+    out = run("calibrate", str(few), "--json", "--approach", "none")
+    assert out.returncode == 1 and json.loads(out.stdout)["code"] == 11  # too few tracks per pair
+    assert run("calibrate", "--help").returncode == 0
