@@ -219,6 +219,10 @@ if(TRN_BUILD_FUZZ)
   target_link_libraries(fuzz_triplets PRIVATE trinocular_internal)
   target_compile_options(fuzz_triplets PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_triplets PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_executable(fuzz_tracks tests/fuzz/fuzz_tracks.c src/cli/triplets.c)
+  target_link_libraries(fuzz_tracks PRIVATE trinocular_internal)
+  target_compile_options(fuzz_tracks PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_tracks PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
 
 # ---------------------------------------------------------------- install

@@ -229,6 +229,49 @@ static int demo_ambiguity(FILE *out, uint64_t seed, double tol)
                  "T0..T3 vanish, yet all three tests say the rays do not meet");
 }
 
+/* CDKS on the paper's Dinosaur setting: a 36-view turntable ring, 0.5 px. */
+static int demo_network(FILE *out, uint64_t seed)
+{
+    enum { M = 36, N = 2160 };
+    fprintf(out, "\n8. Calibrating a ring of %d views from %d tracks, 0.5 px noise (Courchay et al.)\n", M, N);
+    double *P = malloc(12 * M * sizeof(double)), *t = malloc(2 * (size_t)N * M * sizeof(double));
+    double *E = malloc(12 * M * sizeof(double));
+    if (!P || !t || !E) {
+        free(P), free(t), free(E);
+        return check(out, 0, "memory for the ring");
+    }
+    int bad = 0;
+    trn_network_options o;
+    trn_network_options_init(&o);
+    trn_network_report r;
+    double d = -1.0;
+    trn_status st = trn_network_ring_scene(NULL, seed, M, N, P, NULL, t);
+    if (st == TRN_OK) {
+        st = trn_network_calibrate(&o, M, N, t, E, &r);
+        if (st == TRN_ERR_UNSUPPORTED) { /* a build without GLPK: no loop constraints */
+            fprintf(out, "  (this build has no GLPK: registration without the loop constraints)\n");
+            o.approach = TRN_NETWORK_NONE;
+            st = trn_network_calibrate(&o, M, N, t, E, &r);
+        }
+    }
+    if (st == TRN_OK)
+        st = trn_network_dproj(M, E, P, &d);
+    if (st != TRN_OK) {
+        fprintf(out, "  failed: %s\n", trn_status_string(st));
+        bad = 1;
+    } else {
+        fprintf(out, "  %d triplets in one loop; loop-closure error %.2e -> %.2e (%d LP iterations)\n", r.triplets,
+                r.closure_initial, r.closure_final, r.lp_iterations);
+        fprintf(out, "  reprojection RMSE %.3f px, %.3f px after bundle adjustment; d_proj to the truth %.1e\n",
+                r.rmse, r.rmse_ba, d);
+        fprintf(out, "  time: F %.3f s, gammas %.3f s, loop %.3f s, registration %.3f s, BA %.3f s\n",
+                r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.seconds_ba);
+        bad += check(out, r.rmse_ba < 0.75 && d < 1e-3, "the ring is calibrated to the noise level");
+    }
+    free(P), free(t), free(E);
+    return bad;
+}
+
 int trn_cli_demo(int argc, char **argv, FILE *out)
 {
     uint64_t seed = 2015;
@@ -264,6 +307,7 @@ int trn_cli_demo(int argc, char **argv, FILE *out)
     bad += demo_configurations(out, seed, tol);
     bad += demo_model(out, seed, tol);
     bad += demo_ambiguity(out, seed, tol);
+    bad += demo_network(out, seed);
     fprintf(out, "\n%s\n", bad ? "demo: some checks did not hold" : "demo: every check held");
     fprintf(out, "\nThe paper's synthetic experiments (trinocular experiment):\n");
     fflush(out);
