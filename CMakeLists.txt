@@ -105,6 +105,7 @@ set(TRN_SOURCES
   src/geometry/join_system.c
   src/geometry/ambiguity.c
   src/network/two_view.c
+  src/network/fundamental.c
   src/network/triplet.c
   src/network/loop.c
   src/network/lp_glpk.c

@@ -198,6 +198,96 @@ START_TEST(test_eight_point_noiseless)
 }
 END_TEST
 
+/* RANSAC + Sampson LM on two views with 20% outliers and 0.5 px noise. */
+START_TEST(test_fundamental_robust)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, 216);
+    enum { M = 6, N = 300 };
+    double P[12 * M + 16], X[4 * N], xa[2 * N], xb[2 * N];
+    unsigned char outlier[N], in[N];
+    ring_cameras(&rng, M, P);
+    ring_points(&rng, P + 12 * M, N, X);
+    for (int p = 0; p < N; ++p) {
+        project(P, X + 4 * p, xa + 2 * p);
+        project(P + 12, X + 4 * p, xb + 2 * p);
+        outlier[p] = p % 5 == 0;
+        for (int c = 0; c < 2; ++c) {
+            xa[2 * p + c] += 0.5 * trn_rng_normal(&rng);
+            xb[2 * p + c] += outlier[p] ? 80.0 * trn_rng_normal(&rng) : 0.5 * trn_rng_normal(&rng);
+        }
+    }
+    trn_fundamental_options o;
+    trn_fundamental_options_init(&o);
+    double F[9], F8[9], rms = -1.0, Ftrue[9];
+    size_t count = 0;
+    ck_assert_int_eq(trn_fundamental_estimate(&o, N, xa, 2, xb, 2, F, in, &count, &rms), TRN_OK);
+    int missed = 0, kept = 0;
+    for (int p = 0; p < N; ++p) {
+        missed += !outlier[p] && !in[p];
+        kept += outlier[p] && in[p];
+    }
+    ck_assert_int_le(missed, N / 50);
+    ck_assert_double_le(rms, 0.6);
+    f_from_cameras(P, P + 12, Ftrue);
+    /* an outlier is kept only when it happens to lie near its true epipolar line */
+    ck_assert_int_le(kept, 10);
+    for (int p = 0; p < N; ++p)
+        if (outlier[p] && in[p]) {
+            double dt;
+            ck_assert_int_eq(trn_sampson_distances(Ftrue, 1, xa + 2 * p, 2, xb + 2 * p, 2, &dt), TRN_OK);
+            ck_assert_double_le(fabs(dt), 3.0);
+        }
+    ck_assert_double_le(sine_between(F, Ftrue, 9), 2e-2);
+    /* LM lowers the inliers' Sampson error below the eight-point fit's on the same inliers */
+    double ia[2 * N], ib[2 * N], d[N];
+    size_t k = 0;
+    for (int p = 0; p < N; ++p)
+        if (in[p]) {
+            memcpy(ia + 2 * k, xa + 2 * p, 2 * sizeof(double));
+            memcpy(ib + 2 * k, xb + 2 * p, 2 * sizeof(double));
+            ++k;
+        }
+    ck_assert_int_eq(trn_fundamental_8point(k, ia, 2, ib, 2, F8), TRN_OK);
+    double s8 = 0.0, sl = 0.0;
+    ck_assert_int_eq(trn_sampson_distances(F8, k, ia, 2, ib, 2, d), TRN_OK);
+    for (size_t p = 0; p < k; ++p)
+        s8 += d[p] * d[p];
+    ck_assert_int_eq(trn_sampson_distances(F, k, ia, 2, ib, 2, d), TRN_OK);
+    for (size_t p = 0; p < k; ++p)
+        sl += d[p] * d[p];
+    ck_assert_double_le(sl, s8);
+    ck_assert_double_eq_tol(sqrt(sl / (double)k), rms, 1e-12);
+    /* rank 2, unit norm */
+    double e1[3], e2[3];
+    ck_assert_int_eq(trn_fundamental_epipoles(F, e1, e2), TRN_OK);
+    ck_assert_double_eq_tol(tu_norm(F, 9), 1.0, 1e-12);
+    /* GRIC: the estimate scores better than a perturbed matrix, and than its outlier-blind fit */
+    double g_est, g_bad, Fb[9];
+    memcpy(Fb, F, sizeof Fb);
+    Fb[4] += 0.01;
+    ck_assert_int_eq(trn_fundamental_gric(F, N, xa, 2, xb, 2, 0.5, &g_est), TRN_OK);
+    ck_assert_int_eq(trn_fundamental_gric(Fb, N, xa, 2, xb, 2, 0.5, &g_bad), TRN_OK);
+    ck_assert_double_lt(g_est, g_bad);
+    ck_assert_int_eq(trn_fundamental_8point(N, xa, 2, xb, 2, F8), TRN_OK);
+    ck_assert_int_eq(trn_fundamental_gric(F8, N, xa, 2, xb, 2, 0.5, &g_bad), TRN_OK);
+    ck_assert_double_lt(g_est, g_bad);
+    /* bad input */
+    trn_fundamental_options bad = o;
+    bad.threshold = 0.0;
+    ck_assert_int_eq(trn_fundamental_estimate(&bad, N, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.confidence = 1.0;
+    ck_assert_int_eq(trn_fundamental_estimate(&bad, N, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_fundamental_estimate(&o, 7, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_fundamental_estimate(&o, N, xa, 1, xb, 2, F, NULL, NULL, NULL), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(trn_fundamental_gric(F, N, xa, 2, xb, 2, 0.0, &g_est), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_fundamental_gric(F, 0, xa, 2, xb, 2, 0.5, &g_est), TRN_ERR_INVALID_ARGUMENT);
+    xa[7] = NAN;
+    ck_assert_int_eq(trn_fundamental_estimate(&o, N, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_NONFINITE);
+}
+END_TEST
+
 START_TEST(test_two_view_bad_input)
 {
     double x[16] = {0}, F[9], d[8];
@@ -722,6 +812,7 @@ static Suite *network_suite(void)
     TCase *t = tcase_create("two_view");
     tcase_add_test(t, test_eight_point_noiseless);
     tcase_add_test(t, test_two_view_bad_input);
+    tcase_add_test(t, test_fundamental_robust);
     suite_add_tcase(s, t);
     t = tcase_create("triplet");
     tcase_add_test(t, test_triplet_cameras_keep_fundamentals);

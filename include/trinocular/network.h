@@ -71,6 +71,51 @@ TRN_API trn_status trn_fundamental_epipoles(const double F[9], double e_ab[3], d
 TRN_API trn_status trn_sampson_distances(const double F[9], size_t n, const double *xa, size_t stride_a,
                                          const double *xb, size_t stride_b, double *d);
 
+/** @brief Options of ::trn_fundamental_estimate; ::trn_fundamental_options_init sets the defaults. */
+typedef struct trn_fundamental_options {
+    double threshold;    /**< inlier threshold on the absolute Sampson distance, px; 1.5 */
+    double confidence;   /**< RANSAC's adaptive stopping confidence, in (0, 1); 0.999 */
+    int max_iterations;  /**< RANSAC samples at most; 2000 (0: no RANSAC, all pairs are inliers) */
+    int refine;          /**< 1: LM on the inliers' Sampson distances (rank 2 kept); 1 */
+    uint64_t seed;       /**< RANSAC's random generator; 0 */
+} trn_fundamental_options;
+
+/** @brief The defaults documented in ::trn_fundamental_options. */
+TRN_API void trn_fundamental_options_init(trn_fundamental_options *options);
+
+/**
+ * @brief Robust F^{ab}: normalised eight-point inside RANSAC, refined by LM on the Sampson error.
+ *
+ * RANSAC draws eight pairs, fits ::trn_fundamental_8point and counts the pairs with
+ * abs(Sampson distance) <= threshold, until the adaptive bound for `confidence` or
+ * max_iterations; the best model is refitted on its inliers, then (refine) the sum of
+ * squared Sampson distances of the inliers is minimised by ::trn_lm_solve over the nine
+ * entries, each step projected back to rank 2 and unit norm (a retraction), and the
+ * inliers are counted again.
+ * @param F        out: F^{ab}, unit Frobenius norm, largest-magnitude entry positive.
+ * @param inliers  out (may be NULL): n flags.
+ * @param inlier_count out (may be NULL).
+ * @param rms      out (may be NULL): RMS Sampson distance of the inliers, px.
+ * @return as ::trn_fundamental_8point; ::TRN_ERR_INVALID_ARGUMENT for bad options;
+ *         ::TRN_ERR_DEGENERATE when no sample gives a model with 8 inliers.
+ */
+TRN_API trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size_t n, const double *xa,
+                                            size_t stride_a, const double *xb, size_t stride_b, double F[9],
+                                            unsigned char *inliers, size_t *inlier_count, double *rms);
+
+/**
+ * @brief Torr's GRIC score of F^{ab} on n pairs (CDKS §2.2: drop the least reliable F of a triplet).
+ *
+ * GRIC = sum_i min(e_i² / sigma², 2 (r - d)) + n d ln(r) + k ln(r n), with e_i the Sampson
+ * distances, r = 4 (two image points), d = 3 (the dimension of the F variety), k = 7 (the
+ * parameters of F). Lower is better.
+ * @param sigma  the noise level, px (> 0).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE;
+ *         ::TRN_ERR_INVALID_ARGUMENT (sigma not positive, n = 0); the errors of ::trn_sampson_distances.
+ */
+TRN_API trn_status trn_fundamental_gric(const double F[9], size_t n, const double *xa, size_t stride_a,
+                                        const double *xb, size_t stride_b, double sigma, double *gric);
+
 /* ------------------------------------------------------------------------------------
  * The 4-vector parameterisation of a triplet (CDKS Prop. 1, Eq. 2-3, 5, 9)
  * ---------------------------------------------------------------------------------- */
@@ -242,6 +287,7 @@ typedef struct trn_network_options {
     double lp_step_bound;   /**< max |Gamma - Gamma_k| per entry and iteration, 0 = none; 0 */
     int weighted;           /**< 1: per-triplet weights 1/sigma_v (CDKS §3.2); 1 */
     int final_ba;           /**< max iterations of the final ::trn_network_bundle_adjust, 0 = none; 50 */
+    double fundamental_threshold; /**< px: the inlier threshold of ::trn_fundamental_estimate; 1.5 */
 } trn_network_options;
 
 /** @brief The defaults documented in ::trn_network_options. */
@@ -274,7 +320,7 @@ typedef struct trn_network_report {
  * its triplets are (v, v+1, v+2) with base view v+1 and the fundamental matrices
  * F^{v+1,v}, F^{v+1,v+2}; consecutive triplets share one F, so the graph of triplets
  * is a chain, or one loop when closed. Steps: per-view normalisation (Hartley);
- * F by the eight-point algorithm on the tracks seen by both views; per triplet, gamma by
+ * F by ::trn_fundamental_estimate (RANSAC, Sampson LM) on the tracks seen by both views; per triplet, gamma by
  * least squares on Eq. 9 (::trn_triplet_gamma) over the correspondences with the
  * smallest Sampson distances (at most max_correspondences), and sigma_v, the RMS of its
  * residuals; for a ring with TRN_NETWORK_LP, the sequential LP of Eq. 11

@@ -363,6 +363,7 @@ class NetworkOptions(ctypes.Structure):
         ("lp_step_bound", ctypes.c_double),
         ("weighted", ctypes.c_int),
         ("final_ba", ctypes.c_int),
+        ("fundamental_threshold", ctypes.c_double),
     ]
 
 
@@ -406,6 +407,22 @@ class RingSceneOptions(ctypes.Structure):
 
 
 _declare("trn_fundamental_8point", _i, _sz, _arr(), _sz, _arr(), _sz, _arr(9))
+class FundamentalOptions(ctypes.Structure):
+    """Mirror of the C struct trn_fundamental_options (trinocular/network.h)."""
+
+    _fields_ = [
+        ("threshold", ctypes.c_double),
+        ("confidence", ctypes.c_double),
+        ("max_iterations", ctypes.c_int),
+        ("refine", ctypes.c_int),
+        ("seed", ctypes.c_uint64),
+    ]
+
+
+_declare("trn_fundamental_options_init", None, ctypes.POINTER(FundamentalOptions))
+_declare("trn_fundamental_estimate", _i, ctypes.POINTER(FundamentalOptions), _sz, _arr(), _sz, _arr(), _sz,
+         _arr(9), ctypes.POINTER(ctypes.c_ubyte), ctypes.POINTER(ctypes.c_size_t), _dp)
+_declare("trn_fundamental_gric", _i, _arr(9), _sz, _arr(), _sz, _arr(), _sz, _d, _dp)
 _declare("trn_fundamental_epipoles", _i, _arr(9), _arr(3), _arr(3))
 _declare("trn_sampson_distances", _i, _arr(9), _sz, _arr(), _sz, _arr(), _sz, _arr())
 _declare("trn_triplet_cameras", _i, _arr(9), _arr(9), _arr(4), _arr(36))

@@ -11,7 +11,7 @@ import ctypes
 
 import numpy as np
 
-from ._lib import Error, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
+from ._lib import Error, FundamentalOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj"]
@@ -26,16 +26,37 @@ def _points2(x, name: str) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def fundamental(x1, x2) -> np.ndarray:
-    """F (3, 3) with x1^T F x2 = 0 from n >= 8 pixel pairs (n, 2) by the normalised
-    eight-point algorithm (unit Frobenius norm)."""
+def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = True, seed: int = 0,
+                return_inliers: bool = False):
+    """F (3, 3) with x1^T F x2 = 0 from n >= 8 pixel pairs (n, 2) (``trn_fundamental_estimate``):
+    the normalised eight-point algorithm inside RANSAC with the Sampson-distance threshold
+    ``ransac_threshold`` (px; None: no RANSAC, every pair an inlier), refined by LM on the
+    Sampson error when ``refine``. Unit Frobenius norm. With ``return_inliers``, returns
+    ``(F, inliers)`` with a boolean mask (n,)."""
     a, b = _points2(x1, "x1"), _points2(x2, "x2")
     if a.shape != b.shape:
         raise Error(f"x1 and x2 must have the same shape, got {a.shape} and {b.shape}")
+    o = FundamentalOptions()
+    lib.trn_fundamental_options_init(ctypes.byref(o))
+    if ransac_threshold is None:
+        o.max_iterations = 0
+    else:
+        o.threshold = float(ransac_threshold)
+    o.refine = int(bool(refine))
+    if not 0 <= seed < 2**64:
+        raise Error(f"seed must be in [0, 2**64), got {seed}")
+    o.seed = int(seed)
+    n = a.shape[0]
     F = np.empty(9)
-    check(lib.trn_fundamental_8point(a.shape[0], a.reshape(-1) if a.size else np.empty(1), 2,
-                                     b.reshape(-1) if b.size else np.empty(1), 2, F), "fundamental")
-    return F.reshape(3, 3)
+    flags = (ctypes.c_ubyte * max(n, 1))()
+    count = ctypes.c_size_t()
+    check(lib.trn_fundamental_estimate(ctypes.byref(o), n, a.reshape(-1) if a.size else np.empty(1), 2,
+                                       b.reshape(-1) if b.size else np.empty(1), 2, F, flags,
+                                       ctypes.byref(count), None), "fundamental")
+    F = F.reshape(3, 3)
+    if return_inliers:
+        return F, np.frombuffer(flags, dtype=np.uint8)[:n].astype(bool)
+    return F
 
 
 def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, closed: bool = True,
@@ -68,7 +89,7 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
 
 def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
-                      weighted: bool = True, final_ba: bool | int = True):
+                      weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
     (t, m, 2), NaN where missing (``trn_network_calibrate``).
 
@@ -91,6 +112,7 @@ def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_cor
     o.lp_step_bound = float(lp_step_bound)
     o.weighted = int(bool(weighted))
     o.final_ba = 50 if final_ba is True else int(final_ba)
+    o.fundamental_threshold = float(fundamental_threshold)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

@@ -8,6 +8,7 @@
 
 #include <lapacke.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +26,7 @@ void trn_network_options_init(trn_network_options *o)
     o->lp_step_bound = 0.0;
     o->weighted = 1;
     o->final_ba = 50;
+    o->fundamental_threshold = 1.5;
 }
 
 static double now_seconds(void)
@@ -66,26 +68,44 @@ static void net_free(net *s)
 }
 
 
-static trn_status pair_fundamentals(net *s)
+/* F of each consecutive pair, robustly in pixels (trn_fundamental_estimate), then in the
+ * normalised coordinates: F_n = S_a^{-T} F S_b^{-1}. */
+static trn_status pair_fundamentals(net *s, const double *tracks, const trn_network_options *o)
 {
     const size_t pairs = s->closed ? s->m : s->m - 1;
-    double *a = malloc(4 * s->n * sizeof(double));
+    double *a = malloc(4 * s->n * sizeof(double) + 1);
     if (!a)
         return TRN_ERR_NO_MEMORY;
     double *b = a + 2 * s->n;
+    trn_fundamental_options fo;
+    trn_fundamental_options_init(&fo);
+    fo.threshold = o->fundamental_threshold;
     trn_status st = TRN_OK;
     for (size_t v = 0; v < pairs && st == TRN_OK; ++v) {
         const size_t w = (v + 1) % s->m;
         size_t k = 0;
         for (size_t t = 0; t < s->n; ++t) {
-            const double *p = s->u + 2 * (t * s->m + v), *q = s->u + 2 * (t * s->m + w);
+            const double *p = tracks + 2 * (t * s->m + v), *q = tracks + 2 * (t * s->m + w);
             if (trn_net_seen(p) && trn_net_seen(q)) {
                 memcpy(a + 2 * k, p, 2 * sizeof(double));
                 memcpy(b + 2 * k, q, 2 * sizeof(double));
                 ++k;
             }
         }
-        st = trn_fundamental_8point(k, a, 2, b, 2, s->Fpair + 9 * v);
+        double F[9];
+        fo.seed = (uint64_t)v;
+        st = trn_fundamental_estimate(&fo, k, a, 2, b, 2, F, NULL, NULL, NULL);
+        if (st != TRN_OK)
+            break;
+        double Sai[9], Sbi[9], SaiT[9], t1[9];
+        if (trn_la_inverse(3, s->S + 9 * v, Sai) != 0 || trn_la_inverse(3, s->S + 9 * w, Sbi) != 0) {
+            st = TRN_ERR_DEGENERATE;
+            break;
+        }
+        trn_net_transpose3(Sai, SaiT);
+        trn_net_mul3(SaiT, F, t1);
+        trn_net_mul3(t1, Sbi, s->Fpair + 9 * v);
+        trn_la_canonical_sign_unit(s->Fpair + 9 * v, 9);
     }
     free(a);
     return st;
@@ -441,7 +461,8 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     if ((o.approach != TRN_NETWORK_NONE && o.approach != TRN_NETWORK_LP) || (o.closed != 0 && o.closed != 1) ||
         o.max_correspondences < 0 || o.lp_max_iterations < 0 || !(o.lp_epsilon > 0.0) ||
         !(o.lp_epsilon < 1.0) || !(o.lp_step_bound >= 0.0) || !isfinite(o.lp_step_bound) ||
-        (o.weighted != 0 && o.weighted != 1) || o.final_ba < 0)
+        (o.weighted != 0 && o.weighted != 1) || o.final_ba < 0 ||
+        !(o.fundamental_threshold > 0.0) || !isfinite(o.fundamental_threshold))
         return TRN_ERR_INVALID_ARGUMENT;
     if (m < (o.closed ? 4u : 3u) || m > 100000)
         return TRN_ERR_INVALID_ARGUMENT;
@@ -474,7 +495,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     double t0 = now_seconds();
     st = trn_net_normalise_views(m, n, tracks, s.S, s.u);
     if (st == TRN_OK)
-        st = pair_fundamentals(&s);
+        st = pair_fundamentals(&s, tracks, &o);
     double t1 = now_seconds();
     rep.seconds_fundamental = t1 - t0;
     if (st == TRN_OK)
