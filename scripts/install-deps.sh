@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(build-essential cmake ninja-build pkg-config check liblapacke-dev libopenblas-dev clang valgrind
-          gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user)
+          gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user doxygen)
 if [ "${1:-}" != "--minimal" ]; then
   packages+=(libceres-dev libglpk-dev)
 fi
@@ -25,5 +25,6 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-python3 -m pip install -q --disable-pip-version-check numpy pytest matplotlib  # matplotlib: the experiment plots
+# matplotlib: the experiment plots; opencv-python-headless: the OpenCV example (examples/python)
+python3 -m pip install -q --disable-pip-version-check numpy pytest matplotlib opencv-python-headless
 echo "install-deps: done"

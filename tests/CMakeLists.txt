@@ -39,6 +39,17 @@ add_test(NAME test_consumer
     -DTRN_GENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(test_consumer PROPERTIES TIMEOUT 300)
+# The C example (examples/c), built and run the same two ways.
+add_test(NAME test_example_c
+  COMMAND ${CMAKE_COMMAND}
+    -DTRN_BUILD_DIR=${CMAKE_BINARY_DIR}
+    -DTRN_SOURCE_DIR=${CMAKE_SOURCE_DIR}/examples/c
+    -DTRN_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/example-c-work
+    -DTRN_C_COMPILER=${CMAKE_C_COMPILER}
+    "-DTRN_C_FLAGS=${TRN_SANITIZE_FLAGS}"
+    -DTRN_GENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(test_example_c PROPERTIES TIMEOUT 300)
 
 if(TRN_BUILD_PYTHON_TESTS)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
@@ -66,4 +77,13 @@ if(TRN_HAVE_CERES)
   target_include_directories(test_lm_ceres PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_lm_ceres PRIVATE trinocular_static Ceres::ceres)
   add_test(NAME test_lm_ceres COMMAND test_lm_ceres)
+endif()
+
+# The network benchmark runs and reports every row (speed is read from its JSON, never
+# asserted): a status other than 0 fails, except 10 (no GLPK in this build) on lp rows.
+if(TRN_BUILD_BENCH)
+  add_test(NAME test_bench_smoke COMMAND bench_network --runs 1)
+  set_tests_properties(test_bench_smoke PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"approach\": \"none\", \"status\": 0"
+    FAIL_REGULAR_EXPRESSION "\"status\": ([1-9]|1[1-9])[,}]")
 endif()

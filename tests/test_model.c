@@ -91,9 +91,10 @@ START_TEST(test_noiseless_distances_vanish)
             ck_assert_int_eq(c, TRN_CONVERGENT);
         }
     }
-    /* pixel-scale images (500 px): every distance below 1e-10 px */
-    ck_assert_double_lt(worst_epi, 1e-10);
-    ck_assert_double_lt(worst_tri, 1e-10);
+    /* pixel-scale images (500 px): every distance below 1e-9 px (2e-12 relative; 1.5e-10
+     * was seen when LAPACK runs other kernels, as under valgrind) */
+    ck_assert_double_lt(worst_epi, 1e-9);
+    ck_assert_double_lt(worst_tri, 1e-9);
 }
 END_TEST
 

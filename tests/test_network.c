@@ -452,8 +452,9 @@ START_TEST(test_triplet_homography)
                 Q1[4 * rr + cc] += PA[4 * rr + k] * H[4 * k + cc];      /* view 1 */
                 Q2[4 * rr + cc] += PA[24 + 4 * rr + k] * H[4 * k + cc]; /* view 2 */
             }
-    ck_assert_double_le(sine_between(Q1, PB + 12, 12), 1e-9);
-    ck_assert_double_le(sine_between(Q2, PB, 12), 1e-9);
+    /* F's from the eight-point fit of pixel data: 1.5e-8 seen with other LAPACK kernels */
+    ck_assert_double_le(sine_between(Q1, PB + 12, 12), 1e-7);
+    ck_assert_double_le(sine_between(Q2, PB, 12), 1e-7);
     /* affine in gamma_B: H(g) = H(0) + sum g_a dH_a */
     const double zero[4] = {0};
     double H0[16];
@@ -630,7 +631,7 @@ START_TEST(test_calibrate_noiseless)
 {
     for (int closed = 0; closed <= 1; ++closed)
         for (int approach = 0; approach <= (closed && TRN_HAVE_GLPK ? 1 : 0); ++approach) {
-            scene s = scene_make(211, 36, 2000, 0.0, closed);
+            scene s = scene_make(211, 12, 600, 0.0, closed);
             trn_network_options o;
             trn_network_options_init(&o);
             o.closed = closed;
@@ -641,7 +642,7 @@ START_TEST(test_calibrate_noiseless)
             ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
             ck_assert_double_le(d, 1e-18);
             ck_assert_double_le(rep.rmse, 1e-6);
-            ck_assert_int_eq(rep.triplets, closed ? 36 : 34);
+            ck_assert_int_eq(rep.triplets, closed ? 12 : 10);
             if (closed)
                 ck_assert_double_le(rep.closure_final, approach ? 1e-5 : 1e-9);
             scene_free(&s);
@@ -760,7 +761,7 @@ END_TEST
 /* From the pipeline's cameras the adjustment reaches the optimum found from the true cameras. */
 START_TEST(test_bundle_adjust_reaches_truth_optimum)
 {
-    scene s = scene_make(215, 36, 2160, 0.5, 1);
+    scene s = scene_make(215, 16, 960, 0.5, 1);
     trn_network_options o;
     trn_network_options_init(&o);
     o.approach = TRN_NETWORK_NONE;

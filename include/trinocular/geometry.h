@@ -185,7 +185,7 @@ TRN_API const char *trn_transversal_family_string(int config);
 /**
  * @brief Classify three lines into the configurations of Lemma 1 (PHT §2.1).
  *
- * Rule, with every test relative as in @ref tolerances:
+ * Rule, with every test relative (see @ref tolerances):
  * 1. if two lines are the same line: ::TRN_LINES_NOT_DISTINCT;
  * 2. count the coplanar pairs, abs((xi_i|xi_j)) <= tol ‖xi_i‖ ‖xi_j‖: 0 -> (6), 1 -> (5), 2 -> (4);
  * 3. three coplanar pairs: the lines are concurrent iff T0..T3 vanish (Prop. 2) and

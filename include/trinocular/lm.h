@@ -98,10 +98,10 @@ TRN_API void trn_lm_options_init(trn_lm_options *options);
 
 /** @brief What ::trn_lm_solve did. */
 typedef struct trn_lm_report {
-    double initial_cost;
-    double final_cost;
+    double initial_cost;      /**< 1/2 sum r^2 at the start */
+    double final_cost;        /**< 1/2 sum r^2 at the returned x */
     int iterations;           /**< iterations run, accepted or not */
-    int accepted_steps;
+    int accepted_steps;       /**< iterations whose step was taken */
     int evaluations;          /**< cost evaluations (incl. the rejected trial points) */
     int jacobian_evaluations; /**< Jacobian / normal-equation evaluations */
     double gradient_max_norm; /**< max |J^T r| at the returned x */

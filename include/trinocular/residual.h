@@ -89,7 +89,7 @@ TRN_API trn_status trn_triplets_to_soa(size_t n, const double *triplets, size_t 
 /**
  * @brief Residuals and their Jacobian (@ref res_params).
  * @param r out: n * k residuals, triplet-major (k = ::trn_residual_count).
- * @param J out: (n k) x p row-major, p = ::trn_param_count(params, collinear); row k*t + i
+ * @param J out: (n k) x p row-major, p = trn_param_count(params, collinear) (::trn_param_count); row k*t + i
  *        is the gradient of residual i of triplet t.
  * @return as ::trn_residuals; ::TRN_ERR_INVALID_ARGUMENT for a bad params kind or chart.
  */
