@@ -446,6 +446,88 @@ START_TEST(test_estimate_full_tri_epi)
 }
 END_TEST
 
+/* Determinism (issue 8): with one ISA the same input and options give bit-identical
+ * results run after run. Across ISAs the kernels round differently (FMA, the order of the
+ * fused sums) and the LM path changes by rounding; the cameras also move along the
+ * projective gauge, which no error sees (measured: unit-norm cameras differ by 6e-6 -
+ * 2e-5 between scalar and sse2 / avx2 / avx512). What is bounded is what the fit
+ * means: the three fundamental matrices of the cameras (gauge-free) and the residual
+ * RMS. Measured (printed on stderr): F sines 1.6e-7 - 6.8e-7, relative RMS differences
+ * 1.5e-6 - 2.0e-6 (the LM stops on its tolerances, not at the rounding floor); bounds here
+ * 1e-5 and 1e-4. */
+static void fundamental_from_cameras(const double *Pa, const double *Pb, double F[9])
+{
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            double M[16];
+            int k = 0;
+            for (int i = 0; i < 3; ++i)
+                if (i != r)
+                    memcpy(M + 4 * k++, Pa + 4 * i, 4 * sizeof(double));
+            for (int i = 0; i < 3; ++i)
+                if (i != c)
+                    memcpy(M + 4 * k++, Pb + 4 * i, 4 * sizeof(double));
+            F[3 * r + c] = (((r + c) % 2) ? -1.0 : 1.0) * tu_det4(M);
+        }
+}
+
+static double f_sine(const double *a, const double *b)
+{
+    const double c = tu_abs_cos(a, b, 9);
+    return sqrt(fmax(0.0, 1.0 - c * c));
+}
+
+START_TEST(test_estimate_deterministic_across_isas)
+{
+    double P[36], t[6 * N];
+    scene(3, 0, 0.5, P, t);
+    trn_estimate_options o;
+    trn_estimate_options_init(&o);
+    char list[128];
+    snprintf(list, sizeof list, "%s", trn_kernel_isa_list());
+    const char *names[8];
+    int count = 0;
+    names[count++] = "scalar";
+    for (char *w = strtok(list, " "); w && count < 8; w = strtok(NULL, " "))
+        if (strcmp(w, "scalar") != 0)
+            names[count++] = w;
+    double refF[3][9], ref_rms = 0.0, worst_f = 0.0, worst_rms = 0.0;
+    int have_ref = 0;
+    const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    for (int k = 0; k < count; ++k) {
+        if (!trn_kernel_isa_available(names[k]))
+            continue;
+        ck_assert_int_eq(trn_kernel_force_isa(names[k]), TRN_OK);
+        trn_estimate_result a, b;
+        a.inliers = b.inliers = NULL;
+        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &a), TRN_OK);
+        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &b), TRN_OK);
+        ck_assert_msg(memcmp(a.cameras, b.cameras, sizeof a.cameras) == 0, "%s: two runs differ", names[k]);
+        ck_assert_int_eq(a.report.iterations, b.report.iterations);
+        double F[3][9];
+        for (int q = 0; q < 3; ++q)
+            fundamental_from_cameras(a.cameras + 12 * pairs[q][0], a.cameras + 12 * pairs[q][1], F[q]);
+        if (!have_ref) {
+            memcpy(refF, F, sizeof refF);
+            ref_rms = a.final_rms;
+            have_ref = 1;
+            continue;
+        }
+        double df = 0.0;
+        for (int q = 0; q < 3; ++q)
+            df = fmax(df, f_sine(F[q], refF[q]));
+        const double dr = fabs(a.final_rms - ref_rms) / ref_rms;
+        fprintf(stderr, "isa %s vs scalar: F sine %.2e, relative RMS difference %.2e\n", names[k], df, dr);
+        worst_f = fmax(worst_f, df);
+        worst_rms = fmax(worst_rms, dr);
+    }
+    ck_assert_int_eq(trn_kernel_force_isa("auto"), TRN_OK);
+    ck_assert_int_eq(have_ref, 1);
+    ck_assert_double_le(worst_f, 1e-5);
+    ck_assert_double_le(worst_rms, 1e-4);
+}
+END_TEST
+
 START_TEST(test_estimate_geometric_error)
 {
     /* The geometric error (Eq. 15, trn_geometric_error) of the fits, 1 px noise on 20
@@ -637,6 +719,7 @@ int main(void)
     tcase_add_test(t, test_estimate_full_tri_epi);
     tcase_add_test(t, test_estimate_geometric_error);
     tcase_add_test(t, test_estimate_geometric);
+    tcase_add_test(t, test_estimate_deterministic_across_isas);
     tcase_add_test(t, test_estimate_collinear_epi_vs_tri);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);

@@ -681,6 +681,28 @@ START_TEST(test_calibrate_noisy_ring)
 }
 END_TEST
 
+/* A small ring (10 views, 0.5 px) through the LP: the GLPK path in a test cheap enough for
+ * valgrind (the 36-view test below is left out of the memcheck stage). */
+START_TEST(test_calibrate_small_noisy_ring)
+{
+    scene s = scene_make(217, 10, 600, 0.5, 1);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    o.final_ba = 5;
+    trn_network_report rep;
+    const trn_status st = trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep);
+#if TRN_HAVE_GLPK
+    ck_assert_int_eq(st, TRN_OK);
+    ck_assert_int_ge(rep.lp_iterations, 1);
+    ck_assert_double_le(rep.closure_final, 1e-5);
+    ck_assert_double_le(rep.rmse_ba, 0.75);
+#else
+    ck_assert_int_eq(st, TRN_ERR_UNSUPPORTED);
+#endif
+    scene_free(&s);
+}
+END_TEST
+
 START_TEST(test_calibrate_bad_input)
 {
     scene s = scene_make(213, 8, 400, 0.5, 1);
@@ -826,10 +848,15 @@ static Suite *network_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_test(t, test_dproj_invariance);
     tcase_add_test(t, test_calibrate_noiseless);
-    tcase_add_test(t, test_calibrate_noisy_ring);
+    tcase_add_test(t, test_calibrate_small_noisy_ring);
     tcase_add_test(t, test_calibrate_bad_input);
     tcase_add_test(t, test_reprojection_jacobian);
     tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
+    suite_add_tcase(s, t);
+    /* the paper's Dinosaur size: left out of the valgrind stage (CK_EXCLUDE_CASES=dinosaur) */
+    t = tcase_create("dinosaur");
+    tcase_set_timeout(t, 120);
+    tcase_add_test(t, test_calibrate_noisy_ring);
     suite_add_tcase(s, t);
     return s;
 }
