@@ -681,8 +681,7 @@ START_TEST(test_calibrate_noisy_ring)
 }
 END_TEST
 
-/* A small ring (10 views, 0.5 px) through the LP: the GLPK path in a test cheap enough for
- * valgrind (the 36-view test below is left out of the memcheck stage). */
+/* A small ring (10 views, 0.5 px) through the LP and a short final BA. */
 START_TEST(test_calibrate_small_noisy_ring)
 {
     scene s = scene_make(217, 10, 600, 0.5, 1);
@@ -853,7 +852,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_reprojection_jacobian);
     tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
     suite_add_tcase(s, t);
-    /* the paper's Dinosaur size: left out of the valgrind stage (CK_EXCLUDE_CASES=dinosaur) */
+    /* the paper's Dinosaur size */
     t = tcase_create("dinosaur");
     tcase_set_timeout(t, 120);
     tcase_add_test(t, test_calibrate_noisy_ring);
