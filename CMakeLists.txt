@@ -114,6 +114,7 @@ set(TRN_SOURCES
   src/network/scene.c
   src/network/views.c
   src/network/bundle.c
+  src/network/graph.c
   src/model/model.c
   src/model/lines.c
   src/model/params.c

@@ -828,6 +828,214 @@ START_TEST(test_bundle_adjust_reaches_truth_optimum)
 }
 END_TEST
 
+/* ---------------------------------------------------------------- graphs */
+
+static int has_edge(size_t ne, const int *edges, int a, int b)
+{
+    for (size_t k = 0; k < ne; ++k)
+        if ((edges[2 * k] == a && edges[2 * k + 1] == b) || (edges[2 * k] == b && edges[2 * k + 1] == a))
+            return 1;
+    return 0;
+}
+
+/* Rank over GF(2) of the cycles' edge vectors (each cycle: the set of its consecutive pairs,
+ * mapped to edge indices; parallel edges are told apart by the non-tree edge itself, so
+ * graphs here have none except where tested separately). */
+static int gf2_rank(size_t ne, const int *edges, const int *cycles, size_t len)
+{
+    enum { MAXE = 64 };
+    unsigned long long rows[256];
+    int r = 0;
+    size_t i = 0;
+    while (i < len) {
+        size_t j = i;
+        while (cycles[j] != -1)
+            ++j;
+        unsigned long long v = 0;
+        const size_t k = j - i;
+        for (size_t q = 0; q < k; ++q) {
+            const int a = cycles[i + q], b = cycles[i + (q + 1) % k];
+            for (size_t e = 0; e < ne && e < MAXE; ++e)
+                if ((edges[2 * e] == a && edges[2 * e + 1] == b) || (edges[2 * e] == b && edges[2 * e + 1] == a)) {
+                    v ^= 1ULL << e;
+                    break;
+                }
+        }
+        for (int q = 0; q < r; ++q)
+            if ((v ^ rows[q]) < v)
+                v ^= rows[q];
+        if (v) {
+            rows[r++] = v;
+            /* keep rows in a reduced form: sort by leading bit */
+            for (int q = r - 1; q > 0 && rows[q] > rows[q - 1]; --q) {
+                const unsigned long long t = rows[q];
+                rows[q] = rows[q - 1], rows[q - 1] = t;
+            }
+        }
+        i = j + 1;
+    }
+    return r;
+}
+
+START_TEST(test_cycle_basis)
+{
+    /* a triangle with a pendant node, and a separate edge */
+    const int e1[] = {0, 1, 1, 2, 2, 0, 2, 3, 4, 5};
+    int comp[6], cyc[32];
+    size_t nc = 0, len = 0, ncy = 0;
+    ck_assert_int_eq(trn_graph_cycle_basis(6, 5, e1, comp, &nc, cyc, 32, &len, &ncy), TRN_OK);
+    ck_assert_uint_eq(nc, 2);
+    ck_assert_uint_eq(ncy, 1);
+    ck_assert_uint_eq(len, 4);
+    ck_assert_int_eq(comp[0], 0);
+    ck_assert_int_eq(comp[3], 0);
+    ck_assert_int_eq(comp[4], 1);
+    for (int q = 0; q < 3; ++q)
+        ck_assert(has_edge(5, e1, cyc[q], cyc[(q + 1) % 3]));
+    ck_assert_int_eq(cyc[3], -1);
+    /* random connected graphs: E - V + 1 independent closed cycles along existing edges */
+    trn_rng rng;
+    trn_rng_seed(&rng, 218);
+    for (int trial = 0; trial < 50; ++trial) {
+        enum { V = 12 };
+        int edges[2 * 60];
+        size_t ne = 0;
+        for (int v = 1; v < V; ++v) { /* a random tree first: connected */
+            edges[2 * ne] = v, edges[2 * ne + 1] = (int)(trn_rng_uniform(&rng) * v);
+            ++ne;
+        }
+        while (ne < 40) {
+            const int a = (int)(trn_rng_uniform(&rng) * V), b = (int)(trn_rng_uniform(&rng) * V);
+            if (a == b || has_edge(ne, edges, a, b))
+                continue;
+            edges[2 * ne] = a, edges[2 * ne + 1] = b;
+            ++ne;
+        }
+        int cycles[2048];
+        ck_assert_int_eq(trn_graph_cycle_basis(V, ne, edges, NULL, &nc, cycles, 2048, &len, &ncy), TRN_OK);
+        ck_assert_uint_eq(nc, 1);
+        ck_assert_uint_eq(ncy, ne - V + 1);
+        size_t i = 0, seen_cycles = 0;
+        while (i < len) {
+            size_t j = i;
+            while (cycles[j] != -1)
+                ++j;
+            const size_t k = j - i;
+            ck_assert_uint_ge(k, 3);
+            for (size_t q = 0; q < k; ++q) {
+                ck_assert(has_edge(ne, edges, cycles[i + q], cycles[i + (q + 1) % k]));
+                for (size_t r = q + 1; r < k; ++r)
+                    ck_assert_int_ne(cycles[i + q], cycles[i + r]);
+            }
+            ++seen_cycles;
+            i = j + 1;
+        }
+        ck_assert_uint_eq(seen_cycles, ncy);
+        ck_assert_int_eq(gf2_rank(ne, edges, cycles, len), (int)ncy);
+    }
+    /* a self-loop and a repeated edge each close a cycle */
+    const int e2[] = {0, 1, 1, 1, 0, 1};
+    ck_assert_int_eq(trn_graph_cycle_basis(2, 3, e2, NULL, &nc, cyc, 32, &len, &ncy), TRN_OK);
+    ck_assert_uint_eq(ncy, 2);
+    ck_assert_uint_eq(len, 2 + 3);
+    /* sizing, bad input */
+    ck_assert_int_eq(trn_graph_cycle_basis(6, 5, e1, NULL, NULL, NULL, 0, &len, &ncy), TRN_OK);
+    ck_assert_uint_eq(len, 4);
+    ck_assert_int_eq(trn_graph_cycle_basis(6, 5, e1, NULL, NULL, cyc, 3, &len, NULL), TRN_ERR_RANGE);
+    const int bad[] = {0, 7};
+    ck_assert_int_eq(trn_graph_cycle_basis(6, 1, bad, NULL, NULL, NULL, 0, &len, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_graph_cycle_basis(6, 1, NULL, NULL, NULL, NULL, 0, &len, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_graph_cycle_basis(6, 0, NULL, comp, &nc, NULL, 0, &len, &ncy), TRN_OK);
+    ck_assert_uint_eq(nc, 6);
+    ck_assert_uint_eq(ncy, 0);
+}
+END_TEST
+
+/* The graph of triplets of a 12-view turntable (tracks over 4-5 views): one component; each triplet keeps two
+ * known pairs through its base view; each loop of the basis walks from triplet to
+ * adjacent triplet (sharing a kept pair) back to its start. */
+static int kept_pair(const int v[3], int a, int b)
+{
+    return (v[0] == a && (v[1] == b || v[2] == b)) || (v[0] == b && (v[1] == a || v[2] == a));
+}
+
+static int adjacent(const int x[3], const int y[3])
+{
+    for (int p = 1; p < 3; ++p)
+        if (kept_pair(y, x[0], x[p]))
+            return 1;
+    return 0;
+}
+
+START_TEST(test_triplet_graph_ring)
+{
+    scene s = scene_make(219, 12, 1, 0.5, 1);
+    free(s.X), free(s.t);
+    s.n = 720;
+    s.X = malloc(4 * s.n * sizeof(double));
+    s.t = malloc(2 * s.n * s.m * sizeof(double));
+    trn_ring_scene_options so;
+    trn_ring_scene_options_init(&so);
+    so.max_length = 5;
+    ck_assert_int_eq(trn_network_ring_scene(&so, 219, s.m, s.n, s.P, s.X, s.t), TRN_OK);
+    trn_triplet_graph *g = NULL;
+    ck_assert_int_eq(trn_triplet_graph_build(NULL, s.m, s.n, s.t, &g), TRN_OK);
+    size_t pairs, T, E, C, L;
+    ck_assert_int_eq(trn_triplet_graph_counts(g, &pairs, &T, &E, &C, &L), TRN_OK);
+    ck_assert_uint_eq(C, 1);
+    ck_assert_uint_ge(pairs, s.m);        /* at least the consecutive pairs */
+    ck_assert_uint_ge(T, s.m);            /* at least the consecutive triplets */
+    ck_assert_uint_eq(L, E - T + C);
+    for (size_t t = 0; t < T; ++t) {
+        int v[3], comp = -1;
+        size_t corr = 0;
+        double F[9];
+        ck_assert_int_eq(trn_triplet_graph_triplet(g, t, v, &corr, &comp), TRN_OK);
+        ck_assert_int_eq(comp, 0);
+        ck_assert_uint_ge(corr, 8);
+        ck_assert_int_lt(v[1], v[2]);
+        ck_assert_int_eq(trn_triplet_graph_fundamental(g, v[0], v[1], F), TRN_OK);
+        ck_assert_int_eq(trn_triplet_graph_fundamental(g, v[0], v[2], F), TRN_OK);
+    }
+    int nodes[4096];
+    for (size_t l = 0; l < L; ++l) {
+        size_t len = 0;
+        ck_assert_int_eq(trn_triplet_graph_loop(g, l, nodes, 4096, &len), TRN_OK);
+        ck_assert_uint_ge(len, 2);
+        for (size_t q = 0; q < len; ++q) {
+            int x[3], y[3];
+            trn_triplet_graph_triplet(g, (size_t)nodes[q], x, NULL, NULL);
+            trn_triplet_graph_triplet(g, (size_t)nodes[(q + 1) % len], y, NULL, NULL);
+            ck_assert(adjacent(x, y));
+        }
+    }
+    /* accessors' bad input */
+    int v[3];
+    double F[9];
+    size_t len;
+    ck_assert_int_eq(trn_triplet_graph_triplet(g, T, v, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_graph_loop(g, L, NULL, 0, &len), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_graph_fundamental(g, 0, 0, F), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_graph_fundamental(g, 0, 6, F), TRN_ERR_INVALID_ARGUMENT); /* opposite views */
+    ck_assert_int_eq(trn_triplet_graph_counts(NULL, NULL, NULL, NULL, NULL, NULL), TRN_ERR_NULL_POINTER);
+    if (L > 0) {
+        ck_assert_int_eq(trn_triplet_graph_loop(g, 0, NULL, 0, &len), TRN_OK);
+        if (len > 1)
+            ck_assert_int_eq(trn_triplet_graph_loop(g, 0, nodes, len - 1, &len), TRN_ERR_RANGE);
+    }
+    trn_triplet_graph_free(g);
+    trn_triplet_graph_free(NULL);
+    trn_triplet_graph_options o;
+    trn_triplet_graph_options_init(&o);
+    o.min_triplet_tracks = 3;
+    ck_assert_int_eq(trn_triplet_graph_build(&o, s.m, s.n, s.t, &g), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_ptr_null(g);
+    ck_assert_int_eq(trn_triplet_graph_build(NULL, 2, s.n, s.t, &g), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_graph_build(NULL, s.m, s.n, NULL, &g), TRN_ERR_NULL_POINTER);
+    scene_free(&s);
+}
+END_TEST
+
 static Suite *network_suite(void)
 {
     Suite *s = suite_create("network");
@@ -851,6 +1059,11 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_calibrate_bad_input);
     tcase_add_test(t, test_reprojection_jacobian);
     tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
+    suite_add_tcase(s, t);
+    t = tcase_create("graph");
+    tcase_set_timeout(t, 120);
+    tcase_add_test(t, test_cycle_basis);
+    tcase_add_test(t, test_triplet_graph_ring);
     suite_add_tcase(s, t);
     /* the paper's Dinosaur size */
     t = tcase_create("dinosaur");

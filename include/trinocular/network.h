@@ -426,6 +426,102 @@ typedef struct trn_network_ba_report {
 TRN_API trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, double *P, double *X,
                                              int max_iterations, trn_network_ba_report *report);
 
+/* ------------------------------------------------------------------------------------
+ * Graphs: the graph of triplets of any view graph, its components and loops (CDKS §2.2)
+ * ---------------------------------------------------------------------------------- */
+
+/**
+ * @brief Connected components and a cycle basis of an undirected graph (the loops of CDKS §2.2.2).
+ *
+ * Breadth-first search from the lowest node of each component gives a spanning forest of
+ * minimal depth; every edge outside it closes one fundamental cycle (the tree paths from
+ * its two ends to their lowest common ancestor, and the edge). The cycles are independent
+ * and span the cycle space: there are n_edges - n_nodes + n_components of them. Self-loops
+ * and repeated edges are allowed (a repeated edge closes a cycle of two nodes).
+ * @param edges      2 n_edges node indices in 0..n_nodes-1.
+ * @param component  out (may be NULL): n_nodes component indices, 0.. in order of their lowest node.
+ * @param n_components out (may be NULL).
+ * @param cycles     out (may be NULL): the cycles as node sequences, each followed by -1
+ *                   (a cycle through k nodes takes k + 1 ints).
+ * @param capacity   ints available in cycles.
+ * @param length     out: ints the cycles take (call with cycles = NULL to size the buffer).
+ * @param n_cycles   out (may be NULL).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER (edges with n_edges > 0, or length);
+ *         ::TRN_ERR_INVALID_ARGUMENT (an index out of range, n_nodes > INT_MAX);
+ *         ::TRN_ERR_RANGE (cycles given and capacity < *length: nothing written to cycles);
+ *         ::TRN_ERR_NO_MEMORY.
+ */
+TRN_API trn_status trn_graph_cycle_basis(size_t n_nodes, size_t n_edges, const int *edges, int *component,
+                                         size_t *n_components, int *cycles, size_t capacity, size_t *length,
+                                         size_t *n_cycles);
+
+/** @brief Options of ::trn_triplet_graph_build; ::trn_triplet_graph_options_init sets the defaults. */
+typedef struct trn_triplet_graph_options {
+    int min_pair_tracks;     /**< tracks two views must share for their F to be estimated; 16 */
+    int min_pair_inliers;    /**< inliers an F needs to count as known; 16 */
+    int min_triplet_tracks;  /**< three-view correspondences of a valid triplet (the paper: 4); 8 */
+    double noise;            /**< sigma of GRIC, px; 0.5 */
+    trn_fundamental_options fundamental; /**< for every pair (::trn_fundamental_options_init) */
+} trn_triplet_graph_options;
+
+/** @brief The defaults documented in ::trn_triplet_graph_options. */
+TRN_API void trn_triplet_graph_options_init(trn_triplet_graph_options *options);
+
+/** @brief The graph of triplets of a set of views (opaque; ::trn_triplet_graph_free releases it). */
+typedef struct trn_triplet_graph trn_triplet_graph;
+
+/**
+ * @brief Build the graph of triplets from tracks over m views (CDKS §2.2).
+ *
+ * Every pair of views sharing min_pair_tracks tracks gets F by ::trn_fundamental_estimate;
+ * it is known when it has min_pair_inliers inliers. A triple of views is a valid triplet
+ * when at least two of its three pairs are known and min_triplet_tracks tracks are seen
+ * by all three; when all three are known, the one with the highest GRIC
+ * (::trn_fundamental_gric) on the triplet's correspondences is dropped. The base view
+ * is the one the two kept pairs share; j and k are the other two, j < k. Two triplets are
+ * adjacent when they keep the same pair. Components and loops come from
+ * ::trn_graph_cycle_basis on that graph.
+ * @param tracks as ::trn_network_calibrate.
+ * @param graph  out: the graph, or NULL on an error.
+ * @return ::TRN_OK (also for a graph with no triplet); ::TRN_ERR_NULL_POINTER;
+ *         ::TRN_ERR_INVALID_ARGUMENT (m < 3, bad options); ::TRN_ERR_NONFINITE;
+ *         ::TRN_ERR_NO_MEMORY.
+ */
+TRN_API trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, size_t m, size_t n,
+                                           const double *tracks, trn_triplet_graph **graph);
+
+/** @brief Release a graph of ::trn_triplet_graph_build (NULL is allowed). */
+TRN_API void trn_triplet_graph_free(trn_triplet_graph *graph);
+
+/** @brief What a graph holds.
+ *  @return ::TRN_OK; ::TRN_ERR_NULL_POINTER (graph); any output may be NULL. */
+TRN_API trn_status trn_triplet_graph_counts(const trn_triplet_graph *graph, size_t *known_pairs, size_t *triplets,
+                                            size_t *edges, size_t *components, size_t *loops);
+
+/**
+ * @brief Triplet t: its views (base, j, k), correspondences and component.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (t out of range).
+ */
+TRN_API trn_status trn_triplet_graph_triplet(const trn_triplet_graph *graph, size_t t, int views[3],
+                                             size_t *correspondences, int *component);
+
+/**
+ * @brief Loop l of the cycle basis as a sequence of triplet indices.
+ * @param nodes    out (may be NULL): the triplets.  @param capacity ints available.
+ * @param length   out: the loop's number of triplets.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (l out of range);
+ *         ::TRN_ERR_RANGE (nodes given and capacity < *length).
+ */
+TRN_API trn_status trn_triplet_graph_loop(const trn_triplet_graph *graph, size_t l, int *nodes, size_t capacity,
+                                          size_t *length);
+
+/**
+ * @brief The estimated F^{ab} (pixels) of a known pair, with x_a^T F x_b = 0.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (a view out of range,
+ *         a == b, or the pair is not known).
+ */
+TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph, int a, int b, double F[9]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -455,3 +455,28 @@ _declare("trn_network_bundle_adjust", _i, _sz, _sz, _arr(), _arr(), _dp, _i, cty
 _declare("trn_ring_scene_options_init", None, ctypes.POINTER(RingSceneOptions))
 _declare("trn_network_ring_scene", _i, ctypes.POINTER(RingSceneOptions), ctypes.c_uint64, _sz, _sz, _dp, _dp,
          _arr())
+
+
+class TripletGraphOptions(ctypes.Structure):
+    """Mirror of the C struct trn_triplet_graph_options (trinocular/network.h)."""
+
+    _fields_ = [
+        ("min_pair_tracks", ctypes.c_int),
+        ("min_pair_inliers", ctypes.c_int),
+        ("min_triplet_tracks", ctypes.c_int),
+        ("noise", ctypes.c_double),
+        ("fundamental", FundamentalOptions),
+    ]
+
+
+_ip_ = ctypes.POINTER(ctypes.c_int)
+_szp = ctypes.POINTER(ctypes.c_size_t)
+_declare("trn_graph_cycle_basis", _i, _sz, _sz, _ip_, _ip_, _szp, _ip_, _sz, _szp, _szp)
+_declare("trn_triplet_graph_options_init", None, ctypes.POINTER(TripletGraphOptions))
+_declare("trn_triplet_graph_build", _i, ctypes.POINTER(TripletGraphOptions), _sz, _sz, _arr(),
+         ctypes.POINTER(ctypes.c_void_p))
+_declare("trn_triplet_graph_free", None, ctypes.c_void_p)
+_declare("trn_triplet_graph_counts", _i, ctypes.c_void_p, _szp, _szp, _szp, _szp, _szp)
+_declare("trn_triplet_graph_triplet", _i, ctypes.c_void_p, _sz, _ip_, _szp, _ip_)
+_declare("trn_triplet_graph_loop", _i, ctypes.c_void_p, _sz, _ip_, _sz, _szp)
+_declare("trn_triplet_graph_fundamental", _i, ctypes.c_void_p, _i, _i, _arr(9))

@@ -11,10 +11,11 @@ import ctypes
 
 import numpy as np
 
-from ._lib import Error, FundamentalOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
+from ._lib import Error, FundamentalOptions, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
 from .geometry import _real_array
 
-__all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj"]
+__all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
+           "triplet_graph"]
 
 _APPROACHES = {"none": 0, "lp": 1}
 
@@ -151,3 +152,69 @@ def dproj(P, P_true) -> float:
     check(lib.trn_network_dproj(a.shape[0], np.ascontiguousarray(a).reshape(-1),
                                 np.ascontiguousarray(b).reshape(-1), ctypes.byref(d)), "dproj")
     return d.value
+
+
+def cycle_basis(n_nodes: int, edges):
+    """Components (n_nodes,) and a cycle basis (list of node arrays) of an undirected graph
+    with edges (e, 2) (``trn_graph_cycle_basis``: fundamental cycles of a BFS forest)."""
+    e = np.ascontiguousarray(np.asarray(edges, dtype=np.int64).reshape(-1, 2).astype(np.int32))
+    n = int(n_nodes)
+    if n < 0:
+        raise Error(f"n_nodes must be >= 0, got {n}")
+    comp = (ctypes.c_int * max(n, 1))()
+    nc, length, ncy = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()
+    ep = e.ctypes.data_as(ctypes.POINTER(ctypes.c_int)) if len(e) else None
+    check(lib.trn_graph_cycle_basis(n, len(e), ep, comp, ctypes.byref(nc), None, 0, ctypes.byref(length),
+                                    ctypes.byref(ncy)), "cycle_basis")
+    buf = (ctypes.c_int * max(length.value, 1))()
+    check(lib.trn_graph_cycle_basis(n, len(e), ep, None, None, buf, length.value, ctypes.byref(length), None),
+          "cycle_basis")
+    flat = np.frombuffer(buf, dtype=np.int32)[:length.value]
+    cycles, cur = [], []
+    for x in flat:
+        if x == -1:
+            cycles.append(np.array(cur, dtype=np.int64))
+            cur = []
+        else:
+            cur.append(int(x))
+    return np.frombuffer(comp, dtype=np.int32)[:n].astype(np.int64), cycles
+
+
+def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16, min_triplet_tracks: int = 8,
+                  noise: float = 0.5):
+    """The graph of triplets of tracks (t, m, 2) (``trn_triplet_graph_build``): a dict with
+    ``pairs`` (known F's), ``triplets`` (T, 3) views (base, j, k), ``correspondences`` (T,),
+    ``components`` (T,), ``edges`` (count), ``loops`` (list of triplet-index arrays)."""
+    t = _real_array(tracks, "tracks")
+    if t.ndim != 3 or t.shape[2] != 2:
+        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+    o = TripletGraphOptions()
+    lib.trn_triplet_graph_options_init(ctypes.byref(o))
+    o.min_pair_tracks, o.min_pair_inliers = int(min_pair_tracks), int(min_pair_inliers)
+    o.min_triplet_tracks, o.noise = int(min_triplet_tracks), float(noise)
+    g = ctypes.c_void_p()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_triplet_graph_build(ctypes.byref(o), t.shape[1], t.shape[0], tt if tt.size else np.empty(1),
+                                      ctypes.byref(g)), "triplet_graph")
+    try:
+        c = [ctypes.c_size_t() for _ in range(5)]
+        check(lib.trn_triplet_graph_counts(g, *[ctypes.byref(x) for x in c]), "triplet_graph")
+        pairs, T, E, C, L = (x.value for x in c)
+        tri = np.empty((T, 3), dtype=np.int64)
+        corr = np.empty(T, dtype=np.int64)
+        comp = np.empty(T, dtype=np.int64)
+        v = (ctypes.c_int * 3)()
+        k, cc = ctypes.c_size_t(), ctypes.c_int()
+        for i in range(T):
+            check(lib.trn_triplet_graph_triplet(g, i, v, ctypes.byref(k), ctypes.byref(cc)), "triplet_graph")
+            tri[i], corr[i], comp[i] = list(v), k.value, cc.value
+        loops = []
+        for i in range(L):
+            check(lib.trn_triplet_graph_loop(g, i, None, 0, ctypes.byref(k)), "triplet_graph")
+            buf = (ctypes.c_int * max(k.value, 1))()
+            check(lib.trn_triplet_graph_loop(g, i, buf, k.value, ctypes.byref(k)), "triplet_graph")
+            loops.append(np.frombuffer(buf, dtype=np.int32)[:k.value].astype(np.int64))
+    finally:
+        lib.trn_triplet_graph_free(g)
+    return {"pairs": pairs, "triplets": tri, "correspondences": corr, "components": comp, "edges": E,
+            "n_components": C, "loops": loops}

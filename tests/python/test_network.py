@@ -79,3 +79,19 @@ def test_model_house_sequence(data_dir):
     assert rep["rmse_ba"] == pytest.approx(gt["rmse_final"], rel=1e-6)
     assert rep["rmse_ba"] <= 0.63
     assert t.dproj(cams, truth) <= 2e-5
+
+
+def test_cycle_basis_and_triplet_graph(data_dir):
+    comp, cycles = t.cycle_basis(6, [(0, 1), (1, 2), (2, 0), (2, 3), (4, 5)])
+    assert comp.tolist() == [0, 0, 0, 0, 1, 1] and len(cycles) == 1 and sorted(cycles[0]) == [0, 1, 2]
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.cycle_basis(3, [(0, 5)])
+    # the Model House: ten views, one component; every loop walks between adjacent triplets
+    tracks, _ = t.model_house_tracks(data_dir / "vgg-model-house")
+    g = t.triplet_graph(tracks)
+    assert g["n_components"] == 1 and len(g["triplets"]) >= 8
+    assert len(g["loops"]) == g["edges"] - len(g["triplets"]) + g["n_components"]
+    kept = [{frozenset((b, j)), frozenset((b, k))} for b, j, k in g["triplets"]]
+    for loop in g["loops"]:
+        for a, b in zip(loop, np.roll(loop, -1)):
+            assert kept[a] & kept[b]
