@@ -115,6 +115,7 @@ set(TRN_SOURCES
   src/network/views.c
   src/network/bundle.c
   src/network/graph.c
+  src/network/calibrate_graph.c
   src/model/model.c
   src/model/lines.c
   src/model/params.c

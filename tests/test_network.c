@@ -1036,6 +1036,62 @@ START_TEST(test_triplet_graph_ring)
 }
 END_TEST
 
+/* Any view graph: the ring through its graph of triplets, noiseless (exact) and noisy (the
+ * bundle adjustment reaches the optimum found from the true cameras); two unrelated
+ * rings side by side: the larger is calibrated, the other left at zero with component -1. */
+START_TEST(test_calibrate_graph)
+{
+    scene s = scene_make(220, 12, 720, 0.0, 1);
+    trn_network_report rep;
+    int comp[24];
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, s.m, s.n, s.t, s.Pe, &rep, comp), TRN_OK);
+    double d = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_double_le(d, 1e-18);
+    ck_assert_double_le(rep.rmse, 1e-6);
+    ck_assert_int_gt(rep.loops, 0);
+    ck_assert_int_ge(comp[0], 0);
+    for (size_t v = 0; v < s.m; ++v)
+        ck_assert_int_eq(comp[v], comp[0]); /* every view in the largest component */
+    scene_free(&s);
+
+    s = scene_make(221, 12, 720, 0.5, 1);
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, s.m, s.n, s.t, s.Pe, &rep, NULL), TRN_OK);
+    trn_network_ba_report b;
+    double *Pt = malloc(12 * s.m * sizeof(double));
+    memcpy(Pt, s.P, 12 * s.m * sizeof(double));
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Pt, NULL, 50, &b), TRN_OK);
+    ck_assert_double_eq_tol(rep.rmse_ba, b.rmse_final, 1e-6 * b.rmse_final);
+    ck_assert_double_le(rep.rmse_ba, rep.rmse);
+    free(Pt);
+
+    /* two rings: views 0..11 (720 tracks) and 12..19 (240 tracks), no track shared */
+    scene r2 = scene_make(222, 8, 240, 0.5, 1);
+    const size_t M = 20, N = s.n + r2.n;
+    double *t = malloc(2 * N * M * sizeof(double)), *P = malloc(12 * M * sizeof(double));
+    for (size_t i = 0; i < 2 * N * M; ++i)
+        t[i] = NAN;
+    for (size_t k = 0; k < s.n; ++k)
+        memcpy(t + 2 * k * M, s.t + 2 * k * s.m, 2 * s.m * sizeof(double));
+    for (size_t k = 0; k < r2.n; ++k)
+        memcpy(t + 2 * ((s.n + k) * M + 12), r2.t + 2 * k * r2.m, 2 * r2.m * sizeof(double));
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 10, M, N, t, P, &rep, comp), TRN_OK);
+    for (size_t v = 0; v < 12; ++v)
+        ck_assert_int_eq(comp[v], comp[0]);
+    for (size_t v = 12; v < M; ++v) {
+        ck_assert_int_eq(comp[v], -1);
+        for (int i = 0; i < 12; ++i)
+            ck_assert_double_eq(P[12 * v + (size_t)i], 0.0);
+    }
+    ck_assert_int_eq(rep.ba_iterations, 0); /* not every view reached: no adjustment */
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, -1, M, N, t, P, &rep, comp), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, NULL, P, &rep, comp), TRN_ERR_NULL_POINTER);
+    free(t), free(P);
+    scene_free(&r2);
+    scene_free(&s);
+}
+END_TEST
+
 static Suite *network_suite(void)
 {
     Suite *s = suite_create("network");
@@ -1064,6 +1120,7 @@ static Suite *network_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_test(t, test_cycle_basis);
     tcase_add_test(t, test_triplet_graph_ring);
+    tcase_add_test(t, test_calibrate_graph);
     suite_add_tcase(s, t);
     /* the paper's Dinosaur size */
     t = tcase_create("dinosaur");

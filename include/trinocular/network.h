@@ -506,6 +506,12 @@ TRN_API trn_status trn_triplet_graph_triplet(const trn_triplet_graph *graph, siz
                                              size_t *correspondences, int *component);
 
 /**
+ * @brief Edge e: the two adjacent triplets (ends[0] < ends[1]).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (e out of range).
+ */
+TRN_API trn_status trn_triplet_graph_edge(const trn_triplet_graph *graph, size_t e, int ends[2]);
+
+/**
  * @brief Loop l of the cycle basis as a sequence of triplet indices.
  * @param nodes    out (may be NULL): the triplets.  @param capacity ints available.
  * @param length   out: the loop's number of triplets.
@@ -521,6 +527,32 @@ TRN_API trn_status trn_triplet_graph_loop(const trn_triplet_graph *graph, size_t
  *         a == b, or the pair is not known).
  */
 TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph, int a, int b, double F[9]);
+
+/**
+ * @brief Calibrate any set of views through its graph of triplets (no ordering needed).
+ *
+ * Builds the graph (::trn_triplet_graph_build), fits gamma per triplet
+ * (::trn_triplet_gamma_transfer on the 50 correspondences with the smallest Sampson
+ * distances, in per-view normalised coordinates), chains the triplets' frames along a
+ * breadth-first spanning tree of the largest component from its best-fitting triplet
+ * (the change of frame of two adjacent triplets from the two cameras they share), takes
+ * each view's camera by Eq. 18 over every registered triplet that contains it, and
+ * finishes with ::trn_network_bundle_adjust (final_ba iterations, when every view was
+ * reached). The loops of the graph are counted (report->loops) but not enforced here:
+ * on a closed ring the spanning tree leaves the loop open and the bundle adjustment
+ * closes it (see docs/network.md for the measured effect).
+ * @param graph_options NULL for the defaults.
+ * @param final_ba      max iterations of the final bundle adjustment (0: none).
+ * @param P             out: m x 12; views outside the calibrated component are zero.
+ * @param report        out (may be NULL): triplets, loops, rmse, rmse_ba, ba_iterations and times.
+ * @param view_component out (may be NULL): m, the component a view was calibrated in, -1 if none.
+ * @return ::TRN_OK; the errors of ::trn_triplet_graph_build; ::TRN_ERR_TOO_FEW_POINTS (no
+ *         valid triplet); ::TRN_ERR_INVALID_ARGUMENT (final_ba < 0); ::TRN_ERR_NO_MEMORY;
+ *         ::TRN_ERR_LAPACK; ::TRN_ERR_DEGENERATE.
+ */
+TRN_API trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba,
+                                               size_t m, size_t n, const double *tracks, double *P,
+                                               trn_network_report *report, int *view_component);
 
 #ifdef __cplusplus
 }

@@ -480,3 +480,6 @@ _declare("trn_triplet_graph_counts", _i, ctypes.c_void_p, _szp, _szp, _szp, _szp
 _declare("trn_triplet_graph_triplet", _i, ctypes.c_void_p, _sz, _ip_, _szp, _ip_)
 _declare("trn_triplet_graph_loop", _i, ctypes.c_void_p, _sz, _ip_, _sz, _szp)
 _declare("trn_triplet_graph_fundamental", _i, ctypes.c_void_p, _i, _i, _arr(9))
+_declare("trn_triplet_graph_edge", _i, ctypes.c_void_p, _sz, _ip_)
+_declare("trn_network_calibrate_graph", _i, ctypes.POINTER(TripletGraphOptions), _i, _sz, _sz, _arr(), _arr(),
+         ctypes.POINTER(NetworkReport), _ip_)

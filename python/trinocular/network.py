@@ -15,7 +15,7 @@ from ._lib import Error, FundamentalOptions, TripletGraphOptions, NetworkBARepor
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
-           "triplet_graph"]
+           "triplet_graph", "calibrate_graph"]
 
 _APPROACHES = {"none": 0, "lp": 1}
 
@@ -218,3 +218,28 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
         lib.trn_triplet_graph_free(g)
     return {"pairs": pairs, "triplets": tri, "correspondences": corr, "components": comp, "edges": E,
             "n_components": C, "loops": loops}
+
+
+def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
+                    min_triplet_tracks: int = 8, noise: float = 0.5):
+    """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
+    triplets (``trn_network_calibrate_graph``): no view order needed. Returns
+    ``(cameras, report, view_component)``; views outside the calibrated component have
+    zero cameras and component -1."""
+    t = _real_array(tracks, "tracks")
+    if t.ndim != 3 or t.shape[2] != 2:
+        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+    o = TripletGraphOptions()
+    lib.trn_triplet_graph_options_init(ctypes.byref(o))
+    o.min_pair_tracks, o.min_pair_inliers = int(min_pair_tracks), int(min_pair_inliers)
+    o.min_triplet_tracks, o.noise = int(min_triplet_tracks), float(noise)
+    n, m = t.shape[0], t.shape[1]
+    P = np.empty((m, 3, 4))
+    rep = NetworkReport()
+    comp = (ctypes.c_int * max(m, 1))()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_network_calibrate_graph(ctypes.byref(o), 50 if final_ba is True else int(final_ba), m, n,
+                                          tt if tt.size else np.empty(1), P.reshape(-1), ctypes.byref(rep), comp),
+          "calibrate_graph")
+    report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
+    return P, report, np.frombuffer(comp, dtype=np.int32)[:m].astype(np.int64)

@@ -433,19 +433,7 @@ static trn_status view_camera(const net *s, size_t c, double P[12])
     }
     if (S == 0)
         return TRN_ERR_TOO_FEW_POINTS;
-    /* rows (alpha_s Q_s - P) / sigma: unknowns (P (12), alpha (S)) */
-    const int rows = 12 * S, cols = 12 + S;
-    double B[36 * 15] = {0}, sv[15], vt[15 * 15], superb[15];
-    for (int q = 0; q < S; ++q)
-        for (int i = 0; i < 12; ++i) {
-            B[(12 * q + i) * cols + i] = -wt[q];
-            B[(12 * q + i) * cols + 12 + q] = wt[q] * Q[q][i];
-        }
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, cols, B, cols, sv, NULL, 1, vt, cols, superb) != 0)
-        return TRN_ERR_LAPACK;
-    for (int i = 0; i < 12; ++i)
-        P[i] = vt[(cols - 1) * cols + i];
-    return TRN_OK;
+    return trn_net_camera_from_estimates(S, Q[0], wt, P);
 }
 
 trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,

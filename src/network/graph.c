@@ -165,6 +165,7 @@ struct trn_triplet_graph {
     int *views;       /* T x 3: base, j, k */
     size_t *corr;     /* T */
     int *component;   /* T */
+    int *edges;       /* E x 2 triplet indices */
     int *cycles;      /* loops, -1 separated */
     size_t *loop_at;  /* L + 1 offsets into cycles */
 };
@@ -185,7 +186,7 @@ void trn_triplet_graph_free(trn_triplet_graph *g)
     if (!g)
         return;
     free(g->F), free(g->known), free(g->views), free(g->corr), free(g->component), free(g->cycles),
-        free(g->loop_at);
+        free(g->loop_at), free(g->edges);
     free(g);
 }
 
@@ -372,7 +373,7 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
                 if (g->cycles[i] == -1)
                     g->loop_at[++l] = i + 1;
         }
-        free(edges);
+        g->edges = edges;
         if (st != TRN_OK)
             goto fail;
     }
@@ -441,5 +442,16 @@ trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *g, int a, int 
     if (a < 0 || b < 0 || (size_t)a >= g->m || (size_t)b >= g->m || a == b || !g->known[(size_t)a * g->m + (size_t)b])
         return TRN_ERR_INVALID_ARGUMENT;
     memcpy(F, g->F + 9 * ((size_t)a * g->m + (size_t)b), 9 * sizeof(double));
+    return TRN_OK;
+}
+
+trn_status trn_triplet_graph_edge(const trn_triplet_graph *g, size_t e, int ends[2])
+{
+    if (!g || !ends)
+        return TRN_ERR_NULL_POINTER;
+    if (e >= g->E)
+        return TRN_ERR_INVALID_ARGUMENT;
+    ends[0] = g->edges[2 * e];
+    ends[1] = g->edges[2 * e + 1];
     return TRN_OK;
 }

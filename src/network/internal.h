@@ -58,6 +58,15 @@ double trn_net_rmse(size_t m, size_t n, const double *tracks, const double *u, c
 int trn_net_reprojection(const double Pv[12], const double Xp[4], const double u[2], double scale, double r[2],
                          double *JP, double *JX);
 
+/* CDKS Eq. 18: the unit-norm least-squares camera over S unit-norm estimates Q (S x 12)
+ * with weights w (S): min sum w_s^2 ‖alpha_s Q_s - P‖^2, ‖P‖^2 + ‖alpha‖^2 = 1. */
+trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w, double P[12]);
+
+/* The change of frame G (unit norm) with P_B^a G ≅ P_A^a and P_B^b G ≅ P_A^b for the two
+ * cameras two triplet frames share: TRN_ERR_DEGENERATE when it is not unique. */
+trn_status trn_net_frame_change(const double *PBa, const double *PBb, const double *PAa, const double *PAb,
+                                double G[16]);
+
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);
 

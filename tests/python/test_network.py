@@ -95,3 +95,18 @@ def test_cycle_basis_and_triplet_graph(data_dir):
     for loop in g["loops"]:
         for a, b in zip(loop, np.roll(loop, -1)):
             assert kept[a] & kept[b]
+
+
+def test_model_house_any_order(data_dir):
+    """Real data through the graph of triplets, with the views in a shuffled order (no
+    sequence assumed): after the final BA the optimum BA reaches from the ground truth.
+    Measured: 1.81 px from the spanning-tree registration, 0.6246 px after BA, d_proj 1.1e-5."""
+    tracks, truth = t.model_house_tracks(data_dir / "vgg-model-house")
+    perm = np.random.default_rng(0).permutation(10)
+    cams, rep, comp = t.calibrate_graph(tracks[:, perm])
+    assert (comp == comp[0]).all() and comp[0] >= 0 and rep["triplets"] >= 8 and rep["loops"] > 0
+    _, _, gt = t.network_bundle_adjust(tracks, truth)
+    assert rep["rmse_ba"] == pytest.approx(gt["rmse_final"], rel=1e-6)
+    assert t.dproj(cams, truth[perm]) <= 2e-5
+    with pytest.raises(t.Error, match="shape"):
+        t.calibrate_graph(tracks[:, :, 0])
