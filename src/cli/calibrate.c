@@ -8,13 +8,15 @@
 
 static void calibrate_usage(FILE *f)
 {
-    fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach lp|none] [--open] [--no-ba] [--json]\n"
+    fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach lp|none] [--open | --graph] [--no-ba] [--json]\n"
                "  TRACKS: one track per line, 'x y' (px) per view, '-1 -1' where the view misses it\n"
                "  (the Dinosaur viff.xy layout); '#' starts a comment.\n"
                "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
                "  consecutive views. --approach lp (default; needs GLPK) enforces the loop\n"
                "  constraints by sequential LP (CDKS Sec. 3), none only registers the triplets;\n"
-               "  --no-ba skips the final projective bundle adjustment.\n"
+               "  --no-ba skips the final projective bundle adjustment. --graph: the views need no\n"
+               "  order: the graph of triplets of every pair with enough common tracks, registered\n"
+               "  along a spanning tree, then bundle adjustment (views it cannot reach: zero cameras).\n"
                "  Exit: 0 cameras written, 1 the calibration failed (status printed), 2 bad usage,\n"
                "  3 unreadable or malformed input.\n");
 }
@@ -22,7 +24,7 @@ static void calibrate_usage(FILE *f)
 int trn_cli_calibrate(int argc, char **argv, FILE *out)
 {
     const char *path = NULL;
-    int json = 0;
+    int json = 0, graph = 0;
     trn_network_options o;
     trn_network_options_init(&o);
     for (int i = 0; i < argc; ++i) {
@@ -31,6 +33,8 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
             json = 1;
         } else if (strcmp(arg, "--open") == 0) {
             o.closed = 0;
+        } else if (strcmp(arg, "--graph") == 0) {
+            graph = 1;
         } else if (strcmp(arg, "--no-ba") == 0) {
             o.final_ba = 0;
         } else if (strcmp(arg, "--approach") == 0 && i + 1 < argc) {
@@ -80,7 +84,9 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
         return 1;
     }
     trn_network_report r;
-    const trn_status st = trn_network_calibrate(&o, m, n, tracks, P, &r);
+    memset(&r, 0, sizeof r);
+    const trn_status st = graph ? trn_network_calibrate_graph(NULL, o.final_ba, m, n, tracks, P, &r, NULL)
+                                : trn_network_calibrate(&o, m, n, tracks, P, &r);
     free(tracks);
     if (st != TRN_OK) {
         if (json)
@@ -108,7 +114,7 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                 r.seconds_ba);
     } else {
         fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)\n", m, n, r.triplets, r.loops);
-        if (r.loops)
+        if (r.loops && !graph)
             fprintf(out, "loop-closure error %.3e -> %.3e (%d LP iterations, epsilon %g)\n", r.closure_initial,
                     r.closure_final, r.lp_iterations, r.lp_epsilon);
         fprintf(out, "reprojection RMSE %.4f px, after bundle adjustment %.4f px (%d iterations)\n", r.rmse,

@@ -177,6 +177,12 @@ trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size
         trn_rng_seed(&rng, o.seed);
         double sa[16], sb[16], Fs[9];
         long needed = o.max_iterations;
+        /* the all-pairs fit is the first model: its inliers bound the samples already */
+        const double w0 = (double)best_count / (double)n, p0 = pow(w0, 8.0);
+        if (p0 >= 1.0)
+            needed = 0;
+        else if (p0 > 0.0)
+            needed = (long)fmin((double)o.max_iterations, ceil(log(1.0 - o.confidence) / log(1.0 - p0)));
         for (long it = 0; it < needed && it < o.max_iterations; ++it) {
             size_t pick[8];
             for (int k = 0; k < 8; ++k) {
@@ -200,7 +206,7 @@ trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size
                 if (p8 >= 1.0)
                     needed = 0;
                 else if (p8 > 0.0)
-                    needed = (long)ceil(log(1.0 - o.confidence) / log(1.0 - p8));
+                    needed = (long)fmin((double)o.max_iterations, ceil(log(1.0 - o.confidence) / log(1.0 - p8)));
             }
         }
         if (best_count < 8) {

@@ -65,3 +65,14 @@ def test_calibrate_bad_input(tmp_path):
     out = run("calibrate", str(few), "--json", "--approach", "none")
     assert out.returncode == 1 and json.loads(out.stdout)["code"] == 11  # too few tracks per pair
     assert run("calibrate", "--help").returncode == 0
+
+
+def test_calibrate_graph_matches_the_library(ring_file):
+    path, P, tr = ring_file
+    out = run("calibrate", str(path), "--graph", "--json")
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    C = np.array(res["cameras"]).reshape(36, 3, 4)
+    cams, rep, _ = trn.calibrate_graph(tr)
+    np.testing.assert_allclose(C, cams, rtol=0, atol=1e-12)
+    assert res["rmse_ba_px"] == pytest.approx(rep["rmse_ba"], rel=1e-9) and res["rmse_ba_px"] < 0.7
