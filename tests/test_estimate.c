@@ -455,22 +455,6 @@ END_TEST
  * RMS. Measured (printed on stderr): F sines 1.6e-7 - 6.8e-7, relative RMS differences
  * 1.5e-6 - 2.0e-6 (the LM stops on its tolerances, not at the rounding floor); bounds here
  * 1e-5 and 1e-4. */
-static void fundamental_from_cameras(const double *Pa, const double *Pb, double F[9])
-{
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) {
-            double M[16];
-            int k = 0;
-            for (int i = 0; i < 3; ++i)
-                if (i != r)
-                    memcpy(M + 4 * k++, Pa + 4 * i, 4 * sizeof(double));
-            for (int i = 0; i < 3; ++i)
-                if (i != c)
-                    memcpy(M + 4 * k++, Pb + 4 * i, 4 * sizeof(double));
-            F[3 * r + c] = (((r + c) % 2) ? -1.0 : 1.0) * tu_det4(M);
-        }
-}
-
 static double f_sine(const double *a, const double *b)
 {
     const double c = tu_abs_cos(a, b, 9);
@@ -506,7 +490,7 @@ START_TEST(test_estimate_deterministic_across_isas)
         ck_assert_int_eq(a.report.iterations, b.report.iterations);
         double F[3][9];
         for (int q = 0; q < 3; ++q)
-            fundamental_from_cameras(a.cameras + 12 * pairs[q][0], a.cameras + 12 * pairs[q][1], F[q]);
+            tu_fundamental_from_cameras(a.cameras + 12 * pairs[q][0], a.cameras + 12 * pairs[q][1], F[q]);
         if (!have_ref) {
             memcpy(refF, F, sizeof refF);
             ref_rms = a.final_rms;

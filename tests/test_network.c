@@ -109,24 +109,6 @@ static void project(const double *P, const double *X, double *x)
     x[1] = y[1] / y[2];
 }
 
-/* F^{ab} from the cameras by the bilinear-determinant formula: F[r][c] = (-1)^(r+c)
- * det[P_a without row r; P_b without row c] (up to sign, fixed below by the test). */
-static void f_from_cameras(const double *Pa, const double *Pb, double F[9])
-{
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) {
-            double M[16];
-            int k = 0;
-            for (int i = 0; i < 3; ++i)
-                if (i != r)
-                    memcpy(M + 4 * k++, Pa + 4 * i, 4 * sizeof(double));
-            for (int i = 0; i < 3; ++i)
-                if (i != c)
-                    memcpy(M + 4 * k++, Pb + 4 * i, 4 * sizeof(double));
-            F[3 * r + c] = (((r + c) % 2) ? -1.0 : 1.0) * tu_det4(M);
-        }
-}
-
 static double sine_between(const double *a, const double *b, int n)
 {
     const double c = tu_abs_cos(a, b, n);
@@ -158,7 +140,7 @@ START_TEST(test_eight_point_noiseless)
     }
     double F[9], Fref[9], d[N];
     ck_assert_int_eq(trn_fundamental_8point(N, xa, 2, xb, 2, F), TRN_OK);
-    f_from_cameras(P, P + 12, Fref);
+    tu_fundamental_from_cameras(P, P + 12, Fref);
     for (int p = 0; p < N; ++p)
         ck_assert_double_le(fabs(epipolar(Fref, xa + 2 * p, xb + 2 * p)), 1e-9 * tu_norm(Fref, 9) * 1e6);
     ck_assert_double_le(sine_between(F, Fref, 9), 1e-9);
@@ -229,7 +211,7 @@ START_TEST(test_fundamental_robust)
     }
     ck_assert_int_le(missed, N / 50);
     ck_assert_double_le(rms, 0.6);
-    f_from_cameras(P, P + 12, Ftrue);
+    tu_fundamental_from_cameras(P, P + 12, Ftrue);
     /* an outlier is kept only when it happens to lie near its true epipolar line */
     ck_assert_int_le(kept, 10);
     for (int p = 0; p < N; ++p)
@@ -367,8 +349,8 @@ START_TEST(test_triplet_cameras_keep_fundamentals)
         double g[4], P[36], F1[9], F2[9];
         tu_random(&rng, g, 4);
         ck_assert_int_eq(trn_triplet_cameras(Fij, Fik, g, P), TRN_OK);
-        f_from_cameras(P, P + 12, F1);
-        f_from_cameras(P, P + 24, F2);
+        tu_fundamental_from_cameras(P, P + 12, F1);
+        tu_fundamental_from_cameras(P, P + 24, F2);
         ck_assert_double_le(sine_between(F1, Fij, 9), 1e-10);
         ck_assert_double_le(sine_between(F2, Fik, 9), 1e-10);
     }

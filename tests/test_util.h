@@ -111,6 +111,25 @@ static inline double tu_abs_cos(const double *a, const double *b, int n)
     return fabs(d) / (tu_norm(a, n) * tu_norm(b, n));
 }
 
+/* F^{ab} of two cameras (x_a^T F x_b = 0, up to scale) by the bilinear-determinant formula
+ * F[r][c] = (-1)^(r+c) det[P_a without row r; P_b without row c]: independent of any
+ * estimation code. */
+static inline void tu_fundamental_from_cameras(const double *Pa, const double *Pb, double F[9])
+{
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            double M[16];
+            int k = 0;
+            for (int i = 0; i < 3; ++i)
+                if (i != r)
+                    memcpy(M + 4 * k++, Pa + 4 * i, 4 * sizeof(double));
+            for (int i = 0; i < 3; ++i)
+                if (i != c)
+                    memcpy(M + 4 * k++, Pb + 4 * i, 4 * sizeof(double));
+            F[3 * r + c] = (((r + c) % 2) ? -1.0 : 1.0) * tu_det4(M);
+        }
+}
+
 /* Run a suite (normal output) and return the process exit code. */
 static inline int tu_run(Suite *s)
 {

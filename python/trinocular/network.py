@@ -154,6 +154,14 @@ def dproj(P, P_true) -> float:
     return d.value
 
 
+def _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise) -> TripletGraphOptions:
+    o = TripletGraphOptions()
+    lib.trn_triplet_graph_options_init(ctypes.byref(o))
+    o.min_pair_tracks, o.min_pair_inliers = int(min_pair_tracks), int(min_pair_inliers)
+    o.min_triplet_tracks, o.noise = int(min_triplet_tracks), float(noise)
+    return o
+
+
 def cycle_basis(n_nodes: int, edges):
     """Components (n_nodes,) and a cycle basis (list of node arrays) of an undirected graph
     with edges (e, 2) (``trn_graph_cycle_basis``: fundamental cycles of a BFS forest)."""
@@ -188,10 +196,7 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
         raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
-    o = TripletGraphOptions()
-    lib.trn_triplet_graph_options_init(ctypes.byref(o))
-    o.min_pair_tracks, o.min_pair_inliers = int(min_pair_tracks), int(min_pair_inliers)
-    o.min_triplet_tracks, o.noise = int(min_triplet_tracks), float(noise)
+    o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     g = ctypes.c_void_p()
     tt = np.ascontiguousarray(t).reshape(-1)
     check(lib.trn_triplet_graph_build(ctypes.byref(o), t.shape[1], t.shape[0], tt if tt.size else np.empty(1),
@@ -229,10 +234,7 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
         raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
-    o = TripletGraphOptions()
-    lib.trn_triplet_graph_options_init(ctypes.byref(o))
-    o.min_pair_tracks, o.min_pair_inliers = int(min_pair_tracks), int(min_pair_inliers)
-    o.min_triplet_tracks, o.noise = int(min_triplet_tracks), float(noise)
+    o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

@@ -1,7 +1,6 @@
 /* The CDKS pipeline on an ordered sequence or ring of views (§3): F per consecutive pair,
  * gamma per triplet, sequential LP on the loop constraints, homography registration
  * (Prop. 2, Eq. 14) and the cameras of Eq. 18. */
-#define _POSIX_C_SOURCE 199309L
 #include "network/internal.h"
 #include "common/linalg.h"
 #include "common/vec.h"
@@ -12,7 +11,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 void trn_network_options_init(trn_network_options *o)
 {
@@ -27,13 +25,6 @@ void trn_network_options_init(trn_network_options *o)
     o->weighted = 1;
     o->final_ba = 50;
     o->fundamental_threshold = 1.5;
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Everything the pipeline keeps, freed by net_free. */
@@ -480,15 +471,15 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     }
     rep.triplets = (int)s.T;
     rep.loops = o.closed;
-    double t0 = now_seconds();
+    double t0 = trn_net_seconds();
     st = trn_net_normalise_views(m, n, tracks, s.S, s.u);
     if (st == TRN_OK)
         st = pair_fundamentals(&s, tracks, &o);
-    double t1 = now_seconds();
+    double t1 = trn_net_seconds();
     rep.seconds_fundamental = t1 - t0;
     if (st == TRN_OK)
         st = triplet_gammas(&s, o.max_correspondences, o.weighted);
-    double t2 = now_seconds();
+    double t2 = trn_net_seconds();
     rep.seconds_gamma = t2 - t1;
     if (st == TRN_OK) {
         rep.algebraic_initial = rep.algebraic_final = algebraic_error(&s, s.gamma);
@@ -503,7 +494,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
             st = trn_loop_closure_error(s.T, s.Fik, s.gamma, &rep.closure_final);
         rep.algebraic_final = algebraic_error(&s, s.gamma);
     }
-    double t3 = now_seconds();
+    double t3 = trn_net_seconds();
     rep.seconds_loop = t3 - t2;
     double *Pn = malloc(12 * m * sizeof(double)), *Pout = malloc(12 * m * sizeof(double));
     if (!Pn || !Pout)
@@ -524,16 +515,16 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         if (!trn_all_finite(Pout, 12 * (int)m))
             st = TRN_ERR_DEGENERATE;
     }
-    rep.seconds_registration = now_seconds() - t3;
+    rep.seconds_registration = trn_net_seconds() - t3;
     if (st == TRN_OK) {
         rep.rmse = rep.rmse_ba = trn_net_rmse(m, n, tracks, s.u, Pn, Pout, NULL);
         if (o.final_ba > 0) {
-            const double t4 = now_seconds();
+            const double t4 = trn_net_seconds();
             trn_network_ba_report br;
             st = trn_network_bundle_adjust(m, n, tracks, Pout, NULL, o.final_ba, &br);
             rep.rmse_ba = br.rmse_final;
             rep.ba_iterations = br.iterations;
-            rep.seconds_ba = now_seconds() - t4;
+            rep.seconds_ba = trn_net_seconds() - t4;
         }
     }
     if (st == TRN_OK) {

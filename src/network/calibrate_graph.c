@@ -1,7 +1,6 @@
 /* Calibrating any view graph through its graph of triplets: gamma per triplet, the frames
  * chained along a breadth-first spanning tree of the graph of triplets, the cameras of
  * CDKS Eq. 18 over every triplet that sees a view, then the projective bundle adjustment. */
-#define _POSIX_C_SOURCE 199309L
 #include "network/internal.h"
 #include "common/linalg.h"
 #include "common/vec.h"
@@ -9,14 +8,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-static double seconds_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef struct sample {
     double score;
@@ -77,7 +68,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         return TRN_ERR_INVALID_ARGUMENT;
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
-    const double t0 = seconds_now();
+    const double t0 = trn_net_seconds();
     trn_triplet_graph *g = NULL;
     trn_status st = trn_triplet_graph_build(graph_options, m, n, tracks, &g);
     if (st != TRN_OK)
@@ -125,7 +116,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         if (st == TRN_OK)
             st = triplet_fit(m, n, u, views + 3 * t, Fs + 18 * t, Fs + 18 * t + 9, 50, gam + 4 * t, sig + t);
     }
-    const double t1 = seconds_now();
+    const double t1 = trn_net_seconds();
     rep.seconds_fundamental = t1 - t0;
     if (st != TRN_OK)
         goto done;
@@ -215,7 +206,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
             }
         }
     }
-    const double t2 = seconds_now();
+    const double t2 = trn_net_seconds();
     rep.seconds_gamma = t2 - t1;
     if (st != TRN_OK)
         goto done;
@@ -274,16 +265,16 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         trn_la_canonical_sign_unit(P + 12 * c, 12);
     }
     rep.rmse = rep.rmse_ba = trn_net_rmse(m, n, tracks, u, Pn, P, NULL);
-    rep.seconds_registration = seconds_now() - t2;
+    rep.seconds_registration = trn_net_seconds() - t2;
     if (final_ba > 0 && covered == (int)m) {
-        const double t3 = seconds_now();
+        const double t3 = trn_net_seconds();
         trn_network_ba_report br;
         st = trn_network_bundle_adjust(m, n, tracks, P, NULL, final_ba, &br);
         if (st == TRN_OK) {
             rep.rmse_ba = br.rmse_final;
             rep.ba_iterations = br.iterations;
         }
-        rep.seconds_ba = seconds_now() - t3;
+        rep.seconds_ba = trn_net_seconds() - t3;
     }
     free(views_used);
     if (st == TRN_OK && report)

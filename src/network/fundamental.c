@@ -42,6 +42,23 @@ static size_t count_inliers(const double F[9], size_t n, const double *xa, size_
     return k;
 }
 
+/* The k flagged pairs, contiguous: a's points (2k doubles), then b's; NULL when out of memory. */
+static double *gather_pairs(size_t n, const double *xa, size_t sa, const double *xb, size_t sb,
+                            const unsigned char *flags, size_t k)
+{
+    double *ab = malloc((4 * k + 1) * sizeof(double));
+    if (!ab)
+        return NULL;
+    size_t q = 0;
+    for (size_t p = 0; p < n; ++p)
+        if (flags[p]) {
+            memcpy(ab + 2 * q, xa + p * sa, 2 * sizeof(double));
+            memcpy(ab + 2 * k + 2 * q, xb + p * sb, 2 * sizeof(double));
+            ++q;
+        }
+    return ab;
+}
+
 /* Rank 2, unit norm, canonical sign. */
 static int project_rank2(const double *in, double *F)
 {
@@ -110,16 +127,9 @@ static trn_status refine_sampson(double F[9], size_t n, const double *xa, size_t
         k += flags[p];
     if (k < 8)
         return TRN_OK;
-    double *ab = malloc(4 * k * sizeof(double));
+    double *ab = gather_pairs(n, xa, sa, xb, sb, flags, k);
     if (!ab)
         return TRN_ERR_NO_MEMORY;
-    size_t q = 0;
-    for (size_t p = 0; p < n; ++p)
-        if (flags[p]) {
-            memcpy(ab + 2 * q, xa + p * sa, 2 * sizeof(double));
-            memcpy(ab + 2 * k + 2 * q, xb + p * sb, 2 * sizeof(double));
-            ++q;
-        }
     sampson_problem prob = {k, ab, ab + 2 * k};
     trn_lm_problem lp;
     memset(&lp, 0, sizeof lp);
@@ -215,18 +225,11 @@ trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size
         }
         count_inliers(best, n, xa, stride_a, xb, stride_b, o.threshold, flags);
         /* refit on the inliers */
-        double *ia = malloc(4 * best_count * sizeof(double));
+        double *ia = gather_pairs(n, xa, stride_a, xb, stride_b, flags, best_count);
         if (!ia) {
             free(flags);
             return TRN_ERR_NO_MEMORY;
         }
-        size_t q = 0;
-        for (size_t p = 0; p < n; ++p)
-            if (flags[p]) {
-                memcpy(ia + 2 * q, xa + p * stride_a, 2 * sizeof(double));
-                memcpy(ia + 2 * best_count + 2 * q, xb + p * stride_b, 2 * sizeof(double));
-                ++q;
-            }
         double Fr[9];
         if (trn_fundamental_8point(best_count, ia, 2, ia + 2 * best_count, 2, Fr) == TRN_OK &&
             count_inliers(Fr, n, xa, stride_a, xb, stride_b, o.threshold, NULL) >= best_count)

@@ -32,6 +32,9 @@ trn_status trn_net_lp_solve(trn_net_lp *lp, const double *f, const double *G, co
                             double eps, double bound, double *gamma_out);
 void trn_net_lp_free(trn_net_lp *lp);
 
+/* Monotonic time in seconds (the reports' phase times). */
+double trn_net_seconds(void);
+
 /* Tracks (n x m x 2, NaN pairs where missing). */
 static inline int trn_net_seen(const double *p)
 {

@@ -1,5 +1,6 @@
 /* Tracks shared by the network pipeline and its bundle adjustment: checks, per-view
  * normalisation, DLT triangulation and the reprojection RMSE. */
+#define _POSIX_C_SOURCE 199309L
 #include "network/internal.h"
 #include "common/vec.h"
 
@@ -7,6 +8,14 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+double trn_net_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks)
 {

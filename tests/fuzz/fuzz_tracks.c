@@ -6,18 +6,12 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli/cli.h"
 #include "trinocular.h"
+#include "fuzz_util.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
-
-static void check_finite(const double *v, size_t n)
-{
-    for (size_t i = 0; i < n; ++i)
-        if (!isfinite(v[i]))
-            abort(); /* a non-finite result with TRN_OK: a finding */
-}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -44,10 +38,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             o.closed = closed;
             trn_network_report r;
             if (trn_network_calibrate(&o, m, n, t, P, &r) == TRN_OK) {
-                check_finite(P, 12 * m);
+                fuzz_check_finite(P, 12 * m);
                 trn_network_ba_report b;
                 if (trn_network_bundle_adjust(m, n, t, P, NULL, 3, &b) == TRN_OK) {
-                    check_finite(P, 12 * m);
+                    fuzz_check_finite(P, 12 * m);
                     if (!(b.rmse_final >= 0.0))
                         abort();
                 }

@@ -6,18 +6,12 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli/cli.h"
 #include "trinocular.h"
+#include "fuzz_util.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
-
-static void check_finite(const double *v, int n)
-{
-    for (int i = 0; i < n; ++i)
-        if (!isfinite(v[i]))
-            abort(); /* a non-finite result with TRN_OK: a finding */
-}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -43,8 +37,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (int e = 0; e < 2; ++e) {
         o.error = e ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
         if (trn_estimate(t, n, 6, &o, &r) == TRN_OK) {
-            check_finite(r.cameras, 36);
-            check_finite(r.table, r.table_count);
+            fuzz_check_finite(r.cameras, 36);
+            fuzz_check_finite(r.table, r.table_count);
             double g;
             if (trn_geometric_error(r.cameras, n, t, 6, &g, NULL) == TRN_OK && !(g >= 0.0))
                 abort();
@@ -53,7 +47,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             trn_lm_options_init(&lo);
             lo.max_iterations = 5;
             if (trn_bundle_adjust(r.cameras, n, t, 6, &lo, C, NULL, &g, NULL) == TRN_OK) {
-                check_finite(C, 36);
+                fuzz_check_finite(C, 36);
                 if (!(g >= 0.0) || !isfinite(g))
                     abort();
             }
