@@ -10,7 +10,9 @@ static void calibrate_usage(FILE *f)
 {
     fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach lp|none] [--open | --graph] [--no-ba] [--json]\n"
                "  TRACKS: one track per line, 'x y' (px) per view, '-1 -1' where the view misses it\n"
-               "  (the Dinosaur viff.xy layout); '#' starts a comment.\n"
+               "  (the Dinosaur viff.xy layout); '#' starts a comment. A file named *.nview-corners is\n"
+               "  read in the VGG layout instead: corner indices per view (-1 unseen) and the\n"
+               "  corner files PREFIX.000.corners, PREFIX.001.corners, ... beside it.\n"
                "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
                "  consecutive views. --approach lp (default; needs GLPK) enforces the loop\n"
                "  constraints by sequential LP (CDKS Sec. 3), none only registers the triplets;\n"
@@ -65,18 +67,24 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
         calibrate_usage(stderr);
         return 2;
     }
-    FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
-    if (!in) {
-        fprintf(stderr, "trinocular calibrate: cannot open %s\n", path);
-        return 3;
-    }
     double *tracks = NULL;
     size_t n = 0, m = 0;
-    const int rc = trn_cli_read_tracks(in, path, stderr, &tracks, &n, &m);
-    if (in != stdin)
-        fclose(in);
-    if (rc != 0)
-        return 3;
+    const size_t plen = strlen(path);
+    if (plen > 14 && strcmp(path + plen - 14, ".nview-corners") == 0) {
+        if (trn_cli_read_nview(path, stderr, &tracks, &n, &m) != 0)
+            return 3;
+    } else {
+        FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
+        if (!in) {
+            fprintf(stderr, "trinocular calibrate: cannot open %s\n", path);
+            return 3;
+        }
+        const int rc = trn_cli_read_tracks(in, path, stderr, &tracks, &n, &m);
+        if (in != stdin)
+            fclose(in);
+        if (rc != 0)
+            return 3;
+    }
     double *P = malloc((m ? m : 1) * 12 * sizeof(double));
     if (!P) {
         free(tracks);

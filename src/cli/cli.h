@@ -24,6 +24,13 @@ int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, s
  * *views. Returns 0 or -1. */
 int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, size_t *count, size_t *views);
 
+/* Read tracks in the VGG Model House layout: PATH ends in .nview-corners, one match per
+ * line with a corner index per view (-1 where unseen), and PREFIX.NNN.corners
+ * beside it with 'x y' per corner (NNN = the view, from 000). The line numbers of errors
+ * are reported as in trn_cli_read_triplets (the line of the match; a corner index out of
+ * range names it). Returns 0 or -1. */
+int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count, size_t *views);
+
 int trn_cli_calibrate(int argc, char **argv, FILE *out);
 
 #endif

@@ -116,3 +116,81 @@ int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, siz
     *out = t, *count = n, *views = (size_t)cols / 2;
     return 0;
 }
+
+int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count, size_t *views)
+{
+    static const char suffix[] = ".nview-corners";
+    const size_t len = strlen(path), sl = sizeof suffix - 1;
+    if (len <= sl || strcmp(path + len - sl, suffix) != 0) {
+        REPORT("%s: a match file's name ends in %s\n", path, suffix);
+        return -1;
+    }
+    FILE *in = fopen(path, "r");
+    if (!in) {
+        REPORT("%s: cannot open\n", path);
+        return -1;
+    }
+    double *idx = NULL;
+    size_t n = 0;
+    int cols = 0;
+    const int rc = read_rows(in, path, err, "the same number of corner indices (or -1 / *) on every line",
+                             "calibrate", &cols, &idx, &n);
+    fclose(in);
+    (void)rc;
+    if (rc != 0)
+        return -1;
+    if (n == 0 || cols < 3) {
+        REPORT("%s: %s\n", path, n == 0 ? "no match" : "fewer than three views");
+        free(idx);
+        return -1;
+    }
+    const size_t m = (size_t)cols;
+    double *t = malloc(2 * n * m * sizeof(double));
+    char *name = malloc(len + 32);
+    if (!t || !name) {
+        free(idx), free(t), free(name);
+        REPORT("trinocular calibrate: out of memory\n");
+        return -1;
+    }
+    for (size_t i = 0; i < 2 * n * m; ++i)
+        t[i] = NAN;
+    int bad = 0;
+    for (size_t v = 0; v < m && !bad; ++v) {
+        snprintf(name, len + 32, "%.*s.%03zu.corners", (int)(len - sl), path, v);
+        FILE *cf = fopen(name, "r");
+        if (!cf) {
+            REPORT("%s: cannot open the corner file of view %zu\n", name, v);
+            bad = 1;
+            break;
+        }
+        double *xy = NULL;
+        size_t nc = 0;
+        int two = 2;
+        const int r2 = read_rows(cf, name, err, "two finite numbers x y", "calibrate", &two, &xy, &nc);
+        fclose(cf);
+        if (r2 != 0) {
+            bad = 1;
+            break;
+        }
+        for (size_t p = 0; p < n && !bad; ++p) {
+            const double k = idx[p * m + v];
+            if (k < 0.0)
+                continue;
+            if (k != floor(k) || k >= (double)nc) {
+                REPORT("%s:%zu: corner index %g of view %zu is not in 0..%zu\n", path, p + 1, k, v, nc - 1);
+                bad = 1;
+                break;
+            }
+            t[2 * (p * m + v)] = xy[2 * (size_t)k];
+            t[2 * (p * m + v) + 1] = xy[2 * (size_t)k + 1];
+        }
+        free(xy);
+    }
+    free(idx), free(name);
+    if (bad) {
+        free(t);
+        return -1;
+    }
+    *out = t, *count = n, *views = m;
+    return 0;
+}

@@ -76,3 +76,25 @@ def test_calibrate_graph_matches_the_library(ring_file):
     cams, rep, _ = trn.calibrate_graph(tr)
     np.testing.assert_allclose(C, cams, rtol=0, atol=1e-12)
     assert res["rmse_ba_px"] == pytest.approx(rep["rmse_ba"], rel=1e-9) and res["rmse_ba_px"] < 0.7
+
+
+def test_calibrate_model_house_files(data_dir, tmp_path):
+    """The VGG layout (house.nview-corners + house.NNN.corners) read by the command equals
+    model_house_tracks, and gives the library's cameras."""
+    match = data_dir / "vgg-model-house" / "house.nview-corners"
+    out = run("calibrate", str(match), "--open", "--approach", "none", "--json")
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res["views"] == 10 and res["tracks"] == 672 and res["triplets"] == 8
+    tracks, truth = trn.model_house_tracks(data_dir / "vgg-model-house")
+    cams, rep = trn.calibrate_network(tracks, approach="none", closed=False)
+    np.testing.assert_allclose(np.array(res["cameras"]).reshape(10, 3, 4), cams, rtol=0, atol=1e-12)
+    assert res["rmse_ba_px"] == pytest.approx(rep["rmse_ba"], rel=1e-9)  # printed with 10 digits
+    # a corner index out of range, a missing corner file, a bad name
+    (tmp_path / "x.nview-corners").write_text("0 1 2\n5 0 0\n")
+    for v in range(3):
+        (tmp_path / f"x.{v:03d}.corners").write_text("1 2\n3 4\n")
+    bad = run("calibrate", str(tmp_path / "x.nview-corners"))
+    assert bad.returncode == 3 and "x.nview-corners:2:" in bad.stderr
+    (tmp_path / "x.002.corners").unlink()
+    assert run("calibrate", str(tmp_path / "x.nview-corners")).returncode == 3
