@@ -404,6 +404,67 @@ START_TEST(test_triplet_gamma_noiseless)
 END_TEST
 
 /* Eq. 5 re-derived: P_A^i H = P_B^{i} (B's j-role) and P_A^k H ≅ [I|0] = P_B^k. */
+/* RANSAC on four correspondences: a quarter of wrong matches (view j moved 30 px) are
+ * rejected and gamma equals the fit on the clean correspondences. */
+START_TEST(test_triplet_gamma_ransac)
+{
+    ring r = ring_make(223, 6, 80);
+    double Fij[9], Fik[9];
+    ring_f(&r, 1, 0, Fij);
+    ring_f(&r, 1, 2, Fik);
+    double *c = ring_corr(&r, 1, 0, 2);
+    trn_rng rng;
+    trn_rng_seed(&rng, 224);
+    unsigned char wrong[80], in[80];
+    for (int p = 0; p < r.n; ++p) {
+        for (int k = 0; k < 6; ++k)
+            c[6 * p + k] += 0.3 * trn_rng_normal(&rng);
+        wrong[p] = p % 4 == 1;
+        if (wrong[p])
+            c[6 * p + 2] += 30.0, c[6 * p + 3] -= 20.0;
+    }
+    double g[4], gc[4], rms = -1.0;
+    size_t count = 0;
+    ck_assert_int_eq(trn_triplet_gamma_ransac(Fij, Fik, (size_t)r.n, c, 6, 3.0, 0.999, 500, 1, g, in, &count, &rms),
+                     TRN_OK);
+    int lost = 0;
+    for (int p = 0; p < r.n; ++p) {
+        if (wrong[p])
+            ck_assert_int_eq(in[p], 0);
+        lost += !wrong[p] && !in[p];
+    }
+    ck_assert_int_le(lost, 3); /* a transfer distance combines three views' noise */
+    ck_assert_uint_eq(count, 60 - (size_t)lost);
+    ck_assert_double_le(rms, 1.5);
+    /* gamma is the fit on its inliers, and close to the fit on the clean correspondences */
+    double kept[6 * 80], clean[6 * 60];
+    int k = 0, kc = 0;
+    for (int p = 0; p < r.n; ++p) {
+        if (in[p])
+            memcpy(kept + 6 * k++, c + 6 * p, 6 * sizeof(double));
+        if (!wrong[p])
+            memcpy(clean + 6 * kc++, c + 6 * p, 6 * sizeof(double));
+    }
+    double gk[4];
+    ck_assert_int_eq(trn_triplet_gamma_transfer(Fij, Fik, (size_t)k, kept, 6, gk, NULL), TRN_OK);
+    ck_assert_int_eq(trn_triplet_gamma_transfer(Fij, Fik, 60, clean, 6, gc, NULL), TRN_OK);
+    for (int a = 0; a < 4; ++a) {
+        ck_assert_double_eq_tol(g[a], gk[a], 1e-12 * (1.0 + fabs(gk[a])));
+        ck_assert_double_eq_tol(g[a], gc[a], 1e-2 * (1.0 + fabs(gc[a])));
+    }
+    ck_assert_int_eq(trn_triplet_gamma_ransac(Fij, Fik, 3, c, 6, 2.0, 0.999, 500, 1, g, NULL, NULL, NULL),
+                     TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_triplet_gamma_ransac(Fij, Fik, 80, c, 6, 0.0, 0.999, 500, 1, g, NULL, NULL, NULL),
+                     TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_gamma_ransac(Fij, Fik, 80, c, 6, 2.0, 1.0, 500, 1, g, NULL, NULL, NULL),
+                     TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_gamma_ransac(Fij, Fik, 80, c, 5, 2.0, 0.9, 500, 1, g, NULL, NULL, NULL),
+                     TRN_ERR_BAD_STRIDE);
+    free(c);
+    ring_free(&r);
+}
+END_TEST
+
 START_TEST(test_triplet_homography)
 {
     ring r = ring_make(205, 6, 30);
@@ -1088,6 +1149,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_triplet_homography);
     tcase_add_test(t, test_loop_constraints_noiseless_and_gradient);
     tcase_add_test(t, test_transfer_gamma_noiseless);
+    tcase_add_test(t, test_triplet_gamma_ransac);
     suite_add_tcase(s, t);
     t = tcase_create("pipeline");
     tcase_set_timeout(t, 120);

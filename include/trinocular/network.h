@@ -214,6 +214,28 @@ TRN_API trn_status trn_triplet_gamma_transfer(const double F_ij[9], const double
                                               const double *x, size_t stride, double gamma[4], double *rms);
 
 /**
+ * @brief gamma by RANSAC on four correspondences, then ::trn_triplet_gamma_transfer on the inliers (CDKS §2.2.1).
+ *
+ * Each sample of four correspondences gives gamma by least squares on their transfer rows
+ * (::trn_triplet_transfer_system, four equations, four unknowns); a correspondence is an
+ * inlier when its transfer distance at that gamma is at most `threshold` (in the F's
+ * coordinates). Samples stop at the adaptive bound for `confidence` or after
+ * max_iterations; the best sample's inliers are refitted, and the inliers recounted at
+ * the refit, until the set settles (at most 10 refits): gamma is the fit on the inliers
+ * returned.
+ * @param threshold   > 0, the F's units.   @param confidence in (0, 1).
+ * @param max_iterations >= 1.   @param seed the sampler's seed.
+ * @param inliers out (may be NULL): n flags.   @param inlier_count out (may be NULL).
+ * @param rms out (may be NULL): RMS transfer distance of the inliers at gamma.
+ * @return as ::trn_triplet_gamma_transfer; ::TRN_ERR_INVALID_ARGUMENT for bad options;
+ *         ::TRN_ERR_DEGENERATE when no sample has four inliers.
+ */
+TRN_API trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                                            size_t stride, double threshold, double confidence, int max_iterations,
+                                            uint64_t seed, double gamma[4], unsigned char *inliers,
+                                            size_t *inlier_count, double *rms);
+
+/**
  * @brief The homography between adjacent triplets A = (i, j, k) and B = (k, i, l) (CDKS Eq. 5).
  *
  * The two triplets share F^{ik}. With P_A the cameras of A and P_B those of B,

@@ -483,3 +483,5 @@ _declare("trn_triplet_graph_fundamental", _i, ctypes.c_void_p, _i, _i, _arr(9))
 _declare("trn_triplet_graph_edge", _i, ctypes.c_void_p, _sz, _ip_)
 _declare("trn_network_calibrate_graph", _i, ctypes.POINTER(TripletGraphOptions), _i, _sz, _sz, _arr(), _arr(),
          ctypes.POINTER(NetworkReport), _ip_)
+_declare("trn_triplet_gamma_ransac", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _d, _d, _i, ctypes.c_uint64, _arr(4),
+         ctypes.POINTER(ctypes.c_ubyte), _szp, _dp)

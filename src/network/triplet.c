@@ -2,6 +2,7 @@
  * tensor (Eq. 2), the linear system of three-view correspondences (Eq. 9), least-squares
  * gamma, and the homography between adjacent triplets (Eq. 5, re-derived). */
 #include "network/internal.h"
+#include "common/rng.h"
 #include "common/vec.h"
 
 #include <lapacke.h>
@@ -368,5 +369,124 @@ trn_status trn_triplet_gamma_transfer(const double F_ij[9], const double F_ik[9]
             memcpy(gamma, g, sizeof g);
     }
     free(buf);
+    return st;
+}
+
+/* |transfer distance| of each correspondence at gamma (rows weighted at gamma). */
+static trn_status transfer_distances(const double *F_ij, const double *F_ik, size_t n, const double *x, size_t stride,
+                                     const double g[4], double *M, double *m, double *d)
+{
+    const trn_status st = trn_triplet_transfer_system(F_ij, F_ik, n, x, stride, g, M, m);
+    if (st != TRN_OK)
+        return st;
+    for (size_t p = 0; p < n; ++p)
+        d[p] = fabs(trn_dot4(M + 4 * p, g) - m[p]);
+    return TRN_OK;
+}
+
+trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
+                                    size_t stride, double threshold, double confidence, int max_iterations,
+                                    uint64_t seed, double gamma[4], unsigned char *inliers, size_t *inlier_count,
+                                    double *rms)
+{
+    if (!gamma)
+        return TRN_ERR_NULL_POINTER;
+    if (!(threshold > 0.0) || !isfinite(threshold) || !(confidence > 0.0 && confidence < 1.0) || max_iterations < 1)
+        return TRN_ERR_INVALID_ARGUMENT;
+    triplet_frame t;
+    trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, &t);
+    if (st != TRN_OK)
+        return st;
+    if (n < 4)
+        return TRN_ERR_TOO_FEW_POINTS;
+    double *buf = malloc((7 * n + 24) * sizeof(double));
+    unsigned char *best = malloc(n), *cur = malloc(n);
+    if (!buf || !best || !cur) {
+        free(buf), free(best), free(cur);
+        return TRN_ERR_NO_MEMORY;
+    }
+    double *M = buf, *m = M + 4 * n, *d = m + n, *c = d + n; /* c: 4 correspondences */
+    trn_rng rng;
+    trn_rng_seed(&rng, seed);
+    size_t best_count = 0;
+    long needed = max_iterations;
+    for (long it = 0; it < needed; ++it) {
+        size_t pick[4];
+        for (int k = 0; k < 4; ++k) {
+            int again;
+            do {
+                pick[k] = (size_t)(trn_rng_uniform(&rng) * (double)n) % n;
+                again = 0;
+                for (int j = 0; j < k; ++j)
+                    again |= pick[j] == pick[k];
+            } while (again);
+            memcpy(c + 6 * k, x + pick[k] * stride, 6 * sizeof(double));
+        }
+        double g[4], A[16], b[4];
+        if (trn_triplet_transfer_system(F_ij, F_ik, 4, c, 6, NULL, A, b) != TRN_OK || solve_ls4(4, A, b, g) != TRN_OK)
+            continue;
+        if (transfer_distances(F_ij, F_ik, n, x, stride, g, M, m, d) != TRN_OK)
+            continue;
+        size_t count = 0;
+        for (size_t p = 0; p < n; ++p)
+            count += (cur[p] = (unsigned char)(d[p] <= threshold));
+        if (count > best_count) {
+            best_count = count;
+            memcpy(best, cur, n);
+            const double w4 = pow((double)count / (double)n, 4.0);
+            needed = w4 >= 1.0 ? 0
+                               : (long)fmin((double)max_iterations, ceil(log(1.0 - confidence) / log(1.0 - w4)));
+        }
+    }
+    if (best_count < 4) {
+        free(buf), free(best), free(cur);
+        return TRN_ERR_DEGENERATE;
+    }
+    /* refit on the inliers and recount at the refitted gamma, until the set settles (so
+     * that gamma is the fit on the inliers returned), at most 10 times */
+    double *xi = malloc(6 * n * sizeof(double));
+    if (!xi) {
+        free(buf), free(best), free(cur);
+        return TRN_ERR_NO_MEMORY;
+    }
+    double g[4];
+    size_t k = best_count;
+    for (int pass = 0; pass < 10 && st == TRN_OK; ++pass) {
+        size_t q = 0;
+        for (size_t p = 0; p < n; ++p)
+            if (best[p])
+                memcpy(xi + 6 * q++, x + p * stride, 6 * sizeof(double));
+        st = trn_triplet_gamma_transfer(F_ij, F_ik, q, xi, 6, g, NULL);
+        if (st == TRN_OK)
+            st = transfer_distances(F_ij, F_ik, n, x, stride, g, M, m, d);
+        if (st != TRN_OK)
+            break;
+        int same = 1;
+        k = 0;
+        for (size_t p = 0; p < n; ++p) {
+            cur[p] = (unsigned char)(d[p] <= threshold);
+            same &= cur[p] == best[p];
+            k += cur[p];
+        }
+        if (same || k < 4)
+            break;
+        memcpy(best, cur, n);
+    }
+    if (st == TRN_OK && k < 4)
+        st = TRN_ERR_DEGENERATE;
+    if (st == TRN_OK) {
+        double ss = 0.0;
+        for (size_t p = 0; p < n; ++p)
+            if (best[p])
+                ss += d[p] * d[p];
+        memcpy(gamma, g, sizeof g);
+        if (inliers)
+            memcpy(inliers, best, n);
+        if (inlier_count)
+            *inlier_count = k;
+        if (rms)
+            *rms = k ? sqrt(ss / (double)k) : 0.0;
+    }
+    free(xi), free(buf), free(best), free(cur);
     return st;
 }
