@@ -93,6 +93,10 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
     }
     trn_network_report r;
     memset(&r, 0, sizeof r);
+    if (m * n > 20000) /* progress on stderr for runs that may take more than a second */
+        fprintf(stderr, "[calibrate] %zu views, %zu tracks: %s...\n", m, n,
+                graph ? "graph of triplets, registration, bundle adjustment"
+                      : "F, gammas, loop constraints, registration, bundle adjustment");
     const trn_status st = graph ? trn_network_calibrate_graph(NULL, o.final_ba, m, n, tracks, P, &r, NULL)
                                 : trn_network_calibrate(&o, m, n, tracks, P, &r);
     free(tracks);

@@ -107,6 +107,9 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
         }
         double sum[FITS] = {0}, sec[FITS] = {0};
         int ok[FITS] = {0};
+        if (now() - t_all > 1.0) /* progress on stderr for runs longer than a second */
+            fprintf(stderr, "[experiment] setting %d/%d (%s %s), %.1f s\n", k + 1, count, st->figure, st->label,
+                    now() - t_all);
         for (int r = 0; r < runs; ++r) {
             double g[FITS], s[FITS];
             if (one_run(st, 1000 * (uint64_t)k + (uint64_t)r, g, s) != TRN_OK)
