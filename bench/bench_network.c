@@ -24,22 +24,33 @@ int main(int argc, char **argv)
             trn_ring_scene_options_init(&so);
             if (trn_network_ring_scene(&so, (uint64_t)seed, m, n, P, NULL, t) != TRN_OK)
                 return 1;
-            for (int approach = 0; approach <= 1; ++approach) {
+            /* chain: the naive registration without the loop (the drift of CDKS Fig. 1) */
+            for (int variant = 0; variant <= 2; ++variant) {
+                const int approach = variant == 2 ? TRN_NETWORK_NONE : variant;
                 trn_network_options o;
                 trn_network_options_init(&o);
                 o.approach = approach;
+                o.registration = variant == 2 ? TRN_REGISTRATION_CHAIN : TRN_REGISTRATION_SVD;
                 trn_network_report r;
-                const trn_status st = trn_network_calibrate(&o, m, n, t, E, &r);
-                double d = -1.0;
+                memset(&r, 0, sizeof r);
+                double d = -1.0, d0 = -1.0;
+                o.final_ba = 0; /* the cameras of Eq. 18 first, for d_proj before BA */
+                trn_status st = trn_network_calibrate(&o, m, n, t, E, &r);
+                if (st == TRN_OK)
+                    trn_network_dproj(m, E, P, &d0);
+                o.final_ba = 50;
+                if (st == TRN_OK)
+                    st = trn_network_calibrate(&o, m, n, t, E, &r);
                 if (st == TRN_OK)
                     trn_network_dproj(m, E, P, &d);
                 printf("{\"views\": %zu, \"tracks\": %zu, \"seed\": %d, \"approach\": \"%s\", \"status\": %d, "
                        "\"closure_initial\": %.3e, \"closure_final\": %.3e, \"lp_iterations\": %d, "
                        "\"seconds_per_lp_iteration\": %.4f, \"seconds_fundamental\": %.4f, \"seconds_gamma\": %.4f, "
-                       "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"rmse_px\": %.4f, \"dproj\": %.3e}\n",
-                       m, n, seed, approach ? "lp" : "none", (int)st, r.closure_initial, r.closure_final,
+                       "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"rmse_px\": %.4f, \"rmse_ba_px\": %.4f, \"dproj\": %.3e, "
+                       "\"dproj_before_ba\": %.3e}\n",
+                       m, n, seed, variant == 2 ? "chain" : (approach ? "lp" : "none"), (int)st, r.closure_initial, r.closure_final,
                        r.lp_iterations, r.lp_iterations ? r.seconds_loop / r.lp_iterations : 0.0,
-                       r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.rmse, d);
+                       r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.rmse, r.rmse_ba, d, d0);
                 fflush(stdout);
             }
         }

@@ -720,6 +720,14 @@ START_TEST(test_calibrate_noisy_ring)
     ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
     ck_assert_double_le(rep.rmse, 0.8);
     ck_assert_double_eq(rep.closure_final, rep.closure_initial);
+    /* the naive chain leaves the loop's error at its end: the drift of Fig. 1 (measured
+     * 1.07 px against 0.64 px before BA on this ring size) */
+    const double svd_rmse = rep.rmse;
+    o.registration = TRN_REGISTRATION_CHAIN;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_double_gt(rep.rmse, 1.2 * svd_rmse);
+    o.registration = 2;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_ERR_INVALID_ARGUMENT);
     scene_free(&s);
 }
 END_TEST

@@ -299,6 +299,13 @@ typedef enum trn_network_approach {
     TRN_NETWORK_LP = 1    /**< sequential LP on the linearised loop constraints (CDKS §3.1-3.2, GLPK) */
 } trn_network_approach;
 
+/** @brief How the triplets' frames are brought into one (CDKS §3.3). */
+typedef enum trn_network_registration {
+    TRN_REGISTRATION_SVD = 0,  /**< Prop. 2 / Eq. 14: every link weighted, the loop's error spread (a ring) */
+    TRN_REGISTRATION_CHAIN = 1 /**< the naive chain from the last triplet, the closing link ignored: the drift
+                                    the paper's Fig. 1 shows, for comparison */
+} trn_network_registration;
+
 /** @brief Options of ::trn_network_calibrate; ::trn_network_options_init sets the defaults. */
 typedef struct trn_network_options {
     int approach;           /**< ::trn_network_approach; TRN_NETWORK_LP */
@@ -310,6 +317,7 @@ typedef struct trn_network_options {
     int weighted;           /**< 1: per-triplet weights 1/sigma_v (CDKS §3.2); 1 */
     int final_ba;           /**< max iterations of the final ::trn_network_bundle_adjust, 0 = none; 50 */
     double fundamental_threshold; /**< px: the inlier threshold of ::trn_fundamental_estimate; 1.5 */
+    int registration;       /**< ::trn_network_registration; TRN_REGISTRATION_SVD */
 } trn_network_options;
 
 /** @brief The defaults documented in ::trn_network_options. */

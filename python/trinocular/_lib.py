@@ -364,6 +364,7 @@ class NetworkOptions(ctypes.Structure):
         ("weighted", ctypes.c_int),
         ("final_ba", ctypes.c_int),
         ("fundamental_threshold", ctypes.c_double),
+        ("registration", ctypes.c_int),
     ]
 
 

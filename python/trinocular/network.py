@@ -90,7 +90,8 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
 
 def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
-                      weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5):
+                      weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5,
+                      registration: str = "svd"):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
     (t, m, 2), NaN where missing (``trn_network_calibrate``).
 
@@ -114,6 +115,9 @@ def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_cor
     o.weighted = int(bool(weighted))
     o.final_ba = 50 if final_ba is True else int(final_ba)
     o.fundamental_threshold = float(fundamental_threshold)
+    if registration not in ("svd", "chain"):
+        raise Error(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
+    o.registration = 0 if registration == "svd" else 1
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

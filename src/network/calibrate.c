@@ -25,6 +25,7 @@ void trn_network_options_init(trn_network_options *o)
     o->weighted = 1;
     o->final_ba = 50;
     o->fundamental_threshold = 1.5;
+    o->registration = TRN_REGISTRATION_SVD;
 }
 
 /* Everything the pipeline keeps, freed by net_free. */
@@ -314,7 +315,7 @@ static double det4(const double *a)
 }
 
 /* Prop. 2 / Eq. 14 for a ring, or the chain propagated from the last node when open. */
-static trn_status register_homographies(net *s)
+static trn_status register_homographies(net *s, int chain)
 {
     const size_t T = s->T, links = s->closed ? T : T - 1, N = 4 * T;
     double *H = malloc(16 * T * sizeof(double));
@@ -341,7 +342,7 @@ static trn_status register_homographies(net *s)
         free(H);
         return st;
     }
-    if (!s->closed) {
+    if (!s->closed || chain) { /* open, or the naive chain (CDKS §3.3: the drift of Fig. 1) */
         static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
         memcpy(s->X + 16 * (T - 1), eye, sizeof eye);
         for (size_t v = T - 1; v-- > 0;)
@@ -441,7 +442,8 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         o.max_correspondences < 0 || o.lp_max_iterations < 0 || !(o.lp_epsilon > 0.0) ||
         !(o.lp_epsilon < 1.0) || !(o.lp_step_bound >= 0.0) || !isfinite(o.lp_step_bound) ||
         (o.weighted != 0 && o.weighted != 1) || o.final_ba < 0 ||
-        !(o.fundamental_threshold > 0.0) || !isfinite(o.fundamental_threshold))
+        !(o.fundamental_threshold > 0.0) || !isfinite(o.fundamental_threshold) ||
+        (o.registration != TRN_REGISTRATION_SVD && o.registration != TRN_REGISTRATION_CHAIN))
         return TRN_ERR_INVALID_ARGUMENT;
     if (m < (o.closed ? 4u : 3u) || m > 100000)
         return TRN_ERR_INVALID_ARGUMENT;
@@ -500,7 +502,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     if (!Pn || !Pout)
         st = st == TRN_OK ? TRN_ERR_NO_MEMORY : st;
     if (st == TRN_OK)
-        st = register_homographies(&s);
+        st = register_homographies(&s, o.registration == TRN_REGISTRATION_CHAIN);
     for (size_t c = 0; c < m && st == TRN_OK; ++c)
         st = view_camera(&s, c, Pn + 12 * c);
     if (st == TRN_OK) {
