@@ -56,3 +56,26 @@ void trn_rng_normal_vector(trn_rng *rng, double *out, int n)
     for (int i = 0; i < n; ++i)
         out[i] = trn_rng_normal(rng);
 }
+
+void trn_rng_distinct(trn_rng *rng, size_t n, int k, size_t *pick)
+{
+    for (int a = 0; a < k; ++a) {
+        int fresh;
+        do {
+            pick[a] = (size_t)(trn_rng_uniform(rng) * (double)n) % n;
+            fresh = 1;
+            for (int b = 0; b < a; ++b)
+                fresh &= pick[b] != pick[a];
+        } while (!fresh);
+    }
+}
+
+double trn_ransac_samples_needed(double w, int size, double confidence)
+{
+    const double p = pow(w, (double)size);
+    if (p >= 1.0)
+        return 1.0;
+    if (p <= 0.0)
+        return INFINITY;
+    return log(1.0 - confidence) / log(1.0 - p);
+}

@@ -36,17 +36,6 @@ static long score(const double *C, size_t n, const float *tf, float *rf, float t
     return good;
 }
 
-/* Samples needed to draw an all-inlier sextuple with the confidence, at inlier ratio w. */
-static double samples_needed(double w, double confidence)
-{
-    const double p6 = pow(w, 6.0);
-    if (p6 >= 1.0)
-        return 1.0;
-    if (p6 <= 0.0)
-        return INFINITY;
-    return log(1.0 - confidence) / log(1.0 - p6);
-}
-
 trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride, const trn_ransac_options *options,
                                 double cameras[36], unsigned char *inliers, trn_ransac_report *report)
 {
@@ -86,16 +75,9 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
         ++rep.iterations;
         size_t pick[6];
         double sample[36];
-        for (int a = 0; a < 6; ++a) { /* six distinct indices */
-            int fresh;
-            do {
-                pick[a] = (size_t)(trn_rng_uniform(&rng) * (double)n);
-                fresh = 1;
-                for (int b = 0; b < a; ++b)
-                    fresh &= pick[b] != pick[a];
-            } while (!fresh);
+        trn_rng_distinct(&rng, n, 6, pick);
+        for (int a = 0; a < 6; ++a)
             memcpy(sample + 6 * a, triplets + pick[a] * stride, 6 * sizeof(double));
-        }
         double C[108];
         int count = 0;
         if (trn_six_point(sample, 6, C, NULL, &count) != TRN_OK) {
@@ -129,7 +111,7 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
                 memcpy(best_mask, mask, n);
                 ++rep.local_optimisations;
             }
-            needed = fmin((double)o->max_iterations, samples_needed((double)best / (double)n, o->confidence));
+            needed = fmin((double)o->max_iterations, trn_ransac_samples_needed((double)best / (double)n, 6, o->confidence));
         }
     }
     rep.inliers = best;

@@ -188,21 +188,15 @@ trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size
         double sa[16], sb[16], Fs[9];
         long needed = o.max_iterations;
         /* the all-pairs fit is the first model: its inliers bound the samples already */
-        const double w0 = (double)best_count / (double)n, p0 = pow(w0, 8.0);
-        if (p0 >= 1.0)
+        if (best_count == n)
             needed = 0;
-        else if (p0 > 0.0)
-            needed = (long)fmin((double)o.max_iterations, ceil(log(1.0 - o.confidence) / log(1.0 - p0)));
+        else if (best_count > 0)
+            needed = (long)ceil(fmin((double)o.max_iterations,
+                                     trn_ransac_samples_needed((double)best_count / (double)n, 8, o.confidence)));
         for (long it = 0; it < needed && it < o.max_iterations; ++it) {
             size_t pick[8];
+            trn_rng_distinct(&rng, n, 8, pick);
             for (int k = 0; k < 8; ++k) {
-                int again;
-                do {
-                    pick[k] = (size_t)(trn_rng_uniform(&rng) * (double)n) % n;
-                    again = 0;
-                    for (int j = 0; j < k; ++j)
-                        again |= pick[j] == pick[k];
-                } while (again);
                 memcpy(sa + 2 * k, xa + pick[k] * stride_a, 2 * sizeof(double));
                 memcpy(sb + 2 * k, xb + pick[k] * stride_b, 2 * sizeof(double));
             }
@@ -212,11 +206,9 @@ trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size
             if (c > best_count) {
                 best_count = c;
                 memcpy(best, Fs, sizeof best);
-                const double w = (double)c / (double)n, p8 = pow(w, 8.0);
-                if (p8 >= 1.0)
-                    needed = 0;
-                else if (p8 > 0.0)
-                    needed = (long)fmin((double)o.max_iterations, ceil(log(1.0 - o.confidence) / log(1.0 - p8)));
+                needed = c == n ? 0
+                                : (long)ceil(fmin((double)o.max_iterations,
+                                                  trn_ransac_samples_needed((double)c / (double)n, 8, o.confidence)));
             }
         }
         if (best_count < 8) {

@@ -412,16 +412,9 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
     long needed = max_iterations;
     for (long it = 0; it < needed; ++it) {
         size_t pick[4];
-        for (int k = 0; k < 4; ++k) {
-            int again;
-            do {
-                pick[k] = (size_t)(trn_rng_uniform(&rng) * (double)n) % n;
-                again = 0;
-                for (int j = 0; j < k; ++j)
-                    again |= pick[j] == pick[k];
-            } while (again);
+        trn_rng_distinct(&rng, n, 4, pick);
+        for (int k = 0; k < 4; ++k)
             memcpy(c + 6 * k, x + pick[k] * stride, 6 * sizeof(double));
-        }
         double g[4], A[16], b[4];
         if (trn_triplet_transfer_system(F_ij, F_ik, 4, c, 6, NULL, A, b) != TRN_OK || solve_ls4(4, A, b, g) != TRN_OK)
             continue;
@@ -433,9 +426,9 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
         if (count > best_count) {
             best_count = count;
             memcpy(best, cur, n);
-            const double w4 = pow((double)count / (double)n, 4.0);
-            needed = w4 >= 1.0 ? 0
-                               : (long)fmin((double)max_iterations, ceil(log(1.0 - confidence) / log(1.0 - w4)));
+            needed = count == n ? 0
+                                : (long)ceil(fmin((double)max_iterations,
+                                                  trn_ransac_samples_needed((double)count / (double)n, 4, confidence)));
         }
     }
     if (best_count < 4) {
