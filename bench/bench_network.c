@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200112L
 /* The network pipeline on the paper's ring sizes (36 views: Dinosaur; 52: Calvary), 0.5 px:
  * time per phase, per sequential-LP iteration, and the quality figures, as JSON lines.
  * Usage: bench_network [--runs N]   (each size runs N seeds, default 3). */
@@ -24,9 +25,12 @@ int main(int argc, char **argv)
             trn_ring_scene_options_init(&so);
             if (trn_network_ring_scene(&so, (uint64_t)seed, m, n, P, NULL, t) != TRN_OK)
                 return 1;
-            /* chain: the naive registration without the loop (the drift of CDKS Fig. 1) */
-            for (int variant = 0; variant <= 2; ++variant) {
-                const int approach = variant == 2 ? TRN_NETWORK_NONE : variant;
+            /* chain: the naive registration without the loop (the drift of CDKS Fig. 1);
+             * lp-cold: the LP from GLPK's own basis, A/B beside lp (its separable start) */
+            for (int variant = 0; variant <= 3; ++variant) {
+                const int approach = variant == 2 ? TRN_NETWORK_NONE : (variant == 3 ? TRN_NETWORK_LP : variant);
+                if (variant == 3)
+                    setenv("TRINOCULAR_LP_COLD_START", "1", 1);
                 trn_network_options o;
                 trn_network_options_init(&o);
                 o.approach = approach;
@@ -48,10 +52,12 @@ int main(int argc, char **argv)
                        "\"seconds_per_lp_iteration\": %.4f, \"seconds_fundamental\": %.4f, \"seconds_gamma\": %.4f, "
                        "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"rmse_px\": %.4f, \"rmse_ba_px\": %.4f, \"dproj\": %.3e, "
                        "\"dproj_before_ba\": %.3e}\n",
-                       m, n, seed, variant == 2 ? "chain" : (approach ? "lp" : "none"), (int)st, r.closure_initial, r.closure_final,
+                       m, n, seed, variant == 3 ? "lp-cold" : (variant == 2 ? "chain" : (approach ? "lp" : "none")),
+                       (int)st, r.closure_initial, r.closure_final,
                        r.lp_iterations, r.lp_iterations ? r.seconds_loop / r.lp_iterations : 0.0,
                        r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.rmse, r.rmse_ba, d, d0);
                 fflush(stdout);
+                unsetenv("TRINOCULAR_LP_COLD_START");
             }
         }
         free(P), free(t), free(E);
