@@ -236,67 +236,6 @@ trn_net_lp *trn_net_lp_create(size_t T, size_t R, const int *node, const double 
     return NULL;
 }
 
-/* The first LP's starting basis: without the loop rows the LP separates into one small L1
- * fit per triplet; their optimal bases together, with the loop rows' auxiliaries basic,
- * are dual feasible for the whole LP, so the dual simplex only repairs the loop rows
- * (a cold start from GLPK's own basis took most of a second on a 52-view ring).
- * Returns 0, or -1 when a small LP fails (GLPK's own basis is used then). */
-static int separable_basis(trn_net_lp *lp)
-{
-    glp_prob *big = lp->prob;
-    const size_t ng = 4 * lp->T;
-    size_t r0 = 0;
-    glp_smcp parm;
-    glp_init_smcp(&parm);
-    parm.msg_lev = GLP_MSG_OFF;
-    while (r0 < lp->R) {
-        const int v = lp->node[r0];
-        size_t r1 = r0;
-        while (r1 < lp->R && lp->node[r1] == v) /* the rows of one node are contiguous */
-            ++r1;
-        const int rows = (int)(r1 - r0);
-        glp_prob *sub = glp_create_prob();
-        glp_set_obj_dir(sub, GLP_MIN);
-        glp_add_rows(sub, rows);
-        glp_add_cols(sub, 4 + 2 * rows);
-        for (int a = 0; a < 4; ++a)
-            glp_set_col_bnds(sub, a + 1, GLP_FR, 0.0, 0.0);
-        for (int r = 0; r < rows; ++r) {
-            const size_t R = r0 + (size_t)r;
-            int ind[7];
-            double val[7];
-            for (int a = 0; a < 4; ++a)
-                ind[a + 1] = a + 1, val[a + 1] = lp->M[4 * R + (size_t)a];
-            ind[5] = 5 + 2 * r, val[5] = -1.0;
-            ind[6] = 6 + 2 * r, val[6] = 1.0;
-            glp_set_row_bnds(sub, r + 1, GLP_FX, lp->m[R], lp->m[R]);
-            glp_set_mat_row(sub, r + 1, 6, ind, val);
-            for (int q = 0; q < 2; ++q) {
-                glp_set_col_bnds(sub, 5 + 2 * r + q, GLP_LO, 0.0, 0.0);
-                glp_set_obj_coef(sub, 5 + 2 * r + q, lp->w[R]);
-            }
-        }
-        const int ok = glp_simplex(sub, &parm) == 0 && glp_get_status(sub) == GLP_OPT;
-        if (ok) {
-            for (int a = 0; a < 4; ++a)
-                glp_set_col_stat(big, 4 * v + a + 1, glp_get_col_stat(sub, a + 1));
-            for (int r = 0; r < rows; ++r) {
-                const int R = (int)(r0 + (size_t)r);
-                glp_set_row_stat(big, R + 1, glp_get_row_stat(sub, r + 1));
-                for (int q = 0; q < 2; ++q)
-                    glp_set_col_stat(big, (int)(ng + 2 * (size_t)R) + q + 1, glp_get_col_stat(sub, 5 + 2 * r + q));
-            }
-        }
-        glp_delete_prob(sub);
-        if (!ok)
-            return -1;
-        r0 = r1;
-    }
-    for (size_t c = 0; c < lp->nc; ++c)
-        glp_set_row_stat(big, (int)(lp->R + c) + 1, GLP_BS);
-    return 0;
-}
-
 trn_status trn_net_lp_solve(trn_net_lp *lp, const double *f, const double *G, const double *gamma_k,
                             double eps, double bound, double *gamma_out)
 {
