@@ -295,13 +295,8 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
         }
     }
     /* back to pixels */
-    for (size_t v = 0; v < m; ++v) {
-        const double *Sv = S + 9 * v;
-        const double sc = Sv[0], cx = -Sv[2] / sc, cy = -Sv[5] / sc;
-        const double Si[9] = {1.0 / sc, 0, cx, 0, 1.0 / sc, cy, 0, 0, 1};
-        trn_la_matmul(3, 3, 4, Si, Pn + 12 * v, P_io + 12 * v);
-        trn_la_canonical_sign_unit(P_io + 12 * v, 12);
-    }
+    for (size_t v = 0; v < m; ++v)
+        trn_net_camera_to_pixels(S + 9 * v, Pn + 12 * v, P_io + 12 * v);
     if (Xout) {
         memset(Xout, 0, 4 * n * sizeof(double));
         for (size_t p = 0; p < b.npts; ++p)

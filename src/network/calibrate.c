@@ -89,69 +89,21 @@ static trn_status pair_fundamentals(net *s, const double *tracks, const trn_netw
         st = trn_fundamental_estimate(&fo, k, a, 2, b, 2, F, NULL, NULL, NULL);
         if (st != TRN_OK)
             break;
-        double Sai[9], Sbi[9], SaiT[9], t1[9];
-        if (trn_la_inverse(3, s->S + 9 * v, Sai) != 0 || trn_la_inverse(3, s->S + 9 * w, Sbi) != 0) {
-            st = TRN_ERR_DEGENERATE;
-            break;
-        }
-        trn_net_transpose3(Sai, SaiT);
-        trn_net_mul3(SaiT, F, t1);
-        trn_net_mul3(t1, Sbi, s->Fpair + 9 * v);
-        trn_la_canonical_sign_unit(s->Fpair + 9 * v, 9);
+        trn_net_fundamental_to_normalised(s->S + 9 * v, s->S + 9 * w, F, s->Fpair + 9 * v);
     }
     free(a);
     return st;
 }
 
-typedef struct scored {
-    double score;
-    size_t track;
-} scored;
-
-static int by_score(const void *x, const void *y)
-{
-    const scored *a = x, *b = y;
-    return (a->score > b->score) - (a->score < b->score);
-}
-
-static double sampson1(const double F[9], const double *xa, const double *xb)
-{
-    double d = 0.0;
-    return trn_sampson_distances(F, 1, xa, 2, xb, 2, &d) == TRN_OK ? fabs(d) : INFINITY;
-}
-
 /* The correspondences of node v and its gamma; fills the node's rows of M, m. */
 static trn_status node_gamma(net *s, size_t v, int max_corr, double **rows_M, double **rows_m, size_t *rows)
 {
-    const size_t m = s->m, i = (v + 1) % m, j = v, k = (v + 2) % m;
+    const size_t m = s->m, views[3] = {(v + 1) % m, v, (v + 2) % m};
     const double *Fij = s->Fij + 9 * v, *Fik = s->Fik + 9 * v;
-    scored *sc = malloc((s->n ? s->n : 1) * sizeof(scored));
-    double *c = malloc((s->n ? s->n : 1) * 6 * sizeof(double));
-    if (!sc || !c) {
-        free(sc);
-        free(c);
-        return TRN_ERR_NO_MEMORY;
-    }
+    double *c = NULL;
     size_t K = 0;
-    for (size_t t = 0; t < s->n; ++t) {
-        const double *pi = s->u + 2 * (t * m + i), *pj = s->u + 2 * (t * m + j), *pk = s->u + 2 * (t * m + k);
-        if (!trn_net_seen(pi) || !trn_net_seen(pj) || !trn_net_seen(pk))
-            continue;
-        sc[K].score = fmax(sampson1(Fij, pi, pj), sampson1(Fik, pi, pk));
-        sc[K].track = t;
-        ++K;
-    }
-    if (max_corr > 0 && K > (size_t)max_corr) {
-        qsort(sc, K, sizeof(scored), by_score);
-        K = (size_t)max_corr;
-    }
-    for (size_t q = 0; q < K; ++q) {
-        const size_t t = sc[q].track;
-        memcpy(c + 6 * q, s->u + 2 * (t * m + i), 2 * sizeof(double));
-        memcpy(c + 6 * q + 2, s->u + 2 * (t * m + j), 2 * sizeof(double));
-        memcpy(c + 6 * q + 4, s->u + 2 * (t * m + k), 2 * sizeof(double));
-    }
-    free(sc);
+    if (trn_net_triplet_correspondences(m, s->n, s->u, views, Fij, Fik, max_corr, &c, &K) != TRN_OK)
+        return TRN_ERR_NO_MEMORY;
     double rms = 0.0;
     trn_status st =
         K < 4 ? TRN_ERR_TOO_FEW_POINTS : trn_triplet_gamma_transfer(Fij, Fik, K, c, 6, s->gamma + 4 * v, &rms);
@@ -506,14 +458,8 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     for (size_t c = 0; c < m && st == TRN_OK; ++c)
         st = view_camera(&s, c, Pn + 12 * c);
     if (st == TRN_OK) {
-        for (size_t c = 0; c < m; ++c) {
-            const double *S = s.S + 9 * c;
-            /* S^{-1} = [1/s 0 cx; 0 1/s cy; 0 0 1] with S = [s 0 -s cx; 0 s -s cy; 0 0 1] */
-            const double sc = S[0], cx = -S[2] / sc, cy = -S[5] / sc;
-            const double Si[9] = {1.0 / sc, 0, cx, 0, 1.0 / sc, cy, 0, 0, 1};
-            trn_la_matmul(3, 3, 4, Si, Pn + 12 * c, Pout + 12 * c);
-            trn_la_canonical_sign_unit(Pout + 12 * c, 12);
-        }
+        for (size_t c = 0; c < m; ++c)
+            trn_net_camera_to_pixels(s.S + 9 * c, Pn + 12 * c, Pout + 12 * c);
         if (!trn_all_finite(Pout, 12 * (int)m))
             st = TRN_ERR_DEGENERATE;
     }

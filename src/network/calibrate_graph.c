@@ -9,52 +9,20 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct sample {
-    double score;
-    size_t track;
-} sample;
-
-static int by_score(const void *x, const void *y)
-{
-    const sample *a = x, *b = y;
-    return (a->score > b->score) - (a->score < b->score);
-}
-
 /* gamma and sigma of triplet (base, j, k) over its correspondences with the smallest
  * Sampson distances (normalised coordinates u). */
 static trn_status triplet_fit(size_t m, size_t n, const double *u, const int v[3], const double *Fij,
                               const double *Fik, int max_corr, double gamma[4], double *sigma)
 {
-    sample *sc = malloc((n + 1) * sizeof(sample));
-    double *c = malloc((6 * n + 6) * sizeof(double));
-    if (!sc || !c) {
-        free(sc), free(c);
-        return TRN_ERR_NO_MEMORY;
-    }
+    const size_t views[3] = {(size_t)v[0], (size_t)v[1], (size_t)v[2]};
+    double *c = NULL;
     size_t K = 0;
-    for (size_t t = 0; t < n; ++t) {
-        const double *pi = u + 2 * (t * m + (size_t)v[0]), *pj = u + 2 * (t * m + (size_t)v[1]),
-                     *pk = u + 2 * (t * m + (size_t)v[2]);
-        if (!trn_net_seen(pi) || !trn_net_seen(pj) || !trn_net_seen(pk))
-            continue;
-        double d1 = INFINITY, d2 = INFINITY;
-        trn_sampson_distances(Fij, 1, pi, 2, pj, 2, &d1);
-        trn_sampson_distances(Fik, 1, pi, 2, pk, 2, &d2);
-        sc[K].score = fmax(fabs(d1), fabs(d2));
-        sc[K].track = t;
-        ++K;
-    }
-    if (max_corr > 0 && K > (size_t)max_corr) {
-        qsort(sc, K, sizeof(sample), by_score);
-        K = (size_t)max_corr;
-    }
-    for (size_t q = 0; q < K; ++q)
-        for (int r = 0; r < 3; ++r)
-            memcpy(c + 6 * q + 2 * r, u + 2 * (sc[q].track * m + (size_t)v[r]), 2 * sizeof(double));
+    if (trn_net_triplet_correspondences(m, n, u, views, Fij, Fik, max_corr, &c, &K) != TRN_OK)
+        return TRN_ERR_NO_MEMORY;
     double rms = 0.0;
     const trn_status st = K < 4 ? TRN_ERR_TOO_FEW_POINTS : trn_triplet_gamma_transfer(Fij, Fik, K, c, 6, gamma, &rms);
     *sigma = fmax(rms, 1e-6);
-    free(sc), free(c);
+    free(c);
     return st;
 }
 
@@ -101,17 +69,10 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     for (size_t t = 0; t < T && st == TRN_OK; ++t) {
         trn_triplet_graph_triplet(g, t, views + 3 * t, NULL, comp + t);
         for (int r = 1; r < 3 && st == TRN_OK; ++r) {
-            double F[9], Sai[9], Sbi[9], SaiT[9], t1[9];
+            double F[9];
             const int a = views[3 * t], b = views[3 * t + r];
             trn_triplet_graph_fundamental(g, a, b, F);
-            if (trn_la_inverse(3, S + 9 * a, Sai) != 0 || trn_la_inverse(3, S + 9 * b, Sbi) != 0) {
-                st = TRN_ERR_DEGENERATE;
-                break;
-            }
-            trn_net_transpose3(Sai, SaiT);
-            trn_net_mul3(SaiT, F, t1);
-            trn_net_mul3(t1, Sbi, Fs + 18 * t + 9 * (r - 1));
-            trn_la_canonical_sign_unit(Fs + 18 * t + 9 * (r - 1), 9);
+            trn_net_fundamental_to_normalised(S + 9 * a, S + 9 * b, F, Fs + 18 * t + 9 * (r - 1));
         }
         if (st == TRN_OK)
             st = triplet_fit(m, n, u, views + 3 * t, Fs + 18 * t, Fs + 18 * t + 9, 50, gam + 4 * t, sig + t);
@@ -249,21 +210,9 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         goto done;
     /* back to pixels; views outside the calibrated component stay zero */
     memset(P, 0, 12 * m * sizeof(double));
-    int *views_used = calloc(m, sizeof(int));
-    if (!views_used) {
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
-    }
-    for (size_t c = 0; c < m; ++c) {
-        if (trn_max_abs(Pn + 12 * c, 12) == 0.0)
-            continue;
-        views_used[c] = 1;
-        const double *Sv = S + 9 * c;
-        const double sc = Sv[0], cx = -Sv[2] / sc, cy = -Sv[5] / sc;
-        const double Si[9] = {1.0 / sc, 0, cx, 0, 1.0 / sc, cy, 0, 0, 1};
-        trn_la_matmul(3, 3, 4, Si, Pn + 12 * c, P + 12 * c);
-        trn_la_canonical_sign_unit(P + 12 * c, 12);
-    }
+    for (size_t c = 0; c < m; ++c)
+        if (trn_max_abs(Pn + 12 * c, 12) != 0.0)
+            trn_net_camera_to_pixels(S + 9 * c, Pn + 12 * c, P + 12 * c);
     rep.rmse = rep.rmse_ba = trn_net_rmse(m, n, tracks, u, Pn, P, NULL);
     rep.seconds_registration = trn_net_seconds() - t2;
     if (final_ba > 0 && covered == (int)m) {
@@ -276,7 +225,6 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         }
         rep.seconds_ba = trn_net_seconds() - t3;
     }
-    free(views_used);
     if (st == TRN_OK && report)
         *report = rep;
 done:

@@ -70,6 +70,22 @@ trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w
 trn_status trn_net_frame_change(const double *PBa, const double *PBb, const double *PAa, const double *PAb,
                                 double G[16]);
 
+/* Back from normalised to pixel coordinates with a view's similarity S (of
+ * trn_net_normalise_views): P = S^{-1} Pn, unit norm, canonical sign. */
+void trn_net_camera_to_pixels(const double S[9], const double Pn[12], double P[12]);
+
+/* A pixel F^{ab} in the normalised coordinates of views a and b: Sa^{-T} F Sb^{-1}, unit
+ * norm, canonical sign. */
+void trn_net_fundamental_to_normalised(const double Sa[9], const double Sb[9], const double F[9], double Fn[9]);
+
+/* The three-view correspondences (x_i, x_j, x_k) of views (base i, j, k) in the normalised
+ * tracks u: at most max_corr (0: all), those with the smallest max |Sampson distance| to
+ * F_ij and F_ik (the most compatible with the two F's, CDKS §2.2). *out (malloc'd, 6 K
+ * doubles), *count = K. TRN_ERR_NO_MEMORY or TRN_OK. */
+trn_status trn_net_triplet_correspondences(size_t m, size_t n, const double *u, const size_t views[3],
+                                           const double *Fij, const double *Fik, int max_corr, double **out,
+                                           size_t *count);
+
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);
 

@@ -2,6 +2,7 @@
  * normalisation, DLT triangulation and the reprojection RMSE. */
 #define _POSIX_C_SOURCE 199309L
 #include "network/internal.h"
+#include "common/linalg.h"
 #include "common/vec.h"
 
 #include <lapacke.h>
@@ -168,4 +169,80 @@ trn_status trn_net_frame_change(const double *PBa, const double *PBb, const doub
         return TRN_ERR_DEGENERATE;
     memcpy(G, vt + 17 * 18, 16 * sizeof(double));
     return trn_normalize(G, 16, G) > 0.0 ? TRN_OK : TRN_ERR_DEGENERATE;
+}
+
+/* The inverse of S = [s 0 -s cx; 0 s -s cy; 0 0 1]: [1/s 0 cx; 0 1/s cy; 0 0 1]. */
+static void similarity_inverse(const double S[9], double Si[9])
+{
+    const double sc = S[0], cx = -S[2] / sc, cy = -S[5] / sc;
+    const double m[9] = {1.0 / sc, 0, cx, 0, 1.0 / sc, cy, 0, 0, 1};
+    memcpy(Si, m, sizeof m);
+}
+
+void trn_net_camera_to_pixels(const double S[9], const double Pn[12], double P[12])
+{
+    double Si[9];
+    similarity_inverse(S, Si);
+    trn_la_matmul(3, 3, 4, Si, Pn, P);
+    trn_la_canonical_sign_unit(P, 12);
+}
+
+void trn_net_fundamental_to_normalised(const double Sa[9], const double Sb[9], const double F[9], double Fn[9])
+{
+    double Sai[9], Sbi[9], SaiT[9], t1[9];
+    similarity_inverse(Sa, Sai);
+    similarity_inverse(Sb, Sbi);
+    trn_net_transpose3(Sai, SaiT);
+    trn_net_mul3(SaiT, F, t1);
+    trn_net_mul3(t1, Sbi, Fn);
+    trn_la_canonical_sign_unit(Fn, 9);
+}
+
+typedef struct scored {
+    double score;
+    size_t track;
+} scored;
+
+static int by_score(const void *x, const void *y)
+{
+    const scored *a = x, *b = y;
+    return (a->score > b->score) - (a->score < b->score);
+}
+
+static double sampson_abs(const double F[9], const double *xa, const double *xb)
+{
+    double d = 0.0;
+    return trn_sampson_distances(F, 1, xa, 2, xb, 2, &d) == TRN_OK ? fabs(d) : INFINITY;
+}
+
+trn_status trn_net_triplet_correspondences(size_t m, size_t n, const double *u, const size_t views[3],
+                                           const double *Fij, const double *Fik, int max_corr, double **out,
+                                           size_t *count)
+{
+    scored *sc = malloc((n ? n : 1) * sizeof(scored));
+    double *c = malloc((n ? n : 1) * 6 * sizeof(double));
+    if (!sc || !c) {
+        free(sc), free(c);
+        return TRN_ERR_NO_MEMORY;
+    }
+    size_t K = 0;
+    for (size_t t = 0; t < n; ++t) {
+        const double *pi = u + 2 * (t * m + views[0]), *pj = u + 2 * (t * m + views[1]),
+                     *pk = u + 2 * (t * m + views[2]);
+        if (!trn_net_seen(pi) || !trn_net_seen(pj) || !trn_net_seen(pk))
+            continue;
+        sc[K].score = fmax(sampson_abs(Fij, pi, pj), sampson_abs(Fik, pi, pk));
+        sc[K].track = t;
+        ++K;
+    }
+    if (max_corr > 0 && K > (size_t)max_corr) {
+        qsort(sc, K, sizeof(scored), by_score);
+        K = (size_t)max_corr;
+    }
+    for (size_t q = 0; q < K; ++q)
+        for (int r = 0; r < 3; ++r)
+            memcpy(c + 6 * q + 2 * r, u + 2 * (sc[q].track * m + views[r]), 2 * sizeof(double));
+    free(sc);
+    *out = c, *count = K;
+    return TRN_OK;
 }
