@@ -23,6 +23,8 @@ static inline V V_ABS(V a) { return fabs(a); }
 static inline V V_MAX(V a, V b) { return a > b ? a : b; }
 static inline V V_MIN(V a, V b) { return a < b ? a : b; }
 static inline V V_RSQRT(V a) { trn_flop_counter += 2; return 1.0 / sqrt(a); } /* sqrt + div */
+static inline V V_GT01(V a, V b) { trn_flop_counter += 1; return a > b ? 1.0 : 0.0; } /* a compare */
+static inline V V_GE01(V a, V b) { trn_flop_counter += 1; return a >= b ? 1.0 : 0.0; }
 
 typedef float W;
 #define WL 1

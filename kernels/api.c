@@ -34,10 +34,12 @@ static int finite_f(const float *v, size_t n)
 
 int trn_residual_count(const trn_model *model, int error)
 {
-    if (!model || (error != TRN_ERROR_TRI_EPI && error != TRN_ERROR_EPI))
+    if (!model || (error != TRN_ERROR_TRI_EPI && error != TRN_ERROR_EPI && error != TRN_ERROR_SAMPSON))
         return -1;
     if (error == TRN_ERROR_EPI)
         return 6;
+    if (error == TRN_ERROR_SAMPSON)
+        return 3;
     return model->collinear ? 12 : 9;
 }
 
@@ -62,6 +64,7 @@ static trn_status make_args(const trn_model *model, int error, trn_kernel_args *
         return st;
     a->collinear = model->collinear;
     a->nres = k;
+    a->sampson = error == TRN_ERROR_SAMPSON;
     return TRN_OK;
 }
 
@@ -314,6 +317,8 @@ trn_status trn_residuals_f32(const trn_model *model, int error, size_t n, const 
     trn_status st = make_args(model, error, &a);
     if (st != TRN_OK)
         return st;
+    if (a.sampson) /* a ranking error: the point-line distances are what RANSAC scores */
+        return TRN_ERR_INVALID_ARGUMENT;
     if (stride < 6 || r_stride < (size_t)a.nres)
         return TRN_ERR_BAD_STRIDE;
     for (size_t k = 0; k < n; ++k)

@@ -24,7 +24,8 @@ typedef struct trn_kernel_args {
     double prm[TRN_K_NPARAM]; /* parameters of the float64 kernels */
     float prmf[TRN_K_NPARAM]; /* parameters of the float32 kernel (normalised images) */
     int collinear;
-    int nres;        /* 6 (epipolar only) or 6 + 3 / 6 + 6 (trinocular-epipolar) */
+    int nres;        /* 6 (epipolar only), 6 + 3 / 6 + 6 (trinocular-epipolar), 3 (Sampson) */
+    int sampson;     /* 1: the whitened first-order error (TRN_ERROR_SAMPSON), nres = 3 */
     int loss;        /* TRN_K_LOSS_* */
     double loss_scale;
 } trn_kernel_args;

@@ -265,9 +265,19 @@ KRES_LOOP(KF(res_tri_col), 1, 12)
 #undef KRES_LOOP
 #undef KRES
 
+/* The first-order (Sampson) error's kernels, defined after the normal equations. */
+static void KF(samp_residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r);
+static void KF(samp_jacobian)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *J);
+static void KF(samp_normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
+                            double *acc);
+
 static void KF(residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r)
 {
     V p[TRN_K_NPARAM];
+    if (a->sampson) {
+        KF(samp_residuals)(a, n, soa, ld, r);
+        return;
+    }
     KF(broadcast)(a, p);
     if (a->nres == 6)
         (a->collinear ? KF(res_epi_col) : KF(res_epi))(a, n, soa, ld, r, p);
@@ -290,6 +300,10 @@ static void KF(jacobian)(const trn_kernel_args *a, size_t n, const double *soa, 
 {
     V p[TRN_K_NPARAM], y[TRN_K_ROWS], e[18];
     const V zero = V_SET1(0.0);
+    if (a->sampson) {
+        KF(samp_jacobian)(a, n, soa, ld, r, J);
+        return;
+    }
     KF(broadcast)(a, p);
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
@@ -352,6 +366,10 @@ static void KF(normal)(const trn_kernel_args *a, size_t n, const double *soa, si
     KF(pt) U[NB];
     const V half = V_SET1(0.5);
     double *cost = acc + (size_t)(TRN_K_NPACK + TRN_K_NPARAM) * VL;
+    if (a->sampson) {
+        KF(samp_normal)(a, n, soa, ld, mask, acc);
+        return;
+    }
     KF(broadcast)(a, p);
     for (size_t k0 = 0; k0 < n; k0 += (size_t)NB * VL) {
         const size_t left = (n - k0) / VL;
@@ -411,6 +429,284 @@ static void KF(normal)(const trn_kernel_args *a, size_t n, const double *soa, si
     }
 }
 #undef NB
+
+/* ------------------------------------------------ first-order (Sampson) error: TRN_ERROR_SAMPSON
+ *
+ * The constraints of one triplet, each a polynomial in the nine dot products y_q with one
+ * factor per camera: the three epipolar ones and the trilinear one of Eq. 7 (collinear:
+ * E12, E13 and the two of Eq. 13; E23 follows from E12 and E13 there). On consistent
+ * triplets their gradients G (4 x 6, with respect to the six image coordinates) span the
+ * 3-dimensional normal space of the variety of consistent triplets. Per triplet the three
+ * whose gradients are best conditioned are kept (the one left out maximises the determinant
+ * of the remaining rows' correlation matrix, i.e. det(M_-e) M_ee over the Gram matrix M) and
+ * whitened: with M3 = G3 G3^T = L L^T, the residuals are r = L^-1 c3 and
+ * |r|^2 = c3^T M3^-1 c3 is the first-order approximation of the triplet's geometric error
+ * (docs/estimate.md). The exact Jacobian, with B = (L^-1 dG) Q^T and Q = L^-1 G3:
+ *   dr = L^-1 dc - Phi(B + B^T) r,  Phi = lower triangle with the diagonal halved,
+ * since L^-1 dL = Phi(L^-1 dM L^-T). Every constraint is linear in each image point, so
+ * the derivatives with respect to row q of camera j need only D = dc/dy and the mixed
+ * second derivatives in the other cameras. */
+
+/* Monomials {constraint, sign, q0, q1, q2 (-1: bilinear)}, non-collinear then collinear. */
+static const signed char KF(samp_mono)[2][10][5] = {
+    {{0, 1, 4, 2, -1}, {0, -1, 5, 1, -1}, {1, 1, 7, 2, -1}, {1, -1, 8, 0, -1},
+     {2, 1, 6, 5, -1}, {2, -1, 8, 3, -1}, {3, 1, 0, 4, 6}, {3, -1, 1, 3, 7},
+     {-1, 0, 0, 0, 0}, {-1, 0, 0, 0, 0}},
+    {{0, 1, 4, 2, -1}, {0, -1, 5, 1, -1}, {1, 1, 7, 2, -1}, {1, -1, 8, 1, -1},
+     {2, 1, 1, 4, 6}, {2, 1, 1, 3, 7}, {2, -1, 0, 4, 7}, {3, 1, 2, 5, 6}, {3, 1, 2, 3, 8}, {3, -1, 0, 5, 8}}};
+static const int KF(samp_nmono)[2] = {8, 10};
+
+/* Product of the y of monomial m's members other than skip1 and skip2 (positions), times its sign. */
+static inline V KF(samp_prod)(const signed char *m, const V *y, int skip1, int skip2)
+{
+    V v = V_SET1((double)m[1]);
+    for (int k = 0; k < 3; ++k)
+        if (m[2 + k] >= 0 && k != skip1 && k != skip2)
+            v = V_MUL(v, y[m[2 + k]]);
+    return v;
+}
+
+/* s-th kept constraint of four with g = [excluded index > s]: g x_s + (1 - g) x_{s+1}. */
+static inline V KF(samp_pick)(const V *x4, int s, V g)
+{
+    return V_FMA(g, V_SUB(x4[s], x4[s + 1]), x4[s + 1]);
+}
+
+/* Solve L z = b for the 3x3 lower triangle L (l10, l20, l21; inverse diagonal i0..i2). */
+static inline void KF(samp_fwd)(const V *L, const V *b, V *z)
+{
+    z[0] = V_MUL(b[0], L[0]);
+    z[1] = V_MUL(V_SUB(b[1], V_MUL(L[3], z[0])), L[1]);
+    z[2] = V_MUL(V_SUB(V_SUB(b[2], V_MUL(L[4], z[0])), V_MUL(L[5], z[1])), L[2]);
+}
+
+/* (Phi(B + B^T) r)_i = B_ii r_i + sum_{j<i} (B_ij + B_ji) r_j. */
+static inline void KF(samp_phi)(V B[3][3], const V *r, V *o)
+{
+    o[0] = V_MUL(B[0][0], r[0]);
+    o[1] = V_FMA(B[1][1], r[1], V_MUL(V_ADD(B[1][0], B[0][1]), r[0]));
+    o[2] = V_FMA(B[2][2], r[2], V_FMA(V_ADD(B[2][0], B[0][2]), r[0], V_MUL(V_ADD(B[2][1], B[1][2]), r[1])));
+}
+
+/* Residuals r (3) and, when J is not NULL, their 3 x 27 dense Jacobian of one vector of triplets. */
+static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *u, V *r, V J[3][TRN_K_NPARAM])
+{
+    const signed char(*mono)[5] = KF(samp_mono)[col];
+    const int nm = KF(samp_nmono)[col];
+    const V zero = V_SET1(0.0), one = V_SET1(1.0);
+    V c4[4], D4[4][TRN_K_ROWS], G4[4][6];
+    for (int a = 0; a < 4; ++a) {
+        c4[a] = zero;
+        for (int q = 0; q < TRN_K_ROWS; ++q)
+            D4[a][q] = zero;
+    }
+    for (int m = 0; m < nm; ++m) {
+        const signed char *mo = mono[m];
+        const int a = mo[0];
+        c4[a] = V_ADD(c4[a], KF(samp_prod)(mo, y, -1, -1));
+        for (int k = 0; k < 3; ++k)
+            if (mo[2 + k] >= 0)
+                D4[a][mo[2 + k]] = V_ADD(D4[a][mo[2 + k]], KF(samp_prod)(mo, y, k, -1));
+    }
+    for (int a = 0; a < 4; ++a)
+        for (int j = 0; j < 3; ++j)
+            for (int cc = 0; cc < 2; ++cc) {
+                V g = zero;
+                for (int q = 3 * j; q < 3 * j + 3; ++q)
+                    g = V_FMA(D4[a][q], p[3 * q + cc], g);
+                G4[a][2 * j + cc] = g;
+            }
+    /* the constraint left out: argmax_e det(M_-e) M_ee */
+    V M4[4][4];
+    for (int a = 0; a < 4; ++a)
+        for (int b = a; b < 4; ++b) {
+            V s = zero;
+            for (int i = 0; i < 6; ++i)
+                s = V_FMA(G4[a][i], G4[b][i], s);
+            M4[a][b] = M4[b][a] = s;
+        }
+    V score[4];
+    for (int e = 0; e < 4; ++e) {
+        int k[3], nk = 0;
+        for (int a = 0; a < 4; ++a)
+            if (a != e)
+                k[nk++] = a;
+        const V m00 = M4[k[0]][k[0]], m11 = M4[k[1]][k[1]], m22 = M4[k[2]][k[2]];
+        const V m01 = M4[k[0]][k[1]], m02 = M4[k[0]][k[2]], m12 = M4[k[1]][k[2]];
+        const V det = V_ADD(V_SUB(V_MUL(m00, V_SUB(V_MUL(m11, m22), V_MUL(m12, m12))),
+                                  V_MUL(m01, V_SUB(V_MUL(m01, m22), V_MUL(m12, m02)))),
+                            V_MUL(m02, V_SUB(V_MUL(m01, m12), V_MUL(m11, m02))));
+        score[e] = V_MUL(det, M4[e][e]);
+    }
+    /* one-hot argmax (ties to the lower index), then g_s = [e > s] */
+    const V m0 = V_MUL(V_MUL(V_GE01(score[0], score[1]), V_GE01(score[0], score[2])), V_GE01(score[0], score[3]));
+    const V m1 = V_MUL(V_MUL(V_GT01(score[1], score[0]), V_GE01(score[1], score[2])), V_GE01(score[1], score[3]));
+    const V m3 = V_MUL(V_MUL(V_GT01(score[3], score[0]), V_GT01(score[3], score[1])), V_GT01(score[3], score[2]));
+    const V gs[3] = {V_SUB(one, m0), V_SUB(V_SUB(one, m0), m1), m3};
+    V c[3], G[3][6];
+    for (int s = 0; s < 3; ++s) {
+        c[s] = KF(samp_pick)(c4, s, gs[s]);
+        for (int i = 0; i < 6; ++i) {
+            const V x4[4] = {G4[0][i], G4[1][i], G4[2][i], G4[3][i]};
+            G[s][i] = KF(samp_pick)(x4, s, gs[s]);
+        }
+    }
+    /* M3 = L L^T; L[0..2] the inverse diagonal, L[3..5] = l10, l20, l21 */
+    V M[3][3], L[6];
+    for (int a = 0; a < 3; ++a)
+        for (int b = a; b < 3; ++b) {
+            V s = zero;
+            for (int i = 0; i < 6; ++i)
+                s = V_FMA(G[a][i], G[b][i], s);
+            M[a][b] = M[b][a] = s;
+        }
+    L[0] = V_RSQRT(M[0][0]);
+    L[3] = V_MUL(M[1][0], L[0]);
+    L[4] = V_MUL(M[2][0], L[0]);
+    L[1] = V_RSQRT(V_SUB(M[1][1], V_MUL(L[3], L[3])));
+    L[5] = V_MUL(V_SUB(M[2][1], V_MUL(L[4], L[3])), L[1]);
+    L[2] = V_RSQRT(V_SUB(V_SUB(M[2][2], V_MUL(L[4], L[4])), V_MUL(L[5], L[5])));
+    KF(samp_fwd)(L, c, r);
+    if (!J)
+        return;
+    V Q[6][3]; /* Q^T: column i of L^-1 G */
+    for (int i = 0; i < 6; ++i) {
+        const V b[3] = {G[0][i], G[1][i], G[2][i]};
+        KF(samp_fwd)(L, b, Q[i]);
+    }
+    for (int q = 0; q < TRN_K_ROWS; ++q) {
+        const int j = q / 3;
+        /* H4[a][q'] = d^2 c_a / dy_q dy_q' */
+        V H4[4][TRN_K_ROWS];
+        for (int a = 0; a < 4; ++a)
+            for (int t = 0; t < TRN_K_ROWS; ++t)
+                H4[a][t] = zero;
+        for (int m = 0; m < nm; ++m) {
+            const signed char *mo = mono[m];
+            int kq = -1;
+            for (int k = 0; k < 3; ++k)
+                if (mo[2 + k] == q)
+                    kq = k;
+            if (kq < 0)
+                continue;
+            for (int k = 0; k < 3; ++k)
+                if (k != kq && mo[2 + k] >= 0)
+                    H4[mo[0]][mo[2 + k]] = V_ADD(H4[mo[0]][mo[2 + k]], KF(samp_prod)(mo, y, kq, k));
+        }
+        /* dG of the kept constraints for the third entry of row q (d / dy_q) */
+        V dG[3][6], Dq[3];
+        for (int s = 0; s < 3; ++s) {
+            const V d4[4] = {D4[0][q], D4[1][q], D4[2][q], D4[3][q]};
+            Dq[s] = KF(samp_pick)(d4, s, gs[s]);
+        }
+        for (int jj = 0; jj < 3; ++jj)
+            for (int cc = 0; cc < 2; ++cc) {
+                V g4[4];
+                for (int a = 0; a < 4; ++a) {
+                    V g = zero;
+                    if (jj != j)
+                        for (int t = 3 * jj; t < 3 * jj + 3; ++t)
+                            g = V_FMA(H4[a][t], p[3 * t + cc], g);
+                    g4[a] = g;
+                }
+                for (int s = 0; s < 3; ++s)
+                    dG[s][2 * jj + cc] = KF(samp_pick)(g4, s, gs[s]);
+            }
+        V w[3], N[6][3], B[3][3], o[3];
+        KF(samp_fwd)(L, Dq, w);
+        for (int i = 0; i < 6; ++i) {
+            const V b[3] = {dG[0][i], dG[1][i], dG[2][i]};
+            KF(samp_fwd)(L, b, N[i]);
+        }
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) {
+                V s = zero;
+                for (int i = 0; i < 6; ++i)
+                    s = V_FMA(N[i][a], Q[i][b], s);
+                B[a][b] = s;
+            }
+        KF(samp_phi)(B, r, o);
+        V j2[3];
+        for (int s = 0; s < 3; ++s)
+            j2[s] = V_SUB(w[s], o[s]);
+        const V uc[2] = {u->x[j], u->y[j]};
+        for (int cc = 0; cc < 2; ++cc) {
+            /* d / d rho_q,cc = u_j,cc d / dy_q + the part through G's column 2j + cc */
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    B[a][b] = V_MUL(w[a], Q[2 * j + cc][b]);
+            KF(samp_phi)(B, r, o);
+            for (int s = 0; s < 3; ++s)
+                J[s][3 * q + cc] = V_SUB(V_MUL(uc[cc], j2[s]), o[s]);
+        }
+        for (int s = 0; s < 3; ++s)
+            J[s][3 * q + 2] = j2[s];
+    }
+}
+
+static void KF(samp_residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3];
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL);
+        for (int t = 0; t < 3; ++t)
+            V_STORE(r + (size_t)t * ld + k, rr[t]);
+    }
+}
+
+static void KF(samp_jacobian)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *J)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3], Jv[3][TRN_K_NPARAM];
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv);
+        for (int t = 0; t < 3; ++t) {
+            V_STORE(r + (size_t)t * ld + k, rr[t]);
+            for (int c = 0; c < TRN_K_NPARAM; ++c)
+                V_STORE(J + ((size_t)t * TRN_K_NPARAM + (size_t)c) * ld + k, Jv[t][c]);
+        }
+    }
+}
+
+/* Fused normal equations of the Sampson residuals; a robust loss acts on the triplet's
+ * whitened norm |r| (rotation-invariant), with one weight for its three residuals. */
+static void KF(samp_normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
+                            double *acc)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3], Jv[3][TRN_K_NPARAM];
+    const V half = V_SET1(0.5);
+    double *cost = acc + (size_t)(TRN_K_NPACK + TRN_K_NPARAM) * VL;
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv);
+        const V mk = V_LOAD(mask + k);
+        const V s2 = V_FMA(rr[0], rr[0], V_FMA(rr[1], rr[1], V_MUL(rr[2], rr[2])));
+        V rho;
+        const V wt = V_MUL(KF(loss)(a, V_SQRT(s2), &rho), mk);
+        V_STORE(cost, V_FMA(half, V_MUL(mk, rho), V_LOAD(cost)));
+        V wj[3][TRN_K_NPARAM];
+        for (int t = 0; t < 3; ++t)
+            for (int c = 0; c < TRN_K_NPARAM; ++c)
+                wj[t][c] = V_MUL(wt, Jv[t][c]);
+        for (int c = 0; c < TRN_K_NPARAM; ++c) {
+            double *b = acc + (size_t)(TRN_K_NPACK + c) * VL;
+            V_STORE(b, V_FMA(wj[0][c], rr[0], V_FMA(wj[1][c], rr[1], V_FMA(wj[2][c], rr[2], V_LOAD(b)))));
+        }
+        int e = 0;
+        for (int c = 0; c < TRN_K_NPARAM; ++c)
+            for (int d = c; d < TRN_K_NPARAM; ++d, ++e) {
+                double *q = acc + (size_t)e * VL;
+                V_STORE(q, V_FMA(wj[0][c], Jv[0][d], V_FMA(wj[1][c], Jv[1][d], V_FMA(wj[2][c], Jv[2][d], V_LOAD(q)))));
+            }
+    }
+}
 
 /* ---------------------------------------------------------------- float32 residuals */
 

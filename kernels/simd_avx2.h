@@ -28,6 +28,10 @@ static inline V V_RSQRT(V a)
     return y;
 }
 
+/* 1.0 where a > b (a >= b), else 0.0 */
+static inline V V_GT01(V a, V b) { return _mm256_and_pd(_mm256_cmp_pd(a, b, _CMP_GT_OQ), _mm256_set1_pd(1.0)); }
+static inline V V_GE01(V a, V b) { return _mm256_and_pd(_mm256_cmp_pd(a, b, _CMP_GE_OQ), _mm256_set1_pd(1.0)); }
+
 typedef __m256 W;
 #define WL 8
 static inline W W_SET1(float x) { return _mm256_set1_ps(x); }

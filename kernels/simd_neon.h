@@ -27,6 +27,10 @@ static inline V V_RSQRT(V a)
     return y;
 }
 
+/* 1.0 where a > b (a >= b), else 0.0 */
+static inline V V_GT01(V a, V b) { return vreinterpretq_f64_u64(vandq_u64(vcgtq_f64(a, b), vreinterpretq_u64_f64(vdupq_n_f64(1.0)))); }
+static inline V V_GE01(V a, V b) { return vreinterpretq_f64_u64(vandq_u64(vcgeq_f64(a, b), vreinterpretq_u64_f64(vdupq_n_f64(1.0)))); }
+
 typedef float32x4_t W;
 #define WL 4
 static inline W W_SET1(float x) { return vdupq_n_f32(x); }

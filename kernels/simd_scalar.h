@@ -24,6 +24,10 @@ static inline V V_MIN(V a, V b) { return a < b ? a : b; }
 /* 1 / sqrt(a); exact here (the reference), estimate + Newton in the SIMD vocabularies */
 static inline V V_RSQRT(V a) { return 1.0 / sqrt(a); }
 
+/* 1.0 where a > b (a >= b), else 0.0 */
+static inline V V_GT01(V a, V b) { return a > b ? 1.0 : 0.0; }
+static inline V V_GE01(V a, V b) { return a >= b ? 1.0 : 0.0; }
+
 typedef float W;
 #define WL 1
 static inline W W_SET1(float x) { return x; }

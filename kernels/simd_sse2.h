@@ -29,6 +29,10 @@ static inline V V_RSQRT(V a)
     return y;
 }
 
+/* 1.0 where a > b (a >= b), else 0.0 */
+static inline V V_GT01(V a, V b) { return _mm_and_pd(_mm_cmpgt_pd(a, b), _mm_set1_pd(1.0)); }
+static inline V V_GE01(V a, V b) { return _mm_and_pd(_mm_cmpge_pd(a, b), _mm_set1_pd(1.0)); }
+
 typedef __m128 W;
 #define WL 4
 static inline W W_SET1(float x) { return _mm_set1_ps(x); }

@@ -15,6 +15,21 @@
  * the trinocular ones Tr1 Tr2 Tr3 (collinear: Tr1A Tr1B Tr2A Tr2B Tr3A Tr3B): 9 or 12,
  * the same signed values as ::trn_model_distances. ::TRN_ERROR_EPI: the first 6.
  *
+ * @section res_sampson The first-order error (::TRN_ERROR_SAMPSON)
+ * Each triplet has four constraint polynomials, each linear in every image point: the
+ * epipolar ones E12, E13, E23 and the trilinear one of Eq. 7 (collinear pinholes: E12,
+ * E13 and the two of Eq. 13; E23 follows from E12 and E13 there). On exactly
+ * corresponding triplets their gradients G (4 x 6, with respect to the six pixel
+ * coordinates) have rank 3. The kernel keeps the three whose gradients are best
+ * conditioned (it leaves out the constraint e maximising det(M_{-e}) M_ee, M = G G^T;
+ * near the trifocal plane that keeps the trilinear one, elsewhere often the three
+ * epipolar ones) and whitens them: with G3 G3^T = L L^T the residuals are r = L^{-1} c3,
+ * so |r|^2 = c3^T (G3 G3^T)^{-1} c3 is the first-order (Sampson) approximation of the
+ * triplet's squared geometric distance of Eq. 15, in px^2. The three residuals are
+ * defined up to a rotation (only |r| means something) and the choice of subset is made
+ * anew at each evaluation (the cost jumps at second order where it changes). The Jacobian
+ * is exact (docs/estimate.md), dense in the 27 entries. The float32 kernel refuses it.
+ *
  * @section res_params Parameters
  * Jacobians are taken with respect to the full parameters (27, ::TRN_PARAMS_FULL,
  * model.h) or the minimal ones (18 / 16, ::TRN_PARAMS_MINIMAL with a chart): the
@@ -49,7 +64,11 @@ typedef enum trn_error_kind {
     TRN_ERROR_EPI = 1,     /**< epipolar only, Eq. 16 */
     /** the geometric distance of Eq. 15: the estimator only (bundle adjustment,
      *  trinocular/ba.h); the residual kernels refuse it */
-    TRN_ERROR_GEOMETRIC = 2
+    TRN_ERROR_GEOMETRIC = 2,
+    /** first-order (Sampson) geometric error of the epipolar and trilinear constraints
+     *  (Eq. 7 / Eq. 13 and the epipolar constraints behind Eq. 16): 3 residuals per
+     *  triplet, @ref res_sampson. Not a PHT error: issue 9's better-conditioned variant. */
+    TRN_ERROR_SAMPSON = 3
 } trn_error_kind;
 
 /** @brief Robust losses of the fused normal equations (IRLS form). */
@@ -59,7 +78,8 @@ typedef enum trn_loss {
     TRN_LOSS_CAUCHY = 2  /**< rho(s) = d^2 log(1 + s / d^2); weight 1 / (1 + s / d^2) */
 } trn_loss;
 
-/** @brief Residuals per triplet: 6 (::TRN_ERROR_EPI), 9, or 12 (collinear); -1 for bad arguments. */
+/** @brief Residuals per triplet: 6 (::TRN_ERROR_EPI), 9, or 12 (collinear), 3 (::TRN_ERROR_SAMPSON);
+ *         -1 for bad arguments. */
 TRN_API int trn_residual_count(const trn_model *model, int error);
 
 /**
@@ -112,7 +132,9 @@ TRN_API void trn_normal_options_init(trn_normal_options *options);
  * @brief Fused normal equations: cost = 1/2 sum rho(r_i^2), J^T W J and J^T W r with the
  *        IRLS weights w_i = rho'(r_i^2), accumulated without storing J (memory independent
  *        of n). Each residual touches only the 12 (epipolar) or 18 (trinocular) parameters
- *        of the rows it uses, and only those products are formed.
+ *        of the rows it uses, and only those products are formed. For ::TRN_ERROR_SAMPSON
+ *        the loss acts on each triplet's |r| (one weight for its three residuals), which
+ *        keeps it independent of the rotation of r.
  * @param JtJ out: p x p row-major, both triangles filled (p = ::trn_param_count).
  * @param Jtr out: p.
  * @return as ::trn_residuals (a degenerate triplet makes the sums non-finite: then
@@ -136,7 +158,7 @@ TRN_API trn_status trn_normal_equations(const trn_model *model, const trn_normal
  * and scaled to unit RMS distance (the model's rows follow), which keeps float32 away
  * from cancellation; distances are scaled back to pixels.
  * @param triplets float32 rows x1 y1 ... y3 with a stride in floats.
- * @return as ::trn_residuals.
+ * @return as ::trn_residuals; ::TRN_ERR_INVALID_ARGUMENT for ::TRN_ERROR_SAMPSON.
  */
 TRN_API trn_status trn_residuals_f32(const trn_model *model, int error, size_t n, const float *triplets,
                                      size_t stride, float *r, size_t r_stride);

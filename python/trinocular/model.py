@@ -23,7 +23,7 @@ __all__ = ["Model", "Convergence", "param_count", "param_map", "point_line_dista
            "kernel_isa_list", "kernel_isa_available", "force_isa"]
 
 _KINDS = {"full": 0, "minimal": 1}
-_ERRORS = {"tri-epi": 0, "epi": 1}
+_ERRORS = {"tri-epi": 0, "epi": 1, "sampson": 3}
 _LOSSES = {"huber": 1, "cauchy": 2}
 
 
@@ -31,7 +31,7 @@ def _error(kind: str) -> int:
     try:
         return _ERRORS[kind]
     except (KeyError, TypeError):
-        raise Error(f"kind must be 'tri-epi' or 'epi', got {kind!r}") from None
+        raise Error(f"kind must be 'tri-epi', 'epi' or 'sampson', got {kind!r}") from None
 
 
 def kernel_isa() -> str:
@@ -333,7 +333,9 @@ class Model:
     def residuals(self, triplets, kind: str = "tri-epi", params: str = "full", jacobian: bool = False,
                   chart=None):
         """Residuals (n, k) of pixel triplets (n, 6): 6 epipolar then 3 (collinear 6)
-        trinocular distances for ``kind='tri-epi'``, the 6 epipolar ones for ``'epi'``.
+        trinocular distances for ``kind='tri-epi'``, the 6 epipolar ones for ``'epi'``, the 3
+        whitened first-order residuals for ``'sampson'`` (|r|^2 ~ the triplet's squared
+        geometric distance; residual.h, res_sampson).
         With ``jacobian=True`` also J (n*k, p) with respect to the ``params`` ('full': 27;
         'minimal': 18 / 16 for ``chart``, default ``self.chart``)."""
         e = _error(kind)
@@ -355,8 +357,10 @@ class Model:
         return r, J
 
     def residuals_f32(self, triplets, kind: str = "tri-epi") -> np.ndarray:
-        """float32 residuals (n, k) of float32 triplets (for scoring many models)."""
+        """float32 residuals (n, k) of float32 triplets (for scoring many models); not 'sampson'."""
         e = _error(kind)
+        if e == _ERRORS["sampson"]:
+            raise Error("residuals_f32: kind 'sampson' has no float32 kernel; use 'tri-epi' or 'epi'")
         t = _triplets(triplets).astype(np.float32)
         n = t.shape[0]
         k = lib.trn_residual_count(ctypes.byref(self._m), e)
