@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ._lib import Error, library_path
 
-FITS = ("Initial", "Epi", "Tri-Epi", "BA")
+FITS = ("Initial", "Epi", "Tri-Epi", "BA", "Sampson")
 
 
 def command() -> str:

@@ -29,7 +29,7 @@ static int pick(const char *value, const char *const *names, int count)
 
 int trn_cli_estimate(int argc, char **argv, FILE *out)
 {
-    static const char *const errors[] = {"tri-epi", "epi", "geometric"};
+    static const char *const errors[] = {"tri-epi", "epi", "geometric", "sampson"};
     static const char *const params[] = {"full", "minimal"};
     static const char *const pinholes[] = {"noncollinear", "collinear", "auto"};
     static const char *const x0s[] = {"centre", "infinity"};
@@ -44,8 +44,8 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
             json = 1;
         } else if (strcmp(arg, "--no-ransac") == 0) {
             o.init = TRN_INIT_LINEAR;
-        } else if (strcmp(arg, "--error") == 0 && (k = pick(val, errors, 3)) >= 0) {
-            o.error = k, ++a; /* TRN_ERROR_TRI_EPI 0, EPI 1, GEOMETRIC 2 */
+        } else if (strcmp(arg, "--error") == 0 && (k = pick(val, errors, 4)) >= 0) {
+            o.error = k, ++a; /* TRN_ERROR_TRI_EPI 0, EPI 1, GEOMETRIC 2, SAMPSON 3 */
         } else if (strcmp(arg, "--params") == 0 && (k = pick(val, params, 2)) >= 0) {
             o.params = k == 0 ? TRN_PARAMS_FULL : TRN_PARAMS_MINIMAL, ++a;
         } else if (strcmp(arg, "--pinholes") == 0 && (k = pick(val, pinholes, 3)) >= 0) {

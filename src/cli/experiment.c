@@ -1,6 +1,7 @@
 /* `trinocular experiment`: the paper's synthetic experiments (PHT §4, Fig. 7, 8, 10) on
- * generated scenes: geometric error (Eq. 15) of the initial cameras, the EPI, TRI_EPI and
- * bundle-adjustment fits from them, and the time of each fit. */
+ * generated scenes: geometric error (Eq. 15) of the initial cameras, the EPI, TRI_EPI,
+ * bundle-adjustment and first-order (SAMPSON, not in the paper) fits from them, and the
+ * time of each fit. */
 #define _POSIX_C_SOURCE 199309L
 #include "cli/cli.h"
 #include "trinocular.h"
@@ -10,8 +11,8 @@
 #include <string.h>
 #include <time.h>
 
-enum { FITS = 4, POINTS = 20, MAX_RUNS = 100 };
-static const char *const fit_names[FITS] = {"Initial", "Epi", "Tri-Epi", "BA"};
+enum { FITS = 5, POINTS = 20, MAX_RUNS = 100 };
+static const char *const fit_names[FITS] = {"Initial", "Epi", "Tri-Epi", "BA", "Sampson"};
 
 static double now(void)
 {
@@ -38,7 +39,7 @@ static trn_status one_run(const setting *st, uint64_t seed, double g[FITS], doub
     trn_status s = trn_scene_generate(&so, seed, POINTS, P, NULL, t);
     if (s != TRN_OK)
         return s;
-    static const int errors[FITS] = {-1, TRN_ERROR_EPI, TRN_ERROR_TRI_EPI, TRN_ERROR_GEOMETRIC};
+    static const int errors[FITS] = {-1, TRN_ERROR_EPI, TRN_ERROR_TRI_EPI, TRN_ERROR_GEOMETRIC, TRN_ERROR_SAMPSON};
     for (int f = 1; f < FITS; ++f) {
         trn_estimate_options o;
         trn_estimate_options_init(&o);
@@ -103,7 +104,7 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
                     figure, st->collinear ? "collinear" : "non-collinear", POINTS, runs, "");
             for (int f = 0; f < FITS; ++f)
                 fprintf(out, " %10s", fit_names[f]);
-            fprintf(out, "   | %8s %8s %8s\n", "Epi ms", "Tri ms", "BA ms");
+            fprintf(out, "   | %8s %8s %8s %8s\n", "Epi ms", "Tri ms", "BA ms", "Samp ms");
         }
         double sum[FITS] = {0}, sec[FITS] = {0};
         int ok[FITS] = {0};
@@ -142,8 +143,9 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
             if (ok[f] < runs)
                 fprintf(out, "(%d failed)", runs - ok[f]);
         }
-        fprintf(out, "   | %8.2f %8.2f %8.2f\n", ok[1] ? 1e3 * sec[1] / ok[1] : 0.0,
-                ok[2] ? 1e3 * sec[2] / ok[2] : 0.0, ok[3] ? 1e3 * sec[3] / ok[3] : 0.0);
+        fprintf(out, "   | %8.2f %8.2f %8.2f %8.2f\n", ok[1] ? 1e3 * sec[1] / ok[1] : 0.0,
+                ok[2] ? 1e3 * sec[2] / ok[2] : 0.0, ok[3] ? 1e3 * sec[3] / ok[3] : 0.0,
+                ok[4] ? 1e3 * sec[4] / ok[4] : 0.0);
     }
     if (!json)
         fprintf(out, "\n%.1f s in all. Paper: Tri-Epi within a few %% of BA everywhere; Epi close for "

@@ -284,15 +284,24 @@ static trn_status tabulate(const trn_model *m, int error, size_t n, const double
     const int *idx = m->collinear ? table_index_co : table_index_nc;
     double sum[TRN_TABLE_MAX] = {0}, ss = 0.0;
     const int used = error == TRN_ERROR_EPI ? 6 : k;
+    if (error == TRN_ERROR_SAMPSON) { /* RMS per image point of the first-order distances */
+        double *rs = r + (size_t)k * n, s2 = 0.0;
+        st = trn_residuals(m, TRN_ERROR_SAMPSON, n, t, stride, rs, 3);
+        if (st != TRN_OK)
+            return st;
+        for (size_t i = 0; i < 3 * n; ++i)
+            s2 += rs[i] * rs[i];
+        ss = s2;
+    }
     for (size_t i = 0; i < n; ++i)
         for (int q = 0; q < k; ++q) {
             sum[q] += fabs(r[i * (size_t)k + (size_t)q]);
-            if (q < used)
+            if (q < used && error != TRN_ERROR_SAMPSON)
                 ss += r[i * (size_t)k + (size_t)q] * r[i * (size_t)k + (size_t)q];
         }
     for (int c = 0; c < k; ++c)
         table[c] = sum[idx[c]] / (double)n;
-    *rms = sqrt(ss / ((double)n * (double)used));
+    *rms = sqrt(ss / ((double)n * (error == TRN_ERROR_SAMPSON ? 3.0 : (double)used)));
     return TRN_OK;
 }
 
@@ -313,7 +322,7 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
 
 static int options_ok(const trn_estimate_options *o)
 {
-    return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI ||
+    return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON ||
             (o->error == TRN_ERROR_GEOMETRIC && o->loss == TRN_LOSS_NONE)) &&
            (o->params == TRN_PARAMS_FULL || o->params == TRN_PARAMS_MINIMAL) &&
            (o->x0 == TRN_X0_CENTRE || o->x0 == TRN_X0_INFINITY) && o->pinholes >= -1 &&
@@ -378,7 +387,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
 
     /* per-image centring, one common scale */
     double *t = malloc(n * 6 * sizeof *t);
-    double *r = malloc(n * TRN_TABLE_MAX * sizeof *r);
+    double *r = malloc(n * (TRN_TABLE_MAX + 3) * sizeof *r); /* the table, then SAMPSON's residuals */
     if (!t || !r) {
         free(t), free(r), free(mask), free(sel);
         return TRN_ERR_NO_MEMORY;
@@ -433,7 +442,9 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     int nvar = trn_param_count(o->params, start.collinear);
     f.frame = start;
     if (st == TRN_OK && !geometric && o->params == TRN_PARAMS_FULL) {
-        f.hold_x0 = o->error == TRN_ERROR_EPI;
+        /* EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
+         * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
+        f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
         if (f.hold_x0)
             x0_balance(x, start.collinear);
         st = balance_gauge(x, start.collinear);
