@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+#include <stdlib.h>
 
 /* Triplets per block: a multiple of every ISA's lanes (16 floats for AVX-512). */
 #define BLK 64
@@ -65,6 +66,8 @@ static trn_status make_args(const trn_model *model, int error, trn_kernel_args *
     a->collinear = model->collinear;
     a->nres = k;
     a->sampson = error == TRN_ERROR_SAMPSON;
+    if (a->sampson && getenv("TRN_SAMP_MODE"))
+        a->sampson = atoi(getenv("TRN_SAMP_MODE"));
     return TRN_OK;
 }
 
@@ -143,6 +146,37 @@ trn_status trn_residuals(const trn_model *model, int error, size_t n, const doub
             for (size_t l = 0; l < m; ++l)
                 dst[l * r_stride] = src[l];
         }
+    }
+    return TRN_OK;
+}
+
+trn_status trn_sampson_correct(const trn_model *model, size_t n, const double *triplets, size_t stride,
+                               double *out, size_t out_stride)
+{
+    if (!model || !triplets || !out)
+        return TRN_ERR_NULL_POINTER;
+    trn_kernel_args a;
+    trn_status st = make_args(model, TRN_ERROR_SAMPSON, &a);
+    if (st != TRN_OK)
+        return st;
+    if (out_stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
+        return st;
+    const trn_kernel_table *t = table_or_null();
+    if (!t)
+        return TRN_ERR_UNSUPPORTED;
+    double soa[6 * BLK], rb[3 * BLK], ob[6 * BLK];
+    for (size_t k0 = 0; k0 < n; k0 += BLK) {
+        const size_t m = n - k0 < BLK ? n - k0 : BLK;
+        const size_t padded = fill_block(triplets, stride, k0, m, (size_t)t->lanes, soa, BLK);
+        t->sampson_correct(&a, padded, soa, BLK, rb, ob);
+        for (int c = 0; c < 6; ++c)
+            if (!finite_n(ob + c * BLK, m))
+                return TRN_ERR_DEGENERATE;
+        for (size_t l = 0; l < m; ++l)
+            for (int c = 0; c < 6; ++c)
+                out[(k0 + l) * out_stride + (size_t)c] = ob[c * BLK + l];
     }
     return TRN_OK;
 }

@@ -47,6 +47,10 @@ typedef struct trn_kernel_table {
     /* Benchmark probe: `iters` rounds of 8 independent FMA chains on full vectors; returns
      * the flops executed (2 per lane per FMA) and writes a checksum so nothing is elided. */
     double (*fma_probe)(long iters, double *checksum);
+    /* The Sampson residuals (3 arrays of length ld) and first-order corrected triplets
+     * (6 arrays of length ld): TRN_ERROR_SAMPSON's args only */
+    void (*sampson_correct)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r,
+                            double *out);
 } trn_kernel_table;
 
 extern const trn_kernel_table trn_kernels_scalar;

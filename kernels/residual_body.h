@@ -489,7 +489,8 @@ static inline void KF(samp_phi)(V B[3][3], const V *r, V *o)
 }
 
 /* Residuals r (3) and, when J is not NULL, their 3 x 27 dense Jacobian of one vector of triplets. */
-static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *u, V *r, V J[3][TRN_K_NPARAM])
+static inline void KF(samp_eval)(const V *p, int col, int keep_last, const V *y, const KF(pt) *u, V *r,
+                                 V J[3][TRN_K_NPARAM], V *corr)
 {
     const signed char(*mono)[5] = KF(samp_mono)[col];
     const int nm = KF(samp_nmono)[col];
@@ -538,6 +539,8 @@ static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *
                             V_MUL(m02, V_SUB(V_MUL(m01, m12), V_MUL(m11, m02))));
         score[e] = V_MUL(det, M4[e][e]);
     }
+    if (keep_last) /* the trilinear constraint (collinear: the second of Eq. 13) always kept */
+        score[3] = V_SET1(-1.0);
     /* one-hot argmax (ties to the lower index), then g_s = [e > s] */
     const V m0 = V_MUL(V_MUL(V_GE01(score[0], score[1]), V_GE01(score[0], score[2])), V_GE01(score[0], score[3]));
     const V m1 = V_MUL(V_MUL(V_GT01(score[1], score[0]), V_GE01(score[1], score[2])), V_GE01(score[1], score[3]));
@@ -567,13 +570,18 @@ static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *
     L[5] = V_MUL(V_SUB(M[2][1], V_MUL(L[4], L[3])), L[1]);
     L[2] = V_RSQRT(V_SUB(V_SUB(M[2][2], V_MUL(L[4], L[4])), V_MUL(L[5], L[5])));
     KF(samp_fwd)(L, c, r);
-    if (!J)
+    if (!J && !corr)
         return;
     V Q[6][3]; /* Q^T: column i of L^-1 G */
     for (int i = 0; i < 6; ++i) {
         const V b[3] = {G[0][i], G[1][i], G[2][i]};
         KF(samp_fwd)(L, b, Q[i]);
     }
+    if (corr) /* the first-order correction G3^T M3^-1 c3 = Q^T r */
+        for (int i = 0; i < 6; ++i)
+            corr[i] = V_FMA(Q[i][0], r[0], V_FMA(Q[i][1], r[1], V_MUL(Q[i][2], r[2])));
+    if (!J)
+        return;
     for (int q = 0; q < TRN_K_ROWS; ++q) {
         const int j = q / 3;
         /* H4[a][q'] = d^2 c_a / dy_q dy_q' */
@@ -651,9 +659,27 @@ static void KF(samp_residuals)(const trn_kernel_args *a, size_t n, const double 
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL);
+        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, NULL, NULL);
         for (int t = 0; t < 3; ++t)
             V_STORE(r + (size_t)t * ld + k, rr[t]);
+    }
+}
+
+/* The first-order corrections: out (6 arrays of length ld) = u - Q^T r, and r. */
+static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *out)
+{
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3], d[6];
+    KF(broadcast)(a, p);
+    for (size_t k = 0; k < n; k += VL) {
+        KF(pt) u;
+        KF(load)(a, soa, ld, k, p, &u, y);
+        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, NULL, d);
+        for (int t = 0; t < 3; ++t)
+            V_STORE(r + (size_t)t * ld + k, rr[t]);
+        for (int i = 0; i < 3; ++i) {
+            V_STORE(out + (size_t)(2 * i) * ld + k, V_SUB(u.x[i], d[2 * i]));
+            V_STORE(out + (size_t)(2 * i + 1) * ld + k, V_SUB(u.y[i], d[2 * i + 1]));
+        }
     }
 }
 
@@ -664,7 +690,7 @@ static void KF(samp_jacobian)(const trn_kernel_args *a, size_t n, const double *
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv);
+        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, Jv, NULL);
         for (int t = 0; t < 3; ++t) {
             V_STORE(r + (size_t)t * ld + k, rr[t]);
             for (int c = 0; c < TRN_K_NPARAM; ++c)
@@ -685,7 +711,7 @@ static void KF(samp_normal)(const trn_kernel_args *a, size_t n, const double *so
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv);
+        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, Jv, NULL);
         const V mk = V_LOAD(mask + k);
         const V s2 = V_FMA(rr[0], rr[0], V_FMA(rr[1], rr[1], V_MUL(rr[2], rr[2])));
         V rho;
@@ -787,4 +813,5 @@ static double KF(fma_probe)(long iters, double *checksum)
 
 const trn_kernel_table KCAT(trn_kernels, KSUFFIX) = {
     KSTR(KSUFFIX), VL, WL, KF(residuals), KF(jacobian), KF(normal), KF(residuals_f32), KF(fma_probe),
+    KF(samp_correct),
 };

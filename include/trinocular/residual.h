@@ -116,6 +116,19 @@ TRN_API trn_status trn_triplets_to_soa(size_t n, const double *triplets, size_t 
 TRN_API trn_status trn_residuals_jacobian(const trn_model *model, int error, int params, const int chart[3],
                                           size_t n, const double *triplets, size_t stride, double *r, double *J);
 
+/**
+ * @brief First-order (Sampson) correction of triplets towards exact correspondence: row u
+ *        becomes u - G3^T (G3 G3^T)^{-1} c3 (@ref res_sampson), to first order the nearest
+ *        triplet on which the kept constraints vanish; |u - out| is the norm of the triplet's
+ *        ::TRN_ERROR_SAMPSON residuals. A consistent triplet is a start for triangulation
+ *        that does not depend on the projective frame (trinocular/triangulate.h).
+ * @param out rows of 6 at out + k * out_stride (out may be triplets with the same stride).
+ * @return as ::trn_residuals (::TRN_ERR_DEGENERATE when the kept constraints' gradients
+ *         are singular for some triplet; out is then unspecified from its block on).
+ */
+TRN_API trn_status trn_sampson_correct(const trn_model *model, size_t n, const double *triplets, size_t stride,
+                                       double *out, size_t out_stride);
+
 /** @brief What ::trn_normal_equations accumulates. Defaults by ::trn_normal_options_init. */
 typedef struct trn_normal_options {
     int error;         /**< ::trn_error_kind; default ::TRN_ERROR_TRI_EPI */

@@ -126,6 +126,14 @@ trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, const double
     ba_problem bp = {n, triplets, stride, malloc(4 * n * sizeof(double)), 0};
     if (!bp.X)
         return TRN_ERR_NO_MEMORY;
+    double *d0 = malloc(n * sizeof *d0);
+    if (!d0) {
+        free(bp.X);
+        return TRN_ERR_NO_MEMORY;
+    }
+    trn_tri_all(x, n, triplets, stride, bp.X, d0); /* the first evaluation's starts */
+    free(d0);
+    bp.have_X = 1;
     trn_lm_problem pr = {36, 0, NULL, ba_fused, NULL, &bp, NULL, 0};
     double ws[2 * 36 * 36 + 8 * 36];
     trn_lm_report rep;
@@ -134,18 +142,21 @@ trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, const double
         st = TRN_ERR_DEGENERATE;
     for (int j = 0; j < 3; ++j)
         trn_la_canonical_sign_unit(x + 12 * j, 12);
-    /* one final triangulation (from the DLT, as trn_triangulate) gives the points and the
-     * geometric error of the adjusted cameras, which must still be of rank 3 */
+    /* one final triangulation (as trn_triangulate) gives the points and the geometric error
+     * of the adjusted cameras, which must still be of rank 3 */
     if (st == TRN_OK)
         st = trn_tri_check(x, n, triplets, stride);
-    double sum = 0.0;
+    double sum = 0.0, *dk = st == TRN_OK ? malloc(n * sizeof *dk) : NULL;
+    if (st == TRN_OK && !dk)
+        st = TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK)
+        trn_tri_all(x, n, triplets, stride, bp.X, dk);
     for (size_t k = 0; k < n && st == TRN_OK; ++k) {
-        double d;
-        trn_tri_one(x, triplets + k * stride, bp.X + 4 * k, &d);
-        if (!isfinite(d))
+        if (!isfinite(dk[k]))
             st = TRN_ERR_DEGENERATE; /* a point at infinity */
-        sum += d;
+        sum += dk[k];
     }
+    free(dk);
     if (st == TRN_OK && points)
         memcpy(points, bp.X, 4 * n * sizeof(double));
     free(bp.X);

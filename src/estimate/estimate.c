@@ -543,8 +543,34 @@ int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, doub
     return 0;
 }
 
+/* The sine of x0's distance from the trifocal plane (collinear pinholes: from the
+ * baseline), unit 4-vectors; -1 when the pinholes are not defined. */
+static double x0_sine(const double Pn[36], const double x0[4])
+{
+    double c[12], ratio, s[4], vt[16];
+    for (int j = 0; j < 3; ++j)
+        if (trn_la_null_vector(3, 4, Pn + 12 * j, c + 4 * j, &ratio) != 0)
+            return -1.0;
+    const double nx = trn_norm(x0, 4);
+    if (!(nx > 0.0) || trn_la_svd(3, 4, c, s, vt) != 0)
+        return -1.0;
+    const int span = s[2] <= 1e-8 * s[0] ? 2 : 3; /* collinear: the baseline's 2-space */
+    double out = 0.0; /* the norm of x0's part off span{rows 0..span-1 of vt} */
+    for (int k = span; k < 4; ++k) {
+        const double d = trn_dot4(vt + 4 * k, x0) / nx;
+        out += d * d;
+    }
+    return sqrt(out);
+}
+
 trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4])
 {
     const double zero[6] = {0, 0, 0, 0, 0, 0};
-    return trn_triangulate(Pn, 1, zero, 6, x0, NULL);
+    const trn_status st = trn_triangulate(Pn, 1, zero, 6, x0, NULL);
+    if (st != TRN_OK)
+        return st;
+    /* The centroids' rays can meet near the trifocal plane (a scene in a slab around it):
+     * there x0 makes the model's frame degenerate (seen: x0 at a pinhole); refuse it. */
+    const double sine = x0_sine(Pn, x0);
+    return sine >= TRN_X0_CENTRE_MIN_SINE ? TRN_OK : TRN_ERR_DEGENERATE;
 }

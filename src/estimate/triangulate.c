@@ -2,6 +2,8 @@
  * (trinocular/triangulate.h): DLT start, LM on the unit sphere of homogeneous points. */
 #include "trinocular/triangulate.h"
 #include "trinocular/lm.h"
+#include "trinocular/model.h"
+#include "trinocular/residual.h"
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "triangulate_internal.h"
@@ -144,6 +146,39 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
     *delta = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
 }
 
+/* Triplets per chunk of the first-order corrections (stack only). */
+#define TRI_CHUNK 64
+
+void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta)
+{
+    /* A second start, from the DLT of the first-order corrected triplet (residual.h,
+     * trn_sampson_correct): it corresponds exactly to first order, so its DLT point does not
+     * depend on the projective frame, while the raw DLT's can land beyond a focal plane
+     * in a badly conditioned frame (seen: 2824 px for a triplet whose optimum is 1 px). */
+    trn_model m;
+    const int have_model = trn_model_from_cameras(P, NULL, &m) == TRN_OK;
+    double corr[6 * TRI_CHUNK];
+    for (size_t k0 = 0; k0 < n; k0 += TRI_CHUNK) {
+        const size_t c = n - k0 < TRI_CHUNK ? n - k0 : TRI_CHUNK;
+        const int have_corr = have_model && trn_sampson_correct(&m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
+        for (size_t l = 0; l < c; ++l) {
+            const double *u = triplets + (k0 + l) * stride;
+            double *Xk = X + 4 * (k0 + l), d;
+            trn_tri_refine(P, u, NULL, Xk, &d);
+            if (have_corr) {
+                double S[4], X2[4], d2;
+                trn_tri_dlt(P, corr + 6 * l, S);
+                trn_tri_refine(P, u, S, X2, &d2);
+                if (d2 < d || !isfinite(d)) {
+                    memcpy(Xk, X2, sizeof X2);
+                    d = d2;
+                }
+            }
+            delta[k0 + l] = d;
+        }
+    }
+}
+
 trn_status trn_triangulate(const double cameras[36], size_t n, const double *triplets, size_t stride, double *points,
                            double *delta)
 {
@@ -152,12 +187,12 @@ trn_status trn_triangulate(const double cameras[36], size_t n, const double *tri
     const trn_status st = trn_tri_check(cameras, n, triplets, stride);
     if (st != TRN_OK)
         return st;
-    for (size_t k = 0; k < n; ++k) {
-        double d;
-        trn_tri_one(cameras, triplets + k * stride, points + 4 * k, &d);
-        if (delta)
-            delta[k] = d;
-    }
+    double *d = delta ? delta : malloc(n * sizeof *d);
+    if (!d)
+        return TRN_ERR_NO_MEMORY;
+    trn_tri_all(cameras, n, triplets, stride, points, d);
+    if (!delta)
+        free(d);
     return TRN_OK;
 }
 
@@ -170,14 +205,17 @@ trn_status trn_geometric_error(const double cameras[36], size_t n, const double 
     if (st != TRN_OK)
         return st;
     double sum[3] = {0.0, 0.0, 0.0};
-    for (size_t k = 0; k < n; ++k) {
-        double X[4], d, r[6];
-        const double *u = triplets + k * stride;
-        trn_tri_one(cameras, u, X, &d);
-        if (!isfinite(d) || !trn_tri_reproject(cameras, u, X, r, NULL))
-            return TRN_ERR_DEGENERATE;
-        for (int j = 0; j < 3; ++j)
-            sum[j] += r[2 * j] * r[2 * j] + r[2 * j + 1] * r[2 * j + 1];
+    for (size_t k0 = 0; k0 < n; k0 += TRI_CHUNK) {
+        const size_t c = n - k0 < TRI_CHUNK ? n - k0 : TRI_CHUNK;
+        double X[4 * TRI_CHUNK], d[TRI_CHUNK];
+        trn_tri_all(cameras, c, triplets + k0 * stride, stride, X, d);
+        for (size_t l = 0; l < c; ++l) {
+            double r[6];
+            if (!isfinite(d[l]) || !trn_tri_reproject(cameras, triplets + (k0 + l) * stride, X + 4 * l, r, NULL))
+                return TRN_ERR_DEGENERATE;
+            for (int j = 0; j < 3; ++j)
+                sum[j] += r[2 * j] * r[2 * j] + r[2 * j + 1] * r[2 * j + 1];
+        }
     }
     *rms = sqrt((sum[0] + sum[1] + sum[2]) / (3.0 * (double)n));
     if (per_view)

@@ -23,6 +23,11 @@ void trn_tri_one(const double *P, const double *u, double X[4], double *delta);
 /* The linear (DLT) point of a triplet, rows scaled to unit norm (unit X, canonical sign). */
 void trn_tri_dlt(const double *P, const double *u, double X[4]);
 
+/* n triplets: each point the better of trn_tri_one and the refinement from the DLT of its
+ * first-order corrected triplet (trn_sampson_correct; when a model of P exists), X 4n,
+ * delta n. */
+void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta);
+
 /* trn_tri_one from a given start (unit 4-vector; NULL: the DLT point). X may not alias start. */
 void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta);
 
