@@ -1,5 +1,5 @@
-/* Time and iterations of trn_estimate (TRI_EPI, MINIMAL and FULL; EPI FULL; from the same
- * initial cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
+/* Time and iterations of trn_estimate (TRI_EPI, MINIMAL and FULL; EPI FULL; SAMPSON FULL and
+ * MINIMAL; from the same initial cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
  * (same residuals, same normalised data, same start, DENSE_NORMAL_CHOLESKY) when Ceres
  * was found, and the bundle adjustment (trinocular/ba.h, error in px^2 / 2 of the
  * geometric distances) from the same start. Rounds alternate A B C D A B C D; the best
@@ -85,8 +85,8 @@ int main(int argc, char **argv)
         }
         for (int j = 0; j < 3; ++j) /* the linear start, in pixels: every solver starts here */
             trn_la_matmul(3, 3, 4, Si[j], Pn + 12 * j, P0 + 12 * j);
-        run best[6];
-        for (int k = 0; k < 6; ++k)
+        run best[8];
+        for (int k = 0; k < 8; ++k)
             best[k].seconds = 1e300;
         int have_ceres = 0;
         for (int round = 0; round < 2; ++round) {
@@ -100,6 +100,12 @@ int main(int argc, char **argv)
             run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_EPI, &r);
             if (r.seconds < best[5].seconds)
                 best[5] = r;
+            run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_SAMPSON, &r);
+            if (r.seconds < best[6].seconds)
+                best[6] = r;
+            run_trinocular(n, u, P0, TRN_PARAMS_MINIMAL, TRN_ERROR_SAMPSON, &r);
+            if (r.seconds < best[7].seconds)
+                best[7] = r;
             { /* bundle adjustment (trinocular/ba.h) from the same start */
                 double C[36];
                 trn_lm_report rep;
@@ -187,9 +193,11 @@ int main(int argc, char **argv)
             }
 #endif
         }
-        static const char *const names[6] = {"minimal", "full", "ceres", "ba", "ba_ceres", "epi_full"};
-        static const char *const errs[6] = {"tri-epi", "tri-epi", "tri-epi", "geometric", "geometric", "epi"};
-        for (int k = 0; k < 6; ++k) {
+        static const char *const names[8] = {"minimal", "full", "ceres", "ba", "ba_ceres", "epi_full",
+                                             "samp_full", "samp_min"};
+        static const char *const errs[8] = {"tri-epi", "tri-epi", "tri-epi", "geometric", "geometric", "epi",
+                                            "sampson", "sampson"};
+        for (int k = 0; k < 8; ++k) {
             if ((k == 2 || k == 4) && !have_ceres)
                 continue;
             const run *r = &best[k];
@@ -202,6 +210,14 @@ int main(int argc, char **argv)
             fprintf(stderr, "%8zu %-9s %10.3f %6d %12.3f %14.8g %10.4f %10.4f%s\n", n, names[k], 1e3 * r->seconds,
                     r->iterations, 1e9 * per / (double)n, r->final_cost, r->rms_px, r->geometric_px,
                     r->status == TRN_OK ? "" : "  (failed)");
+        }
+        { /* issue 9's targets: time and geometric error of SAMPSON (FULL) against BA, one run */
+            const run *a = &best[6], *b = &best[3];
+            printf("{\"bench\":\"estimate_sampson_vs_ba\",\"n\":%zu,\"ba_over_sampson_time\":%.3f,"
+                   "\"sampson_over_ba_geometric\":%.6f}\n",
+                   n, b->seconds / a->seconds, a->geometric_px / b->geometric_px);
+            fprintf(stderr, "%8zu BA / Sampson: %.1fx time; Sampson's geometric error %+.2f%% of BA's\n", n,
+                    b->seconds / a->seconds, 100.0 * (a->geometric_px / b->geometric_px - 1.0));
         }
         if (have_ceres) {
             const double same_start = fabs(best[0].initial_cost - best[2].initial_cost) / best[2].initial_cost;

@@ -6,7 +6,8 @@
  * counting vocabulary, bench/simd_count.h); the measured double-precision FMA peak of
  * each ISA (a probe loop of 8 independent FMA chains, in this run) and the fraction of it;
  * the ratio to the scalar kernel; and the peer "materialise J with our kernel, then
- * OpenBLAS dsyrk + dgemv" against the fused normal equations.
+ * OpenBLAS dsyrk + dgemv" against the fused normal equations; the same for the first-order
+ * (TRN_ERROR_SAMPSON) residuals and normal equations.
  * JSON lines on stdout, a readable table on stderr.
  * usage: bench_kernels [--quick] */
 #define _POSIX_C_SOURCE 199309L
@@ -29,9 +30,10 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-enum { E_RES, E_SOA, E_F32, E_JAC, E_NORMAL, E_DSYRK, NENTRY };
+enum { E_RES, E_SOA, E_F32, E_JAC, E_NORMAL, E_DSYRK, E_SRES, E_SNORMAL, NENTRY };
 static const char *const entry_names[NENTRY] = {"residuals",  "residuals_soa", "residuals_f32",
-                                                "jacobian",   "normal_equations", "peer_materialise_dsyrk"};
+                                                "jacobian",   "normal_equations", "peer_materialise_dsyrk",
+                                                "sampson_residuals", "sampson_normal_equations"};
 
 typedef struct ctx {
     trn_model m;
@@ -46,6 +48,14 @@ static int run(int e, const ctx *c)
 {
     double cost;
     switch (e) {
+    case E_SRES:
+        return trn_residuals(&c->m, TRN_ERROR_SAMPSON, c->n, c->t, 6, c->r, 3);
+    case E_SNORMAL: {
+        trn_normal_options no;
+        trn_normal_options_init(&no);
+        no.error = TRN_ERROR_SAMPSON;
+        return trn_normal_equations(&c->m, &no, c->n, c->t, 6, &cost, c->JtJ, c->Jtr);
+    }
     case E_RES:
         return trn_residuals(&c->m, 0, c->n, c->t, 6, c->r, 9);
     case E_SOA:
@@ -101,7 +111,12 @@ static double flops_per_triplet(int e, const trn_model *m, const double *t)
             mask[k] = 1.0;
         }
     trn_flop_counter = 0.0;
+    if (e == E_SRES || e == E_SNORMAL) {
+        a.sampson = 1;
+        a.nres = 3;
+    }
     switch (e) {
+    case E_SRES:
     case E_RES:
     case E_SOA:
         trn_kernels_count.residuals(&a, 8, soa, 8, r);
@@ -113,6 +128,7 @@ static double flops_per_triplet(int e, const trn_model *m, const double *t)
         trn_kernels_count.jacobian(&a, 8, soa, 8, r, J);
         break;
     case E_NORMAL:
+    case E_SNORMAL:
         trn_kernels_count.normal(&a, 8, soa, 8, mask, acc);
         break;
     default: /* jacobian, then dsyrk (upper: 27*28/2 FMAs per row) and dgemv (27 FMAs per row) */

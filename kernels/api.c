@@ -6,7 +6,6 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
-#include <stdlib.h>
 
 /* Triplets per block: a multiple of every ISA's lanes (16 floats for AVX-512). */
 #define BLK 64
@@ -66,8 +65,6 @@ static trn_status make_args(const trn_model *model, int error, trn_kernel_args *
     a->collinear = model->collinear;
     a->nres = k;
     a->sampson = error == TRN_ERROR_SAMPSON;
-    if (a->sampson && getenv("TRN_SAMP_MODE"))
-        a->sampson = atoi(getenv("TRN_SAMP_MODE"));
     return TRN_OK;
 }
 

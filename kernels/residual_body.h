@@ -489,8 +489,8 @@ static inline void KF(samp_phi)(V B[3][3], const V *r, V *o)
 }
 
 /* Residuals r (3) and, when J is not NULL, their 3 x 27 dense Jacobian of one vector of triplets. */
-static inline void KF(samp_eval)(const V *p, int col, int keep_last, const V *y, const KF(pt) *u, V *r,
-                                 V J[3][TRN_K_NPARAM], V *corr)
+static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *u, V *r, V J[3][TRN_K_NPARAM],
+                                 V *corr)
 {
     const signed char(*mono)[5] = KF(samp_mono)[col];
     const int nm = KF(samp_nmono)[col];
@@ -539,8 +539,6 @@ static inline void KF(samp_eval)(const V *p, int col, int keep_last, const V *y,
                             V_MUL(m02, V_SUB(V_MUL(m01, m12), V_MUL(m11, m02))));
         score[e] = V_MUL(det, M4[e][e]);
     }
-    if (keep_last) /* the trilinear constraint (collinear: the second of Eq. 13) always kept */
-        score[3] = V_SET1(-1.0);
     /* one-hot argmax (ties to the lower index), then g_s = [e > s] */
     const V m0 = V_MUL(V_MUL(V_GE01(score[0], score[1]), V_GE01(score[0], score[2])), V_GE01(score[0], score[3]));
     const V m1 = V_MUL(V_MUL(V_GT01(score[1], score[0]), V_GE01(score[1], score[2])), V_GE01(score[1], score[3]));
@@ -582,13 +580,20 @@ static inline void KF(samp_eval)(const V *p, int col, int keep_last, const V *y,
             corr[i] = V_FMA(Q[i][0], r[0], V_FMA(Q[i][1], r[1], V_MUL(Q[i][2], r[2])));
     if (!J)
         return;
+    /* K = R Q^T (9 x 3), R[t][2 cam(t) + cc] = rho_t,cc: then dG3 Q^T = H3 K for the
+     * mixed second derivatives H3 (3 x 9) of the kept constraints, sparse by monomial */
+    V K[TRN_K_ROWS][3];
+    for (int t = 0; t < TRN_K_ROWS; ++t) {
+        const int i = 2 * (t / 3);
+        for (int b = 0; b < 3; ++b)
+            K[t][b] = V_FMA(p[3 * t], Q[i][b], V_MUL(p[3 * t + 1], Q[i + 1][b]));
+    }
     for (int q = 0; q < TRN_K_ROWS; ++q) {
         const int j = q / 3;
-        /* H4[a][q'] = d^2 c_a / dy_q dy_q' */
-        V H4[4][TRN_K_ROWS];
+        /* hk[a] = sum_t (d^2 c_a / dy_q dy_t) K[t], over the monomials holding q */
+        V hk[4][3];
         for (int a = 0; a < 4; ++a)
-            for (int t = 0; t < TRN_K_ROWS; ++t)
-                H4[a][t] = zero;
+            hk[a][0] = hk[a][1] = hk[a][2] = zero;
         for (int m = 0; m < nm; ++m) {
             const signed char *mo = mono[m];
             int kq = -1;
@@ -598,41 +603,28 @@ static inline void KF(samp_eval)(const V *p, int col, int keep_last, const V *y,
             if (kq < 0)
                 continue;
             for (int k = 0; k < 3; ++k)
-                if (k != kq && mo[2 + k] >= 0)
-                    H4[mo[0]][mo[2 + k]] = V_ADD(H4[mo[0]][mo[2 + k]], KF(samp_prod)(mo, y, kq, k));
+                if (k != kq && mo[2 + k] >= 0) {
+                    const V h = KF(samp_prod)(mo, y, kq, k);
+                    const V *Kt = K[mo[2 + k]];
+                    V *o = hk[mo[0]];
+                    o[0] = V_FMA(h, Kt[0], o[0]), o[1] = V_FMA(h, Kt[1], o[1]), o[2] = V_FMA(h, Kt[2], o[2]);
+                }
         }
-        /* dG of the kept constraints for the third entry of row q (d / dy_q) */
-        V dG[3][6], Dq[3];
+        V Dq[3], w[3], B[3][3], o[3];
         for (int s = 0; s < 3; ++s) {
             const V d4[4] = {D4[0][q], D4[1][q], D4[2][q], D4[3][q]};
             Dq[s] = KF(samp_pick)(d4, s, gs[s]);
         }
-        for (int jj = 0; jj < 3; ++jj)
-            for (int cc = 0; cc < 2; ++cc) {
-                V g4[4];
-                for (int a = 0; a < 4; ++a) {
-                    V g = zero;
-                    if (jj != j)
-                        for (int t = 3 * jj; t < 3 * jj + 3; ++t)
-                            g = V_FMA(H4[a][t], p[3 * t + cc], g);
-                    g4[a] = g;
-                }
-                for (int s = 0; s < 3; ++s)
-                    dG[s][2 * jj + cc] = KF(samp_pick)(g4, s, gs[s]);
-            }
-        V w[3], N[6][3], B[3][3], o[3];
         KF(samp_fwd)(L, Dq, w);
-        for (int i = 0; i < 6; ++i) {
-            const V b[3] = {dG[0][i], dG[1][i], dG[2][i]};
-            KF(samp_fwd)(L, b, N[i]);
-        }
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) {
-                V s = zero;
-                for (int i = 0; i < 6; ++i)
-                    s = V_FMA(N[i][a], Q[i][b], s);
-                B[a][b] = s;
+        for (int b = 0; b < 3; ++b) { /* B = L^-1 (dG3 Q^T), column by column */
+            V col[3], z[3];
+            for (int s = 0; s < 3; ++s) {
+                const V x4[4] = {hk[0][b], hk[1][b], hk[2][b], hk[3][b]};
+                col[s] = KF(samp_pick)(x4, s, gs[s]);
             }
+            KF(samp_fwd)(L, col, z);
+            B[0][b] = z[0], B[1][b] = z[1], B[2][b] = z[2];
+        }
         KF(samp_phi)(B, r, o);
         V j2[3];
         for (int s = 0; s < 3; ++s)
@@ -659,7 +651,7 @@ static void KF(samp_residuals)(const trn_kernel_args *a, size_t n, const double 
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, NULL, NULL);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, NULL);
         for (int t = 0; t < 3; ++t)
             V_STORE(r + (size_t)t * ld + k, rr[t]);
     }
@@ -673,7 +665,7 @@ static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *s
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, NULL, d);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, d);
         for (int t = 0; t < 3; ++t)
             V_STORE(r + (size_t)t * ld + k, rr[t]);
         for (int i = 0; i < 3; ++i) {
@@ -690,7 +682,7 @@ static void KF(samp_jacobian)(const trn_kernel_args *a, size_t n, const double *
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, Jv, NULL);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv, NULL);
         for (int t = 0; t < 3; ++t) {
             V_STORE(r + (size_t)t * ld + k, rr[t]);
             for (int c = 0; c < TRN_K_NPARAM; ++c)
@@ -700,39 +692,64 @@ static void KF(samp_jacobian)(const trn_kernel_args *a, size_t n, const double *
 }
 
 /* Fused normal equations of the Sampson residuals; a robust loss acts on the triplet's
- * whitened norm |r| (rotation-invariant), with one weight for its three residuals. */
+ * whitened norm |r| (rotation-invariant), with one weight for its three residuals. The
+ * dense 3 x 27 gradients of SNB vectors of triplets stay in L1 while the 3x3 tiles of
+ * J^T W J are accumulated in registers over them. */
+#define SNB 4
 static void KF(samp_normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
                             double *acc)
 {
-    V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3], Jv[3][TRN_K_NPARAM];
-    const V half = V_SET1(0.5);
+    V p[TRN_K_NPARAM], y[TRN_K_ROWS], E[SNB][3][TRN_K_NPARAM], WE[SNB][3][TRN_K_NPARAM], R[SNB][3];
+    const V half = V_SET1(0.5), zero = V_SET1(0.0);
     double *cost = acc + (size_t)(TRN_K_NPACK + TRN_K_NPARAM) * VL;
     KF(broadcast)(a, p);
-    for (size_t k = 0; k < n; k += VL) {
-        KF(pt) u;
-        KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, a->sampson == 2, y, &u, rr, Jv, NULL);
-        const V mk = V_LOAD(mask + k);
-        const V s2 = V_FMA(rr[0], rr[0], V_FMA(rr[1], rr[1], V_MUL(rr[2], rr[2])));
-        V rho;
-        const V wt = V_MUL(KF(loss)(a, V_SQRT(s2), &rho), mk);
-        V_STORE(cost, V_FMA(half, V_MUL(mk, rho), V_LOAD(cost)));
-        V wj[3][TRN_K_NPARAM];
-        for (int t = 0; t < 3; ++t)
-            for (int c = 0; c < TRN_K_NPARAM; ++c)
-                wj[t][c] = V_MUL(wt, Jv[t][c]);
-        for (int c = 0; c < TRN_K_NPARAM; ++c) {
-            double *b = acc + (size_t)(TRN_K_NPACK + c) * VL;
-            V_STORE(b, V_FMA(wj[0][c], rr[0], V_FMA(wj[1][c], rr[1], V_FMA(wj[2][c], rr[2], V_LOAD(b)))));
+    for (size_t k0 = 0; k0 < n; k0 += (size_t)SNB * VL) {
+        const size_t left = (n - k0) / VL;
+        const int nv = left < SNB ? (int)left : SNB;
+        V csum = zero;
+        for (int v = 0; v < nv; ++v) {
+            const size_t k = k0 + (size_t)v * VL;
+            KF(pt) u;
+            KF(load)(a, soa, ld, k, p, &u, y);
+            KF(samp_eval)(p, a->collinear, y, &u, R[v], E[v], NULL);
+            const V mk = V_LOAD(mask + k);
+            const V s2 = V_FMA(R[v][0], R[v][0], V_FMA(R[v][1], R[v][1], V_MUL(R[v][2], R[v][2])));
+            V rho;
+            const V wt = V_MUL(KF(loss)(a, V_SQRT(s2), &rho), mk);
+            csum = V_FMA(mk, rho, csum);
+            for (int t = 0; t < 3; ++t)
+                for (int c = 0; c < TRN_K_NPARAM; ++c)
+                    WE[v][t][c] = V_MUL(wt, E[v][t][c]);
         }
-        int e = 0;
-        for (int c = 0; c < TRN_K_NPARAM; ++c)
-            for (int d = c; d < TRN_K_NPARAM; ++d, ++e) {
-                double *q = acc + (size_t)e * VL;
-                V_STORE(q, V_FMA(wj[0][c], Jv[0][d], V_FMA(wj[1][c], Jv[1][d], V_FMA(wj[2][c], Jv[2][d], V_LOAD(q)))));
+        V_STORE(cost, V_FMA(half, csum, V_LOAD(cost)));
+        for (int c = 0; c < TRN_K_NPARAM; ++c) { /* J^T W r */
+            V sum = zero;
+            for (int v = 0; v < nv; ++v)
+                sum = V_FMA(WE[v][0][c], R[v][0], V_FMA(WE[v][1][c], R[v][1], V_FMA(WE[v][2][c], R[v][2], sum)));
+            double *b = acc + (size_t)(TRN_K_NPACK + c) * VL;
+            V_STORE(b, V_ADD(sum, V_LOAD(b)));
+        }
+        for (int qa = 0; qa < TRN_K_ROWS; ++qa) /* J^T W J by 3x3 tiles of rows (qa <= qb) */
+            for (int qb = qa; qb < TRN_K_ROWS; ++qb) {
+                V c00 = zero, c01 = zero, c02 = zero, c10 = zero, c11 = zero, c12 = zero, c20 = zero, c21 = zero,
+                  c22 = zero;
+                for (int v = 0; v < nv; ++v)
+                    for (int t = 0; t < 3; ++t) {
+                        const V *w = WE[v][t] + 3 * qa, *e = E[v][t] + 3 * qb;
+                        c00 = V_FMA(w[0], e[0], c00), c01 = V_FMA(w[0], e[1], c01), c02 = V_FMA(w[0], e[2], c02);
+                        c10 = V_FMA(w[1], e[0], c10), c11 = V_FMA(w[1], e[1], c11), c12 = V_FMA(w[1], e[2], c12);
+                        c20 = V_FMA(w[2], e[0], c20), c21 = V_FMA(w[2], e[1], c21), c22 = V_FMA(w[2], e[2], c22);
+                    }
+                const V cm[9] = {c00, c01, c02, c10, c11, c12, c20, c21, c22};
+                for (int i = 0; i < 3; ++i)
+                    for (int j = (qa == qb ? i : 0); j < 3; ++j) {
+                        double *q = acc + (size_t)KF(pack)(3 * qa + i, 3 * qb + j) * VL;
+                        V_STORE(q, V_ADD(cm[3 * i + j], V_LOAD(q)));
+                    }
             }
     }
 }
+#undef SNB
 
 /* ---------------------------------------------------------------- float32 residuals */
 
