@@ -304,11 +304,15 @@ END_TEST
 /* ---------------------------------------------------------------- the estimator */
 
 /* The estimator's defaults with the linear start. */
+/* The paper's error (TRI_EPI, x0 at the centre) from the linear start: this suite pins the
+ * paper's estimator; the default error (SAMPSON) has tests/test_sampson.c. */
 static trn_estimate_options linear_start(void)
 {
     trn_estimate_options o;
     trn_estimate_options_init(&o);
     o.init = TRN_INIT_LINEAR;
+    o.error = TRN_ERROR_TRI_EPI;
+    o.x0 = TRN_X0_CENTRE;
     return o;
 }
 
@@ -655,7 +659,7 @@ START_TEST(test_estimate_ransac_and_bad_input)
     o.error = 9;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     trn_estimate_options_init(&o);
-    o.x0 = 2;
+    o.x0 = 3;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     double Pnan[36];
     for (int i = 0; i < 36; ++i)

@@ -102,6 +102,68 @@ int main(void)
                 report(ef <= 1e-3, what, T->name, ef, 1e-3);
             }
         }
+    /* the first-order (Sampson) kernels: residuals, Jacobian, normal equations, corrections */
+    static double c0[6 * N], c1[6 * N];
+    for (int collinear = 0; collinear <= 1; ++collinear)
+        for (int trial = 0; trial < 8; ++trial) {
+            trn_kernel_args a;
+            memset(&a, 0, sizeof a);
+            a.collinear = collinear;
+            a.nres = 3;
+            a.sampson = 1;
+            a.loss = trial % 3;
+            a.loss_scale = 1.5;
+            for (int i = 0; i < 27; ++i) {
+                const double s = (i % 3 == 2) ? 1.0 : 1.0 / 500.0;
+                a.prm[i] = s * (2.0 * uniform() - 1.0);
+            }
+            for (int i = 0; i < 6 * N; ++i)
+                soa[i] = 500.0 * uniform();
+            trn_kernels_scalar.residuals(&a, N, soa, N, r0);
+            trn_kernels_scalar.jacobian(&a, N, soa, N, r0, J0);
+            memset(acc0, 0, sizeof acc0);
+            trn_kernels_scalar.normal(&a, N, soa, N, mask, acc0);
+            trn_kernels_scalar.sampson_correct(&a, N, soa, N, r1, c0);
+            double norm = 0.0, jmax = 0.0;
+            for (int e = 0; e < TRN_K_NACC; ++e)
+                norm = fmax(norm, fabs(acc0[e]));
+            for (int i = 0; i < 3 * 27 * N; ++i)
+                jmax = fmax(jmax, fabs(J0[i]));
+            size_t nt;
+            const trn_kernel_table *const *tables = trn_kernel_tables(&nt);
+            for (size_t t = 1; t < nt; ++t) {
+                const trn_kernel_table *T = tables[t];
+                if (!trn_kernel_cpu_supports(T->name))
+                    continue;
+                double er = 0.0, ej = 0.0, en = 0.0, ec = 0.0;
+                T->residuals(&a, N, soa, N, r1);
+                for (int i = 0; i < 3 * N; ++i)
+                    er = fmax(er, fabs(r1[i] - r0[i]) / fmax(fabs(r0[i]), 1.0));
+                T->jacobian(&a, N, soa, N, r1, J1);
+                for (int i = 0; i < 3 * 27 * N; ++i)
+                    ej = fmax(ej, fabs(J1[i] - J0[i]) / jmax);
+                memset(acc1, 0, sizeof acc1);
+                T->normal(&a, N, soa, N, mask, acc1);
+                for (int e = 0; e < TRN_K_NACC; ++e) {
+                    double s = 0.0;
+                    for (int l = 0; l < T->lanes; ++l)
+                        s += acc1[e * T->lanes + l];
+                    en = fmax(en, fabs(s - acc0[e]) / norm);
+                }
+                T->sampson_correct(&a, N, soa, N, r1, c1);
+                for (int i = 0; i < 6 * N; ++i)
+                    ec = fmax(ec, fabs(c1[i] - c0[i]) / fmax(fabs(c0[i]), 1.0));
+                char what[64];
+                snprintf(what, sizeof what, "sampson residuals col=%d trial=%d", collinear, trial);
+                report(er <= 1e-9, what, T->name, er, 1e-9);
+                snprintf(what, sizeof what, "sampson jacobian col=%d trial=%d", collinear, trial);
+                report(ej <= 1e-9, what, T->name, ej, 1e-9);
+                snprintf(what, sizeof what, "sampson normal eq. col=%d trial=%d", collinear, trial);
+                report(en <= 1e-11, what, T->name, en, 1e-11);
+                snprintf(what, sizeof what, "sampson corrections col=%d trial=%d", collinear, trial);
+                report(ec <= 1e-9, what, T->name, ec, 1e-9);
+            }
+        }
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 && passed > 0 ? 0 : 1;
 }

@@ -124,18 +124,33 @@ typedef enum trn_pinholes {
 typedef enum trn_x0_placement {
     /** The point the initial cameras see at the centroid of every image's points
      *  (triangulated): in the middle of the scene. Measured on 20-point scenes with 1 px
-     *  noise, it removed the bad tails of TRI_EPI: docs/estimate.md. */
+     *  noise, it removed the bad tails of TRI_EPI: docs/estimate.md. When that point lies
+     *  within a sine of 0.05 of the trifocal plane (a scene in a slab around it; seen: at
+     *  a pinhole), the default place is taken instead. */
     TRN_X0_CENTRE = 0,
     /** Where ::trn_model_from_cameras puts it by default (it projects at infinity). */
-    TRN_X0_INFINITY = 1
+    TRN_X0_INFINITY = 1,
+    /** Collinear pinholes: x0 and x3 where the first-order distances of the triplets (a
+     *  sample of at most 256) best match their geometric distances at the initial cameras:
+     *  among 30 ordered pairs of points in six planes through the baseline, 30 degrees
+     *  apart, the pair minimising sum |s_k - delta_k| / sum delta_k (s_k the squared norm of
+     *  the ::TRN_ERROR_SAMPSON residuals, delta_k the Eq. 15 term of the optimal
+     *  triangulation). The planes of x0 and x3 then avoid the data's epipolar planes,
+     *  near which the trilinear constraints of Eq. 13 curve strongly (measured: first-order
+     *  over geometric ratios from 0.1 to 2 for some triplets when they do not, within 0.3%
+     *  when they do; docs/estimate.md). After each fit the placement is made anew at the
+     *  fitted cameras and the fit repeated while it changes (at most 4 fits). Only for
+     *  ::TRN_ERROR_SAMPSON: other errors, and non-collinear pinholes, take ::TRN_X0_CENTRE
+     *  (the matched placement made collinear TRI_EPI fits 5-15% worse). */
+    TRN_X0_MATCHED = 2
 } trn_x0_placement;
 
 /** @brief Options; ::trn_estimate_options_init sets the defaults written beside each field. */
 typedef struct trn_estimate_options {
-    int error;                 /**< ::trn_error_kind: ::TRN_ERROR_TRI_EPI */
+    int error;                 /**< ::trn_error_kind: ::TRN_ERROR_SAMPSON (the paper's: ::TRN_ERROR_TRI_EPI) */
     int params;                /**< ::trn_param_kind: ::TRN_PARAMS_FULL (see the note below on both) */
     int pinholes;              /**< ::trn_pinholes: ::TRN_PINHOLES_AUTO */
-    int x0;                    /**< ::trn_x0_placement: ::TRN_X0_CENTRE */
+    int x0;                    /**< ::trn_x0_placement: ::TRN_X0_MATCHED */
     int init;                  /**< ::trn_init: ::TRN_INIT_SIX_POINT_RANSAC */
     const double *cameras;     /**< 36 doubles (pixel frame) for ::TRN_INIT_GIVEN; NULL */
     int loss;                  /**< ::trn_loss: ::TRN_LOSS_NONE */

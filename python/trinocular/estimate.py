@@ -52,7 +52,7 @@ def ransac(triplets, threshold: float = 2.0, confidence: float = 0.999, max_iter
 
 _INITS = {"six-point": 0, "linear": 1, "given": 2}
 _PINHOLES = {"auto": -1, "noncollinear": 0, "collinear": 1}
-_X0 = {"centre": 0, "infinity": 1}
+_X0 = {"centre": 0, "infinity": 1, "matched": 2}
 
 
 class Estimate:
@@ -66,12 +66,17 @@ class Estimate:
         return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
 
 
-def estimate(triplets, error: str = "tri-epi", params: str = "full", pinholes: str = "auto",
+def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: str = "auto",
              init: str = "six-point", cameras=None, loss=None, ransac_threshold: float = 2.0, seed: int = 0,
-             max_iterations: int = 200, x0: str = "centre"):
+             max_iterations: int = 200, x0: str = "matched"):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
-    x0: 'centre' (the point seen at every image's centroid) or 'infinity' (the model's
-    default), where the FULL fit holds the point its trinocular lines are built on."""
+    error: 'sampson' (the default: the first-order geometric error, within 1% of bundle
+    adjustment in the paper's settings, docs/estimate.md), 'tri-epi' (the paper's
+    trinocular-epipolar error), 'epi', or 'geometric' (bundle adjustment).
+    x0: 'matched' (the default: for 'sampson' with collinear pinholes, x0 and x3 where the
+    first-order and geometric distances agree; otherwise 'centre'), 'centre' (the point
+    seen at every image's centroid) or 'infinity' (the model's default), where the FULL
+    fit holds the point its trinocular lines are built on."""
     from .model import Model, _ERRORS, _KINDS, _LOSSES
 
     t = _triplets(triplets)

@@ -356,6 +356,17 @@ class Model:
                                              J.reshape(-1)), "Model.residuals")
         return r, J
 
+    def sampson_correct(self, triplets) -> np.ndarray:
+        """First-order corrected triplets (n, 6): each row moved to where, to first order,
+        it corresponds exactly (trn_sampson_correct); |u - u'| is the norm of its
+        'sampson' residuals."""
+        t = _triplets(triplets)
+        out = np.empty_like(t)
+        if t.shape[0]:
+            check(lib.trn_sampson_correct(ctypes.byref(self._m), t.shape[0], t.reshape(-1), 6, out.reshape(-1), 6),
+                  "Model.sampson_correct")
+        return out
+
     def residuals_f32(self, triplets, kind: str = "tri-epi") -> np.ndarray:
         """float32 residuals (n, k) of float32 triplets (for scoring many models); not 'sampson'."""
         e = _error(kind)

@@ -11,8 +11,8 @@ enum { EXIT_ESTIMATE_FAILED = 1, EXIT_USAGE = 2, EXIT_INPUT = 3 };
 
 static void estimate_usage(FILE *f)
 {
-    fprintf(f, "usage: trinocular estimate FILE|- [--error tri-epi|epi|geometric] [--params full|minimal]\n"
-               "                           [--pinholes auto|collinear|noncollinear] [--x0 centre|infinity]\n"
+    fprintf(f, "usage: trinocular estimate FILE|- [--error sampson|tri-epi|epi|geometric] [--params full|minimal]\n"
+               "                           [--pinholes auto|collinear|noncollinear] [--x0 matched|centre|infinity]\n"
                "                           [--ransac PX | --no-ransac] [--seed N] [--json]\n"
                "FILE: one triplet 'x1 y1 x2 y2 x3 y3' (px) per line, '#' starts a comment.\n"
                "exit: 0 estimated, 1 the estimation failed (status printed), 2 usage, 3 unreadable or\n"
@@ -32,7 +32,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     static const char *const errors[] = {"tri-epi", "epi", "geometric", "sampson"};
     static const char *const params[] = {"full", "minimal"};
     static const char *const pinholes[] = {"noncollinear", "collinear", "auto"};
-    static const char *const x0s[] = {"centre", "infinity"};
+    static const char *const x0s[] = {"centre", "infinity", "matched"};
     const char *file = NULL;
     int json = 0;
     trn_estimate_options o;
@@ -50,7 +50,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
             o.params = k == 0 ? TRN_PARAMS_FULL : TRN_PARAMS_MINIMAL, ++a;
         } else if (strcmp(arg, "--pinholes") == 0 && (k = pick(val, pinholes, 3)) >= 0) {
             o.pinholes = k == 2 ? TRN_PINHOLES_AUTO : k, ++a;
-        } else if (strcmp(arg, "--x0") == 0 && (k = pick(val, x0s, 2)) >= 0) {
+        } else if (strcmp(arg, "--x0") == 0 && (k = pick(val, x0s, 3)) >= 0) {
             o.x0 = k, ++a;
         } else if ((strcmp(arg, "--ransac") == 0 || strcmp(arg, "--seed") == 0) && val) {
             char *end;

@@ -16,10 +16,12 @@ void trn_estimate_options_init(trn_estimate_options *o)
 {
     if (!o)
         return;
-    o->error = TRN_ERROR_TRI_EPI;
+    /* the first-order error: within 1% of bundle adjustment where TRI_EPI is 20-130% above
+     * (docs/estimate.md, issue 9); TRN_ERROR_TRI_EPI is the paper's */
+    o->error = TRN_ERROR_SAMPSON;
     o->params = TRN_PARAMS_FULL; /* MINIMAL's chart is badly conditioned: docs/estimate.md */
     o->pinholes = TRN_PINHOLES_AUTO;
-    o->x0 = TRN_X0_CENTRE;
+    o->x0 = TRN_X0_MATCHED;
     o->init = TRN_INIT_SIX_POINT_RANSAC;
     trn_ransac_options_init(&o->ransac);
     o->cameras = NULL;
@@ -320,16 +322,137 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
     return trn_model_from_cameras(P, &mo, out);
 }
 
+/* TRN_X0_MATCHED for collinear pinholes (estimate.h): x0 and x3 for normalised cameras Pn
+ * and normalised triplets t. Returns 0, or -1 when no candidate could be scored. */
+static int matched_x0_x3(const double Pn[36], const double *t, size_t n, double x0[4], double x3[4])
+{
+    enum { NS = 256, NPHI = 6 };
+    const size_t m = n < NS ? n : NS;
+    double *sample = malloc(m * 14 * sizeof *sample);
+    if (!sample)
+        return -1;
+    double *X = sample + 6 * m, *g = X + 4 * m, *r = g + m;
+    for (size_t k = 0; k < m; ++k)
+        memcpy(sample + 6 * k, t + 6 * (k * n / m), 6 * sizeof(double));
+    double c[8], ratio, basis[16], q[2][4] = {{0}}, best = INFINITY;
+    int rank, ok = trn_triangulate(Pn, m, sample, 6, X, g) == TRN_OK && trn_la_null_vector(3, 4, Pn, c, &ratio) == 0 &&
+                   trn_la_null_vector(3, 4, Pn + 24, c + 4, &ratio) == 0;
+    /* the points off the baseline: the orthonormal complement of span{c1, c3} */
+    if (ok)
+        ok = trn_la_row_complement(2, 4, c, 1e-12, basis, &rank) == 2;
+    for (int a = 0; a < 2 && ok; ++a)
+        for (int i = 0; i < 4; ++i)
+            q[a][i] = basis[4 * i + a];
+    double den = 0.0;
+    for (size_t k = 0; k < m; ++k)
+        den += g[k];
+    for (int i = 0; i < NPHI && ok; ++i)
+        for (int j = 0; j < NPHI; ++j) {
+            if (i == j)
+                continue;
+            const double pi = 3.14159265358979323846, ai = pi * i / NPHI, aj = pi * j / NPHI;
+            double xa[4], xb[4];
+            for (int e = 0; e < 4; ++e) {
+                xa[e] = cos(ai) * q[0][e] + sin(ai) * q[1][e];
+                xb[e] = cos(aj) * q[0][e] + sin(aj) * q[1][e];
+            }
+            trn_model_options mo;
+            trn_model_options_init(&mo);
+            mo.collinear = 1;
+            mo.x0 = xa;
+            mo.x3 = xb;
+            trn_model mm;
+            if (trn_model_from_cameras(Pn, &mo, &mm) != TRN_OK ||
+                trn_residuals(&mm, TRN_ERROR_SAMPSON, m, sample, 6, r, 3) != TRN_OK)
+                continue;
+            double num = 0.0;
+            for (size_t k = 0; k < m; ++k)
+                num += fabs(r[3 * k] * r[3 * k] + r[3 * k + 1] * r[3 * k + 1] + r[3 * k + 2] * r[3 * k + 2] - g[k]);
+            const double score = den > 0.0 ? num / den : num;
+            if (score < best) {
+                best = score;
+                memcpy(x0, xa, sizeof xa);
+                memcpy(x3, xb, sizeof xb);
+            }
+        }
+    free(sample);
+    return ok && isfinite(best) ? 0 : -1;
+}
+
 static int options_ok(const trn_estimate_options *o)
 {
     return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON ||
             (o->error == TRN_ERROR_GEOMETRIC && o->loss == TRN_LOSS_NONE)) &&
            (o->params == TRN_PARAMS_FULL || o->params == TRN_PARAMS_MINIMAL) &&
-           (o->x0 == TRN_X0_CENTRE || o->x0 == TRN_X0_INFINITY) && o->pinholes >= -1 &&
+           (o->x0 == TRN_X0_CENTRE || o->x0 == TRN_X0_INFINITY || o->x0 == TRN_X0_MATCHED) && o->pinholes >= -1 &&
            o->pinholes <= 1 &&
            (o->init == TRN_INIT_LINEAR || o->init == TRN_INIT_SIX_POINT_RANSAC ||
             (o->init == TRN_INIT_GIVEN && o->cameras)) &&
            o->loss >= TRN_LOSS_NONE && o->loss <= TRN_LOSS_CAUCHY;
+}
+
+/* Fits of TRN_X0_MATCHED's re-placement loop (trn_estimate). */
+#define MATCHED_ROUNDS 4
+
+/* |a ^ b| / (|a| |b|) of 4-vectors. */
+static double sine_4(const double *a, const double *b)
+{
+    const double na = trn_norm(a, 4), nb = trn_norm(b, 4), d = trn_dot4(a, b) / (na * nb);
+    return sqrt(fmax(0.0, 1.0 - d * d));
+}
+
+/* The LM fit of a non-geometric error from the model m0 (normalised frame, triplets t, n,
+ * image scale s): its start model (m0 or its normal form), the fitted model and the report. */
+static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, size_t n, const double *t, double s,
+                            trn_model *start_out, trn_model *fitted, trn_lm_report *rep)
+{
+    fit f;
+    memset(&f, 0, sizeof f);
+    double x[27];
+    trn_model start = *m0;
+    trn_status st = TRN_OK;
+    f.kind = o->params;
+    if (o->params == TRN_PARAMS_MINIMAL) {
+        double q;
+        st = trn_model_best_chart(m0, f.chart, &q);
+        if (st == TRN_OK)
+            st = trn_model_normal_form(m0, f.chart, &start);
+    }
+    if (st == TRN_OK)
+        st = trn_model_to_params(&start, o->params, f.chart, x);
+    int nvar = trn_param_count(o->params, start.collinear);
+    f.frame = start;
+    if (st == TRN_OK && o->params == TRN_PARAMS_FULL) {
+        /* EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
+         * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
+        f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
+        if (f.hold_x0)
+            x0_balance(x, start.collinear);
+        st = balance_gauge(x, start.collinear);
+        if (st == TRN_OK)
+            st = complement_basis(&f, x);
+        nvar = f.nz;
+    }
+    if (st == TRN_OK) {
+        trn_normal_options_init(&f.nopt);
+        f.nopt.error = o->error;
+        f.nopt.params = o->params;
+        memcpy(f.nopt.chart, f.chart, sizeof f.chart);
+        f.nopt.loss = o->loss;
+        f.nopt.loss_scale = o->loss_scale / s;
+        f.n = n;
+        f.t = t;
+        trn_lm_problem pr = {nvar, 0, NULL, fused, NULL, &f, NULL, 0};
+        if (o->params == TRN_PARAMS_FULL)
+            pr.plus = plus, pr.n_ambient = 27;
+        double ws[2 * 27 * 27 + 8 * 27];
+        st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], rep);
+    }
+    if (st == TRN_OK)
+        st = trn_model_from_params(o->params, start.collinear, o->params == TRN_PARAMS_MINIMAL ? f.chart : NULL, x,
+                                   start.H, fitted);
+    *start_out = start;
+    return st;
 }
 
 trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
@@ -408,14 +531,18 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     trn_model_options mo;
     trn_model_options_init(&mo);
     mo.collinear = o->pinholes;
-    double xc[4];
-    if (st == TRN_OK && o->x0 == TRN_X0_CENTRE && trn_estimate_centre_x0(Pn, xc) == TRN_OK)
+    double xc[4], xm[4], x3m[4];
+    if (st == TRN_OK && o->x0 != TRN_X0_INFINITY && trn_estimate_centre_x0(Pn, xc) == TRN_OK)
         mo.x0 = xc;
     if (st == TRN_OK)
         st = trn_model_from_cameras(Pn, &mo, &m0);
-    fit f;
-    memset(&f, 0, sizeof f);
-    double x[27];
+    const int matched = o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_SAMPSON;
+    if (st == TRN_OK && matched && m0.collinear && matched_x0_x3(Pn, t, n, xm, x3m) == 0) {
+        mo.collinear = 1;
+        mo.x0 = xm;
+        mo.x3 = x3m;
+        st = trn_model_from_cameras(Pn, &mo, &m0);
+    }
     trn_lm_report rep;
     trn_model fitted, pix_final, pix_initial;
     const int geometric = o->error == TRN_ERROR_GEOMETRIC;
@@ -427,50 +554,39 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         if (st == TRN_OK)
             st = trn_model_from_cameras(Pb, &mo, &fitted);
     }
-    if (st == TRN_OK && !geometric) {
-        f.kind = o->params;
-        start = m0;
-        if (o->params == TRN_PARAMS_MINIMAL) {
-            double q;
-            st = trn_model_best_chart(&m0, f.chart, &q);
-            if (st == TRN_OK)
-                st = trn_model_normal_form(&m0, f.chart, &start);
-        }
-    }
     if (st == TRN_OK && !geometric)
-        st = trn_model_to_params(&start, o->params, f.chart, x);
-    int nvar = trn_param_count(o->params, start.collinear);
-    f.frame = start;
-    if (st == TRN_OK && !geometric && o->params == TRN_PARAMS_FULL) {
-        /* EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
-         * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
-        f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
-        if (f.hold_x0)
-            x0_balance(x, start.collinear);
-        st = balance_gauge(x, start.collinear);
-        if (st == TRN_OK)
-            st = complement_basis(&f, x);
-        nvar = f.nz;
-    }
-    if (st == TRN_OK && !geometric) {
-        trn_normal_options_init(&f.nopt);
-        f.nopt.error = o->error;
-        f.nopt.params = o->params;
-        memcpy(f.nopt.chart, f.chart, sizeof f.chart);
-        f.nopt.loss = o->loss;
-        f.nopt.loss_scale = o->loss_scale / s;
-        f.n = n;
-        f.t = t;
-        trn_lm_problem pr = {nvar, 0, NULL, fused, NULL, &f, NULL, 0};
-        if (o->params == TRN_PARAMS_FULL)
-            pr.plus = plus, pr.n_ambient = 27;
-        double ws[2 * 27 * 27 + 8 * 27];
-        st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], &rep);
+        st = fit_model(o, &m0, n, t, s, &start, &fitted, &rep);
+    /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 placed anew at the fitted
+     * cameras and the fit run again from there, while the placement changes (at most
+     * MATCHED_ROUNDS fits): x0 and x3 held where they matched at the start can end near
+     * the data's epipolar planes, where the first-order error is far from the geometric one */
+    for (int round = 1; st == TRN_OK && matched && m0.collinear && round < MATCHED_ROUNDS;
+         ++round) {
+        double Pc[36], xa[4], xb[4], xo[4], x3o[4];
+        trn_model mr, st_r, fit_r;
+        trn_lm_report rep_r;
+        if (trn_model_cameras(&fitted, Pc) != TRN_OK || matched_x0_x3(Pc, t, n, xa, xb) != 0 ||
+            trn_model_x0(&fitted, xo, x3o) != TRN_OK)
+            break;
+        /* the same planes as before (sines of the 4-vectors' angles below 1e-6): done */
+        if (sine_4(xa, xo) < 1e-6 && sine_4(xb, x3o) < 1e-6)
+            break;
+        trn_model_options mr_o;
+        trn_model_options_init(&mr_o);
+        mr_o.collinear = 1;
+        mr_o.x0 = xa;
+        mr_o.x3 = xb;
+        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK || fit_model(o, &mr, n, t, s, &st_r, &fit_r, &rep_r) != TRN_OK)
+            break;
+        rep_r.initial_cost = rep.initial_cost;
+        rep_r.iterations += rep.iterations;
+        rep_r.evaluations += rep.evaluations;
+        rep_r.jacobian_evaluations += rep.jacobian_evaluations;
+        rep_r.accepted_steps += rep.accepted_steps;
+        rep = rep_r;
+        fitted = fit_r;
     }
     double Pf[36];
-    if (st == TRN_OK && !geometric)
-        st = trn_model_from_params(o->params, start.collinear, o->params == TRN_PARAMS_MINIMAL ? f.chart : NULL, x,
-                                   start.H, &fitted);
     if (st == TRN_OK)
         st = trn_model_cameras(&fitted, Pf);
     if (st == TRN_OK && geometric)
