@@ -60,6 +60,8 @@ typedef struct fit {
                         * complement of the gauge and x0-moving directions there */
     int nz, have_B;
     int hold_x0;       /* FULL: the error does not see x0 (EPI): step off and balance its orbits */
+    const double (*Si)[9];    /* FULL: the pixel frame (S_j^-1): plus() refuses a step whose
+                               * pixel cameras no longer give a model with the frame's x0 */
     double A[27 * 27], g[27]; /* scratch */
 } fit;
 
@@ -218,6 +220,29 @@ static trn_status balance_gauge(double *p, int collinear)
 }
 
 /* FULL's manifold step: x_new = balance(x + B(x) delta). */
+static trn_status pixel_model(const double *P, const trn_model *m, trn_model *out);
+
+/* The pixel cameras of FULL parameters p still give a model with x0 (x3) where the frame
+ * has them: else TRN_ERR_DEGENERATE. Fits were seen to creep, at a falling cost, into
+ * near-degenerate cameras (rank-deficient rows, near-collinear pinholes) where every
+ * error but the geometric one is unreliable, and then fail when the result's model was
+ * built. */
+static trn_status pixel_cameras_ok(const fit *f, const double *p)
+{
+    trn_model m, pm;
+    double Pc[36], Pp[36];
+    trn_status st = trn_model_from_params(TRN_PARAMS_FULL, f->frame.collinear, NULL, p, f->frame.H, &m);
+    if (st == TRN_OK)
+        st = trn_model_cameras(&m, Pc);
+    for (int j = 0; j < 3 && st == TRN_OK; ++j) {
+        trn_la_matmul(3, 3, 4, f->Si[j], Pc + 12 * j, Pp + 12 * j);
+        trn_la_canonical_sign_unit(Pp + 12 * j, 12);
+    }
+    if (st == TRN_OK)
+        st = pixel_model(Pp, &m, &pm);
+    return st == TRN_OK ? TRN_OK : TRN_ERR_DEGENERATE;
+}
+
 static trn_status plus(void *user, const double *x, const double *delta, double *xn)
 {
     fit *f = (fit *)user;
@@ -232,7 +257,10 @@ static trn_status plus(void *user, const double *x, const double *delta, double 
     }
     if (f->hold_x0)
         x0_balance(xn, f->frame.collinear);
-    return balance_gauge(xn, f->frame.collinear);
+    st = balance_gauge(xn, f->frame.collinear);
+    if (st == TRN_OK && f->Si)
+        st = pixel_cameras_ok(f, xn);
+    return st;
 }
 
 static trn_status fused(void *user, const double *x, double *cost, double *JtJ, double *Jtr)
@@ -402,12 +430,14 @@ static double sine_4(const double *a, const double *b)
 }
 
 /* The LM fit of a non-geometric error from the model m0 (normalised frame, triplets t, n,
- * image scale s): its start model (m0 or its normal form), the fitted model and the report. */
+ * image scale s, pixel frame Si): its start model (m0 or its normal form), the fitted
+ * model and the report. */
 static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, size_t n, const double *t, double s,
-                            trn_model *start_out, trn_model *fitted, trn_lm_report *rep)
+                            const double Si[3][9], trn_model *start_out, trn_model *fitted, trn_lm_report *rep)
 {
     fit f;
     memset(&f, 0, sizeof f);
+    f.Si = Si;
     double x[27];
     trn_model start = *m0;
     trn_status st = TRN_OK;
@@ -555,7 +585,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
             st = trn_model_from_cameras(Pb, &mo, &fitted);
     }
     if (st == TRN_OK && !geometric)
-        st = fit_model(o, &m0, n, t, s, &start, &fitted, &rep);
+        st = fit_model(o, &m0, n, t, s, (const double(*)[9])Si, &start, &fitted, &rep);
     /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 placed anew at the fitted
      * cameras and the fit run again from there, while the placement changes (at most
      * MATCHED_ROUNDS fits): x0 and x3 held where they matched at the start can end near
@@ -576,7 +606,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         mr_o.collinear = 1;
         mr_o.x0 = xa;
         mr_o.x3 = xb;
-        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK || fit_model(o, &mr, n, t, s, &st_r, &fit_r, &rep_r) != TRN_OK)
+        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK || fit_model(o, &mr, n, t, s, (const double(*)[9])Si, &st_r, &fit_r, &rep_r) != TRN_OK)
             break;
         rep_r.initial_cost = rep.initial_cost;
         rep_r.iterations += rep.iterations;
