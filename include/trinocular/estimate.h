@@ -138,8 +138,9 @@ typedef enum trn_x0_placement {
      *  triangulation). The planes of x0 and x3 then avoid the data's epipolar planes,
      *  near which the trilinear constraints of Eq. 13 curve strongly (measured: first-order
      *  over geometric ratios from 0.1 to 2 for some triplets when they do not, within 0.3%
-     *  when they do; docs/estimate.md). After each fit the placement is made anew at the
-     *  fitted cameras and the fit repeated while it changes (at most 4 fits). Only for
+     *  when they do; docs/estimate.md). After each fit the mismatch of the held placement
+     *  is measured again at the fitted cameras; while it exceeds 1% and twice the best
+     *  candidate's, x0 and x3 are placed anew and the fit repeated (at most 4 fits). Only for
      *  ::TRN_ERROR_SAMPSON: other errors, and non-collinear pinholes, take ::TRN_X0_CENTRE
      *  (the matched placement made collinear TRI_EPI fits 5-15% worse). */
     TRN_X0_MATCHED = 2

@@ -352,7 +352,8 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
 
 /* TRN_X0_MATCHED for collinear pinholes (estimate.h): x0 and x3 for normalised cameras Pn
  * and normalised triplets t. Returns 0, or -1 when no candidate could be scored. */
-static int matched_x0_x3(const double Pn[36], const double *t, size_t n, double x0[4], double x3[4])
+static int matched_x0_x3(const double Pn[36], const double *t, size_t n, const double *cur0, const double *cur3,
+                         double x0[4], double x3[4], double *best_score, double *cur_score)
 {
     enum { NS = 256, NPHI = 6 };
     const size_t m = n < NS ? n : NS;
@@ -374,15 +375,17 @@ static int matched_x0_x3(const double Pn[36], const double *t, size_t n, double 
     double den = 0.0;
     for (size_t k = 0; k < m; ++k)
         den += g[k];
-    for (int i = 0; i < NPHI && ok; ++i)
+    double cur = INFINITY;
+    /* candidate -1: the current placement (when given), scored only */
+    for (int i = cur0 ? -1 : 0; i < NPHI && ok; ++i)
         for (int j = 0; j < NPHI; ++j) {
-            if (i == j)
+            if (i == j || (i < 0 && j > 0))
                 continue;
             const double pi = 3.14159265358979323846, ai = pi * i / NPHI, aj = pi * j / NPHI;
             double xa[4], xb[4];
             for (int e = 0; e < 4; ++e) {
-                xa[e] = cos(ai) * q[0][e] + sin(ai) * q[1][e];
-                xb[e] = cos(aj) * q[0][e] + sin(aj) * q[1][e];
+                xa[e] = i < 0 ? cur0[e] : cos(ai) * q[0][e] + sin(ai) * q[1][e];
+                xb[e] = i < 0 ? cur3[e] : cos(aj) * q[0][e] + sin(aj) * q[1][e];
             }
             trn_model_options mo;
             trn_model_options_init(&mo);
@@ -397,6 +400,10 @@ static int matched_x0_x3(const double Pn[36], const double *t, size_t n, double 
             for (size_t k = 0; k < m; ++k)
                 num += fabs(r[3 * k] * r[3 * k] + r[3 * k + 1] * r[3 * k + 1] + r[3 * k + 2] * r[3 * k + 2] - g[k]);
             const double score = den > 0.0 ? num / den : num;
+            if (i < 0) {
+                cur = score;
+                continue;
+            }
             if (score < best) {
                 best = score;
                 memcpy(x0, xa, sizeof xa);
@@ -404,6 +411,10 @@ static int matched_x0_x3(const double Pn[36], const double *t, size_t n, double 
             }
         }
     free(sample);
+    if (best_score)
+        *best_score = best;
+    if (cur_score)
+        *cur_score = cur;
     return ok && isfinite(best) ? 0 : -1;
 }
 
@@ -567,7 +578,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     if (st == TRN_OK)
         st = trn_model_from_cameras(Pn, &mo, &m0);
     const int matched = o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_SAMPSON;
-    if (st == TRN_OK && matched && m0.collinear && matched_x0_x3(Pn, t, n, xm, x3m) == 0) {
+    if (st == TRN_OK && matched && m0.collinear && matched_x0_x3(Pn, t, n, NULL, NULL, xm, x3m, NULL, NULL) == 0) {
         mo.collinear = 1;
         mo.x0 = xm;
         mo.x3 = x3m;
@@ -592,14 +603,15 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
      * the data's epipolar planes, where the first-order error is far from the geometric one */
     for (int round = 1; st == TRN_OK && matched && m0.collinear && round < MATCHED_ROUNDS;
          ++round) {
-        double Pc[36], xa[4], xb[4], xo[4], x3o[4];
+        double Pc[36], xa[4], xb[4], xo[4], x3o[4], best_score, cur_score;
         trn_model mr, st_r, fit_r;
         trn_lm_report rep_r;
-        if (trn_model_cameras(&fitted, Pc) != TRN_OK || matched_x0_x3(Pc, t, n, xa, xb) != 0 ||
-            trn_model_x0(&fitted, xo, x3o) != TRN_OK)
+        if (trn_model_cameras(&fitted, Pc) != TRN_OK || trn_model_x0(&fitted, xo, x3o) != TRN_OK ||
+            matched_x0_x3(Pc, t, n, xo, x3o, xa, xb, &best_score, &cur_score) != 0)
             break;
-        /* the same planes as before (sines of the 4-vectors' angles below 1e-6): done */
-        if (sine_4(xa, xo) < 1e-6 && sine_4(xb, x3o) < 1e-6)
+        /* the held placement still matches (first-order within 1% of geometric, or within
+         * twice the best candidate's mismatch), or the best is the same planes: done */
+        if (cur_score <= 0.01 || cur_score <= 2.0 * best_score || (sine_4(xa, xo) < 1e-6 && sine_4(xb, x3o) < 1e-6))
             break;
         trn_model_options mr_o;
         trn_model_options_init(&mr_o);

@@ -90,11 +90,15 @@ def test_experiment_tables():
     rows = [json.loads(line) for line in out.stdout.splitlines()]
     assert [r["experiment"] for r in rows] == ["fig7"] * 5 + ["fig8"] * 5 + ["fig10"] * 5
     for r in rows:
-        g = {k: r[k]["geometric_px"] for k in ("Initial", "Epi", "Tri-Epi", "BA")}
+        g = {k: r[k]["geometric_px"] for k in ("Initial", "Epi", "Tri-Epi", "BA", "Sampson")}
         assert all(r[k]["failed"] == 0 for k in g), r
         # BA minimises the geometric error from the same start (5% slack: one local minimum
         # at 2 px noise was measured 2% above Epi)
         assert g["BA"] <= 1.05 * min(g["Epi"], g["Tri-Epi"]), r
+        # issue 9: Sampson close to BA except in the thinnest slab (the start decides) and
+        # for collinear pinholes (BA there has two more degrees of freedom)
+        if r["experiment"] != "fig10" and r["setting"] != "slab 0.01":
+            assert g["Sampson"] <= 1.02 * g["BA"], r
     # the paper's finding for collinear pinholes (Fig. 10): Epi fails, Tri-Epi does not
     fig10 = [r for r in rows if r["experiment"] == "fig10"]
     assert sum(r["Tri-Epi"]["geometric_px"] for r in fig10) < 0.7 * sum(r["Epi"]["geometric_px"] for r in fig10)

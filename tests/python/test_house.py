@@ -1,7 +1,8 @@
 """The VGG Model House, every three consecutive views (issue 6 §3, real data): RANSAC, then
-Tri-Epi, Epi and bundle adjustment, compared by the geometric error (Eq. 15) on the
-inliers. Measured (docs/estimate.md): BA 0.18-0.41 px; Epi within 0.7-4.7% of BA; Tri-Epi
-within 3-22% of BA (the issue's 5% target holds on 3 of 8 triples: issue 9)."""
+Sampson (the default error), Tri-Epi, Epi and bundle adjustment, compared by the
+geometric error (Eq. 15) on the inliers. Measured (docs/estimate.md): BA 0.18-0.41 px;
+Sampson within 0.0-1.1% of BA; Epi within 0.7-4.7%; Tri-Epi within 3-22% (the issue's 5%
+target holds on 3 of 8 triples for the paper's error, on all 8 for Sampson: issue 9)."""
 import numpy as np
 import pytest
 
@@ -14,7 +15,7 @@ TRIPLES = [(a, a + 1, a + 2) for a in range(8)]
 def test_model_house_triple(data_dir, views):
     t = trn.model_house_triplets(data_dir / "vgg-model-house", views)
     assert t.shape[0] >= 40
-    fits = {err: trn.estimate(t, error=err) for err in ("tri-epi", "epi", "geometric")}
+    fits = {err: trn.estimate(t, error=err) for err in ("sampson", "tri-epi", "epi", "geometric")}
     mask = fits["tri-epi"].inliers
     assert 0.9 * len(t) <= mask.sum() < len(t) + 1
     for f in fits.values():  # RANSAC does not depend on the error: the same inliers
@@ -24,6 +25,7 @@ def test_model_house_triple(data_dir, views):
     assert g["geometric"] <= g["epi"] and g["geometric"] <= g["tri-epi"]
     assert g["epi"] <= 1.05 * g["geometric"]
     assert g["tri-epi"] <= 1.25 * g["geometric"]
+    assert g["sampson"] <= 1.02 * g["geometric"]  # issue 9's target; measured <= 1.1%
     # the Table 1 style distances of the Tri-Epi fit are sub-pixel on real data
     assert max(fits["tri-epi"].table.values()) < 1.0
 
