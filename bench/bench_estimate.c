@@ -91,21 +91,17 @@ int main(int argc, char **argv)
         int have_ceres = 0;
         for (int round = 0; round < 2; ++round) {
             run r;
-            run_trinocular(n, u, P0, TRN_PARAMS_MINIMAL, TRN_ERROR_TRI_EPI, &r);
-            if (r.seconds < best[0].seconds)
-                best[0] = r;
-            run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_TRI_EPI, &r);
-            if (r.seconds < best[1].seconds)
-                best[1] = r;
-            run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_EPI, &r);
-            if (r.seconds < best[5].seconds)
-                best[5] = r;
-            run_trinocular(n, u, P0, TRN_PARAMS_FULL, TRN_ERROR_SAMPSON, &r);
-            if (r.seconds < best[6].seconds)
-                best[6] = r;
-            run_trinocular(n, u, P0, TRN_PARAMS_MINIMAL, TRN_ERROR_SAMPSON, &r);
-            if (r.seconds < best[7].seconds)
-                best[7] = r;
+            /* trn_estimate's rows: {slot of best[], params, error} */
+            static const int ours[5][3] = {{0, TRN_PARAMS_MINIMAL, TRN_ERROR_TRI_EPI},
+                                           {1, TRN_PARAMS_FULL, TRN_ERROR_TRI_EPI},
+                                           {5, TRN_PARAMS_FULL, TRN_ERROR_EPI},
+                                           {6, TRN_PARAMS_FULL, TRN_ERROR_SAMPSON},
+                                           {7, TRN_PARAMS_MINIMAL, TRN_ERROR_SAMPSON}};
+            for (int k = 0; k < 5; ++k) {
+                run_trinocular(n, u, P0, ours[k][1], ours[k][2], &r);
+                if (r.seconds < best[ours[k][0]].seconds)
+                    best[ours[k][0]] = r;
+            }
             { /* bundle adjustment (trinocular/ba.h) from the same start */
                 double C[36];
                 trn_lm_report rep;
@@ -128,8 +124,8 @@ int main(int argc, char **argv)
             trn_model_options mo;
             trn_model_options_init(&mo);
             mo.collinear = 0;
-            /* x0 as trn_estimate's default (TRN_X0_CENTRE) puts it: the start-cost check
-             * below says whether this still matches */
+            /* x0 where trn_estimate puts it for TRI_EPI (TRN_X0_CENTRE; MATCHED is SAMPSON
+             * only): the start-cost check below says whether this still matches */
             double xc[4];
             if (trn_estimate_centre_x0(Pn, xc) == TRN_OK)
                 mo.x0 = xc;

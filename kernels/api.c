@@ -113,22 +113,33 @@ trn_status trn_triplets_to_soa(size_t n, const double *triplets, size_t stride, 
     return TRN_OK;
 }
 
+/* The checks of a call on interleaved rows, in their documented order: the model and
+ * error (make_args), the output stride (at least out_min, or the residual count when 0),
+ * the rows, the ISA table. */
+static trn_status rows_setup(const trn_model *model, int error, size_t n, const double *triplets, size_t stride,
+                             size_t out_stride, size_t out_min, trn_kernel_args *a, const trn_kernel_table **t)
+{
+    trn_status st = make_args(model, error, a);
+    if (st != TRN_OK)
+        return st;
+    if (out_stride < (out_min ? out_min : (size_t)a->nres))
+        return TRN_ERR_BAD_STRIDE;
+    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
+        return st;
+    *t = table_or_null();
+    return *t ? TRN_OK : TRN_ERR_UNSUPPORTED;
+}
+
 trn_status trn_residuals(const trn_model *model, int error, size_t n, const double *triplets, size_t stride,
                          double *r, size_t r_stride)
 {
     if (!model || !triplets || !r)
         return TRN_ERR_NULL_POINTER;
     trn_kernel_args a;
-    trn_status st = make_args(model, error, &a);
+    const trn_kernel_table *t;
+    const trn_status st = rows_setup(model, error, n, triplets, stride, r_stride, 0, &a, &t);
     if (st != TRN_OK)
         return st;
-    if (r_stride < (size_t)a.nres)
-        return TRN_ERR_BAD_STRIDE;
-    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
-        return st;
-    const trn_kernel_table *t = table_or_null();
-    if (!t)
-        return TRN_ERR_UNSUPPORTED;
     double soa[6 * BLK], rb[TRN_K_MAXRES * BLK];
     const size_t k = (size_t)a.nres;
     for (size_t k0 = 0; k0 < n; k0 += BLK) {
@@ -153,16 +164,10 @@ trn_status trn_sampson_correct(const trn_model *model, size_t n, const double *t
     if (!model || !triplets || !out)
         return TRN_ERR_NULL_POINTER;
     trn_kernel_args a;
-    trn_status st = make_args(model, TRN_ERROR_SAMPSON, &a);
+    const trn_kernel_table *t;
+    const trn_status st = rows_setup(model, TRN_ERROR_SAMPSON, n, triplets, stride, out_stride, 6, &a, &t);
     if (st != TRN_OK)
         return st;
-    if (out_stride < 6)
-        return TRN_ERR_BAD_STRIDE;
-    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
-        return st;
-    const trn_kernel_table *t = table_or_null();
-    if (!t)
-        return TRN_ERR_UNSUPPORTED;
     double soa[6 * BLK], rb[3 * BLK], ob[6 * BLK];
     for (size_t k0 = 0; k0 < n; k0 += BLK) {
         const size_t m = n - k0 < BLK ? n - k0 : BLK;

@@ -644,20 +644,15 @@ static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *
     }
 }
 
+static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *out);
+
 static void KF(samp_residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r)
 {
-    V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3];
-    KF(broadcast)(a, p);
-    for (size_t k = 0; k < n; k += VL) {
-        KF(pt) u;
-        KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, NULL);
-        for (int t = 0; t < 3; ++t)
-            V_STORE(r + (size_t)t * ld + k, rr[t]);
-    }
+    KF(samp_correct)(a, n, soa, ld, r, NULL);
 }
 
-/* The first-order corrections: out (6 arrays of length ld) = u - Q^T r, and r. */
+/* The residuals r (3 arrays of length ld) and, when out is not NULL, the first-order
+ * corrections: out (6 arrays of length ld) = u - Q^T r. */
 static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *out)
 {
     V p[TRN_K_NPARAM], y[TRN_K_ROWS], rr[3], d[6];
@@ -665,10 +660,10 @@ static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *s
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, d);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, out ? d : NULL);
         for (int t = 0; t < 3; ++t)
             V_STORE(r + (size_t)t * ld + k, rr[t]);
-        for (int i = 0; i < 3; ++i) {
+        for (int i = 0; i < 3 && out; ++i) {
             V_STORE(out + (size_t)(2 * i) * ld + k, V_SUB(u.x[i], d[2 * i]));
             V_STORE(out + (size_t)(2 * i + 1) * ld + k, V_SUB(u.y[i], d[2 * i + 1]));
         }

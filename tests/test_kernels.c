@@ -34,30 +34,13 @@ static void make(int collinear, uint64_t seed, size_t n, double sigma, double wi
     ck_assert_int_eq(trn_model_from_cameras(s->P, NULL, &s->m), TRN_OK);
 }
 
-/* The ISAs of this build that this machine runs. */
-static int isas(const char *names[8])
-{
-    static char buf[128];
-    snprintf(buf, sizeof buf, "%s", trn_kernel_isa_list());
-    int n = 0;
-    for (char *w = strtok(buf, " "); w && n < 8; w = strtok(NULL, " "))
-        if (trn_kernel_isa_available(w))
-            names[n++] = w;
-    return n;
-}
 
 static char g_initial[16];
-
-static void force(const char *name)
-{
-    ck_assert_int_eq(trn_kernel_force_isa(name), TRN_OK);
-    ck_assert_str_eq(trn_kernel_isa(), name);
-}
 
 /* Back to the ISA the run started on (TRINOCULAR_ISA under CI). */
 static void restore(void)
 {
-    force(g_initial);
+    tu_force(g_initial);
 }
 
 /* ---------------------------------------------------------------- residuals */
@@ -69,7 +52,7 @@ START_TEST(test_scalar_matches_model_layer)
             kscene s;
             const size_t n = 200;
             make(collinear, seed, n, 1.0, 500.0, &s);
-            force("scalar");
+            tu_force("scalar");
             const int k = trn_residual_count(&s.m, TRN_ERROR_TRI_EPI);
             ck_assert_int_eq(k, collinear ? 12 : 9);
             ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r0, (size_t)k), TRN_OK);
@@ -97,7 +80,7 @@ END_TEST
 START_TEST(test_isas_match_scalar)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     static const size_t ns[] = {0, 1, 3, 7, 8, 9, 1000, MAXN};
     static const double widths[] = {1e-3, 1.0, 500.0, 1e5};
     for (int collinear = 0; collinear <= 1; ++collinear)
@@ -107,10 +90,10 @@ START_TEST(test_isas_match_scalar)
                 kscene s;
                 make(collinear, 100 + a * 7 + w, n, 1.0, widths[w], &s);
                 const int k = trn_residual_count(&s.m, TRN_ERROR_TRI_EPI);
-                force("scalar");
+                tu_force("scalar");
                 ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r0, (size_t)k), TRN_OK);
                 for (int i = 0; i < ni; ++i) {
-                    force(names[i]);
+                    tu_force(names[i]);
                     /* a sentinel after the last row: nothing is written past it */
                     g_r1[n * (size_t)k] = 12345.0;
                     ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r1, (size_t)k), TRN_OK);
@@ -136,7 +119,7 @@ END_TEST
 START_TEST(test_isas_near_x0)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     kscene s;
     const size_t n = 64;
     make(0, 9, n, 1.0, 500.0, &s);
@@ -166,10 +149,10 @@ START_TEST(test_isas_near_x0)
             g_t[6 * i + 2 * j + 1] = uv[j][1] + d * trn_rng_normal(&rng);
         }
     const int k = trn_residual_count(&s.m, TRN_ERROR_TRI_EPI);
-    force("scalar");
+    tu_force("scalar");
     ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r0, (size_t)k), TRN_OK);
     for (int i = 0; i < ni; ++i) {
-        force(names[i]);
+        tu_force(names[i]);
         ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r1, (size_t)k), TRN_OK);
         double worst = 0.0; /* ill-conditioned: 1e-6 relative to max(|r|, 1 px) */
         for (size_t q = 0; q < n * (size_t)k; ++q)
@@ -183,7 +166,7 @@ END_TEST
 START_TEST(test_soa_entry_point)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     for (size_t n = 0; n < 40; n += 13) {
         kscene s;
         make(1, n, n, 1.0, 500.0, &s);
@@ -192,7 +175,7 @@ START_TEST(test_soa_entry_point)
         const size_t ld = n + 3;
         ck_assert_int_eq(trn_triplets_to_soa(n, g_t, 6, soa, ld), TRN_OK);
         for (int i = 0; i < ni; ++i) {
-            force(names[i]);
+            tu_force(names[i]);
             ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r0, (size_t)k), TRN_OK);
             ck_assert_int_eq(trn_residuals_soa(&s.m, TRN_ERROR_TRI_EPI, n, soa, ld, g_r1, n + 1), TRN_OK);
             int same = 1;
@@ -222,7 +205,7 @@ static void shifted(const trn_model *m, int c, double h, size_t n, double *r)
 START_TEST(test_jacobian_finite_differences)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     const size_t n = 9;
     static double J[9 * 12 * 27], rp[9 * 12], rm[9 * 12], rp2[9 * 12], rm2[9 * 12];
     for (int collinear = 0; collinear <= 1; ++collinear) {
@@ -232,7 +215,7 @@ START_TEST(test_jacobian_finite_differences)
         double p[27];
         ck_assert_int_eq(trn_model_to_params(&s.m, TRN_PARAMS_FULL, NULL, p), TRN_OK);
         for (int i = 0; i < ni; ++i) {
-            force(names[i]);
+            tu_force(names[i]);
             ck_assert_int_eq(trn_residuals_jacobian(&s.m, TRN_ERROR_TRI_EPI, TRN_PARAMS_FULL, NULL, n, g_t, 6, g_r0, J),
                              TRN_OK);
             double colmax[27] = {0};
@@ -331,12 +314,14 @@ END_TEST
 START_TEST(test_normal_equations_match_materialised)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     const size_t n = 37;
     static double J[37 * 12 * 27], JtJ[27 * 27], Jtr[27];
+    static const int errors[3] = {TRN_ERROR_TRI_EPI, TRN_ERROR_EPI, TRN_ERROR_SAMPSON};
     for (int collinear = 0; collinear <= 1; ++collinear)
-        for (int error = 0; error <= 1; ++error)
+        for (int ei = 0; ei < 3; ++ei)
             for (int loss = TRN_LOSS_NONE; loss <= TRN_LOSS_CAUCHY; ++loss) {
+                const int error = errors[ei];
                 kscene s;
                 make(collinear, 21, n, 2.0, 500.0, &s);
                 const int k = trn_residual_count(&s.m, error);
@@ -345,21 +330,29 @@ START_TEST(test_normal_equations_match_materialised)
                 o.error = error;
                 o.loss = loss;
                 o.loss_scale = 1.5;
-                force("scalar");
+                tu_force("scalar");
                 ck_assert_int_eq(trn_residuals_jacobian(&s.m, error, TRN_PARAMS_FULL, NULL, n, g_t, 6, g_r0, J), TRN_OK);
-                /* reference sums over the materialised rows, weights w = rho'(r^2) */
+                /* reference sums over the materialised rows, weights w = rho'(s) with s = r^2
+                 * per residual, s = |r|^2 of the triplet's three for SAMPSON (its rho once) */
                 double ref[27 * 27] = {0}, reft[27] = {0}, refc = 0.0, norm = 0.0;
                 for (size_t row = 0; row < n * (size_t)k; ++row) {
-                    const double r = g_r0[row], s2 = r * r, d = o.loss_scale;
+                    const double r = g_r0[row], d = o.loss_scale;
+                    double s2 = r * r;
+                    if (error == TRN_ERROR_SAMPSON) {
+                        const double *rt = g_r0 + row / 3 * 3;
+                        s2 = rt[0] * rt[0] + rt[1] * rt[1] + rt[2] * rt[2];
+                    }
+                    const double ar = sqrt(s2);
                     double w = 1.0, rho = s2;
                     if (loss == TRN_LOSS_HUBER) {
-                        w = fabs(r) <= d ? 1.0 : d / fabs(r);
-                        rho = fabs(r) <= d ? s2 : 2 * d * fabs(r) - d * d;
+                        w = ar <= d ? 1.0 : d / ar;
+                        rho = ar <= d ? s2 : 2 * d * ar - d * d;
                     } else if (loss == TRN_LOSS_CAUCHY) {
                         w = 1.0 / (1.0 + s2 / (d * d));
                         rho = d * d * log1p(s2 / (d * d));
                     }
-                    refc += 0.5 * rho;
+                    if (error != TRN_ERROR_SAMPSON || row % 3 == 0)
+                        refc += 0.5 * rho;
                     for (int a = 0; a < 27; ++a) {
                         reft[a] += w * J[row * 27 + a] * r;
                         for (int b = 0; b < 27; ++b)
@@ -369,7 +362,7 @@ START_TEST(test_normal_equations_match_materialised)
                 for (int a = 0; a < 27 * 27; ++a)
                     norm = fmax(norm, fabs(ref[a]));
                 for (int i = 0; i < ni; ++i) {
-                    force(names[i]);
+                    tu_force(names[i]);
                     double cost = -1.0;
                     ck_assert_int_eq(trn_normal_equations(&s.m, &o, n, g_t, 6, &cost, JtJ, Jtr), TRN_OK);
                     ck_assert_double_eq_tol(cost, refc, 1e-12 * refc); /* sums in another order: 1e-12 */
@@ -382,8 +375,8 @@ START_TEST(test_normal_equations_match_materialised)
                     for (int a = 0; a < 27; ++a)
                         for (int b = 0; b < 27; ++b)
                             sym &= JtJ[a * 27 + b] == JtJ[b * 27 + a];
-                    ck_assert_double_le(ej, 1e-12);
-                    ck_assert_double_le(et, 1e-11);
+                    ck_assert_msg(ej <= 1e-12 && et <= 1e-11, "%s error %d collinear %d loss %d: JtJ %g, Jtr %g",
+                                  names[i], error, collinear, loss, ej, et);
                     ck_assert_int_eq(sym, 1);
                 }
             }
@@ -427,7 +420,7 @@ END_TEST
 START_TEST(test_float32_residuals)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     static float tf[6 * 4096], rf[12 * 4096];
     for (int collinear = 0; collinear <= 1; ++collinear) {
         kscene s;
@@ -438,10 +431,10 @@ START_TEST(test_float32_residuals)
             tf[i] = (float)g_t[i];
         for (size_t i = 0; i < 6 * n; ++i) /* the float64 reference on the same (rounded) data */
             g_t[i] = (double)tf[i];
-        force("scalar");
+        tu_force("scalar");
         ck_assert_int_eq(trn_residuals(&s.m, TRN_ERROR_TRI_EPI, n, g_t, 6, g_r0, (size_t)k), TRN_OK);
         for (int i = 0; i < ni; ++i) {
-            force(names[i]);
+            tu_force(names[i]);
             ck_assert_int_eq(trn_residuals_f32(&s.m, TRN_ERROR_TRI_EPI, n, tf, 6, rf, (size_t)k), TRN_OK);
             double worst_epi = 0.0, worst_tri = 0.0;
             for (size_t q = 0; q < n * (size_t)k; ++q) {

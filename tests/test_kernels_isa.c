@@ -29,6 +29,40 @@ static void report(int ok, const char *what, const char *isa, double value, doub
 
 #define N 64 /* a multiple of every ISA's lanes */
 
+/* max_i |x_i - ref_i| / max(|ref_i|, floor) */
+static double max_rel(const double *x, const double *ref, int n, double floor)
+{
+    double e = 0.0;
+    for (int i = 0; i < n; ++i)
+        e = fmax(e, fabs(x[i] - ref[i]) / fmax(fabs(ref[i]), floor));
+    return e;
+}
+
+/* max_i |x_i - ref_i| / max_i |ref_i| */
+static double max_rel_to_max(const double *x, const double *ref, int n)
+{
+    double e = 0.0, m = 0.0;
+    for (int i = 0; i < n; ++i)
+        m = fmax(m, fabs(ref[i]));
+    for (int i = 0; i < n; ++i)
+        e = fmax(e, fabs(x[i] - ref[i]) / m);
+    return e;
+}
+
+/* The normal equations of table T (acc, lanes summed) against the scalar sums ref, relative
+ * to their largest entry. */
+static double normal_diff(const trn_kernel_table *T, const double *acc, const double *ref)
+{
+    double sums[TRN_K_NACC];
+    for (int e = 0; e < TRN_K_NACC; ++e) {
+        double s = 0.0;
+        for (int l = 0; l < T->lanes; ++l)
+            s += acc[e * T->lanes + l];
+        sums[e] = s;
+    }
+    return max_rel_to_max(sums, ref, TRN_K_NACC);
+}
+
 
 int main(void)
 {
@@ -59,36 +93,21 @@ int main(void)
             memset(acc0, 0, sizeof acc0);
             trn_kernels_scalar.normal(&a, N, soa, N, mask, acc0);
             trn_kernels_scalar.residuals_f32(&a, N, sf, N, f0);
-            double sum0[TRN_K_NACC], norm = 0.0;
-            for (int e = 0; e < TRN_K_NACC; ++e) {
-                sum0[e] = acc0[e];
-                norm = fmax(norm, fabs(sum0[e]));
-            }
             size_t nt;
             const trn_kernel_table *const *tables = trn_kernel_tables(&nt);
             for (size_t t = 1; t < nt; ++t) { /* every table after scalar */
                 const trn_kernel_table *T = tables[t];
                 if (!trn_kernel_cpu_supports(T->name))
                     continue;
-                double er = 0.0, ej = 0.0, en = 0.0, ef = 0.0;
                 T->residuals(&a, N, soa, N, r1);
-                for (int i = 0; i < a.nres * N; ++i)
-                    er = fmax(er, fabs(r1[i] - r0[i]) / fmax(fabs(r0[i]), 1.0));
+                const double er = max_rel(r1, r0, a.nres * N, 1.0);
                 T->jacobian(&a, N, soa, N, r1, J1);
-                double jmax = 0.0;
-                for (int i = 0; i < a.nres * 27 * N; ++i)
-                    jmax = fmax(jmax, fabs(J0[i]));
-                for (int i = 0; i < a.nres * 27 * N; ++i)
-                    ej = fmax(ej, fabs(J1[i] - J0[i]) / jmax);
+                const double ej = max_rel_to_max(J1, J0, a.nres * 27 * N);
                 memset(acc1, 0, sizeof acc1);
                 T->normal(&a, N, soa, N, mask, acc1);
-                for (int e = 0; e < TRN_K_NACC; ++e) {
-                    double s = 0.0;
-                    for (int l = 0; l < T->lanes; ++l)
-                        s += acc1[e * T->lanes + l];
-                    en = fmax(en, fabs(s - sum0[e]) / norm);
-                }
+                const double en = normal_diff(T, acc1, acc0);
                 T->residuals_f32(&a, N, sf, N, f1);
+                double ef = 0.0;
                 for (int i = 0; i < a.nres * N; ++i)
                     ef = fmax(ef, fabs((double)f1[i] - (double)f0[i]) / fmax(fabs((double)f0[i]), 1.0));
                 char what[64];
@@ -124,35 +143,21 @@ int main(void)
             memset(acc0, 0, sizeof acc0);
             trn_kernels_scalar.normal(&a, N, soa, N, mask, acc0);
             trn_kernels_scalar.sampson_correct(&a, N, soa, N, r1, c0);
-            double norm = 0.0, jmax = 0.0;
-            for (int e = 0; e < TRN_K_NACC; ++e)
-                norm = fmax(norm, fabs(acc0[e]));
-            for (int i = 0; i < 3 * 27 * N; ++i)
-                jmax = fmax(jmax, fabs(J0[i]));
             size_t nt;
             const trn_kernel_table *const *tables = trn_kernel_tables(&nt);
             for (size_t t = 1; t < nt; ++t) {
                 const trn_kernel_table *T = tables[t];
                 if (!trn_kernel_cpu_supports(T->name))
                     continue;
-                double er = 0.0, ej = 0.0, en = 0.0, ec = 0.0;
                 T->residuals(&a, N, soa, N, r1);
-                for (int i = 0; i < 3 * N; ++i)
-                    er = fmax(er, fabs(r1[i] - r0[i]) / fmax(fabs(r0[i]), 1.0));
+                const double er = max_rel(r1, r0, 3 * N, 1.0);
                 T->jacobian(&a, N, soa, N, r1, J1);
-                for (int i = 0; i < 3 * 27 * N; ++i)
-                    ej = fmax(ej, fabs(J1[i] - J0[i]) / jmax);
+                const double ej = max_rel_to_max(J1, J0, 3 * 27 * N);
                 memset(acc1, 0, sizeof acc1);
                 T->normal(&a, N, soa, N, mask, acc1);
-                for (int e = 0; e < TRN_K_NACC; ++e) {
-                    double s = 0.0;
-                    for (int l = 0; l < T->lanes; ++l)
-                        s += acc1[e * T->lanes + l];
-                    en = fmax(en, fabs(s - acc0[e]) / norm);
-                }
+                const double en = normal_diff(T, acc1, acc0);
                 T->sampson_correct(&a, N, soa, N, r1, c1);
-                for (int i = 0; i < 6 * N; ++i)
-                    ec = fmax(ec, fabs(c1[i] - c0[i]) / fmax(fabs(c0[i]), 1.0));
+                const double ec = max_rel(c1, c0, 6 * N, 1.0);
                 char what[64];
                 snprintf(what, sizeof what, "sampson residuals col=%d trial=%d", collinear, trial);
                 report(er <= 1e-9, what, T->name, er, 1e-9);

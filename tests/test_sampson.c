@@ -1,8 +1,9 @@
 /* The first-order (Sampson) error, TRN_ERROR_SAMPSON (trinocular/residual.h, res_sampson)
  * and trn_sampson_correct. Oracles: the optimal triangulation of trinocular/triangulate.h
  * (the geometric error the first-order one approximates), Richardson-extrapolated central
- * differences for the Jacobian, the materialised J for the fused normal equations, the
- * scalar kernel for every SIMD kernel, and bundle adjustment for the estimator. */
+ * differences for the Jacobian, bundle adjustment (and, collinear, the true cameras) for
+ * the estimator. The fused normal equations are checked with the other errors'
+ * (test_kernels.c), the SIMD tables against the scalar one in test_kernels_isa.c. */
 #include "test_util.h"
 #include "trinocular.h"
 
@@ -36,21 +37,6 @@ static void make(int collinear, double slab, uint64_t seed, size_t n, double sig
     ck_assert_int_eq(trn_model_from_cameras(s->P, NULL, &s->m), TRN_OK);
 }
 
-static int isas(const char *names[8])
-{
-    static char buf[128];
-    snprintf(buf, sizeof buf, "%s", trn_kernel_isa_list());
-    int n = 0;
-    for (char *w = strtok(buf, " "); w && n < 8; w = strtok(NULL, " "))
-        if (trn_kernel_isa_available(w))
-            names[n++] = w;
-    return n;
-}
-
-static void force(const char *name)
-{
-    ck_assert_int_eq(trn_kernel_force_isa(name), TRN_OK);
-}
 
 /* On exactly corresponding triplets every residual vanishes (pixel data, 500 px images:
  * 1e-8 px; measured 1e-13 to 1.1e-9, the slabs' whitening amplifying rounding most). */
@@ -127,7 +113,7 @@ static void shifted(const trn_model *m, int c, double h, size_t n, double *r)
 START_TEST(test_jacobian_finite_differences)
 {
     const char *names[8];
-    const int ni = isas(names);
+    const int ni = tu_isas(names);
     const size_t n = 13;
     static double J[13 * 3 * 27], Jm[13 * 3 * 27], rp[39], rm[39], rp2[39], rm2[39];
     for (int c = 0; c < 3; ++c) {
@@ -138,7 +124,7 @@ START_TEST(test_jacobian_finite_differences)
         for (int q = 0; q < 27; ++q)
             pmax = fmax(pmax, fabs(p[q]));
         for (int i = 0; i < ni; ++i) {
-            force(names[i]);
+            tu_force(names[i]);
             ck_assert_int_eq(trn_residuals_jacobian(&s.m, TRN_ERROR_SAMPSON, TRN_PARAMS_FULL, NULL, n, g_t, 6, g_r, J),
                              TRN_OK);
             double colmax[27] = {0};
@@ -178,68 +164,13 @@ START_TEST(test_jacobian_finite_differences)
                     ck_assert_double_eq(Jm[row * (size_t)pm + (size_t)q], J[row * 27 + (size_t)map[q]]);
         }
     }
-    force(g_initial);
+    tu_force(g_initial);
 }
 END_TEST
 
-/* Fused normal equations = the sums over the materialised rows, the loss weighting a
- * triplet's three residuals by rho'(|r|^2); every ISA against that reference. */
-START_TEST(test_normal_equations_match_materialised)
-{
-    const char *names[8];
-    const int ni = isas(names);
-    const size_t n = 37;
-    static double J[37 * 3 * 27], JtJ[27 * 27], Jtr[27];
-    for (int collinear = 0; collinear <= 1; ++collinear)
-        for (int loss = TRN_LOSS_NONE; loss <= TRN_LOSS_CAUCHY; ++loss) {
-            sscene s;
-            make(collinear, -1.0, 21, n, 2.0, &s);
-            trn_normal_options o;
-            trn_normal_options_init(&o);
-            o.error = TRN_ERROR_SAMPSON;
-            o.loss = loss;
-            o.loss_scale = 1.5;
-            force("scalar");
-            ck_assert_int_eq(trn_residuals_jacobian(&s.m, TRN_ERROR_SAMPSON, TRN_PARAMS_FULL, NULL, n, g_t, 6, g_r, J),
-                             TRN_OK);
-            double ref[27 * 27] = {0}, reft[27] = {0}, refc = 0.0, norm = 0.0;
-            for (size_t k = 0; k < n; ++k) {
-                const double *r = g_r + 3 * k, s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], d = o.loss_scale;
-                const double a = sqrt(s2);
-                double w = 1.0, rho = s2;
-                if (loss == TRN_LOSS_HUBER) {
-                    w = a <= d ? 1.0 : d / a;
-                    rho = a <= d ? s2 : 2 * d * a - d * d;
-                } else if (loss == TRN_LOSS_CAUCHY) {
-                    w = 1.0 / (1.0 + s2 / (d * d));
-                    rho = d * d * log1p(s2 / (d * d));
-                }
-                refc += 0.5 * rho;
-                for (size_t row = 3 * k; row < 3 * k + 3; ++row)
-                    for (int p = 0; p < 27; ++p) {
-                        reft[p] += w * J[row * 27 + p] * g_r[row];
-                        for (int q = 0; q < 27; ++q)
-                            ref[p * 27 + q] += w * J[row * 27 + p] * J[row * 27 + q];
-                    }
-            }
-            for (int p = 0; p < 27 * 27; ++p)
-                norm = fmax(norm, fabs(ref[p]));
-            for (int i = 0; i < ni; ++i) {
-                force(names[i]);
-                double cost = -1.0, ej = 0.0, et = 0.0;
-                ck_assert_int_eq(trn_normal_equations(&s.m, &o, n, g_t, 6, &cost, JtJ, Jtr), TRN_OK);
-                ck_assert_double_eq_tol(cost, refc, 1e-12 * refc);
-                for (int p = 0; p < 27 * 27; ++p)
-                    ej = fmax(ej, fabs(JtJ[p] - ref[p]) / norm);
-                for (int p = 0; p < 27; ++p)
-                    et = fmax(et, fabs(Jtr[p] - reft[p]) / (fabs(reft[p]) + sqrt(norm * refc)));
-                ck_assert_msg(ej <= 1e-12, "%s collinear=%d loss=%d: JtJ off by %g", names[i], collinear, loss, ej);
-                ck_assert_msg(et <= 1e-11, "%s collinear=%d loss=%d: Jtr off by %g", names[i], collinear, loss, et);
-            }
-        }
-    force(g_initial);
-}
-END_TEST
+/* The fused normal equations against the materialised J (the loss weighting a triplet's
+ * three residuals by rho'(|r|^2)): test_kernels.c, test_normal_equations_match_materialised,
+ * with the other errors. */
 
 /* trn_sampson_correct: |u - u'| = |r|; the corrected triplets correspond to second order
  * (their residuals shrink with the noise: at 0.1 px below 1e-3 of the original ones; for
@@ -438,16 +369,10 @@ int main(void)
     tcase_add_test(t, test_noiseless_zero);
     tcase_add_test(t, test_first_order_geometric);
     tcase_add_test(t, test_jacobian_finite_differences);
-    tcase_add_test(t, test_normal_equations_match_materialised);
     tcase_add_test(t, test_correct);
     tcase_add_test(t, test_geometric_error_frame_invariant);
     tcase_add_test(t, test_estimate_against_ba);
     tcase_add_test(t, test_bad_input);
     suite_add_tcase(s, t);
-    SRunner *sr = srunner_create(s);
-    srunner_set_fork_status(sr, CK_NOFORK);
-    srunner_run_all(sr, CK_NORMAL);
-    const int failed = srunner_ntests_failed(sr);
-    srunner_free(sr);
-    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+    return tu_run(s);
 }

@@ -3,9 +3,11 @@
 #define TRN_TEST_UTIL_H
 
 #include "common/rng.h"
+#include "trinocular/residual.h"
 
 #include <check.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -128,6 +130,25 @@ static inline void tu_fundamental_from_cameras(const double *Pa, const double *P
                     memcpy(M + 4 * k++, Pb + 4 * i, 4 * sizeof(double));
             F[3 * r + c] = (((r + c) % 2) ? -1.0 : 1.0) * tu_det4(M);
         }
+}
+
+/* The kernel ISAs of this build that this machine runs (names in a static buffer). */
+static inline int tu_isas(const char *names[8])
+{
+    static char buf[128];
+    snprintf(buf, sizeof buf, "%s", trn_kernel_isa_list());
+    int n = 0;
+    for (char *w = strtok(buf, " "); w && n < 8; w = strtok(NULL, " "))
+        if (trn_kernel_isa_available(w))
+            names[n++] = w;
+    return n;
+}
+
+/* Run the kernels on the named ISA from now on (asserted). */
+static inline void tu_force(const char *name)
+{
+    ck_assert_int_eq(trn_kernel_force_isa(name), TRN_OK);
+    ck_assert_str_eq(trn_kernel_isa(), name);
 }
 
 /* Run a suite (normal output) and return the process exit code. */
