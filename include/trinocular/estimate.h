@@ -177,7 +177,8 @@ typedef struct trn_estimate_result {
     int table_count;              /**< 9 or 12 */
     double table[TRN_TABLE_MAX];  /**< mean |distance| in px per column (::trn_table_column_name), inliers */
     double initial_table[TRN_TABLE_MAX]; /**< the same at the start, with the same x0 */
-    double initial_rms;           /**< RMS of the error's residuals in px at the start */
+    double initial_rms;           /**< RMS of the error's residuals in px at the start (SAMPSON: per
+                                   *   image point, sqrt(sum |r|^2 / 3n), comparable to Eq. 15's) */
     double final_rms;             /**< and at the end */
     trn_lm_report report;         /**< costs in normalised units (px / scale)^2 */
     trn_ransac_report ransac;     /**< with ::TRN_INIT_SIX_POINT_RANSAC */
@@ -208,6 +209,14 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * Measured on 20-point scenes with 1 px noise: EPI FULL converged on 80 / 80 in about 8
  * iterations; TRI_EPI FULL refused 5 / 40 non-collinear scenes with ::TRN_ERR_DEGENERATE
  * (the iterate drifting to degenerate cameras) and none collinear (docs/estimate.md).
+ * ::TRN_ERROR_SAMPSON (the default) runs the same machinery on the first-order error of
+ * residual.h (x0 held, as for EPI); with collinear pinholes and ::TRN_X0_MATCHED, x0 and
+ * x3 are placed, and re-placed between fits, where its distances match the geometric
+ * ones. Measured (docs/estimate.md): within 0.0-0.6% of bundle adjustment in the paper's
+ * synthetic settings (collinear: of a BA that keeps the pinholes collinear) but for a
+ * scene whose start decides, 0.0-1.1% on the Model House triples, 13x faster than BA at
+ * n = 1000. A FULL SAMPSON step into cameras whose pixel model cannot be built is
+ * rejected.
  * Error ::TRN_ERROR_GEOMETRIC runs ::trn_bundle_adjust from the same start in the same
  * normalised frame (no robust loss: ::TRN_ERR_INVALID_ARGUMENT otherwise); params is then
  * ignored, and initial_rms / final_rms are the geometric error of Eq. 15 in px.

@@ -60,8 +60,8 @@ typedef struct fit {
                         * complement of the gauge and x0-moving directions there */
     int nz, have_B;
     int hold_x0;       /* FULL: the error does not see x0 (EPI): step off and balance its orbits */
-    const double (*Si)[9];    /* FULL: the pixel frame (S_j^-1): plus() refuses a step whose
-                               * pixel cameras no longer give a model with the frame's x0 */
+    const double (*Si)[9];    /* FULL SAMPSON: the pixel frame (S_j^-1): plus() refuses a step
+                               * whose pixel cameras no longer give a model with the frame's x0 */
     double A[27 * 27], g[27]; /* scratch */
 } fit;
 
@@ -448,7 +448,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
 {
     fit f;
     memset(&f, 0, sizeof f);
-    f.Si = Si;
+    f.Si = o->error == TRN_ERROR_SAMPSON ? Si : NULL; /* the guard of plus(): SAMPSON's only */
     double x[27];
     trn_model start = *m0;
     trn_status st = TRN_OK;
