@@ -296,7 +296,11 @@ TRN_API trn_status trn_loop_closure_error(size_t n, const double *F, const doubl
 /** @brief How the loop constraints are handled. */
 typedef enum trn_network_approach {
     TRN_NETWORK_NONE = 0, /**< no loop constraints: least-squares gammas, then registration */
-    TRN_NETWORK_LP = 1    /**< sequential LP on the linearised loop constraints (CDKS §3.1-3.2, GLPK) */
+    /** sequential LP on the linearised loop constraints (CDKS §3.1-3.2, GLPK). The first
+     *  LP starts from the per-triplet L1 fits' optimal bases; the environment variable
+     *  TRINOCULAR_LP_COLD_START=1 makes it start from GLPK's own basis instead (the same
+     *  iterates, 10x slower: bench_network's lp-cold row, docs/network.md). */
+    TRN_NETWORK_LP = 1
 } trn_network_approach;
 
 /** @brief How the triplets' frames are brought into one (CDKS §3.3). */

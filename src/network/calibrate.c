@@ -8,7 +8,6 @@
 #include <lapacke.h>
 #include <math.h>
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -143,9 +142,6 @@ static trn_status triplet_gammas(net *s, int max_corr, int weighted)
         transpose_into(s->Fpair + 9 * v, s->Fij + 9 * v);               /* F^{v+1,v} */
         memcpy(s->Fik + 9 * v, s->Fpair + 9 * ((v + 1) % s->m), 9 * sizeof(double)); /* F^{v+1,v+2} */
         st = node_gamma(s, v, max_corr, &Ms[v], &ms[v], &rows[v]);
-        if (st == TRN_OK && getenv("TRN_NETWORK_VERBOSE"))
-            fprintf(stderr, "node %zu: gamma %+.4f %+.4f %+.4f %+.4f sigma %.3e rows %zu\n", v, s->gamma[4 * v],
-                    s->gamma[4 * v + 1], s->gamma[4 * v + 2], s->gamma[4 * v + 3], s->sigma[v], rows[v]);
     }
     if (st == TRN_OK) {
         size_t R = 0;
@@ -204,7 +200,6 @@ static trn_status sequential_lp(net *s, const trn_network_options *o, trn_networ
     double eps = o->lp_epsilon, f[15], closure = 0.0;
     trn_status st = trn_loop_closure_error(T, s->Fik, s->gamma, &closure);
     int it = 0;
-    const int verbose = getenv("TRN_NETWORK_VERBOSE") != NULL;
     for (; st == TRN_OK && it < o->lp_max_iterations; ++it) {
         st = trn_loop_constraints(T, s->Fik, s->gamma, f, G);
         if (st != TRN_OK)
@@ -236,9 +231,6 @@ static trn_status sequential_lp(net *s, const trn_network_options *o, trn_networ
         double step = 0.0;
         for (size_t c = 0; c < ng; ++c)
             step = fmax(step, fabs(next[c] - s->gamma[c]));
-        if (verbose)
-            fprintf(stderr, "lp %d: closure %.3e -> %.3e, step %.3e, bound %.3e, eps %.1e\n", it, closure, trial,
-                    step, bound, eps);
         memcpy(s->gamma, next, ng * sizeof(double));
         closure = trial;
         if (step <= 1e-10 * (1.0 + size)) {

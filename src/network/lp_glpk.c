@@ -176,7 +176,7 @@ trn_status trn_net_lp_solve(trn_net_lp *lp, const double *f, const double *G, co
     }
     glp_smcp parm;
     glp_init_smcp(&parm);
-    parm.msg_lev = getenv("TRN_GLPK_VERBOSE") ? GLP_MSG_ON : GLP_MSG_OFF;
+    parm.msg_lev = GLP_MSG_OFF; /* the library prints nothing (residual.h's ISA refusal aside) */
     parm.meth = GLP_DUALP;
     glp_term_out(parm.msg_lev == GLP_MSG_OFF ? GLP_OFF : GLP_ON); /* scaling and basis messages */
     if (!lp->solved) {
