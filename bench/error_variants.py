@@ -1,7 +1,8 @@
 """Issue 9's measurement: the geometric error (PHT Eq. 15, px) of every error variant of
 trinocular.estimate against bundle adjustment, in the paper's synthetic settings (Fig. 7
 noise levels, Fig. 8 slabs, Fig. 10 collinear pinholes; 20 points, linear start, 10
-seeds each). Each cell: mean px (mean ratio to the reference - 1). The reference is
+seeds each). Each cell: mean px (mean ratio to the reference - 1), and "Nfb" when N of
+the fits fell back to bundle adjustment (SAMPSON's first-order mismatch check). The reference is
 the bundle adjustment, for collinear pinholes the collinear one (a numpy peer below) when
 it is among the variants. JSON lines on stdout (also the worst ratio and how many scenes
 are within 2%), a table on stderr (docs/estimate.md records it).
@@ -86,6 +87,7 @@ def collinear_ba(C0, t, iters=100):
 def run(seeds, names):
     for k, (fig, label, collinear, noise, slab) in enumerate(SETTINGS):
         g = {name: [] for name in names}
+        fallbacks = {name: 0 for name in names}
         for r in range(seeds):
             P, _, t = trn.synthetic_scene(n=20, noise=noise, slab=slab, collinear=collinear, seed=1000 * k + r)[:3]
             for name in names:
@@ -99,6 +101,7 @@ def run(seeds, names):
                     e = trn.estimate(t, init="linear", pinholes="collinear" if collinear else "noncollinear",
                                      **VARIANTS[name])
                     g[name].append(trn.geometric_error(e.cameras, t))
+                    fallbacks[name] += bool(getattr(e, "ba_fallback", False))
                 except trn.Error:
                     g[name].append(float("nan"))
         # the reference: the collinear BA for collinear pinholes when it ran, else the BA
@@ -116,8 +119,10 @@ def run(seeds, names):
             ratio = float(v[both].mean() / ba[both].mean()) if both.any() else None
             row[name] = {"mean_px": mean, "failed": int((~ok).sum()), "vs_ref": ratio,
                          "worst_vs_ref": float(np.max(v[both] / ba[both])) if both.any() else None,
-                         "within_2pct": int(np.sum(v[both] <= 1.02 * ba[both]))}
-            cells.append("-" if mean is None else f"{mean:6.3f} ({100 * (ratio - 1):+5.1f}%)")
+                         "within_2pct": int(np.sum(v[both] <= 1.02 * ba[both])),
+                         "ba_fallbacks": fallbacks[name]}
+            cell = "-" if mean is None else f"{mean:6.3f} ({100 * (ratio - 1):+5.1f}%)"
+            cells.append(cell + (f" {fallbacks[name]}fb" if fallbacks[name] else ""))
         print(json.dumps(row), flush=True)
         print(f"{fig:5} {label:14} " + "  ".join(f"{c:>17}" for c in cells), file=sys.stderr, flush=True)
 

@@ -308,6 +308,45 @@ START_TEST(test_estimate_against_ba)
 }
 END_TEST
 
+/* The first-order mismatch at the fit and the fallback to bundle adjustment: a slab scene
+ * (0.03) whose SAMPSON fit from the linear start ended in a minimum of the first-order
+ * cost where it underestimates (measured mismatch 0.75, geometric error 92% above BA's):
+ * the result is BA's from the same start, to 1e-9. A general scene: no fallback, the
+ * mismatch below 1% (measured 0.003). */
+START_TEST(test_mismatch_and_fallback)
+{
+    for (int c = 0; c < 2; ++c) {
+        sscene s;
+        make(0, c == 0 ? 0.03 : -1.0, c == 0 ? 304 : 5, 20, 1.0, &s);
+        trn_estimate_options o;
+        trn_estimate_options_init(&o);
+        o.init = TRN_INIT_LINEAR;
+        o.pinholes = TRN_PINHOLES_NONCOLLINEAR;
+        trn_estimate_result rs, rb;
+        memset(&rs, 0, sizeof rs), memset(&rb, 0, sizeof rb);
+        ck_assert_int_eq(trn_estimate(g_t, 20, 6, &o, &rs), TRN_OK);
+        o.error = TRN_ERROR_GEOMETRIC;
+        ck_assert_int_eq(trn_estimate(g_t, 20, 6, &o, &rb), TRN_OK);
+        ck_assert_double_eq(rb.first_order_mismatch, -1.0);
+        ck_assert_int_eq(rb.ba_fallback, 0);
+        double gs, gb;
+        ck_assert_int_eq(trn_geometric_error(rs.cameras, 20, g_t, 6, &gs, NULL), TRN_OK);
+        ck_assert_int_eq(trn_geometric_error(rb.cameras, 20, g_t, 6, &gb, NULL), TRN_OK);
+        if (c == 0) {
+            ck_assert_msg(rs.first_order_mismatch > TRN_SAMPSON_MISMATCH_MAX, "mismatch %g", rs.first_order_mismatch);
+            ck_assert_int_eq(rs.ba_fallback, 1);
+            ck_assert_double_eq_tol(gs, gb, 1e-9 * gb);
+            ck_assert_double_eq_tol(rs.final_rms, gs, 1e-9 * gs); /* Eq. 15, as for GEOMETRIC */
+        } else {
+            ck_assert_msg(rs.first_order_mismatch >= 0.0 && rs.first_order_mismatch < 0.01, "mismatch %g",
+                          rs.first_order_mismatch);
+            ck_assert_int_eq(rs.ba_fallback, 0);
+            ck_assert_double_le(gs, 1.01 * gb);
+        }
+    }
+}
+END_TEST
+
 START_TEST(test_bad_input)
 {
     sscene s;
@@ -372,6 +411,7 @@ int main(void)
     tcase_add_test(t, test_correct);
     tcase_add_test(t, test_geometric_error_frame_invariant);
     tcase_add_test(t, test_estimate_against_ba);
+    tcase_add_test(t, test_mismatch_and_fallback);
     tcase_add_test(t, test_bad_input);
     suite_add_tcase(s, t);
     return tu_run(s);

@@ -183,7 +183,24 @@ typedef struct trn_estimate_result {
     trn_lm_report report;         /**< costs in normalised units (px / scale)^2 */
     trn_ransac_report ransac;     /**< with ::TRN_INIT_SIX_POINT_RANSAC */
     double scale;                 /**< px per normalised unit */
+    /** ::TRN_ERROR_SAMPSON: sum_k | |r_k|^2 - delta_k | / sum_k delta_k at its fit, over a
+     *  sample of at most 256 inliers (delta_k the Eq. 15 term of the optimal triangulation):
+     *  how far the first-order distances are from the geometric ones. Measured 0.000-0.003
+     *  where the fit matched BA, 0.21-0.87 where it did not (docs/estimate.md). -1 for the
+     *  other errors. */
+    double first_order_mismatch;
+    /** 1 when, with non-collinear pinholes, first_order_mismatch exceeded
+     *  ::TRN_SAMPSON_MISMATCH_MAX (or could not be measured) and the cameras are those of
+     *  the bundle adjustment (::trn_bundle_adjust) from the same start; report is then BA's
+     *  (iterations: both fits'), and initial_rms / final_rms are the geometric error of
+     *  Eq. 15 as for ::TRN_ERROR_GEOMETRIC. Collinear pinholes never fall back (that BA
+     *  frees them); their mismatch is reported (measured up to 0.18 at 1.5 px, where the
+     *  fits were 0.6-3.5% above a BA that keeps the pinholes collinear). */
+    int ba_fallback;
 } trn_estimate_result;
+
+/** @brief ::TRN_ERROR_SAMPSON's limit on trn_estimate_result::first_order_mismatch. */
+#define TRN_SAMPSON_MISMATCH_MAX 0.05
 
 /**
  * @brief Name of table column k: non-collinear Epi12 Epi13 Tr1 Epi23 Epi21 Tr2 Epi31 Epi32 Tr3

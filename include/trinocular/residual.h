@@ -15,7 +15,7 @@
  * the trinocular ones Tr1 Tr2 Tr3 (collinear: Tr1A Tr1B Tr2A Tr2B Tr3A Tr3B): 9 or 12,
  * the same signed values as ::trn_model_distances. ::TRN_ERROR_EPI: the first 6.
  *
- * @section res_sampson The first-order error (::TRN_ERROR_SAMPSON)
+ * @section res_sampson The first-order error, TRN_ERROR_SAMPSON
  * Each triplet has four constraint polynomials, each linear in every image point: the
  * epipolar ones E12, E13, E23 and the trilinear one of Eq. 7 (collinear pinholes: E12,
  * E13 and the two of Eq. 13; E23 follows from E12 and E13 there). On exactly

@@ -325,6 +325,8 @@ class EstimateResult(ctypes.Structure):
         ("report", LMReport),
         ("ransac", RansacReport),
         ("scale", ctypes.c_double),
+        ("first_order_mismatch", ctypes.c_double),
+        ("ba_fallback", ctypes.c_int),
     ]
 
 

@@ -60,7 +60,9 @@ class Estimate:
     ``model`` (a :class:`trinocular.Model` of the pixel cameras), ``collinear``, ``table``
     (column name -> mean distance in px, Table 1 / 3 order), ``initial_table``,
     ``inliers`` (n,) bool, ``report`` (the LM report as a dict), ``ransac`` (dict),
-    ``initial_rms`` and ``final_rms`` (px)."""
+    ``initial_rms`` and ``final_rms`` (px); for error 'sampson' ``first_order_mismatch``
+    (how far its distances are from the geometric ones at the fit, -1 otherwise) and
+    ``ba_fallback`` (True when that exceeded 0.05 and the cameras are bundle adjustment's)."""
 
     def __repr__(self) -> str:
         return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
@@ -122,4 +124,5 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     out.report["termination"] = lib.trn_lm_termination_string(res.report.termination).decode()
     out.ransac = {name: getattr(res.ransac, name) for name, _ in _lib.RansacReport._fields_}
     out.initial_rms, out.final_rms = res.initial_rms, res.final_rms
+    out.first_order_mismatch, out.ba_fallback = res.first_order_mismatch, bool(res.ba_fallback)
     return out

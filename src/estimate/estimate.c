@@ -350,32 +350,66 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
     return trn_model_from_cameras(P, &mo, out);
 }
 
+/* A sample of at most 256 of n normalised triplets t and their Eq. 15 terms g (optimal
+ * triangulation) at cameras Pn: what the first-order distances are compared with. */
+typedef struct fo_sample {
+    size_t m;
+    double *t, *g, *r, den; /* den = sum g */
+} fo_sample;
+
+static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sample *s)
+{
+    enum { NS = 256 };
+    s->m = n < NS ? n : NS;
+    s->t = malloc(s->m * 14 * sizeof *s->t);
+    if (!s->t)
+        return -1;
+    double *X = s->t + 6 * s->m;
+    s->g = X + 4 * s->m;
+    s->r = s->g + s->m;
+    for (size_t k = 0; k < s->m; ++k)
+        memcpy(s->t + 6 * k, t + 6 * (k * n / s->m), 6 * sizeof(double));
+    if (trn_triangulate(Pn, s->m, s->t, 6, X, s->g) != TRN_OK) {
+        free(s->t);
+        return -1;
+    }
+    s->den = 0.0;
+    for (size_t k = 0; k < s->m; ++k)
+        s->den += s->g[k];
+    return 0;
+}
+
+/* sum_k | |r_k|^2 - g_k | / sum_k g_k of the SAMPSON residuals of model mm on the sample
+ * (INFINITY when they fail): how far the first-order distances are from the geometric. */
+static double fo_mismatch(const trn_model *mm, const fo_sample *s)
+{
+    if (trn_residuals(mm, TRN_ERROR_SAMPSON, s->m, s->t, 6, s->r, 3) != TRN_OK)
+        return INFINITY;
+    double num = 0.0;
+    for (size_t k = 0; k < s->m; ++k)
+        num += fabs(s->r[3 * k] * s->r[3 * k] + s->r[3 * k + 1] * s->r[3 * k + 1] + s->r[3 * k + 2] * s->r[3 * k + 2] -
+                    s->g[k]);
+    return s->den > 0.0 ? num / s->den : num;
+}
+
 /* TRN_X0_MATCHED for collinear pinholes (estimate.h): x0 and x3 for normalised cameras Pn
- * and normalised triplets t. Returns 0, or -1 when no candidate could be scored. */
+ * and normalised triplets t, among NPHI x (NPHI - 1) candidates; with cur0 / cur3 also the
+ * mismatch of that placement (cur_score). Returns 0, or -1 when no candidate could be scored. */
 static int matched_x0_x3(const double Pn[36], const double *t, size_t n, const double *cur0, const double *cur3,
                          double x0[4], double x3[4], double *best_score, double *cur_score)
 {
-    enum { NS = 256, NPHI = 6 };
-    const size_t m = n < NS ? n : NS;
-    double *sample = malloc(m * 14 * sizeof *sample);
-    if (!sample)
+    enum { NPHI = 6 };
+    fo_sample smp;
+    if (fo_sample_make(Pn, t, n, &smp) != 0)
         return -1;
-    double *X = sample + 6 * m, *g = X + 4 * m, *r = g + m;
-    for (size_t k = 0; k < m; ++k)
-        memcpy(sample + 6 * k, t + 6 * (k * n / m), 6 * sizeof(double));
-    double c[8], ratio, basis[16], q[2][4] = {{0}}, best = INFINITY;
-    int rank, ok = trn_triangulate(Pn, m, sample, 6, X, g) == TRN_OK && trn_la_null_vector(3, 4, Pn, c, &ratio) == 0 &&
-                   trn_la_null_vector(3, 4, Pn + 24, c + 4, &ratio) == 0;
+    double c[8], ratio, basis[16], q[2][4] = {{0}}, best = INFINITY, cur = INFINITY;
+    int rank, ok = trn_la_null_vector(3, 4, Pn, c, &ratio) == 0 && trn_la_null_vector(3, 4, Pn + 24, c + 4, &ratio) == 0;
     /* the points off the baseline: the orthonormal complement of span{c1, c3} */
     if (ok)
         ok = trn_la_row_complement(2, 4, c, 1e-12, basis, &rank) == 2;
     for (int a = 0; a < 2 && ok; ++a)
         for (int i = 0; i < 4; ++i)
             q[a][i] = basis[4 * i + a];
-    double den = 0.0;
-    for (size_t k = 0; k < m; ++k)
-        den += g[k];
-    double cur = INFINITY;
     /* candidate -1: the current placement (when given), scored only */
     for (int i = cur0 ? -1 : 0; i < NPHI && ok; ++i)
         for (int j = 0; j < NPHI; ++j) {
@@ -393,24 +427,18 @@ static int matched_x0_x3(const double Pn[36], const double *t, size_t n, const d
             mo.x0 = xa;
             mo.x3 = xb;
             trn_model mm;
-            if (trn_model_from_cameras(Pn, &mo, &mm) != TRN_OK ||
-                trn_residuals(&mm, TRN_ERROR_SAMPSON, m, sample, 6, r, 3) != TRN_OK)
+            if (trn_model_from_cameras(Pn, &mo, &mm) != TRN_OK)
                 continue;
-            double num = 0.0;
-            for (size_t k = 0; k < m; ++k)
-                num += fabs(r[3 * k] * r[3 * k] + r[3 * k + 1] * r[3 * k + 1] + r[3 * k + 2] * r[3 * k + 2] - g[k]);
-            const double score = den > 0.0 ? num / den : num;
+            const double score = fo_mismatch(&mm, &smp);
             if (i < 0) {
                 cur = score;
-                continue;
-            }
-            if (score < best) {
+            } else if (score < best) {
                 best = score;
                 memcpy(x0, xa, sizeof xa);
                 memcpy(x3, xb, sizeof xb);
             }
         }
-    free(sample);
+    free(smp.t);
     if (best_score)
         *best_score = best;
     if (cur_score)
@@ -628,9 +656,37 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         rep = rep_r;
         fitted = fit_r;
     }
+    /* SAMPSON: how far its distances are from the geometric ones at the fit; beyond
+     * TRN_SAMPSON_MISMATCH_MAX the first-order approximation has failed there (a minimum
+     * of the first-order cost where it underestimates: docs/estimate.md), and the result
+     * is the bundle adjustment from the same start instead */
+    result->first_order_mismatch = -1.0;
+    result->ba_fallback = 0;
+    int fallback = 0;
+    if (st == TRN_OK && o->error == TRN_ERROR_SAMPSON) {
+        double Pc[36];
+        fo_sample smp;
+        if (trn_model_cameras(&fitted, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0) {
+            result->first_order_mismatch = fo_mismatch(&fitted, &smp);
+            free(smp.t);
+        }
+        /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
+        if (!fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
+            trn_lm_report rep_b;
+            fallback = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep_b) == TRN_OK &&
+                       trn_model_from_cameras(Pb, &mo, &fitted) == TRN_OK;
+            if (fallback) {
+                rep_b.iterations += rep.iterations;
+                rep = rep_b;
+                result->ba_fallback = 1;
+            }
+        }
+    }
     double Pf[36];
     if (st == TRN_OK)
         st = trn_model_cameras(&fitted, Pf);
+    if (st == TRN_OK && fallback)
+        memcpy(Pf, Pb, sizeof Pf);
     if (st == TRN_OK && geometric)
         memcpy(Pf, Pb, sizeof Pf);
     if (st == TRN_OK) {
@@ -651,7 +707,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         st = tabulate(&pix_final, o->error, n, triplets, stride, r, result->table, &result->final_rms);
     if (st == TRN_OK)
         st = tabulate(&pix_initial, o->error, n, triplets, stride, r, result->initial_table, &result->initial_rms);
-    if (st == TRN_OK && geometric) { /* the RMS of the error minimised: Eq. 15 */
+    if (st == TRN_OK && (geometric || fallback)) { /* the RMS of the error minimised: Eq. 15 */
         st = trn_geometric_error(result->cameras, n, triplets, stride, &result->final_rms, NULL);
         if (st == TRN_OK)
             st = trn_geometric_error(P0, n, triplets, stride, &result->initial_rms, NULL);

@@ -67,6 +67,14 @@ def test_default_error_is_sampson_and_matches_ba():
         # the default is the first-order error: final_rms is its RMS per image point
         rs = trn.Model.from_cameras(e.cameras).residuals(t, kind="sampson")
         assert e.final_rms == pytest.approx(np.sqrt((rs ** 2).sum() / 60), rel=0.02)
+        assert 0.0 <= e.first_order_mismatch < 0.01 and not e.ba_fallback
+    assert b.first_order_mismatch == -1.0 and not b.ba_fallback
+    # a thin slab where the first-order fit fails: the mismatch says so, BA's result returns
+    _, _, ts = trn.synthetic_scene(n=20, seed=304, slab=0.03, noise=1.0)[:3]
+    f = trn.estimate(ts, init="linear", pinholes="noncollinear")
+    assert f.ba_fallback and f.first_order_mismatch > 0.05
+    fb = trn.estimate(ts, init="linear", pinholes="noncollinear", error="geometric")
+    assert trn.geometric_error(f.cameras, ts) == pytest.approx(trn.geometric_error(fb.cameras, ts), rel=1e-9)
     # the paper's error stays available under its own name
     tri = trn.estimate(t, init="linear", error="tri-epi", x0="centre")
     assert np.isfinite(tri.final_rms)
