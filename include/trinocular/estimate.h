@@ -131,7 +131,7 @@ typedef enum trn_x0_placement {
     /** Where ::trn_model_from_cameras puts it by default (it projects at infinity). */
     TRN_X0_INFINITY = 1,
     /** Collinear pinholes: x0 and x3 where the first-order distances of the triplets (a
-     *  sample of at most 256) best match their geometric distances at the initial cameras:
+     *  sample of at most 128) best match their geometric distances at the initial cameras:
      *  among 30 ordered pairs of points in six planes through the baseline, 30 degrees
      *  apart, the pair minimising sum |s_k - delta_k| / sum delta_k (s_k the squared norm of
      *  the ::TRN_ERROR_SAMPSON residuals, delta_k the Eq. 15 term of the optimal
@@ -184,7 +184,7 @@ typedef struct trn_estimate_result {
     trn_ransac_report ransac;     /**< with ::TRN_INIT_SIX_POINT_RANSAC */
     double scale;                 /**< px per normalised unit */
     /** ::TRN_ERROR_SAMPSON: sum_k | |r_k|^2 - delta_k | / sum_k delta_k at its fit, over a
-     *  sample of at most 256 inliers (delta_k the Eq. 15 term of the optimal triangulation):
+     *  sample of at most 128 inliers (delta_k the Eq. 15 term of the optimal triangulation):
      *  how far the first-order distances are from the geometric ones. Measured 0.000-0.003
      *  where the fit matched BA, 0.21-0.87 where it did not (docs/estimate.md). -1 for the
      *  other errors. */

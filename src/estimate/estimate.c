@@ -4,6 +4,7 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "normalise.h"
+#include "triangulate_internal.h"
 #include "trinocular/triangulate.h"
 #include "trinocular/ba.h"
 
@@ -350,8 +351,9 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
     return trn_model_from_cameras(P, &mo, out);
 }
 
-/* A sample of at most 256 of n normalised triplets t and their Eq. 15 terms g (optimal
- * triangulation) at cameras Pn: what the first-order distances are compared with. */
+/* A sample of at most 128 of n normalised triplets t and their Eq. 15 terms g (optimal
+ * triangulation from the first-order corrected start only) at cameras Pn: what the
+ * first-order distances are compared with. */
 typedef struct fo_sample {
     size_t m;
     double *t, *g, *r, den; /* den = sum g */
@@ -359,7 +361,7 @@ typedef struct fo_sample {
 
 static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sample *s)
 {
-    enum { NS = 256 };
+    enum { NS = 128 };
     s->m = n < NS ? n : NS;
     s->t = malloc(s->m * 14 * sizeof *s->t);
     if (!s->t)
@@ -369,10 +371,11 @@ static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sam
     s->r = s->g + s->m;
     for (size_t k = 0; k < s->m; ++k)
         memcpy(s->t + 6 * k, t + 6 * (k * n / s->m), 6 * sizeof(double));
-    if (trn_triangulate(Pn, s->m, s->t, 6, X, s->g) != TRN_OK) {
+    if (trn_tri_check(Pn, s->m, s->t, 6) != TRN_OK) {
         free(s->t);
         return -1;
     }
+    trn_tri_starts(Pn, s->m, s->t, 6, 1, X, s->g);
     s->den = 0.0;
     for (size_t k = 0; k < s->m; ++k)
         s->den += s->g[k];

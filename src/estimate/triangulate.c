@@ -151,6 +151,12 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
 
 void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta)
 {
+    trn_tri_starts(P, n, triplets, stride, 2, X, delta);
+}
+
+void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double *X,
+                    double *delta)
+{
     /* A second start, from the DLT of the first-order corrected triplet (residual.h,
      * trn_sampson_correct): it corresponds exactly to first order, so its DLT point does not
      * depend on the projective frame, while the raw DLT's can land beyond a focal plane
@@ -163,8 +169,9 @@ void trn_tri_all(const double *P, size_t n, const double *triplets, size_t strid
         const int have_corr = have_model && trn_sampson_correct(&m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
         for (size_t l = 0; l < c; ++l) {
             const double *u = triplets + (k0 + l) * stride;
-            double *Xk = X + 4 * (k0 + l), d;
-            trn_tri_refine(P, u, NULL, Xk, &d);
+            double *Xk = X + 4 * (k0 + l), d = INFINITY;
+            if (starts > 1 || !have_corr)
+                trn_tri_refine(P, u, NULL, Xk, &d);
             if (have_corr) {
                 double S[4], X2[4], d2;
                 trn_tri_dlt(P, corr + 6 * l, S);

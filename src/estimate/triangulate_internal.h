@@ -28,6 +28,11 @@ void trn_tri_dlt(const double *P, const double *u, double X[4]);
  * delta n. */
 void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta);
 
+/* trn_tri_all with starts = 2; with starts = 1 only the corrected triplet's start (the raw
+ * DLT's when no model of P exists): half the work, for checks on a sample. */
+void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double *X,
+                    double *delta);
+
 /* trn_tri_one from a given start (unit 4-vector; NULL: the DLT point). X may not alias start. */
 void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta);
 
