@@ -229,9 +229,12 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * ::TRN_ERROR_SAMPSON (the default) runs the same machinery on the first-order error of
  * residual.h (x0 held, as for EPI); with collinear pinholes and ::TRN_X0_MATCHED, x0 and
  * x3 are placed, and re-placed between fits, where its distances match the geometric
- * ones. Measured (docs/estimate.md): within 0.0-0.6% of bundle adjustment in the paper's
- * synthetic settings (collinear: of a BA that keeps the pinholes collinear) but for a
- * scene whose start decides, 0.0-1.1% on the Model House triples, 13x faster than BA at
+ * ones. After the fit its mismatch with the geometric distances is measured
+ * (trn_estimate_result::first_order_mismatch); a non-collinear fit beyond
+ * ::TRN_SAMPSON_MISMATCH_MAX returns the bundle adjustment from the same start instead.
+ * Measured (docs/estimate.md): 0.0-0.5% above bundle adjustment on average in the paper's
+ * synthetic settings (collinear: of a BA that keeps the pinholes collinear), 149 of 150
+ * scenes within 2%; 0.0-1.1% on the Model House triples; 11.5x faster than BA at
  * n = 1000. A FULL SAMPSON step into cameras whose pixel model cannot be built is
  * rejected.
  * Error ::TRN_ERROR_GEOMETRIC runs ::trn_bundle_adjust from the same start in the same
