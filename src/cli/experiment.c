@@ -150,9 +150,10 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
     if (!json)
         fprintf(out, "\n%.1f s in all. Paper: Tri-Epi within a few %% of BA everywhere; Epi close for "
                      "non-collinear pinholes,\ndegrading near the trifocal plane, failing for collinear ones. "
-                     "Sampson (the default error, not the paper's):\nwithin 1%% of BA but where the start "
-                     "decides (slab 0.01); BA frees collinear pinholes (2 more dof): against a BA\nthat keeps "
-                     "them collinear Sampson is within 0.6%% (bench/error_variants.py, docs/estimate.md).\n",
+                     "Sampson (the default error, not the paper's):\nwithin 1%% of BA (a fit whose first-order "
+                     "distances stop matching falls back to BA); BA frees collinear\npinholes (2 more dof): "
+                     "against a BA that keeps them collinear Sampson is within 0.5%% on average\n"
+                     "(bench/error_variants.py, docs/estimate.md).\n",
                 now() - t_all);
     return 0;
 }
