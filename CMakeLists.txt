@@ -203,6 +203,21 @@ set_target_properties(trinocular_static PROPERTIES
 add_library(trinocular::trinocular ALIAS trinocular)
 add_library(trinocular::trinocular_static ALIAS trinocular_static)
 
+# The Ceres backend of the bundle adjustment (trinocular/ba.h, trn_bundle_adjust_ceres): a
+# separate shared library on libtrinocular's public API, so that libtrinocular itself keeps
+# no C++ or Ceres dependency (its static and pkg-config consumers stay C-only).
+if(TRN_HAVE_CERES)
+  enable_language(CXX)
+  add_library(trinocular_ceres SHARED src/ceres/ba_ceres.cc)
+  set_target_properties(trinocular_ceres PROPERTIES
+    CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_VISIBILITY_PRESET hidden
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+    BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
+  target_compile_definitions(trinocular_ceres PRIVATE TRN_BUILDING_LIBRARY)
+  target_link_libraries(trinocular_ceres PUBLIC trinocular PRIVATE Ceres::ceres)
+  install(TARGETS trinocular_ceres LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endif()
+
 # Internal code (CLI, tests, bench) links the static library and may use src/ headers.
 add_library(trinocular_internal INTERFACE)
 target_link_libraries(trinocular_internal INTERFACE trinocular_static)

@@ -26,7 +26,7 @@ if(TRN_HAVE_CERES)
   target_link_libraries(bench_ceres PRIVATE trinocular_static Ceres::ceres)
   # bench_estimate's peer: the same estimation problem through Ceres
   target_sources(bench_estimate PRIVATE bench_estimate_ceres.cc)
-  target_link_libraries(bench_estimate PRIVATE Ceres::ceres)
+  target_link_libraries(bench_estimate PRIVATE Ceres::ceres trinocular_ceres)
   target_compile_definitions(bench_estimate PRIVATE TRN_BENCH_CERES)
   set_target_properties(bench_estimate PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 endif()

@@ -2,7 +2,7 @@
  * MINIMAL; from the same initial cameras) for several n, and, in the same run, the same MINIMAL problem solved by Ceres
  * (same residuals, same normalised data, same start, DENSE_NORMAL_CHOLESKY) when Ceres
  * was found, and the bundle adjustment (trinocular/ba.h, error in px^2 / 2 of the
- * geometric distances) from the same start. Rounds alternate A B C D A B C D; the best
+ * geometric distances; own and, with Ceres, trn_bundle_adjust_ceres) from the same start. Rounds alternate A B C D A B C D; the best
  * time of each is kept. JSON lines on
  * stdout, a table on stderr.
  * usage: bench_estimate [n ...]   (default 20 1000 100000; non-collinear scenes, 1 px noise) */
@@ -160,30 +160,23 @@ int main(int argc, char **argv)
             if (r.seconds < best[2].seconds)
                 best[2] = r;
             have_ceres = 1;
-            { /* the bundle adjustment through Ceres, same start (normalised frame), points
-               * triangulated from it (counted in the time) */
-                const double t0 = now();
-                double Pb[36], Pp[36];
-                double *Xb = malloc(4 * n * sizeof *Xb);
+            { /* the bundle adjustment through Ceres (trn_bundle_adjust_ceres, libtrinocular_ceres),
+               * same start, in the normalised frame the estimator gives its BA (on raw pixels
+               * Ceres took 3x the iterations) */
+                double Pb[36], C[36], Pp[36];
+                trn_lm_report rep;
                 for (int j = 0; j < 3; ++j)
                     trn_la_matmul(3, 3, 4, S[j], P0 + 12 * j, Pb + 12 * j);
-                for (int j = 0; j < 3; ++j)
-                    trn_la_canonical_sign_unit(Pb + 12 * j, 12);
-                if (!Xb || trn_triangulate(Pb, n, t, 6, Xb, NULL) != TRN_OK) {
-                    fprintf(stderr, "n = %zu: triangulation for Ceres BA failed\n", n);
-                    return 1;
-                }
-                bench_ba_ceres(n, t, Pb, Xb, 100, 1e-10, &cr);
+                const double t0 = now();
+                r.status = trn_bundle_adjust_ceres(Pb, n, t, 6, NULL, C, NULL, NULL, &rep);
                 r.seconds = now() - t0;
-                r.iterations = cr.iterations;
-                r.initial_cost = cr.initial_cost, r.final_cost = cr.final_cost;
-                r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
+                r.iterations = rep.iterations;
+                r.initial_cost = rep.initial_cost, r.final_cost = rep.final_cost;
                 for (int j = 0; j < 3; ++j)
-                    trn_la_matmul(3, 3, 4, Si[j], Pb + 12 * j, Pp + 12 * j);
-                if (trn_geometric_error(Pp, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
+                    trn_la_matmul(3, 3, 4, Si[j], C + 12 * j, Pp + 12 * j);
+                if (r.status != TRN_OK || trn_geometric_error(Pp, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
                     r.geometric_px = INFINITY;
                 r.rms_px = r.geometric_px;
-                free(Xb);
                 if (r.seconds < best[4].seconds)
                     best[4] = r;
             }

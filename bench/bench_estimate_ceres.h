@@ -17,10 +17,4 @@ typedef struct bench_ceres_result {
 int bench_estimate_ceres(size_t n, const double *t, double x[27], const int *free_index, int nfree,
                          int max_iterations, double function_tolerance, bench_ceres_result *out);
 
-/* The bundle adjustment (Eq. 15 over cameras and points) through Ceres: cameras P (36,
- * in/out, each on SphereManifold<12>), points X (4n, in/out, SphereManifold<4>),
- * DENSE_SCHUR. */
-int bench_ba_ceres(size_t n, const double *t, double P[36], double *X, int max_iterations,
-                   double function_tolerance, bench_ceres_result *out);
-
 #endif

@@ -78,6 +78,10 @@ if(TRN_HAVE_CERES)
   target_include_directories(test_lm_ceres PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_lm_ceres PRIVATE trinocular_static Ceres::ceres)
   add_test(NAME test_lm_ceres COMMAND test_lm_ceres)
+  # The Ceres backend of the bundle adjustment (libtrinocular_ceres) on the shared libraries.
+  add_executable(test_ba_ceres test_ba_ceres.c)
+  target_link_libraries(test_ba_ceres PRIVATE trinocular_ceres trinocular PkgConfig::CHECK)
+  add_test(NAME test_ba_ceres COMMAND test_ba_ceres)
 endif()
 
 # The network benchmark runs and reports every row (speed is read from its JSON, never

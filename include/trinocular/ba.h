@@ -39,6 +39,28 @@ TRN_API trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, cons
                                      const trn_lm_options *lm, double cameras_out[36], double *points, double *rms,
                                      trn_lm_report *report);
 
+/**
+ * @brief ::trn_bundle_adjust's problem through Ceres (the second backend): the same cost
+ *        (1/2 sum of squared px distances over the 3n image points) over the three cameras
+ *        and the n points, each on its unit sphere (SphereManifold<12> / <4>), Ceres'
+ *        Levenberg-Marquardt with DENSE_SCHUR on one thread, the points started by
+ *        ::trn_triangulate. Same arguments, conventions and outputs as ::trn_bundle_adjust
+ *        (cameras unit norm, largest entry positive; points and rms from one final
+ *        triangulation); report from Ceres' summary (iterations, successful steps,
+ *        evaluations, costs; termination mapped onto ::trn_lm_termination; final_damping
+ *        is 1 / Ceres' trust-region radius).
+ *
+ * Defined in **libtrinocular_ceres**, a separate shared library built only when Ceres is
+ * found (link it beside libtrinocular; libtrinocular itself has no C++ dependency). From
+ * the same start the final costs agree with ::trn_bundle_adjust's to 1e-8 relative
+ * (tests/test_ba_ceres.c). Python: `bundle_adjust(..., backend='ceres')`.
+ * @return as ::trn_bundle_adjust; ::TRN_ERR_DEGENERATE also when Ceres returns no usable
+ *         solution; ::TRN_ERR_NO_MEMORY when Ceres cannot allocate.
+ */
+TRN_API trn_status trn_bundle_adjust_ceres(const double cameras_in[36], size_t n, const double *triplets,
+                                           size_t stride, const trn_lm_options *lm, double cameras_out[36],
+                                           double *points, double *rms, trn_lm_report *report);
+
 #ifdef __cplusplus
 }
 #endif

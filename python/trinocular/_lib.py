@@ -341,7 +341,32 @@ _declare("trn_ransac_six_point", _i, _sz, _arr(), _sz, ctypes.POINTER(RansacOpti
 _declare("trn_triangulate", _i, _arr(36), _sz, _arr(), _sz, _arr(), _arr())
 _declare("trn_bundle_adjust", _i, _arr(36), _sz, _arr(), _sz, ctypes.POINTER(LMOptions), _arr(36), _arr(), _dp,
          ctypes.POINTER(LMReport))
+
 _declare("trn_geometric_error", _i, _arr(36), _sz, _arr(), _sz, ctypes.POINTER(ctypes.c_double), _arr(3))
+
+
+def _load_ceres():
+    """libtrinocular_ceres (the Ceres backend of the bundle adjustment, built when Ceres was
+    found) beside the loaded libtrinocular; None when it is not there."""
+    here = Path(library_path).parent if os.path.sep in str(library_path) else None
+    cands = [here / f"libtrinocular_ceres{_SUFFIX}"] if here else []
+    system = ctypes.util.find_library("trinocular_ceres")
+    if system:
+        cands.append(system)
+    for cand in cands:
+        try:
+            return ctypes.CDLL(str(cand))
+        except OSError:
+            continue
+    return None
+
+
+ceres = _load_ceres()
+if ceres is not None:
+    _fn = ceres.trn_bundle_adjust_ceres
+    _fn.restype = _i
+    _fn.argtypes = list(lib.trn_bundle_adjust.argtypes)
+    declared["trn_bundle_adjust_ceres"] = _fn
 
 
 def status_string(status: int) -> str:

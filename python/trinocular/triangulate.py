@@ -44,16 +44,21 @@ def geometric_error(cameras, triplets, per_view: bool = False):
 def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int = 100):
     """Projective bundle adjustment (trinocular/ba.h) from cameras (3, 3, 4) on pixel
     triplets (n, 6): returns (cameras (3, 3, 4), points (n, 4), report dict with the final
-    geometric error 'rms' in px). backend: 'own' (variable projection on the LM driver)."""
-    if backend != "own":
-        raise Error(f"bundle_adjust: backend {backend!r} is not available (available: 'own')")
+    geometric error 'rms' in px). backend: 'own' (variable projection on the LM driver) or
+    'ceres' (the same problem through Ceres, libtrinocular_ceres: built when Ceres is found;
+    the same minimum to 1e-8 relative cost)."""
+    available = ["own"] + (["ceres"] if _lib.ceres is not None else [])
+    if backend not in available:
+        why = " (this build has no libtrinocular_ceres: Ceres was not found)" if backend == "ceres" else ""
+        raise Error(f"bundle_adjust: backend {backend!r} is not available{why}; available: {available}")
+    fn = lib.trn_bundle_adjust if backend == "own" else _lib.declared["trn_bundle_adjust_ceres"]
     C, t = _cameras(cameras, "bundle_adjust"), _triplets(triplets)
     o = _lib.LMOptions()
     lib.trn_lm_options_init(ctypes.byref(o))
     o.max_iterations, o.function_tolerance = int(max_iterations), 1e-10
     out, X, rms, rep = np.empty(36), np.empty(4 * t.shape[0]), ctypes.c_double(), _lib.LMReport()
-    check(lib.trn_bundle_adjust(C, t.shape[0], t.reshape(-1), 6, ctypes.byref(o), out, X, ctypes.byref(rms),
-                                ctypes.byref(rep)), "bundle_adjust")
+    check(fn(C, t.shape[0], t.reshape(-1), 6, ctypes.byref(o), out, X, ctypes.byref(rms), ctypes.byref(rep)),
+          "bundle_adjust")
     report = {name: getattr(rep, name) for name, _ in rep._fields_}
     report["termination"] = lib.trn_lm_termination_string(rep.termination).decode()
     report["rms"] = rms.value

@@ -66,8 +66,17 @@ def test_bundle_adjust_is_the_lowest_geometric_error():
     assert C.shape == (3, 3, 4) and X.shape == (20, 4)
     assert rep["rms"] == pytest.approx(trn.geometric_error(C, t), rel=1e-12)
     assert rep["rms"] <= trn.geometric_error(P, t) and rep["rms"] <= trn.geometric_error(epi.cameras, t)
-    with pytest.raises(trn.Error, match="backend 'ceres' is not available"):
-        trn.bundle_adjust(P, t, backend="ceres")
+    if "ceres" in trn.build_features().split():
+        # the Ceres backend (libtrinocular_ceres) is there and finds the same minimum
+        Cc, Xc, repc = trn.bundle_adjust(epi.initial_cameras, t, backend="ceres")
+        assert repc["final_cost"] == pytest.approx(rep["final_cost"], rel=1e-8)
+        assert repc["rms"] == pytest.approx(rep["rms"], rel=1e-8)
+        assert Xc.shape == (20, 4)
+    else:
+        with pytest.raises(trn.Error, match="backend 'ceres' is not available"):
+            trn.bundle_adjust(P, t, backend="ceres")
+    with pytest.raises(trn.Error, match="backend 'gpu' is not available"):
+        trn.bundle_adjust(P, t, backend="gpu")
     with pytest.raises(trn.Error) as err:
         trn.bundle_adjust(P, t[:6])
     assert err.value.status == 11

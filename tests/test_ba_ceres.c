@@ -1,0 +1,103 @@
+/* The Ceres backend of the bundle adjustment (trn_bundle_adjust_ceres, libtrinocular_ceres)
+ * against the own one (trn_bundle_adjust) from the same start: the same minimum to 1e-8
+ * relative cost, the same argument checks. Links the shared libraries only (the backend
+ * runs on libtrinocular's public API). */
+#include "trinocular.h"
+
+#include <check.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { N = 60 };
+
+/* A scene with 1 px noise, and a start: the true cameras perturbed by 1e-3 relative. */
+static void start(uint64_t seed, int collinear, double P0[36], double t[6 * N])
+{
+    trn_scene_options o;
+    trn_scene_options_init(&o);
+    o.noise = 1.0;
+    o.collinear = collinear;
+    double P[36];
+    ck_assert_int_eq(trn_scene_generate(&o, seed, N, P, NULL, t), TRN_OK);
+    for (int i = 0; i < 36; ++i)
+        P0[i] = P[i] * (1.0 + 1e-3 * sin(3.0 * i + (double)seed));
+}
+
+START_TEST(test_same_minimum)
+{
+    for (uint64_t seed = 0; seed < 6; ++seed) {
+        double P0[36], t[6 * N], Po[36], Pc[36], Xo[4 * N], Xc[4 * N], go, gc;
+        trn_lm_report ro, rc;
+        start(seed, seed % 3 == 2, P0, t);
+        trn_lm_options o;
+        trn_lm_options_init(&o);
+        o.max_iterations = 200;
+        o.function_tolerance = 1e-14;
+        o.parameter_tolerance = 1e-14;
+        o.gradient_tolerance = 1e-14;
+        ck_assert_int_eq(trn_bundle_adjust(P0, N, t, 6, &o, Po, Xo, &go, &ro), TRN_OK);
+        ck_assert_int_eq(trn_bundle_adjust_ceres(P0, N, t, 6, &o, Pc, Xc, &gc, &rc), TRN_OK);
+        /* the bound: the same result to 1e-8 relative cost (measured ~1e-12) */
+        ck_assert_msg(fabs(rc.final_cost - ro.final_cost) <= 1e-8 * ro.final_cost, "seed %d: Ceres %.15g own %.15g",
+                      (int)seed, rc.final_cost, ro.final_cost);
+        ck_assert_double_eq_tol(rc.initial_cost, ro.initial_cost, 1e-9 * ro.initial_cost);
+        ck_assert_double_eq_tol(gc, go, 1e-8 * go);
+        ck_assert_double_eq_tol(gc, sqrt(2.0 * rc.final_cost / (3.0 * N)), 1e-6 * gc);
+        ck_assert_int_gt(rc.iterations, 0);
+        ck_assert_int_le(rc.termination, TRN_LM_MAX_ITERATIONS);
+        for (int j = 0; j < 3; ++j) { /* unit cameras, largest entry positive */
+            double s = 0.0, big = 0.0;
+            for (int i = 0; i < 12; ++i) {
+                s += Pc[12 * j + i] * Pc[12 * j + i];
+                if (fabs(Pc[12 * j + i]) > fabs(big))
+                    big = Pc[12 * j + i];
+            }
+            ck_assert_double_eq_tol(s, 1.0, 1e-12);
+            ck_assert_double_gt(big, 0.0);
+        }
+    }
+}
+END_TEST
+
+START_TEST(test_bad_input)
+{
+    double P0[36], t[6 * N], out[36];
+    start(1, 0, P0, t);
+    ck_assert_int_eq(trn_bundle_adjust_ceres(NULL, N, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, N, NULL, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, N, t, 6, NULL, NULL, NULL, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, N, t, 5, NULL, out, NULL, NULL, NULL), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, 6, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, 0, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
+    t[8] = NAN;
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, N, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_NONFINITE);
+    t[8] = 100.0;
+    double Pbad[36];
+    memcpy(Pbad, P0, sizeof Pbad);
+    memset(Pbad + 12, 0, 12 * sizeof(double)); /* a camera of rank 0 */
+    ck_assert_int_eq(trn_bundle_adjust_ceres(Pbad, N, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_DEGENERATE);
+    trn_lm_options o;
+    trn_lm_options_init(&o);
+    o.function_tolerance = -1.0;
+    ck_assert_int_eq(trn_bundle_adjust_ceres(P0, N, t, 6, &o, out, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    /* the own backend agrees on every status */
+    ck_assert_int_eq(trn_bundle_adjust(P0, 6, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_bundle_adjust(Pbad, N, t, 6, NULL, out, NULL, NULL, NULL), TRN_ERR_DEGENERATE);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("ba_ceres");
+    TCase *tc = tcase_create("ba_ceres");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, test_same_minimum);
+    tcase_add_test(tc, test_bad_input);
+    suite_add_tcase(s, tc);
+    SRunner *sr = srunner_create(s);
+    srunner_run_all(sr, CK_NORMAL);
+    const int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+}
