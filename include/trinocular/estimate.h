@@ -234,7 +234,7 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * ::TRN_SAMPSON_MISMATCH_MAX returns the bundle adjustment from the same start instead.
  * Measured (docs/estimate.md): 0.0-0.5% above bundle adjustment on average in the paper's
  * synthetic settings (collinear: of a BA that keeps the pinholes collinear), 149 of 150
- * scenes within 2%; 0.0-1.1% on the Model House triples; 11.5x faster than BA at
+ * scenes within 2%; 0.0-1.1% on the Model House triples; 12x faster than BA at
  * n = 1000. A FULL SAMPSON step into cameras whose pixel model cannot be built is
  * rejected.
  * Error ::TRN_ERROR_GEOMETRIC runs ::trn_bundle_adjust from the same start in the same
