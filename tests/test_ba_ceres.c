@@ -1,7 +1,8 @@
-/* The Ceres backend of the bundle adjustment (trn_bundle_adjust_ceres, libtrinocular_ceres)
- * against the own one (trn_bundle_adjust) from the same start: the same minimum to 1e-8
- * relative cost, the same argument checks. Links the shared libraries only (the backend
- * runs on libtrinocular's public API). */
+/* The Ceres backends of the bundle adjustments (trn_bundle_adjust_ceres and
+ * trn_network_bundle_adjust_ceres, libtrinocular_ceres) against the own ones from the same
+ * start: the same minimum (three views: 1e-8 relative cost; m views: 1e-6 relative RMSE, measured 8e-12),
+ * the same argument checks. Links the shared libraries only (the backends run on
+ * libtrinocular's public API). */
 #include "trinocular.h"
 
 #include <check.h>
@@ -87,6 +88,40 @@ START_TEST(test_bad_input)
 }
 END_TEST
 
+/* A 12-view ring, 400 tracks, 0.5 px; the start: the true cameras perturbed by 1e-3. */
+START_TEST(test_network_same_minimum)
+{
+    enum { M = 12, T = 400 };
+    static double P[12 * M], Po[12 * M], Pc[12 * M], Xo[4 * T], Xc[4 * T], tracks[2 * M * T];
+    trn_ring_scene_options so;
+    trn_ring_scene_options_init(&so);
+    for (uint64_t seed = 0; seed < 2; ++seed) {
+        ck_assert_int_eq(trn_network_ring_scene(&so, 3 + seed, M, T, P, NULL, tracks), TRN_OK);
+        for (int i = 0; i < 12 * M; ++i)
+            Po[i] = Pc[i] = P[i] * (1.0 + 1e-3 * sin(1.7 * i + (double)seed));
+        trn_network_ba_report ro, rc;
+        ck_assert_int_eq(trn_network_bundle_adjust(M, T, tracks, Po, Xo, 200, &ro), TRN_OK);
+        ck_assert_int_eq(trn_network_bundle_adjust_ceres(M, T, tracks, Pc, Xc, 200, &rc), TRN_OK);
+        ck_assert_double_eq_tol(rc.rmse_initial, ro.rmse_initial, 1e-12 * ro.rmse_initial);
+        ck_assert_int_eq(rc.observations, ro.observations);
+        ck_assert_msg(fabs(rc.rmse_final - ro.rmse_final) <= 1e-6 * ro.rmse_final, "seed %d: Ceres %.12g own %.12g",
+                      (int)seed, rc.rmse_final, ro.rmse_final);
+        ck_assert_double_lt(rc.rmse_final, rc.rmse_initial);
+        ck_assert_int_gt(rc.iterations, 0);
+        /* max_iterations 0: the start, measured */
+        ck_assert_int_eq(trn_network_bundle_adjust_ceres(M, T, tracks, Pc, NULL, 0, &rc), TRN_OK);
+        ck_assert_int_eq(rc.iterations, 0);
+    }
+    /* the own backend's checks */
+    ck_assert_int_eq(trn_network_bundle_adjust_ceres(M, T, NULL, Pc, NULL, 5, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_bundle_adjust_ceres(M, T, tracks, NULL, NULL, 5, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_bundle_adjust_ceres(1, T, tracks, Pc, NULL, 5, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_bundle_adjust_ceres(M, T, tracks, Pc, NULL, -1, NULL), TRN_ERR_INVALID_ARGUMENT);
+    Pc[5] = NAN;
+    ck_assert_int_eq(trn_network_bundle_adjust_ceres(M, T, tracks, Pc, NULL, 5, NULL), TRN_ERR_NONFINITE);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("ba_ceres");
@@ -94,6 +129,7 @@ int main(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, test_same_minimum);
     tcase_add_test(tc, test_bad_input);
+    tcase_add_test(tc, test_network_same_minimum);
     suite_add_tcase(s, tc);
     SRunner *sr = srunner_create(s);
     srunner_run_all(sr, CK_NORMAL);

@@ -460,6 +460,23 @@ typedef struct trn_network_ba_report {
 TRN_API trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, double *P, double *X,
                                              int max_iterations, trn_network_ba_report *report);
 
+/**
+ * @brief ::trn_network_bundle_adjust's problem through Ceres (its second backend, CDKS §3.4
+ *        step 7): the same cost over the m cameras (SphereManifold<12>) and every track seen
+ *        twice or more (SphereManifold<4>), in the same per-view normalised coordinates, Ceres'
+ *        Levenberg-Marquardt with DENSE_SCHUR on one thread, function tolerance 1e-10, from
+ *        the same start (the own backend's DLT points). Same arguments, outputs and
+ *        statuses (its argument checks are the own backend's: it runs it with
+ *        max_iterations 0 first); rmse_final is the RMSE of the adjusted points.
+ *
+ * Defined in **libtrinocular_ceres** (built when Ceres is found; see
+ * ::trn_bundle_adjust_ceres). Python: `network_bundle_adjust(..., backend='ceres')`.
+ * @return as ::trn_network_bundle_adjust; ::TRN_ERR_DEGENERATE also when Ceres returns no
+ *         usable solution; ::TRN_ERR_NO_MEMORY when Ceres cannot allocate.
+ */
+TRN_API trn_status trn_network_bundle_adjust_ceres(size_t m, size_t n, const double *tracks, double *P, double *X,
+                                                   int max_iterations, trn_network_ba_report *report);
+
 /* ------------------------------------------------------------------------------------
  * Graphs: the graph of triplets of any view graph, its components and loops (CDKS §2.2)
  * ---------------------------------------------------------------------------------- */

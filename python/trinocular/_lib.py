@@ -481,6 +481,11 @@ class NetworkBAReport(ctypes.Structure):
 
 
 _declare("trn_network_bundle_adjust", _i, _sz, _sz, _arr(), _arr(), _dp, _i, ctypes.POINTER(NetworkBAReport))
+if ceres is not None:
+    _fn = ceres.trn_network_bundle_adjust_ceres
+    _fn.restype = _i
+    _fn.argtypes = list(lib.trn_network_bundle_adjust.argtypes)
+    declared["trn_network_bundle_adjust_ceres"] = _fn
 _declare("trn_ring_scene_options_init", None, ctypes.POINTER(RingSceneOptions))
 _declare("trn_network_ring_scene", _i, ctypes.POINTER(RingSceneOptions), ctypes.c_uint64, _sz, _sz, _dp, _dp,
          _arr())

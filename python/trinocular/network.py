@@ -128,9 +128,18 @@ def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_cor
     return P, report
 
 
-def network_bundle_adjust(tracks, cameras, max_iterations: int = 50):
+def network_bundle_adjust(tracks, cameras, max_iterations: int = 50, backend: str = "own"):
     """Projective bundle adjustment (``trn_network_bundle_adjust``) of cameras (m, 3, 4)
-    over tracks (t, m, 2). Returns ``(cameras, points (t, 4), report dict)``."""
+    over tracks (t, m, 2). Returns ``(cameras, points (t, 4), report dict)``. backend:
+    'own' or 'ceres' (``trn_network_bundle_adjust_ceres`` in libtrinocular_ceres, built
+    when Ceres is found; the same minimum)."""
+    from . import _lib
+
+    available = ["own"] + (["ceres"] if _lib.ceres is not None else [])
+    if backend not in available:
+        why = " (this build has no libtrinocular_ceres: Ceres was not found)" if backend == "ceres" else ""
+        raise Error(f"network_bundle_adjust: backend {backend!r} is not available{why}; available: {available}")
+    fn = lib.trn_network_bundle_adjust if backend == "own" else _lib.declared["trn_network_bundle_adjust_ceres"]
     t = _real_array(tracks, "tracks")
     P = _real_array(cameras, "cameras")
     if t.ndim != 3 or t.shape[2] != 2:
@@ -141,9 +150,9 @@ def network_bundle_adjust(tracks, cameras, max_iterations: int = 50):
     X = np.empty((t.shape[0], 4))
     rep = NetworkBAReport()
     tt = np.ascontiguousarray(t).reshape(-1)
-    check(lib.trn_network_bundle_adjust(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), out.reshape(-1),
-                                        X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), int(max_iterations),
-                                        ctypes.byref(rep)), "network_bundle_adjust")
+    check(fn(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), out.reshape(-1),
+             X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), int(max_iterations), ctypes.byref(rep)),
+          "network_bundle_adjust")
     return out, X, {name: getattr(rep, name) for name, _ in NetworkBAReport._fields_}
 
 

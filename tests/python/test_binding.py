@@ -41,9 +41,9 @@ def test_every_declared_function_matches_its_prototype():
 def test_every_public_function_is_bound():
     declared = set(_lib.declared)
     expected = set(prototypes())
-    # trn_bundle_adjust_ceres lives in libtrinocular_ceres, built (and then bound) only with Ceres
+    # the *_ceres functions live in libtrinocular_ceres, built (and then bound) only with Ceres
     if "ceres" not in _lib.lib.trn_build_features().decode().split():
-        expected.discard("trn_bundle_adjust_ceres")
+        expected -= {"trn_bundle_adjust_ceres", "trn_network_bundle_adjust_ceres"}
     missing = sorted(expected - declared)
     assert not missing, f"public C functions without a binding: {missing}"
 

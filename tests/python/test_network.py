@@ -79,6 +79,13 @@ def test_model_house_sequence(data_dir):
     assert rep["rmse_ba"] == pytest.approx(gt["rmse_final"], rel=1e-6)
     assert rep["rmse_ba"] <= 0.63
     assert t.dproj(cams, truth) <= 2e-5
+    if "ceres" in t.build_features().split():  # the Ceres backend: the same minimum on real data
+        _, Xc, gc = t.network_bundle_adjust(tracks, truth, backend="ceres")
+        assert gc["rmse_final"] == pytest.approx(gt["rmse_final"], rel=1e-6)
+        assert gc["observations"] == gt["observations"] and Xc.shape == (672, 4)
+    else:
+        with pytest.raises(t.Error, match="backend 'ceres' is not available"):
+            t.network_bundle_adjust(tracks, truth, backend="ceres")
 
 
 def test_cycle_basis_and_triplet_graph(data_dir):
