@@ -362,11 +362,28 @@ def _load_ceres():
 
 
 ceres = _load_ceres()
-if ceres is not None:
-    _fn = ceres.trn_bundle_adjust_ceres
-    _fn.restype = _i
-    _fn.argtypes = list(lib.trn_bundle_adjust.argtypes)
-    declared["trn_bundle_adjust_ceres"] = _fn
+
+
+def _declare_ceres(name, like):
+    """Declare libtrinocular_ceres' `name` with the signature of libtrinocular's `like`."""
+    if ceres is not None:
+        fn = getattr(ceres, name)
+        fn.restype = _i
+        fn.argtypes = list(getattr(lib, like).argtypes)
+        declared[name] = fn
+
+
+def backend_function(own: str, backend: str, what: str):
+    """The C function of a bundle adjustment backend: 'own' (libtrinocular's `own`) or
+    'ceres' (libtrinocular_ceres' `own`_ceres); Error naming what is available otherwise."""
+    available = ["own"] + (["ceres"] if ceres is not None else [])
+    if backend not in available:
+        why = " (this build has no libtrinocular_ceres: Ceres was not found)" if backend == "ceres" else ""
+        raise Error(f"{what}: backend {backend!r} is not available{why}; available: {available}")
+    return getattr(lib, own) if backend == "own" else declared[own + "_ceres"]
+
+
+_declare_ceres("trn_bundle_adjust_ceres", "trn_bundle_adjust")
 
 
 def status_string(status: int) -> str:
@@ -481,11 +498,7 @@ class NetworkBAReport(ctypes.Structure):
 
 
 _declare("trn_network_bundle_adjust", _i, _sz, _sz, _arr(), _arr(), _dp, _i, ctypes.POINTER(NetworkBAReport))
-if ceres is not None:
-    _fn = ceres.trn_network_bundle_adjust_ceres
-    _fn.restype = _i
-    _fn.argtypes = list(lib.trn_network_bundle_adjust.argtypes)
-    declared["trn_network_bundle_adjust_ceres"] = _fn
+_declare_ceres("trn_network_bundle_adjust_ceres", "trn_network_bundle_adjust")
 _declare("trn_ring_scene_options_init", None, ctypes.POINTER(RingSceneOptions))
 _declare("trn_network_ring_scene", _i, ctypes.POINTER(RingSceneOptions), ctypes.c_uint64, _sz, _sz, _dp, _dp,
          _arr())

@@ -11,7 +11,7 @@ import ctypes
 
 import numpy as np
 
-from ._lib import Error, FundamentalOptions, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
+from ._lib import Error, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
@@ -133,13 +133,7 @@ def network_bundle_adjust(tracks, cameras, max_iterations: int = 50, backend: st
     over tracks (t, m, 2). Returns ``(cameras, points (t, 4), report dict)``. backend:
     'own' or 'ceres' (``trn_network_bundle_adjust_ceres`` in libtrinocular_ceres, built
     when Ceres is found; the same minimum)."""
-    from . import _lib
-
-    available = ["own"] + (["ceres"] if _lib.ceres is not None else [])
-    if backend not in available:
-        why = " (this build has no libtrinocular_ceres: Ceres was not found)" if backend == "ceres" else ""
-        raise Error(f"network_bundle_adjust: backend {backend!r} is not available{why}; available: {available}")
-    fn = lib.trn_network_bundle_adjust if backend == "own" else _lib.declared["trn_network_bundle_adjust_ceres"]
+    fn = backend_function("trn_network_bundle_adjust", backend, "network_bundle_adjust")
     t = _real_array(tracks, "tracks")
     P = _real_array(cameras, "cameras")
     if t.ndim != 3 or t.shape[2] != 2:

@@ -47,11 +47,7 @@ def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int =
     geometric error 'rms' in px). backend: 'own' (variable projection on the LM driver) or
     'ceres' (the same problem through Ceres, libtrinocular_ceres: built when Ceres is found;
     the same minimum to 1e-8 relative cost)."""
-    available = ["own"] + (["ceres"] if _lib.ceres is not None else [])
-    if backend not in available:
-        why = " (this build has no libtrinocular_ceres: Ceres was not found)" if backend == "ceres" else ""
-        raise Error(f"bundle_adjust: backend {backend!r} is not available{why}; available: {available}")
-    fn = lib.trn_bundle_adjust if backend == "own" else _lib.declared["trn_bundle_adjust_ceres"]
+    fn = _lib.backend_function("trn_bundle_adjust", backend, "bundle_adjust")
     C, t = _cameras(cameras, "bundle_adjust"), _triplets(triplets)
     o = _lib.LMOptions()
     lib.trn_lm_options_init(ctypes.byref(o))

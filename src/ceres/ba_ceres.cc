@@ -44,6 +44,23 @@ void canonical_sign_unit(double *v, int n)
         v[i] *= k;
 }
 
+// Ceres' Levenberg-Marquardt, DENSE_SCHUR (points eliminated), one thread, silent, with
+// these limits; true if the solution is usable.
+bool solve(ceres::Problem &problem, int max_iterations, double function_tolerance, double gradient_tolerance,
+           double parameter_tolerance, ceres::Solver::Summary *s)
+{
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.max_num_iterations = max_iterations;
+    so.function_tolerance = function_tolerance;
+    so.gradient_tolerance = gradient_tolerance;
+    so.parameter_tolerance = parameter_tolerance;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    ceres::Solve(so, &problem, s);
+    return s->IsSolutionUsable();
+}
+
 int termination(const ceres::Solver::Summary &s)
 {
     if (s.termination_type == ceres::NO_CONVERGENCE)
@@ -105,17 +122,8 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
         problem.SetManifold(X.data() + 4 * k, new ceres::SphereManifold<4>());
     for (int j = 0; j < 3; ++j)
         problem.SetManifold(P + 12 * j, new ceres::SphereManifold<12>());
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_SCHUR;
-    so.max_num_iterations = o.max_iterations;
-    so.function_tolerance = o.function_tolerance;
-    so.gradient_tolerance = o.gradient_tolerance;
-    so.parameter_tolerance = o.parameter_tolerance;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
     ceres::Solver::Summary s;
-    ceres::Solve(so, &problem, &s);
-    if (!s.IsSolutionUsable())
+    if (!solve(problem, o.max_iterations, o.function_tolerance, o.gradient_tolerance, o.parameter_tolerance, &s))
         return TRN_ERR_DEGENERATE;
     for (int j = 0; j < 3; ++j)
         canonical_sign_unit(P + 12 * j, 12);
@@ -241,17 +249,9 @@ trn_status network_adjust(size_t m, size_t n, const double *tracks, double *P, d
             problem.SetManifold(&Pn[12 * v], new ceres::SphereManifold<12>());
     int iterations = 0;
     if (max_iterations > 0) {
-        ceres::Solver::Options so;
-        so.linear_solver_type = ceres::DENSE_SCHUR;
-        so.max_num_iterations = max_iterations;
-        so.function_tolerance = 1e-10; /* the own backend's stop; its other tolerances are 0 */
-        so.gradient_tolerance = 1e-14;
-        so.parameter_tolerance = 1e-14;
-        so.num_threads = 1;
-        so.logging_type = ceres::SILENT;
         ceres::Solver::Summary s;
-        ceres::Solve(so, &problem, &s);
-        if (!s.IsSolutionUsable())
+        /* the own backend's stop (1e-10 relative decrease); its other tolerances are 0 */
+        if (!solve(problem, max_iterations, 1e-10, 1e-14, 1e-14, &s))
             return TRN_ERR_DEGENERATE;
         iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
     }
