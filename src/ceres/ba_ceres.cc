@@ -1,6 +1,7 @@
 // libtrinocular_ceres: the bundle adjustments of trinocular/ba.h (three views) and
-// trinocular/network.h (m views) through Ceres, their second backends. A separate shared library (built when Ceres is found) so that the C
-// library itself keeps no C++ or Ceres dependency; it calls libtrinocular's public API only.
+// trinocular/network.h (m views) through Ceres, their second backends. A separate shared
+// library (built when Ceres is found) so that the C library itself keeps no C++ or Ceres
+// dependency; it calls libtrinocular's public API only.
 #include <cmath>
 #include <new>
 #include <vector>

@@ -396,17 +396,16 @@ static double fo_mismatch(const trn_model *mm, const fo_sample *s)
 }
 
 /* TRN_X0_MATCHED for collinear pinholes (estimate.h): x0 and x3 for normalised cameras Pn
- * and normalised triplets t, among NPHI x (NPHI - 1) candidates; with cur0 / cur3 also the
- * mismatch of that placement (cur_score). Returns 0, or -1 when no candidate could be scored. */
-static int matched_x0_x3(const double Pn[36], const double *t, size_t n, const double *cur0, const double *cur3,
+ * and the sample smp made at them, among NPHI x (NPHI - 1) candidates; with cur0 / cur3 also
+ * the mismatch of that placement (cur_score). Returns 0, or -1 when no candidate could be
+ * scored. */
+static int matched_x0_x3(const double Pn[36], const fo_sample *smp, const double *cur0, const double *cur3,
                          double x0[4], double x3[4], double *best_score, double *cur_score)
 {
     enum { NPHI = 6 };
-    fo_sample smp;
-    if (fo_sample_make(Pn, t, n, &smp) != 0)
-        return -1;
     double c[8], ratio, basis[16], q[2][4] = {{0}}, best = INFINITY, cur = INFINITY;
-    int rank, ok = trn_la_null_vector(3, 4, Pn, c, &ratio) == 0 && trn_la_null_vector(3, 4, Pn + 24, c + 4, &ratio) == 0;
+    int rank, ok = trn_la_null_vector(3, 4, Pn, c, &ratio) == 0 &&
+                   trn_la_null_vector(3, 4, Pn + 24, c + 4, &ratio) == 0;
     /* the points off the baseline: the orthonormal complement of span{c1, c3} */
     if (ok)
         ok = trn_la_row_complement(2, 4, c, 1e-12, basis, &rank) == 2;
@@ -432,7 +431,7 @@ static int matched_x0_x3(const double Pn[36], const double *t, size_t n, const d
             trn_model mm;
             if (trn_model_from_cameras(Pn, &mo, &mm) != TRN_OK)
                 continue;
-            const double score = fo_mismatch(&mm, &smp);
+            const double score = fo_mismatch(&mm, smp);
             if (i < 0) {
                 cur = score;
             } else if (score < best) {
@@ -441,7 +440,6 @@ static int matched_x0_x3(const double Pn[36], const double *t, size_t n, const d
                 memcpy(x3, xb, sizeof xb);
             }
         }
-    free(smp.t);
     if (best_score)
         *best_score = best;
     if (cur_score)
@@ -609,17 +607,25 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     if (st == TRN_OK)
         st = trn_model_from_cameras(Pn, &mo, &m0);
     const int matched = o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_SAMPSON;
-    if (st == TRN_OK && matched && m0.collinear && matched_x0_x3(Pn, t, n, NULL, NULL, xm, x3m, NULL, NULL) == 0) {
-        mo.collinear = 1;
-        mo.x0 = xm;
-        mo.x3 = x3m;
-        st = trn_model_from_cameras(Pn, &mo, &m0);
+    if (st == TRN_OK && matched && m0.collinear) {
+        fo_sample smp;
+        if (fo_sample_make(Pn, t, n, &smp) == 0) {
+            if (matched_x0_x3(Pn, &smp, NULL, NULL, xm, x3m, NULL, NULL) == 0) {
+                mo.collinear = 1;
+                mo.x0 = xm;
+                mo.x3 = x3m;
+                st = trn_model_from_cameras(Pn, &mo, &m0);
+            }
+            free(smp.t);
+        }
     }
     trn_lm_report rep;
     trn_model fitted, pix_final, pix_initial;
     const int geometric = o->error == TRN_ERROR_GEOMETRIC;
-    double Pb[36]; /* GEOMETRIC: the adjusted cameras, returned as they are (their pinholes
-                    * need not stay collinear; the model is built for the tables only) */
+    double Pb[36]; /* GEOMETRIC (and SAMPSON's fallback): the adjusted cameras, returned as they
+                    * are (their pinholes need not stay collinear; the model is built for the
+                    * tables only) */
+    const double(*Sic)[9] = (const double(*)[9])Si;
     if (st == TRN_OK && geometric) { /* bundle adjustment (ba.h) in the normalised frame */
         start = m0;
         st = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep);
@@ -627,18 +633,23 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
             st = trn_model_from_cameras(Pb, &mo, &fitted);
     }
     if (st == TRN_OK && !geometric)
-        st = fit_model(o, &m0, n, t, s, (const double(*)[9])Si, &start, &fitted, &rep);
-    /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 placed anew at the fitted
-     * cameras and the fit run again from there, while the placement changes (at most
-     * MATCHED_ROUNDS fits): x0 and x3 held where they matched at the start can end near
-     * the data's epipolar planes, where the first-order error is far from the geometric one */
-    for (int round = 1; st == TRN_OK && matched && m0.collinear && round < MATCHED_ROUNDS;
-         ++round) {
+        st = fit_model(o, &m0, n, t, s, Sic, &start, &fitted, &rep);
+    /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched
+     * at the start can end near the data's epipolar planes, where the first-order error is
+     * far from the geometric one; while the held pair's mismatch at the fitted cameras is
+     * large, they are placed anew there and the fit run again (at most MATCHED_ROUNDS fits).
+     * `smp`, the sample at the fitted cameras, serves the final mismatch check too. */
+    fo_sample smp = {0, NULL, NULL, NULL, 0.0};
+    for (int round = 1; st == TRN_OK && matched && m0.collinear && round < MATCHED_ROUNDS; ++round) {
         double Pc[36], xa[4], xb[4], xo[4], x3o[4], best_score, cur_score;
         trn_model mr, st_r, fit_r;
         trn_lm_report rep_r;
+        free(smp.t);
+        smp.t = NULL;
         if (trn_model_cameras(&fitted, Pc) != TRN_OK || trn_model_x0(&fitted, xo, x3o) != TRN_OK ||
-            matched_x0_x3(Pc, t, n, xo, x3o, xa, xb, &best_score, &cur_score) != 0)
+            fo_sample_make(Pc, t, n, &smp) != 0)
+            break;
+        if (matched_x0_x3(Pc, &smp, xo, x3o, xa, xb, &best_score, &cur_score) != 0)
             break;
         /* the held placement still matches (first-order within 1% of geometric, or within
          * twice the best candidate's mismatch), or the best is the same planes: done */
@@ -649,8 +660,11 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         mr_o.collinear = 1;
         mr_o.x0 = xa;
         mr_o.x3 = xb;
-        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK || fit_model(o, &mr, n, t, s, (const double(*)[9])Si, &st_r, &fit_r, &rep_r) != TRN_OK)
+        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK ||
+            fit_model(o, &mr, n, t, s, Sic, &st_r, &fit_r, &rep_r) != TRN_OK)
             break;
+        free(smp.t); /* made at the cameras before this fit */
+        smp.t = NULL;
         rep_r.initial_cost = rep.initial_cost;
         rep_r.iterations += rep.iterations;
         rep_r.evaluations += rep.evaluations;
@@ -668,11 +682,9 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     int fallback = 0;
     if (st == TRN_OK && o->error == TRN_ERROR_SAMPSON) {
         double Pc[36];
-        fo_sample smp;
-        if (trn_model_cameras(&fitted, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0) {
+        if (smp.t || (trn_model_cameras(&fitted, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0))
             result->first_order_mismatch = fo_mismatch(&fitted, &smp);
-            free(smp.t);
-        }
+        free(smp.t);
         /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
         if (!fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
             trn_lm_report rep_b;

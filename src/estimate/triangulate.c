@@ -166,7 +166,8 @@ void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t st
     double corr[6 * TRI_CHUNK];
     for (size_t k0 = 0; k0 < n; k0 += TRI_CHUNK) {
         const size_t c = n - k0 < TRI_CHUNK ? n - k0 : TRI_CHUNK;
-        const int have_corr = have_model && trn_sampson_correct(&m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
+        const int have_corr =
+            have_model && trn_sampson_correct(&m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
         for (size_t l = 0; l < c; ++l) {
             const double *u = triplets + (k0 + l) * stride;
             double *Xk = X + 4 * (k0 + l), d = INFINITY;
