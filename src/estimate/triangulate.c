@@ -114,11 +114,6 @@ void trn_tri_dlt(const double *P, const double *u, double X[4])
     trn_la_null_vector(6, 4, A, X, &ratio);
 }
 
-void trn_tri_one(const double *P, const double *u, double X[4], double *delta)
-{
-    trn_tri_refine(P, u, NULL, X, delta);
-}
-
 void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta)
 {
     if (start) {

@@ -16,14 +16,10 @@ int trn_tri_reproject(const double *P, const double *u, const double X[4], doubl
 /* The argument checks of trn_triangulate (cameras of rank 3, finite data, stride, n > 0). */
 trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets, size_t stride);
 
-/* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
- * +INFINITY when X projects at infinity). */
-void trn_tri_one(const double *P, const double *u, double X[4], double *delta);
-
 /* The linear (DLT) point of a triplet, rows scaled to unit norm (unit X, canonical sign). */
 void trn_tri_dlt(const double *P, const double *u, double X[4]);
 
-/* n triplets: each point the better of trn_tri_one and the refinement from the DLT of its
+/* n triplets: each point the better of the refinement from the raw DLT and that from the DLT of its
  * first-order corrected triplet (trn_sampson_correct; when a model of P exists), X 4n,
  * delta n. */
 void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta);
@@ -33,7 +29,9 @@ void trn_tri_all(const double *P, size_t n, const double *triplets, size_t strid
 void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double *X,
                     double *delta);
 
-/* trn_tri_one from a given start (unit 4-vector; NULL: the DLT point). X may not alias start. */
+/* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
+ * +INFINITY when X projects at infinity), refined from a given start (unit 4-vector; NULL:
+ * the DLT point). X may not alias start. */
 void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta);
 
 #endif
