@@ -108,6 +108,7 @@ set(TRN_SOURCES
   src/network/fundamental.c
   src/network/triplet.c
   src/network/loop.c
+  src/network/alternating.c
   src/network/lp_glpk.c
   src/network/calibrate.c
   src/network/dproj.c

@@ -592,6 +592,117 @@ START_TEST(test_loop_constraints_noiseless_and_gradient)
 }
 END_TEST
 
+/* Loop closure after replacing the four chosen nodes' gammas by Gamma. */
+static double closure_with(size_t m, const double *F, const double *gamma, const int s[4], const double G[16])
+{
+    double g[4 * 16], c = -1.0;
+    ck_assert_uint_le(m, 16);
+    memcpy(g, gamma, 4 * m * sizeof(double));
+    for (int q = 0; q < 4; ++q)
+        memcpy(g + 4 * s[q], G + 4 * q, 4 * sizeof(double));
+    ck_assert_int_eq(trn_loop_closure_error(m, F, g, &c), TRN_OK);
+    return c;
+}
+
+/* CDKS Prop. 4-5: for any values of the held nodes, the four chosen nodes' gammas that
+ * close the loop form the line of C Gamma = d: every point of it closes the loop, the
+ * true gammas satisfy it, and a point off it does not close the loop. */
+START_TEST(test_loop_linear_system)
+{
+    for (int m = 5; m <= 9; m += 4) {
+        ring r = ring_make(301 + (uint64_t)m, m, 30);
+        /* in K^-1-normalised coordinates, as the pipeline works: pixel F's span 1e-7..1 */
+        for (size_t i = 0; i < 2 * (size_t)m * 30; ++i)
+            r.x[i] = (r.x[i] - (i % 2 ? 288.0 : 360.0)) / 800.0;
+        double F[9 * 9], gamma[4 * 9];
+        ring_loop(&r, F, gamma);
+        const int choices[4][4] = {{0, 1, 2, 3}, {4, 2, 1, 0}, {7, 1, 2, 5}, {3, 8, 4, 0}};
+        for (int pass = 0; pass < 2; ++pass) {
+            double held[4 * 9];
+            memcpy(held, gamma, sizeof held);
+            if (pass == 1) { /* every node moved: the loop is open before the solve */
+                trn_rng rng;
+                trn_rng_seed(&rng, 302);
+                for (int i = 0; i < 4 * m; ++i)
+                    held[i] += 0.03 * trn_rng_normal(&rng);
+                double c0;
+                ck_assert_int_eq(trn_loop_closure_error((size_t)m, F, held, &c0), TRN_OK);
+                ck_assert_double_gt(c0, 1e-3);
+            }
+            for (int ch = 0; ch < (m == 5 ? 2 : 4); ++ch) {
+                int s[4];
+                memcpy(s, choices[ch], sizeof s);
+                double C[240], d[15], sol[16], nul[16];
+                ck_assert_int_eq(trn_loop_linear_system((size_t)m, F, held, s, C, d, sol, nul), TRN_OK);
+                /* s sorted as the function uses them */
+                for (int a = 1; a < 4; ++a)
+                    for (int b = a; b > 0 && s[b - 1] > s[b]; --b) {
+                        const int t = s[b];
+                        s[b] = s[b - 1], s[b - 1] = t;
+                    }
+                ck_assert_double_eq_tol(tu_norm(nul, 16), 1.0, 1e-12);
+                for (int i = 0; i < 15; ++i) {
+                    double cn = 0.0, cs = 0.0;
+                    for (int k = 0; k < 16; ++k)
+                        cn += C[16 * i + k] * nul[k], cs += C[16 * i + k] * sol[k];
+                    ck_assert_double_le(fabs(cn), 1e-9 * (1.0 + tu_norm(C + 16 * i, 16)));
+                    ck_assert_double_le(fabs(cs - d[i]), 1e-9 * (1.0 + fabs(d[i])));
+                }
+                const double ts[3] = {-2.0, 0.0, 3.0};
+                for (int k = 0; k < 3; ++k) {
+                    double G[16];
+                    for (int i = 0; i < 16; ++i)
+                        G[i] = sol[i] + ts[k] * nul[i];
+                    ck_assert_double_le(closure_with((size_t)m, F, held, s, G), 1e-9);
+                }
+                if (pass == 0) { /* the truth is on the line */
+                    double G[16], res = 0.0;
+                    for (int q = 0; q < 4; ++q)
+                        memcpy(G + 4 * q, gamma + 4 * s[q], 4 * sizeof(double));
+                    for (int i = 0; i < 15; ++i) {
+                        double ci = -d[i];
+                        for (int k = 0; k < 16; ++k)
+                            ci += C[16 * i + k] * G[k];
+                        res = fmax(res, fabs(ci));
+                    }
+                    ck_assert_double_le(res, 1e-9);
+                }
+                /* off the line (along the first row of C): the loop opens */
+                double G[16];
+                const double nc = tu_norm(C, 16);
+                for (int i = 0; i < 16; ++i)
+                    G[i] = sol[i] + 0.01 * C[i] / nc;
+                ck_assert_double_gt(closure_with((size_t)m, F, held, s, G), 1e-5);
+            }
+        }
+        ring_free(&r);
+    }
+    {   /* the test ring of 4 views has coplanar centres (heights 0, -h, 0, h): degenerate */
+        ring r = ring_make(304, 4, 30);
+        for (size_t i = 0; i < 2 * 4 * 30; ++i)
+            r.x[i] = (r.x[i] - (i % 2 ? 288.0 : 360.0)) / 800.0;
+        double F[36], gamma[16], C[240], d[15];
+        ring_loop(&r, F, gamma);
+        const int all[4] = {0, 1, 2, 3};
+        ck_assert_int_eq(trn_loop_linear_system(4, F, gamma, all, C, d, NULL, NULL), TRN_ERR_DEGENERATE);
+        ring_free(&r);
+    }
+    /* bad input */
+    ring r = ring_make(303, 6, 30);
+    double F[54], gamma[24], C[240], d[15];
+    ring_loop(&r, F, gamma);
+    const int ok[4] = {0, 1, 3, 4}, rep[4] = {0, 1, 1, 4}, out[4] = {0, 1, 3, 6};
+    ck_assert_int_eq(trn_loop_linear_system(6, F, gamma, rep, C, d, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_linear_system(6, F, gamma, out, C, d, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_linear_system(3, F, gamma, ok, C, d, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_linear_system(6, NULL, gamma, ok, C, d, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_loop_linear_system(6, F, gamma, ok, NULL, d, NULL, NULL), TRN_ERR_NULL_POINTER);
+    gamma[5] = INFINITY;
+    ck_assert_int_eq(trn_loop_linear_system(6, F, gamma, ok, C, d, NULL, NULL), TRN_ERR_NONFINITE);
+    ring_free(&r);
+}
+END_TEST
+
 /* ---------------------------------------------------------------- the pipeline */
 
 typedef struct scene {
@@ -1156,6 +1267,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_triplet_gamma_noiseless);
     tcase_add_test(t, test_triplet_homography);
     tcase_add_test(t, test_loop_constraints_noiseless_and_gradient);
+    tcase_add_test(t, test_loop_linear_system);
     tcase_add_test(t, test_transfer_gamma_noiseless);
     tcase_add_test(t, test_triplet_gamma_ransac);
     suite_add_tcase(s, t);

@@ -289,6 +289,93 @@ TRN_API trn_status trn_loop_constraints(size_t n, const double *F, const double 
  */
 TRN_API trn_status trn_loop_closure_error(size_t n, const double *F, const double *gamma, double *error);
 
+/**
+ * @brief The loop constraints of a loop of n >= 4 triplets as a linear system in the 4-vectors of
+ *        four of its nodes, the others held (CDKS Prop. 4-5, Appendix E-F).
+ *
+ * With every node but the four chosen ones s_0 < s_1 < s_2 < s_3 held at gamma, the loop
+ * reduces to four *extended* triplets (Prop. 4): triplet q has base view s_q + 1 and the
+ * views s_{q-1} + 1, s_{q+1} + 1 (the views are numbered as in ::trn_loop_constraints:
+ * node v has base view v + 1 and views v, v + 2); their fundamental matrices depend only on
+ * the held nodes, and each one's 4-vector is affine in gamma_{s_q}. On such a loop of four
+ * triplets the 15 loop constraints are linear (Prop. 5). This function writes them as
+ * C Gamma = d with Gamma = (gamma_{s_0}, ..., gamma_{s_3}) (the chosen nodes' own 4-vectors),
+ * re-derived as follows (docs/network.md, "The second approach"):
+ * - Prop. 3: F^{jk} / g0 of a triplet is affine in its gamma. Triplets q and q + 2 give the
+ *   same F of views s_{q-1} + 1 and s_{q+1} + 1; both are scaled so that u^T F v = 1, v the
+ *   epipole e^{ik} of q and u that of q + 2 (an entry neither gamma moves: Eq. 62): 2 x 9
+ *   equations of rank 14.
+ * - Appendix F, Eq. 63-74: the camera of extended triplet 3's base view in triplet 1's frame,
+ *   through triplet 0 and through triplet 2, after [e^{ij}_0]x, is affine in gamma^ext_1 and
+ *   in gamma^ext_2, up to one scale fixed by the last columns: 12 equations, raising the
+ *   rank to 15.
+ * The 30 rows are scaled to unit norm and reduced through their SVD to the 15 x 16 system
+ * C = S_15 V_15^T, d = U_15^T d_30 (full rank). The solutions form the line
+ * solution + t null_vector, on which every Gamma closes the loop exactly (tested:
+ * ::trn_loop_closure_error below 1e-10 along the line).
+ * @param n      nodes in the loop (>= 4).
+ * @param F      n shared fundamental matrices, as ::trn_loop_constraints.
+ * @param gamma  4n: every node's 4-vector (the chosen ones' are not used).
+ * @param nodes  the four chosen nodes, distinct, in 0..n-1, any order (used sorted).
+ * @param C      out: 15 x 16 row-major.   @param d out: 15.
+ * @param solution     out (may be NULL): 16, the minimum-norm solution.
+ * @param null_vector  out (may be NULL): 16, unit, the null vector of C.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (n < 4, a node out of
+ *         range or repeated); ::TRN_ERR_NONFINITE; ::TRN_ERR_DEGENERATE (an extended triplet
+ *         without a frame, or a system of rank below 15: 15th singular value under 1e-9 of
+ *         the first); the errors of ::trn_fundamental_epipoles; ::TRN_ERR_NO_MEMORY;
+ *         ::TRN_ERR_LAPACK.
+ */
+TRN_API trn_status trn_loop_linear_system(size_t n, const double *F, const double *gamma, const int nodes[4],
+                                          double C[240], double d[15], double solution[16], double null_vector[16]);
+
+/** @brief Options of ::trn_loop_alternating; ::trn_loop_alternating_options_init sets the defaults. */
+typedef struct trn_loop_alternating_options {
+    double K;           /**< the step divisor of Algorithm 1, in (1, 20); 10 */
+    int max_iterations; /**< at most; 20000 */
+} trn_loop_alternating_options;
+
+/** @brief The defaults documented in ::trn_loop_alternating_options. */
+TRN_API void trn_loop_alternating_options_init(trn_loop_alternating_options *options);
+
+/** @brief What ::trn_loop_alternating did. */
+typedef struct trn_loop_alternating_report {
+    int iterations;        /**< iterations run */
+    int converged;         /**< 1: the last step was a full one (beta = 1): the loop closes */
+    double error_initial;  /**< ‖W (M Gamma - m)‖_2 at the start */
+    double error_final;    /**< at the end */
+    double closure_initial; /**< ::trn_loop_closure_error at the start */
+    double closure_final;   /**< at the end */
+    double seconds;        /**< wall time */
+} trn_loop_alternating_report;
+
+/**
+ * @brief Alternating linear minimisation of the triplets' fit under the loop constraints (CDKS §4, Algorithm 1).
+ *
+ * Each iteration takes the four nodes of smallest E_v = ‖W_v (M_v gamma_v - m_v)‖ /
+ * ‖W_v (M_v gamma_v^init - m_v)‖, builds their linear system (::trn_loop_linear_system),
+ * takes on its line of solutions Gamma_s the point minimising ‖W (M Gamma - m)‖_2 (the rows
+ * of the four nodes), and moves Gamma towards it by beta = min(1, ‖Gamma‖ /
+ * (‖Gamma - Gamma_s‖ K n)); it stops after the first full step (beta = 1), where the loop
+ * constraints hold exactly. A choice whose system is degenerate is replaced by the next
+ * node in order of E. The per-node normal equations are formed once; an iteration costs
+ * O(n) 4 x 4 products (the extended triplets) and one 30 x 16 SVD.
+ * @param n      nodes (>= 4).   @param F as ::trn_loop_constraints.
+ * @param R      rows of the triplets' linear systems (e.g. ::trn_triplet_transfer_system).
+ * @param node   R: the node of each row.   @param M R x 4.   @param m R.
+ * @param w      R row weights (may be NULL: all 1).
+ * @param gamma  in: 4n, the start (each node's own fit); out: the result.
+ * @param report out (may be NULL).
+ * @return ::TRN_OK (also when max_iterations ran out: report->converged = 0);
+ *         ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (K outside (1, 20), n < 4,
+ *         max_iterations < 0, a row's node out of range); ::TRN_ERR_NONFINITE (also a
+ *         negative weight); the errors of ::trn_loop_linear_system when no choice of four
+ *         nodes gives a system; ::TRN_ERR_NO_MEMORY.
+ */
+TRN_API trn_status trn_loop_alternating(const trn_loop_alternating_options *options, size_t n, const double *F,
+                                        size_t R, const int *node, const double *M, const double *m,
+                                        const double *w, double *gamma, trn_loop_alternating_report *report);
+
 /* ------------------------------------------------------------------------------------
  * The pipeline on an ordered sequence of views (CDKS §3)
  * ---------------------------------------------------------------------------------- */

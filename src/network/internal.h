@@ -16,6 +16,17 @@ void trn_net_transpose3(const double a[9], double t[9]);
 /* Epipoles of F without argument checks beyond rank (status as trn_fundamental_epipoles). */
 trn_status trn_net_epipoles(const double F[9], double e_ab[3], double e_ba[3]);
 
+/* What the cameras of a triplet (base i; j, k) need from F_ij and F_ik (CDKS Eq. 3). */
+typedef struct trn_net_frame {
+    double e_ij[3], e_ik[3];
+    double Gj[9]; /* [e^{ij}]x F^{ji} */
+    double Gk[9]; /* [e^{ik}]x F^{ki} */
+} trn_net_frame;
+/* The epipoles and G's of a triplet (status as trn_fundamental_epipoles). */
+trn_status trn_net_frame_make(const double F_ij[9], const double F_ik[9], trn_net_frame *t);
+/* P^i, P^j, P^k (36 doubles) of the triplet for gamma (trn_triplet_cameras without checks). */
+void trn_net_frame_cameras(const trn_net_frame *t, const double g[4], double P[36]);
+
 /* The linear programs of CDKS Eq. 11 with the weights of §3.2, one per iteration of the
  * sequential LP, sharing one problem (and its last basis, a warm start):
  *   min sum_r w_r |M_r gamma_{node_r} - m_r|

@@ -10,14 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* What the cameras of a triplet need from F_ij and F_ik. */
-typedef struct triplet_frame {
-    double e_ij[3], e_ik[3];
-    double Gj[9]; /* [e^{ij}]x F^{ji} */
-    double Gk[9]; /* [e^{ik}]x F^{ki} */
-} triplet_frame;
-
-static trn_status frame_make(const double F_ij[9], const double F_ik[9], triplet_frame *t)
+trn_status trn_net_frame_make(const double F_ij[9], const double F_ik[9], trn_net_frame *t)
 {
     double e_ji[3], e_ki[3], S[9], Ft[9];
     trn_status st = trn_net_epipoles(F_ij, t->e_ij, e_ji);
@@ -34,7 +27,7 @@ static trn_status frame_make(const double F_ij[9], const double F_ik[9], triplet
     return TRN_OK;
 }
 
-static void frame_cameras(const triplet_frame *t, const double g[4], double P[36])
+void trn_net_frame_cameras(const trn_net_frame *t, const double g[4], double P[36])
 {
     memset(P, 0, 36 * sizeof(double));
     for (int r = 0; r < 3; ++r) {
@@ -64,11 +57,11 @@ trn_status trn_triplet_cameras(const double F_ij[9], const double F_ik[9], const
         return st;
     if (!P)
         return TRN_ERR_NULL_POINTER;
-    triplet_frame t;
-    st = frame_make(F_ij, F_ik, &t);
+    trn_net_frame t;
+    st = trn_net_frame_make(F_ij, F_ik, &t);
     if (st != TRN_OK)
         return st;
-    frame_cameras(&t, gamma, P);
+    trn_net_frame_cameras(&t, gamma, P);
     return TRN_OK;
 }
 
@@ -88,7 +81,7 @@ trn_status trn_triplet_trifocal(const double F_ij[9], const double F_ik[9], cons
 
 /* The four rows of one correspondence: l_j^T (sum_t x_i[t] T_t) l_k = 0, T_t affine in gamma:
  * T_t = (e g_t - g0 Gj[:,t]) b4^T - e B[:,t]^T with P^k = [B | b4]. */
-static void correspondence_rows(const triplet_frame *t, const double *x, double M[16], double m[4])
+static void correspondence_rows(const trn_net_frame *t, const double *x, double M[16], double m[4])
 {
     const double xi[3] = {x[0], x[1], 1.0};
     const double lj[2][3] = {{1.0, 0.0, -x[2]}, {0.0, 1.0, -x[3]}};
@@ -112,7 +105,7 @@ static void correspondence_rows(const triplet_frame *t, const double *x, double 
 /* The argument checks of the correspondence systems (NULL, stride, finite F's, optional
  * gamma and correspondences, in that order), then the triplet's frame. */
 static trn_status system_frame(const double *F_ij, const double *F_ik, size_t n, const double *x, size_t stride,
-                               const double *gamma, triplet_frame *t)
+                               const double *gamma, trn_net_frame *t)
 {
     if (!F_ij || !F_ik || !x)
         return TRN_ERR_NULL_POINTER;
@@ -123,7 +116,7 @@ static trn_status system_frame(const double *F_ij, const double *F_ik, size_t n,
     for (size_t p = 0; p < n; ++p)
         if (!trn_all_finite(x + p * stride, 6))
             return TRN_ERR_NONFINITE;
-    return frame_make(F_ij, F_ik, t);
+    return trn_net_frame_make(F_ij, F_ik, t);
 }
 
 trn_status trn_triplet_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
@@ -131,7 +124,7 @@ trn_status trn_triplet_system(const double F_ij[9], const double F_ik[9], size_t
 {
     if (!M || !m)
         return TRN_ERR_NULL_POINTER;
-    triplet_frame t;
+    trn_net_frame t;
     const trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, &t);
     if (st != TRN_OK)
         return st;
@@ -264,7 +257,7 @@ static int perpendicular_line(const double e[3], const double *p, double l[3])
 
 /* The transfer row of one correspondence, and y3(gamma) = (a3; a) . (1, gamma) of the
  * transferred point's third coordinate (affine in gamma). Returns -1 at an epipole. */
-static int transfer_row(const triplet_frame *t, const double *x, double row[4], double *rhs, double y3[5])
+static int transfer_row(const trn_net_frame *t, const double *x, double row[4], double *rhs, double y3[5])
 {
     double lj[3], lk[3];
     if (perpendicular_line(t->e_ij, x + 2, lj) != 0 || perpendicular_line(t->e_ik, x + 4, lk) != 0)
@@ -293,7 +286,7 @@ trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9
 {
     if (!M || !m)
         return TRN_ERR_NULL_POINTER;
-    triplet_frame t;
+    trn_net_frame t;
     const trn_status st = system_frame(F_ij, F_ik, n, x, stride, gamma_w, &t);
     if (st != TRN_OK)
         return st;
@@ -393,7 +386,7 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
         return TRN_ERR_NULL_POINTER;
     if (!(threshold > 0.0) || !isfinite(threshold) || !(confidence > 0.0 && confidence < 1.0) || max_iterations < 1)
         return TRN_ERR_INVALID_ARGUMENT;
-    triplet_frame t;
+    trn_net_frame t;
     trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, &t);
     if (st != TRN_OK)
         return st;
