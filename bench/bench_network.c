@@ -1,6 +1,8 @@
 #define _POSIX_C_SOURCE 200112L
 /* The network pipeline on the paper's ring sizes (36 views: Dinosaur; 52: Calvary), 0.5 px:
- * time per phase, per sequential-LP iteration, and the quality figures, as JSON lines.
+ * time per phase, per sequential-LP iteration and per alternating iteration (CDKS §4), and
+ * the quality figures, as JSON lines. Variants in one run, per seed: none, lp, chain, lp-cold,
+ * alternating.
  * Usage: bench_network [--runs N]   (each size runs N seeds, default 3). */
 #include "trinocular.h"
 
@@ -27,8 +29,11 @@ int main(int argc, char **argv)
                 return 1;
             /* chain: the naive registration without the loop (the drift of CDKS Fig. 1);
              * lp-cold: the LP from GLPK's own basis, A/B beside lp (its separable start) */
-            for (int variant = 0; variant <= 3; ++variant) {
-                const int approach = variant == 2 ? TRN_NETWORK_NONE : (variant == 3 ? TRN_NETWORK_LP : variant);
+            static const char *const names[5] = {"none", "lp", "chain", "lp-cold", "alternating"};
+            static const int approaches[5] = {TRN_NETWORK_NONE, TRN_NETWORK_LP, TRN_NETWORK_NONE, TRN_NETWORK_LP,
+                                              TRN_NETWORK_ALTERNATING};
+            for (int variant = 0; variant < 5; ++variant) {
+                const int approach = approaches[variant];
                 if (variant == 3)
                     setenv("TRINOCULAR_LP_COLD_START", "1", 1);
                 trn_network_options o;
@@ -49,12 +54,13 @@ int main(int argc, char **argv)
                     trn_network_dproj(m, E, P, &d);
                 printf("{\"views\": %zu, \"tracks\": %zu, \"seed\": %d, \"approach\": \"%s\", \"status\": %d, "
                        "\"closure_initial\": %.3e, \"closure_final\": %.3e, \"lp_iterations\": %d, "
-                       "\"seconds_per_lp_iteration\": %.4f, \"seconds_fundamental\": %.4f, \"seconds_gamma\": %.4f, "
+                       "\"seconds_per_lp_iteration\": %.4f, \"alt_iterations\": %d, \"alt_converged\": %d, "
+                       "\"seconds_per_alt_iteration\": %.3e, \"seconds_fundamental\": %.4f, \"seconds_gamma\": %.4f, "
                        "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"rmse_px\": %.4f, \"rmse_ba_px\": %.4f, \"dproj\": %.3e, "
                        "\"dproj_before_ba\": %.3e}\n",
-                       m, n, seed, variant == 3 ? "lp-cold" : (variant == 2 ? "chain" : (approach ? "lp" : "none")),
-                       (int)st, r.closure_initial, r.closure_final,
+                       m, n, seed, names[variant], (int)st, r.closure_initial, r.closure_final,
                        r.lp_iterations, r.lp_iterations ? r.seconds_loop / r.lp_iterations : 0.0,
+                       r.alt_iterations, r.alt_converged, r.alt_iterations ? r.seconds_loop / r.alt_iterations : 0.0,
                        r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.rmse, r.rmse_ba, d, d0);
                 fflush(stdout);
                 unsetenv("TRINOCULAR_LP_COLD_START");

@@ -703,6 +703,88 @@ START_TEST(test_loop_linear_system)
 }
 END_TEST
 
+/* CDKS Algorithm 1 on a noiseless ring whose gammas start off the truth: it ends on a full
+ * step with the loop closed, closer to the truth's zero error than it started; the
+ * documented statuses otherwise. */
+START_TEST(test_loop_alternating)
+{
+    enum { M = 8, NP = 30 };
+    ring r = ring_make(311, M, NP);
+    for (size_t i = 0; i < 2 * (size_t)M * NP; ++i)
+        r.x[i] = (r.x[i] - (i % 2 ? 288.0 : 360.0)) / 800.0;
+    double F[9 * M], gamma[4 * M], Mr[4 * M * NP], mr[M * NP];
+    int node[M * NP];
+    ring_loop(&r, F, gamma);
+    for (int v = 0; v < M; ++v) { /* each node's transfer rows, exact at the truth */
+        double Fij[9];
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b)
+                Fij[3 * a + b] = F[9 * ((v + M - 1) % M) + 3 * b + a];
+        double *c = ring_corr(&r, (v + 1) % M, v, (v + 2) % M);
+        ck_assert_int_eq(trn_triplet_transfer_system(Fij, F + 9 * v, NP, c, 6, gamma + 4 * v, Mr + 4 * NP * v,
+                                                     mr + NP * v), TRN_OK);
+        free(c);
+        for (int p = 0; p < NP; ++p)
+            node[NP * v + p] = v;
+    }
+    double g[4 * M], g0[4 * M];
+    trn_rng rng;
+    trn_rng_seed(&rng, 312);
+    for (int i = 0; i < 4 * M; ++i)
+        g0[i] = gamma[i] + 0.01 * trn_rng_normal(&rng);
+    memcpy(g, g0, sizeof g);
+    trn_loop_alternating_options o;
+    trn_loop_alternating_options_init(&o);
+    ck_assert_double_eq(o.K, 19.0);
+    trn_loop_alternating_report rep;
+    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, &rep), TRN_OK);
+    ck_assert_int_eq(rep.converged, 1);
+    ck_assert_int_ge(rep.iterations, 2);
+    ck_assert_double_gt(rep.closure_initial, 1e-3);
+    ck_assert_double_le(rep.closure_final, 1e-9);
+    double c = -1.0;
+    ck_assert_int_eq(trn_loop_closure_error(M, F, g, &c), TRN_OK);
+    ck_assert_double_eq_tol(c, rep.closure_final, 1e-15);
+    ck_assert_double_lt(rep.error_final, rep.error_initial);
+    /* max_iterations 0: nothing moves */
+    o.max_iterations = 0;
+    memcpy(g, g0, sizeof g);
+    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, &rep), TRN_OK);
+    ck_assert_int_eq(rep.iterations, 0);
+    ck_assert_int_eq(rep.converged, 0);
+    ck_assert_mem_eq(g, g0, sizeof g);
+    /* bad input leaves gamma as it was */
+    trn_loop_alternating_options_init(&o);
+    o.K = 20.0;
+    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    o.K = 1.0;
+    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_alternating(NULL, 3, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, NULL, Mr, mr, NULL, g, NULL), TRN_ERR_NULL_POINTER);
+    node[5] = M;
+    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    node[5] = 0;
+    double w[M * NP];
+    for (int i = 0; i < M * NP; ++i)
+        w[i] = 1.0;
+    w[7] = -1.0;
+    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, node, Mr, mr, w, g, NULL), TRN_ERR_NONFINITE);
+    mr[3] = NAN;
+    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_NONFINITE);
+    ck_assert_mem_eq(g, g0, sizeof g);
+    ring_free(&r);
+    /* coplanar centres (the 4-view test ring): every choice is degenerate */
+    ring q = ring_make(313, 4, NP);
+    for (size_t i = 0; i < 2 * 4 * (size_t)NP; ++i)
+        q.x[i] = (q.x[i] - (i % 2 ? 288.0 : 360.0)) / 800.0;
+    double Fq[36], gq[16], Mq[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, mq[4] = {0, 0, 0, 0};
+    const int nq[4] = {0, 1, 2, 3};
+    ring_loop(&q, Fq, gq);
+    ck_assert_int_eq(trn_loop_alternating(NULL, 4, Fq, 4, nq, Mq, mq, NULL, gq, NULL), TRN_ERR_DEGENERATE);
+    ring_free(&q);
+}
+END_TEST
+
 /* ---------------------------------------------------------------- the pipeline */
 
 typedef struct scene {
@@ -784,7 +866,9 @@ END_TEST
 START_TEST(test_calibrate_noiseless)
 {
     for (int closed = 0; closed <= 1; ++closed)
-        for (int approach = 0; approach <= (closed && TRN_HAVE_GLPK ? 1 : 0); ++approach) {
+        for (int approach = 0; approach <= (closed ? 2 : 0); ++approach) {
+            if (approach == TRN_NETWORK_LP && !TRN_HAVE_GLPK)
+                continue;
             scene s = scene_make(211, 12, 600, 0.0, closed);
             trn_network_options o;
             trn_network_options_init(&o);
@@ -798,20 +882,36 @@ START_TEST(test_calibrate_noiseless)
             ck_assert_double_le(rep.rmse, 1e-6);
             ck_assert_int_eq(rep.triplets, closed ? 12 : 10);
             if (closed)
-                ck_assert_double_le(rep.closure_final, approach ? 1e-5 : 1e-9);
+                ck_assert_double_le(rep.closure_final, approach == TRN_NETWORK_LP ? 1e-5 : 1e-9);
+            if (approach == TRN_NETWORK_ALTERNATING)
+                ck_assert_int_eq(rep.alt_converged, 1);
             scene_free(&s);
         }
 }
 END_TEST
 
-/* The paper's Dinosaur setting (36 views, 0.5 px): the loop closes to epsilon, and the
- * cameras reproject the tracks to within 0.8 px (noise 0.5 px, before bundle adjustment). */
+/* The paper's Dinosaur setting (36 views, 0.5 px): the loop closes (to epsilon by LP,
+ * exactly by the alternating approach), and the cameras reproject the tracks to within
+ * 0.8 px (noise 0.5 px, before bundle adjustment). */
 START_TEST(test_calibrate_noisy_ring)
 {
     scene s = scene_make(212, 36, 2000, 0.5, 1);
     trn_network_options o;
     trn_network_options_init(&o);
+    ck_assert_int_eq(o.approach, TRN_NETWORK_ALTERNATING);
     trn_network_report rep;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_double_gt(rep.closure_initial, 1e-2);
+    ck_assert_double_le(rep.closure_final, 1e-9);
+    ck_assert_int_eq(rep.alt_converged, 1);
+    ck_assert_int_ge(rep.alt_iterations, 2);
+    ck_assert_int_eq(rep.lp_iterations, 0);
+    ck_assert_double_le(rep.rmse, 0.8);
+    ck_assert_double_lt(rep.rmse_ba, rep.rmse);
+    double d_alt = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d_alt), TRN_OK);
+    ck_assert_double_le(d_alt, 1e-4);
+    o.approach = TRN_NETWORK_LP;
     const trn_status st = trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep);
 #if TRN_HAVE_GLPK
     ck_assert_int_eq(st, TRN_OK);
@@ -843,7 +943,7 @@ START_TEST(test_calibrate_noisy_ring)
 }
 END_TEST
 
-/* A small ring (10 views, 0.5 px) through the LP and a short final BA. */
+/* A small ring (10 views, 0.5 px) through both loop solvers and a short final BA. */
 START_TEST(test_calibrate_small_noisy_ring)
 {
     scene s = scene_make(217, 10, 600, 0.5, 1);
@@ -851,6 +951,11 @@ START_TEST(test_calibrate_small_noisy_ring)
     trn_network_options_init(&o);
     o.final_ba = 5;
     trn_network_report rep;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK); /* alternating */
+    ck_assert_int_eq(rep.alt_converged, 1);
+    ck_assert_double_le(rep.closure_final, 1e-9);
+    ck_assert_double_le(rep.rmse_ba, 0.75);
+    o.approach = TRN_NETWORK_LP;
     const trn_status st = trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep);
 #if TRN_HAVE_GLPK
     ck_assert_int_eq(st, TRN_OK);
@@ -875,6 +980,15 @@ START_TEST(test_calibrate_bad_input)
     ck_assert_int_eq(trn_network_calibrate(&o, 3, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     trn_network_options bad = o;
     bad.approach = 7;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.alt_k = 20.0;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.alt_k = NAN;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.alt_max_iterations = -1;
     ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.lp_epsilon = 0.0;
@@ -1268,6 +1382,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_triplet_homography);
     tcase_add_test(t, test_loop_constraints_noiseless_and_gradient);
     tcase_add_test(t, test_loop_linear_system);
+    tcase_add_test(t, test_loop_alternating);
     tcase_add_test(t, test_transfer_gamma_noiseless);
     tcase_add_test(t, test_triplet_gamma_ransac);
     suite_add_tcase(s, t);

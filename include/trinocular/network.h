@@ -331,7 +331,7 @@ TRN_API trn_status trn_loop_linear_system(size_t n, const double *F, const doubl
 
 /** @brief Options of ::trn_loop_alternating; ::trn_loop_alternating_options_init sets the defaults. */
 typedef struct trn_loop_alternating_options {
-    double K;           /**< the step divisor of Algorithm 1, in (1, 20); 10 */
+    double K;           /**< the step divisor of Algorithm 1, in (1, 20); 19 (measured: 10 leaves 0.71-0.87 px before the final BA on the 36 and 52 rings, 19 0.66-0.74, LP 0.66) */
     int max_iterations; /**< at most; 20000 */
 } trn_loop_alternating_options;
 
@@ -387,7 +387,12 @@ typedef enum trn_network_approach {
      *  LP starts from the per-triplet L1 fits' optimal bases; the environment variable
      *  TRINOCULAR_LP_COLD_START=1 makes it start from GLPK's own basis instead (the same
      *  iterates, 10x slower: bench_network's lp-cold row, docs/network.md). */
-    TRN_NETWORK_LP = 1
+    TRN_NETWORK_LP = 1,
+    /** alternating linear minimisation (CDKS §4, Algorithm 1: ::trn_loop_alternating) on the
+     *  weighted transfer rows (L2), from the per-triplet fits; needs no LP solver. Requires
+     *  camera centres that are not coplanar (a turntable at one height is degenerate for it:
+     *  ::trn_loop_linear_system) */
+    TRN_NETWORK_ALTERNATING = 2
 } trn_network_approach;
 
 /** @brief How the triplets' frames are brought into one (CDKS §3.3). */
@@ -399,7 +404,7 @@ typedef enum trn_network_registration {
 
 /** @brief Options of ::trn_network_calibrate; ::trn_network_options_init sets the defaults. */
 typedef struct trn_network_options {
-    int approach;           /**< ::trn_network_approach; TRN_NETWORK_LP */
+    int approach;           /**< ::trn_network_approach; TRN_NETWORK_ALTERNATING */
     int closed;             /**< 1: the views form a ring (view m-1 meets view 0); 1 */
     int max_correspondences; /**< per triplet, the ones most compatible with the two F's; 50 (0: all) */
     double lp_epsilon;      /**< initial epsilon of Eq. 11; 1e-6 (multiplied by 10 while the LP is infeasible, up to 1e-1) */
@@ -409,6 +414,8 @@ typedef struct trn_network_options {
     int final_ba;           /**< max iterations of the final ::trn_network_bundle_adjust, 0 = none; 50 */
     double fundamental_threshold; /**< px: the inlier threshold of ::trn_fundamental_estimate; 1.5 */
     int registration;       /**< ::trn_network_registration; TRN_REGISTRATION_SVD */
+    double alt_k;           /**< K of Algorithm 1 (TRN_NETWORK_ALTERNATING), in (1, 20); 19 */
+    int alt_max_iterations; /**< its iterations at most; 20000 */
 } trn_network_options;
 
 /** @brief The defaults documented in ::trn_network_options. */
@@ -421,6 +428,8 @@ typedef struct trn_network_report {
     double closure_initial;    /**< loop-closure error (::trn_loop_closure_error) of the least-squares gammas */
     double closure_final;      /**< after the loop-constraint solver */
     int lp_iterations;         /**< sequential LP iterations run */
+    int alt_iterations;        /**< alternating iterations run (TRN_NETWORK_ALTERNATING) */
+    int alt_converged;         /**< 1 when they ended on a full step (the loop closes) */
     double lp_epsilon;         /**< the epsilon of the last LP */
     double algebraic_initial;  /**< ‖M Gamma - m‖_1 / rows (weighted rows), least squares */
     double algebraic_final;    /**< the same after the solver */

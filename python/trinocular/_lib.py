@@ -410,6 +410,8 @@ class NetworkOptions(ctypes.Structure):
         ("final_ba", ctypes.c_int),
         ("fundamental_threshold", ctypes.c_double),
         ("registration", ctypes.c_int),
+        ("alt_k", ctypes.c_double),
+        ("alt_max_iterations", ctypes.c_int),
     ]
 
 
@@ -422,6 +424,8 @@ class NetworkReport(ctypes.Structure):
         ("closure_initial", ctypes.c_double),
         ("closure_final", ctypes.c_double),
         ("lp_iterations", ctypes.c_int),
+        ("alt_iterations", ctypes.c_int),
+        ("alt_converged", ctypes.c_int),
         ("lp_epsilon", ctypes.c_double),
         ("algebraic_initial", ctypes.c_double),
         ("algebraic_final", ctypes.c_double),
@@ -480,6 +484,33 @@ _declare("trn_triplet_gamma_transfer", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _
 _declare("trn_triplet_homography", _i, _arr(9), _arr(4), _arr(16), _dp)
 _declare("trn_loop_constraints", _i, _sz, _arr(), _arr(), _arr(15), _dp)
 _declare("trn_loop_closure_error", _i, _sz, _arr(), _arr(), _dp)
+
+
+class LoopAlternatingOptions(ctypes.Structure):
+    """Mirror of the C struct trn_loop_alternating_options (trinocular/network.h)."""
+
+    _fields_ = [("K", ctypes.c_double), ("max_iterations", ctypes.c_int)]
+
+
+class LoopAlternatingReport(ctypes.Structure):
+    """Mirror of the C struct trn_loop_alternating_report (trinocular/network.h)."""
+
+    _fields_ = [
+        ("iterations", ctypes.c_int),
+        ("converged", ctypes.c_int),
+        ("error_initial", ctypes.c_double),
+        ("error_final", ctypes.c_double),
+        ("closure_initial", ctypes.c_double),
+        ("closure_final", ctypes.c_double),
+        ("seconds", ctypes.c_double),
+    ]
+
+
+_declare("trn_loop_alternating_options_init", None, ctypes.POINTER(LoopAlternatingOptions))
+_declare("trn_loop_alternating", _i, ctypes.POINTER(LoopAlternatingOptions), _sz, _arr(), _sz,
+         ctypes.POINTER(ctypes.c_int), _arr(), _arr(), _dp, _arr(), ctypes.POINTER(LoopAlternatingReport))
+_declare("trn_loop_linear_system", _i, _sz, _arr(), _arr(), ctypes.POINTER(ctypes.c_int), _arr(240), _arr(15),
+         _arr(16), _arr(16))
 _declare("trn_network_options_init", None, ctypes.POINTER(NetworkOptions))
 _declare("trn_network_calibrate", _i, ctypes.POINTER(NetworkOptions), _sz, _sz, _arr(), _arr(),
          ctypes.POINTER(NetworkReport))

@@ -11,13 +11,13 @@ import ctypes
 
 import numpy as np
 
-from ._lib import Error, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, check, lib
+from ._lib import Error, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
            "triplet_graph", "calibrate_graph"]
 
-_APPROACHES = {"none": 0, "lp": 1}
+_APPROACHES = {"none": 0, "lp": 1, "alternating": 2}
 
 
 def _points2(x, name: str) -> np.ndarray:
@@ -88,16 +88,18 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
     return P, X, t
 
 
-def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_correspondences: int = 50,
+def calibrate_network(tracks, approach: str = "alternating", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
                       weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5,
-                      registration: str = "svd"):
+                      registration: str = "svd", alt_k: float = 19.0, alt_max_iterations: int = 20000):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
     (t, m, 2), NaN where missing (``trn_network_calibrate``).
 
-    ``approach``: ``'lp'`` (sequential LP on the loop constraints, CDKS §3; needs a build
-    with GLPK) or ``'none'`` (least-squares gammas and registration only). Returns
-    ``(cameras, report)`` with ``report`` a dict of the C report's fields.
+    ``approach``: ``'alternating'`` (alternating linear minimisation under the loop
+    constraints, CDKS §4, Algorithm 1, with ``alt_k`` its K in (1, 20)), ``'lp'``
+    (sequential LP on the linearised loop constraints, CDKS §3; needs a build with GLPK) or
+    ``'none'`` (least-squares gammas and registration only). Returns ``(cameras, report)``
+    with ``report`` a dict of the C report's fields.
     """
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
@@ -118,6 +120,8 @@ def calibrate_network(tracks, approach: str = "lp", closed: bool = True, max_cor
     if registration not in ("svd", "chain"):
         raise Error(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
     o.registration = 0 if registration == "svd" else 1
+    o.alt_k = float(alt_k)
+    o.alt_max_iterations = int(alt_max_iterations)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
@@ -159,6 +163,75 @@ def dproj(P, P_true) -> float:
     check(lib.trn_network_dproj(a.shape[0], np.ascontiguousarray(a).reshape(-1),
                                 np.ascontiguousarray(b).reshape(-1), ctypes.byref(d)), "dproj")
     return d.value
+
+
+def loop_closure_error(F, gamma) -> float:
+    """Loop-closure error of a loop of n triplets (``trn_loop_closure_error``, CDKS Fig. 6): F (n, 3, 3)
+    the shared fundamental matrices (node v's F^{ik}), gamma (n, 4)."""
+    Fa, g = _loop_arrays(F, gamma)
+    e = ctypes.c_double()
+    check(lib.trn_loop_closure_error(Fa.shape[0], Fa.reshape(-1), g.reshape(-1), ctypes.byref(e)),
+          "loop_closure_error")
+    return e.value
+
+
+def _loop_arrays(F, gamma):
+    Fa = np.ascontiguousarray(_real_array(F, "F"))
+    g = np.ascontiguousarray(_real_array(gamma, "gamma"))
+    if Fa.ndim != 3 or Fa.shape[1:] != (3, 3):
+        raise Error(f"F must have shape (n, 3, 3), got {Fa.shape}")
+    if g.shape != (Fa.shape[0], 4):
+        raise Error(f"gamma must have shape ({Fa.shape[0]}, 4), got {g.shape}")
+    return Fa, g
+
+
+def loop_linear_system(F, gamma, nodes):
+    """The loop constraints in the 4-vectors of four nodes of a loop, the others held at gamma
+    (``trn_loop_linear_system``, CDKS Prop. 4-5). Returns ``(C (15, 16), d (15,), solution (16,),
+    null_vector (16,))``: every ``solution + t null_vector`` closes the loop; the 16 unknowns
+    are the four nodes' gammas in increasing node order."""
+    Fa, g = _loop_arrays(F, gamma)
+    nd = [int(v) for v in nodes]
+    if len(nd) != 4:
+        raise Error(f"nodes must hold 4 node indices, got {len(nd)}")
+    C, d, sol, nul = np.empty(240), np.empty(15), np.empty(16), np.empty(16)
+    check(lib.trn_loop_linear_system(Fa.shape[0], Fa.reshape(-1), g.reshape(-1), (ctypes.c_int * 4)(*nd), C, d,
+                                     sol, nul), "loop_linear_system")
+    return C.reshape(15, 16), d, sol, nul
+
+
+def loop_alternating(F, gamma, node, M, m, w=None, K: float = 19.0, max_iterations: int = 20000):
+    """Alternating linear minimisation under the loop constraints (``trn_loop_alternating``,
+    CDKS §4, Algorithm 1): F (n, 3, 3) and gamma (n, 4) of a loop as in ``loop_closure_error``;
+    the triplets' rows M (R, 4), m (R,), their node (R,) and weights w (R,) or None. Returns
+    ``(gamma (n, 4), report dict)``."""
+    Fa, g = _loop_arrays(F, gamma)
+    Ma = np.ascontiguousarray(_real_array(M, "M"))
+    ma = np.ascontiguousarray(_real_array(m, "m"))
+    R = Ma.shape[0] if Ma.ndim == 2 else -1
+    if Ma.ndim != 2 or Ma.shape[1] != 4 or ma.shape != (R,):
+        raise Error(f"M must have shape (R, 4) and m (R,), got {Ma.shape} and {ma.shape}")
+    nd = np.asarray(node)
+    if nd.shape != (R,) or not np.issubdtype(nd.dtype, np.integer):
+        raise Error(f"node must hold R = {R} integers, got shape {nd.shape} of {nd.dtype}")
+    nd = np.ascontiguousarray(nd, dtype=np.intc)
+    wa = None
+    if w is not None:
+        wa = np.ascontiguousarray(_real_array(w, "w"))
+        if wa.shape != (R,):
+            raise Error(f"w must have shape ({R},), got {wa.shape}")
+    o = LoopAlternatingOptions()
+    lib.trn_loop_alternating_options_init(ctypes.byref(o))
+    o.K = float(K)
+    o.max_iterations = int(max_iterations)
+    out = g.copy()
+    rep = LoopAlternatingReport()
+    check(lib.trn_loop_alternating(ctypes.byref(o), Fa.shape[0], Fa.reshape(-1), R,
+                                   nd.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
+                                   Ma.reshape(-1) if R else np.empty(1), ma if R else np.empty(1),
+                                   None if wa is None else wa.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+                                   out.reshape(-1), ctypes.byref(rep)), "loop_alternating")
+    return out, {name: getattr(rep, name) for name, _ in LoopAlternatingReport._fields_}
 
 
 def _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise) -> TripletGraphOptions:

@@ -8,19 +8,25 @@
 
 static void calibrate_usage(FILE *f)
 {
-    fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach lp|none] [--open | --graph] [--no-ba] [--json]\n"
+    fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach alternating|lp|none] [--open | --graph] [--no-ba] [--json]\n"
                "  TRACKS: one track per line, 'x y' (px) per view, '-1 -1' where the view misses it\n"
                "  (the Dinosaur viff.xy layout); '#' starts a comment. A file named *.nview-corners is\n"
                "  read in the VGG layout instead: corner indices per view (-1 unseen) and the\n"
                "  corner files PREFIX.000.corners, PREFIX.001.corners, ... beside it.\n"
                "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
-               "  consecutive views. --approach lp (default; needs GLPK) enforces the loop\n"
-               "  constraints by sequential LP (CDKS Sec. 3), none only registers the triplets;\n"
+               "  consecutive views. --approach alternating (default) enforces the loop constraints\n"
+               "  by alternating linear minimisation (CDKS Sec. 4), lp by sequential LP (Sec. 3;\n"
+               "  needs GLPK), none only registers the triplets;\n"
                "  --no-ba skips the final projective bundle adjustment. --graph: the views need no\n"
                "  order: the graph of triplets of every pair with enough common tracks, registered\n"
                "  along a spanning tree, then bundle adjustment (views it cannot reach: zero cameras).\n"
                "  Exit: 0 cameras written, 1 the calibration failed (status printed), 2 bad usage,\n"
                "  3 unreadable or malformed input.\n");
+}
+
+static const char *approach_name(int approach)
+{
+    return approach == TRN_NETWORK_LP ? "lp" : (approach == TRN_NETWORK_ALTERNATING ? "alternating" : "none");
 }
 
 int trn_cli_calibrate(int argc, char **argv, FILE *out)
@@ -41,12 +47,14 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
             o.final_ba = 0;
         } else if (strcmp(arg, "--approach") == 0 && i + 1 < argc) {
             const char *v = argv[++i];
-            if (strcmp(v, "lp") == 0)
+            if (strcmp(v, "alternating") == 0)
+                o.approach = TRN_NETWORK_ALTERNATING;
+            else if (strcmp(v, "lp") == 0)
                 o.approach = TRN_NETWORK_LP;
             else if (strcmp(v, "none") == 0)
                 o.approach = TRN_NETWORK_NONE;
             else {
-                fprintf(stderr, "trinocular calibrate: unknown value '%s' for --approach (lp, none)\n", v);
+                fprintf(stderr, "trinocular calibrate: unknown value '%s' for --approach (alternating, lp, none)\n", v);
                 return 2;
             }
         } else if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
@@ -118,17 +126,22 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                 fprintf(out, "%s%.17g", e ? "," : "", P[12 * v + (size_t)e]);
             fprintf(out, "]");
         }
-        fprintf(out, "],\"closure_initial\":%.6g,\"closure_final\":%.6g,\"lp_iterations\":%d,\"lp_epsilon\":%g,"
+        fprintf(out, "],\"approach\":\"%s\",\"closure_initial\":%.6g,\"closure_final\":%.6g,\"lp_iterations\":%d,"
+                     "\"lp_epsilon\":%g,\"alt_iterations\":%d,\"alt_converged\":%d,"
                      "\"rmse_px\":%.10g,\"rmse_ba_px\":%.10g,\"ba_iterations\":%d,\"seconds\":{\"fundamental\":%.6f,"
                      "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f}}\n",
-                r.closure_initial, r.closure_final, r.lp_iterations, r.lp_epsilon, r.rmse, r.rmse_ba,
+                graph ? "graph" : approach_name(o.approach), r.closure_initial, r.closure_final, r.lp_iterations,
+                r.lp_epsilon, r.alt_iterations, r.alt_converged, r.rmse, r.rmse_ba,
                 r.ba_iterations, r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration,
                 r.seconds_ba);
     } else {
         fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)\n", m, n, r.triplets, r.loops);
-        if (r.loops && !graph)
+        if (r.loops && !graph && o.approach == TRN_NETWORK_LP)
             fprintf(out, "loop-closure error %.3e -> %.3e (%d LP iterations, epsilon %g)\n", r.closure_initial,
                     r.closure_final, r.lp_iterations, r.lp_epsilon);
+        else if (r.loops && !graph)
+            fprintf(out, "loop-closure error %.3e -> %.3e (%s, %d alternating iterations)\n", r.closure_initial,
+                    r.closure_final, approach_name(o.approach), r.alt_iterations);
         fprintf(out, "reprojection RMSE %.4f px, after bundle adjustment %.4f px (%d iterations)\n", r.rmse,
                 r.rmse_ba, r.ba_iterations);
         for (size_t v = 0; v < m; ++v) {

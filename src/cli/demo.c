@@ -247,12 +247,7 @@ static int demo_network(FILE *out, uint64_t seed)
     double d = -1.0;
     trn_status st = trn_network_ring_scene(NULL, seed, M, N, P, NULL, t);
     if (st == TRN_OK) {
-        st = trn_network_calibrate(&o, M, N, t, E, &r);
-        if (st == TRN_ERR_UNSUPPORTED) { /* a build without GLPK: no loop constraints */
-            fprintf(out, "  (this build has no GLPK: registration without the loop constraints)\n");
-            o.approach = TRN_NETWORK_NONE;
-            st = trn_network_calibrate(&o, M, N, t, E, &r);
-        }
+        st = trn_network_calibrate(&o, M, N, t, E, &r); /* the alternating approach: no GLPK needed */
     }
     if (st == TRN_OK)
         st = trn_network_dproj(M, E, P, &d);
@@ -260,8 +255,9 @@ static int demo_network(FILE *out, uint64_t seed)
         fprintf(out, "  failed: %s\n", trn_status_string(st));
         bad = 1;
     } else {
-        fprintf(out, "  %d triplets in one loop; loop-closure error %.2e -> %.2e (%d LP iterations)\n", r.triplets,
-                r.closure_initial, r.closure_final, r.lp_iterations);
+        fprintf(out, "  %d triplets in one loop; loop-closure error %.2e -> %.2e (%d %s iterations)\n", r.triplets,
+                r.closure_initial, r.closure_final, o.approach == TRN_NETWORK_LP ? r.lp_iterations : r.alt_iterations,
+                o.approach == TRN_NETWORK_LP ? "LP" : "alternating");
         fprintf(out, "  reprojection RMSE %.3f px, %.3f px after bundle adjustment; d_proj to the truth %.1e\n",
                 r.rmse, r.rmse_ba, d);
         fprintf(out, "  time: F %.3f s, gammas %.3f s, loop %.3f s, registration %.3f s, BA %.3f s\n",

@@ -16,7 +16,7 @@ static void usage(FILE *f)
             "                    generated data\n"
             "  estimate FILE|-   cameras from pixel triplets (x1 y1 x2 y2 x3 y3 per line);\n"
             "                    'trinocular estimate --help' for its options\n"
-            "  calibrate TRACKS|- [--approach lp|none] [--open] [--no-ba] [--json]\n"
+            "  calibrate TRACKS|- [--approach alternating|lp|none] [--open] [--no-ba] [--json]\n"
             "                    cameras of a sequence or ring of views from point tracks (CDKS);\n"
             "                    'trinocular calibrate --help' for the file format\n"
             "  experiment [--runs N] [--json]\n"

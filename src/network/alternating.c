@@ -525,7 +525,7 @@ void trn_loop_alternating_options_init(trn_loop_alternating_options *o)
 {
     if (!o)
         return;
-    o->K = 10.0;
+    o->K = 19.0;
     o->max_iterations = 20000;
 }
 

@@ -15,7 +15,7 @@ void trn_network_options_init(trn_network_options *o)
 {
     if (!o)
         return;
-    o->approach = TRN_NETWORK_LP;
+    o->approach = TRN_NETWORK_ALTERNATING;
     o->closed = 1;
     o->max_correspondences = 50;
     o->lp_epsilon = 1e-6;
@@ -25,6 +25,10 @@ void trn_network_options_init(trn_network_options *o)
     o->final_ba = 50;
     o->fundamental_threshold = 1.5;
     o->registration = TRN_REGISTRATION_SVD;
+    trn_loop_alternating_options ao;
+    trn_loop_alternating_options_init(&ao);
+    o->alt_k = ao.K;
+    o->alt_max_iterations = ao.max_iterations;
 }
 
 /* Everything the pipeline keeps, freed by net_free. */
@@ -382,7 +386,8 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         o = *options;
     else
         trn_network_options_init(&o);
-    if ((o.approach != TRN_NETWORK_NONE && o.approach != TRN_NETWORK_LP) || (o.closed != 0 && o.closed != 1) ||
+    if ((o.approach != TRN_NETWORK_NONE && o.approach != TRN_NETWORK_LP && o.approach != TRN_NETWORK_ALTERNATING) ||
+        (o.closed != 0 && o.closed != 1) || !(o.alt_k > 1.0) || !(o.alt_k < 20.0) || o.alt_max_iterations < 0 ||
         o.max_correspondences < 0 || o.lp_max_iterations < 0 || !(o.lp_epsilon > 0.0) ||
         !(o.lp_epsilon < 1.0) || !(o.lp_step_bound >= 0.0) || !isfinite(o.lp_step_bound) ||
         (o.weighted != 0 && o.weighted != 1) || o.final_ba < 0 ||
@@ -438,6 +443,17 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         st = sequential_lp(&s, &o, &rep);
         if (st == TRN_OK)
             st = trn_loop_closure_error(s.T, s.Fik, s.gamma, &rep.closure_final);
+        rep.algebraic_final = algebraic_error(&s, s.gamma);
+    }
+    if (st == TRN_OK && o.closed && o.approach == TRN_NETWORK_ALTERNATING) {
+        trn_loop_alternating_options ao = {o.alt_k, o.alt_max_iterations};
+        trn_loop_alternating_report ar;
+        st = trn_loop_alternating(&ao, s.T, s.Fik, s.R, s.node, s.M, s.mm, s.w, s.gamma, &ar);
+        if (st == TRN_OK) {
+            rep.alt_iterations = ar.iterations;
+            rep.alt_converged = ar.converged;
+            rep.closure_final = ar.closure_final;
+        }
         rep.algebraic_final = algebraic_error(&s, s.gamma);
     }
     double t3 = trn_net_seconds();

@@ -23,7 +23,7 @@ def test_fundamental_noiseless():
         t.fundamental(np.zeros((8, 3)), np.zeros((8, 3)))
 
 
-@pytest.mark.parametrize("approach", ["none", "lp"])
+@pytest.mark.parametrize("approach", ["none", "lp", "alternating"])
 def test_calibrate_noiseless(approach):
     P, X, tr = t.ring_scene(36, 2000, seed=4, noise=0.0)
     if approach == "lp" and not have_glpk():
@@ -38,6 +38,11 @@ def test_calibrate_noiseless(approach):
 
 def test_calibrate_noisy_ring():
     P, X, tr = t.ring_scene(36, 2000, seed=5, noise=0.5)
+    cams, rep = t.calibrate_network(tr)  # the default: alternating (CDKS §4)
+    assert rep["alt_converged"] == 1 and rep["alt_iterations"] >= 2 and rep["lp_iterations"] == 0
+    assert rep["closure_final"] <= 1e-9 < 1e-2 < rep["closure_initial"]
+    assert rep["rmse"] <= 0.8 and rep["rmse_ba"] < rep["rmse"]
+    assert t.dproj(cams, P) <= 1e-4
     cams, rep = t.calibrate_network(tr, approach="none")
     assert rep["rmse"] <= 0.8
     assert t.dproj(cams, P) <= 5e-3
@@ -52,7 +57,9 @@ def test_calibrate_errors():
     with pytest.raises(t.Error, match="shape"):
         t.calibrate_network(tr[:, :, 0])
     with pytest.raises(t.Error, match="unknown value"):
-        t.calibrate_network(tr, approach="alternating")
+        t.calibrate_network(tr, approach="alternate")
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.calibrate_network(tr, alt_k=20.0)
     bad = tr.copy()
     i = np.argwhere(~np.isnan(bad[:, :, 0]))[0]
     bad[i[0], i[1], 1] = np.nan
@@ -117,3 +124,73 @@ def test_model_house_any_order(data_dir):
     assert t.dproj(cams, truth[perm]) <= 2e-5
     with pytest.raises(t.Error, match="shape"):
         t.calibrate_graph(tracks[:, :, 0])
+
+
+def test_loop_linear_system():
+    """CDKS Prop. 4-5 through the binding: on a noisy ring's least-squares gammas (the loop
+    open), every point of the line of four nodes' system closes the loop; numpy checks C."""
+    P, X, tr = t.ring_scene(12, 800, seed=7, noise=0.5)
+    tr = (tr - [360.0, 288.0]) / 800.0  # normalised coordinates, as the pipeline works
+    F = np.empty((12, 3, 3))
+    for v in range(12):
+        a, b = (v + 1) % 12, (v + 2) % 12
+        seen = ~np.isnan(tr[:, a, 0]) & ~np.isnan(tr[:, b, 0])
+        F[v] = t.fundamental(tr[seen, a], tr[seen, b], ransac_threshold=None)
+    rng = np.random.default_rng(8)
+    gamma = np.tile([-1.0, -1.0, 0.0, 0.05], (12, 1)) + 0.01 * rng.standard_normal((12, 4))
+    nodes = [9, 1, 4, 6]
+    C, d, sol, nul = t.loop_linear_system(F, gamma, nodes)
+    assert C.shape == (15, 16) and d.shape == (15,)
+    assert np.linalg.norm(C @ nul) <= 1e-9 * np.linalg.norm(C)
+    assert np.linalg.norm(C @ sol - d) <= 1e-9 * (1 + np.linalg.norm(d))
+    assert np.linalg.matrix_rank(C) == 15
+    for s in (-1.0, 0.0, 2.0):
+        g = gamma.copy()
+        g[sorted(nodes)] = (sol + s * nul).reshape(4, 4)
+        assert t.loop_closure_error(F, g) <= 1e-9
+    assert t.loop_closure_error(F, gamma) > 1e-3
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.loop_linear_system(F, gamma, [1, 1, 2, 3])
+    with pytest.raises(t.Error, match="4 node"):
+        t.loop_linear_system(F, gamma, [1, 2, 3])
+    with pytest.raises(t.Error, match="shape"):
+        t.loop_linear_system(F, gamma[:5], [1, 2, 3, 4])
+
+
+def test_loop_alternating():
+    """CDKS Algorithm 1 through the binding on a synthetic 12-node loop whose rows are exact at
+    gammas that close the loop (the truth): from a perturbed start it closes the loop."""
+    P, X, tr = t.ring_scene(12, 800, seed=9, noise=0.0)
+    tr = (tr - [360.0, 288.0]) / 800.0
+    F = np.empty((12, 3, 3))
+    for v in range(12):
+        a, b = (v + 1) % 12, (v + 2) % 12
+        seen = ~np.isnan(tr[:, a, 0]) & ~np.isnan(tr[:, b, 0])
+        F[v] = t.fundamental(tr[seen, a], tr[seen, b], ransac_threshold=None)
+    # a loop-closing gamma: any point of the line of a system, from any start
+    g = np.tile([-1.0, -1.0, 0.0, 0.05], (12, 1))
+    C, d, sol, nul = t.loop_linear_system(F, g, [0, 3, 6, 9])
+    g[[0, 3, 6, 9]] = sol.reshape(4, 4)
+    assert t.loop_closure_error(F, g) <= 1e-9
+    # rows with that gamma as their exact solution: M gamma_v = m_v
+    rng = np.random.default_rng(10)
+    M = rng.standard_normal((12 * 6, 4))
+    node = np.repeat(np.arange(12), 6)
+    m = np.einsum("ri,ri->r", M, g[node])
+    start = g + 0.005 * rng.standard_normal(g.shape)
+    out, rep = t.loop_alternating(F, start, node, M, m)
+    assert rep["converged"] == 1 and rep["iterations"] >= 1
+    assert rep["closure_final"] <= 1e-9 < 1e-4 < rep["closure_initial"]
+    assert abs(t.loop_closure_error(F, out) - rep["closure_final"]) <= 1e-15
+    # (the fit's error may rise: the start is off the loop; Algorithm 1 stops on its first full step)
+    assert np.isfinite(rep["error_final"]) and rep["error_final"] > 0.0
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.loop_alternating(F, start, node, M, m, K=1.0)
+    with pytest.raises(t.Error, match="integers"):
+        t.loop_alternating(F, start, node.astype(float), M, m)
+    with pytest.raises(t.Error, match="shape"):
+        t.loop_alternating(F, start, node, M[:, :3], m)
+    w = np.ones(len(m))
+    w[3] = np.nan
+    with pytest.raises(t.Error, match="TRN_ERR_NONFINITE"):
+        t.loop_alternating(F, start, node, M, m, w=w)
