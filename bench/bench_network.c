@@ -56,12 +56,13 @@ int main(int argc, char **argv)
                        "\"closure_initial\": %.3e, \"closure_final\": %.3e, \"lp_iterations\": %d, "
                        "\"seconds_per_lp_iteration\": %.4f, \"alt_iterations\": %d, \"alt_converged\": %d, "
                        "\"seconds_per_alt_iteration\": %.3e, \"seconds_fundamental\": %.4f, \"seconds_gamma\": %.4f, "
-                       "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"rmse_px\": %.4f, \"rmse_ba_px\": %.4f, \"dproj\": %.3e, "
+                       "\"seconds_loop\": %.4f, \"seconds_registration\": %.4f, \"seconds_ba\": %.4f, \"rmse_px\": %.4f, \"rmse_ba_px\": %.4f, \"dproj\": %.3e, "
                        "\"dproj_before_ba\": %.3e}\n",
                        m, n, seed, names[variant], (int)st, r.closure_initial, r.closure_final,
                        r.lp_iterations, r.lp_iterations ? r.seconds_loop / r.lp_iterations : 0.0,
                        r.alt_iterations, r.alt_converged, r.alt_iterations ? r.seconds_loop / r.alt_iterations : 0.0,
-                       r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.rmse, r.rmse_ba, d, d0);
+                       r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration, r.seconds_ba, r.rmse,
+                       r.rmse_ba, d, d0);
                 fflush(stdout);
                 unsetenv("TRINOCULAR_LP_COLD_START");
             }
