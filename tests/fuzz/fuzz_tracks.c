@@ -1,6 +1,6 @@
 /* libFuzzer target: the track-file reader of `trinocular calibrate` on arbitrary bytes,
- * and, when it accepts them, the network pipeline (no LP, a short final bundle
- * adjustment) and the bundle adjustment from those cameras: arbitrary doubles into the
+ * and, when it accepts them, the network pipeline (no LP; the alternating approach on a
+ * ring, at most 50 iterations; a short final bundle adjustment) and the bundle adjustment from those cameras: arbitrary doubles into the
  * network's public entry points. Any crash, sanitizer report or non-finite output on
  * TRN_OK is a finding. Built with -DTRN_BUILD_FUZZ=ON under clang (see README, "Fuzzing"). */
 #define _POSIX_C_SOURCE 200809L
@@ -34,8 +34,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         trn_network_options_init(&o);
         o.approach = TRN_NETWORK_NONE;
         o.final_ba = 3;
-        for (int closed = 0; closed <= 1; ++closed) {
-            o.closed = closed;
+        o.alt_max_iterations = 50;
+        for (int run = 0; run <= 2; ++run) {
+            o.closed = run > 0;
+            o.approach = run == 2 ? TRN_NETWORK_ALTERNATING : TRN_NETWORK_NONE;
             trn_network_report r;
             if (trn_network_calibrate(&o, m, n, t, P, &r) == TRN_OK) {
                 fuzz_check_finite(P, 12 * m);
