@@ -109,6 +109,7 @@ set(TRN_SOURCES
   src/network/triplet.c
   src/network/loop.c
   src/network/alternating.c
+  src/network/register.c
   src/network/lp_glpk.c
   src/network/calibrate.c
   src/network/dproj.c

@@ -6,6 +6,7 @@
 #include "trinocular.h"
 #include "trn_config.h"
 #include "network/internal.h"
+#include "common/linalg.h"
 
 #include <check.h>
 #include <math.h>
@@ -113,6 +114,19 @@ static double sine_between(const double *a, const double *b, int n)
 {
     const double c = tu_abs_cos(a, b, n);
     return sqrt(fmax(0.0, 1.0 - c * c));
+}
+
+/* min over the sign of ‖a/‖a‖ -+ b/‖b‖‖: the distance of two directions, accurate to
+ * rounding (the sine above bottoms out at 1e-8). */
+static double direction_distance(const double *a, const double *b, int n)
+{
+    const double na = tu_norm(a, n), nb = tu_norm(b, n);
+    double dm = 0.0, dp = 0.0;
+    for (int i = 0; i < n; ++i) {
+        dm += (a[i] / na - b[i] / nb) * (a[i] / na - b[i] / nb);
+        dp += (a[i] / na + b[i] / nb) * (a[i] / na + b[i] / nb);
+    }
+    return sqrt(fmin(dm, dp));
 }
 
 static double epipolar(const double F[9], const double *xa, const double *xb)
@@ -785,6 +799,63 @@ START_TEST(test_loop_alternating)
 }
 END_TEST
 
+/* Prop. 2 / Eq. 14 and Eq. 15-16 on exact data: a loop's absolute homographies satisfy
+ * every relative one (the closing link too) up to scale; the homography between two
+ * registrations is recovered up to scale from one or three shared nodes. */
+START_TEST(test_register_loop_and_pair)
+{
+    enum { T = 6 };
+    trn_rng rng;
+    trn_rng_seed(&rng, 321);
+    double Xt[16 * T], H[16 * T], X[16 * T], sig[T];
+    for (int v = 0; v < T; ++v) {
+        tu_random_homography(&rng, Xt + 16 * v);
+        sig[v] = 0.5 + trn_rng_uniform(&rng);
+    }
+    for (int v = 0; v < T; ++v) { /* H_v = c Xt_v Xt_{v+1}^{-1} */
+        double inv[16], tmp[16];
+        ck_assert_int_eq(trn_la_inverse(4, Xt + 16 * ((v + 1) % T), inv), 0);
+        trn_la_matmul(4, 4, 4, Xt + 16 * v, inv, tmp);
+        const double c = (v % 2 ? -1.0 : 1.0) * (0.3 + trn_rng_uniform(&rng));
+        for (int i = 0; i < 16; ++i)
+            H[16 * v + i] = c * tmp[i];
+    }
+    ck_assert_int_eq(trn_net_register_loop(T, H, sig, 1, X), TRN_OK);
+    for (int v = 0; v < T; ++v) {
+        double hx[16];
+        trn_la_matmul(4, 4, 4, H + 16 * v, X + 16 * ((v + 1) % T), hx);
+        ck_assert_double_le(direction_distance(X + 16 * v, hx, 16), 1e-10);
+    }
+    /* the chain (not closed) also satisfies its links */
+    ck_assert_int_eq(trn_net_register_loop(T, H, sig, 0, X), TRN_OK);
+    for (int v = 0; v + 1 < T; ++v) {
+        double hx[16];
+        trn_la_matmul(4, 4, 4, H + 16 * v, X + 16 * (v + 1), hx);
+        ck_assert_double_le(direction_distance(X + 16 * v, hx, 16), 1e-10);
+    }
+    double Hs[16 * T];
+    memcpy(Hs, H, sizeof Hs);
+    memset(Hs + 32, 0, 16 * sizeof(double));
+    ck_assert_int_eq(trn_net_register_loop(T, Hs, sig, 1, X), TRN_ERR_DEGENERATE);
+    /* Eq. 15-16: XA_v = a_v XB_v G */
+    double G[16], XA[48], XB[48], Gh[16], w[3] = {1.0, 2.0, 0.5};
+    tu_random_homography(&rng, G);
+    for (int v = 0; v < 3; ++v) {
+        tu_random_homography(&rng, XB + 16 * v);
+        double tmp[16];
+        trn_la_matmul(4, 4, 4, XB + 16 * v, G, tmp);
+        for (int i = 0; i < 16; ++i)
+            XA[16 * v + i] = (v == 1 ? -3.0 : 0.7) * tmp[i];
+    }
+    for (int k = 1; k <= 3; k += 2) {
+        ck_assert_int_eq(trn_net_register_pair((size_t)k, XA, XB, w, Gh), TRN_OK);
+        ck_assert_double_le(direction_distance(Gh, G, 16), 1e-10);
+        ck_assert_double_eq_tol(tu_norm(Gh, 16), 1.0, 1e-12);
+    }
+    ck_assert_int_eq(trn_net_register_pair(0, XA, XB, w, Gh), TRN_ERR_TOO_FEW_POINTS);
+}
+END_TEST
+
 /* ---------------------------------------------------------------- the pipeline */
 
 typedef struct scene {
@@ -1326,13 +1397,28 @@ START_TEST(test_calibrate_graph)
     ck_assert_double_le(d, 1e-18);
     ck_assert_double_le(rep.rmse, 1e-6);
     ck_assert_int_gt(rep.loops, 0);
+    ck_assert_int_eq(rep.loops_registered, 8); /* the default: loops registered, Eq. 15-16 */
     ck_assert_int_ge(comp[0], 0);
     for (size_t v = 0; v < s.m; ++v)
         ck_assert_int_eq(comp[v], comp[0]); /* every view in the largest component */
+
+    {   /* the spanning tree only: exact as well */
+        trn_triplet_graph_options go;
+        trn_triplet_graph_options_init(&go);
+        go.registration_loops = 0;
+        ck_assert_int_eq(trn_network_calibrate_graph(&go, 0, s.m, s.n, s.t, s.Pe, &rep, NULL), TRN_OK);
+        ck_assert_int_eq(rep.loops_registered, 0);
+        ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+        ck_assert_double_le(d, 1e-18);
+        go.registration_loops = -1;
+        ck_assert_int_eq(trn_network_calibrate_graph(&go, 0, s.m, s.n, s.t, s.Pe, &rep, NULL),
+                         TRN_ERR_INVALID_ARGUMENT);
+    }
     scene_free(&s);
 
     s = scene_make(221, 12, 720, 0.5, 1);
     ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, s.m, s.n, s.t, s.Pe, &rep, NULL), TRN_OK);
+    ck_assert_double_le(rep.rmse, 0.8);
     trn_network_ba_report b;
     double *Pt = malloc(12 * s.m * sizeof(double));
     memcpy(Pt, s.P, 12 * s.m * sizeof(double));
@@ -1383,6 +1469,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_loop_constraints_noiseless_and_gradient);
     tcase_add_test(t, test_loop_linear_system);
     tcase_add_test(t, test_loop_alternating);
+    tcase_add_test(t, test_register_loop_and_pair);
     tcase_add_test(t, test_transfer_gamma_noiseless);
     tcase_add_test(t, test_triplet_gamma_ransac);
     suite_add_tcase(s, t);

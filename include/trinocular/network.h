@@ -436,6 +436,7 @@ typedef struct trn_network_report {
     double rmse;               /**< reprojection RMSE (px) of the tracks triangulated with the cameras of Eq. 18 */
     double rmse_ba;            /**< after the final bundle adjustment (= rmse without it) */
     int ba_iterations;         /**< its iterations */
+    int loops_registered;      /**< ::trn_network_calibrate_graph: loops registered (Eq. 15-16); 0 otherwise */
     double seconds_fundamental;  /**< time per phase: F of every pair */
     double seconds_gamma;        /**< the gammas */
     double seconds_loop;         /**< the loop-constraint solver */
@@ -608,6 +609,9 @@ typedef struct trn_triplet_graph_options {
     int min_pair_inliers;    /**< inliers an F needs to count as known; 16 */
     int min_triplet_tracks;  /**< three-view correspondences of a valid triplet (the paper: 4); 8 */
     double noise;            /**< sigma of GRIC, px; 0.5 */
+    int registration_loops;  /**< ::trn_network_calibrate_graph: loops of the cycle basis registered by Prop. 2
+                                  and joined by Eq. 15-16 (CDKS §3.3.2), chosen longest first, each sharing a
+                                  triplet with those kept and adding one; 0: the spanning tree only; 8 */
     trn_fundamental_options fundamental; /**< for every pair (::trn_fundamental_options_init) */
 } trn_triplet_graph_options;
 

@@ -432,6 +432,7 @@ class NetworkReport(ctypes.Structure):
         ("rmse", ctypes.c_double),
         ("rmse_ba", ctypes.c_double),
         ("ba_iterations", ctypes.c_int),
+        ("loops_registered", ctypes.c_int),
         ("seconds_fundamental", ctypes.c_double),
         ("seconds_gamma", ctypes.c_double),
         ("seconds_loop", ctypes.c_double),
@@ -543,6 +544,7 @@ class TripletGraphOptions(ctypes.Structure):
         ("min_pair_inliers", ctypes.c_int),
         ("min_triplet_tracks", ctypes.c_int),
         ("noise", ctypes.c_double),
+        ("registration_loops", ctypes.c_int),
         ("fundamental", FundamentalOptions),
     ]
 

@@ -306,15 +306,17 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
 
 
 def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
-                    min_triplet_tracks: int = 8, noise: float = 0.5):
+                    min_triplet_tracks: int = 8, noise: float = 0.5, registration_loops: int = 8):
     """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
-    triplets (``trn_network_calibrate_graph``): no view order needed. Returns
+    triplets (``trn_network_calibrate_graph``): no view order needed; ``registration_loops``
+    loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only. Returns
     ``(cameras, report, view_component)``; views outside the calibrated component have
     zero cameras and component -1."""
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
         raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
+    o.registration_loops = int(registration_loops)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

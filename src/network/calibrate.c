@@ -249,23 +249,11 @@ static trn_status sequential_lp(net *s, const trn_network_options *o, trn_networ
     return st;
 }
 
-static double det4(const double *a)
-{
-    double lu[16];
-    lapack_int ipiv[4];
-    memcpy(lu, a, sizeof lu);
-    if (LAPACKE_dgetrf(LAPACK_ROW_MAJOR, 4, 4, lu, 4, ipiv) < 0)
-        return 0.0;
-    double d = 1.0;
-    for (int i = 0; i < 4; ++i)
-        d *= lu[5 * i] * (ipiv[i] != i + 1 ? -1.0 : 1.0);
-    return d;
-}
-
-/* Prop. 2 / Eq. 14 for a ring, or the chain propagated from the last node when open. */
+/* Prop. 2 / Eq. 14 for a ring (trn_net_register_loop), or the chain propagated from the last
+ * node when open or asked for. */
 static trn_status register_homographies(net *s, int chain)
 {
-    const size_t T = s->T, links = s->closed ? T : T - 1, N = 4 * T;
+    const size_t T = s->T, links = s->closed ? T : T - 1;
     double *H = malloc(16 * T * sizeof(double));
     s->X = malloc(16 * T * sizeof(double));
     if (!H || !s->X) {
@@ -273,76 +261,11 @@ static trn_status register_homographies(net *s, int chain)
         return TRN_ERR_NO_MEMORY;
     }
     trn_status st = TRN_OK;
-    for (size_t v = 0; v < links && st == TRN_OK; ++v) {
+    for (size_t v = 0; v < links && st == TRN_OK; ++v)
         st = trn_triplet_homography(s->Fik + 9 * v, s->gamma + 4 * ((v + 1) % T), H + 16 * v, NULL);
-        if (st != TRN_OK)
-            break;
-        const double d = det4(H + 16 * v);
-        if (!(fabs(d) > 0.0) || !isfinite(d)) {
-            st = TRN_ERR_DEGENERATE;
-            break;
-        }
-        const double sc = pow(fabs(d), -0.25);
-        for (int i = 0; i < 16; ++i)
-            H[16 * v + i] *= sc;
-    }
-    if (st != TRN_OK) {
-        free(H);
-        return st;
-    }
-    if (!s->closed || chain) { /* open, or the naive chain (CDKS §3.3: the drift of Fig. 1) */
-        static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-        memcpy(s->X + 16 * (T - 1), eye, sizeof eye);
-        for (size_t v = T - 1; v-- > 0;)
-            trn_la_matmul(4, 4, 4, H + 16 * v, s->X + 16 * (v + 1), s->X + 16 * v);
-        free(H);
-        return TRN_OK;
-    }
-    /* alpha = tr(prod H) / 4 */
-    double Pr[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, tmp[16];
-    for (size_t v = 0; v < T; ++v) {
-        trn_la_matmul(4, 4, 4, Pr, H + 16 * v, tmp);
-        memcpy(Pr, tmp, sizeof tmp);
-    }
-    const double alpha = 0.25 * (Pr[0] + Pr[5] + Pr[10] + Pr[15]);
-    double *A = calloc(N * N, sizeof(double)), *wv = malloc(N * sizeof(double));
-    if (!A || !wv) {
-        free(H), free(A), free(wv);
-        return TRN_ERR_NO_MEMORY;
-    }
-    /* term v: ‖a X_v - H_v X_{v+1}‖² / max(sigma_v², sigma_{v+1}²), a = 1 except the last (alpha) */
-    for (size_t v = 0; v < T; ++v) {
-        const size_t b = (v + 1) % T;
-        const double a = v == T - 1 ? alpha : 1.0;
-        const double wt = 1.0 / fmax(s->sigma[v] * s->sigma[v], s->sigma[b] * s->sigma[b]);
-        const double *Hv = H + 16 * v;
-        /* D = [a I at v, -Hv at b]; D^T D blocks: (v,v) a² I, (v,b) -a Hv, (b,v) -a Hv^T, (b,b) Hv^T Hv */
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) {
-                double hth = 0.0;
-                for (int k = 0; k < 4; ++k)
-                    hth += Hv[4 * k + r] * Hv[4 * k + c];
-                A[(4 * v + r) * N + 4 * v + c] += wt * (r == c ? a * a : 0.0);
-                A[(4 * v + r) * N + 4 * b + c] += -wt * a * Hv[4 * r + c];
-                A[(4 * b + r) * N + 4 * v + c] += -wt * a * Hv[4 * c + r];
-                A[(4 * b + r) * N + 4 * b + c] += wt * hth;
-            }
-    }
-    lapack_int found = 0;
-    double *Z = malloc(N * 4 * sizeof(double));
-    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int));
-    if (!Z || !isuppz) {
-        st = TRN_ERR_NO_MEMORY;
-    } else if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4,
-                              0.0, &found, wv, Z, 4, isuppz) != 0 || found != 4) {
-        st = TRN_ERR_LAPACK;
-    } else {
-        for (size_t v = 0; v < T; ++v)
-            for (int r = 0; r < 4; ++r)
-                for (int c = 0; c < 4; ++c)
-                    s->X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
-    }
-    free(Z), free(isuppz), free(A), free(wv), free(H);
+    if (st == TRN_OK)
+        st = trn_net_register_loop(T, H, s->sigma, s->closed && !chain, s->X);
+    free(H);
     return st;
 }
 

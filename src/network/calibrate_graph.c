@@ -1,6 +1,7 @@
-/* Calibrating any view graph through its graph of triplets: gamma per triplet, the frames
- * chained along a breadth-first spanning tree of the graph of triplets, the cameras of
- * CDKS Eq. 18 over every triplet that sees a view, then the projective bundle adjustment. */
+/* Calibrating any view graph through its graph of triplets: gamma per triplet, several
+ * loops registered (CDKS Prop. 2 per loop, Eq. 15-16 between loops), the other triplets
+ * chained along a breadth-first forest from them, the cameras of CDKS Eq. 17-18 over every
+ * triplet (and loop) that sees a view, then the projective bundle adjustment. */
 #include "network/internal.h"
 #include "common/linalg.h"
 #include "common/vec.h"
@@ -26,6 +27,225 @@ static trn_status triplet_fit(size_t m, size_t n, const double *u, const int v[3
     return st;
 }
 
+/* G with P_b G ~ P_a on the two views triplets a and b share (X_b = G X_a); PT holds every
+ * triplet's three cameras. TRN_ERR_DEGENERATE when they do not share two views or G is not
+ * unique. */
+static trn_status pair_change(const int *views, const double *PT, size_t a, size_t b, double G[16])
+{
+    int sh[2][2], ns = 0;
+    for (int p = 0; p < 3 && ns < 2; ++p)
+        for (int q = 0; q < 3; ++q)
+            if (views[3 * a + p] == views[3 * b + q] && ns < 2) {
+                sh[ns][0] = p, sh[ns][1] = q;
+                ++ns;
+            }
+    if (ns < 2)
+        return TRN_ERR_DEGENERATE;
+    const double *PA = PT + 36 * a, *PB = PT + 36 * b;
+    return trn_net_frame_change(PB + 12 * sh[0][1], PB + 12 * sh[1][1], PA + 12 * sh[0][0], PA + 12 * sh[1][0], G);
+}
+
+/* The loops registered (CDKS §3.3.2): their triplets and, per triplet, its homography in
+ * the loop's registration (brought into the root loop's frame by Eq. 15-16). */
+typedef struct loop_reg {
+    size_t count;   /* loops kept */
+    size_t *at;     /* count + 1 offsets into node and X */
+    int *node;      /* triplets */
+    double *X;      /* 16 per (loop, triplet) */
+} loop_reg;
+
+static void loop_reg_free(loop_reg *r)
+{
+    free(r->at), free(r->node), free(r->X);
+    memset(r, 0, sizeof *r);
+}
+
+/* Choose up to max_loops loops of the component (greedy cover: each time the loop adding
+ * the most triplets not yet in a kept loop while sharing one with them; ties to the
+ * longest), register each by Prop. 2, and bring them into
+ * one frame along a minimal-depth spanning tree of their intersection graph (Eq. 15-16). */
+static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L, const int *comp, int best,
+                                 const int *views, const double *PT, const double *sig, int max_loops,
+                                 loop_reg *out)
+{
+    memset(out, 0, sizeof *out);
+    if (max_loops <= 0 || L == 0)
+        return TRN_OK;
+    size_t total = 0, longest = 0;
+    size_t *len = malloc(L * sizeof(size_t)), *order = malloc(L * sizeof(size_t));
+    unsigned char *covered = calloc(T, 1);
+    trn_status st = len && order && covered ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t l = 0; l < L && st == TRN_OK; ++l) {
+        trn_triplet_graph_loop(g, l, NULL, 0, len + l);
+        total += len[l];
+        longest = len[l] > longest ? len[l] : longest;
+        order[l] = l;
+    }
+    int *nodes = NULL;
+    double *H = NULL, *sg = NULL;
+    if (st == TRN_OK) {
+        out->at = malloc(((size_t)max_loops + 1) * sizeof(size_t));
+        out->node = malloc((total + 1) * sizeof(int));
+        out->X = malloc((16 * total + 1) * sizeof(double));
+        nodes = malloc((longest + 1) * sizeof(int));
+        H = malloc((16 * longest + 1) * sizeof(double));
+        sg = malloc((longest + 1) * sizeof(double));
+        if (!out->at || !out->node || !out->X || !nodes || !H || !sg)
+            st = TRN_ERR_NO_MEMORY;
+    }
+    if (st == TRN_OK) {
+        /* longest first, ties by index (insertion sort: a few thousand loops) */
+        for (size_t a = 1; a < L; ++a)
+            for (size_t b = a; b > 0 && len[order[b - 1]] < len[order[b]]; --b) {
+                const size_t t = order[b];
+                order[b] = order[b - 1];
+                order[b - 1] = t;
+            }
+        out->at[0] = 0;
+        unsigned char *tried = calloc(L, 1);
+        if (!tried)
+            st = TRN_ERR_NO_MEMORY;
+        while (st == TRN_OK && out->count < (size_t)max_loops) {
+            /* greedy cover: the loop adding the most triplets, meeting the kept ones */
+            size_t pick = L, gain = 0;
+            for (size_t i = 0; i < L; ++i) {
+                const size_t l = order[i];
+                size_t k = len[l];
+                if (tried[l] || k < 3)
+                    continue;
+                trn_triplet_graph_loop(g, l, nodes, longest, &k);
+                size_t fresh = 0;
+                int meets = out->count == 0;
+                for (size_t v = 0; v < k; ++v) {
+                    fresh += !covered[nodes[v]];
+                    meets |= covered[nodes[v]];
+                }
+                if (comp[nodes[0]] == best && meets && fresh > gain)
+                    pick = l, gain = fresh;
+            }
+            if (pick == L)
+                break;
+            tried[pick] = 1;
+            size_t k = len[pick];
+            trn_triplet_graph_loop(g, pick, nodes, longest, &k);
+            /* X_{t_v} = H_v X_{t_{v+1}}: P_{t_v} H_v ~ P_{t_{v+1}} */
+            trn_status sl = TRN_OK;
+            for (size_t v = 0; v < k && sl == TRN_OK; ++v) {
+                sl = pair_change(views, PT, (size_t)nodes[(v + 1) % k], (size_t)nodes[v], H + 16 * v);
+                sg[v] = sig[nodes[v]];
+            }
+            const size_t base = out->at[out->count];
+            if (sl == TRN_OK)
+                sl = trn_net_register_loop(k, H, sg, 1, out->X + 16 * base);
+            if (sl == TRN_ERR_DEGENERATE)
+                continue; /* a link without a unique change of frame: another loop */
+            if (sl != TRN_OK) {
+                st = sl;
+                break;
+            }
+            memcpy(out->node + base, nodes, k * sizeof(int));
+            for (size_t v = 0; v < k; ++v)
+                covered[nodes[v]] = 1;
+            out->at[++out->count] = base + k;
+        }
+        free(tried);
+    }
+    /* the intersection graph of the kept loops; root of minimal eccentricity; BFS order */
+    const size_t nl = out->count;
+    unsigned char *meet = NULL;
+    int *parent = NULL, *queue = NULL, *depth = NULL;
+    if (st == TRN_OK && nl > 1) {
+        meet = calloc(nl * nl, 1);
+        parent = malloc(nl * sizeof(int));
+        queue = malloc(nl * sizeof(int));
+        depth = malloc(nl * sizeof(int));
+        if (!meet || !parent || !queue || !depth)
+            st = TRN_ERR_NO_MEMORY;
+        for (size_t a = 0; a < nl && st == TRN_OK; ++a)
+            for (size_t b = a + 1; b < nl; ++b)
+                for (size_t i = out->at[a]; i < out->at[a + 1] && !meet[a * nl + b]; ++i)
+                    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
+                        if (out->node[i] == out->node[j]) {
+                            meet[a * nl + b] = meet[b * nl + a] = 1;
+                            break;
+                        }
+        size_t root = 0;
+        int best_ecc = -1;
+        for (size_t r = 0; r < nl && st == TRN_OK; ++r) { /* BFS from each: the loops are few */
+            for (size_t a = 0; a < nl; ++a)
+                depth[a] = -1;
+            size_t head = 0, tail = 0;
+            depth[r] = 0;
+            queue[tail++] = (int)r;
+            int ecc = 0;
+            while (head < tail) {
+                const size_t a = (size_t)queue[head++];
+                ecc = depth[a] > ecc ? depth[a] : ecc;
+                for (size_t b = 0; b < nl; ++b)
+                    if (meet[a * nl + b] && depth[b] < 0) {
+                        depth[b] = depth[a] + 1;
+                        queue[tail++] = (int)b;
+                    }
+            }
+            if (tail == nl && (best_ecc < 0 || ecc < best_ecc))
+                best_ecc = ecc, root = r;
+        }
+        if (st == TRN_OK && best_ecc < 0)
+            st = TRN_ERR_DEGENERATE; /* cannot happen: every kept loop meets an earlier one */
+        /* Eq. 15-16 down the tree: child X_v <- X_v G with X_child G ~ X_parent on shared triplets */
+        if (st == TRN_OK) {
+            for (size_t a = 0; a < nl; ++a)
+                parent[a] = -1, depth[a] = -1;
+            size_t head = 0, tail = 0;
+            depth[root] = 0;
+            queue[tail++] = (int)root;
+            while (head < tail && st == TRN_OK) {
+                const size_t a = (size_t)queue[head++];
+                for (size_t b = 0; b < nl && st == TRN_OK; ++b) {
+                    if (!meet[a * nl + b] || depth[b] >= 0)
+                        continue;
+                    depth[b] = depth[a] + 1;
+                    queue[tail++] = (int)b;
+                    size_t k = 0;
+                    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
+                        for (size_t i = out->at[a]; i < out->at[a + 1]; ++i)
+                            if (out->node[i] == out->node[j]) {
+                                ++k;
+                                break;
+                            }
+                    double *XA = malloc(16 * k * sizeof(double)), *XB = malloc(16 * k * sizeof(double));
+                    double *w = malloc(k * sizeof(double)), G[16], tmp[16];
+                    if (!XA || !XB || !w) {
+                        free(XA), free(XB), free(w);
+                        st = TRN_ERR_NO_MEMORY;
+                        break;
+                    }
+                    k = 0;
+                    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
+                        for (size_t i = out->at[a]; i < out->at[a + 1]; ++i)
+                            if (out->node[i] == out->node[j]) {
+                                memcpy(XA + 16 * k, out->X + 16 * i, 16 * sizeof(double));
+                                memcpy(XB + 16 * k, out->X + 16 * j, 16 * sizeof(double));
+                                w[k++] = 1.0 / sig[out->node[j]];
+                                break;
+                            }
+                    st = trn_net_register_pair(k, XA, XB, w, G);
+                    free(XA), free(XB), free(w);
+                    for (size_t j = out->at[b]; j < out->at[b + 1] && st == TRN_OK; ++j) {
+                        trn_la_matmul(4, 4, 4, out->X + 16 * j, G, tmp);
+                        trn_normalize(tmp, 16, out->X + 16 * j);
+                    }
+                }
+            }
+        }
+    }
+    free(meet), free(parent), free(queue), free(depth);
+    free(len), free(order), free(covered), free(nodes), free(H), free(sg);
+    if (st != TRN_OK)
+        loop_reg_free(out);
+    return st;
+}
+
 trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
                                        size_t n, const double *tracks, double *P, trn_network_report *report,
                                        int *view_component)
@@ -36,9 +256,16 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         return TRN_ERR_INVALID_ARGUMENT;
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
+    trn_triplet_graph_options go;
+    if (graph_options)
+        go = *graph_options;
+    else
+        trn_triplet_graph_options_init(&go);
     const double t0 = trn_net_seconds();
     trn_triplet_graph *g = NULL;
-    trn_status st = trn_triplet_graph_build(graph_options, m, n, tracks, &g);
+    loop_reg lr;
+    memset(&lr, 0, sizeof lr);
+    trn_status st = trn_triplet_graph_build(&go, m, n, tracks, &g);
     if (st != TRN_OK)
         return st;
     size_t T = 0, E = 0, C = 0, L = 0;
@@ -52,9 +279,9 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     unsigned char *done = calloc(T + 1, 1);
     int *queue = malloc((T + 1) * sizeof(int)), *ends = malloc((2 * E + 2) * sizeof(int));
     size_t *first = calloc(T + 1, sizeof(size_t)), *adj = malloc((2 * E + 1) * sizeof(size_t));
-    double *Pn = calloc(12 * m, sizeof(double)), *Q = NULL, *W = NULL;
+    double *Pn = calloc(12 * m, sizeof(double)), *Q = NULL, *W = NULL, *PT = malloc((36 * T + 1) * sizeof(double));
     if (!S || !u || !views || !comp || !Fs || !gam || !sig || !X || !done || !queue || !ends || !first || !adj ||
-        !Pn) {
+        !Pn || !PT) {
         st = TRN_ERR_NO_MEMORY;
         goto done;
     }
@@ -76,6 +303,8 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         }
         if (st == TRN_OK)
             st = triplet_fit(m, n, u, views + 3 * t, Fs + 18 * t, Fs + 18 * t + 9, 50, gam + 4 * t, sig + t);
+        if (st == TRN_OK)
+            st = trn_triplet_cameras(Fs + 18 * t, Fs + 18 * t + 9, gam + 4 * t, PT + 36 * t);
     }
     const double t1 = trn_net_seconds();
     rep.seconds_fundamental = t1 - t0;
@@ -123,37 +352,36 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         }
         free(fill);
     }
-    /* frames along the BFS tree: X_B = G X_A with P_B G ≅ P_A on the two shared views */
+    /* the loops (CDKS §3.3.2), then every other triplet along a BFS forest from them (or
+     * from the root): X_b = G X_a with P_b G ~ P_a on the two shared views */
+    st = register_loops(g, T, L, comp, best, views, PT, sig, go.registration_loops, &lr);
+    if (st != TRN_OK)
+        goto done;
+    rep.loops_registered = (int)lr.count;
     {
-        static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-        memcpy(X + 16 * (size_t)root, eye, sizeof eye);
-        done[root] = 1;
         size_t head = 0, tail = 0;
-        queue[tail++] = root;
+        if (lr.count > 0) {
+            for (size_t i = lr.at[lr.count]; i-- > 0;) { /* the first occurrence wins */
+                memcpy(X + 16 * (size_t)lr.node[i], lr.X + 16 * i, 16 * sizeof(double));
+                done[lr.node[i]] = 1;
+            }
+            for (size_t t = 0; t < T; ++t)
+                if (done[t])
+                    queue[tail++] = (int)t;
+        } else {
+            static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+            memcpy(X + 16 * (size_t)root, eye, sizeof eye);
+            done[root] = 1;
+            queue[tail++] = root;
+        }
         while (head < tail && st == TRN_OK) {
             const size_t a = (size_t)queue[head++];
-            double PA[36];
-            st = trn_triplet_cameras(Fs + 18 * a, Fs + 18 * a + 9, gam + 4 * a, PA);
             for (size_t k = first[a]; k < first[a + 1] && st == TRN_OK; ++k) {
                 const size_t b = adj[k];
                 if (done[b])
                     continue;
-                double PB[36], G[16];
-                st = trn_triplet_cameras(Fs + 18 * b, Fs + 18 * b + 9, gam + 4 * b, PB);
-                if (st != TRN_OK)
-                    break;
-                /* the two views they share */
-                int sh[2][2], ns = 0;
-                for (int p = 0; p < 3 && ns < 2; ++p)
-                    for (int q = 0; q < 3; ++q)
-                        if (views[3 * a + p] == views[3 * b + q] && ns < 2) {
-                            sh[ns][0] = p, sh[ns][1] = q;
-                            ++ns;
-                        }
-                if (ns < 2)
-                    continue; /* cannot happen for adjacent triplets */
-                st = trn_net_frame_change(PB + 12 * sh[0][1], PB + 12 * sh[1][1], PA + 12 * sh[0][0],
-                                          PA + 12 * sh[1][0], G);
+                double G[16];
+                st = pair_change(views, PT, a, b, G);
                 if (st == TRN_ERR_DEGENERATE) {
                     st = TRN_OK; /* reach b through another neighbour */
                     continue;
@@ -172,26 +400,32 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     if (st != TRN_OK)
         goto done;
     /* Eq. 18 per view over the registered triplets that contain it */
-    Q = malloc((12 * T + 12) * sizeof(double));
-    W = malloc((T + 1) * sizeof(double));
-    if (!Q || !W) {
+    const size_t n_est = T + (lr.count ? lr.at[lr.count] : 0);
+    Q = malloc((12 * n_est + 12) * sizeof(double));
+    W = malloc((n_est + 1) * sizeof(double));
+    unsigned char *in_loop = calloc(T + 1, 1);
+    if (in_loop)
+        for (size_t i = 0; lr.count && i < lr.at[lr.count]; ++i)
+            in_loop[lr.node[i]] = 1;
+    if (!Q || !W || !in_loop) {
+        free(in_loop);
         st = TRN_ERR_NO_MEMORY;
         goto done;
     }
+    /* Eq. 18: per view its estimates from every triplet, once per loop it lies in (Eq. 17) */
     int covered = 0;
+    const size_t n_loop_est = lr.count ? lr.at[lr.count] : 0;
     for (size_t c = 0; c < m && st == TRN_OK; ++c) {
         int Sn = 0;
-        for (size_t t = 0; t < T && st == TRN_OK; ++t) {
-            if (!done[t])
+        for (size_t e = 0; e < T + n_loop_est; ++e) {
+            const size_t t = e < T ? e : (size_t)lr.node[e - T];
+            if (!done[t] || (e < T && in_loop[t]))
                 continue;
+            const double *Xt = e < T ? X + 16 * t : lr.X + 16 * (e - T);
             for (int r = 0; r < 3; ++r) {
                 if ((size_t)views[3 * t + r] != c)
                     continue;
-                double Pt[36];
-                st = trn_triplet_cameras(Fs + 18 * t, Fs + 18 * t + 9, gam + 4 * t, Pt);
-                if (st != TRN_OK)
-                    break;
-                trn_la_matmul(3, 4, 4, Pt + 12 * r, X + 16 * t, Q + 12 * (size_t)Sn);
+                trn_la_matmul(3, 4, 4, PT + 36 * t + 12 * r, Xt, Q + 12 * (size_t)Sn);
                 if (trn_normalize(Q + 12 * (size_t)Sn, 12, Q + 12 * (size_t)Sn) == 0.0)
                     continue;
                 W[Sn++] = 1.0 / sig[t];
@@ -206,6 +440,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         st = trn_net_camera_from_estimates(Sn, Q, W, Pn + 12 * c);
         ++covered;
     }
+    free(in_loop);
     if (st != TRN_OK)
         goto done;
     /* back to pixels; views outside the calibrated component stay zero */
@@ -228,8 +463,9 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     if (st == TRN_OK && report)
         *report = rep;
 done:
+    loop_reg_free(&lr);
     trn_triplet_graph_free(g);
     free(S), free(u), free(views), free(comp), free(Fs), free(gam), free(sig), free(X), free(done), free(queue);
-    free(ends), free(first), free(adj), free(Pn), free(Q), free(W);
+    free(ends), free(first), free(adj), free(Pn), free(Q), free(W), free(PT);
     return st;
 }

@@ -97,6 +97,19 @@ trn_status trn_net_triplet_correspondences(size_t m, size_t n, const double *u, 
                                            const double *Fij, const double *Fik, int max_corr, double **out,
                                            size_t *count);
 
+/* CDKS Prop. 2 / Eq. 14: absolute homographies X (T x 16) of the nodes of a loop from the
+ * relative ones H (T x 16, X_v ~ H_v X_{v+1}, indices mod T), each scaled to |det| = 1,
+ * the closing link weighted by alpha = tr(prod H) / 4, every link by 1 / max(sigma², sigma'²):
+ * the four eigenvectors of the smallest eigenvalues of the 4T x 4T quadratic form. Not
+ * closed: the chain X_v = H_v X_{v+1} from X_{T-1} = I (H_{T-1} unused). TRN_ERR_DEGENERATE
+ * for a singular H. */
+trn_status trn_net_register_loop(size_t T, const double *H, const double *sigma, int closed, double *X);
+
+/* CDKS Eq. 15-16: G with alpha_v XA_v ~ XB_v G over k nodes two registrations share,
+ * minimising sum_v w_v² ‖alpha_v XA_v / ‖XA_v‖ - XB_v G / ‖XB_v‖‖² subject to ‖G‖² +
+ * ‖alpha‖² = 1 (each X scaled to unit norm first); G unit norm. */
+trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, const double *w, double G[16]);
+
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);
 

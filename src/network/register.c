@@ -1,0 +1,141 @@
+/* Homography registration (CDKS §3.3): one loop by Prop. 2 / Eq. 14, two loops' frames
+ * by Eq. 15-16. */
+#include "network/internal.h"
+#include "common/linalg.h"
+#include "common/vec.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double det4(const double *a)
+{
+    double lu[16];
+    lapack_int ipiv[4];
+    memcpy(lu, a, sizeof lu);
+    if (LAPACKE_dgetrf(LAPACK_ROW_MAJOR, 4, 4, lu, 4, ipiv) < 0)
+        return 0.0;
+    double d = 1.0;
+    for (int i = 0; i < 4; ++i)
+        d *= lu[5 * i] * (ipiv[i] != i + 1 ? -1.0 : 1.0);
+    return d;
+}
+
+trn_status trn_net_register_loop(size_t T, const double *Hin, const double *sigma, int closed, double *X)
+{
+    const size_t links = closed ? T : T - 1, N = 4 * T;
+    double *H = malloc(16 * T * sizeof(double));
+    if (!H)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t v = 0; v < links; ++v) { /* |det| = 1: the loop's product is then about +-I */
+        const double d = det4(Hin + 16 * v);
+        if (!(fabs(d) > 0.0) || !isfinite(d)) {
+            free(H);
+            return TRN_ERR_DEGENERATE;
+        }
+        const double sc = pow(fabs(d), -0.25);
+        for (int i = 0; i < 16; ++i)
+            H[16 * v + i] = Hin[16 * v + i] * sc;
+    }
+    if (!closed) { /* the chain from the last node */
+        static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        memcpy(X + 16 * (T - 1), eye, sizeof eye);
+        for (size_t v = T - 1; v-- > 0;)
+            trn_la_matmul(4, 4, 4, H + 16 * v, X + 16 * (v + 1), X + 16 * v);
+        free(H);
+        return TRN_OK;
+    }
+    /* alpha = tr(prod H) / 4 */
+    double Pr[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, tmp[16];
+    for (size_t v = 0; v < T; ++v) {
+        trn_la_matmul(4, 4, 4, Pr, H + 16 * v, tmp);
+        memcpy(Pr, tmp, sizeof tmp);
+    }
+    const double alpha = 0.25 * (Pr[0] + Pr[5] + Pr[10] + Pr[15]);
+    double *A = calloc(N * N, sizeof(double)), *wv = malloc(N * sizeof(double));
+    double *Z = malloc(N * 4 * sizeof(double));
+    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int));
+    trn_status st = TRN_OK;
+    if (!A || !wv || !Z || !isuppz) {
+        st = TRN_ERR_NO_MEMORY;
+        goto out;
+    }
+    /* term v: ‖a X_v - H_v X_{v+1}‖² / max(sigma_v², sigma_{v+1}²), a = 1 except the last (alpha) */
+    for (size_t v = 0; v < T; ++v) {
+        const size_t b = (v + 1) % T;
+        const double a = v == T - 1 ? alpha : 1.0;
+        const double wt = 1.0 / fmax(sigma[v] * sigma[v], sigma[b] * sigma[b]);
+        const double *Hv = H + 16 * v;
+        /* D = [a I at v, -Hv at b]; D^T D blocks: (v,v) a² I, (v,b) -a Hv, (b,v) -a Hv^T, (b,b) Hv^T Hv */
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) {
+                double hth = 0.0;
+                for (int k = 0; k < 4; ++k)
+                    hth += Hv[4 * k + r] * Hv[4 * k + c];
+                A[(4 * v + r) * N + 4 * v + c] += wt * (r == c ? a * a : 0.0);
+                A[(4 * v + r) * N + 4 * b + c] += -wt * a * Hv[4 * r + c];
+                A[(4 * b + r) * N + 4 * v + c] += -wt * a * Hv[4 * c + r];
+                A[(4 * b + r) * N + 4 * b + c] += wt * hth;
+            }
+    }
+    lapack_int found = 0;
+    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4, 0.0, &found,
+                       wv, Z, 4, isuppz) != 0 ||
+        found != 4) {
+        st = TRN_ERR_LAPACK;
+        goto out;
+    }
+    for (size_t v = 0; v < T; ++v)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
+out:
+    free(Z), free(isuppz), free(A), free(wv), free(H);
+    return st;
+}
+
+trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, const double *w, double G[16])
+{
+    if (k == 0)
+        return TRN_ERR_TOO_FEW_POINTS;
+    /* unknowns (vec G row-major, alpha_1..alpha_k); block v: w_v (alpha_v XA_v - XB_v G), 16 rows */
+    const size_t rows = 16 * k, cols = 16 + k;
+    double *A = calloc(rows * cols, sizeof(double)), *sv = malloc(cols * sizeof(double));
+    double *vt = malloc(cols * cols * sizeof(double)), *superb = malloc(cols * sizeof(double));
+    trn_status st = TRN_OK;
+    if (!A || !sv || !vt || !superb) {
+        st = TRN_ERR_NO_MEMORY;
+        goto out;
+    }
+    for (size_t v = 0; v < k; ++v) {
+        const double *a = XA + 16 * v, *b = XB + 16 * v;
+        const double na = trn_norm(a, 16), nb = trn_norm(b, 16);
+        if (!(na > 0.0) || !(nb > 0.0)) {
+            st = TRN_ERR_DEGENERATE;
+            goto out;
+        }
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) {
+                double *row = A + (16 * v + 4 * (size_t)r + (size_t)c) * cols;
+                row[16 + v] = w[v] * a[4 * r + c] / na;
+                for (int q = 0; q < 4; ++q)
+                    row[4 * q + c] = -w[v] * b[4 * r + q] / nb;
+            }
+    }
+    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', (lapack_int)rows, (lapack_int)cols, A, (lapack_int)cols, sv, NULL,
+                       1, vt, (lapack_int)cols, superb) != 0) {
+        st = TRN_ERR_LAPACK;
+        goto out;
+    }
+    /* unique up to scale unless the shared frames do not pin G (a single node pins it) */
+    if (!(sv[cols - 2] > 1e-9 * sv[0])) {
+        st = TRN_ERR_DEGENERATE;
+        goto out;
+    }
+    memcpy(G, vt + (cols - 1) * cols, 16 * sizeof(double));
+    st = trn_normalize(G, 16, G) > 0.0 ? TRN_OK : TRN_ERR_DEGENERATE;
+out:
+    free(A), free(sv), free(vt), free(superb);
+    return st;
+}
