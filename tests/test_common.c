@@ -6,6 +6,7 @@
 #include <math.h>
 
 #include "common/linalg.h"
+#include "common/rng.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,6 +63,21 @@ START_TEST(test_build_features)
 }
 END_TEST
 
+/* The adaptive RANSAC bound log(1 - confidence) / log(1 - w^s), against its closed form,
+ * and for tiny w^s (where log(1 - w^s) rounds to 0) large and positive, not -inf. */
+START_TEST(test_ransac_samples_needed)
+{
+    const double w = 0.5, conf = 0.99;
+    ck_assert_double_eq_tol(trn_ransac_samples_needed(w, 8, conf), log(0.01) / log(1.0 - pow(0.5, 8)), 1e-9);
+    ck_assert_double_eq(trn_ransac_samples_needed(1.0, 8, conf), 1.0);
+    ck_assert(isinf(trn_ransac_samples_needed(0.0, 8, conf)) && trn_ransac_samples_needed(0.0, 8, conf) > 0.0);
+    const double tiny = trn_ransac_samples_needed(2.0 / 312.0, 8, 0.999); /* w^8 = 3.2e-18 */
+    ck_assert_double_gt(tiny, 1e15);
+    ck_assert_double_eq_tol(trn_ransac_samples_needed(2.0 / 312.0, 8, 0.999) * pow(2.0 / 312.0, 8), -log(0.001),
+                            1e-9);
+}
+END_TEST
+
 START_TEST(test_row_complement)
 {
     /* 10 x 27 with row 9 = row 0 + 2 row 3 (rank 9): an orthonormal basis of 18 columns
@@ -106,6 +122,7 @@ int main(void)
     tcase_add_test(t, test_version_matches_macros);
     tcase_add_test(t, test_build_features);
     tcase_add_test(t, test_row_complement);
+    tcase_add_test(t, test_ransac_samples_needed);
     suite_add_tcase(s, t);
     return tu_run(s);
 }

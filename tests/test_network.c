@@ -1040,6 +1040,53 @@ START_TEST(test_calibrate_small_noisy_ring)
 }
 END_TEST
 
+/* Wrong matches (20% of the observations at uniform image points): with the defaults (gamma
+ * by RANSAC, outliers removed before the final BA) the ring is calibrated to the noise level;
+ * without them the adjustment is pulled off by the wrong matches. */
+START_TEST(test_calibrate_outliers)
+{
+    const size_t m = 16, n = 960;
+    scene s = {m, n, malloc(12 * m * sizeof(double)), malloc(4 * n * sizeof(double)),
+               malloc(2 * n * m * sizeof(double)), malloc(12 * m * sizeof(double))};
+    trn_ring_scene_options so;
+    trn_ring_scene_options_init(&so);
+    so.outliers = 0.2;
+    ck_assert_int_eq(trn_network_ring_scene(&so, 231, m, n, s.P, s.X, s.t), TRN_OK);
+    size_t seen = 0;
+    for (size_t i = 0; i < n * m; ++i)
+        seen += s.t[2 * i] == s.t[2 * i];
+    trn_network_options o;
+    trn_network_options_init(&o);
+    ck_assert_double_eq(o.gamma_ransac_threshold, 2.0);
+    ck_assert_double_eq(o.outlier_threshold, 4.0);
+    trn_network_report rep;
+    ck_assert_int_eq(trn_network_calibrate(&o, m, n, s.t, s.Pe, &rep), TRN_OK);
+    double d = -1.0;
+    ck_assert_int_eq(trn_network_dproj(m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_int_ge(rep.outliers, (int)(0.1 * (double)seen)); /* most of the ~20% */
+    ck_assert_int_le(rep.outliers, (int)(0.3 * (double)seen));
+    ck_assert_double_le(rep.rmse_ba, 0.75);
+    ck_assert_double_le(rep.closure_final, 1e-9);
+    ck_assert_double_le(d, 3e-4);
+    o.gamma_ransac_threshold = 0.0;
+    o.outlier_threshold = 0.0;
+    ck_assert_int_eq(trn_network_calibrate(&o, m, n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(rep.outliers, 0);
+    ck_assert_double_gt(rep.rmse_ba, 10.0);
+    /* the same through the graph of triplets */
+    trn_triplet_graph_options go;
+    trn_triplet_graph_options_init(&go);
+    ck_assert_int_eq(trn_network_calibrate_graph(&go, 50, m, n, s.t, s.Pe, &rep, NULL), TRN_OK);
+    ck_assert_int_ge(rep.outliers, (int)(0.1 * (double)seen));
+    ck_assert_double_le(rep.rmse_ba, 0.75);
+    ck_assert_int_eq(trn_network_dproj(m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_double_le(d, 3e-4);
+    so.outliers = 1.0;
+    ck_assert_int_eq(trn_network_ring_scene(&so, 231, m, n, s.P, s.X, s.t), TRN_ERR_INVALID_ARGUMENT);
+    scene_free(&s);
+}
+END_TEST
+
 START_TEST(test_calibrate_bad_input)
 {
     scene s = scene_make(213, 8, 400, 0.5, 1);
@@ -1057,6 +1104,12 @@ START_TEST(test_calibrate_bad_input)
     ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.alt_k = NAN;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.outlier_threshold = -1.0;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.gamma_ransac_threshold = NAN;
     ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.alt_max_iterations = -1;
@@ -1479,6 +1532,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_calibrate_noiseless);
     tcase_add_test(t, test_calibrate_small_noisy_ring);
     tcase_add_test(t, test_calibrate_bad_input);
+    tcase_add_test(t, test_calibrate_outliers);
     tcase_add_test(t, test_reprojection_jacobian);
     tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
     suite_add_tcase(s, t);

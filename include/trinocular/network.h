@@ -416,6 +416,13 @@ typedef struct trn_network_options {
     int registration;       /**< ::trn_network_registration; TRN_REGISTRATION_SVD */
     double alt_k;           /**< K of Algorithm 1 (TRN_NETWORK_ALTERNATING), in (1, 20); 19 */
     int alt_max_iterations; /**< its iterations at most; 20000 */
+    double gamma_ransac_threshold; /**< px: > 0 fits each gamma by RANSAC on four correspondences first
+                                        (::trn_triplet_gamma_ransac, transfer distance in view j), 0 = least
+                                        squares on the most compatible correspondences only; 2 */
+    double outlier_threshold; /**< px: > 0 removes, before the final bundle adjustment, the observations
+                                   that no point triangulated from two of the track's views reprojects
+                                   within it (wrong matches; report->outliers); the RMSEs are then over
+                                   what is kept; 0 = keep all; 4 */
 } trn_network_options;
 
 /** @brief The defaults documented in ::trn_network_options. */
@@ -437,6 +444,7 @@ typedef struct trn_network_report {
     double rmse_ba;            /**< after the final bundle adjustment (= rmse without it) */
     int ba_iterations;         /**< its iterations */
     int loops_registered;      /**< ::trn_network_calibrate_graph: loops registered (Eq. 15-16); 0 otherwise */
+    int outliers;              /**< observations removed as wrong matches before the final BA (outlier_threshold) */
     double seconds_fundamental;  /**< time per phase: F of every pair */
     double seconds_gamma;        /**< the gammas */
     double seconds_loop;         /**< the loop-constraint solver */
@@ -505,6 +513,8 @@ typedef struct trn_ring_scene_options {
                              drawn uniformly in [min_length, max_length]; 4 */
     int max_length;     /**< 8 */
     int closed;         /**< 1: runs wrap around (a turntable); 0: clipped to views 0..m-1; 1 */
+    double outliers;    /**< fraction in [0, 1) of the observations replaced by a uniform point of the
+                             image (wrong matches); 0 (the random stream is then as without the option) */
 } trn_ring_scene_options;
 
 /** @brief The defaults documented in ::trn_ring_scene_options. */
@@ -612,6 +622,8 @@ typedef struct trn_triplet_graph_options {
     int registration_loops;  /**< ::trn_network_calibrate_graph: loops of the cycle basis registered by Prop. 2
                                   and joined by Eq. 15-16 (CDKS §3.3.2), chosen longest first, each sharing a
                                   triplet with those kept and adding one; 0: the spanning tree only; 8 */
+    double gamma_ransac_threshold; /**< ::trn_network_calibrate_graph: as in ::trn_network_options; 2 */
+    double outlier_threshold;      /**< ::trn_network_calibrate_graph: as in ::trn_network_options; 4 */
     trn_fundamental_options fundamental; /**< for every pair (::trn_fundamental_options_init) */
 } trn_triplet_graph_options;
 

@@ -412,6 +412,8 @@ class NetworkOptions(ctypes.Structure):
         ("registration", ctypes.c_int),
         ("alt_k", ctypes.c_double),
         ("alt_max_iterations", ctypes.c_int),
+        ("gamma_ransac_threshold", ctypes.c_double),
+        ("outlier_threshold", ctypes.c_double),
     ]
 
 
@@ -433,6 +435,7 @@ class NetworkReport(ctypes.Structure):
         ("rmse_ba", ctypes.c_double),
         ("ba_iterations", ctypes.c_int),
         ("loops_registered", ctypes.c_int),
+        ("outliers", ctypes.c_int),
         ("seconds_fundamental", ctypes.c_double),
         ("seconds_gamma", ctypes.c_double),
         ("seconds_loop", ctypes.c_double),
@@ -454,6 +457,7 @@ class RingSceneOptions(ctypes.Structure):
         ("min_length", ctypes.c_int),
         ("max_length", ctypes.c_int),
         ("closed", ctypes.c_int),
+        ("outliers", ctypes.c_double),
     ]
 
 
@@ -545,6 +549,8 @@ class TripletGraphOptions(ctypes.Structure):
         ("min_triplet_tracks", ctypes.c_int),
         ("noise", ctypes.c_double),
         ("registration_loops", ctypes.c_int),
+        ("gamma_ransac_threshold", ctypes.c_double),
+        ("outlier_threshold", ctypes.c_double),
         ("fundamental", FundamentalOptions),
     ]
 

@@ -64,7 +64,8 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
                **options):
     """A synthetic turntable: cameras (m, 3, 4) on a circle, points (n, 4) in the unit
     ball, tracks (n, m, 2) over runs of consecutive views (NaN elsewhere), noise in px.
-    Other options: radius, height, focal, width, height_px, min_length, max_length."""
+    Other options: radius, height, focal, width, height_px, min_length, max_length, outliers
+    (a fraction of the observations replaced by uniform image points)."""
     o = RingSceneOptions()
     lib.trn_ring_scene_options_init(ctypes.byref(o))
     o.noise = float(noise)
@@ -91,15 +92,18 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
 def calibrate_network(tracks, approach: str = "alternating", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
                       weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5,
-                      registration: str = "svd", alt_k: float = 19.0, alt_max_iterations: int = 20000):
+                      registration: str = "svd", alt_k: float = 19.0, alt_max_iterations: int = 20000,
+                      gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
     (t, m, 2), NaN where missing (``trn_network_calibrate``).
 
     ``approach``: ``'alternating'`` (alternating linear minimisation under the loop
     constraints, CDKS §4, Algorithm 1, with ``alt_k`` its K in (1, 20)), ``'lp'``
     (sequential LP on the linearised loop constraints, CDKS §3; needs a build with GLPK) or
-    ``'none'`` (least-squares gammas and registration only). Returns ``(cameras, report)``
-    with ``report`` a dict of the C report's fields.
+    ``'none'`` (least-squares gammas and registration only). ``gamma_ransac_threshold`` (px,
+    > 0) fits each triplet's gamma by RANSAC on four correspondences first; ``outlier_threshold``
+    (px, > 0) removes wrong matches before the final bundle adjustment. Returns
+    ``(cameras, report)`` with ``report`` a dict of the C report's fields.
     """
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
@@ -122,6 +126,8 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     o.registration = 0 if registration == "svd" else 1
     o.alt_k = float(alt_k)
     o.alt_max_iterations = int(alt_max_iterations)
+    o.gamma_ransac_threshold = float(gamma_ransac_threshold)
+    o.outlier_threshold = float(outlier_threshold)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
@@ -306,7 +312,8 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
 
 
 def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
-                    min_triplet_tracks: int = 8, noise: float = 0.5, registration_loops: int = 8):
+                    min_triplet_tracks: int = 8, noise: float = 0.5, registration_loops: int = 8,
+                    gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0):
     """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
     triplets (``trn_network_calibrate_graph``): no view order needed; ``registration_loops``
     loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only. Returns
@@ -317,6 +324,8 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
         raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     o.registration_loops = int(registration_loops)
+    o.gamma_ransac_threshold = float(gamma_ransac_threshold)
+    o.outlier_threshold = float(outlier_threshold)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

@@ -75,7 +75,10 @@ double trn_ransac_samples_needed(double w, int size, double confidence)
     const double p = pow(w, (double)size);
     if (p >= 1.0)
         return 1.0;
-    if (p <= 0.0)
+    /* log1p: for a tiny p, log(1 - p) rounds to 0 and the bound to -inf (seen: 2 inliers of
+     * 312 pairs stopped the eight-point RANSAC before its first sample) */
+    const double l = log1p(-p);
+    if (!(p > 0.0) || !(l < 0.0))
         return INFINITY;
-    return log(1.0 - confidence) / log(1.0 - p);
+    return log(1.0 - confidence) / l;
 }

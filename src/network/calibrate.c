@@ -29,6 +29,8 @@ void trn_network_options_init(trn_network_options *o)
     trn_loop_alternating_options_init(&ao);
     o->alt_k = ao.K;
     o->alt_max_iterations = ao.max_iterations;
+    o->gamma_ransac_threshold = 2.0;
+    o->outlier_threshold = 4.0;
 }
 
 /* Everything the pipeline keeps, freed by net_free. */
@@ -99,30 +101,28 @@ static trn_status pair_fundamentals(net *s, const double *tracks, const trn_netw
 }
 
 /* The correspondences of node v and its gamma; fills the node's rows of M, m. */
-static trn_status node_gamma(net *s, size_t v, int max_corr, double **rows_M, double **rows_m, size_t *rows)
+static trn_status node_gamma(net *s, size_t v, int max_corr, double ransac_px, double **rows_M, double **rows_m,
+                             size_t *rows)
 {
     const size_t m = s->m, views[3] = {(v + 1) % m, v, (v + 2) % m};
     const double *Fij = s->Fij + 9 * v, *Fik = s->Fik + 9 * v;
     double *c = NULL;
     size_t K = 0;
-    if (trn_net_triplet_correspondences(m, s->n, s->u, views, Fij, Fik, max_corr, &c, &K) != TRN_OK)
+    /* the RANSAC threshold in view j's normalised coordinates (scale S[0]) */
+    trn_status st = trn_net_triplet_fit(m, s->n, s->u, views, Fij, Fik, max_corr, ransac_px * s->S[9 * views[1]],
+                                        (uint64_t)v, s->gamma + 4 * v, s->sigma + v, &c, &K);
+    if (st != TRN_OK)
+        return st;
+    double *M = malloc(K * 5 * sizeof(double));
+    if (!M) {
+        free(c);
         return TRN_ERR_NO_MEMORY;
-    double rms = 0.0;
-    trn_status st =
-        K < 4 ? TRN_ERR_TOO_FEW_POINTS : trn_triplet_gamma_transfer(Fij, Fik, K, c, 6, s->gamma + 4 * v, &rms);
-    if (st == TRN_OK) {
-        s->sigma[v] = fmax(rms, 1e-6); /* a floor for noiseless data: weights stay within 1e6 */
-        double *M = malloc(K * 5 * sizeof(double));
-        if (!M) {
-            free(c);
-            return TRN_ERR_NO_MEMORY;
-        }
-        /* rows weighted at the least-squares gamma: residuals are transfer distances */
-        st = trn_triplet_transfer_system(Fij, Fik, K, c, 6, s->gamma + 4 * v, M, M + 4 * K);
-        *rows_M = M;
-        *rows_m = M + 4 * K;
-        *rows = K;
     }
+    /* rows weighted at the fitted gamma: residuals are transfer distances */
+    st = trn_triplet_transfer_system(Fij, Fik, K, c, 6, s->gamma + 4 * v, M, M + 4 * K);
+    *rows_M = M;
+    *rows_m = M + 4 * K;
+    *rows = K;
     free(c);
     return st;
 }
@@ -132,7 +132,7 @@ static void transpose_into(const double *a, double *t)
     trn_net_transpose3(a, t);
 }
 
-static trn_status triplet_gammas(net *s, int max_corr, int weighted)
+static trn_status triplet_gammas(net *s, int max_corr, double ransac_px, int weighted)
 {
     const size_t T = s->T;
     double **Ms = calloc(T, sizeof(double *)), **ms = calloc(T, sizeof(double *));
@@ -145,7 +145,7 @@ static trn_status triplet_gammas(net *s, int max_corr, int weighted)
     for (size_t v = 0; v < T && st == TRN_OK; ++v) {
         transpose_into(s->Fpair + 9 * v, s->Fij + 9 * v);               /* F^{v+1,v} */
         memcpy(s->Fik + 9 * v, s->Fpair + 9 * ((v + 1) % s->m), 9 * sizeof(double)); /* F^{v+1,v+2} */
-        st = node_gamma(s, v, max_corr, &Ms[v], &ms[v], &rows[v]);
+        st = node_gamma(s, v, max_corr, ransac_px, &Ms[v], &ms[v], &rows[v]);
     }
     if (st == TRN_OK) {
         size_t R = 0;
@@ -311,6 +311,8 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         trn_network_options_init(&o);
     if ((o.approach != TRN_NETWORK_NONE && o.approach != TRN_NETWORK_LP && o.approach != TRN_NETWORK_ALTERNATING) ||
         (o.closed != 0 && o.closed != 1) || !(o.alt_k > 1.0) || !(o.alt_k < 20.0) || o.alt_max_iterations < 0 ||
+        !(o.gamma_ransac_threshold >= 0.0) || !isfinite(o.gamma_ransac_threshold) ||
+        !(o.outlier_threshold >= 0.0) || !isfinite(o.outlier_threshold) ||
         o.max_correspondences < 0 || o.lp_max_iterations < 0 || !(o.lp_epsilon > 0.0) ||
         !(o.lp_epsilon < 1.0) || !(o.lp_step_bound >= 0.0) || !isfinite(o.lp_step_bound) ||
         (o.weighted != 0 && o.weighted != 1) || o.final_ba < 0 ||
@@ -352,7 +354,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     double t1 = trn_net_seconds();
     rep.seconds_fundamental = t1 - t0;
     if (st == TRN_OK)
-        st = triplet_gammas(&s, o.max_correspondences, o.weighted);
+        st = triplet_gammas(&s, o.max_correspondences, o.gamma_ransac_threshold, o.weighted);
     double t2 = trn_net_seconds();
     rep.seconds_gamma = t2 - t1;
     if (st == TRN_OK) {
@@ -395,17 +397,8 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
             st = TRN_ERR_DEGENERATE;
     }
     rep.seconds_registration = trn_net_seconds() - t3;
-    if (st == TRN_OK) {
-        rep.rmse = rep.rmse_ba = trn_net_rmse(m, n, tracks, s.u, Pn, Pout, NULL);
-        if (o.final_ba > 0) {
-            const double t4 = trn_net_seconds();
-            trn_network_ba_report br;
-            st = trn_network_bundle_adjust(m, n, tracks, Pout, NULL, o.final_ba, &br);
-            rep.rmse_ba = br.rmse_final;
-            rep.ba_iterations = br.iterations;
-            rep.seconds_ba = trn_net_seconds() - t4;
-        }
-    }
+    if (st == TRN_OK)
+        st = trn_net_finish(m, n, tracks, s.u, Pn, Pout, o.final_ba, o.outlier_threshold, &rep);
     if (st == TRN_OK) {
         memcpy(P, Pout, 12 * m * sizeof(double));
         if (report)

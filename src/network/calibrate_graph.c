@@ -10,23 +10,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* gamma and sigma of triplet (base, j, k) over its correspondences with the smallest
- * Sampson distances (normalised coordinates u). */
-static trn_status triplet_fit(size_t m, size_t n, const double *u, const int v[3], const double *Fij,
-                              const double *Fik, int max_corr, double gamma[4], double *sigma)
-{
-    const size_t views[3] = {(size_t)v[0], (size_t)v[1], (size_t)v[2]};
-    double *c = NULL;
-    size_t K = 0;
-    if (trn_net_triplet_correspondences(m, n, u, views, Fij, Fik, max_corr, &c, &K) != TRN_OK)
-        return TRN_ERR_NO_MEMORY;
-    double rms = 0.0;
-    const trn_status st = K < 4 ? TRN_ERR_TOO_FEW_POINTS : trn_triplet_gamma_transfer(Fij, Fik, K, c, 6, gamma, &rms);
-    *sigma = fmax(rms, 1e-6);
-    free(c);
-    return st;
-}
-
 /* G with P_b G ~ P_a on the two views triplets a and b share (X_b = G X_a); PT holds every
  * triplet's three cameras. TRN_ERR_DEGENERATE when they do not share two views or G is not
  * unique. */
@@ -301,8 +284,11 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
             trn_triplet_graph_fundamental(g, a, b, F);
             trn_net_fundamental_to_normalised(S + 9 * a, S + 9 * b, F, Fs + 18 * t + 9 * (r - 1));
         }
+        const size_t tv[3] = {(size_t)views[3 * t], (size_t)views[3 * t + 1], (size_t)views[3 * t + 2]};
         if (st == TRN_OK)
-            st = triplet_fit(m, n, u, views + 3 * t, Fs + 18 * t, Fs + 18 * t + 9, 50, gam + 4 * t, sig + t);
+            st = trn_net_triplet_fit(m, n, u, tv, Fs + 18 * t, Fs + 18 * t + 9, 50,
+                                     go.gamma_ransac_threshold * S[9 * tv[1]], (uint64_t)t, gam + 4 * t, sig + t,
+                                     NULL, NULL);
         if (st == TRN_OK)
             st = trn_triplet_cameras(Fs + 18 * t, Fs + 18 * t + 9, gam + 4 * t, PT + 36 * t);
     }
@@ -448,18 +434,8 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     for (size_t c = 0; c < m; ++c)
         if (trn_max_abs(Pn + 12 * c, 12) != 0.0)
             trn_net_camera_to_pixels(S + 9 * c, Pn + 12 * c, P + 12 * c);
-    rep.rmse = rep.rmse_ba = trn_net_rmse(m, n, tracks, u, Pn, P, NULL);
     rep.seconds_registration = trn_net_seconds() - t2;
-    if (final_ba > 0 && covered == (int)m) {
-        const double t3 = trn_net_seconds();
-        trn_network_ba_report br;
-        st = trn_network_bundle_adjust(m, n, tracks, P, NULL, final_ba, &br);
-        if (st == TRN_OK) {
-            rep.rmse_ba = br.rmse_final;
-            rep.ba_iterations = br.iterations;
-        }
-        rep.seconds_ba = trn_net_seconds() - t3;
-    }
+    st = trn_net_finish(m, n, tracks, u, Pn, P, covered == (int)m ? final_ba : 0, go.outlier_threshold, &rep);
     if (st == TRN_OK && report)
         *report = rep;
 done:

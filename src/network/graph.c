@@ -179,6 +179,8 @@ void trn_triplet_graph_options_init(trn_triplet_graph_options *o)
     o->min_triplet_tracks = 8;
     o->noise = 0.5;
     o->registration_loops = 8;
+    o->gamma_ransac_threshold = 2.0;
+    o->outlier_threshold = 4.0;
     trn_fundamental_options_init(&o->fundamental);
 }
 
@@ -224,7 +226,9 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
     else
         trn_triplet_graph_options_init(&o);
     if (m < 3 || m > 4096 || o.min_pair_tracks < 8 || o.min_pair_inliers < 8 || o.min_triplet_tracks < 4 ||
-        !(o.noise > 0.0) || !isfinite(o.noise) || o.registration_loops < 0)
+        !(o.noise > 0.0) || !isfinite(o.noise) || o.registration_loops < 0 ||
+        !(o.gamma_ransac_threshold >= 0.0) || !isfinite(o.gamma_ransac_threshold) ||
+        !(o.outlier_threshold >= 0.0) || !isfinite(o.outlier_threshold))
         return TRN_ERR_INVALID_ARGUMENT;
     if (n > SIZE_MAX / (2 * m * sizeof(double)))
         return TRN_ERR_INVALID_ARGUMENT;

@@ -4,6 +4,8 @@
 
 #include "trinocular/network.h"
 
+#include <stdint.h>
+
 /* [v]x, row-major 3x3. */
 void trn_net_skew(const double v[3], double S[9]);
 
@@ -109,6 +111,36 @@ trn_status trn_net_register_loop(size_t T, const double *H, const double *sigma,
  * minimising sum_v w_v² ‖alpha_v XA_v / ‖XA_v‖ - XB_v G / ‖XB_v‖‖² subject to ‖G‖² +
  * ‖alpha‖² = 1 (each X scaled to unit norm first); G unit norm. */
 trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, const double *w, double G[16]);
+
+/* A triplet's gamma and sigma (CDKS §2.2.1) from the normalised tracks: the max_corr
+ * correspondences most compatible with its F's (trn_net_triplet_correspondences, 0: all)
+ * by trn_triplet_gamma_transfer; with threshold > 0 (the F's coordinates of view j) first
+ * RANSAC on four correspondences (trn_triplet_gamma_ransac) over the 4 max_corr most
+ * compatible, then the fit on its inliers (most compatible first, at most max_corr); with
+ * fewer than 8 inliers the fit without RANSAC. sigma is the RMS transfer distance scaled by
+ * sqrt(K / (K - 4)) (1e3 for K = 4), at least 1e-6.
+ * *out (may be NULL; malloc'd, 6 *count doubles) receives the correspondences fitted.
+ * TRN_ERR_TOO_FEW_POINTS below 4 of them. */
+trn_status trn_net_triplet_fit(size_t m, size_t n, const double *u, const size_t views[3], const double *Fij,
+                               const double *Fik, int max_corr, double threshold, uint64_t seed, double gamma[4],
+                               double *sigma, double **out, size_t *count);
+
+/* Wrong matches before the bundle adjustment: per track, a point from each pair of its
+ * views (on tracks over more than 12 views, pairs at most 4 apart in the track), the one
+ * reprojecting the most observations within threshold px (pixel cameras P; Pn the same in
+ * normalised coordinates, as u) refitted on them; the track's other observations become
+ * NaN in tracks_out and u_out (copies of tracks and u), all of them when no point has two
+ * inliers. *rejected counts the observations removed. */
+trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, const double *u, const double *Pn,
+                                   const double *P, double threshold, double *tracks_out, double *u_out,
+                                   size_t *rejected);
+
+/* The pipelines' last steps from the cameras Pn (normalised) / P (pixels, in/out): with
+ * outlier_threshold > 0 the wrong matches removed (trn_net_reject_outliers, counted in
+ * rep->outliers), the reprojection RMSE of what is kept (rep->rmse), then unless final_ba is
+ * 0 the bundle adjustment of P on it (rep->rmse_ba, ba_iterations, seconds_ba). */
+trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *Pn, double *P,
+                          int final_ba, double outlier_threshold, trn_network_report *rep);
 
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);

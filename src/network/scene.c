@@ -18,6 +18,7 @@ void trn_ring_scene_options_init(trn_ring_scene_options *o)
     o->height_px = 576.0;
     o->noise = 0.5;
     o->min_length = 4;
+    o->outliers = 0.0;
     o->max_length = 8;
     o->closed = 1;
 }
@@ -57,7 +58,8 @@ trn_status trn_network_ring_scene(const trn_ring_scene_options *options, uint64_
     if (m < 3 || n == 0 || !(o.radius > 1.5) || !isfinite(o.radius) || !(o.focal > 0.0) || !isfinite(o.focal) ||
         !(o.width > 0.0) || !(o.height_px > 0.0) || !isfinite(o.width) || !isfinite(o.height_px) ||
         !(o.noise >= 0.0) || !isfinite(o.noise) || !isfinite(o.height) || o.min_length < 2 ||
-        o.max_length < o.min_length || (o.closed != 0 && o.closed != 1))
+        o.max_length < o.min_length || (o.closed != 0 && o.closed != 1) || !(o.outliers >= 0.0) ||
+        !(o.outliers < 1.0))
         return TRN_ERR_INVALID_ARGUMENT;
     if (n > SIZE_MAX / (2 * m * sizeof(double)) || m > 1000000)
         return TRN_ERR_RANGE;
@@ -93,6 +95,10 @@ trn_status trn_network_ring_scene(const trn_ring_scene_options *options, uint64_
             double *q = tracks + 2 * (t * m + v);
             q[0] = trn_dot4(Pc, e) / z + o.noise * trn_rng_normal(&rng);
             q[1] = trn_dot4(Pc + 4, e) / z + o.noise * trn_rng_normal(&rng);
+            if (o.outliers > 0.0 && trn_rng_uniform(&rng) < o.outliers) { /* a wrong match */
+                q[0] = o.width * trn_rng_uniform(&rng);
+                q[1] = o.height_px * trn_rng_uniform(&rng);
+            }
         }
     }
     if (P)

@@ -6,6 +6,7 @@
 #include "common/vec.h"
 
 #include <lapacke.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -235,9 +236,10 @@ trn_status trn_net_triplet_correspondences(size_t m, size_t n, const double *u, 
         sc[K].track = t;
         ++K;
     }
-    if (max_corr > 0 && K > (size_t)max_corr) {
+    if (max_corr > 0) { /* the most compatible first */
         qsort(sc, K, sizeof(scored), by_score);
-        K = (size_t)max_corr;
+        if (K > (size_t)max_corr)
+            K = (size_t)max_corr;
     }
     for (size_t q = 0; q < K; ++q)
         for (int r = 0; r < 3; ++r)
@@ -245,4 +247,187 @@ trn_status trn_net_triplet_correspondences(size_t m, size_t n, const double *u, 
     free(sc);
     *out = c, *count = K;
     return TRN_OK;
+}
+
+trn_status trn_net_triplet_fit(size_t m, size_t n, const double *u, const size_t views[3], const double *Fij,
+                               const double *Fik, int max_corr, double threshold, uint64_t seed, double gamma[4],
+                               double *sigma, double **out, size_t *count)
+{
+    double *c = NULL;
+    size_t K = 0;
+    /* RANSAC draws from four times the correspondences it may keep */
+    const int pool = threshold > 0.0 && max_corr > 0 ? (max_corr > INT_MAX / 4 ? INT_MAX : 4 * max_corr) : max_corr;
+    if (trn_net_triplet_correspondences(m, n, u, views, Fij, Fik, pool, &c, &K) != TRN_OK)
+        return TRN_ERR_NO_MEMORY;
+    trn_status st = K < 4 ? TRN_ERR_TOO_FEW_POINTS : TRN_OK;
+    if (st == TRN_OK && threshold > 0.0) {
+        unsigned char *in = malloc(K);
+        if (!in) {
+            free(c);
+            return TRN_ERR_NO_MEMORY;
+        }
+        st = trn_triplet_gamma_ransac(Fij, Fik, K, c, 6, threshold, 0.999, 500, seed, gamma, in, NULL, NULL);
+        size_t k = 0;
+        if (st == TRN_OK)
+            for (size_t q = 0; q < K; ++q)
+                k += in[q];
+        if (st == TRN_OK && k >= 8) { /* the inliers, in order of compatibility, at most max_corr */
+            k = 0;
+            for (size_t q = 0; q < K && (max_corr <= 0 || k < (size_t)max_corr); ++q)
+                if (in[q])
+                    memmove(c + 6 * k++, c + 6 * q, 6 * sizeof(double));
+            K = k;
+        } else if (st == TRN_OK || st == TRN_ERR_DEGENERATE) {
+            /* fewer than 8 inliers confirm a sample: the least-squares fit on the most
+             * compatible instead, as without RANSAC */
+            st = TRN_OK;
+            if (max_corr > 0 && K > (size_t)max_corr)
+                K = (size_t)max_corr;
+        }
+        free(in);
+    }
+    double rms = 0.0;
+    if (st == TRN_OK)
+        st = trn_triplet_gamma_transfer(Fij, Fik, K, c, 6, gamma, &rms);
+    if (st != TRN_OK) {
+        free(c);
+        return st;
+    }
+    /* the residuals' sigma with the four fitted parameters' degrees of freedom taken out (four
+     * correspondences fit exactly: their triplet gets a weight near 0, not 1e6); a floor for
+     * noiseless data keeps the weights within 1e6 */
+    *sigma = K > 4 ? fmax(rms * sqrt((double)K / (double)(K - 4)), 1e-6) : 1e3;
+    if (out) {
+        *out = c;
+        *count = K;
+    } else {
+        free(c);
+    }
+    return TRN_OK;
+}
+
+/* Reprojection distance (px) of X in pixel camera Pv from p; +inf at the focal plane. */
+static double reprojection_px(const double *Pv, const double X[4], const double *p)
+{
+    const double z = trn_dot4(Pv + 8, X);
+    if (!(fabs(z) > 0.0))
+        return INFINITY;
+    return hypot(trn_dot4(Pv, X) / z - p[0], trn_dot4(Pv + 4, X) / z - p[1]);
+}
+
+/* Inliers of track t for point X; returns their count, flags in in[v]. */
+static int track_inliers(size_t m, const double *track, const double *P, const double X[4], double threshold,
+                         unsigned char *in)
+{
+    int c = 0;
+    for (size_t v = 0; v < m; ++v) {
+        in[v] = 0;
+        if (!trn_net_seen(track + 2 * v) || trn_max_abs(P + 12 * v, 12) == 0.0)
+            continue;
+        if (reprojection_px(P + 12 * v, X, track + 2 * v) <= threshold) {
+            in[v] = 1;
+            ++c;
+        }
+    }
+    return c;
+}
+
+trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, const double *u, const double *Pn,
+                                   const double *P, double threshold, double *tracks_out, double *u_out,
+                                   size_t *rejected)
+{
+    double *A = malloc(8 * m * sizeof(double)), *sub = malloc(2 * m * sizeof(double));
+    unsigned char *in = malloc(m), *best = malloc(m);
+    size_t *seen = malloc(m * sizeof(size_t));
+    if (!A || !sub || !in || !best || !seen) {
+        free(A), free(sub), free(in), free(best), free(seen);
+        return TRN_ERR_NO_MEMORY;
+    }
+    memcpy(tracks_out, tracks, 2 * n * m * sizeof(double));
+    memcpy(u_out, u, 2 * n * m * sizeof(double));
+    size_t count = 0;
+    for (size_t t = 0; t < n; ++t) {
+        const double *tr = tracks + 2 * t * m, *ut = u + 2 * t * m;
+        size_t k = 0;
+        for (size_t v = 0; v < m; ++v)
+            if (trn_net_seen(tr + 2 * v) && trn_max_abs(P + 12 * v, 12) != 0.0)
+                seen[k++] = v;
+        if (k < 2)
+            continue;
+        /* every pair of its views (the nearest four per view on long tracks) triangulates a
+         * candidate; the one with the most inliers is refitted on them */
+        int nbest = 0;
+        for (size_t a = 0; a < k; ++a)
+            for (size_t b = a + 1; b < k && (k <= 12 || b <= a + 4); ++b) {
+                for (size_t v = 0; v < 2 * m; ++v)
+                    sub[v] = NAN;
+                memcpy(sub + 2 * seen[a], ut + 2 * seen[a], 2 * sizeof(double));
+                memcpy(sub + 2 * seen[b], ut + 2 * seen[b], 2 * sizeof(double));
+                double X[4];
+                if (trn_net_triangulate(m, sub, Pn, A, X) < 2)
+                    continue;
+                const int c = track_inliers(m, tr, P, X, threshold, in);
+                if (c > nbest) {
+                    nbest = c;
+                    memcpy(best, in, m);
+                }
+            }
+        if (nbest >= 2) { /* refit on the inliers; keep the larger set */
+            for (size_t v = 0; v < m; ++v) {
+                sub[2 * v] = best[v] ? ut[2 * v] : NAN;
+                sub[2 * v + 1] = best[v] ? ut[2 * v + 1] : NAN;
+            }
+            double X[4];
+            if (trn_net_triangulate(m, sub, Pn, A, X) >= 2 && track_inliers(m, tr, P, X, threshold, in) >= nbest)
+                memcpy(best, in, m);
+        } else {
+            memset(best, 0, m);
+        }
+        for (size_t q = 0; q < k; ++q) {
+            const size_t v = seen[q];
+            if (best[v])
+                continue;
+            tracks_out[2 * (t * m + v)] = tracks_out[2 * (t * m + v) + 1] = NAN;
+            u_out[2 * (t * m + v)] = u_out[2 * (t * m + v) + 1] = NAN;
+            ++count;
+        }
+    }
+    free(A), free(sub), free(in), free(best), free(seen);
+    *rejected = count;
+    return TRN_OK;
+}
+
+trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *Pn, double *P,
+                          int final_ba, double outlier_threshold, trn_network_report *rep)
+{
+    const double *t = tracks, *uu = u;
+    double *clean = NULL;
+    size_t rejected = 0;
+    if (outlier_threshold > 0.0) {
+        clean = malloc((4 * n * m + 1) * sizeof(double));
+        if (!clean)
+            return TRN_ERR_NO_MEMORY;
+        const trn_status st =
+            trn_net_reject_outliers(m, n, tracks, u, Pn, P, outlier_threshold, clean, clean + 2 * n * m, &rejected);
+        if (st != TRN_OK) {
+            free(clean);
+            return st;
+        }
+        t = clean, uu = clean + 2 * n * m;
+    }
+    rep->outliers = rejected > (size_t)INT_MAX ? INT_MAX : (int)rejected;
+    rep->rmse = rep->rmse_ba = trn_net_rmse(m, n, t, uu, Pn, P, NULL);
+    trn_status st = TRN_OK;
+    if (final_ba > 0) {
+        const double t0 = trn_net_seconds();
+        trn_network_ba_report br;
+        st = trn_network_bundle_adjust(m, n, t, P, NULL, final_ba, &br);
+        if (st == TRN_OK) {
+            rep->rmse_ba = br.rmse_final;
+            rep->ba_iterations = br.iterations;
+        }
+        rep->seconds_ba = trn_net_seconds() - t0;
+    }
+    free(clean);
+    return st;
 }

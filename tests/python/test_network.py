@@ -79,13 +79,19 @@ def test_model_house_sequence(data_dir):
     from the ground-truth cameras; d_proj 1.3e-5."""
     tracks, truth = t.model_house_tracks(data_dir / "vgg-model-house")
     assert tracks.shape == (672, 10, 2)
-    cams, rep = t.calibrate_network(tracks, approach="none", closed=False)
-    assert rep["triplets"] == 8 and rep["loops"] == 0
+    # every observation kept (outlier_threshold 0): the optimum BA reaches from VGG's cameras,
+    # which were fitted with all of them
+    cams, rep = t.calibrate_network(tracks, approach="none", closed=False, outlier_threshold=0)
+    assert rep["triplets"] == 8 and rep["loops"] == 0 and rep["outliers"] == 0
     assert rep["rmse"] <= 0.8
     _, _, gt = t.network_bundle_adjust(tracks, truth)
     assert rep["rmse_ba"] == pytest.approx(gt["rmse_final"], rel=1e-6)
     assert rep["rmse_ba"] <= 0.63
     assert t.dproj(cams, truth) <= 2e-5
+    # the default removes the few wrong matches (track 140 reprojects 8-12 px off in three
+    # views at that optimum): a handful of the 2846 observations, and a lower RMSE
+    _, rd = t.calibrate_network(tracks, approach="none", closed=False)
+    assert 1 <= rd["outliers"] <= 14 and rd["rmse_ba"] < rep["rmse_ba"] - 0.1
     if "ceres" in t.build_features().split():  # the Ceres backend: the same minimum on real data
         _, Xc, gc = t.network_bundle_adjust(tracks, truth, backend="ceres")
         assert gc["rmse_final"] == pytest.approx(gt["rmse_final"], rel=1e-6)
@@ -117,7 +123,7 @@ def test_model_house_any_order(data_dir):
     Measured: 1.81 px from the spanning-tree registration, 0.6246 px after BA, d_proj 1.1e-5."""
     tracks, truth = t.model_house_tracks(data_dir / "vgg-model-house")
     perm = np.random.default_rng(0).permutation(10)
-    cams, rep, comp = t.calibrate_graph(tracks[:, perm])
+    cams, rep, comp = t.calibrate_graph(tracks[:, perm], outlier_threshold=0)
     assert (comp == comp[0]).all() and comp[0] >= 0 and rep["triplets"] >= 8 and rep["loops"] > 0
     _, _, gt = t.network_bundle_adjust(tracks, truth)
     assert rep["rmse_ba"] == pytest.approx(gt["rmse_final"], rel=1e-6)
