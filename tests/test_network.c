@@ -1078,6 +1078,7 @@ START_TEST(test_calibrate_outliers)
     trn_triplet_graph_options_init(&go);
     ck_assert_int_eq(trn_network_calibrate_graph(&go, 50, m, n, s.t, s.Pe, &rep, NULL), TRN_OK);
     ck_assert_int_ge(rep.outliers, (int)(0.1 * (double)seen));
+    ck_assert_int_le(rep.outliers, (int)(0.3 * (double)seen));
     ck_assert_double_le(rep.rmse_ba, 0.75);
     ck_assert_int_eq(trn_network_dproj(m, s.Pe, s.P, &d), TRN_OK);
     ck_assert_double_le(d, 3e-4);

@@ -111,6 +111,9 @@ static trn_status node_gamma(net *s, size_t v, int max_corr, double ransac_px, d
     /* the RANSAC threshold in view j's normalised coordinates (scale S[0]) */
     trn_status st = trn_net_triplet_fit(m, s->n, s->u, views, Fij, Fik, max_corr, ransac_px * s->S[9 * views[1]],
                                         (uint64_t)v, s->gamma + 4 * v, s->sigma + v, &c, &K);
+    if (st == TRN_ERR_TOO_FEW_POINTS && ransac_px > 0.0) /* RANSAC unconfirmed: a ring needs every link */
+        st = trn_net_triplet_fit(m, s->n, s->u, views, Fij, Fik, max_corr, 0.0, (uint64_t)v, s->gamma + 4 * v,
+                                 s->sigma + v, &c, &K);
     if (st != TRN_OK)
         return st;
     double *M = malloc(K * 5 * sizeof(double));

@@ -48,8 +48,8 @@ static void loop_reg_free(loop_reg *r)
  * longest), register each by Prop. 2, and bring them into
  * one frame along a minimal-depth spanning tree of their intersection graph (Eq. 15-16). */
 static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L, const int *comp, int best,
-                                 const int *views, const double *PT, const double *sig, int max_loops,
-                                 loop_reg *out)
+                                 const unsigned char *usable, const int *views, const double *PT, const double *sig,
+                                 int max_loops, loop_reg *out)
 {
     memset(out, 0, sizeof *out);
     if (max_loops <= 0 || L == 0)
@@ -98,12 +98,13 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
                     continue;
                 trn_triplet_graph_loop(g, l, nodes, longest, &k);
                 size_t fresh = 0;
-                int meets = out->count == 0;
+                int meets = out->count == 0, fitted = 1;
                 for (size_t v = 0; v < k; ++v) {
                     fresh += !covered[nodes[v]];
                     meets |= covered[nodes[v]];
+                    fitted &= usable[nodes[v]];
                 }
-                if (comp[nodes[0]] == best && meets && fresh > gain)
+                if (comp[nodes[0]] == best && meets && fitted && fresh > gain)
                     pick = l, gain = fresh;
             }
             if (pick == L)
@@ -259,12 +260,12 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     int *views = malloc((3 * T + 1) * sizeof(int)), *comp = malloc((T + 1) * sizeof(int));
     double *Fs = malloc((18 * T + 1) * sizeof(double)), *gam = malloc((4 * T + 1) * sizeof(double));
     double *sig = malloc((T + 1) * sizeof(double)), *X = malloc((16 * T + 1) * sizeof(double));
-    unsigned char *done = calloc(T + 1, 1);
+    unsigned char *done = calloc(T + 1, 1), *usable = calloc(T + 1, 1);
     int *queue = malloc((T + 1) * sizeof(int)), *ends = malloc((2 * E + 2) * sizeof(int));
     size_t *first = calloc(T + 1, sizeof(size_t)), *adj = malloc((2 * E + 1) * sizeof(size_t));
     double *Pn = calloc(12 * m, sizeof(double)), *Q = NULL, *W = NULL, *PT = malloc((36 * T + 1) * sizeof(double));
     if (!S || !u || !views || !comp || !Fs || !gam || !sig || !X || !done || !queue || !ends || !first || !adj ||
-        !Pn || !PT) {
+        !Pn || !PT || !usable) {
         st = TRN_ERR_NO_MEMORY;
         goto done;
     }
@@ -289,6 +290,13 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
             st = trn_net_triplet_fit(m, n, u, tv, Fs + 18 * t, Fs + 18 * t + 9, 50,
                                      go.gamma_ransac_threshold * S[9 * tv[1]], (uint64_t)t, gam + 4 * t, sig + t,
                                      NULL, NULL);
+        usable[t] = st == TRN_OK;
+        if (st == TRN_ERR_TOO_FEW_POINTS || st == TRN_ERR_DEGENERATE) { /* left out, not fatal */
+            st = TRN_OK;
+            sig[t] = INFINITY;
+            memset(PT + 36 * t, 0, 36 * sizeof(double));
+            continue;
+        }
         if (st == TRN_OK)
             st = trn_triplet_cameras(Fs + 18 * t, Fs + 18 * t + 9, gam + 4 * t, PT + 36 * t);
     }
@@ -311,8 +319,12 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     free(size);
     int root = -1;
     for (size_t t = 0; t < T; ++t)
-        if (comp[t] == best && (root < 0 || sig[t] < sig[root]))
+        if (comp[t] == best && usable[t] && (root < 0 || sig[t] < sig[root]))
             root = (int)t;
+    if (root < 0) {
+        st = TRN_ERR_TOO_FEW_POINTS; /* no triplet of the component could be fitted */
+        goto done;
+    }
     /* adjacency */
     for (size_t e = 0; e < E; ++e) {
         trn_triplet_graph_edge(g, e, ends + 2 * e);
@@ -340,7 +352,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     }
     /* the loops (CDKS §3.3.2), then every other triplet along a BFS forest from them (or
      * from the root): X_b = G X_a with P_b G ~ P_a on the two shared views */
-    st = register_loops(g, T, L, comp, best, views, PT, sig, go.registration_loops, &lr);
+    st = register_loops(g, T, L, comp, best, usable, views, PT, sig, go.registration_loops, &lr);
     if (st != TRN_OK)
         goto done;
     rep.loops_registered = (int)lr.count;
@@ -364,7 +376,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
             const size_t a = (size_t)queue[head++];
             for (size_t k = first[a]; k < first[a + 1] && st == TRN_OK; ++k) {
                 const size_t b = adj[k];
-                if (done[b])
+                if (done[b] || !usable[b])
                     continue;
                 double G[16];
                 st = pair_change(views, PT, a, b, G);
@@ -442,6 +454,6 @@ done:
     loop_reg_free(&lr);
     trn_triplet_graph_free(g);
     free(S), free(u), free(views), free(comp), free(Fs), free(gam), free(sig), free(X), free(done), free(queue);
-    free(ends), free(first), free(adj), free(Pn), free(Q), free(W), free(PT);
+    free(ends), free(first), free(adj), free(Pn), free(Q), free(W), free(PT), free(usable);
     return st;
 }

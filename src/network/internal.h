@@ -116,8 +116,8 @@ trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, c
  * correspondences most compatible with its F's (trn_net_triplet_correspondences, 0: all)
  * by trn_triplet_gamma_transfer; with threshold > 0 (the F's coordinates of view j) first
  * RANSAC on four correspondences (trn_triplet_gamma_ransac) over the 4 max_corr most
- * compatible, then the fit on its inliers (most compatible first, at most max_corr); with
- * fewer than 8 inliers the fit without RANSAC. sigma is the RMS transfer distance scaled by
+ * compatible, then the fit on its inliers (most compatible first, at most max_corr);
+ * TRN_ERR_TOO_FEW_POINTS when fewer than 8 inliers confirm a sample. sigma is the RMS transfer distance scaled by
  * sqrt(K / (K - 4)) (1e3 for K = 4), at least 1e-6.
  * *out (may be NULL; malloc'd, 6 *count doubles) receives the correspondences fitted.
  * TRN_ERR_TOO_FEW_POINTS below 4 of them. */

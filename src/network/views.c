@@ -278,11 +278,7 @@ trn_status trn_net_triplet_fit(size_t m, size_t n, const double *u, const size_t
                     memmove(c + 6 * k++, c + 6 * q, 6 * sizeof(double));
             K = k;
         } else if (st == TRN_OK || st == TRN_ERR_DEGENERATE) {
-            /* fewer than 8 inliers confirm a sample: the least-squares fit on the most
-             * compatible instead, as without RANSAC */
-            st = TRN_OK;
-            if (max_corr > 0 && K > (size_t)max_corr)
-                K = (size_t)max_corr;
+            st = TRN_ERR_TOO_FEW_POINTS; /* fewer than 8 inliers confirm a sample */
         }
         free(in);
     }
