@@ -401,7 +401,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     }
     rep.seconds_registration = trn_net_seconds() - t3;
     if (st == TRN_OK)
-        st = trn_net_finish(m, n, tracks, s.u, Pn, Pout, o.final_ba, o.outlier_threshold, &rep);
+        st = trn_net_finish(m, n, tracks, s.u, s.S, Pn, Pout, o.final_ba, o.outlier_threshold, &rep);
     if (st == TRN_OK) {
         memcpy(P, Pout, 12 * m * sizeof(double));
         if (report)

@@ -447,7 +447,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         if (trn_max_abs(Pn + 12 * c, 12) != 0.0)
             trn_net_camera_to_pixels(S + 9 * c, Pn + 12 * c, P + 12 * c);
     rep.seconds_registration = trn_net_seconds() - t2;
-    st = trn_net_finish(m, n, tracks, u, Pn, P, covered == (int)m ? final_ba : 0, go.outlier_threshold, &rep);
+    st = trn_net_finish(m, n, tracks, u, S, Pn, P, covered == (int)m ? final_ba : 0, go.outlier_threshold, &rep);
     if (st == TRN_OK && report)
         *report = rep;
 done:

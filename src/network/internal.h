@@ -135,12 +135,15 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
                                    const double *P, double threshold, double *tracks_out, double *u_out,
                                    size_t *rejected);
 
-/* The pipelines' last steps from the cameras Pn (normalised) / P (pixels, in/out): with
- * outlier_threshold > 0 the wrong matches removed (trn_net_reject_outliers, counted in
- * rep->outliers), the reprojection RMSE of what is kept (rep->rmse), then unless final_ba is
- * 0 the bundle adjustment of P on it (rep->rmse_ba, ba_iterations, seconds_ba). */
-trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *Pn, double *P,
-                          int final_ba, double outlier_threshold, trn_network_report *rep);
+/* The pipelines' last steps from the cameras Pn (normalised by the views' similarities S) and
+ * P (pixels, in/out): with outlier_threshold > 0 the wrong matches removed
+ * (trn_net_reject_outliers), the reprojection RMSE of what is kept (rep->rmse), then unless
+ * final_ba is 0 the bundle adjustment of P on it; with removal, the removal is redone from the
+ * adjusted cameras on every observation and, when the kept set changed, BA runs again
+ * (rep->rmse_ba, ba_iterations (both runs), outliers (the final count), seconds_ba). */
+trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *S,
+                          const double *Pn, double *P, int final_ba, double outlier_threshold,
+                          trn_network_report *rep);
 
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);

@@ -393,28 +393,29 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
     return TRN_OK;
 }
 
-trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *Pn, double *P,
-                          int final_ba, double outlier_threshold, trn_network_report *rep)
+trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *S,
+                          const double *Pn, double *P, int final_ba, double outlier_threshold,
+                          trn_network_report *rep)
 {
     const double *t = tracks, *uu = u;
-    double *clean = NULL;
+    double *clean = NULL, *Pn2 = NULL;
     size_t rejected = 0;
+    const size_t nm2 = 2 * n * m;
+    trn_status st = TRN_OK;
     if (outlier_threshold > 0.0) {
-        clean = malloc((4 * n * m + 1) * sizeof(double));
-        if (!clean)
+        clean = malloc((2 * nm2 + 1) * sizeof(double));
+        Pn2 = malloc(12 * m * sizeof(double));
+        if (!clean || !Pn2) {
+            free(clean), free(Pn2);
             return TRN_ERR_NO_MEMORY;
-        const trn_status st =
-            trn_net_reject_outliers(m, n, tracks, u, Pn, P, outlier_threshold, clean, clean + 2 * n * m, &rejected);
-        if (st != TRN_OK) {
-            free(clean);
-            return st;
         }
-        t = clean, uu = clean + 2 * n * m;
+        st = trn_net_reject_outliers(m, n, tracks, u, Pn, P, outlier_threshold, clean, clean + nm2, &rejected);
+        t = clean, uu = clean + nm2;
     }
     rep->outliers = rejected > (size_t)INT_MAX ? INT_MAX : (int)rejected;
-    rep->rmse = rep->rmse_ba = trn_net_rmse(m, n, t, uu, Pn, P, NULL);
-    trn_status st = TRN_OK;
-    if (final_ba > 0) {
+    if (st == TRN_OK)
+        rep->rmse = rep->rmse_ba = trn_net_rmse(m, n, t, uu, Pn, P, NULL);
+    if (st == TRN_OK && final_ba > 0) {
         const double t0 = trn_net_seconds();
         trn_network_ba_report br;
         st = trn_network_bundle_adjust(m, n, t, P, NULL, final_ba, &br);
@@ -422,8 +423,33 @@ trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double
             rep->rmse_ba = br.rmse_final;
             rep->ba_iterations = br.iterations;
         }
+        /* the removal again from the adjusted cameras, on every observation: those the first
+         * pass (from the cameras before BA) dropped wrongly come back, and BA runs once more
+         * when the kept set changed */
+        if (st == TRN_OK && clean) {
+            double *again = malloc((2 * nm2 + 1) * sizeof(double));
+            if (!again)
+                st = TRN_ERR_NO_MEMORY;
+            for (size_t v = 0; v < m && st == TRN_OK; ++v) /* Pn = S P, the normalised cameras */
+                trn_la_matmul(3, 3, 4, S + 9 * v, P + 12 * v, Pn2 + 12 * v);
+            size_t r2 = 0;
+            if (st == TRN_OK)
+                st = trn_net_reject_outliers(m, n, tracks, u, Pn2, P, outlier_threshold, again, again + nm2, &r2);
+            int changed = 0;
+            for (size_t i = 0; st == TRN_OK && i < nm2 && !changed; i += 2)
+                changed = trn_net_seen(again + i) != trn_net_seen(clean + i);
+            if (st == TRN_OK && changed) {
+                st = trn_network_bundle_adjust(m, n, again, P, NULL, final_ba, &br);
+                if (st == TRN_OK) {
+                    rep->rmse_ba = br.rmse_final;
+                    rep->ba_iterations += br.iterations;
+                    rep->outliers = r2 > (size_t)INT_MAX ? INT_MAX : (int)r2;
+                }
+            }
+            free(again);
+        }
         rep->seconds_ba = trn_net_seconds() - t0;
     }
-    free(clean);
+    free(clean), free(Pn2);
     return st;
 }
