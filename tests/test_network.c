@@ -1439,7 +1439,8 @@ END_TEST
 
 /* Any view graph: the ring through its graph of triplets, noiseless (exact) and noisy (the
  * bundle adjustment reaches the optimum found from the true cameras); two unrelated
- * rings side by side: the larger is calibrated, the other left at zero with component -1. */
+ * rings side by side: each calibrated in its own frame; a view that sees nothing left at
+ * zero with component -1. */
 START_TEST(test_calibrate_graph)
 {
     scene s = scene_make(220, 12, 720, 0.0, 1);
@@ -1491,15 +1492,29 @@ START_TEST(test_calibrate_graph)
         memcpy(t + 2 * k * M, s.t + 2 * k * s.m, 2 * s.m * sizeof(double));
     for (size_t k = 0; k < r2.n; ++k)
         memcpy(t + 2 * ((s.n + k) * M + 12), r2.t + 2 * k * r2.m, 2 * r2.m * sizeof(double));
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 10, M, N, t, P, &rep, comp), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, M, N, t, P, &rep, comp), TRN_OK);
+    ck_assert_int_eq(rep.components_calibrated, 2); /* each ring in its own frame */
     for (size_t v = 0; v < 12; ++v)
         ck_assert_int_eq(comp[v], comp[0]);
-    for (size_t v = 12; v < M; ++v) {
-        ck_assert_int_eq(comp[v], -1);
-        for (int i = 0; i < 12; ++i)
-            ck_assert_double_eq(P[12 * v + (size_t)i], 0.0);
-    }
-    ck_assert_int_eq(rep.ba_iterations, 0); /* not every view reached: no adjustment */
+    for (size_t v = 12; v < M; ++v)
+        ck_assert_int_eq(comp[v], comp[12]);
+    ck_assert_int_ne(comp[0], comp[12]);
+    ck_assert_int_ge(comp[12], 0);
+    ck_assert_int_gt(rep.ba_iterations, 0);
+    ck_assert_double_le(rep.rmse_ba, 0.75);
+    double d1 = -1.0, d2 = -1.0;
+    ck_assert_int_eq(trn_network_dproj(12, P, s.P, &d1), TRN_OK);
+    ck_assert_int_eq(trn_network_dproj(8, P + 12 * 12, r2.P, &d2), TRN_OK);
+    ck_assert_double_le(d1, 1e-4);
+    ck_assert_double_le(d2, 1e-3);
+    /* one view that sees nothing: left at zero, component -1 */
+    for (size_t k = 0; k < N; ++k)
+        t[2 * (k * M + 19)] = t[2 * (k * M + 19) + 1] = NAN;
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, t, P, &rep, comp), TRN_OK);
+    ck_assert_int_eq(comp[19], -1);
+    for (int i = 0; i < 12; ++i)
+        ck_assert_double_eq(P[12 * 19 + (size_t)i], 0.0);
+    ck_assert_int_ge(comp[12], 0);
     ck_assert_int_eq(trn_network_calibrate_graph(NULL, -1, M, N, t, P, &rep, comp), TRN_ERR_INVALID_ARGUMENT);
     ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, NULL, P, &rep, comp), TRN_ERR_NULL_POINTER);
     free(t), free(P);

@@ -445,6 +445,7 @@ typedef struct trn_network_report {
     int ba_iterations;         /**< its iterations */
     int loops_registered;      /**< ::trn_network_calibrate_graph: loops registered (Eq. 15-16); 0 otherwise */
     int outliers;              /**< observations removed as wrong matches before the final BA (outlier_threshold) */
+    int components_calibrated; /**< ::trn_network_calibrate_graph: components calibrated, each in its own frame */
     double seconds_fundamental;  /**< time per phase: F of every pair */
     double seconds_gamma;        /**< the gammas */
     double seconds_loop;         /**< the loop-constraint solver */
@@ -694,20 +695,26 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
 /**
  * @brief Calibrate any set of views through its graph of triplets (no ordering needed).
  *
- * Builds the graph (::trn_triplet_graph_build), fits gamma per triplet
- * (::trn_triplet_gamma_transfer on the 50 correspondences with the smallest Sampson
- * distances, in per-view normalised coordinates), chains the triplets' frames along a
- * breadth-first spanning tree of the largest component from its best-fitting triplet
- * (the change of frame of two adjacent triplets from the two cameras they share), takes
- * each view's camera by Eq. 18 over every registered triplet that contains it, and
- * finishes with ::trn_network_bundle_adjust (final_ba iterations, when every view was
- * reached). The loops of the graph are counted (report->loops) but not enforced here:
- * on a closed ring the spanning tree leaves the loop open and the bundle adjustment
- * closes it (see docs/network.md for the measured effect).
+ * Builds the graph (::trn_triplet_graph_build), fits gamma per triplet (in per-view
+ * normalised coordinates, on the 50 correspondences most compatible with its F's; with
+ * gamma_ransac_threshold > 0 by RANSAC on four correspondences first, a triplet that fewer
+ * than 8 correspondences confirm being left out), registers up to registration_loops loops
+ * of the cycle basis (CDKS §3.3.2: chosen by greedy cover, each by Prop. 2 / Eq. 14, joined
+ * by Eq. 15-16 along a minimal-depth spanning tree of their intersection graph), chains the
+ * other triplets' frames along a breadth-first forest from them (the change of frame of two
+ * adjacent triplets from the two cameras they share; a component without a registered loop
+ * from its best-fitting triplet), and takes each view's camera by Eq. 17-18 over every
+ * (triplet, loop) estimate of the largest component that contains it. **Every component is
+ * calibrated, each in its own projective frame** (report->components_calibrated,
+ * view_component); per component, wrong matches are removed (outlier_threshold) and, unless
+ * final_ba is 0, the component's views are bundle adjusted (::trn_network_bundle_adjust).
+ * The loop constraints themselves are not enforced here (docs/network.md).
  * @param graph_options NULL for the defaults.
  * @param final_ba      max iterations of the final bundle adjustment (0: none).
- * @param P             out: m x 12; views outside the calibrated component are zero.
- * @param report        out (may be NULL): triplets, loops, rmse, rmse_ba, ba_iterations and times.
+ * @param P             out: m x 12; views in no fitted triplet (or alone in their component) are zero.
+ * @param report        out (may be NULL): triplets, loops, loops_registered, components_calibrated,
+ *                      outliers, rmse, rmse_ba (over all components, weighted by their
+ *                      observations), ba_iterations (the most of any component) and times.
  * @param view_component out (may be NULL): m, the component a view was calibrated in, -1 if none.
  * @return ::TRN_OK; the errors of ::trn_triplet_graph_build; ::TRN_ERR_TOO_FEW_POINTS (no
  *         valid triplet); ::TRN_ERR_INVALID_ARGUMENT (final_ba < 0); ::TRN_ERR_NO_MEMORY;

@@ -436,6 +436,7 @@ class NetworkReport(ctypes.Structure):
         ("ba_iterations", ctypes.c_int),
         ("loops_registered", ctypes.c_int),
         ("outliers", ctypes.c_int),
+        ("components_calibrated", ctypes.c_int),
         ("seconds_fundamental", ctypes.c_double),
         ("seconds_gamma", ctypes.c_double),
         ("seconds_loop", ctypes.c_double),

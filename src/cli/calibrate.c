@@ -18,8 +18,9 @@ static void calibrate_usage(FILE *f)
                "  by alternating linear minimisation (CDKS Sec. 4), lp by sequential LP (Sec. 3;\n"
                "  needs GLPK), none only registers the triplets;\n"
                "  --no-ba skips the final projective bundle adjustment. --graph: the views need no\n"
-               "  order: the graph of triplets of every pair with enough common tracks, registered\n"
-               "  along a spanning tree, then bundle adjustment (views it cannot reach: zero cameras).\n"
+               "  order: the graph of triplets of every pair with enough common tracks, several loops\n"
+               "  registered, the rest along a spanning forest, then bundle adjustment; each\n"
+               "  component in its own frame (views in none: zero cameras).\n"
                "  Exit: 0 cameras written, 1 the calibration failed (status printed), 2 bad usage,\n"
                "  3 unreadable or malformed input.\n");
 }
@@ -127,15 +128,22 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
             fprintf(out, "]");
         }
         fprintf(out, "],\"approach\":\"%s\",\"closure_initial\":%.6g,\"closure_final\":%.6g,\"lp_iterations\":%d,"
-                     "\"lp_epsilon\":%g,\"alt_iterations\":%d,\"alt_converged\":%d,"
+                     "\"lp_epsilon\":%g,\"alt_iterations\":%d,\"alt_converged\":%d,\"loops_registered\":%d,"
+                     "\"components_calibrated\":%d,\"outliers\":%d,"
                      "\"rmse_px\":%.10g,\"rmse_ba_px\":%.10g,\"ba_iterations\":%d,\"seconds\":{\"fundamental\":%.6f,"
                      "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f}}\n",
                 graph ? "graph" : approach_name(o.approach), r.closure_initial, r.closure_final, r.lp_iterations,
-                r.lp_epsilon, r.alt_iterations, r.alt_converged, r.rmse, r.rmse_ba,
+                r.lp_epsilon, r.alt_iterations, r.alt_converged, r.loops_registered, r.components_calibrated,
+                r.outliers, r.rmse, r.rmse_ba,
                 r.ba_iterations, r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration,
                 r.seconds_ba);
     } else {
         fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)\n", m, n, r.triplets, r.loops);
+        if (graph)
+            fprintf(out, "%d loop(s) registered, %d component(s) calibrated\n", r.loops_registered,
+                    r.components_calibrated);
+        if (r.outliers)
+            fprintf(out, "%d observation(s) removed as wrong matches\n", r.outliers);
         if (r.loops && !graph && o.approach == TRN_NETWORK_LP)
             fprintf(out, "loop-closure error %.3e -> %.3e (%d LP iterations, epsilon %g)\n", r.closure_initial,
                     r.closure_final, r.lp_iterations, r.lp_epsilon);

@@ -194,7 +194,7 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
         st = TRN_ERR_NO_MEMORY;
         goto done;
     }
-    st = trn_net_normalise_views(m, n, tracks, S, u);
+    st = trn_net_normalise_views(m, n, tracks, S, u, 0);
     if (st == TRN_ERR_TOO_FEW_POINTS)
         st = TRN_ERR_DEGENERATE;
     if (st != TRN_OK)

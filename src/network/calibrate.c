@@ -351,7 +351,7 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
     rep.triplets = (int)s.T;
     rep.loops = o.closed;
     double t0 = trn_net_seconds();
-    st = trn_net_normalise_views(m, n, tracks, s.S, s.u);
+    st = trn_net_normalise_views(m, n, tracks, s.S, s.u, 0);
     if (st == TRN_OK)
         st = pair_fundamentals(&s, tracks, &o);
     double t1 = trn_net_seconds();

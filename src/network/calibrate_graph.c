@@ -47,7 +47,7 @@ static void loop_reg_free(loop_reg *r)
  * the most triplets not yet in a kept loop while sharing one with them; ties to the
  * longest), register each by Prop. 2, and bring them into
  * one frame along a minimal-depth spanning tree of their intersection graph (Eq. 15-16). */
-static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L, const int *comp, int best,
+static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L, const int *comp, size_t C,
                                  const unsigned char *usable, const int *views, const double *PT, const double *sig,
                                  int max_loops, loop_reg *out)
 {
@@ -56,8 +56,8 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
         return TRN_OK;
     size_t total = 0, longest = 0;
     size_t *len = malloc(L * sizeof(size_t)), *order = malloc(L * sizeof(size_t));
-    unsigned char *covered = calloc(T, 1);
-    trn_status st = len && order && covered ? TRN_OK : TRN_ERR_NO_MEMORY;
+    unsigned char *covered = calloc(T, 1), *started = calloc(C + 1, 1);
+    trn_status st = len && order && covered && started ? TRN_OK : TRN_ERR_NO_MEMORY;
     for (size_t l = 0; l < L && st == TRN_OK; ++l) {
         trn_triplet_graph_loop(g, l, NULL, 0, len + l);
         total += len[l];
@@ -98,13 +98,13 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
                     continue;
                 trn_triplet_graph_loop(g, l, nodes, longest, &k);
                 size_t fresh = 0;
-                int meets = out->count == 0, fitted = 1;
+                int meets = !started[comp[nodes[0]]], fitted = 1; /* a component's first loop, or one meeting */
                 for (size_t v = 0; v < k; ++v) {
                     fresh += !covered[nodes[v]];
                     meets |= covered[nodes[v]];
                     fitted &= usable[nodes[v]];
                 }
-                if (comp[nodes[0]] == best && meets && fitted && fresh > gain)
+                if (meets && fitted && fresh > gain)
                     pick = l, gain = fresh;
             }
             if (pick == L)
@@ -128,6 +128,7 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
                 break;
             }
             memcpy(out->node + base, nodes, k * sizeof(int));
+            started[comp[nodes[0]]] = 1;
             for (size_t v = 0; v < k; ++v)
                 covered[nodes[v]] = 1;
             out->at[++out->count] = base + k;
@@ -153,34 +154,53 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
                             meet[a * nl + b] = meet[b * nl + a] = 1;
                             break;
                         }
-        size_t root = 0;
-        int best_ecc = -1;
-        for (size_t r = 0; r < nl && st == TRN_OK; ++r) { /* BFS from each: the loops are few */
-            for (size_t a = 0; a < nl; ++a)
-                depth[a] = -1;
-            size_t head = 0, tail = 0;
-            depth[r] = 0;
-            queue[tail++] = (int)r;
-            int ecc = 0;
+        /* per connected part (one per component): the root of least eccentricity, then
+         * Eq. 15-16 down its BFS tree: child X_v <- X_v G with X_child G ~ X_parent */
+        int *part = malloc(nl * sizeof(int));
+        if (!part)
+            st = TRN_ERR_NO_MEMORY;
+        for (size_t a = 0; a < nl && st == TRN_OK; ++a)
+            part[a] = -1;
+        for (size_t seed = 0; seed < nl && st == TRN_OK; ++seed) {
+            if (part[seed] >= 0)
+                continue;
+            size_t head = 0, tail = 0; /* the part of seed */
+            part[seed] = (int)seed;
+            queue[tail++] = (int)seed;
             while (head < tail) {
                 const size_t a = (size_t)queue[head++];
-                ecc = depth[a] > ecc ? depth[a] : ecc;
                 for (size_t b = 0; b < nl; ++b)
-                    if (meet[a * nl + b] && depth[b] < 0) {
-                        depth[b] = depth[a] + 1;
+                    if (meet[a * nl + b] && part[b] < 0) {
+                        part[b] = (int)seed;
                         queue[tail++] = (int)b;
                     }
             }
-            if (tail == nl && (best_ecc < 0 || ecc < best_ecc))
-                best_ecc = ecc, root = r;
-        }
-        if (st == TRN_OK && best_ecc < 0)
-            st = TRN_ERR_DEGENERATE; /* cannot happen: every kept loop meets an earlier one */
-        /* Eq. 15-16 down the tree: child X_v <- X_v G with X_child G ~ X_parent on shared triplets */
-        if (st == TRN_OK) {
+            size_t root = seed;
+            int best_ecc = -1;
+            for (size_t r = 0; r < nl; ++r) { /* BFS from each member: the loops are few */
+                if (part[r] != (int)seed)
+                    continue;
+                for (size_t a = 0; a < nl; ++a)
+                    depth[a] = -1;
+                head = tail = 0;
+                depth[r] = 0;
+                queue[tail++] = (int)r;
+                int ecc = 0;
+                while (head < tail) {
+                    const size_t a = (size_t)queue[head++];
+                    ecc = depth[a] > ecc ? depth[a] : ecc;
+                    for (size_t b = 0; b < nl; ++b)
+                        if (meet[a * nl + b] && depth[b] < 0) {
+                            depth[b] = depth[a] + 1;
+                            queue[tail++] = (int)b;
+                        }
+                }
+                if (best_ecc < 0 || ecc < best_ecc)
+                    best_ecc = ecc, root = r;
+            }
             for (size_t a = 0; a < nl; ++a)
-                parent[a] = -1, depth[a] = -1;
-            size_t head = 0, tail = 0;
+                depth[a] = -1;
+            head = tail = 0;
             depth[root] = 0;
             queue[tail++] = (int)root;
             while (head < tail && st == TRN_OK) {
@@ -222,11 +242,77 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
                 }
             }
         }
+        free(part);
     }
     free(meet), free(parent), free(queue), free(depth);
-    free(len), free(order), free(covered), free(nodes), free(H), free(sg);
+    free(len), free(order), free(covered), free(started), free(nodes), free(H), free(sg);
     if (st != TRN_OK)
         loop_reg_free(out);
+    return st;
+}
+
+/* trn_net_finish on each component's views apart (each in its own projective frame; a
+ * track's observations in other components are not used there); the report's RMSEs are
+ * over all of them (weighted by their observations), its counts summed. */
+static trn_status finish_components(size_t m, size_t n, const double *tracks, const double *u, const double *S,
+                                    const double *Pn, double *P, const int *vcomp, size_t C, int final_ba,
+                                    double outlier_threshold, trn_network_report *rep)
+{
+    size_t *sel = malloc((m + 1) * sizeof(size_t));
+    double *buf = malloc((4 * n * m + 33 * m + 1) * sizeof(double));
+    if (!sel || !buf) {
+        free(sel), free(buf);
+        return TRN_ERR_NO_MEMORY;
+    }
+    double ss = 0.0, ss_ba = 0.0, obs = 0.0;
+    int outliers = 0, iterations = 0, parts = 0;
+    double seconds = 0.0;
+    trn_status st = TRN_OK;
+    for (size_t c = 0; c < C && st == TRN_OK; ++c) {
+        size_t k = 0;
+        for (size_t v = 0; v < m; ++v)
+            if (vcomp[v] == (int)c)
+                sel[k++] = v;
+        if (k < 2)
+            continue; /* one view alone has nothing to adjust */
+        double *tr = buf, *uu = tr + 2 * n * k, *Sk = uu + 2 * n * k, *Pnk = Sk + 9 * k, *Pk = Pnk + 12 * k;
+        size_t seen = 0;
+        for (size_t t = 0; t < n; ++t)
+            for (size_t q = 0; q < k; ++q) {
+                memcpy(tr + 2 * (t * k + q), tracks + 2 * (t * m + sel[q]), 2 * sizeof(double));
+                memcpy(uu + 2 * (t * k + q), u + 2 * (t * m + sel[q]), 2 * sizeof(double));
+                seen += trn_net_seen(tr + 2 * (t * k + q));
+            }
+        for (size_t q = 0; q < k; ++q) {
+            memcpy(Sk + 9 * q, S + 9 * sel[q], 9 * sizeof(double));
+            memcpy(Pnk + 12 * q, Pn + 12 * sel[q], 12 * sizeof(double));
+            memcpy(Pk + 12 * q, P + 12 * sel[q], 12 * sizeof(double));
+        }
+        trn_network_report r;
+        memset(&r, 0, sizeof r);
+        st = trn_net_finish(k, n, tr, uu, Sk, Pnk, Pk, final_ba, outlier_threshold, &r);
+        if (st != TRN_OK)
+            break;
+        for (size_t q = 0; q < k; ++q)
+            memcpy(P + 12 * sel[q], Pk + 12 * q, 12 * sizeof(double));
+        const double w = (double)seen - (double)r.outliers;
+        if (isfinite(r.rmse) && isfinite(r.rmse_ba) && w > 0.0) {
+            ss += w * r.rmse * r.rmse;
+            ss_ba += w * r.rmse_ba * r.rmse_ba;
+            obs += w;
+        }
+        outliers += r.outliers;
+        iterations = r.ba_iterations > iterations ? r.ba_iterations : iterations;
+        seconds += r.seconds_ba;
+        ++parts;
+    }
+    free(sel), free(buf);
+    rep->rmse = obs > 0.0 ? sqrt(ss / obs) : NAN;
+    rep->rmse_ba = obs > 0.0 ? sqrt(ss_ba / obs) : NAN;
+    rep->outliers = outliers;
+    rep->ba_iterations = iterations;
+    rep->seconds_ba = seconds;
+    rep->components_calibrated = parts;
     return st;
 }
 
@@ -273,7 +359,7 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         st = TRN_ERR_TOO_FEW_POINTS;
         goto done;
     }
-    st = trn_net_normalise_views(m, n, tracks, S, u);
+    st = trn_net_normalise_views(m, n, tracks, S, u, 1);
     if (st != TRN_OK)
         goto done;
     /* per triplet: F's in normalised coordinates, gamma */
@@ -304,27 +390,17 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     rep.seconds_fundamental = t1 - t0;
     if (st != TRN_OK)
         goto done;
-    /* the component with the most triplets, from its triplet with the smallest sigma */
-    size_t *size = calloc(C + 1, sizeof(size_t));
-    if (!size) {
+    /* per component, its best-fitting triplet: the root when no loop of it is registered */
+    int *croot = malloc((C + 1) * sizeof(int));
+    if (!croot) {
         st = TRN_ERR_NO_MEMORY;
         goto done;
     }
+    for (size_t c = 0; c < C; ++c)
+        croot[c] = -1;
     for (size_t t = 0; t < T; ++t)
-        ++size[comp[t]];
-    int best = 0;
-    for (size_t c = 1; c < C; ++c)
-        if (size[c] > size[best])
-            best = (int)c;
-    free(size);
-    int root = -1;
-    for (size_t t = 0; t < T; ++t)
-        if (comp[t] == best && usable[t] && (root < 0 || sig[t] < sig[root]))
-            root = (int)t;
-    if (root < 0) {
-        st = TRN_ERR_TOO_FEW_POINTS; /* no triplet of the component could be fitted */
-        goto done;
-    }
+        if (usable[t] && (croot[comp[t]] < 0 || sig[t] < sig[croot[comp[t]]]))
+            croot[comp[t]] = (int)t;
     /* adjacency */
     for (size_t e = 0; e < E; ++e) {
         trn_triplet_graph_edge(g, e, ends + 2 * e);
@@ -352,26 +428,38 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     }
     /* the loops (CDKS §3.3.2), then every other triplet along a BFS forest from them (or
      * from the root): X_b = G X_a with P_b G ~ P_a on the two shared views */
-    st = register_loops(g, T, L, comp, best, usable, views, PT, sig, go.registration_loops, &lr);
-    if (st != TRN_OK)
+    st = register_loops(g, T, L, comp, C, usable, views, PT, sig, go.registration_loops, &lr);
+    if (st != TRN_OK) {
+        free(croot);
         goto done;
+    }
     rep.loops_registered = (int)lr.count;
     {
         size_t head = 0, tail = 0;
-        if (lr.count > 0) {
-            for (size_t i = lr.at[lr.count]; i-- > 0;) { /* the first occurrence wins */
-                memcpy(X + 16 * (size_t)lr.node[i], lr.X + 16 * i, 16 * sizeof(double));
-                done[lr.node[i]] = 1;
-            }
-            for (size_t t = 0; t < T; ++t)
-                if (done[t])
-                    queue[tail++] = (int)t;
-        } else {
-            static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-            memcpy(X + 16 * (size_t)root, eye, sizeof eye);
-            done[root] = 1;
-            queue[tail++] = root;
+        for (size_t i = lr.count ? lr.at[lr.count] : 0; i-- > 0;) { /* the first occurrence wins */
+            memcpy(X + 16 * (size_t)lr.node[i], lr.X + 16 * i, 16 * sizeof(double));
+            done[lr.node[i]] = 1;
         }
+        unsigned char *seeded = calloc(C + 1, 1);
+        if (!seeded) {
+            free(croot);
+            st = TRN_ERR_NO_MEMORY;
+            goto done;
+        }
+        for (size_t t = 0; t < T; ++t)
+            if (done[t]) {
+                queue[tail++] = (int)t;
+                seeded[comp[t]] = 1;
+            }
+        for (size_t c = 0; c < C; ++c) /* components without a registered loop: from their root */
+            if (!seeded[c] && croot[c] >= 0) {
+                static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+                memcpy(X + 16 * (size_t)croot[c], eye, sizeof eye);
+                done[croot[c]] = 1;
+                queue[tail++] = croot[c];
+            }
+        free(seeded);
+        free(croot);
         while (head < tail && st == TRN_OK) {
             const size_t a = (size_t)queue[head++];
             for (size_t k = first[a]; k < first[a + 1] && st == TRN_OK; ++k) {
@@ -411,13 +499,28 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         goto done;
     }
     /* Eq. 18: per view its estimates from every triplet, once per loop it lies in (Eq. 17) */
-    int covered = 0;
     const size_t n_loop_est = lr.count ? lr.at[lr.count] : 0;
+    size_t *votes = calloc(C + 1, sizeof(size_t));
+    int *vcomp = malloc((m + 1) * sizeof(int));
+    if (!votes || !vcomp) {
+        free(votes), free(vcomp), free(in_loop);
+        st = TRN_ERR_NO_MEMORY;
+        goto done;
+    }
+    for (size_t t = 0; t < T; ++t) /* the registered triplets per component */
+        votes[comp[t]] += done[t];
     for (size_t c = 0; c < m && st == TRN_OK; ++c) {
+        /* a view in triplets of several components is calibrated in the largest of them */
+        int vc = -1;
+        for (size_t t = 0; t < T; ++t)
+            if (done[t] && (views[3 * t] == (int)c || views[3 * t + 1] == (int)c || views[3 * t + 2] == (int)c) &&
+                (vc < 0 || votes[comp[t]] > votes[vc] || (votes[comp[t]] == votes[vc] && comp[t] < vc)))
+                vc = comp[t];
+        vcomp[c] = vc;
         int Sn = 0;
-        for (size_t e = 0; e < T + n_loop_est; ++e) {
+        for (size_t e = 0; e < T + n_loop_est && vc >= 0; ++e) {
             const size_t t = e < T ? e : (size_t)lr.node[e - T];
-            if (!done[t] || (e < T && in_loop[t]))
+            if (!done[t] || (e < T && in_loop[t]) || comp[t] != vc)
                 continue;
             const double *Xt = e < T ? X + 16 * t : lr.X + 16 * (e - T);
             for (int r = 0; r < 3; ++r) {
@@ -431,23 +534,35 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
         }
         if (st != TRN_OK)
             break;
-        if (view_component)
-            view_component[c] = Sn ? best : -1;
-        if (Sn == 0)
+        if (Sn == 0) {
+            vcomp[c] = -1;
             continue;
+        }
         st = trn_net_camera_from_estimates(Sn, Q, W, Pn + 12 * c);
-        ++covered;
     }
-    free(in_loop);
-    if (st != TRN_OK)
+    free(in_loop), free(votes);
+    if (st != TRN_OK) {
+        free(vcomp);
         goto done;
+    }
+    int calibrated = 0;
+    for (size_t c = 0; c < m; ++c)
+        calibrated += vcomp[c] >= 0;
+    if (calibrated == 0) { /* no triplet could be fitted */
+        free(vcomp);
+        st = TRN_ERR_TOO_FEW_POINTS;
+        goto done;
+    }
+    if (view_component)
+        memcpy(view_component, vcomp, m * sizeof(int));
     /* back to pixels; views outside the calibrated component stay zero */
     memset(P, 0, 12 * m * sizeof(double));
     for (size_t c = 0; c < m; ++c)
         if (trn_max_abs(Pn + 12 * c, 12) != 0.0)
             trn_net_camera_to_pixels(S + 9 * c, Pn + 12 * c, P + 12 * c);
     rep.seconds_registration = trn_net_seconds() - t2;
-    st = trn_net_finish(m, n, tracks, u, S, Pn, P, covered == (int)m ? final_ba : 0, go.outlier_threshold, &rep);
+    st = finish_components(m, n, tracks, u, S, Pn, P, vcomp, C, final_ba, go.outlier_threshold, &rep);
+    free(vcomp);
     if (st == TRN_OK && report)
         *report = rep;
 done:

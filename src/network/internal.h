@@ -57,8 +57,9 @@ static inline int trn_net_seen(const double *p)
 trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks);
 /* Per view v the similarity S + 9v centring its points at sqrt(2) mean distance, and the
  * normalised tracks u (n x m x 2, NaN kept). TRN_ERR_TOO_FEW_POINTS for a view with no
- * point, TRN_ERR_DEGENERATE when all its points coincide. */
-trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u);
+ * point, TRN_ERR_DEGENERATE when all its points coincide; with allow_empty such a view gets
+ * S = I and no points instead. */
+trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u, int allow_empty);
 /* DLT point (unit 4-vector) of track t from the normalised tracks u and cameras Pn; returns
  * the number of views used (< 2: X untouched). */
 int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *work, double X[4]);

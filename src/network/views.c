@@ -29,8 +29,9 @@ trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks)
     return TRN_OK;
 }
 
-trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u)
+trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u, int allow_empty)
 {
+    static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     for (size_t v = 0; v < m; ++v) {
         double cx = 0.0, cy = 0.0, d = 0.0;
         size_t k = 0;
@@ -39,15 +40,21 @@ trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, dou
             if (trn_net_seen(p))
                 cx += p[0], cy += p[1], ++k;
         }
-        if (k == 0)
+        if (k == 0 && !allow_empty)
             return TRN_ERR_TOO_FEW_POINTS;
-        cx /= (double)k, cy /= (double)k;
+        cx /= (double)(k ? k : 1), cy /= (double)(k ? k : 1);
         for (size_t t = 0; t < n; ++t) {
             const double *p = tracks + 2 * (t * m + v);
             if (trn_net_seen(p))
                 d += hypot(p[0] - cx, p[1] - cy);
         }
-        d /= (double)k;
+        d /= (double)(k ? k : 1);
+        if (!(d > 0.0) && allow_empty) { /* nothing to normalise: the view takes no part */
+            memcpy(S + 9 * v, eye, sizeof eye);
+            for (size_t t = 0; t < n; ++t)
+                u[2 * (t * m + v)] = u[2 * (t * m + v) + 1] = NAN;
+            continue;
+        }
         if (!(d > 0.0))
             return TRN_ERR_DEGENERATE;
         const double sc = sqrt(2.0) / d;

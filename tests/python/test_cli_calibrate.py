@@ -22,7 +22,7 @@ def ring_file(tmp_path_factory):
     return path, P, tr
 
 
-@pytest.mark.parametrize("approach", ["lp", "none"])
+@pytest.mark.parametrize("approach", ["lp", "none", "alternating"])
 def test_calibrate_json_matches_the_library(ring_file, approach):
     path, P, tr = ring_file
     out = run("calibrate", str(path), "--json", "--approach", approach)
@@ -37,6 +37,16 @@ def test_calibrate_json_matches_the_library(ring_file, approach):
     np.testing.assert_allclose(C, cams, rtol=0, atol=1e-12)
     assert res["rmse_ba_px"] == pytest.approx(rep["rmse_ba"], rel=1e-9)
     assert res["rmse_ba_px"] < 0.7 and trn.dproj(C, P) < 1e-4
+    assert res["approach"] == approach and res["alt_iterations"] == rep["alt_iterations"]
+    assert res["alt_converged"] == (1 if approach == "alternating" else 0)
+    assert res["outliers"] == rep["outliers"]
+
+
+def test_calibrate_default_is_alternating(ring_file):
+    path, P, tr = ring_file
+    out = run("calibrate", str(path), "--no-ba")
+    assert out.returncode == 0, out.stderr
+    assert "alternating iterations" in out.stdout and "loop-closure error" in out.stdout
 
 
 def test_calibrate_text_and_open(ring_file):
@@ -76,6 +86,8 @@ def test_calibrate_graph_matches_the_library(ring_file):
     cams, rep, _ = trn.calibrate_graph(tr)
     np.testing.assert_allclose(C, cams, rtol=0, atol=1e-12)
     assert res["rmse_ba_px"] == pytest.approx(rep["rmse_ba"], rel=1e-9) and res["rmse_ba_px"] < 0.7
+    assert res["components_calibrated"] == rep["components_calibrated"] == 1
+    assert res["loops_registered"] == rep["loops_registered"] == 8
 
 
 def test_calibrate_model_house_files(data_dir, tmp_path):
