@@ -78,6 +78,24 @@ START_TEST(test_ransac_samples_needed)
 }
 END_TEST
 
+/* trn_la_det4 against closed forms: a triangular matrix (product of the diagonal), a row
+ * swap (sign), and det(A B) = det A det B. */
+START_TEST(test_det4)
+{
+    const double U[16] = {2, 1, 5, -3, 0, -1, 4, 2, 0, 0, 3, 7, 0, 0, 0, 0.5};
+    ck_assert_double_eq_tol(trn_la_det4(U), -3.0, 1e-14);
+    double S[16];
+    memcpy(S, U + 4, 4 * sizeof(double));
+    memcpy(S + 4, U, 4 * sizeof(double));
+    memcpy(S + 8, U + 8, 8 * sizeof(double));
+    ck_assert_double_eq_tol(trn_la_det4(S), 3.0, 1e-14);
+    const double B[16] = {1, 2, 0, 1, -1, 3, 2, 0, 0.5, 0, 1, 4, 2, -2, 1, 1};
+    double AB[16];
+    trn_la_matmul(4, 4, 4, U, B, AB);
+    ck_assert_double_eq_tol(trn_la_det4(AB), trn_la_det4(U) * trn_la_det4(B), 1e-11 * fabs(trn_la_det4(AB)));
+}
+END_TEST
+
 START_TEST(test_row_complement)
 {
     /* 10 x 27 with row 9 = row 0 + 2 row 3 (rank 9): an orthonormal basis of 18 columns
@@ -123,6 +141,7 @@ int main(void)
     tcase_add_test(t, test_build_features);
     tcase_add_test(t, test_row_complement);
     tcase_add_test(t, test_ransac_samples_needed);
+    tcase_add_test(t, test_det4);
     suite_add_tcase(s, t);
     return tu_run(s);
 }

@@ -232,3 +232,14 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
     *rank = r;
     return nz;
 }
+
+double trn_la_det4(const double A[16])
+{
+    const double s0 = A[0] * A[5] - A[1] * A[4], s1 = A[0] * A[6] - A[2] * A[4];
+    const double s2 = A[0] * A[7] - A[3] * A[4], s3 = A[1] * A[6] - A[2] * A[5];
+    const double s4 = A[1] * A[7] - A[3] * A[5], s5 = A[2] * A[7] - A[3] * A[6];
+    const double c5 = A[10] * A[15] - A[11] * A[14], c4 = A[9] * A[15] - A[11] * A[13];
+    const double c3 = A[9] * A[14] - A[10] * A[13], c2 = A[8] * A[15] - A[11] * A[12];
+    const double c1 = A[8] * A[14] - A[10] * A[12], c0 = A[8] * A[13] - A[9] * A[12];
+    return s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0;
+}

@@ -29,6 +29,10 @@ void trn_la_matmul(int m, int k, int n, const double *a, const double *b, double
  * (0 when a row is zero), and x only if it is non-zero. */
 double trn_la_solve2(double a, double b, double c, double d, const double r[2], double x[2]);
 
+/* Determinant of a row-major 4x4 matrix (Laplace expansion on the 2x2 minors of rows 0-1
+ * and 2-3). */
+double trn_la_det4(const double a[16]);
+
 /* Scale v (n entries) to unit norm with its largest-magnitude entry positive. */
 void trn_la_canonical_sign_unit(double *v, int n);
 

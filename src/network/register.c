@@ -9,19 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double det4(const double *a)
-{
-    double lu[16];
-    lapack_int ipiv[4];
-    memcpy(lu, a, sizeof lu);
-    if (LAPACKE_dgetrf(LAPACK_ROW_MAJOR, 4, 4, lu, 4, ipiv) < 0)
-        return 0.0;
-    double d = 1.0;
-    for (int i = 0; i < 4; ++i)
-        d *= lu[5 * i] * (ipiv[i] != i + 1 ? -1.0 : 1.0);
-    return d;
-}
-
 trn_status trn_net_register_loop(size_t T, const double *Hin, const double *sigma, int closed, double *X)
 {
     const size_t links = closed ? T : T - 1, N = 4 * T;
@@ -29,7 +16,7 @@ trn_status trn_net_register_loop(size_t T, const double *Hin, const double *sigm
     if (!H)
         return TRN_ERR_NO_MEMORY;
     for (size_t v = 0; v < links; ++v) { /* |det| = 1: the loop's product is then about +-I */
-        const double d = det4(Hin + 16 * v);
+        const double d = trn_la_det4(Hin + 16 * v);
         if (!(fabs(d) > 0.0) || !isfinite(d)) {
             free(H);
             return TRN_ERR_DEGENERATE;
