@@ -1088,6 +1088,43 @@ START_TEST(test_calibrate_outliers)
 }
 END_TEST
 
+/* Reprojection RMSE per triplet and overall (trn_network_rmse): 0 for the true cameras on
+ * noiseless tracks, about the noise level on noisy ones; the documented statuses. */
+START_TEST(test_network_rmse)
+{
+    scene s = scene_make(241, 10, 500, 0.0, 1);
+    double r = -1.0;
+    size_t obs = 0;
+    for (int v = 0; v < 10; ++v) {
+        const int tri[3] = {v, (v + 1) % 10, (v + 2) % 10};
+        ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 3, tri, &r, &obs), TRN_OK);
+        ck_assert_double_le(r, 1e-8);
+        ck_assert_uint_gt(obs, 100);
+    }
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 0, NULL, &r, &obs), TRN_OK);
+    ck_assert_double_le(r, 1e-8);
+    scene_free(&s);
+    s = scene_make(242, 10, 500, 0.5, 1);
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 0, NULL, &r, &obs), TRN_OK);
+    ck_assert_double_ge(r, 0.3); /* 0.5 px per coordinate, less what the DLT point absorbs */
+    ck_assert_double_le(r, 0.75);
+    const int tri[3] = {2, 3, 4}, rep[3] = {2, 3, 3}, out[3] = {2, 3, 10};
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 3, tri, &r, NULL), TRN_OK);
+    ck_assert_double_ge(r, 0.2);
+    ck_assert_double_le(r, 0.75);
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 3, rep, &r, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 3, out, &r, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 1, tri, &r, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 3, NULL, &r, NULL), TRN_ERR_NULL_POINTER);
+    const int far[2] = {0, 5}; /* tracks over 4-8 consecutive views: few or none see both */
+    const trn_status st = trn_network_rmse(s.m, s.n, s.t, s.P, 2, far, &r, NULL);
+    ck_assert(st == TRN_OK || st == TRN_ERR_TOO_FEW_POINTS);
+    s.P[7] = NAN;
+    ck_assert_int_eq(trn_network_rmse(s.m, s.n, s.t, s.P, 3, tri, &r, NULL), TRN_ERR_NONFINITE);
+    scene_free(&s);
+}
+END_TEST
+
 START_TEST(test_calibrate_bad_input)
 {
     scene s = scene_make(213, 8, 400, 0.5, 1);
@@ -1549,6 +1586,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_calibrate_small_noisy_ring);
     tcase_add_test(t, test_calibrate_bad_input);
     tcase_add_test(t, test_calibrate_outliers);
+    tcase_add_test(t, test_network_rmse);
     tcase_add_test(t, test_reprojection_jacobian);
     tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
     suite_add_tcase(s, t);

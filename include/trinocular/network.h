@@ -502,6 +502,24 @@ TRN_API trn_status trn_network_calibrate(const trn_network_options *options, siz
  */
 TRN_API trn_status trn_network_dproj(size_t m, const double *P, const double *P_true, double *d);
 
+/**
+ * @brief Reprojection RMSE (px) of tracks over a subset of the views: per triplet (CDKS §5's
+ *        quality measure, with the three views of a triplet) or overall (views = NULL).
+ *
+ * Each track seen by two or more of the views (whose cameras are not zero) is triangulated
+ * by DLT from those observations only (in per-view normalised coordinates) and reprojected
+ * into them; the RMSE is over all those observations.
+ * @param m, n, tracks  as ::trn_network_calibrate.   @param P m x 12 pixel cameras.
+ * @param k      views in the subset (0: all m; otherwise >= 2).   @param views k distinct view indices.
+ * @param rmse   out, px.   @param observations out (may be NULL): the observations measured.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 2, k = 1, k > m,
+ *         a view out of range or repeated); ::TRN_ERR_NONFINITE; ::TRN_ERR_TOO_FEW_POINTS (no
+ *         track seen twice in the subset); ::TRN_ERR_DEGENERATE (no point could be
+ *         triangulated); ::TRN_ERR_NO_MEMORY.
+ */
+TRN_API trn_status trn_network_rmse(size_t m, size_t n, const double *tracks, const double *P, size_t k,
+                                    const int *views, double *rmse, size_t *observations);
+
 /** @brief Options of ::trn_network_ring_scene; ::trn_ring_scene_options_init sets the defaults. */
 typedef struct trn_ring_scene_options {
     double radius;      /**< camera distance to the centre of the object (unit ball); 4 */

@@ -521,6 +521,8 @@ _declare("trn_network_options_init", None, ctypes.POINTER(NetworkOptions))
 _declare("trn_network_calibrate", _i, ctypes.POINTER(NetworkOptions), _sz, _sz, _arr(), _arr(),
          ctypes.POINTER(NetworkReport))
 _declare("trn_network_dproj", _i, _sz, _arr(), _arr(), _dp)
+_declare("trn_network_rmse", _i, _sz, _sz, _arr(), _arr(), _sz, ctypes.POINTER(ctypes.c_int), _dp,
+         ctypes.POINTER(ctypes.c_size_t))
 
 
 class NetworkBAReport(ctypes.Structure):

@@ -240,6 +240,25 @@ def loop_alternating(F, gamma, node, M, m, w=None, K: float = 19.0, max_iteratio
     return out, {name: getattr(rep, name) for name, _ in LoopAlternatingReport._fields_}
 
 
+def network_rmse(tracks, cameras, views=None):
+    """Reprojection RMSE (px) of tracks (t, m, 2) over a subset of the views (``trn_network_rmse``):
+    each track seen twice or more there is triangulated from those observations only. ``views``
+    None for all of them, or e.g. a triplet's three views. Returns ``(rmse, observations)``."""
+    t = _real_array(tracks, "tracks")
+    if t.ndim != 3 or t.shape[2] != 2:
+        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+    P = np.ascontiguousarray(_real_array(cameras, "cameras"))
+    if P.shape != (t.shape[1], 3, 4):
+        raise Error(f"cameras must have shape ({t.shape[1]}, 3, 4), got {P.shape}")
+    vs = [] if views is None else [int(v) for v in views]
+    r, count = ctypes.c_double(), ctypes.c_size_t()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_network_rmse(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), P.reshape(-1), len(vs),
+                               (ctypes.c_int * max(len(vs), 1))(*vs), ctypes.byref(r), ctypes.byref(count)),
+          "network_rmse")
+    return r.value, count.value
+
+
 def _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise) -> TripletGraphOptions:
     o = TripletGraphOptions()
     lib.trn_triplet_graph_options_init(ctypes.byref(o))

@@ -108,8 +108,8 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                       : "F, gammas, loop constraints, registration, bundle adjustment");
     const trn_status st = graph ? trn_network_calibrate_graph(NULL, o.final_ba, m, n, tracks, P, &r, NULL)
                                 : trn_network_calibrate(&o, m, n, tracks, P, &r);
-    free(tracks);
     if (st != TRN_OK) {
+        free(tracks);
         if (json)
             fprintf(out, "{\"status\":\"%s\",\"code\":%d,\"views\":%zu,\"tracks\":%zu}\n", trn_status_string(st),
                     (int)st, m, n);
@@ -131,12 +131,23 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                      "\"lp_epsilon\":%g,\"alt_iterations\":%d,\"alt_converged\":%d,\"loops_registered\":%d,"
                      "\"components_calibrated\":%d,\"outliers\":%d,"
                      "\"rmse_px\":%.10g,\"rmse_ba_px\":%.10g,\"ba_iterations\":%d,\"seconds\":{\"fundamental\":%.6f,"
-                     "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f}}\n",
+                     "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f},\"rmse_triplets_px\":[",
                 graph ? "graph" : approach_name(o.approach), r.closure_initial, r.closure_final, r.lp_iterations,
                 r.lp_epsilon, r.alt_iterations, r.alt_converged, r.loops_registered, r.components_calibrated,
                 r.outliers, r.rmse, r.rmse_ba,
                 r.ba_iterations, r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration,
                 r.seconds_ba);
+        /* the reprojection RMSE of each consecutive triplet (v, v+1, v+2); none for --graph */
+        const size_t nt = graph ? 0 : (o.closed ? m : m - 2);
+        for (size_t v = 0; v < nt; ++v) {
+            const int tri[3] = {(int)v, (int)((v + 1) % m), (int)((v + 2) % m)};
+            double e = 0.0;
+            if (trn_network_rmse(m, n, tracks, P, 3, tri, &e, NULL) == TRN_OK)
+                fprintf(out, "%s%.6g", v ? "," : "", e);
+            else
+                fprintf(out, "%snull", v ? "," : "");
+        }
+        fprintf(out, "]}\n");
     } else {
         fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)\n", m, n, r.triplets, r.loops);
         if (graph)
@@ -159,6 +170,6 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                         P[12 * v + 4 * (size_t)a + 2], P[12 * v + 4 * (size_t)a + 3]);
         }
     }
-    free(P);
+    free(P), free(tracks);
     return 0;
 }

@@ -7,6 +7,7 @@
 
 #include <lapacke.h>
 #include <limits.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -458,5 +459,61 @@ trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double
         rep->seconds_ba = trn_net_seconds() - t0;
     }
     free(clean), free(Pn2);
+    return st;
+}
+
+trn_status trn_network_rmse(size_t m, size_t n, const double *tracks, const double *P, size_t k, const int *views,
+                            double *rmse, size_t *observations)
+{
+    if (!tracks || !P || !rmse || (k > 0 && !views))
+        return TRN_ERR_NULL_POINTER;
+    if (m < 2 || m > 100000 || k == 1 || k > m || (n > 0 && n > SIZE_MAX / (2 * m * sizeof(double))))
+        return TRN_ERR_INVALID_ARGUMENT;
+    const size_t K = k ? k : m;
+    for (size_t a = 0; a < k; ++a) {
+        if (views[a] < 0 || (size_t)views[a] >= m)
+            return TRN_ERR_INVALID_ARGUMENT;
+        for (size_t b = 0; b < a; ++b)
+            if (views[a] == views[b])
+                return TRN_ERR_INVALID_ARGUMENT;
+    }
+    if (!trn_all_finite(P, 12 * (int)m))
+        return TRN_ERR_NONFINITE;
+    trn_status st = trn_net_check_tracks(m, n, tracks);
+    if (st != TRN_OK)
+        return st;
+    double *buf = malloc((4 * n * K + 33 * K + 1) * sizeof(double));
+    if (!buf)
+        return TRN_ERR_NO_MEMORY;
+    double *sub = buf, *u = sub + 2 * n * K, *S = u + 2 * n * K, *Pk = S + 9 * K, *Pn = Pk + 12 * K;
+    size_t count = 0;
+    for (size_t q = 0; q < K; ++q)
+        memcpy(Pk + 12 * q, P + 12 * (size_t)(k ? (size_t)views[q] : q), 12 * sizeof(double));
+    for (size_t t = 0; t < n; ++t) {
+        size_t seen = 0;
+        for (size_t q = 0; q < K; ++q) {
+            const size_t v = k ? (size_t)views[q] : q;
+            const double *p = tracks + 2 * (t * m + v);
+            const int ok = trn_net_seen(p) && trn_max_abs(P + 12 * v, 12) != 0.0;
+            sub[2 * (t * K + q)] = ok ? p[0] : NAN;
+            sub[2 * (t * K + q) + 1] = ok ? p[1] : NAN;
+            seen += (size_t)ok;
+        }
+        count += seen >= 2 ? seen : 0;
+    }
+    st = count ? trn_net_normalise_views(K, n, sub, S, u, 1) : TRN_ERR_TOO_FEW_POINTS;
+    if (st == TRN_OK) {
+        for (size_t q = 0; q < K; ++q) /* the cameras in the views' normalised coordinates */
+            trn_la_matmul(3, 3, 4, S + 9 * q, Pk + 12 * q, Pn + 12 * q);
+        const double r = trn_net_rmse(K, n, sub, u, Pn, Pk, NULL);
+        if (!isfinite(r))
+            st = TRN_ERR_DEGENERATE;
+        else {
+            *rmse = r;
+            if (observations)
+                *observations = count;
+        }
+    }
+    free(buf);
     return st;
 }

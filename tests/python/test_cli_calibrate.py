@@ -40,6 +40,9 @@ def test_calibrate_json_matches_the_library(ring_file, approach):
     assert res["approach"] == approach and res["alt_iterations"] == rep["alt_iterations"]
     assert res["alt_converged"] == (1 if approach == "alternating" else 0)
     assert res["outliers"] == rep["outliers"]
+    per = res["rmse_triplets_px"]  # the quality per triplet (v, v+1, v+2)
+    assert len(per) == 36 and all(0.2 <= x <= 0.9 for x in per)
+    assert per[5] == pytest.approx(trn.network_rmse(tr, C, views=[5, 6, 7])[0], rel=1e-5)
 
 
 def test_calibrate_default_is_alternating(ring_file):

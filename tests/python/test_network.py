@@ -200,3 +200,20 @@ def test_loop_alternating():
     w[3] = np.nan
     with pytest.raises(t.Error, match="TRN_ERR_NONFINITE"):
         t.loop_alternating(F, start, node, M, m, w=w)
+
+
+def test_network_rmse():
+    """Per-triplet and overall reprojection RMSE through the binding: 0 for the true cameras on
+    noiseless tracks; per triplet of a calibrated noisy ring about the noise level."""
+    P, X, tr = t.ring_scene(10, 500, seed=11, noise=0.0)
+    r, obs = t.network_rmse(tr, P)
+    assert r <= 1e-8 and obs > 1000
+    assert t.network_rmse(tr, P, views=[3, 4, 5])[0] <= 1e-8
+    P, X, tr = t.ring_scene(10, 500, seed=12, noise=0.5)
+    cams, rep = t.calibrate_network(tr)
+    per = [t.network_rmse(tr, cams, views=[v, (v + 1) % 10, (v + 2) % 10])[0] for v in range(10)]
+    assert all(0.2 <= x <= 0.8 for x in per)
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.network_rmse(tr, cams, views=[1, 1, 2])
+    with pytest.raises(t.Error, match="shape"):
+        t.network_rmse(tr, cams[:3])
