@@ -85,8 +85,8 @@ int main(int argc, char **argv)
         }
         for (int j = 0; j < 3; ++j) /* the linear start, in pixels: every solver starts here */
             trn_la_matmul(3, 3, 4, Si[j], Pn + 12 * j, P0 + 12 * j);
-        run best[8];
-        for (int k = 0; k < 8; ++k)
+        run best[9];
+        for (int k = 0; k < 9; ++k)
             best[k].seconds = 1e300;
         int have_ceres = 0;
         for (int round = 0; round < 2; ++round) {
@@ -160,6 +160,31 @@ int main(int argc, char **argv)
             if (r.seconds < best[2].seconds)
                 best[2] = r;
             have_ceres = 1;
+            { /* FULL through Ceres: trn_estimate's FULL start (the model of the same cameras, x0
+               * at the centre, no normal form) on FULL's manifold */
+                double xf[27];
+                if (trn_model_to_params(&m0, TRN_PARAMS_FULL, NULL, xf) != TRN_OK) {
+                    fprintf(stderr, "n = %zu: no FULL start\n", n);
+                    return 1;
+                }
+                bench_estimate_ceres_full(n, t, xf, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
+                r.seconds = cr.seconds;
+                r.initial_cost = cr.initial_cost;
+                r.final_cost = cr.final_cost;
+                r.iterations = cr.iterations;
+                r.rms_px = s * sqrt(2.0 * cr.final_cost / (9.0 * (double)n));
+                r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
+                r.geometric_px = INFINITY;
+                if (trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, xf, m0.H, &mc) == TRN_OK &&
+                    trn_model_cameras(&mc, Pcn) == TRN_OK) {
+                    for (int j = 0; j < 3; ++j)
+                        trn_la_matmul(3, 3, 4, Si[j], Pcn + 12 * j, Pc + 12 * j);
+                    if (trn_geometric_error(Pc, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
+                        r.geometric_px = INFINITY;
+                }
+                if (r.seconds < best[8].seconds)
+                    best[8] = r;
+            }
             { /* the bundle adjustment through Ceres (trn_bundle_adjust_ceres, libtrinocular_ceres),
                * same start, in the normalised frame the estimator gives its BA (on raw pixels
                * Ceres took 3x the iterations) */
@@ -182,12 +207,12 @@ int main(int argc, char **argv)
             }
 #endif
         }
-        static const char *const names[8] = {"minimal", "full", "ceres", "ba", "ba_ceres", "epi_full",
-                                             "samp_full", "samp_min"};
-        static const char *const errs[8] = {"tri-epi", "tri-epi", "tri-epi", "geometric", "geometric", "epi",
-                                            "sampson", "sampson"};
-        for (int k = 0; k < 8; ++k) {
-            if ((k == 2 || k == 4) && !have_ceres)
+        static const char *const names[9] = {"minimal", "full", "ceres", "ba", "ba_ceres", "epi_full",
+                                             "samp_full", "samp_min", "ceres_full"};
+        static const char *const errs[9] = {"tri-epi", "tri-epi", "tri-epi", "geometric", "geometric", "epi",
+                                            "sampson", "sampson", "tri-epi"};
+        for (int k = 0; k < 9; ++k) {
+            if ((k == 2 || k == 4 || k == 8) && !have_ceres)
                 continue;
             const run *r = &best[k];
             const double per = r->iterations > 0 ? r->seconds / r->iterations : 0.0;
@@ -216,6 +241,13 @@ int main(int argc, char **argv)
                    n, best[2].seconds / best[0].seconds, same_start, rel_final);
             fprintf(stderr, "%8zu Ceres / minimal: %.1fx time; start costs agree to %.1e, final costs differ by %.1e\n",
                     n, best[2].seconds / best[0].seconds, same_start, rel_final);
+            const double same_start_f = fabs(best[1].initial_cost - best[8].initial_cost) / best[8].initial_cost;
+            const double rel_final_f = (best[1].final_cost - best[8].final_cost) / best[8].final_cost;
+            printf("{\"bench\":\"estimate_ratio_full\",\"n\":%zu,\"ceres_over_full\":%.3f,"
+                   "\"start_cost_rel_diff\":%.3g,\"final_cost_rel_diff\":%.3g}\n",
+                   n, best[8].seconds / best[1].seconds, same_start_f, rel_final_f);
+            fprintf(stderr, "%8zu Ceres / full: %.1fx time; start costs agree to %.1e, final costs differ by %.1e\n",
+                    n, best[8].seconds / best[1].seconds, same_start_f, rel_final_f);
         }
         free(u), free(t);
     }

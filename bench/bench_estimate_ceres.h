@@ -17,4 +17,9 @@ typedef struct bench_ceres_result {
 int bench_estimate_ceres(size_t n, const double *t, double x[27], const int *free_index, int nfree,
                          int max_iterations, double function_tolerance, bench_ceres_result *out);
 
+/* The same problem with the full parameterisation: x the 27 rows of the FULL start (in:
+ * start, retracted to its balanced representative first; out: end), on FULL's manifold. */
+int bench_estimate_ceres_full(size_t n, const double *t, double x[27], int max_iterations, double function_tolerance,
+                              bench_ceres_result *out);
+
 #endif

@@ -4,6 +4,7 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "normalise.h"
+#include "full_chart.h"
 #include "triangulate_internal.h"
 #include "trinocular/triangulate.h"
 #include "trinocular/ba.h"
@@ -168,16 +169,21 @@ static int gauge_directions(const double *p, int collinear, double U[][27])
     return d;
 }
 
+int trn_est_full_tangent(const double x[27], int collinear, double B[27 * 27])
+{
+    double U[12][27];
+    int d = x0_directions(x, collinear, U);
+    d += gauge_directions(x, collinear, U + d);
+    int rank;
+    return trn_la_row_complement(d, 27, &U[0][0], 1e-10, B, &rank);
+}
+
 /* The tangent basis B at x (see fit.B); reused while x stays xb. */
 static trn_status complement_basis(fit *f, const double *x)
 {
     if (f->have_B && memcmp(x, f->xb, sizeof f->xb) == 0)
         return TRN_OK;
-    double U[12][27];
-    int d = x0_directions(x, f->frame.collinear, U);
-    d += gauge_directions(x, f->frame.collinear, U + d);
-    int rank;
-    const int nz = trn_la_row_complement(d, 27, &U[0][0], 1e-10, f->B, &rank);
+    const int nz = trn_est_full_tangent(x, f->frame.collinear, f->B);
     if (f->have_B && nz != f->nz)
         return TRN_ERR_DEGENERATE; /* the gauge orbit lost dimension: a degenerate camera */
     f->nz = nz;
@@ -220,6 +226,13 @@ static trn_status balance_gauge(double *p, int collinear)
     return TRN_OK;
 }
 
+trn_status trn_est_full_retract(double x[27], int collinear, int hold_x0)
+{
+    if (hold_x0)
+        x0_balance(x, collinear);
+    return balance_gauge(x, collinear);
+}
+
 /* FULL's manifold step: x_new = balance(x + B(x) delta). */
 static trn_status pixel_model(const double *P, const trn_model *m, trn_model *out);
 
@@ -256,9 +269,7 @@ static trn_status plus(void *user, const double *x, const double *delta, double 
             acc += f->B[27 * i + k] * delta[k];
         xn[i] = acc;
     }
-    if (f->hold_x0)
-        x0_balance(xn, f->frame.collinear);
-    st = balance_gauge(xn, f->frame.collinear);
+    st = trn_est_full_retract(xn, f->frame.collinear, f->hold_x0);
     if (st == TRN_OK && f->Si)
         st = pixel_cameras_ok(f, xn);
     return st;
@@ -496,9 +507,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
         /* EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
          * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
         f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
-        if (f.hold_x0)
-            x0_balance(x, start.collinear);
-        st = balance_gauge(x, start.collinear);
+        st = trn_est_full_retract(x, start.collinear, f.hold_x0);
         if (st == TRN_OK)
             st = complement_basis(&f, x);
         nvar = f.nz;
