@@ -460,18 +460,25 @@ typedef struct trn_network_report {
  * its triplets are (v, v+1, v+2) with base view v+1 and the fundamental matrices
  * F^{v+1,v}, F^{v+1,v+2}; consecutive triplets share one F, so the graph of triplets
  * is a chain, or one loop when closed. Steps: per-view normalisation (Hartley);
- * F by ::trn_fundamental_estimate (RANSAC, Sampson LM) on the tracks seen by both views; per triplet, gamma by
- * least squares on Eq. 9 (::trn_triplet_gamma) over the correspondences with the
- * smallest Sampson distances (at most max_correspondences), and sigma_v, the RMS of its
- * residuals; for a ring with TRN_NETWORK_LP, the sequential LP of Eq. 11
+ * F by ::trn_fundamental_estimate (RANSAC, Sampson LM) on the tracks seen by both views;
+ * per triplet, gamma over the correspondences with the smallest Sampson distances (at most
+ * max_correspondences): by RANSAC on four correspondences (gamma_ransac_threshold > 0; the
+ * least squares of ::trn_triplet_gamma_transfer when fewer than 8 confirm it) or by least
+ * squares alone, and sigma_v, the RMS transfer distance with the fit's 4 degrees of freedom
+ * taken out; for a ring, the loop constraints: with TRN_NETWORK_ALTERNATING (the default)
+ * alternating linear minimisation (::trn_loop_alternating, CDKS §4, on the weighted transfer
+ * rows), with TRN_NETWORK_LP the sequential LP of Eq. 11
  * (min sum_v ‖M_v gamma_v - m_v‖_1 / sigma_v subject to the linearised Eq. 7,
  * |f + grad f (Gamma - Gamma_k)| <= epsilon, iterated while max |f| > epsilon, within a
  * box |Gamma - Gamma_k| <= lp_step_bound (by default 0.25 (1 + max |Gamma_k|)), halved
  * while a step would increase the loop-closure error); then homography registration (Prop. 2,
  * Eq. 14: the four eigenvectors of the smallest eigenvalues of the 4n x 4n quadratic
  * form) and the cameras of Eq. 18 (per view, the unit-norm least-squares P over its
- * estimates from every triplet that contains it), mapped back to pixels; finally, unless
- * final_ba is 0, the projective bundle adjustment of ::trn_network_bundle_adjust.
+ * estimates from every triplet that contains it), mapped back to pixels; then, with
+ * outlier_threshold > 0, the wrong matches removed (observations no point triangulated from
+ * two of the track's views reprojects within it); finally, unless final_ba is 0, the
+ * projective bundle adjustment of ::trn_network_bundle_adjust on what is kept, the removal
+ * redone from the adjusted cameras and BA run again when the kept set changed.
  * @param m       views (>= 3; >= 4 when closed).
  * @param n       tracks.
  * @param tracks  n x m x 2 pixel coordinates, track t view v at tracks + 2 (t m + v);
