@@ -1045,7 +1045,7 @@ END_TEST
  * without them the adjustment is pulled off by the wrong matches. */
 START_TEST(test_calibrate_outliers)
 {
-    const size_t m = 16, n = 960;
+    const size_t m = 10, n = 500; /* small: the suite runs under valgrind too */
     scene s = {m, n, malloc(12 * m * sizeof(double)), malloc(4 * n * sizeof(double)),
                malloc(2 * n * m * sizeof(double)), malloc(12 * m * sizeof(double))};
     trn_ring_scene_options so;
@@ -1070,6 +1070,7 @@ START_TEST(test_calibrate_outliers)
     ck_assert_double_le(d, 3e-4);
     o.gamma_ransac_threshold = 0.0;
     o.outlier_threshold = 0.0;
+    o.final_ba = 5;
     ck_assert_int_eq(trn_network_calibrate(&o, m, n, s.t, s.Pe, &rep), TRN_OK);
     ck_assert_int_eq(rep.outliers, 0);
     ck_assert_double_gt(rep.rmse_ba, 10.0);

@@ -281,6 +281,25 @@ static int transfer_row(const trn_net_frame *t, const double *x, double row[4], 
     return 0;
 }
 
+/* Row p of the transfer system in frame t (trn_triplet_transfer_system): 0, or -1 at an
+ * epipole or for a transferred point at infinity. */
+static int transfer_row_scaled(const trn_net_frame *t, const double *xp, const double *gamma_w, double row[4],
+                               double *rhs)
+{
+    double y3[5];
+    if (transfer_row(t, xp, row, rhs, y3) != 0)
+        return -1;
+    const double s = gamma_w ? fabs(y3[0] + y3[1] * gamma_w[0] + y3[2] * gamma_w[1] + y3[3] * gamma_w[2] +
+                                    y3[4] * gamma_w[3])
+                             : trn_norm(row, 4);
+    if (!(s > 0.0) || !isfinite(1.0 / s))
+        return -1;
+    for (int c = 0; c < 4; ++c)
+        row[c] /= s;
+    *rhs /= s;
+    return 0;
+}
+
 trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
                                        size_t stride, const double *gamma_w, double *M, double *m)
 {
@@ -290,22 +309,9 @@ trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9
     const trn_status st = system_frame(F_ij, F_ik, n, x, stride, gamma_w, &t);
     if (st != TRN_OK)
         return st;
-    for (size_t p = 0; p < n; ++p) {
-        double y3[5];
-        if (transfer_row(&t, x + p * stride, M + 4 * p, m + p, y3) != 0)
+    for (size_t p = 0; p < n; ++p)
+        if (transfer_row_scaled(&t, x + p * stride, gamma_w, M + 4 * p, m + p) != 0)
             return TRN_ERR_DEGENERATE;
-        double s;
-        if (gamma_w) {
-            s = fabs(y3[0] + y3[1] * gamma_w[0] + y3[2] * gamma_w[1] + y3[3] * gamma_w[2] + y3[4] * gamma_w[3]);
-        } else {
-            s = trn_norm(M + 4 * p, 4);
-        }
-        if (!(s > 0.0) || !isfinite(1.0 / s))
-            return TRN_ERR_DEGENERATE;
-        for (int c = 0; c < 4; ++c)
-            M[4 * p + c] /= s;
-        m[p] /= s;
-    }
     return TRN_OK;
 }
 
@@ -366,15 +372,15 @@ trn_status trn_triplet_gamma_transfer(const double F_ij[9], const double F_ik[9]
 }
 
 /* |transfer distance| of each correspondence at gamma (rows weighted at gamma). */
-static trn_status transfer_distances(const double *F_ij, const double *F_ik, size_t n, const double *x, size_t stride,
-                                     const double g[4], double *M, double *m, double *d)
+/* |transfer distance| of each correspondence at g in frame t; +inf where undefined (at an
+ * epipole, or transferred to infinity): an outlier, not a failed sample. */
+static void transfer_distances(const trn_net_frame *t, size_t n, const double *x, size_t stride, const double g[4],
+                               double *d)
 {
-    const trn_status st = trn_triplet_transfer_system(F_ij, F_ik, n, x, stride, g, M, m);
-    if (st != TRN_OK)
-        return st;
-    for (size_t p = 0; p < n; ++p)
-        d[p] = fabs(trn_dot4(M + 4 * p, g) - m[p]);
-    return TRN_OK;
+    for (size_t p = 0; p < n; ++p) {
+        double row[4], rhs;
+        d[p] = transfer_row_scaled(t, x + p * stride, g, row, &rhs) == 0 ? fabs(trn_dot4(row, g) - rhs) : INFINITY;
+    }
 }
 
 trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
@@ -409,10 +415,12 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
         for (int k = 0; k < 4; ++k)
             memcpy(c + 6 * k, x + pick[k] * stride, 6 * sizeof(double));
         double g[4], A[16], b[4];
-        if (trn_triplet_transfer_system(F_ij, F_ik, 4, c, 6, NULL, A, b) != TRN_OK || solve_ls4(4, A, b, g) != TRN_OK)
+        int ok = 1; /* the sample's four rows, in the frame computed once */
+        for (int k = 0; k < 4 && ok; ++k)
+            ok = transfer_row_scaled(&t, c + 6 * k, NULL, A + 4 * k, b + k) == 0;
+        if (!ok || solve_ls4(4, A, b, g) != TRN_OK)
             continue;
-        if (transfer_distances(F_ij, F_ik, n, x, stride, g, M, m, d) != TRN_OK)
-            continue;
+        transfer_distances(&t, n, x, stride, g, d);
         size_t count = 0;
         for (size_t p = 0; p < n; ++p)
             count += (cur[p] = (unsigned char)(d[p] <= threshold));
@@ -443,10 +451,9 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
             if (best[p])
                 memcpy(xi + 6 * q++, x + p * stride, 6 * sizeof(double));
         st = trn_triplet_gamma_transfer(F_ij, F_ik, q, xi, 6, g, NULL);
-        if (st == TRN_OK)
-            st = transfer_distances(F_ij, F_ik, n, x, stride, g, M, m, d);
         if (st != TRN_OK)
             break;
+        transfer_distances(&t, n, x, stride, g, d);
         int same = 1;
         k = 0;
         for (size_t p = 0; p < n; ++p) {
