@@ -56,6 +56,30 @@ static void run_trinocular(size_t n, const double *t, const double *P0, int para
         out->geometric_px = INFINITY;
 }
 
+#ifdef TRN_BENCH_CERES
+/* A Ceres run as a row: its times and costs, and the geometric error of its cameras (the
+ * 27 rows x in the frame H, back in pixels by Si). */
+static void ceres_run(const bench_ceres_result *cr, size_t n, const double *u, double s, double Si[3][9],
+                      const double x[27], const double H[16], run *r)
+{
+    r->seconds = cr->seconds;
+    r->initial_cost = cr->initial_cost;
+    r->final_cost = cr->final_cost;
+    r->iterations = cr->iterations;
+    r->rms_px = s * sqrt(2.0 * cr->final_cost / (9.0 * (double)n));
+    r->status = cr->usable ? TRN_OK : TRN_ERR_DEGENERATE;
+    r->geometric_px = INFINITY;
+    trn_model mc;
+    double Pc[36], Pcn[36];
+    if (trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, x, H, &mc) == TRN_OK && trn_model_cameras(&mc, Pcn) == TRN_OK) {
+        for (int j = 0; j < 3; ++j)
+            trn_la_matmul(3, 3, 4, Si[j], Pcn + 12 * j, Pc + 12 * j);
+        if (trn_geometric_error(Pc, n, u, 6, &r->geometric_px, NULL) != TRN_OK)
+            r->geometric_px = INFINITY;
+    }
+}
+#endif
+
 int main(int argc, char **argv)
 {
     size_t ns[16] = {20, 1000, 100000};
@@ -140,23 +164,7 @@ int main(int argc, char **argv)
             trn_estimate_options_init(&eo);
             bench_ceres_result cr;
             bench_estimate_ceres(n, t, x, idx, nfree, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
-            r.seconds = cr.seconds;
-            r.initial_cost = cr.initial_cost;
-            r.final_cost = cr.final_cost;
-            r.iterations = cr.iterations;
-            r.rms_px = s * sqrt(2.0 * cr.final_cost / (9.0 * (double)n));
-            r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
-            /* Ceres' cameras, back in pixels, for the geometric error */
-            trn_model mc;
-            double Pc[36], Pcn[36];
-            r.geometric_px = INFINITY;
-            if (trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, x, start.H, &mc) == TRN_OK &&
-                trn_model_cameras(&mc, Pcn) == TRN_OK) {
-                for (int j = 0; j < 3; ++j)
-                    trn_la_matmul(3, 3, 4, Si[j], Pcn + 12 * j, Pc + 12 * j);
-                if (trn_geometric_error(Pc, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
-                    r.geometric_px = INFINITY;
-            }
+            ceres_run(&cr, n, u, s, Si, x, start.H, &r);
             if (r.seconds < best[2].seconds)
                 best[2] = r;
             have_ceres = 1;
@@ -168,20 +176,7 @@ int main(int argc, char **argv)
                     return 1;
                 }
                 bench_estimate_ceres_full(n, t, xf, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
-                r.seconds = cr.seconds;
-                r.initial_cost = cr.initial_cost;
-                r.final_cost = cr.final_cost;
-                r.iterations = cr.iterations;
-                r.rms_px = s * sqrt(2.0 * cr.final_cost / (9.0 * (double)n));
-                r.status = cr.usable ? TRN_OK : TRN_ERR_DEGENERATE;
-                r.geometric_px = INFINITY;
-                if (trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, xf, m0.H, &mc) == TRN_OK &&
-                    trn_model_cameras(&mc, Pcn) == TRN_OK) {
-                    for (int j = 0; j < 3; ++j)
-                        trn_la_matmul(3, 3, 4, Si[j], Pcn + 12 * j, Pc + 12 * j);
-                    if (trn_geometric_error(Pc, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
-                        r.geometric_px = INFINITY;
-                }
+                ceres_run(&cr, n, u, s, Si, xf, m0.H, &r);
                 if (r.seconds < best[8].seconds)
                     best[8] = r;
             }

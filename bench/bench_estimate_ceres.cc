@@ -96,6 +96,25 @@ private:
     int nz_;
 };
 
+ceres::Problem::Options problem_options()
+{
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    return po;
+}
+
+// The TRI_EPI residuals of the n normalised triplets t on the 27 rows x.
+void add_residuals(ceres::Problem &problem, size_t n, const double *t, double *x)
+{
+    for (size_t k = 0; k < n; ++k) {
+        auto *f = new TriEpi;
+        for (int c = 0; c < 6; ++c)
+            f->u[c] = t[6 * k + c];
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TriEpi, 9, 27>(f), nullptr, x);
+    }
+}
+
 }  // namespace
 
 extern "C" int bench_estimate_ceres_full(size_t n, const double *t, double x[27], int max_iterations,
@@ -106,16 +125,8 @@ extern "C" int bench_estimate_ceres_full(size_t n, const double *t, double x[27]
         return -1;
     double B[27 * 27];
     const int nz = trn_est_full_tangent(x, 0, B);
-    ceres::Problem::Options po;
-    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    for (size_t k = 0; k < n; ++k) {
-        auto *f = new TriEpi;
-        for (int c = 0; c < 6; ++c)
-            f->u[c] = t[6 * k + c];
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TriEpi, 9, 27>(f), nullptr, x);
-    }
+    ceres::Problem problem(problem_options());
+    add_residuals(problem, n, t, x);
     problem.SetManifold(x, new FullManifold(nz));
     return solve(problem, ceres::DENSE_NORMAL_CHOLESKY, max_iterations, function_tolerance, t0, out);
 }
@@ -124,16 +135,8 @@ extern "C" int bench_estimate_ceres(size_t n, const double *t, double x[27], con
                                     int max_iterations, double function_tolerance, bench_ceres_result *out)
 {
     const auto t0 = std::chrono::steady_clock::now();
-    ceres::Problem::Options po;
-    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    for (size_t k = 0; k < n; ++k) {
-        auto *f = new TriEpi;
-        for (int c = 0; c < 6; ++c)
-            f->u[c] = t[6 * k + c];
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TriEpi, 9, 27>(f), nullptr, x);
-    }
+    ceres::Problem problem(problem_options());
+    add_residuals(problem, n, t, x);
     std::vector<int> fixed;
     for (int i = 0; i < 27; ++i)
         if (std::find(free_index, free_index + nfree, i) == free_index + nfree)
