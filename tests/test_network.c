@@ -999,6 +999,7 @@ START_TEST(test_calibrate_noisy_ring)
     ck_assert_int_eq(st, TRN_ERR_UNSUPPORTED);
 #endif
     o.approach = TRN_NETWORK_NONE;
+    o.final_ba = 0; /* the figures before BA only, from here on */
     ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
     ck_assert_double_le(rep.rmse, 0.8);
     ck_assert_double_eq(rep.closure_final, rep.closure_initial);
@@ -1059,6 +1060,7 @@ START_TEST(test_calibrate_outliers)
     trn_network_options_init(&o);
     ck_assert_double_eq(o.gamma_ransac_threshold, 2.0);
     ck_assert_double_eq(o.outlier_threshold, 4.0);
+    o.final_ba = 10;
     trn_network_report rep;
     ck_assert_int_eq(trn_network_calibrate(&o, m, n, s.t, s.Pe, &rep), TRN_OK);
     double d = -1.0;
@@ -1077,7 +1079,7 @@ START_TEST(test_calibrate_outliers)
     /* the same through the graph of triplets */
     trn_triplet_graph_options go;
     trn_triplet_graph_options_init(&go);
-    ck_assert_int_eq(trn_network_calibrate_graph(&go, 50, m, n, s.t, s.Pe, &rep, NULL), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(&go, 10, m, n, s.t, s.Pe, &rep, NULL), TRN_OK);
     ck_assert_int_ge(rep.outliers, (int)(0.1 * (double)seen));
     ck_assert_int_le(rep.outliers, (int)(0.3 * (double)seen));
     ck_assert_double_le(rep.rmse_ba, 0.75);
@@ -1530,7 +1532,7 @@ START_TEST(test_calibrate_graph)
         memcpy(t + 2 * k * M, s.t + 2 * k * s.m, 2 * s.m * sizeof(double));
     for (size_t k = 0; k < r2.n; ++k)
         memcpy(t + 2 * ((s.n + k) * M + 12), r2.t + 2 * k * r2.m, 2 * r2.m * sizeof(double));
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, M, N, t, P, &rep, comp), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 10, M, N, t, P, &rep, comp), TRN_OK);
     ck_assert_int_eq(rep.components_calibrated, 2); /* each ring in its own frame */
     for (size_t v = 0; v < 12; ++v)
         ck_assert_int_eq(comp[v], comp[0]);

@@ -579,7 +579,8 @@ typedef struct trn_network_ba_report {
  * each step through the Schur complement on the points: a dense 12m x 12m reduced camera
  * system (LAPACKE Cholesky), then 4x4 point back-substitution. Points start from DLT
  * triangulation with the given cameras; work is done in per-view normalised coordinates.
- * Stops when the cost decreases by less than 1e-10 relative, or after max_iterations.
+ * Stops when the cost decreases by less than 1e-10 relative, when the RMS is below 1e-9 px
+ * (exact data), or after max_iterations.
  * @param m, n, tracks  as ::trn_network_calibrate.
  * @param P   in: m x 12 start cameras; out: the adjusted cameras (each of unit norm).
  * @param X   out (may be NULL): n x 4 points (zeros for tracks seen by fewer than 2 views).

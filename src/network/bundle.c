@@ -258,7 +258,10 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
     ss0 = cost;
     double mu = 1e-3;
     int it = 0;
-    for (; it < max_iterations && cost > 0.0; ++it) {
+    /* exact data: an RMS below 1e-9 px is as good as it gets (the relative decrease of a
+     * cost at rounding level never settles below 1e-10: noiseless fits ran every iteration) */
+    const double exact = 1e-18 * (double)b.nobs;
+    for (; it < max_iterations && cost > exact; ++it) {
         st = ba_step(&b, mu, dP, dX, NS, g, W);
         if (st == TRN_ERR_DEGENERATE) {
             mu *= 10.0;

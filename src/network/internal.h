@@ -127,7 +127,7 @@ trn_status trn_net_triplet_fit(size_t m, size_t n, const double *u, const size_t
                                double *sigma, double **out, size_t *count);
 
 /* Wrong matches before the bundle adjustment: per track, a point from each pair of its
- * views (on tracks over more than 12 views, pairs at most 4 apart in the track), the one
+ * views at most two apart in the track (2k - 3 pairs for k views), the one
  * reprojecting the most observations within threshold px (pixel cameras P; Pn the same in
  * normalised coordinates, as u) refitted on them; the track's other observations become
  * NaN in tracks_out and u_out (copies of tracks and u), all of them when no point has two

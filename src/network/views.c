@@ -358,11 +358,11 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
                 seen[k++] = v;
         if (k < 2)
             continue;
-        /* every pair of its views (the nearest four per view on long tracks) triangulates a
+        /* every pair of its views at most two apart in the track triangulates a
          * candidate; the one with the most inliers is refitted on them */
         int nbest = 0;
         for (size_t a = 0; a < k; ++a)
-            for (size_t b = a + 1; b < k && (k <= 12 || b <= a + 4); ++b) {
+            for (size_t b = a + 1; b < k && b <= a + 2; ++b) {
                 for (size_t v = 0; v < 2 * m; ++v)
                     sub[v] = NAN;
                 memcpy(sub + 2 * seen[a], ut + 2 * seen[a], 2 * sizeof(double));
