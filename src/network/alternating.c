@@ -545,11 +545,18 @@ static double total_error(size_t n, const node_ls *L, const double *gamma)
     return sqrt(e);
 }
 
-/* Node indices by increasing E (ties by index): insertion sort, n is a loop's length. */
+/* The nodes choose4 may take: the three of smallest E and up to four alternates. */
+#define CANDIDATES 7
+
+/* The min(n, CANDIDATES) node indices of smallest E in increasing E (ties by index), the
+ * first entries of a stable sort of all n, in O(n). */
 static void order_by(size_t n, const double *E, size_t *order)
 {
+    size_t have = 0;
     for (size_t v = 0; v < n; ++v) {
-        size_t k = v;
+        if (have == CANDIDATES && !(E[v] < E[order[have - 1]]))
+            continue;
+        size_t k = have < CANDIDATES ? have++ : have - 1;
         for (; k > 0 && E[order[k - 1]] > E[v]; --k)
             order[k] = order[k - 1];
         order[k] = v;
@@ -596,9 +603,9 @@ trn_status trn_loop_alternating(const trn_loop_alternating_options *options, siz
     node_ls *L = calloc(n, sizeof(node_ls));
     double *Winv = malloc(16 * n * sizeof(double)), *E = malloc(n * sizeof(double)),
            *e0 = malloc(n * sizeof(double)), *g = malloc(4 * n * sizeof(double));
-    size_t *order = malloc(n * sizeof(size_t));
-    if (!L || !Winv || !E || !e0 || !g || !order) {
-        free(L), free(Winv), free(E), free(e0), free(g), free(order);
+    size_t order[CANDIDATES];
+    if (!L || !Winv || !E || !e0 || !g) {
+        free(L), free(Winv), free(E), free(e0), free(g);
         return TRN_ERR_NO_MEMORY;
     }
     memcpy(g, gamma, 4 * n * sizeof(double));
@@ -685,6 +692,6 @@ trn_status trn_loop_alternating(const trn_loop_alternating_options *options, siz
         if (report)
             *report = rep;
     }
-    free(L), free(Winv), free(E), free(e0), free(g), free(order);
+    free(L), free(Winv), free(E), free(e0), free(g);
     return st;
 }

@@ -138,13 +138,12 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
     /* the intersection graph of the kept loops; root of minimal eccentricity; BFS order */
     const size_t nl = out->count;
     unsigned char *meet = NULL;
-    int *parent = NULL, *queue = NULL, *depth = NULL;
+    int *queue = NULL, *depth = NULL;
     if (st == TRN_OK && nl > 1) {
         meet = calloc(nl * nl, 1);
-        parent = malloc(nl * sizeof(int));
         queue = malloc(nl * sizeof(int));
         depth = malloc(nl * sizeof(int));
-        if (!meet || !parent || !queue || !depth)
+        if (!meet || !queue || !depth)
             st = TRN_ERR_NO_MEMORY;
         for (size_t a = 0; a < nl && st == TRN_OK; ++a)
             for (size_t b = a + 1; b < nl; ++b)
@@ -244,7 +243,7 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
         }
         free(part);
     }
-    free(meet), free(parent), free(queue), free(depth);
+    free(meet), free(queue), free(depth);
     free(len), free(order), free(covered), free(started), free(nodes), free(H), free(sg);
     if (st != TRN_OK)
         loop_reg_free(out);
