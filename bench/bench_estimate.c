@@ -56,6 +56,19 @@ static void run_trinocular(size_t n, const double *t, const double *P0, int para
         out->geometric_px = INFINITY;
 }
 
+/* Ceres' time over ours on the same problem, and how far its start and final costs are
+ * from ours (a JSON line and a line of the table). */
+static void ceres_ratio(size_t n, const char *bench, const char *key, const char *label, const run *ours,
+                        const run *ceres)
+{
+    const double same_start = fabs(ours->initial_cost - ceres->initial_cost) / ceres->initial_cost;
+    const double rel_final = (ours->final_cost - ceres->final_cost) / ceres->final_cost;
+    printf("{\"bench\":\"%s\",\"n\":%zu,\"%s\":%.3f,\"start_cost_rel_diff\":%.3g,\"final_cost_rel_diff\":%.3g}\n",
+           bench, n, key, ceres->seconds / ours->seconds, same_start, rel_final);
+    fprintf(stderr, "%8zu Ceres / %s: %.1fx time; start costs agree to %.1e, final costs differ by %.1e\n", n, label,
+            ceres->seconds / ours->seconds, same_start, rel_final);
+}
+
 #ifdef TRN_BENCH_CERES
 /* A Ceres run as a row: its times and costs, and the geometric error of its cameras (the
  * 27 rows x in the frame H, back in pixels by Si). */
@@ -229,20 +242,8 @@ int main(int argc, char **argv)
                     b->seconds / a->seconds, 100.0 * (a->geometric_px / b->geometric_px - 1.0));
         }
         if (have_ceres) {
-            const double same_start = fabs(best[0].initial_cost - best[2].initial_cost) / best[2].initial_cost;
-            const double rel_final = (best[0].final_cost - best[2].final_cost) / best[2].final_cost;
-            printf("{\"bench\":\"estimate_ratio\",\"n\":%zu,\"ceres_over_minimal\":%.3f,"
-                   "\"start_cost_rel_diff\":%.3g,\"final_cost_rel_diff\":%.3g}\n",
-                   n, best[2].seconds / best[0].seconds, same_start, rel_final);
-            fprintf(stderr, "%8zu Ceres / minimal: %.1fx time; start costs agree to %.1e, final costs differ by %.1e\n",
-                    n, best[2].seconds / best[0].seconds, same_start, rel_final);
-            const double same_start_f = fabs(best[1].initial_cost - best[8].initial_cost) / best[8].initial_cost;
-            const double rel_final_f = (best[1].final_cost - best[8].final_cost) / best[8].final_cost;
-            printf("{\"bench\":\"estimate_ratio_full\",\"n\":%zu,\"ceres_over_full\":%.3f,"
-                   "\"start_cost_rel_diff\":%.3g,\"final_cost_rel_diff\":%.3g}\n",
-                   n, best[8].seconds / best[1].seconds, same_start_f, rel_final_f);
-            fprintf(stderr, "%8zu Ceres / full: %.1fx time; start costs agree to %.1e, final costs differ by %.1e\n",
-                    n, best[8].seconds / best[1].seconds, same_start_f, rel_final_f);
+            ceres_ratio(n, "estimate_ratio", "ceres_over_minimal", "minimal", &best[0], &best[2]);
+            ceres_ratio(n, "estimate_ratio_full", "ceres_over_full", "full", &best[1], &best[8]);
         }
         free(u), free(t);
     }
