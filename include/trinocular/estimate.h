@@ -197,6 +197,11 @@ typedef struct trn_estimate_result {
      *  frees them); their mismatch is reported (measured up to 0.18 at 1.5 px, where the
      *  fits were 0.6-3.5% above a BA that keeps the pinholes collinear). */
     int ba_fallback;
+    /** The charts the fit went through: 0 for ::TRN_PARAMS_FULL and the bundle adjustment;
+     *  ::TRN_PARAMS_MINIMAL: 1, more when, with ::TRN_ERROR_EPI, LM left a degrading chart
+     *  for the best one at its iterate (an atlas of Prop. 7 / 8's normal forms, see
+     *  ::trn_estimate). */
+    int charts;
 } trn_estimate_result;
 
 /** @brief ::TRN_ERROR_SAMPSON's limit on trn_estimate_result::first_order_mismatch. */

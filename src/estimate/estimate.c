@@ -4,6 +4,7 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "normalise.h"
+#include "common/rng.h"
 #include "full_chart.h"
 #include "triangulate_internal.h"
 #include "trinocular/triangulate.h"
@@ -65,6 +66,7 @@ typedef struct fit {
     const double (*Si)[9];    /* FULL SAMPSON: the pixel frame (S_j^-1): plus() refuses a step
                                * whose pixel cameras no longer give a model with the frame's x0 */
     double A[27 * 27], g[27]; /* scratch */
+    double chart_floor;       /* MINIMAL re-charting: leave the chart below this quality */
 } fit;
 
 /* The homographies that fix the pinholes (Eq. 33 / Eq. 42) and move x0 (and x3), as
@@ -480,12 +482,195 @@ static double sine_4(const double *a, const double *b)
     return sqrt(fmax(0.0, 1.0 - d * d));
 }
 
+/* MINIMAL's chart is left when its quality (trn_model_chart_quality) falls below this
+ * fraction of the quality it had when taken. */
+#define CHART_LEAVE_FRACTION 0.25
+
+/* Image frames tried per chart search (the first: the normalised frame itself). */
+#define CHART_FRAMES 64
+
+/* A chart of MINIMAL's atlas for an error that does not see x0: per image a Euclidean
+ * motion T_j of the normalised image (data u -> T_j u, model Pi_j -> Pi_j T_j^-1: no
+ * distance changes) and the column chart of trn_model_normal_form in that frame. */
+typedef struct atlas_chart {
+    double T[3][9];
+    int chart[3];
+} atlas_chart;
+
+/* Pi_j <- Pi_j A_j for the three cameras (A_j 3 x 3). */
+static void model_times(trn_model *m, double A[3][9])
+{
+    for (int j = 0; j < 3; ++j) {
+        double pi[12];
+        trn_la_matmul(4, 3, 3, m->pi[j], A[j], pi);
+        memcpy(m->pi[j], pi, sizeof pi);
+    }
+}
+
+/* The frames T (rotation theta, origin at (a, b) of the normalised image) and their inverses. */
+static void euclidean_frame(double theta, double a, double b, double T[9], double Ti[9])
+{
+    const double c = cos(theta), s = sin(theta);
+    const double t[9] = {c, -s, a, s, c, b, 0.0, 0.0, 1.0};
+    const double ti[9] = {c, s, -(c * a + s * b), -s, c, s * a - c * b, 0.0, 0.0, 1.0};
+    memcpy(T, t, sizeof t);
+    memcpy(Ti, ti, sizeof ti);
+}
+
+/* The best chart of the atlas at the model m (normalised frame): the identity frames and
+ * CHART_FRAMES - 1 others (rotations in [0, pi/2): the column charts cover the rest;
+ * origins in the data's [-1, 1]^2), each with its best column chart. Its normal form (in
+ * the chart's frame) in *nf; returns the quality, -1 if none has a normal form. */
+static double atlas_best(const trn_model *m, atlas_chart *best, trn_model *nf)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, 0x7472696eu);
+    double qbest = -1.0;
+    for (int k = 0; k < CHART_FRAMES; ++k) {
+        atlas_chart c;
+        double Ti[3][9];
+        for (int j = 0; j < 3; ++j) {
+            const double th = k ? 1.5707963267948966 * trn_rng_uniform(&rng) : 0.0;
+            const double a = k ? 2.0 * trn_rng_uniform(&rng) - 1.0 : 0.0;
+            const double b = k ? 2.0 * trn_rng_uniform(&rng) - 1.0 : 0.0;
+            euclidean_frame(th, a, b, c.T[j], Ti[j]);
+        }
+        trn_model mt = *m, n;
+        model_times(&mt, Ti);
+        double q;
+        if (trn_model_best_chart(&mt, c.chart, &q) != TRN_OK || !(q > qbest) ||
+            trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
+            continue;
+        qbest = q;
+        *best = c;
+        *nf = n;
+    }
+    return qbest;
+}
+
+/* The normalised triplets t (n, stride 6) in the frames of chart c. */
+static void atlas_data(const atlas_chart *c, size_t n, const double *t, double *tc)
+{
+    for (size_t i = 0; i < n; ++i)
+        for (int j = 0; j < 3; ++j) {
+            const double *T = c->T[j], x = t[6 * i + 2 * j], y = t[6 * i + 2 * j + 1];
+            tc[6 * i + 2 * j] = T[0] * x + T[1] * y + T[2];
+            tc[6 * i + 2 * j + 1] = T[3] * x + T[4] * y + T[5];
+        }
+}
+
+/* Iteration callback of minimal_atlas: stop LM when the chart has degraded. */
+static int chart_watch(void *user, int iteration, const double *x, double cost)
+{
+    (void)iteration, (void)cost;
+    fit *f = (fit *)user;
+    trn_model m;
+    double q;
+    if (trn_model_from_params(TRN_PARAMS_MINIMAL, f->frame.collinear, f->chart, x, f->frame.H, &m) != TRN_OK ||
+        trn_model_chart_quality(&m, f->chart, &q) != TRN_OK)
+        return 0; /* the solver's own checks reject such points */
+    return q < f->chart_floor;
+}
+
+/* LM on MINIMAL's parameters for an error that does not see x0 (EPI) over an atlas of
+ * normal forms (Prop. 7 / 8). The normal form for one column chart covers only the models
+ * its systems can be solved for, and in the normalised image frame the 27 column charts
+ * were all poorly conditioned (qualities 3e-4 - 7e-2 at linear starts): LM paths ran to a
+ * chart's boundary (entries to 1e5; 1000 iterations at 0.2-14% above FULL's minimum).
+ * Here the chart is the best of the atlas (atlas_best) at the start and again whenever its
+ * quality falls below CHART_LEAVE_FRACTION of what it had: the cost does not change with
+ * the chart (the cameras do not; only x0 moves), so the runs join into one descent, with
+ * the damping carried over. m0 in the normalised frame, t its data; the fitted model back
+ * in that frame. *charts counts the charts used. */
+static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, trn_model *fitted,
+                                trn_lm_report *rep, int *charts)
+{
+    atlas_chart c;
+    trn_model nf, m = *m0;
+    double x[27], ws[2 * 27 * 27 + 8 * 27];
+    const double *t = f->t;
+    double *tc = malloc(f->n * 6 * sizeof *tc);
+    if (!tc)
+        return TRN_ERR_NO_MEMORY;
+    trn_lm_problem pr = {trn_param_count(TRN_PARAMS_MINIMAL, m0->collinear), 0, NULL, fused, chart_watch, f, NULL, 0};
+    trn_lm_options o = *lo;
+    trn_lm_report sum;
+    memset(&sum, 0, sizeof sum);
+    trn_status st = TRN_OK;
+    double q = atlas_best(&m, &c, &nf);
+    *charts = 1;
+    for (int run = 0; st == TRN_OK; ++run) {
+        if (!(q >= TRN_CHART_MIN_QUALITY)) {
+            st = TRN_ERR_DEGENERATE;
+            break;
+        }
+        /* take chart c */
+        memcpy(f->chart, c.chart, sizeof f->chart);
+        memcpy(f->nopt.chart, c.chart, sizeof f->nopt.chart);
+        f->frame = nf;
+        f->chart_floor = CHART_LEAVE_FRACTION * q;
+        atlas_data(&c, f->n, t, tc);
+        f->t = tc;
+        st = trn_model_to_params(&nf, TRN_PARAMS_MINIMAL, c.chart, x);
+        /* LM until it ends or the chart degrades */
+        o.max_iterations = lo->max_iterations - sum.iterations;
+        if (st == TRN_OK)
+            st = trn_lm_solve(&pr, &o, x, ws, sizeof ws / sizeof ws[0], rep);
+        trn_model mc; /* the iterate in the chart's frame */
+        if (st == TRN_OK)
+            st = trn_model_from_params(TRN_PARAMS_MINIMAL, nf.collinear, c.chart, x, nf.H, &mc);
+        if (st != TRN_OK)
+            break;
+        double Tc[3][9];
+        memcpy(Tc, c.T, sizeof Tc);
+        m = mc;
+        model_times(&m, Tc); /* back to the normalised frame */
+        if (run == 0)
+            sum.initial_cost = rep->initial_cost;
+        sum.iterations += rep->iterations, sum.accepted_steps += rep->accepted_steps;
+        sum.evaluations += rep->evaluations, sum.jacobian_evaluations += rep->jacobian_evaluations;
+        sum.eigen_fallbacks += rep->eigen_fallbacks;
+        rep->initial_cost = sum.initial_cost, rep->iterations = sum.iterations;
+        rep->accepted_steps = sum.accepted_steps, rep->evaluations = sum.evaluations;
+        rep->jacobian_evaluations = sum.jacobian_evaluations, rep->eigen_fallbacks = sum.eigen_fallbacks;
+        if (rep->termination != TRN_LM_ABORTED)
+            break;
+        if (sum.iterations >= lo->max_iterations) {
+            rep->termination = TRN_LM_MAX_ITERATIONS;
+            break;
+        }
+        /* the best chart at the current cameras, if clearly better; else the current one
+         * with a lower floor */
+        atlas_chart cn;
+        trn_model nn;
+        double qc;
+        st = trn_model_chart_quality(&mc, c.chart, &qc);
+        const double qn = atlas_best(&m, &cn, &nn);
+        if (st != TRN_OK)
+            break;
+        if (qn > 2.0 * qc) {
+            c = cn, nf = nn, q = qn;
+            ++*charts;
+        } else {
+            nf = mc, q = qc;
+        }
+        o.initial_damping = fmax(rep->final_damping, 1e-15);
+    }
+    if (st == TRN_OK)
+        *fitted = m;
+    f->t = t;
+    free(tc);
+    return st;
+}
+
 /* The LM fit of a non-geometric error from the model m0 (normalised frame, triplets t, n,
  * image scale s, pixel frame Si): its start model (m0 or its normal form), the fitted
  * model and the report. */
 static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, size_t n, const double *t, double s,
-                            const double Si[3][9], trn_model *start_out, trn_model *fitted, trn_lm_report *rep)
+                            const double Si[3][9], trn_model *start_out, trn_model *fitted, trn_lm_report *rep,
+                            int *charts)
 {
+    *charts = o->params == TRN_PARAMS_MINIMAL;
     fit f;
     memset(&f, 0, sizeof f);
     f.Si = o->error == TRN_ERROR_SAMPSON ? Si : NULL; /* the guard of plus(): SAMPSON's only */
@@ -493,13 +678,15 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     trn_model start = *m0;
     trn_status st = TRN_OK;
     f.kind = o->params;
-    if (o->params == TRN_PARAMS_MINIMAL) {
+    /* EPI does not see x0: MINIMAL moves over an atlas of charts (minimal_atlas) */
+    const int atlas = o->params == TRN_PARAMS_MINIMAL && o->error == TRN_ERROR_EPI;
+    if (o->params == TRN_PARAMS_MINIMAL && !atlas) {
         double q;
         st = trn_model_best_chart(m0, f.chart, &q);
         if (st == TRN_OK)
             st = trn_model_normal_form(m0, f.chart, &start);
     }
-    if (st == TRN_OK)
+    if (st == TRN_OK && !atlas)
         st = trn_model_to_params(&start, o->params, f.chart, x);
     int nvar = trn_param_count(o->params, start.collinear);
     f.frame = start;
@@ -525,6 +712,10 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
         if (o->params == TRN_PARAMS_FULL)
             pr.plus = plus, pr.n_ambient = 27;
         double ws[2 * 27 * 27 + 8 * 27];
+        if (atlas) {
+            *start_out = start;
+            return minimal_atlas(&f, m0, &o->lm, fitted, rep, charts);
+        }
         st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], rep);
     }
     if (st == TRN_OK)
@@ -635,6 +826,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
                     * are (their pinholes need not stay collinear; the model is built for the
                     * tables only) */
     const double(*Sic)[9] = (const double(*)[9])Si;
+    result->charts = 0;
     if (st == TRN_OK && geometric) { /* bundle adjustment (ba.h) in the normalised frame */
         start = m0;
         st = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep);
@@ -642,7 +834,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
             st = trn_model_from_cameras(Pb, &mo, &fitted);
     }
     if (st == TRN_OK && !geometric)
-        st = fit_model(o, &m0, n, t, s, Sic, &start, &fitted, &rep);
+        st = fit_model(o, &m0, n, t, s, Sic, &start, &fitted, &rep, &result->charts);
     /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched
      * at the start can end near the data's epipolar planes, where the first-order error is
      * far from the geometric one; while the held pair's mismatch at the fitted cameras is
@@ -653,6 +845,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         double Pc[36], xa[4], xb[4], xo[4], x3o[4], best_score, cur_score;
         trn_model mr, st_r, fit_r;
         trn_lm_report rep_r;
+        int charts_r;
         free(smp.t);
         smp.t = NULL;
         if (trn_model_cameras(&fitted, Pc) != TRN_OK || trn_model_x0(&fitted, xo, x3o) != TRN_OK ||
@@ -670,7 +863,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         mr_o.x0 = xa;
         mr_o.x3 = xb;
         if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK ||
-            fit_model(o, &mr, n, t, s, Sic, &st_r, &fit_r, &rep_r) != TRN_OK)
+            fit_model(o, &mr, n, t, s, Sic, &st_r, &fit_r, &rep_r, &charts_r) != TRN_OK)
             break;
         free(smp.t); /* made at the cameras before this fit */
         smp.t = NULL;
@@ -681,6 +874,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         rep_r.accepted_steps += rep.accepted_steps;
         rep = rep_r;
         fitted = fit_r;
+        result->charts = charts_r;
     }
     /* SAMPSON: how far its distances are from the geometric ones at the fit; beyond
      * TRN_SAMPSON_MISMATCH_MAX the first-order approximation has failed there (a minimum

@@ -53,6 +53,8 @@ static double column_relative(const trn_model *m, int j, int k, double x)
     return n > 0.0 ? fabs(x) / n : 0.0;
 }
 
+static double normal_form(const trn_model *model, const int *chart, trn_model *out);
+
 /* Solve for the Q of Eq. 33 (non-collinear, nu = 1) or Eq. 42 (collinear, alpha = 1)
  * that puts the chart columns in normal form; returns the quality (see model.h). */
 static double solve_q(const trn_model *m, const int *ch, double Q[16])
@@ -125,9 +127,8 @@ trn_status trn_model_chart_quality(const trn_model *model, const int chart[3], d
         return TRN_ERR_INVALID_ARGUMENT;
     if (!trn_model_finite(model))
         return TRN_ERR_NONFINITE;
-    double Q[16];
-    const double q = solve_q(model, chart, Q);
-    *quality = isfinite(q) ? q : 0.0;
+    trn_model nf;
+    *quality = normal_form(model, chart, &nf);
     return TRN_OK;
 }
 
@@ -142,9 +143,8 @@ trn_status trn_model_best_chart(const trn_model *model, int chart[3], double *qu
     /* the paper's chart {2, 2, 2} first, so that it wins ties */
     for (int idx = 26; idx >= 0; --idx) {
         const int ch[3] = {idx / 9, (idx / 3) % 3, idx % 3};
-        double Q[16];
-        double q = solve_q(model, ch, Q);
-        q = isfinite(q) ? q : 0.0;
+        trn_model nf;
+        const double q = normal_form(model, ch, &nf);
         if (q > best) {
             best = q;
             memcpy(best_chart, ch, sizeof best_chart);
@@ -230,18 +230,29 @@ static void set_chart_entries(trn_model *m, const int *ch)
     p3[6 + c3] = 1.0, p3[9 + c3] = 1.0;
 }
 
-trn_status trn_model_normal_form(const trn_model *model, const int chart[3], trn_model *out)
+/* |det B| 3^(3/2) / ||B||_F^3 of a 3 x 3 block: 1 for a multiple of an orthogonal matrix,
+ * 0 for a singular one (the cube of the geometric over the quadratic mean of its singular
+ * values), a cheap stand-in for sigma_min / sigma_max. */
+static double block_balance(const double *b)
 {
-    if (!model || !chart || !out)
-        return TRN_ERR_NULL_POINTER;
-    if (!chart_ok(chart))
-        return TRN_ERR_INVALID_ARGUMENT;
-    if (!trn_model_finite(model))
-        return TRN_ERR_NONFINITE;
+    const double det = b[0] * (b[4] * b[8] - b[5] * b[7]) - b[1] * (b[3] * b[8] - b[5] * b[6]) +
+                       b[2] * (b[3] * b[7] - b[4] * b[6]);
+    const double f = trn_norm(b, 9);
+    return f > 0.0 ? fmin(1.0, fabs(det) * 5.196152422706632 / (f * f * f)) : 0.0;
+}
+
+static void model_to_full(const trn_model *m, double full[27]);
+
+/* The normal form of model for a chart in *out and its quality (model.h): the quality of
+ * the systems solved (solve_q) and, once they are solvable, the balance of the three
+ * blocks of the result; 0 when the result fails its check. */
+static double normal_form(const trn_model *model, const int *chart, trn_model *out)
+{
     double Q[16];
-    const double q = solve_q(model, chart, Q);
+    double q = solve_q(model, chart, Q);
+    q = isfinite(q) ? q : 0.0;
     if (!(q >= TRN_CHART_MIN_QUALITY))
-        return TRN_ERR_DEGENERATE;
+        return q;
     trn_model m = *model;
     for (int j = 0; j < 3; ++j)
         trn_la_matmul(4, 4, 3, Q, model->pi[j], m.pi[j]);
@@ -250,24 +261,42 @@ trn_status trn_model_normal_form(const trn_model *model, const int chart[3], trn
     for (int j = 1; j <= 3; ++j) {
         const double s = unit_entry(&m, j, chart[j - 1]);
         if (!(fabs(s) > 0.0))
-            return TRN_ERR_DEGENERATE;
+            return 0.0;
         for (int i = 0; i < 12; ++i)
             m.pi[j - 1][i] /= s;
     }
     /* Q solved the systems of Eq. 35 / the collinear ones: the chart entries are already
      * (0, 1) up to rounding. Check it before writing the exact values. */
-    trn_model exact = m;
-    set_chart_entries(&exact, chart);
+    *out = m;
+    set_chart_entries(out, chart);
     for (int j = 0; j < 3; ++j) {
         double diff[12];
         for (int i = 0; i < 12; ++i)
-            diff[i] = exact.pi[j][i] - m.pi[j][i];
-        if (!(trn_max_abs(diff, 12) <= NORMAL_FORM_RTOL * trn_max_abs(exact.pi[j], 12)))
-            return TRN_ERR_DEGENERATE;
+            diff[i] = out->pi[j][i] - m.pi[j][i];
+        if (!(trn_max_abs(diff, 12) <= NORMAL_FORM_RTOL * trn_max_abs(out->pi[j], 12)))
+            return 0.0;
     }
-    if (!trn_model_finite(&exact))
+    if (!trn_model_finite(out))
+        return 0.0;
+    double full[27];
+    model_to_full(out, full);
+    for (int j = 0; j < 3; ++j)
+        q = fmin(q, block_balance(full + 9 * j));
+    return q;
+}
+
+trn_status trn_model_normal_form(const trn_model *model, const int chart[3], trn_model *out)
+{
+    if (!model || !chart || !out)
+        return TRN_ERR_NULL_POINTER;
+    if (!chart_ok(chart))
+        return TRN_ERR_INVALID_ARGUMENT;
+    if (!trn_model_finite(model))
+        return TRN_ERR_NONFINITE;
+    trn_model nf;
+    if (!(normal_form(model, chart, &nf) >= TRN_CHART_MIN_QUALITY))
         return TRN_ERR_DEGENERATE;
-    *out = exact;
+    *out = nf;
     return TRN_OK;
 }
 
