@@ -375,50 +375,48 @@ END_TEST
 START_TEST(test_estimate_epi_full_equals_minimal)
 {
     /* The epipolar error does not see x0: from the same linear start FULL and MINIMAL
-     * minimise the same function. 1 px noise on 20 points, function tolerance 1e-14.
-     * FULL (steps in the tangent space off the gauge and x0 orbits, see estimate.h)
-     * converges on every seed (measured: 8-15 iterations on average); wherever MINIMAL
-     * (the normal-form chart) converges too, the costs agree to 1e-9 relative; where it
-     * does not (it crawls: measured 9 of 20 seeds unconverged after 1000 iterations, 2
-     * ending on degenerate cameras), it stays above FULL's cost. */
-    int both = 0;
+     * minimise the same function and reach the same cost, 1e-9 relative (measured: 5e-14
+     * over 100 non-collinear seeds and at n = 1000; 20 collinear seeds here agree to 1e-13,
+     * while over 100 collinear seeds 3 linear starts at 50-120 px RMS end in different local
+     * minima, one of them FULL's). 1 px noise on 20 points, function tolerance 1e-14. FULL
+     * steps in the tangent space off the gauge and x0 orbits (see estimate.h); MINIMAL over
+     * the atlas of normal forms, leaving a chart that degrades (before the atlas, with the
+     * 27 column charts of the normalised frame, MINIMAL ended 0.2-37% above FULL on 8 of
+     * these 20 non-collinear seeds). */
+    const int collinear = _i;
+    int recharted = 0;
     for (uint64_t seed = 0; seed < 20; ++seed) {
         double P[36], t[6 * N], cost[2];
-        int term[2];
-        trn_status st[2];
-        scene(seed, 0, 1.0, P, t);
+        int term[2], charts = 0;
+        scene(seed, collinear, 1.0, P, t);
         for (int params = 0; params <= 1; ++params) {
             trn_estimate_options o = linear_start();
             o.error = TRN_ERROR_EPI;
             o.params = params;
+            o.pinholes = collinear;
             o.lm.function_tolerance = 1e-14;
             o.lm.max_iterations = 1000;
             trn_estimate_result r;
             r.inliers = NULL;
-            st[params] = trn_estimate(t, N, 6, &o, &r);
+            ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
             cost[params] = r.report.final_cost;
             term[params] = r.report.termination;
+            ck_assert_int_eq(r.collinear, collinear);
+            if (params == TRN_PARAMS_MINIMAL)
+                charts = r.charts;
+            else
+                ck_assert_int_eq(r.charts, 0);
         }
-        ck_assert_msg(st[TRN_PARAMS_FULL] == TRN_OK && term[TRN_PARAMS_FULL] <= TRN_LM_CONVERGED_PARAMETER,
-                      "seed %d: FULL status %d termination %d", (int)seed, st[0], term[0]);
-        if (st[TRN_PARAMS_MINIMAL] != TRN_OK) {
-            ck_assert_int_eq(st[TRN_PARAMS_MINIMAL], TRN_ERR_DEGENERATE);
-            continue;
-        }
+        ck_assert_msg(term[0] <= TRN_LM_CONVERGED_PARAMETER && term[1] <= TRN_LM_CONVERGED_PARAMETER,
+                      "seed %d: terminations FULL %d MINIMAL %d", (int)seed, term[0], term[1]);
         const double rel = (cost[TRN_PARAMS_MINIMAL] - cost[TRN_PARAMS_FULL]) / cost[TRN_PARAMS_FULL];
-        /* a stop on the parameter tolerance is MINIMAL crawling (steps tiny against |x|
-         * while far from the minimum: seen at 37% above FULL's cost), not convergence */
-        if (term[TRN_PARAMS_MINIMAL] <= TRN_LM_CONVERGED_GRADIENT) {
-            ck_assert_msg(fabs(rel) < 1e-9, "seed %d: FULL %.15g MINIMAL %.15g (termination %d)", (int)seed, cost[0], cost[1], term[1]);
-            ++both;
-        } else {
-            ck_assert_msg(rel > -1e-9, "seed %d: FULL %.15g MINIMAL %.15g", (int)seed, cost[0], cost[1]);
-        }
+        ck_assert_msg(fabs(rel) < 1e-9, "seed %d: FULL %.15g MINIMAL %.15g", (int)seed, cost[0], cost[1]);
+        ck_assert_int_ge(charts, 1);
+        recharted += charts > 1;
     }
-    /* MINIMAL's stop by function tolerance rather than parameter tolerance flips with the
-     * rounding of the start (measured: 8 of 20 on AVX-512, 7 on the scalar kernels since
-     * the triangulated x0 moved by 1e-12 with the two-start triangulation) */
-    ck_assert_int_ge(both, 6);
+    /* the re-charting path ran (measured: 3 of 20 non-collinear seeds; none collinear) */
+    if (!collinear)
+        ck_assert_int_ge(recharted, 1);
 }
 END_TEST
 
@@ -601,26 +599,32 @@ static double mean_trinocular(const trn_estimate_result *r)
 
 START_TEST(test_estimate_collinear_epi_vs_tri)
 {
-    /* collinear pinholes, 1 px noise: an epipolar fit leaves large trinocular distances
-     * (the epipolar error does not see pi21, pi12, omega3), the trinocular-epipolar one
-     * does not. MINIMAL (x0 where the normal form puts it); measured over these seeds:
-     * EPI 8-818 px, TRI_EPI 1.2-2.3 px. */
+    /* collinear pinholes, 1 px noise: an epipolar fit leaves larger trinocular distances
+     * (the epipolar error does not see pi21, pi12, omega3 and x0), the trinocular-epipolar
+     * one does not. Measured over these seeds, mean trinocular distance, EPI / TRI_EPI:
+     * FULL 2.1-8.1 / 1.2-1.9 px (ratio 1.6-5.3, 2.9 overall), MINIMAL 2.5-35.5 / 1.3-3.6 px
+     * (ratio 1.8-9.8, 4.3 overall). Before MINIMAL's atlas of charts (its x0 where a poorly
+     * conditioned chart put it) MINIMAL's EPI fits left 8-818 px. */
+    const int params = _i;
+    double sum_epi = 0.0, sum_tri = 0.0;
     for (uint64_t seed = 0; seed < 8; ++seed) {
         double P[36], t[6 * N];
         scene(seed, 1, 1.0, P, t);
         trn_estimate_options o = linear_start();
         o.pinholes = TRN_PINHOLES_COLLINEAR;
-        o.params = TRN_PARAMS_MINIMAL;
+        o.params = params;
         trn_estimate_result tri, epi;
         tri.inliers = epi.inliers = NULL;
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &tri), TRN_OK);
         o.error = TRN_ERROR_EPI;
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &epi), TRN_OK);
         ck_assert_int_eq(tri.collinear, 1);
-        ck_assert_double_lt(mean_trinocular(&tri), 3.0);
-        ck_assert_msg(mean_trinocular(&epi) > 3.0 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
+        ck_assert_double_lt(mean_trinocular(&tri), 4.0);
+        ck_assert_msg(mean_trinocular(&epi) > 1.4 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
                       (int)seed, mean_trinocular(&epi), mean_trinocular(&tri));
+        sum_epi += mean_trinocular(&epi), sum_tri += mean_trinocular(&tri);
     }
+    ck_assert_double_gt(sum_epi, 2.0 * sum_tri);
 }
 END_TEST
 
@@ -706,12 +710,12 @@ int main(void)
     tcase_add_test(t, test_ransac_bad_input);
     tcase_add_loop_test(t, test_estimate_noiseless, 0, 2);
     tcase_add_test(t, test_estimate_noisy_minimal);
-    tcase_add_test(t, test_estimate_epi_full_equals_minimal);
+    tcase_add_loop_test(t, test_estimate_epi_full_equals_minimal, 0, 2);
     tcase_add_test(t, test_estimate_full_tri_epi);
     tcase_add_test(t, test_estimate_geometric_error);
     tcase_add_test(t, test_estimate_geometric);
     tcase_add_test(t, test_estimate_deterministic_across_isas);
-    tcase_add_test(t, test_estimate_collinear_epi_vs_tri);
+    tcase_add_loop_test(t, test_estimate_collinear_epi_vs_tri, 0, 2);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);
     return tu_run(s);

@@ -327,6 +327,7 @@ class EstimateResult(ctypes.Structure):
         ("scale", ctypes.c_double),
         ("first_order_mismatch", ctypes.c_double),
         ("ba_fallback", ctypes.c_int),
+        ("charts", ctypes.c_int),
     ]
 
 

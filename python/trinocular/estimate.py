@@ -62,7 +62,9 @@ class Estimate:
     ``inliers`` (n,) bool, ``report`` (the LM report as a dict), ``ransac`` (dict),
     ``initial_rms`` and ``final_rms`` (px); for error 'sampson' ``first_order_mismatch``
     (how far its distances are from the geometric ones at the fit, -1 otherwise) and
-    ``ba_fallback`` (True when that exceeded 0.05 and the cameras are bundle adjustment's)."""
+    ``ba_fallback`` (True when that exceeded 0.05 and the cameras are bundle adjustment's);
+    ``charts``: for params 'minimal' the charts of the atlas of normal forms the fit went
+    through (1, or more when an 'epi' fit left a degrading chart), 0 for 'full'."""
 
     def __repr__(self) -> str:
         return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
@@ -125,4 +127,5 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     out.ransac = {name: getattr(res.ransac, name) for name, _ in _lib.RansacReport._fields_}
     out.initial_rms, out.final_rms = res.initial_rms, res.final_rms
     out.first_order_mismatch, out.ba_fallback = res.first_order_mismatch, bool(res.ba_fallback)
+    out.charts = res.charts
     return out

@@ -572,18 +572,19 @@ static int chart_watch(void *user, int iteration, const double *x, double cost)
     return q < f->chart_floor;
 }
 
-/* LM on MINIMAL's parameters for an error that does not see x0 (EPI) over an atlas of
- * normal forms (Prop. 7 / 8). The normal form for one column chart covers only the models
- * its systems can be solved for, and in the normalised image frame the 27 column charts
- * were all poorly conditioned (qualities 3e-4 - 7e-2 at linear starts): LM paths ran to a
- * chart's boundary (entries to 1e5; 1000 iterations at 0.2-14% above FULL's minimum).
- * Here the chart is the best of the atlas (atlas_best) at the start and again whenever its
- * quality falls below CHART_LEAVE_FRACTION of what it had: the cost does not change with
- * the chart (the cameras do not; only x0 moves), so the runs join into one descent, with
- * the damping carried over. m0 in the normalised frame, t its data; the fitted model back
- * in that frame. *charts counts the charts used. */
-static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, trn_model *fitted,
-                                trn_lm_report *rep, int *charts)
+/* LM on MINIMAL's parameters over an atlas of normal forms (Prop. 7 / 8). The normal form
+ * for one column chart covers only the models its systems can be solved for, and in the
+ * normalised image frame the 27 column charts were all poorly conditioned (qualities
+ * 3e-4 - 7e-2 at linear starts): LM paths ran to a chart's boundary (entries to 1e5; 1000
+ * iterations at 0.2-14% above FULL's minimum on EPI). The chart is the best of the atlas
+ * (atlas_best) at the start and, with rechart (an error that does not see x0: EPI), again
+ * whenever its quality falls below CHART_LEAVE_FRACTION of what it had: the cost does not
+ * change with the chart (the cameras do not; only x0 moves), so the runs join into one
+ * descent, with the damping carried over. The other errors see x0, which the chart places:
+ * they keep their first chart. m0 and f->t in the normalised frame; the start (the first
+ * chart's normal form) and the fitted model back in that frame. *charts counts the charts. */
+static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, int rechart,
+                                trn_model *start, trn_model *fitted, trn_lm_report *rep, int *charts)
 {
     atlas_chart c;
     trn_model nf, m = *m0;
@@ -592,7 +593,8 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     double *tc = malloc(f->n * 6 * sizeof *tc);
     if (!tc)
         return TRN_ERR_NO_MEMORY;
-    trn_lm_problem pr = {trn_param_count(TRN_PARAMS_MINIMAL, m0->collinear), 0, NULL, fused, chart_watch, f, NULL, 0};
+    trn_lm_problem pr = {trn_param_count(TRN_PARAMS_MINIMAL, m0->collinear), 0, NULL, fused, rechart ? chart_watch : NULL,
+                         f, NULL, 0};
     trn_lm_options o = *lo;
     trn_lm_report sum;
     memset(&sum, 0, sizeof sum);
@@ -621,12 +623,13 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
             st = trn_model_from_params(TRN_PARAMS_MINIMAL, nf.collinear, c.chart, x, nf.H, &mc);
         if (st != TRN_OK)
             break;
-        double Tc[3][9];
-        memcpy(Tc, c.T, sizeof Tc);
         m = mc;
-        model_times(&m, Tc); /* back to the normalised frame */
-        if (run == 0)
+        model_times(&m, c.T); /* back to the normalised frame */
+        if (run == 0) {
             sum.initial_cost = rep->initial_cost;
+            *start = nf;
+            model_times(start, c.T);
+        }
         sum.iterations += rep->iterations, sum.accepted_steps += rep->accepted_steps;
         sum.evaluations += rep->evaluations, sum.jacobian_evaluations += rep->jacobian_evaluations;
         sum.eigen_fallbacks += rep->eigen_fallbacks;
@@ -664,64 +667,44 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
 }
 
 /* The LM fit of a non-geometric error from the model m0 (normalised frame, triplets t, n,
- * image scale s, pixel frame Si): its start model (m0 or its normal form), the fitted
- * model and the report. */
+ * image scale s, pixel frame Si): its start model (m0 or the first chart's normal form),
+ * the fitted model, the report and (MINIMAL) the charts used. */
 static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, size_t n, const double *t, double s,
                             const double Si[3][9], trn_model *start_out, trn_model *fitted, trn_lm_report *rep,
                             int *charts)
 {
-    *charts = o->params == TRN_PARAMS_MINIMAL;
     fit f;
     memset(&f, 0, sizeof f);
     f.Si = o->error == TRN_ERROR_SAMPSON ? Si : NULL; /* the guard of plus(): SAMPSON's only */
-    double x[27];
-    trn_model start = *m0;
-    trn_status st = TRN_OK;
     f.kind = o->params;
-    /* EPI does not see x0: MINIMAL moves over an atlas of charts (minimal_atlas) */
-    const int atlas = o->params == TRN_PARAMS_MINIMAL && o->error == TRN_ERROR_EPI;
-    if (o->params == TRN_PARAMS_MINIMAL && !atlas) {
-        double q;
-        st = trn_model_best_chart(m0, f.chart, &q);
-        if (st == TRN_OK)
-            st = trn_model_normal_form(m0, f.chart, &start);
-    }
-    if (st == TRN_OK && !atlas)
-        st = trn_model_to_params(&start, o->params, f.chart, x);
-    int nvar = trn_param_count(o->params, start.collinear);
-    f.frame = start;
-    if (st == TRN_OK && o->params == TRN_PARAMS_FULL) {
-        /* EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
-         * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
-        f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
-        st = trn_est_full_retract(x, start.collinear, f.hold_x0);
-        if (st == TRN_OK)
-            st = complement_basis(&f, x);
-        nvar = f.nz;
-    }
+    f.frame = *m0;
+    trn_normal_options_init(&f.nopt);
+    f.nopt.error = o->error;
+    f.nopt.params = o->params;
+    f.nopt.loss = o->loss;
+    f.nopt.loss_scale = o->loss_scale / s;
+    f.n = n;
+    f.t = t;
+    *charts = 0;
+    *start_out = *m0;
+    if (o->params == TRN_PARAMS_MINIMAL) /* re-charting moves x0: only where the error does not see it */
+        return minimal_atlas(&f, m0, &o->lm, o->error == TRN_ERROR_EPI, start_out, fitted, rep, charts);
+    /* FULL. EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
+     * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
+    double x[27];
+    f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
+    trn_status st = trn_model_to_params(m0, TRN_PARAMS_FULL, NULL, x);
+    if (st == TRN_OK)
+        st = trn_est_full_retract(x, m0->collinear, f.hold_x0);
+    if (st == TRN_OK)
+        st = complement_basis(&f, x);
     if (st == TRN_OK) {
-        trn_normal_options_init(&f.nopt);
-        f.nopt.error = o->error;
-        f.nopt.params = o->params;
-        memcpy(f.nopt.chart, f.chart, sizeof f.chart);
-        f.nopt.loss = o->loss;
-        f.nopt.loss_scale = o->loss_scale / s;
-        f.n = n;
-        f.t = t;
-        trn_lm_problem pr = {nvar, 0, NULL, fused, NULL, &f, NULL, 0};
-        if (o->params == TRN_PARAMS_FULL)
-            pr.plus = plus, pr.n_ambient = 27;
+        trn_lm_problem pr = {f.nz, 0, NULL, fused, NULL, &f, plus, 27};
         double ws[2 * 27 * 27 + 8 * 27];
-        if (atlas) {
-            *start_out = start;
-            return minimal_atlas(&f, m0, &o->lm, fitted, rep, charts);
-        }
         st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], rep);
     }
     if (st == TRN_OK)
-        st = trn_model_from_params(o->params, start.collinear, o->params == TRN_PARAMS_MINIMAL ? f.chart : NULL, x,
-                                   start.H, fitted);
-    *start_out = start;
+        st = trn_model_from_params(TRN_PARAMS_FULL, m0->collinear, NULL, x, m0->H, fitted);
     return st;
 }
 

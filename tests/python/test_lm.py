@@ -113,3 +113,14 @@ def test_estimate():
     with pytest.raises(t.Error) as err:
         t.estimate(tr[:5])
     assert err.value.status == 11
+
+
+def test_estimate_epi_minimal_reaches_full():
+    # the epipolar error does not see x0: MINIMAL (over its atlas of charts) and FULL reach
+    # the same cost from the same linear start (C: test_estimate_epi_full_equals_minimal)
+    P, X, tr = t.synthetic_scene(20, 4, noise=1.0)
+    fits = {p: t.estimate(tr, error="epi", params=p, init="linear", x0="centre") for p in ("full", "minimal")}
+    full, minimal = fits["full"].report["final_cost"], fits["minimal"].report["final_cost"]
+    assert abs(minimal - full) <= 1e-9 * full
+    assert fits["full"].charts == 0 and fits["minimal"].charts >= 1
+    assert fits["minimal"].report["termination"].startswith("converged")
