@@ -127,6 +127,7 @@ set(TRN_SOURCES
   src/estimate/six_point.c
   src/estimate/ransac.c
   src/estimate/estimate.c
+  src/estimate/atlas.c
   src/estimate/triangulate.c
   src/estimate/ba.c
   kernels/api.c

@@ -9,6 +9,7 @@
 #define _POSIX_C_SOURCE 199309L
 #include "trinocular.h"
 #include "estimate/normalise.h"
+#include "estimate/atlas.h"
 #include "common/linalg.h"
 
 #include <math.h>
@@ -71,9 +72,10 @@ static void ceres_ratio(size_t n, const char *bench, const char *key, const char
 
 #ifdef TRN_BENCH_CERES
 /* A Ceres run as a row: its times and costs, and the geometric error of its cameras (the
- * 27 rows x in the frame H, back in pixels by Si). */
+ * 27 rows x in the frame H and, when given, the image frames of an atlas chart; back in
+ * pixels by Si). */
 static void ceres_run(const bench_ceres_result *cr, size_t n, const double *u, double s, double Si[3][9],
-                      const double x[27], const double H[16], run *r)
+                      const double x[27], const double H[16], const trn_est_atlas_chart *frames, run *r)
 {
     r->seconds = cr->seconds;
     r->initial_cost = cr->initial_cost;
@@ -84,7 +86,10 @@ static void ceres_run(const bench_ceres_result *cr, size_t n, const double *u, d
     r->geometric_px = INFINITY;
     trn_model mc;
     double Pc[36], Pcn[36];
-    if (trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, x, H, &mc) == TRN_OK && trn_model_cameras(&mc, Pcn) == TRN_OK) {
+    const int ok = trn_model_from_params(TRN_PARAMS_FULL, 0, NULL, x, H, &mc) == TRN_OK;
+    if (ok && frames)
+        trn_est_atlas_unframe(frames, &mc);
+    if (ok && trn_model_cameras(&mc, Pcn) == TRN_OK) {
         for (int j = 0; j < 3; ++j)
             trn_la_matmul(3, 3, 4, Si[j], Pcn + 12 * j, Pc + 12 * j);
         if (trn_geometric_error(Pc, n, u, 6, &r->geometric_px, NULL) != TRN_OK)
@@ -152,10 +157,13 @@ int main(int argc, char **argv)
                     best[3] = r;
             }
 #ifdef TRN_BENCH_CERES
-            /* the same start as trn_estimate's MINIMAL: normalised cameras, best chart, normal form */
+            /* the same start as trn_estimate's MINIMAL: normalised cameras, the best chart of
+             * the atlas (estimate/atlas.h: image frames and column chart), its normal form; the
+             * data in the chart's frames. TRI_EPI keeps its first chart (estimate.h). */
             trn_model m0, start;
-            int chart[3], idx[27];
-            double q, x[27];
+            trn_est_atlas_chart ac;
+            int idx[27];
+            double x[27];
             for (int j = 0; j < 3; ++j)
                 trn_la_matmul(3, 3, 4, S[j], P0 + 12 * j, Pn + 12 * j);
             trn_model_options mo;
@@ -166,18 +174,21 @@ int main(int argc, char **argv)
             double xc[4];
             if (trn_estimate_centre_x0(Pn, xc) == TRN_OK)
                 mo.x0 = xc;
-            if (trn_model_from_cameras(Pn, &mo, &m0) != TRN_OK || trn_model_best_chart(&m0, chart, &q) != TRN_OK ||
-                trn_model_normal_form(&m0, chart, &start) != TRN_OK ||
+            double *tc = malloc(6 * n * sizeof *tc);
+            if (!tc || trn_model_from_cameras(Pn, &mo, &m0) != TRN_OK ||
+                !(trn_est_atlas_best(&m0, &ac, &start) >= TRN_CHART_MIN_QUALITY) ||
                 trn_model_to_params(&start, TRN_PARAMS_FULL, NULL, x) != TRN_OK) {
                 fprintf(stderr, "n = %zu: no normal form for the start\n", n);
                 return 1;
             }
-            const int nfree = trn_param_map(TRN_PARAMS_MINIMAL, 0, chart, idx);
+            trn_est_atlas_data(&ac, n, t, tc);
+            const int nfree = trn_param_map(TRN_PARAMS_MINIMAL, 0, ac.chart, idx);
             trn_estimate_options eo;
             trn_estimate_options_init(&eo);
             bench_ceres_result cr;
-            bench_estimate_ceres(n, t, x, idx, nfree, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
-            ceres_run(&cr, n, u, s, Si, x, start.H, &r);
+            bench_estimate_ceres(n, tc, x, idx, nfree, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
+            free(tc);
+            ceres_run(&cr, n, u, s, Si, x, start.H, &ac, &r);
             if (r.seconds < best[2].seconds)
                 best[2] = r;
             have_ceres = 1;
@@ -189,7 +200,7 @@ int main(int argc, char **argv)
                     return 1;
                 }
                 bench_estimate_ceres_full(n, t, xf, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
-                ceres_run(&cr, n, u, s, Si, xf, m0.H, &r);
+                ceres_run(&cr, n, u, s, Si, xf, m0.H, NULL, &r);
                 if (r.seconds < best[8].seconds)
                     best[8] = r;
             }

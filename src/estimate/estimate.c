@@ -4,8 +4,8 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 #include "normalise.h"
-#include "common/rng.h"
 #include "full_chart.h"
+#include "atlas.h"
 #include "triangulate_internal.h"
 #include "trinocular/triangulate.h"
 #include "trinocular/ba.h"
@@ -486,79 +486,6 @@ static double sine_4(const double *a, const double *b)
  * fraction of the quality it had when taken. */
 #define CHART_LEAVE_FRACTION 0.25
 
-/* Image frames tried per chart search (the first: the normalised frame itself). */
-#define CHART_FRAMES 64
-
-/* A chart of MINIMAL's atlas for an error that does not see x0: per image a Euclidean
- * motion T_j of the normalised image (data u -> T_j u, model Pi_j -> Pi_j T_j^-1: no
- * distance changes) and the column chart of trn_model_normal_form in that frame. */
-typedef struct atlas_chart {
-    double T[3][9];
-    int chart[3];
-} atlas_chart;
-
-/* Pi_j <- Pi_j A_j for the three cameras (A_j 3 x 3). */
-static void model_times(trn_model *m, double A[3][9])
-{
-    for (int j = 0; j < 3; ++j) {
-        double pi[12];
-        trn_la_matmul(4, 3, 3, m->pi[j], A[j], pi);
-        memcpy(m->pi[j], pi, sizeof pi);
-    }
-}
-
-/* The frames T (rotation theta, origin at (a, b) of the normalised image) and their inverses. */
-static void euclidean_frame(double theta, double a, double b, double T[9], double Ti[9])
-{
-    const double c = cos(theta), s = sin(theta);
-    const double t[9] = {c, -s, a, s, c, b, 0.0, 0.0, 1.0};
-    const double ti[9] = {c, s, -(c * a + s * b), -s, c, s * a - c * b, 0.0, 0.0, 1.0};
-    memcpy(T, t, sizeof t);
-    memcpy(Ti, ti, sizeof ti);
-}
-
-/* The best chart of the atlas at the model m (normalised frame): the identity frames and
- * CHART_FRAMES - 1 others (rotations in [0, pi/2): the column charts cover the rest;
- * origins in the data's [-1, 1]^2), each with its best column chart. Its normal form (in
- * the chart's frame) in *nf; returns the quality, -1 if none has a normal form. */
-static double atlas_best(const trn_model *m, atlas_chart *best, trn_model *nf)
-{
-    trn_rng rng;
-    trn_rng_seed(&rng, 0x7472696eu);
-    double qbest = -1.0;
-    for (int k = 0; k < CHART_FRAMES; ++k) {
-        atlas_chart c;
-        double Ti[3][9];
-        for (int j = 0; j < 3; ++j) {
-            const double th = k ? 1.5707963267948966 * trn_rng_uniform(&rng) : 0.0;
-            const double a = k ? 2.0 * trn_rng_uniform(&rng) - 1.0 : 0.0;
-            const double b = k ? 2.0 * trn_rng_uniform(&rng) - 1.0 : 0.0;
-            euclidean_frame(th, a, b, c.T[j], Ti[j]);
-        }
-        trn_model mt = *m, n;
-        model_times(&mt, Ti);
-        double q;
-        if (trn_model_best_chart(&mt, c.chart, &q) != TRN_OK || !(q > qbest) ||
-            trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
-            continue;
-        qbest = q;
-        *best = c;
-        *nf = n;
-    }
-    return qbest;
-}
-
-/* The normalised triplets t (n, stride 6) in the frames of chart c. */
-static void atlas_data(const atlas_chart *c, size_t n, const double *t, double *tc)
-{
-    for (size_t i = 0; i < n; ++i)
-        for (int j = 0; j < 3; ++j) {
-            const double *T = c->T[j], x = t[6 * i + 2 * j], y = t[6 * i + 2 * j + 1];
-            tc[6 * i + 2 * j] = T[0] * x + T[1] * y + T[2];
-            tc[6 * i + 2 * j + 1] = T[3] * x + T[4] * y + T[5];
-        }
-}
-
 /* Iteration callback of minimal_atlas: stop LM when the chart has degraded. */
 static int chart_watch(void *user, int iteration, const double *x, double cost)
 {
@@ -586,7 +513,7 @@ static int chart_watch(void *user, int iteration, const double *x, double cost)
 static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, int rechart,
                                 trn_model *start, trn_model *fitted, trn_lm_report *rep, int *charts)
 {
-    atlas_chart c;
+    trn_est_atlas_chart c;
     trn_model nf, m = *m0;
     double x[27], ws[2 * 27 * 27 + 8 * 27];
     const double *t = f->t;
@@ -599,7 +526,7 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     trn_lm_report sum;
     memset(&sum, 0, sizeof sum);
     trn_status st = TRN_OK;
-    double q = atlas_best(&m, &c, &nf);
+    double q = trn_est_atlas_best(&m, &c, &nf);
     *charts = 1;
     for (int run = 0; st == TRN_OK; ++run) {
         if (!(q >= TRN_CHART_MIN_QUALITY)) {
@@ -611,7 +538,7 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
         memcpy(f->nopt.chart, c.chart, sizeof f->nopt.chart);
         f->frame = nf;
         f->chart_floor = CHART_LEAVE_FRACTION * q;
-        atlas_data(&c, f->n, t, tc);
+        trn_est_atlas_data(&c, f->n, t, tc);
         f->t = tc;
         st = trn_model_to_params(&nf, TRN_PARAMS_MINIMAL, c.chart, x);
         /* LM until it ends or the chart degrades */
@@ -624,11 +551,11 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
         if (st != TRN_OK)
             break;
         m = mc;
-        model_times(&m, c.T); /* back to the normalised frame */
+        trn_est_atlas_unframe(&c, &m); /* back to the normalised frame */
         if (run == 0) {
             sum.initial_cost = rep->initial_cost;
             *start = nf;
-            model_times(start, c.T);
+            trn_est_atlas_unframe(&c, start);
         }
         sum.iterations += rep->iterations, sum.accepted_steps += rep->accepted_steps;
         sum.evaluations += rep->evaluations, sum.jacobian_evaluations += rep->jacobian_evaluations;
@@ -644,11 +571,11 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
         }
         /* the best chart at the current cameras, if clearly better; else the current one
          * with a lower floor */
-        atlas_chart cn;
+        trn_est_atlas_chart cn;
         trn_model nn;
         double qc;
         st = trn_model_chart_quality(&mc, c.chart, &qc);
-        const double qn = atlas_best(&m, &cn, &nn);
+        const double qn = trn_est_atlas_best(&m, &cn, &nn);
         if (st != TRN_OK)
             break;
         if (qn > 2.0 * qc) {
