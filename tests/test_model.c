@@ -409,6 +409,44 @@ START_TEST(test_minimal_form)
 }
 END_TEST
 
+START_TEST(test_chart_block_balance)
+{
+    /* The quality includes the balance of the normal form's blocks: shrinking camera 1's
+     * free entries by eps leaves the model in normal form for the same chart (the systems
+     * of Eq. 35 are untouched) but its block tends to rank 1, the balance like eps^2
+     * (det ~ eps^2, the Frobenius norm held by the chart column). */
+    const int collinear = _i;
+    scene s;
+    trn_model m, n, shrunk, out;
+    make_scene(collinear, 3, &s);
+    /* in a frame of unit image scale (pixels make every block badly balanced) */
+    double Pn[36];
+    for (int i = 0; i < 36; ++i)
+        Pn[i] = (i % 12) < 8 ? s.P[i] / 500.0 : s.P[i];
+    trn_model_options mo;
+    trn_model_options_init(&mo);
+    mo.collinear = collinear;
+    ck_assert_int_eq(trn_model_from_cameras(Pn, &mo, &m), TRN_OK);
+    int chart[3];
+    double q, qs, params[18];
+    ck_assert_int_eq(trn_model_best_chart(&m, chart, &q), TRN_OK);
+    ck_assert_int_eq(trn_model_normal_form(&m, chart, &n), TRN_OK);
+    ck_assert_int_eq(trn_model_chart_quality(&n, chart, &q), TRN_OK);
+    ck_assert_double_gt(q, 1e-2); /* measured 0.07 / 0.29 */
+    const double eps[2] = {1e-3, 1e-6};
+    for (int e = 0; e < 2; ++e) {
+        ck_assert_int_eq(trn_model_to_params(&n, TRN_PARAMS_MINIMAL, chart, params), TRN_OK);
+        for (int k = 0; k < 6; ++k) /* camera 1's free entries */
+            params[k] *= eps[e];
+        ck_assert_int_eq(trn_model_from_params(TRN_PARAMS_MINIMAL, collinear, chart, params, n.H, &shrunk), TRN_OK);
+        ck_assert_int_eq(trn_model_chart_quality(&shrunk, chart, &qs), TRN_OK);
+        ck_assert_msg(qs < 10.0 * eps[e] * eps[e], "eps %g: quality %g (unshrunk %g)", eps[e], qs, q);
+        /* eps = 1e-3: still a normal form (quality ~1e-6 >= 1e-9); eps = 1e-6: refused */
+        ck_assert_int_eq(trn_model_normal_form(&shrunk, chart, &out), (e == 0 ? TRN_OK : TRN_ERR_DEGENERATE));
+    }
+}
+END_TEST
+
 START_TEST(test_chart_degeneracies)
 {
     scene s;
@@ -658,6 +696,7 @@ int main(void)
     tcase_add_test(t, test_baseline_plane_wrong_matches);
     tcase_add_loop_test(t, test_gauge_and_scale_invariance, 0, 2);
     tcase_add_loop_test(t, test_minimal_form, 0, 2);
+    tcase_add_loop_test(t, test_chart_block_balance, 0, 2);
     tcase_add_test(t, test_chart_degeneracies);
     tcase_add_test(t, test_general_configuration);
     tcase_add_test(t, test_bad_cameras);

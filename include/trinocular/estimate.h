@@ -221,9 +221,19 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * not; x0 as options->x0 says), then LM through ::trn_normal_equations.
  * Inside, each image is centred and all are scaled by one common factor, so that the
  * minimiser is the pixels' one; cameras and tables come back in pixels.
- * Parameterisations: ::TRN_PARAMS_MINIMAL runs on the normal form of Prop. 7 / 8 (its x0
- * is where the normal form puts it, see model.h); its chart is often badly conditioned
- * (hundreds of iterations, Ceres alike). ::TRN_PARAMS_FULL runs on the 27 entries of the
+ * Parameterisations: ::TRN_PARAMS_MINIMAL runs on the normal form of Prop. 7 / 8 over an
+ * atlas of charts. A chart is, per image, a Euclidean motion of the normalised image
+ * (which changes no distance) and one of the 27 column charts (::trn_model_normal_form) in
+ * those frames: any origin and pair of orthogonal directions can be basis points. LM
+ * starts in the chart of best quality (::trn_model_chart_quality) among 64 frame triples
+ * and, for ::TRN_ERROR_EPI (which does not see x0), takes the best chart at its iterate
+ * whenever the current chart's quality has fallen below a quarter of its start, the runs
+ * joined into one descent (damping carried over; trn_estimate_result::charts counts the
+ * charts). The other errors see x0, which the chart places: they keep their first chart.
+ * x0 is where the chart's normal form puts it (see model.h). With the normalised frame's
+ * 27 column charts alone MINIMAL crawled (hundreds of iterations, Ceres alike; on EPI
+ * 0.2-37% above FULL's minimum on 8 of 20 scenes); over the atlas EPI MINIMAL reaches
+ * FULL's cost to 5e-14 on 100 of 100 scenes (docs/estimate.md). ::TRN_PARAMS_FULL runs on the 27 entries of the
  * model (x0 placed by options->x0) as a manifold: each step lies in the tangent space orthogonal
  * to the gauge (block scales, diagonal homographies) and to the directions that move x0
  * (Eq. 33 / 42) at the current point, 18 / 16 variables, and the new point is moved back

@@ -247,7 +247,13 @@ TRN_API int trn_param_map(int kind, int collinear, const int chart[3], int *full
 /**
  * @brief Quality of a chart for the minimal form: the smallest of the normalised
  *        determinants of the 2x2 systems of Eq. 35 (collinear: the systems of the
- *        normal form, see docs/model.md) and of |pi_4j^{c_j}| / ‖column c_j of the used rows‖.
+ *        normal form, see docs/model.md), of |pi_4j^{c_j}| / ‖column c_j of the used rows‖
+ *        and, where those allow a normal form, of the balance of its three blocks.
+ *
+ * The balance of camera j's block B (the 3 x 3 used rows of the normal form) is
+ * |det B| 3^{3/2} / ‖B‖_F^3: 1 for a multiple of an orthogonal matrix, 0 for a singular one.
+ * Charts whose solvable systems still gave normal forms with blocks near rank deficiency
+ * (entries from 1e-5 to 1e5) made LM crawl towards the chart's boundary (docs/estimate.md).
  *
  * A chart is one column index per camera, chart[j] in 0..2 (column c_j of Pi_j carries
  * the constraints; the paper's Eq. 8 / Eq. 14 is chart {2, 2, 2}). The quality is in
