@@ -72,7 +72,7 @@ class Estimate:
 
 def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: str = "auto",
              init: str = "six-point", cameras=None, loss=None, ransac_threshold: float = 2.0, seed: int = 0,
-             max_iterations: int = 200, x0: str = "matched"):
+             max_iterations: int = 200, x0: str = "matched", function_tolerance=None):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
     error: 'sampson' (the default: the first-order geometric error, within 1% of bundle
     adjustment in the paper's settings, docs/estimate.md), 'tri-epi' (the paper's
@@ -80,7 +80,8 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     x0: 'matched' (the default: for 'sampson' with collinear pinholes, x0 and x3 where the
     first-order and geometric distances agree; otherwise 'centre'), 'centre' (the point
     seen at every image's centroid) or 'infinity' (the model's default), where the FULL
-    fit holds the point its trinocular lines are built on."""
+    fit holds the point its trinocular lines are built on. max_iterations and
+    function_tolerance are LM's (trinocular/lm.h; None: the estimator's 1e-8)."""
     from .model import Model, _ERRORS, _KINDS, _LOSSES
 
     t = _triplets(triplets)
@@ -107,6 +108,8 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     o.ransac.threshold = float(ransac_threshold)
     o.ransac.seed = int(seed)
     o.lm.max_iterations = int(max_iterations)
+    if function_tolerance is not None:
+        o.lm.function_tolerance = float(function_tolerance)
     mask = np.zeros(t.shape[0], dtype=np.uint8)
     res = _lib.EstimateResult()
     res.inliers = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
