@@ -176,7 +176,7 @@ int main(int argc, char **argv)
                 mo.x0 = xc;
             double *tc = malloc(6 * n * sizeof *tc);
             if (!tc || trn_model_from_cameras(Pn, &mo, &m0) != TRN_OK ||
-                !(trn_est_atlas_best(&m0, &ac, &start) >= TRN_CHART_MIN_QUALITY) ||
+                !(trn_est_atlas_best(&m0, 1, &ac, &start) >= TRN_CHART_MIN_QUALITY) ||
                 trn_model_to_params(&start, TRN_PARAMS_FULL, NULL, x) != TRN_OK) {
                 fprintf(stderr, "n = %zu: no normal form for the start\n", n);
                 return 1;

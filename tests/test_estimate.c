@@ -420,6 +420,38 @@ START_TEST(test_estimate_epi_full_equals_minimal)
 }
 END_TEST
 
+START_TEST(test_estimate_minimal_keeps_x0)
+{
+    /* TRI_EPI (which sees x0), non-collinear pinholes: MINIMAL starts in a chart whose
+     * normal form keeps x0 where options.x0 put it (estimate/atlas.h), so its start is
+     * FULL's: the same initial cost and table (normalised units; measured to 8e-13), for
+     * both x0 choices. (SAMPSON is not compared: FULL moves its x0 along the orbits to the
+     * balanced representative, as for EPI.) The fits then differ: each moves x0 with the
+     * cameras its own way. */
+    for (uint64_t seed = 0; seed < 10; ++seed) {
+        double P[36], t[6 * N];
+        scene(seed, 0, 1.0, P, t);
+        for (int x0 = 0; x0 < 2; ++x0) {
+            trn_estimate_result r[2];
+            for (int params = 0; params <= 1; ++params) {
+                trn_estimate_options o = linear_start();
+                o.x0 = x0 ? TRN_X0_INFINITY : TRN_X0_CENTRE;
+                o.params = params;
+                o.pinholes = TRN_PINHOLES_NONCOLLINEAR;
+                o.lm.max_iterations = 1; /* the start is what is compared */
+                r[params].inliers = NULL;
+                ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r[params]), TRN_OK);
+            }
+            ck_assert_int_eq(r[1].charts, 1);
+            const double c0 = r[0].report.initial_cost, c1 = r[1].report.initial_cost;
+            ck_assert_msg(fabs(c1 - c0) <= 1e-10 * c0, "seed %d x0 %d: %.17g vs %.17g", (int)seed, x0, c0, c1);
+            for (int k = 0; k < r[0].table_count; ++k)
+                ck_assert_double_eq_tol(r[1].initial_table[k], r[0].initial_table[k], 1e-9 * (1.0 + r[0].initial_table[k]));
+        }
+    }
+}
+END_TEST
+
 START_TEST(test_estimate_full_tri_epi)
 {
     /* FULL on the trinocular-epipolar error, 1 px noise on 20 points, both pinhole kinds,
@@ -602,9 +634,10 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
     /* collinear pinholes, 1 px noise: an epipolar fit leaves larger trinocular distances
      * (the epipolar error does not see pi21, pi12, omega3 and x0), the trinocular-epipolar
      * one does not. Measured over these seeds, mean trinocular distance, EPI / TRI_EPI:
-     * FULL 2.1-8.1 / 1.2-1.9 px (ratio 1.6-5.3, 2.9 overall), MINIMAL 2.5-35.5 / 1.3-3.6 px
-     * (ratio 1.8-9.8, 4.3 overall). Before MINIMAL's atlas of charts (its x0 where a poorly
-     * conditioned chart put it) MINIMAL's EPI fits left 8-818 px. */
+     * FULL 2.1-8.1 / 1.2-1.9 px (ratio 1.6-5.3, 2.9 overall), MINIMAL 2.1-9.5 / 1.2-1.8 px
+     * (ratio 1.4-5.4, 3.1 overall; x0 and x3 where its chart puts them, so these move with
+     * the atlas). Before MINIMAL's atlas of charts (x0 where a poorly conditioned chart put
+     * it) MINIMAL's EPI fits left 8-818 px. */
     const int params = _i;
     double sum_epi = 0.0, sum_tri = 0.0;
     for (uint64_t seed = 0; seed < 8; ++seed) {
@@ -620,7 +653,7 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &epi), TRN_OK);
         ck_assert_int_eq(tri.collinear, 1);
         ck_assert_double_lt(mean_trinocular(&tri), 4.0);
-        ck_assert_msg(mean_trinocular(&epi) > 1.4 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
+        ck_assert_msg(mean_trinocular(&epi) > 1.25 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
                       (int)seed, mean_trinocular(&epi), mean_trinocular(&tri));
         sum_epi += mean_trinocular(&epi), sum_tri += mean_trinocular(&tri);
     }
@@ -711,6 +744,7 @@ int main(void)
     tcase_add_loop_test(t, test_estimate_noiseless, 0, 2);
     tcase_add_test(t, test_estimate_noisy_minimal);
     tcase_add_loop_test(t, test_estimate_epi_full_equals_minimal, 0, 2);
+    tcase_add_test(t, test_estimate_minimal_keeps_x0);
     tcase_add_test(t, test_estimate_full_tri_epi);
     tcase_add_test(t, test_estimate_geometric_error);
     tcase_add_test(t, test_estimate_geometric);

@@ -118,9 +118,10 @@ typedef enum trn_pinholes {
 } trn_pinholes;
 
 /** @brief Where the start model puts x0 (the point the trinocular lines are built on, PHT
- *         §3.3). FULL holds it there while it runs; MINIMAL computes its normal form from
- *         that model, which then moves x0 where the normal form's Q puts it (so the
- *         choice changes MINIMAL's chart and path, not where its x0 ends). */
+ *         §3.3). FULL holds it there while it runs (to first order: its steps are off the
+ *         directions that move x0); non-collinear MINIMAL starts in a chart whose normal
+ *         form keeps it there, collinear MINIMAL's normal form moves x0 and x3 where its
+ *         Q puts them. EPI does not see x0. */
 typedef enum trn_x0_placement {
     /** The point the initial cameras see at the centroid of every image's points
      *  (triangulated): in the middle of the scene. Measured on 20-point scenes with 1 px
@@ -226,11 +227,14 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * (which changes no distance) and one of the 27 column charts (::trn_model_normal_form) in
  * those frames: any origin and pair of orthogonal directions can be basis points. LM
  * starts in the chart of best quality (::trn_model_chart_quality) among 64 frame triples
- * and, for ::TRN_ERROR_EPI (which does not see x0), takes the best chart at its iterate
- * whenever the current chart's quality has fallen below a quarter of its start, the runs
- * joined into one descent (damping carried over; trn_estimate_result::charts counts the
- * charts). The other errors see x0, which the chart places: they keep their first chart.
- * x0 is where the chart's normal form puts it (see model.h). With the normalised frame's
+ * and takes the best chart at its iterate whenever the current chart's quality has fallen
+ * below a quarter of its start, the runs joined into one descent (damping carried over;
+ * trn_estimate_result::charts counts the charts). The cost must not jump there: for
+ * ::TRN_ERROR_EPI (which does not see x0) any chart will do; for the errors that see x0
+ * with non-collinear pinholes only charts whose normal form keeps x0 where it is (the Q
+ * of Eq. 33 diagonal: each camera's chart point on a plane through x0 and two pinholes),
+ * so that MINIMAL starts with x0 where options->x0 put it; collinear pinholes with those
+ * errors keep their first chart, whose normal form moves x0 and x3. With the normalised frame's
  * 27 column charts alone MINIMAL crawled (hundreds of iterations, Ceres alike; on EPI
  * 0.2-37% above FULL's minimum on 8 of 20 scenes); over the atlas EPI MINIMAL reaches
  * FULL's cost to 5e-14 on 100 of 100 scenes (docs/estimate.md). ::TRN_PARAMS_FULL runs on the 27 entries of the

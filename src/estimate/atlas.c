@@ -4,6 +4,7 @@
 #include "common/rng.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 /* Pi_j <- Pi_j A_j for the three cameras (A_j row-major 3 x 3). */
@@ -22,25 +23,54 @@ void trn_est_atlas_unframe(const trn_est_atlas_chart *c, trn_model *m)
     model_times(m, c->T[0], c->T[1], c->T[2]);
 }
 
-/* The frame T (rotation theta, origin at (a, b) of the normalised image) and its inverse. */
-static void euclidean_frame(double theta, double a, double b, double T[9], double Ti[9])
+/* The frame T = [R, -R o; 0 0 1] (rotation theta, origin at the point o of the normalised
+ * image) and its inverse [R^T, o; 0 0 1]: basis points o (column 2) and the directions
+ * (cos theta, -sin theta), (sin theta, cos theta) (columns 0, 1). */
+static void euclidean_frame(double theta, double ox, double oy, double T[9], double Ti[9])
 {
     const double c = cos(theta), s = sin(theta);
-    const double t[9] = {c, -s, a, s, c, b, 0.0, 0.0, 1.0};
-    const double ti[9] = {c, s, -(c * a + s * b), -s, c, s * a - c * b, 0.0, 0.0, 1.0};
+    const double t[9] = {c, -s, -(c * ox - s * oy), s, c, -(s * ox + c * oy), 0.0, 0.0, 1.0};
+    const double ti[9] = {c, s, ox, -s, c, oy, 0.0, 0.0, 1.0};
     memcpy(T, t, sizeof t);
     memcpy(Ti, ti, sizeof ti);
 }
 
-double trn_est_atlas_best(const trn_model *m, trn_est_atlas_chart *best, trn_model *nf)
+/* One frame of the x0-keeping family for image j whose chart point must lie on the line l
+ * (l . u = 0): origin on l (column 2) or axis 0 along l (column 0), by a coin. */
+static void keeping_frame(trn_rng *rng, const double l[3], double T[9], double Ti[9], int *column)
+{
+    const double n = hypot(l[0], l[1]);
+    const double theta = 1.5707963267948966 * trn_rng_uniform(rng);
+    const int along = trn_rng_uniform(rng) < 0.5 || !(n > 1e-12 * fabs(l[2]));
+    if (along) { /* the point at infinity of l: direction (-l1, l0) / n; origin anywhere */
+        const double ox = 2.0 * trn_rng_uniform(rng) - 1.0, oy = 2.0 * trn_rng_uniform(rng) - 1.0;
+        const double th = n > 1e-12 * fabs(l[2]) ? atan2(-l[0], -l[1]) : 4.0 * theta; /* (c, -s) = (-l1, l0) / n */
+        euclidean_frame(th, ox, oy, T, Ti);
+        *column = 0;
+        return;
+    }
+    const double s = 3.0 * trn_rng_uniform(rng) - 1.5; /* along l, from its point nearest the centre */
+    const double ox = -l[2] * l[0] / (n * n) - s * l[1] / n, oy = -l[2] * l[1] / (n * n) + s * l[0] / n;
+    euclidean_frame(theta, ox, oy, T, Ti);
+    *column = 2;
+}
+
+double trn_est_atlas_best(const trn_model *m, int keep_x0, trn_est_atlas_chart *best, trn_model *nf)
 {
     trn_rng rng;
     trn_rng_seed(&rng, 0x7472696eu);
+    keep_x0 = keep_x0 && !m->collinear;
+    /* the rows whose zero at the chart column keeps x0 (Q diagonal): pi_21, pi_32, pi_13 */
+    const double *row[3] = {m->pi[0] + 3, m->pi[1] + 6, m->pi[2]};
     double qbest = -1.0;
     for (int k = 0; k < TRN_EST_ATLAS_FRAMES; ++k) {
         trn_est_atlas_chart c;
         double Ti[3][9];
         for (int j = 0; j < 3; ++j) {
+            if (keep_x0) {
+                keeping_frame(&rng, row[j], c.T[j], Ti[j], &c.chart[j]);
+                continue;
+            }
             const double th = k ? 1.5707963267948966 * trn_rng_uniform(&rng) : 0.0;
             const double a = k ? 2.0 * trn_rng_uniform(&rng) - 1.0 : 0.0;
             const double b = k ? 2.0 * trn_rng_uniform(&rng) - 1.0 : 0.0;
@@ -49,8 +79,9 @@ double trn_est_atlas_best(const trn_model *m, trn_est_atlas_chart *best, trn_mod
         trn_model mt = *m, n;
         model_times(&mt, Ti[0], Ti[1], Ti[2]);
         double q;
-        if (trn_model_best_chart(&mt, c.chart, &q) != TRN_OK || !(q > qbest) ||
-            trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
+        const trn_status st =
+            keep_x0 ? trn_model_chart_quality(&mt, c.chart, &q) : trn_model_best_chart(&mt, c.chart, &q);
+        if (st != TRN_OK || !(q > qbest) || trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
             continue;
         qbest = q;
         *best = c;

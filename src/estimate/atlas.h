@@ -24,11 +24,16 @@ typedef struct trn_est_atlas_chart {
 #define TRN_EST_ATLAS_FRAMES 64
 
 /* The chart of best quality (trn_model_chart_quality) at the model m (normalised frame)
- * among TRN_EST_ATLAS_FRAMES frame triples (a fixed pseudo-random sequence: rotations in
- * [0, pi/2), the column charts covering the rest; origins in [-1, 1]^2, where the
- * normalised data lie), each with its best column chart. Its normal form, in the chart's
- * frames, in *nf. Returns the quality, -1 when no chart has a normal form. */
-double trn_est_atlas_best(const trn_model *m, trn_est_atlas_chart *best, trn_model *nf);
+ * among TRN_EST_ATLAS_FRAMES frame triples (a fixed pseudo-random sequence). Without
+ * keep_x0: rotations in [0, pi/2) (the column charts cover the rest), origins in [-1, 1]^2
+ * (where the normalised data lie), each with its best column chart. With keep_x0 (non-
+ * collinear models; ignored for collinear ones) only charts whose normal form keeps x0
+ * where m has it: the chart point of camera 1 on the plane x2 = 0 of m's frame (pi_21 = 0
+ * at the chart column), camera 2's on x3 = 0 (pi_32 = 0), camera 3's on x1 = 0
+ * (pi_13 = 0), so that the Q of Eq. 33 is diagonal; per image a line of image points: the
+ * frame's origin on it (column 2) or its axis along it (column 0). The normal form, in the
+ * chart's frames, in *nf. Returns the quality, -1 when no chart has a normal form. */
+double trn_est_atlas_best(const trn_model *m, int keep_x0, trn_est_atlas_chart *best, trn_model *nf);
 
 /* Triplets t (n, stride 6, normalised frame) in the frames of chart c: tc (stride 6). */
 void trn_est_atlas_data(const trn_est_atlas_chart *c, size_t n, const double *t, double *tc);

@@ -504,15 +504,18 @@ static int chart_watch(void *user, int iteration, const double *x, double cost)
  * normalised image frame the 27 column charts were all poorly conditioned (qualities
  * 3e-4 - 7e-2 at linear starts): LM paths ran to a chart's boundary (entries to 1e5; 1000
  * iterations at 0.2-14% above FULL's minimum on EPI). The chart is the best of the atlas
- * (atlas_best) at the start and, with rechart (an error that does not see x0: EPI), again
- * whenever its quality falls below CHART_LEAVE_FRACTION of what it had: the cost does not
- * change with the chart (the cameras do not; only x0 moves), so the runs join into one
- * descent, with the damping carried over. The other errors see x0, which the chart places:
- * they keep their first chart. m0 and f->t in the normalised frame; the start (the first
- * chart's normal form) and the fitted model back in that frame. *charts counts the charts. */
-static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, int rechart,
+ * (trn_est_atlas_best) at the start and again whenever its quality falls below
+ * CHART_LEAVE_FRACTION of what it had, the runs joined into one descent with the damping
+ * carried over. The cameras do not change with the chart, x0 may: keep_x0 (an error that
+ * sees x0) restricts non-collinear models to the charts that keep it, and collinear ones
+ * (where no chart keeps x0 and x3) to their first chart. m0 and f->t in the normalised
+ * frame; the start (the first chart's normal form) and the fitted model back in that
+ * frame. *charts counts the charts. */
+static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, int keep_x0,
                                 trn_model *start, trn_model *fitted, trn_lm_report *rep, int *charts)
 {
+    /* x0 stays put when the error does not see it or the charts keep it (non-collinear) */
+    const int rechart = !keep_x0 || !m0->collinear;
     trn_est_atlas_chart c;
     trn_model nf, m = *m0;
     double x[27], ws[2 * 27 * 27 + 8 * 27];
@@ -526,7 +529,7 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     trn_lm_report sum;
     memset(&sum, 0, sizeof sum);
     trn_status st = TRN_OK;
-    double q = trn_est_atlas_best(&m, &c, &nf);
+    double q = trn_est_atlas_best(&m, keep_x0, &c, &nf);
     *charts = 1;
     for (int run = 0; st == TRN_OK; ++run) {
         if (!(q >= TRN_CHART_MIN_QUALITY)) {
@@ -575,7 +578,7 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
         trn_model nn;
         double qc;
         st = trn_model_chart_quality(&mc, c.chart, &qc);
-        const double qn = trn_est_atlas_best(&m, &cn, &nn);
+        const double qn = trn_est_atlas_best(&m, keep_x0, &cn, &nn);
         if (st != TRN_OK)
             break;
         if (qn > 2.0 * qc) {
@@ -614,8 +617,8 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     f.t = t;
     *charts = 0;
     *start_out = *m0;
-    if (o->params == TRN_PARAMS_MINIMAL) /* re-charting moves x0: only where the error does not see it */
-        return minimal_atlas(&f, m0, &o->lm, o->error == TRN_ERROR_EPI, start_out, fitted, rep, charts);
+    if (o->params == TRN_PARAMS_MINIMAL)
+        return minimal_atlas(&f, m0, &o->lm, o->error != TRN_ERROR_EPI, start_out, fitted, rep, charts);
     /* FULL. EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
      * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
     double x[27];
