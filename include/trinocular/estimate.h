@@ -230,11 +230,14 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * and takes the best chart at its iterate whenever the current chart's quality has fallen
  * below a quarter of its start, the runs joined into one descent (damping carried over;
  * trn_estimate_result::charts counts the charts). The cost must not jump there: for
- * ::TRN_ERROR_EPI (which does not see x0) any chart will do; for the errors that see x0
- * with non-collinear pinholes only charts whose normal form keeps x0 where it is (the Q
- * of Eq. 33 diagonal: each camera's chart point on a plane through x0 and two pinholes),
- * so that MINIMAL starts with x0 where options->x0 put it; collinear pinholes with those
- * errors keep their first chart, whose normal form moves x0 and x3. With the normalised frame's
+ * ::TRN_ERROR_EPI (which does not see x0) any chart will do; for ::TRN_ERROR_TRI_EPI with
+ * non-collinear pinholes only charts whose normal form keeps x0 where it is (the Q of
+ * Eq. 33 diagonal: each camera's chart point on a plane through x0 and two pinholes), so
+ * that MINIMAL starts with x0 where options->x0 put it, as FULL does; collinear TRI_EPI
+ * keeps its first chart, whose normal form moves x0 and x3. ::TRN_ERROR_SAMPSON sees x0
+ * only through the trilinear constraints it keeps and FULL moves it along its orbits as
+ * for EPI: MINIMAL takes the best chart of the whole atlas and keeps it (with x0 held at
+ * the centre it ended 15% above BA in one of the paper's settings). With the normalised frame's
  * 27 column charts alone MINIMAL crawled (hundreds of iterations, Ceres alike; on EPI
  * 0.2-37% above FULL's minimum on 8 of 20 scenes); over the atlas EPI MINIMAL reaches
  * FULL's cost to 5e-14 on 100 of 100 scenes (docs/estimate.md). ::TRN_PARAMS_FULL runs on the 27 entries of the

@@ -504,18 +504,15 @@ static int chart_watch(void *user, int iteration, const double *x, double cost)
  * normalised image frame the 27 column charts were all poorly conditioned (qualities
  * 3e-4 - 7e-2 at linear starts): LM paths ran to a chart's boundary (entries to 1e5; 1000
  * iterations at 0.2-14% above FULL's minimum on EPI). The chart is the best of the atlas
- * (trn_est_atlas_best) at the start and again whenever its quality falls below
- * CHART_LEAVE_FRACTION of what it had, the runs joined into one descent with the damping
- * carried over. The cameras do not change with the chart, x0 may: keep_x0 (an error that
- * sees x0) restricts non-collinear models to the charts that keep it, and collinear ones
- * (where no chart keeps x0 and x3) to their first chart. m0 and f->t in the normalised
- * frame; the start (the first chart's normal form) and the fitted model back in that
- * frame. *charts counts the charts. */
-static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, int keep_x0,
+ * (trn_est_atlas_best; with keep_x0 among the charts that keep x0, non-collinear) at the
+ * start and, with rechart, again whenever its quality falls below CHART_LEAVE_FRACTION of
+ * what it had, the runs joined into one descent with the damping carried over (the cameras
+ * do not change with the chart; x0 may, so rechart only where the error does not see it or
+ * the charts keep it). m0 and f->t in the normalised frame; the start (the first chart's
+ * normal form) and the fitted model back in that frame. *charts counts the charts. */
+static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_options *lo, int keep_x0, int rechart,
                                 trn_model *start, trn_model *fitted, trn_lm_report *rep, int *charts)
 {
-    /* x0 stays put when the error does not see it or the charts keep it (non-collinear) */
-    const int rechart = !keep_x0 || !m0->collinear;
     trn_est_atlas_chart c;
     trn_model nf, m = *m0;
     double x[27], ws[2 * 27 * 27 + 8 * 27];
@@ -617,8 +614,16 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     f.t = t;
     *charts = 0;
     *start_out = *m0;
-    if (o->params == TRN_PARAMS_MINIMAL)
-        return minimal_atlas(&f, m0, &o->lm, o->error != TRN_ERROR_EPI, start_out, fitted, rep, charts);
+    /* MINIMAL: EPI does not see x0 (any chart, re-charting); TRI_EPI does (non-collinear:
+     * the charts that keep x0, re-charting; collinear: its first chart); SAMPSON sees x0
+     * only through the trilinear constraints it keeps, and FULL does not hold it either
+     * (hold_x0 below): the best chart, kept (measured: with x0 held at the centre, MINIMAL
+     * SAMPSON ended 15% above BA at Fig. 7's 1 px instead of 0.0%) */
+    if (o->params == TRN_PARAMS_MINIMAL) {
+        const int tri = o->error == TRN_ERROR_TRI_EPI;
+        return minimal_atlas(&f, m0, &o->lm, tri, o->error == TRN_ERROR_EPI || (tri && !m0->collinear), start_out,
+                             fitted, rep, charts);
+    }
     /* FULL. EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
      * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
     double x[27];
