@@ -661,6 +661,37 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
 }
 END_TEST
 
+START_TEST(test_epi_blind_rows_collinear)
+{
+    /* Collinear pinholes: the epipolar error (F12, F13, F23 of PHT Prop. 6) does not see
+     * pi21, pi12 or omega3, so an EPI fit holds them where the start put them: their
+     * Jacobian columns (FULL order: 0-2, 9-11, 18-20) are exactly zero for EPI and not for
+     * TRI_EPI, whose trilinearities use them. */
+    double P[36], t[6 * N];
+    scene(2, 1, 1.0, P, t);
+    trn_model_options mo;
+    trn_model_options_init(&mo);
+    mo.collinear = 1;
+    trn_model m;
+    ck_assert_int_eq(trn_model_from_cameras(P, &mo, &m), TRN_OK);
+    static double r[12 * N], J[12 * N * 27];
+    for (int error = 0; error < 2; ++error) {
+        const int e = error ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI, k = trn_residual_count(&m, e);
+        ck_assert_int_eq(trn_residuals_jacobian(&m, e, TRN_PARAMS_FULL, NULL, N, t, 6, r, J), TRN_OK);
+        for (int c = 0; c < 27; ++c) {
+            double col = 0.0;
+            for (int i = 0; i < k * N; ++i)
+                col = fmax(col, fabs(J[27 * i + c]));
+            const int blind = c < 3 || (c >= 9 && c < 12) || (c >= 18 && c < 21);
+            if (error && blind)
+                ck_assert_msg(col == 0.0, "EPI column %d: %g", c, col);
+            else
+                ck_assert_msg(col > 1e-6, "%s column %d: %g", error ? "EPI" : "TRI_EPI", c, col);
+        }
+    }
+}
+END_TEST
+
 START_TEST(test_estimate_ransac_and_bad_input)
 {
     enum { M = 100 };
@@ -750,6 +781,7 @@ int main(void)
     tcase_add_test(t, test_estimate_geometric);
     tcase_add_test(t, test_estimate_deterministic_across_isas);
     tcase_add_loop_test(t, test_estimate_collinear_epi_vs_tri, 0, 2);
+    tcase_add_test(t, test_epi_blind_rows_collinear);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);
     return tu_run(s);

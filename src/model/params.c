@@ -119,14 +119,21 @@ static double solve_q(const trn_model *m, const int *ch, double Q[16])
     return q;
 }
 
-trn_status trn_model_chart_quality(const trn_model *model, const int chart[3], double *quality)
+/* The checks of trn_model_chart_quality and trn_model_normal_form (out: their output). */
+static trn_status chart_call_ok(const trn_model *model, const int *chart, const void *out)
 {
-    if (!model || !chart || !quality)
+    if (!model || !chart || !out)
         return TRN_ERR_NULL_POINTER;
     if (!chart_ok(chart))
         return TRN_ERR_INVALID_ARGUMENT;
-    if (!trn_model_finite(model))
-        return TRN_ERR_NONFINITE;
+    return trn_model_finite(model) ? TRN_OK : TRN_ERR_NONFINITE;
+}
+
+trn_status trn_model_chart_quality(const trn_model *model, const int chart[3], double *quality)
+{
+    const trn_status st = chart_call_ok(model, chart, quality);
+    if (st != TRN_OK)
+        return st;
     trn_model nf;
     *quality = normal_form(model, chart, &nf);
     return TRN_OK;
@@ -287,12 +294,9 @@ static double normal_form(const trn_model *model, const int *chart, trn_model *o
 
 trn_status trn_model_normal_form(const trn_model *model, const int chart[3], trn_model *out)
 {
-    if (!model || !chart || !out)
-        return TRN_ERR_NULL_POINTER;
-    if (!chart_ok(chart))
-        return TRN_ERR_INVALID_ARGUMENT;
-    if (!trn_model_finite(model))
-        return TRN_ERR_NONFINITE;
+    const trn_status st = chart_call_ok(model, chart, out);
+    if (st != TRN_OK)
+        return st;
     trn_model nf;
     if (!(normal_form(model, chart, &nf) >= TRN_CHART_MIN_QUALITY))
         return TRN_ERR_DEGENERATE;
