@@ -5,7 +5,10 @@
  * geometric distances; own and, with Ceres, trn_bundle_adjust_ceres) from the same start. Rounds alternate A B C D A B C D; the best
  * time of each is kept. JSON lines on
  * stdout, a table on stderr.
- * usage: bench_estimate [n ...]   (default 20 1000 100000; non-collinear scenes, 1 px noise) */
+ * usage: bench_estimate [--tight] [n ...]   (default 20 1000 100000; non-collinear scenes, 1 px
+ * noise). --tight: every trn_estimate and Ceres estimate run with function tolerance 1e-13 and at most 5000
+ * iterations instead of the estimator's defaults, so that runs that crawl (TRI_EPI with x0
+ * held) end at the same minimum and the times compare at equal final cost. */
 #define _POSIX_C_SOURCE 199309L
 #include "trinocular.h"
 #include "estimate/normalise.h"
@@ -34,10 +37,16 @@ typedef struct run {
     int iterations, status;
 } run;
 
+/* --tight: LM's function tolerance and iteration limit for every solver (0: the defaults) */
+static double tight_tolerance;
+static int tight_iterations;
+
 static void run_trinocular(size_t n, const double *t, const double *P0, int params, int error, run *out)
 {
     trn_estimate_options o;
     trn_estimate_options_init(&o);
+    if (tight_iterations)
+        o.lm.function_tolerance = tight_tolerance, o.lm.max_iterations = tight_iterations;
     o.error = error;
     o.init = TRN_INIT_GIVEN;
     o.cameras = P0;
@@ -102,9 +111,12 @@ int main(int argc, char **argv)
 {
     size_t ns[16] = {20, 1000, 100000};
     int count = 3;
-    if (argc > 1) {
+    int first = 1;
+    if (argc > 1 && strcmp(argv[1], "--tight") == 0)
+        tight_tolerance = 1e-13, tight_iterations = 5000, first = 2;
+    if (argc > first) {
         count = 0;
-        for (int a = 1; a < argc && count < 16; ++a)
+        for (int a = first; a < argc && count < 16; ++a)
             ns[count++] = strtoul(argv[a], NULL, 10);
     }
     fprintf(stderr, "%8s %-9s %10s %6s %12s %14s %10s %10s\n", "n", "solver", "ms", "iters", "us/iter/1k", "final cost",
@@ -185,6 +197,8 @@ int main(int argc, char **argv)
             const int nfree = trn_param_map(TRN_PARAMS_MINIMAL, 0, ac.chart, idx);
             trn_estimate_options eo;
             trn_estimate_options_init(&eo);
+            if (tight_iterations)
+                eo.lm.function_tolerance = tight_tolerance, eo.lm.max_iterations = tight_iterations;
             bench_ceres_result cr;
             bench_estimate_ceres(n, tc, x, idx, nfree, eo.lm.max_iterations, eo.lm.function_tolerance, &cr);
             free(tc);
