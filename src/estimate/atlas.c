@@ -2,6 +2,7 @@
 #include "atlas.h"
 #include "common/linalg.h"
 #include "common/rng.h"
+#include "model/internal.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -78,10 +79,14 @@ double trn_est_atlas_best(const trn_model *m, int keep_x0, trn_est_atlas_chart *
         }
         trn_model mt = *m, n;
         model_times(&mt, Ti[0], Ti[1], Ti[2]);
-        double q;
-        const trn_status st =
-            keep_x0 ? trn_model_chart_quality(&mt, c.chart, &q) : trn_model_best_chart(&mt, c.chart, &q);
-        if (st != TRN_OK || !(q > qbest) || trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
+        double q = -1.0;
+        if (keep_x0) {
+            if (trn_model_chart_quality(&mt, c.chart, &q) != TRN_OK)
+                continue;
+        } else {
+            q = trn_model_best_chart_above(&mt, qbest, c.chart); /* only what beats the best so far */
+        }
+        if (!(q > qbest) || trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
             continue;
         qbest = q;
         *best = c;

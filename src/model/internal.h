@@ -22,4 +22,9 @@ void trn_model_canonicalize(trn_model *m);
 /* Finite entries everywhere (pi and H). */
 int trn_model_finite(const trn_model *m);
 
+/* trn_model_best_chart among the charts of quality above floor, without building the
+ * normal forms that cannot beat it: the best quality and its chart, or floor (chart
+ * untouched) when none is above. For searches over many models (estimate/atlas.c). */
+double trn_model_best_chart_above(const trn_model *m, double floor, int chart[3]);
+
 #endif

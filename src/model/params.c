@@ -53,7 +53,7 @@ static double column_relative(const trn_model *m, int j, int k, double x)
     return n > 0.0 ? fabs(x) / n : 0.0;
 }
 
-static double normal_form(const trn_model *model, const int *chart, trn_model *out);
+static double normal_form(const trn_model *model, const int *chart, double floor, trn_model *out);
 
 /* Solve for the Q of Eq. 33 (non-collinear, nu = 1) or Eq. 42 (collinear, alpha = 1)
  * that puts the chart columns in normal form; returns the quality (see model.h). */
@@ -135,8 +135,24 @@ trn_status trn_model_chart_quality(const trn_model *model, const int chart[3], d
     if (st != TRN_OK)
         return st;
     trn_model nf;
-    *quality = normal_form(model, chart, &nf);
+    *quality = normal_form(model, chart, -1.0, &nf);
     return TRN_OK;
+}
+
+double trn_model_best_chart_above(const trn_model *m, double floor, int chart[3])
+{
+    double best = floor;
+    /* the paper's chart {2, 2, 2} first, so that it wins ties */
+    for (int idx = 26; idx >= 0; --idx) {
+        const int ch[3] = {idx / 9, (idx / 3) % 3, idx % 3};
+        trn_model nf;
+        const double q = normal_form(m, ch, best, &nf); /* no better than best: not built */
+        if (q > best) {
+            best = q;
+            memcpy(chart, ch, sizeof ch);
+        }
+    }
+    return best;
 }
 
 trn_status trn_model_best_chart(const trn_model *model, int chart[3], double *quality)
@@ -145,18 +161,8 @@ trn_status trn_model_best_chart(const trn_model *model, int chart[3], double *qu
         return TRN_ERR_NULL_POINTER;
     if (!trn_model_finite(model))
         return TRN_ERR_NONFINITE;
-    double best = -1.0;
     int best_chart[3] = {2, 2, 2};
-    /* the paper's chart {2, 2, 2} first, so that it wins ties */
-    for (int idx = 26; idx >= 0; --idx) {
-        const int ch[3] = {idx / 9, (idx / 3) % 3, idx % 3};
-        trn_model nf;
-        const double q = normal_form(model, ch, &nf);
-        if (q > best) {
-            best = q;
-            memcpy(best_chart, ch, sizeof best_chart);
-        }
-    }
+    const double best = trn_model_best_chart_above(model, -1.0, best_chart);
     memcpy(chart, best_chart, sizeof best_chart);
     *quality = best;
     return best >= TRN_CHART_MIN_QUALITY ? TRN_OK : TRN_ERR_DEGENERATE;
@@ -252,13 +258,15 @@ static void model_to_full(const trn_model *m, double full[27]);
 
 /* The normal form of model for a chart in *out and its quality (model.h): the quality of
  * the systems solved (solve_q) and, once they are solvable, the balance of the three
- * blocks of the result; 0 when the result fails its check. */
-static double normal_form(const trn_model *model, const int *chart, trn_model *out)
+ * blocks of the result; 0 when the result fails its check. When the systems' quality is
+ * at most floor the normal form is not built and that quality (an upper bound of the
+ * chart's, no better than floor) is returned. */
+static double normal_form(const trn_model *model, const int *chart, double floor, trn_model *out)
 {
     double Q[16];
     double q = solve_q(model, chart, Q);
     q = isfinite(q) ? q : 0.0;
-    if (!(q >= TRN_CHART_MIN_QUALITY))
+    if (!(q >= TRN_CHART_MIN_QUALITY) || q <= floor)
         return q;
     trn_model m = *model;
     for (int j = 0; j < 3; ++j)
@@ -298,7 +306,7 @@ trn_status trn_model_normal_form(const trn_model *model, const int chart[3], trn
     if (st != TRN_OK)
         return st;
     trn_model nf;
-    if (!(normal_form(model, chart, &nf) >= TRN_CHART_MIN_QUALITY))
+    if (!(normal_form(model, chart, -1.0, &nf) >= TRN_CHART_MIN_QUALITY))
         return TRN_ERR_DEGENERATE;
     *out = nf;
     return TRN_OK;
