@@ -132,9 +132,9 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
         else
             fprintf(out, "\"geometric_error_px\":null,");
         fprintf(out, "\"lm\":{\"iterations\":%d,\"termination\":\"%s\",\"initial_cost\":%.10g,\"final_cost\":%.10g},"
-                     "\"ransac_iterations\":%d}\n",
+                     "\"charts\":%d,\"ransac_iterations\":%d}\n",
                 r.report.iterations, trn_lm_termination_string(r.report.termination), r.report.initial_cost,
-                r.report.final_cost, r.ransac.iterations);
+                r.report.final_cost, r.charts, r.ransac.iterations);
         return 0;
     }
     fprintf(out, "%zu triplets, %zu used by the fit; %s pinholes; error %s\n", n, r.inlier_count,
@@ -150,7 +150,10 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
         fprintf(out, " %s %.4f", trn_table_column_name(r.collinear, c), r.table[c]);
     fprintf(out, "\nRMS of the error: %.4f -> %.4f px; geometric error (Eq. 15): %.4f px\n", r.initial_rms,
             r.final_rms, geo);
-    fprintf(out, "LM: %d iterations, %s, cost %.6g -> %.6g\n", r.report.iterations,
+    fprintf(out, "LM: %d iterations, %s, cost %.6g -> %.6g", r.report.iterations,
             trn_lm_termination_string(r.report.termination), r.report.initial_cost, r.report.final_cost);
+    if (r.charts)
+        fprintf(out, "; %d chart%s of the minimal form's atlas", r.charts, r.charts > 1 ? "s" : "");
+    fprintf(out, "\n");
     return 0;
 }

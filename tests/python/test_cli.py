@@ -38,6 +38,13 @@ def test_estimate_json_matches_the_library(triplet_file):
     np.testing.assert_allclose(C, est.cameras, rtol=0, atol=1e-12)
     assert res["geometric_error_px"] == pytest.approx(trn.geometric_error(C, t), rel=1e-9)
     assert list(res["table"]) == ["Epi12", "Epi13", "Tr1", "Epi23", "Epi21", "Tr2", "Epi31", "Epi32", "Tr3"]
+    assert res["charts"] == 0
+    # the minimal parameterisation: the same epipolar minimum, over the atlas's charts
+    out = run("estimate", str(path), "--json", "--no-ransac", "--error", "epi", "--params", "minimal")
+    assert out.returncode == 0, out.stderr
+    res_min = json.loads(out.stdout)
+    assert res_min["charts"] >= 1
+    assert res_min["lm"]["final_cost"] == pytest.approx(res["lm"]["final_cost"], rel=1e-8)
 
 
 def test_estimate_text_and_stdin(triplet_file):
