@@ -34,9 +34,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.lm.max_iterations = 10;
     trn_estimate_result r;
     r.inliers = NULL;
-    for (int e = 0; e < 2; ++e) {
-        o.error = e ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
+    /* TRI_EPI and EPI with FULL; EPI and TRI_EPI with MINIMAL (its atlas of charts) */
+    for (int e = 0; e < 4; ++e) {
+        o.error = e % 2 ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
+        o.params = e < 2 ? TRN_PARAMS_FULL : TRN_PARAMS_MINIMAL;
         if (trn_estimate(t, n, 6, &o, &r) == TRN_OK) {
+            if (o.params == TRN_PARAMS_MINIMAL ? r.charts < 1 : r.charts != 0)
+                abort();
             fuzz_check_finite(r.cameras, 36);
             fuzz_check_finite(r.table, r.table_count);
             double g;
