@@ -22,7 +22,7 @@ void trn_estimate_options_init(trn_estimate_options *o)
     /* the first-order error: within 1% of bundle adjustment where TRI_EPI is 20-130% above
      * (docs/estimate.md, issue 9); TRN_ERROR_TRI_EPI is the paper's */
     o->error = TRN_ERROR_SAMPSON;
-    o->params = TRN_PARAMS_FULL; /* MINIMAL's chart is badly conditioned: docs/estimate.md */
+    o->params = TRN_PARAMS_FULL; /* fewer iterations than MINIMAL to convergence: docs/estimate.md */
     o->pinholes = TRN_PINHOLES_AUTO;
     o->x0 = TRN_X0_MATCHED;
     o->init = TRN_INIT_SIX_POINT_RANSAC;
