@@ -79,14 +79,10 @@ double trn_est_atlas_best(const trn_model *m, int keep_x0, trn_est_atlas_chart *
         }
         trn_model mt = *m, n;
         model_times(&mt, Ti[0], Ti[1], Ti[2]);
-        double q = -1.0;
-        if (keep_x0) {
-            if (trn_model_chart_quality(&mt, c.chart, &q) != TRN_OK)
-                continue;
-        } else {
-            q = trn_model_best_chart_above(&mt, qbest, c.chart); /* only what beats the best so far */
-        }
-        if (!(q > qbest) || trn_model_normal_form(&mt, c.chart, &n) != TRN_OK)
+        /* only what beats the best so far is built */
+        const double q = keep_x0 ? trn_model_normal_form_above(&mt, c.chart, qbest, &n)
+                                 : trn_model_best_chart_above(&mt, qbest, c.chart, &n);
+        if (!(q > qbest) || !(q >= TRN_CHART_MIN_QUALITY))
             continue;
         qbest = q;
         *best = c;

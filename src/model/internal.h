@@ -22,9 +22,15 @@ void trn_model_canonicalize(trn_model *m);
 /* Finite entries everywhere (pi and H). */
 int trn_model_finite(const trn_model *m);
 
-/* trn_model_best_chart among the charts of quality above floor, without building the
- * normal forms that cannot beat it: the best quality and its chart, or floor (chart
- * untouched) when none is above. For searches over many models (estimate/atlas.c). */
-double trn_model_best_chart_above(const trn_model *m, double floor, int chart[3]);
+/* For searches over many models (estimate/atlas.c), without building the normal forms
+ * that cannot beat the best so far:
+ * - trn_model_normal_form_above: the chart's quality (trn_model_chart_quality) and, when
+ *   it can exceed floor, its normal form in *nf (valid when the quality returned is at
+ *   least TRN_CHART_MIN_QUALITY); a returned value <= floor says no more than that;
+ * - trn_model_best_chart_above: trn_model_best_chart among the charts of quality above
+ *   floor: the best quality, its chart and (nf may be NULL) its normal form, or floor
+ *   (chart and nf untouched) when none is above. */
+double trn_model_normal_form_above(const trn_model *m, const int chart[3], double floor, trn_model *nf);
+double trn_model_best_chart_above(const trn_model *m, double floor, int chart[3], trn_model *nf);
 
 #endif

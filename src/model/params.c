@@ -139,17 +139,24 @@ trn_status trn_model_chart_quality(const trn_model *model, const int chart[3], d
     return TRN_OK;
 }
 
-double trn_model_best_chart_above(const trn_model *m, double floor, int chart[3])
+double trn_model_normal_form_above(const trn_model *m, const int chart[3], double floor, trn_model *nf)
+{
+    return normal_form(m, chart, floor, nf);
+}
+
+double trn_model_best_chart_above(const trn_model *m, double floor, int chart[3], trn_model *nf)
 {
     double best = floor;
     /* the paper's chart {2, 2, 2} first, so that it wins ties */
     for (int idx = 26; idx >= 0; --idx) {
         const int ch[3] = {idx / 9, (idx / 3) % 3, idx % 3};
-        trn_model nf;
-        const double q = normal_form(m, ch, best, &nf); /* no better than best: not built */
+        trn_model n;
+        const double q = normal_form(m, ch, best, &n); /* no better than best: not built */
         if (q > best) {
             best = q;
             memcpy(chart, ch, sizeof ch);
+            if (nf)
+                *nf = n;
         }
     }
     return best;
@@ -162,7 +169,7 @@ trn_status trn_model_best_chart(const trn_model *model, int chart[3], double *qu
     if (!trn_model_finite(model))
         return TRN_ERR_NONFINITE;
     int best_chart[3] = {2, 2, 2};
-    const double best = trn_model_best_chart_above(model, -1.0, best_chart);
+    const double best = trn_model_best_chart_above(model, -1.0, best_chart, NULL);
     memcpy(chart, best_chart, sizeof best_chart);
     *quality = best;
     return best >= TRN_CHART_MIN_QUALITY ? TRN_OK : TRN_ERR_DEGENERATE;
@@ -248,8 +255,7 @@ static void set_chart_entries(trn_model *m, const int *ch)
  * values), a cheap stand-in for sigma_min / sigma_max. */
 static double block_balance(const double *b)
 {
-    const double det = b[0] * (b[4] * b[8] - b[5] * b[7]) - b[1] * (b[3] * b[8] - b[5] * b[6]) +
-                       b[2] * (b[3] * b[7] - b[4] * b[6]);
+    const double det = trn_det3_rows(b, b + 3, b + 6);
     const double f = trn_norm(b, 9);
     return f > 0.0 ? fmin(1.0, fabs(det) * 5.196152422706632 / (f * f * f)) : 0.0;
 }
