@@ -126,6 +126,10 @@ set(TRN_SOURCES
   src/estimate/linear.c
   src/estimate/six_point.c
   src/estimate/ransac.c
+  src/estimate/robust.c
+  src/estimate/robust_score.c
+  src/estimate/robust_sample.c
+  src/estimate/robust_plane.c
   src/estimate/estimate.c
   src/estimate/atlas.c
   src/estimate/triangulate.c

@@ -57,11 +57,15 @@ typedef enum trn_status {
     TRN_ERR_LAPACK = 9,           /**< LAPACK reported a failure */
     TRN_ERR_UNSUPPORTED = 10,     /**< not available in this build or on this machine (an ISA, a backend) */
     TRN_ERR_TOO_FEW_POINTS = 11,  /**< fewer data than the method needs */
-    TRN_ERR_NO_MEMORY = 12        /**< an allocation failed */
+    TRN_ERR_NO_MEMORY = 12,       /**< an allocation failed */
+    /** no model explains a meaningful share of the data (the estimator's robust default:
+     *  fewer inliers than trn_ransac_options::min_inlier_ratio asks, or all of them on one
+     *  plane; random triplets) */
+    TRN_ERR_NO_CONSENSUS = 13
 } trn_status;
 
 /** Number of status codes: valid codes are 0 .. TRN_STATUS_COUNT - 1. */
-#define TRN_STATUS_COUNT 13
+#define TRN_STATUS_COUNT 14
 
 /**
  * @brief Name and one-line meaning of a status code.

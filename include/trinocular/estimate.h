@@ -61,41 +61,79 @@ TRN_API trn_status trn_linear_cameras(size_t n, const double *triplets, size_t s
 TRN_API trn_status trn_six_point(const double *triplets, size_t stride, double cameras[108], double points[72],
                                  int *count);
 
-/** @brief RANSAC settings; ::trn_ransac_options_init sets the defaults written beside each field. */
+/** @brief RANSAC settings; ::trn_ransac_options_init sets the defaults written beside each field.
+ *  Distances are the first-order geometric distance of a triplet to the cameras: the norm
+ *  of its ::TRN_ERROR_SAMPSON residuals, px (to first order the distance of Eq. 15 from the
+ *  six coordinates to the nearest exactly corresponding triplet). */
 typedef struct trn_ransac_options {
-    double threshold;   /**< px: a triplet is an inlier when its six epipolar distances are below it; 2 */
+    /** px: 0 (the default) takes the threshold from the data: sqrt(chi^2_3(0.995)) = 3.58
+     *  times the noise sigma of the best model's inliers (robust: their median distance,
+     *  corrected for the 18 degrees of freedom a fit removes), within
+     *  [0.05, max_threshold]. > 0: a triplet is an inlier when its distance is below this,
+     *  whatever the noise. */
+    double threshold;
     double confidence;  /**< stop when a better model is this unlikely to be missed; 0.999 */
     int max_iterations; /**< samples drawn at most; 2000 */
     uint64_t seed;      /**< the sampler's seed; 0 */
+    /** px: the threshold while no model has been found, and the most it can grow to from
+     *  the data; 10 */
+    double max_threshold;
+    /** ::trn_estimate's default path: a consensus of fewer than max(8, this * n) triplets
+     *  is no model (::TRN_ERR_NO_CONSENSUS); 0.1 */
+    double min_inlier_ratio;
 } trn_ransac_options;
 
 /** @brief The defaults documented in ::trn_ransac_options. */
 TRN_API void trn_ransac_options_init(trn_ransac_options *options);
 
-/** @brief What ::trn_ransac_six_point found. */
+/** @brief Which start won the estimator's robust default (trn_ransac_report::winner). */
+typedef enum trn_candidate {
+    TRN_CANDIDATE_SAMPLED = 0,        /**< a six-point sample, locally optimised and re-grown */
+    TRN_CANDIDATE_PLANE_PARALLAX = 1, /**< plane-and-parallax completion of a dominant plane */
+    TRN_CANDIDATE_LINEAR = 2          /**< ::trn_linear_cameras on every triplet, refined */
+} trn_candidate;
+
+/** @brief What ::trn_ransac_six_point (the first fields) and the estimator's robust default
+ *         (all of them) found. */
 typedef struct trn_ransac_report {
     int iterations;     /**< samples drawn */
     int models;         /**< reconstructions scored (up to three per sample) */
-    int degenerate;     /**< samples refused by ::trn_six_point */
+    int degenerate;     /**< samples refused: by the sample check (duplicated or nearly collinear
+                         *   image points, five of the six on a plane) or by ::trn_six_point */
     int local_optimisations; /**< improvements by refitting the linear cameras to the inliers */
-    size_t inliers;     /**< inliers of the best model */
+    size_t inliers;     /**< inliers of the result: the sampled best model's
+                         *   (::trn_ransac_six_point), the final cameras' (::trn_estimate) */
+    size_t sampled_inliers; /**< inliers of the sampled best model, before re-growth */
+    double threshold;   /**< px: the inlier threshold in force at the end */
+    double noise;       /**< px: the noise sigma it came from (-1: not estimated) */
+    /* the estimator's robust default only (0 from ::trn_ransac_six_point) */
+    int regrowth_rounds;    /**< refits of the winner (refine on the inliers, re-classify all) */
+    size_t plane_inliers;   /**< triplets of the sampled consensus on its dominant plane (0: none checked) */
+    int plane_parallax_samples; /**< two-triplet samples of plane-and-parallax completion */
+    int candidates;         /**< starts refined: the sampled one, plane-and-parallax, linear on all */
+    int winner;             /**< ::trn_candidate of the returned cameras */
 } trn_ransac_report;
 
 /**
- * @brief RANSAC over ::trn_six_point: draws six triplets at a time, scores every
- *        reconstruction with the float32 residual kernel (epipolar distances; the
- *        trinocular ones depend on x0 and are not used for the consensus), keeps the
- *        model with most inliers and adapts the number of samples to the confidence.
- *        Each new best model is refined by refitting ::trn_linear_cameras to its inliers and
- *        rescoring, up to three times while the consensus grows (LO-RANSAC).
- *        Deterministic for a given seed and ISA.
+ * @brief RANSAC over ::trn_six_point: draws six triplets at a time, refuses a degenerate
+ *        sample (two image points closer than 1e-3 of the images' extent, three nearly
+ *        collinear, five of the six on one plane to within 1.5 min(threshold, 3 px)),
+ *        scores every reconstruction by MSAC (sum of min(d^2, threshold^2)) on the
+ *        first-order geometric distance d of each triplet (see ::trn_ransac_options) over
+ *        an evenly spread subset of at most 1000 triplets, and keeps the model of least
+ *        cost; the number of samples adapts to the confidence. Each new best model is
+ *        refined by refitting ::trn_linear_cameras to its inliers and rescoring, up to three
+ *        times while the cost falls (LO-RANSAC); with threshold 0 the threshold then
+ *        follows that model's noise (it only shrinks). The final inliers are scored on all
+ *        triplets. Deterministic for a given seed and ISA.
  * @param cameras out: 36 doubles, the best model's cameras (pixel frame).
  * @param inliers out (may be NULL): n bytes, 1 for an inlier of the best model.
  * @param report out (may be NULL).
  * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE;
- *         ::TRN_ERR_INVALID_ARGUMENT (threshold <= 0, confidence outside (0, 1),
- *         max_iterations < 1); ::TRN_ERR_TOO_FEW_POINTS (n < 6); ::TRN_ERR_DEGENERATE when no
- *         sample gave a model with at least six inliers; ::TRN_ERR_NO_MEMORY.
+ *         ::TRN_ERR_INVALID_ARGUMENT (threshold < 0, max_threshold <= 0, confidence
+ *         outside (0, 1), max_iterations < 1, min_inlier_ratio outside [0, 1]);
+ *         ::TRN_ERR_TOO_FEW_POINTS (n < 6); ::TRN_ERR_DEGENERATE when no sample gave a
+ *         model with at least six inliers; ::TRN_ERR_NO_MEMORY.
  */
 TRN_API trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
                                         const trn_ransac_options *options, double cameras[36],

@@ -280,14 +280,17 @@ class RansacOptions(ctypes.Structure):
     """Mirror of the C struct trn_ransac_options."""
 
     _fields_ = [("threshold", ctypes.c_double), ("confidence", ctypes.c_double), ("max_iterations", ctypes.c_int),
-                ("seed", ctypes.c_uint64)]
+                ("seed", ctypes.c_uint64), ("max_threshold", ctypes.c_double), ("min_inlier_ratio", ctypes.c_double)]
 
 
 class RansacReport(ctypes.Structure):
     """Mirror of the C struct trn_ransac_report."""
 
     _fields_ = [("iterations", ctypes.c_int), ("models", ctypes.c_int), ("degenerate", ctypes.c_int),
-                ("local_optimisations", ctypes.c_int), ("inliers", ctypes.c_size_t)]
+                ("local_optimisations", ctypes.c_int), ("inliers", ctypes.c_size_t),
+                ("sampled_inliers", ctypes.c_size_t), ("threshold", ctypes.c_double), ("noise", ctypes.c_double),
+                ("regrowth_rounds", ctypes.c_int), ("plane_inliers", ctypes.c_size_t),
+                ("plane_parallax_samples", ctypes.c_int), ("candidates", ctypes.c_int), ("winner", ctypes.c_int)]
 
 
 class EstimateOptions(ctypes.Structure):

@@ -33,14 +33,31 @@ def linear_cameras(triplets) -> np.ndarray:
     return P.reshape(3, 3, 4)
 
 
-def ransac(triplets, threshold: float = 2.0, confidence: float = 0.999, max_iterations: int = 2000, seed: int = 0):
-    """RANSAC over the six-point solver (LO step by the linear cameras), consensus on the
-    epipolar distances (px) of the float32 kernel. Returns (cameras (3, 3, 4), inliers
-    (n,) bool, report dict)."""
+def _ransac_options(o, threshold, max_threshold, min_inlier_ratio, where):
+    """Fill the threshold fields of a RansacOptions (None: the C default)."""
+    for name, value in (("threshold", threshold), ("max_threshold", max_threshold),
+                        ("min_inlier_ratio", min_inlier_ratio)):
+        if value is None:
+            continue
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise Error(f"{where}: {name} must be a number, got {value!r}") from None
+        setattr(o, name, value)
+
+
+def ransac(triplets, threshold=None, confidence: float = 0.999, max_iterations: int = 2000, seed: int = 0,
+           max_threshold=None):
+    """RANSAC over the six-point solver (trinocular/estimate.h): MSAC on the first-order
+    geometric distance of each triplet (px), degenerate samples refused, LO by the linear
+    cameras. threshold None (or 0): from the data (3.58 sigma of the best model's noise,
+    at most max_threshold, default 10 px); a number: that threshold in px. Returns
+    (cameras (3, 3, 4), inliers (n,) bool, report dict)."""
     t = _triplets(triplets)
     o = _lib.RansacOptions()
     lib.trn_ransac_options_init(ctypes.byref(o))
-    o.threshold, o.confidence, o.max_iterations = float(threshold), float(confidence), int(max_iterations)
+    _ransac_options(o, threshold, max_threshold, None, "ransac")
+    o.confidence, o.max_iterations = float(confidence), int(max_iterations)
     if not 0 <= seed < 2**64:
         raise Error(f"ransac: seed must be in [0, 2**64), got {seed}")
     o.seed = int(seed)
@@ -71,8 +88,9 @@ class Estimate:
 
 
 def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: str = "auto",
-             init: str = "six-point", cameras=None, loss=None, ransac_threshold: float = 2.0, seed: int = 0,
-             max_iterations: int = 200, x0: str = "matched", function_tolerance=None):
+             init: str = "six-point", cameras=None, loss=None, ransac_threshold=None, seed: int = 0,
+             max_iterations: int = 200, x0: str = "matched", function_tolerance=None, max_threshold=None,
+             min_inlier_ratio=None):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
     error: 'sampson' (the default: the first-order geometric error, within 1% of bundle
     adjustment in the paper's settings, docs/estimate.md), 'tri-epi' (the paper's
@@ -81,7 +99,14 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     first-order and geometric distances agree; otherwise 'centre'), 'centre' (the point
     seen at every image's centroid) or 'infinity' (the model's default), where the FULL
     fit holds the point its trinocular lines are built on. max_iterations and
-    function_tolerance are LM's (trinocular/lm.h; None: the estimator's 1e-8)."""
+    function_tolerance are LM's (trinocular/lm.h; None: the estimator's 1e-8).
+    init 'six-point' (the default) is the robust pipeline (trinocular/estimate.h): RANSAC
+    with the threshold from the data (ransac_threshold None; a number fixes it, px, on the
+    first-order geometric distance of a triplet), dominant-plane completion, re-growth
+    from the refined cameras, the linear start on all triplets as a second candidate;
+    fewer than max(8, min_inlier_ratio * n) inliers (default 0.1) raise Error with status
+    TRN_ERR_NO_CONSENSUS. 'linear' refines the linear start on every triplet, 'given'
+    the cameras passed."""
     from .model import Model, _ERRORS, _KINDS, _LOSSES
 
     t = _triplets(triplets)
@@ -105,7 +130,7 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
             o.loss, o.loss_scale = _LOSSES[name], float(scale)
         except (KeyError, TypeError, ValueError):
             raise Error(f"estimate: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
-    o.ransac.threshold = float(ransac_threshold)
+    _ransac_options(o.ransac, ransac_threshold, max_threshold, min_inlier_ratio, "estimate")
     o.ransac.seed = int(seed)
     o.lm.max_iterations = int(max_iterations)
     if function_tolerance is not None:

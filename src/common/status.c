@@ -14,6 +14,7 @@ static const char *const status_names[TRN_STATUS_COUNT] = {
     "TRN_ERR_UNSUPPORTED: not available in this build or on this machine",
     "TRN_ERR_TOO_FEW_POINTS: fewer data than the method needs",
     "TRN_ERR_NO_MEMORY: an allocation failed",
+    "TRN_ERR_NO_CONSENSUS: no model explains a meaningful share of the data",
 };
 
 const char *trn_status_string(int status)

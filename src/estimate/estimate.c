@@ -6,6 +6,7 @@
 #include "normalise.h"
 #include "full_chart.h"
 #include "atlas.h"
+#include "robust.h"
 #include "triangulate_internal.h"
 #include "trinocular/triangulate.h"
 #include "trinocular/ba.h"
@@ -386,6 +387,7 @@ static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sam
         memcpy(s->t + 6 * k, t + 6 * (k * n / s->m), 6 * sizeof(double));
     if (trn_tri_check(Pn, s->m, s->t, 6) != TRN_OK) {
         free(s->t);
+        s->t = NULL; /* its callers free s->t whatever the outcome */
         return -1;
     }
     trn_tri_starts(Pn, s->m, s->t, 6, 1, X, s->g);
@@ -469,7 +471,8 @@ static int options_ok(const trn_estimate_options *o)
            o->pinholes <= 1 &&
            (o->init == TRN_INIT_LINEAR || o->init == TRN_INIT_SIX_POINT_RANSAC ||
             (o->init == TRN_INIT_GIVEN && o->cameras)) &&
-           o->loss >= TRN_LOSS_NONE && o->loss <= TRN_LOSS_CAUCHY;
+           o->loss >= TRN_LOSS_NONE && o->loss <= TRN_LOSS_CAUCHY &&
+           (o->init != TRN_INIT_SIX_POINT_RANSAC || trn_ransac_options_ok(&o->ransac));
 }
 
 /* Fits of TRN_X0_MATCHED's re-placement loop (trn_estimate). */
@@ -643,78 +646,33 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     return st;
 }
 
-trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
-                        trn_estimate_result *result)
+/* The refinement of n triplets from the start `init` says (linear, or the pixel cameras
+ * Pstart): normalisation, model, LM on the chosen error, report in pixels. Every field of
+ * result but inliers, inlier_count and ransac. */
+static trn_status refine(const trn_estimate_options *o, int init, const double *Pstart, const double *triplets,
+                         size_t n, size_t stride, trn_estimate_result *result)
 {
-    if (!triplets || !result)
-        return TRN_ERR_NULL_POINTER;
-    trn_estimate_options defaults;
-    trn_estimate_options_init(&defaults);
-    const trn_estimate_options *o = options ? options : &defaults;
-    if (!options_ok(o))
-        return TRN_ERR_INVALID_ARGUMENT;
-    const trn_status checked = trn_check_triplets(triplets, n, stride);
-    if (checked != TRN_OK)
-        return checked;
-    if (o->cameras && !trn_all_finite(o->cameras, 36))
-        return TRN_ERR_NONFINITE;
-    if (n < (o->init == TRN_INIT_LINEAR ? 7u : 6u))
+    if (n < (init == TRN_INIT_LINEAR ? 7u : 6u))
         return TRN_ERR_TOO_FEW_POINTS;
-    memset(&result->ransac, 0, sizeof result->ransac);
-    /* RANSAC first, on the pixels: the refinement then runs on its inliers */
-    double Pr[36];
-    unsigned char *mask = NULL;
-    if (o->init == TRN_INIT_SIX_POINT_RANSAC) {
-        mask = malloc(n);
-        if (!mask)
-            return TRN_ERR_NO_MEMORY;
-        const trn_status rs = trn_ransac_six_point(n, triplets, stride, &o->ransac, Pr, mask, &result->ransac);
-        if (rs != TRN_OK) {
-            free(mask);
-            return rs;
-        }
-        size_t m = 0;
-        for (size_t k = 0; k < n; ++k)
-            m += mask[k];
-        if (m < 7) {
-            free(mask);
-            return TRN_ERR_DEGENERATE;
-        }
-    }
-    const size_t nall = n;
-    double *sel = NULL; /* the inliers, contiguous */
-    if (mask) {
-        sel = malloc(n * 6 * sizeof *sel);
-        if (!sel) {
-            free(mask);
-            return TRN_ERR_NO_MEMORY;
-        }
-        size_t m = 0;
-        for (size_t k = 0; k < n; ++k)
-            if (mask[k])
-                memcpy(sel + 6 * m++, triplets + k * stride, 6 * sizeof(double));
-        triplets = sel, stride = 6, n = m;
-    }
-
     /* per-image centring, one common scale */
     double *t = malloc(n * 6 * sizeof *t);
     double *r = malloc(n * (TRN_TABLE_MAX + 3) * sizeof *r); /* the table, then SAMPSON's residuals */
     if (!t || !r) {
-        free(t), free(r), free(mask), free(sel);
+        free(t), free(r);
         return TRN_ERR_NO_MEMORY;
     }
     double S[3][9], Si[3][9], s;
     if (trn_normalise_triplets(n, triplets, stride, t, S, Si, &s) != 0) {
-        free(t), free(r), free(mask), free(sel);
+        free(t), free(r);
         return TRN_ERR_DEGENERATE; /* every image point the same */
     }
     trn_status st = TRN_OK;
     double P0[36], Pn[36];
-    if (o->init == TRN_INIT_LINEAR)
+    if (init == TRN_INIT_LINEAR)
         st = trn_linear_cameras(n, t, 6, Pn);
     else
         for (int j = 0; j < 3; ++j)
-            trn_la_matmul(3, 3, 4, S[j], (o->init == TRN_INIT_GIVEN ? o->cameras : Pr) + 12 * j, Pn + 12 * j);
+            trn_la_matmul(3, 3, 4, S[j], Pstart + 12 * j, Pn + 12 * j);
     trn_model m0, start;
     trn_model_options mo;
     trn_model_options_init(&mo);
@@ -855,12 +813,86 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         result->table_count = pix_final.collinear ? 12 : 9;
         result->report = rep;
         result->scale = s;
-        result->inlier_count = n;
-        if (result->inliers)
-            for (size_t k = 0; k < nall; ++k)
-                result->inliers[k] = mask ? mask[k] : 1;
     }
-    free(t), free(r), free(mask), free(sel);
+    free(t), free(r);
+    return st;
+}
+
+/* The robust default's refinement (robust.h's trn_est_refine_fn): the triplets of the
+ * mask, refined from start into the slot's result. */
+typedef struct refine_ctx {
+    const trn_estimate_options *o;
+    const double *triplets;
+    size_t n, stride;
+    double *sel; /* n x 6 */
+    trn_estimate_result res[2];
+} refine_ctx;
+
+static trn_status refine_slot(void *user, int slot, const unsigned char *mask, const double start[36],
+                              double out[36])
+{
+    refine_ctx *c = user;
+    size_t m = 0;
+    for (size_t k = 0; k < c->n; ++k)
+        if (mask[k])
+            memcpy(c->sel + 6 * m++, c->triplets + k * c->stride, 6 * sizeof(double));
+    trn_estimate_result *r = &c->res[slot];
+    const trn_status st = refine(c->o, TRN_INIT_GIVEN, start, c->sel, m, 6, r);
+    if (st == TRN_OK)
+        memcpy(out, r->cameras, 36 * sizeof(double));
+    return st;
+}
+
+trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
+                        trn_estimate_result *result)
+{
+    if (!triplets || !result)
+        return TRN_ERR_NULL_POINTER;
+    trn_estimate_options defaults;
+    trn_estimate_options_init(&defaults);
+    const trn_estimate_options *o = options ? options : &defaults;
+    if (!options_ok(o))
+        return TRN_ERR_INVALID_ARGUMENT;
+    const trn_status checked = trn_check_triplets(triplets, n, stride);
+    if (checked != TRN_OK)
+        return checked;
+    if (o->cameras && !trn_all_finite(o->cameras, 36))
+        return TRN_ERR_NONFINITE;
+    if (n < (o->init == TRN_INIT_LINEAR ? 7u : 6u))
+        return TRN_ERR_TOO_FEW_POINTS;
+    unsigned char *const out_mask = result->inliers;
+    memset(&result->ransac, 0, sizeof result->ransac);
+    if (o->init != TRN_INIT_SIX_POINT_RANSAC) {
+        const trn_status st = refine(o, o->init, o->cameras, triplets, n, stride, result);
+        result->inliers = out_mask;
+        if (st == TRN_OK) {
+            result->inlier_count = n;
+            if (out_mask)
+                memset(out_mask, 1, n);
+        }
+        return st;
+    }
+    /* the robust default (robust.h): sampling, plane and parallax, re-growth, the linear
+     * candidate, the consensus check; each candidate's last fit kept in its slot */
+    refine_ctx ctx;
+    memset(&ctx, 0, sizeof ctx);
+    ctx.o = o, ctx.triplets = triplets, ctx.n = n, ctx.stride = stride;
+    ctx.sel = malloc(6 * n * sizeof *ctx.sel);
+    unsigned char *mask = malloc(n);
+    trn_status st = ctx.sel && mask ? TRN_OK : TRN_ERR_NO_MEMORY;
+    double C[36];
+    trn_ransac_report rep;
+    if (st == TRN_OK)
+        st = trn_est_robust(triplets, n, stride, &o->ransac, refine_slot, &ctx, C, mask, &rep);
+    if (st == TRN_OK) {
+        *result = ctx.res[rep.winner == TRN_CANDIDATE_LINEAR ? 1 : 0];
+        result->inliers = out_mask;
+        result->ransac = rep;
+        result->inlier_count = rep.inliers;
+        if (out_mask)
+            memcpy(out_mask, mask, n);
+    }
+    free(ctx.sel), free(mask);
     return st;
 }
 

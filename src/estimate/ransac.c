@@ -1,7 +1,9 @@
-/* RANSAC over the six-point solver, scored by the float32 residual kernel. */
+/* RANSAC over the six-point solver (estimate.h), the sampling stage of the robust default:
+ * MSAC on the first-order geometric distance of each triplet (robust_score.c), the
+ * threshold following the noise of the best model so far, degenerate samples refused
+ * (robust_sample.c), each new best model refined by the linear cameras of its inliers. */
 #include "trinocular/estimate.h"
-#include "trinocular/model.h"
-#include "trinocular/residual.h"
+#include "robust.h"
 #include "common/rng.h"
 #include "common/vec.h"
 
@@ -9,31 +11,59 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* hypotheses are scored on at most this many triplets (evenly spread); the final mask on all */
+#define SCORE_SUBSET 1000
+/* the five-of-six plane check of a sample: within 1.5 min(threshold, this) px */
+#define SAMPLE_PLANE_PX 3.0
+
 void trn_ransac_options_init(trn_ransac_options *o)
 {
     if (!o)
         return;
-    o->threshold = 2.0;
+    o->threshold = 0.0;
     o->confidence = 0.999;
     o->max_iterations = 2000;
     o->seed = 0;
+    o->max_threshold = 10.0;
+    o->min_inlier_ratio = 0.1;
 }
 
-/* Inliers of cameras C (epipolar distances of the float32 kernel below thr); -1 if no model. */
-static long score(const double *C, size_t n, const float *tf, float *rf, float thr, unsigned char *mask)
+int trn_ransac_options_ok(const trn_ransac_options *o)
 {
-    trn_model m;
-    if (trn_model_from_cameras(C, NULL, &m) != TRN_OK || trn_residuals_f32(&m, TRN_ERROR_EPI, n, tf, 6, rf, 6) != TRN_OK)
-        return -1;
-    long good = 0;
-    for (size_t k = 0; k < n; ++k) {
-        int in = 1;
+    return o->threshold >= 0.0 && isfinite(o->threshold) && o->max_threshold > 0.0 && isfinite(o->max_threshold) &&
+           o->confidence > 0.0 && o->confidence < 1.0 && o->max_iterations >= 1 && o->min_inlier_ratio >= 0.0 &&
+           o->min_inlier_ratio <= 1.0;
+}
+
+/* mean distance of the image points to their image's centroid */
+static double extent(size_t n, const double *triplets, size_t stride)
+{
+    double c[6] = {0}, e = 0.0;
+    for (size_t k = 0; k < n; ++k)
         for (int q = 0; q < 6; ++q)
-            in &= fabsf(rf[6 * k + q]) <= thr;
-        mask[k] = (unsigned char)in;
-        good += in;
-    }
-    return good;
+            c[q] += triplets[k * stride + q] / (double)n;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            e += hypot(triplets[k * stride + 2 * j] - c[2 * j], triplets[k * stride + 2 * j + 1] - c[2 * j + 1]);
+    return e / (3.0 * (double)n);
+}
+
+typedef struct scorer {
+    size_t m;        /* subset size */
+    double *sub;     /* its rows, stride 6 */
+    double *s;       /* squared distances, m */
+    unsigned char *mask;
+    double *work;
+} scorer;
+
+/* MSAC cost of C on the subset at thr2 (mask set); -1 when C gives no model */
+static double score(scorer *sc, const double C[36], double thr2, size_t *good)
+{
+    if (trn_est_sampson_sq(C, sc->m, sc->sub, 6, sc->s) != TRN_OK)
+        return -1.0;
+    double cost;
+    *good = trn_est_msac(sc->m, sc->s, thr2, sc->mask, &cost);
+    return cost;
 }
 
 trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride, const trn_ransac_options *options,
@@ -44,33 +74,39 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
     trn_ransac_options defaults;
     trn_ransac_options_init(&defaults);
     const trn_ransac_options *o = options ? options : &defaults;
-    if (!(o->threshold > 0.0 && isfinite(o->threshold)) || !(o->confidence > 0.0 && o->confidence < 1.0) ||
-        o->max_iterations < 1)
+    if (!trn_ransac_options_ok(o))
         return TRN_ERR_INVALID_ARGUMENT;
     const trn_status checked = trn_check_triplets(triplets, n, stride);
     if (checked != TRN_OK)
         return checked;
     if (n < 6)
         return TRN_ERR_TOO_FEW_POINTS;
-    float *tf = malloc(6 * n * sizeof *tf), *rf = malloc(6 * n * sizeof *rf);
-    unsigned char *mask = malloc(n), *best_mask = malloc(n);
-    double *inl = malloc(6 * n * sizeof *inl);
-    if (!tf || !rf || !mask || !best_mask || !inl) {
-        free(tf), free(rf), free(mask), free(best_mask), free(inl);
+    scorer sc;
+    sc.m = n < SCORE_SUBSET ? n : SCORE_SUBSET;
+    const size_t big = n > sc.m ? n : sc.m;
+    sc.sub = malloc(6 * sc.m * sizeof *sc.sub);
+    sc.s = malloc(big * sizeof *sc.s);
+    sc.mask = malloc(big);
+    sc.work = malloc(6 * sc.m * sizeof *sc.work);
+    if (!sc.sub || !sc.s || !sc.mask || !sc.work) {
+        free(sc.sub), free(sc.s), free(sc.mask), free(sc.work);
         return TRN_ERR_NO_MEMORY;
     }
-    double best_cameras[36];
-    for (size_t k = 0; k < n; ++k)
-        for (int c = 0; c < 6; ++c)
-            tf[6 * k + c] = (float)triplets[k * stride + c];
     trn_rng rng;
     trn_rng_seed(&rng, o->seed);
+    const double offset = trn_rng_uniform(&rng);
+    for (size_t k = 0; k < sc.m; ++k) {
+        size_t i = (size_t)(((double)k + offset) * (double)n / (double)sc.m);
+        memcpy(sc.sub + 6 * k, triplets + (i < n ? i : n - 1) * stride, 6 * sizeof(double));
+    }
+    const double min_dist = 1e-3 * extent(n, triplets, stride);
     trn_ransac_report rep;
     memset(&rep, 0, sizeof rep);
-    const float thr = (float)o->threshold;
+    const int fixed = o->threshold > 0.0;
+    double thr = fixed ? o->threshold : o->max_threshold;
+    double best_cost = INFINITY, best_cameras[36], sigma = -1.0;
     size_t best = 0;
     double needed = (double)o->max_iterations;
-    trn_status st = TRN_OK;
     for (int it = 0; it < o->max_iterations && (double)it < needed; ++it) {
         ++rep.iterations;
         size_t pick[6];
@@ -80,50 +116,77 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
             memcpy(sample + 6 * a, triplets + pick[a] * stride, 6 * sizeof(double));
         double C[108];
         int count = 0;
-        if (trn_six_point(sample, 6, C, NULL, &count) != TRN_OK) {
+        if (!trn_est_sample_ok(sample, min_dist, 1.5 * fmin(thr, SAMPLE_PLANE_PX)) ||
+            trn_six_point(sample, 6, C, NULL, &count) != TRN_OK) {
             ++rep.degenerate;
             continue;
         }
-        for (int s = 0; s < count; ++s) {
-            const long good = score(C + 36 * s, n, tf, rf, thr, mask);
-            if (good < 0)
+        for (int h = 0; h < count; ++h) {
+            size_t good;
+            double cost = score(&sc, C + 36 * h, thr * thr, &good);
+            if (cost < 0.0)
                 continue;
             ++rep.models;
-            if ((size_t)good <= best)
+            if (!(cost < best_cost))
                 continue;
-            best = (size_t)good;
-            memcpy(best_cameras, C + 36 * s, sizeof best_cameras);
-            memcpy(best_mask, mask, n);
+            best_cost = cost, best = good;
+            memcpy(best_cameras, C + 36 * h, sizeof best_cameras);
             /* local optimisation: the linear cameras of the inliers, rescored, while they gain */
+            int refit = 0;
             for (int lo = 0; lo < 3 && best >= 7; ++lo) {
-                size_t m = 0;
-                for (size_t k = 0; k < n; ++k)
-                    if (best_mask[k])
-                        memcpy(inl + 6 * m++, triplets + k * stride, 6 * sizeof(double));
+                size_t q = 0;
+                for (size_t k = 0; k < sc.m; ++k)
+                    if (sc.mask[k])
+                        memcpy(sc.work + 6 * q++, sc.sub + 6 * k, 6 * sizeof(double));
                 double L[36];
-                if (trn_linear_cameras(m, inl, 6, L) != TRN_OK)
+                if (trn_linear_cameras(q, sc.work, 6, L) != TRN_OK)
                     break;
-                const long g2 = score(L, n, tf, rf, thr, mask);
-                if (g2 <= (long)best)
+                const double c2 = score(&sc, L, thr * thr, &good);
+                if (!(c2 >= 0.0 && c2 < best_cost))
                     break;
-                best = (size_t)g2;
+                best_cost = c2, best = good;
                 memcpy(best_cameras, L, sizeof best_cameras);
-                memcpy(best_mask, mask, n);
-                ++rep.local_optimisations;
+                ++rep.local_optimisations, refit = 1;
             }
-            needed = fmin((double)o->max_iterations, trn_ransac_samples_needed((double)best / (double)n, 6, o->confidence));
+            /* the threshold follows the noise of the best model's inliers (it only shrinks;
+             * a least-squares refit of at least twice the sample, not the sample's exact
+             * fit, whose own six residuals vanish); the best is scored again at it so that
+             * the comparison stays fair */
+            if (!fixed && refit && best >= 12 && score(&sc, best_cameras, thr * thr, &good) >= 0.0) {
+                const double sg = trn_est_noise(sc.m, sc.s, sc.mask, 18);
+                if (sg > 0.0) {
+                    sigma = sg;
+                    const double t2 = trn_est_threshold(sg, o->max_threshold);
+                    if (t2 < thr) {
+                        thr = t2;
+                        best_cost = score(&sc, best_cameras, thr * thr, &best);
+                    }
+                }
+            }
+            needed = fmin((double)o->max_iterations,
+                          trn_ransac_samples_needed((double)best / (double)sc.m, 6, o->confidence));
         }
     }
-    rep.inliers = best;
-    if (best < 6) {
+    trn_status st = TRN_OK;
+    size_t all = 0;
+    if (!(best_cost < INFINITY) || trn_est_sampson_sq(best_cameras, n, triplets, stride, sc.s) != TRN_OK) {
         st = TRN_ERR_DEGENERATE;
     } else {
+        all = trn_est_msac(n, sc.s, thr * thr, sc.mask, NULL);
+        if (all < 6)
+            st = TRN_ERR_DEGENERATE;
+    }
+    rep.inliers = all;
+    rep.sampled_inliers = all;
+    rep.threshold = thr;
+    rep.noise = sigma;
+    if (st == TRN_OK) {
         memcpy(cameras, best_cameras, sizeof best_cameras);
         if (inliers)
-            memcpy(inliers, best_mask, n);
+            memcpy(inliers, sc.mask, n);
     }
     if (report)
         *report = rep;
-    free(tf), free(rf), free(mask), free(best_mask), free(inl);
+    free(sc.sub), free(sc.s), free(sc.mask), free(sc.work);
     return st;
 }
