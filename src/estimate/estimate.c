@@ -825,7 +825,7 @@ typedef struct refine_ctx {
     const double *triplets;
     size_t n, stride;
     double *sel; /* n x 6 */
-    trn_estimate_result res[2];
+    trn_estimate_result res[TRN_EST_SLOTS];
 } refine_ctx;
 
 static trn_status refine_slot(void *user, int slot, const unsigned char *mask, const double start[36],
@@ -836,10 +836,13 @@ static trn_status refine_slot(void *user, int slot, const unsigned char *mask, c
     for (size_t k = 0; k < c->n; ++k)
         if (mask[k])
             memcpy(c->sel + 6 * m++, c->triplets + k * c->stride, 6 * sizeof(double));
-    trn_estimate_result *r = &c->res[slot];
-    const trn_status st = refine(c->o, TRN_INIT_GIVEN, start, c->sel, m, 6, r);
-    if (st == TRN_OK)
-        memcpy(out, r->cameras, 36 * sizeof(double));
+    trn_estimate_result r; /* the slot keeps its last successful fit */
+    memset(&r, 0, sizeof r);
+    const trn_status st = refine(c->o, TRN_INIT_GIVEN, start, c->sel, m, 6, &r);
+    if (st == TRN_OK) {
+        c->res[slot] = r;
+        memcpy(out, r.cameras, 36 * sizeof(double));
+    }
     return st;
 }
 
@@ -882,10 +885,11 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     trn_status st = ctx.sel && mask ? TRN_OK : TRN_ERR_NO_MEMORY;
     double C[36];
     trn_ransac_report rep;
+    int slot = 0;
     if (st == TRN_OK)
-        st = trn_est_robust(triplets, n, stride, &o->ransac, refine_slot, &ctx, C, mask, &rep);
+        st = trn_est_robust(triplets, n, stride, &o->ransac, refine_slot, &ctx, C, mask, &slot, &rep);
     if (st == TRN_OK) {
-        *result = ctx.res[rep.winner == TRN_CANDIDATE_LINEAR ? 1 : 0];
+        *result = ctx.res[slot];
         result->inliers = out_mask;
         result->ransac = rep;
         result->inlier_count = rep.inliers;

@@ -59,6 +59,7 @@ typedef struct scorer {
 /* MSAC cost of C on the subset at thr2 (mask set); -1 when C gives no model */
 static double score(scorer *sc, const double C[36], double thr2, size_t *good)
 {
+    *good = 0;
     if (trn_est_sampson_sq(C, sc->m, sc->sub, 6, sc->s) != TRN_OK)
         return -1.0;
     double cost;
@@ -66,14 +67,68 @@ static double score(scorer *sc, const double C[36], double thr2, size_t *good)
     return cost;
 }
 
-trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride, const trn_ransac_options *options,
-                                double cameras[36], unsigned char *inliers, trn_ransac_report *report)
+/* One model of the pool: its cameras, MSAC cost and inliers on the subset. */
+typedef struct model {
+    double C[36], cost;
+    size_t good;
+    unsigned char *mask; /* subset */
+} model;
+
+/* Local optimisation: the linear cameras of m's inliers, rescored, kept while the cost
+ * falls (at most three times). Leaves sc->mask as m's. Returns the refits made. */
+static int local_opt(scorer *sc, double thr2, model *m)
 {
-    if (!triplets || !cameras)
-        return TRN_ERR_NULL_POINTER;
-    trn_ransac_options defaults;
-    trn_ransac_options_init(&defaults);
-    const trn_ransac_options *o = options ? options : &defaults;
+    int refits = 0;
+    for (int lo = 0; lo < 3 && m->good >= 7; ++lo) {
+        size_t q = 0;
+        for (size_t k = 0; k < sc->m; ++k)
+            if (m->mask[k])
+                memcpy(sc->work + 6 * q++, sc->sub + 6 * k, 6 * sizeof(double));
+        double L[36];
+        size_t good;
+        if (trn_linear_cameras(q, sc->work, 6, L) != TRN_OK)
+            break;
+        const double c2 = score(sc, L, thr2, &good);
+        if (!(c2 >= 0.0 && c2 < m->cost))
+            break;
+        memcpy(m->C, L, sizeof L);
+        memcpy(m->mask, sc->mask, sc->m);
+        m->cost = c2, m->good = good, ++refits;
+    }
+    return refits;
+}
+
+/* two consensus sets are the same when they differ in at most a tenth of the smaller */
+static int same_set(const unsigned char *a, size_t ga, const unsigned char *b, size_t gb, size_t m)
+{
+    size_t diff = 0;
+    for (size_t k = 0; k < m; ++k)
+        diff += a[k] != b[k];
+    return 10 * diff <= (ga < gb ? ga : gb);
+}
+
+static void rescore(scorer *sc, double thr2, model *m)
+{
+    size_t good;
+    const double c = score(sc, m->C, thr2, &good);
+    m->cost = c >= 0.0 ? c : INFINITY, m->good = good;
+    memcpy(m->mask, sc->mask, sc->m);
+}
+
+static void sort_pool(model *pool, int count)
+{
+    for (int a = 1; a < count; ++a)
+        for (int b = a; b > 0 && pool[b].cost < pool[b - 1].cost; --b) {
+            const model t = pool[b];
+            pool[b] = pool[b - 1], pool[b - 1] = t;
+        }
+}
+
+trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const trn_ransac_options *o, int keep,
+                          double *cameras, int *kept, unsigned char *inliers, trn_ransac_report *report)
+{
+    if (!triplets || !cameras || !kept || keep < 1 || keep > TRN_EST_POOL)
+        return !triplets || !cameras || !kept ? TRN_ERR_NULL_POINTER : TRN_ERR_INVALID_ARGUMENT;
     if (!trn_ransac_options_ok(o))
         return TRN_ERR_INVALID_ARGUMENT;
     const trn_status checked = trn_check_triplets(triplets, n, stride);
@@ -88,10 +143,15 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
     sc.s = malloc(big * sizeof *sc.s);
     sc.mask = malloc(big);
     sc.work = malloc(6 * sc.m * sizeof *sc.work);
-    if (!sc.sub || !sc.s || !sc.mask || !sc.work) {
-        free(sc.sub), free(sc.s), free(sc.mask), free(sc.work);
+    unsigned char *masks = malloc((TRN_EST_POOL + 1) * sc.m);
+    if (!sc.sub || !sc.s || !sc.mask || !sc.work || !masks) {
+        free(sc.sub), free(sc.s), free(sc.mask), free(sc.work), free(masks);
         return TRN_ERR_NO_MEMORY;
     }
+    model pool[TRN_EST_POOL + 1]; /* sorted by cost; the last entry is the candidate */
+    for (int q = 0; q <= TRN_EST_POOL; ++q)
+        pool[q].mask = masks + q * sc.m, pool[q].cost = INFINITY, pool[q].good = 0;
+    int count_pool = 0;
     trn_rng rng;
     trn_rng_seed(&rng, o->seed);
     const double offset = trn_rng_uniform(&rng);
@@ -103,9 +163,7 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
     trn_ransac_report rep;
     memset(&rep, 0, sizeof rep);
     const int fixed = o->threshold > 0.0;
-    double thr = fixed ? o->threshold : o->max_threshold;
-    double best_cost = INFINITY, best_cameras[36], sigma = -1.0;
-    size_t best = 0;
+    double thr = fixed ? o->threshold : o->max_threshold, sigma = -1.0;
     double needed = (double)o->max_iterations;
     for (int it = 0; it < o->max_iterations && (double)it < needed; ++it) {
         ++rep.iterations;
@@ -122,54 +180,66 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
             continue;
         }
         for (int h = 0; h < count; ++h) {
-            size_t good;
-            double cost = score(&sc, C + 36 * h, thr * thr, &good);
-            if (cost < 0.0)
+            model *cand = &pool[TRN_EST_POOL];
+            cand->cost = score(&sc, C + 36 * h, thr * thr, &cand->good);
+            if (cand->cost < 0.0)
                 continue;
             ++rep.models;
-            if (!(cost < best_cost))
+            /* the pool: the best model, and (keep > 1) the next distinct consensus sets
+             * within TRN_EST_AMBIGUOUS of its cost */
+            const double best_cost = count_pool ? pool[0].cost : INFINITY;
+            const int full = count_pool == keep;
+            if (!(cand->cost < best_cost) &&
+                (keep == 1 || !(cand->cost < TRN_EST_AMBIGUOUS * best_cost) ||
+                 (full && !(cand->cost < pool[keep - 1].cost))))
                 continue;
-            best_cost = cost, best = good;
-            memcpy(best_cameras, C + 36 * h, sizeof best_cameras);
-            /* local optimisation: the linear cameras of the inliers, rescored, while they gain */
-            int refit = 0;
-            for (int lo = 0; lo < 3 && best >= 7; ++lo) {
-                size_t q = 0;
-                for (size_t k = 0; k < sc.m; ++k)
-                    if (sc.mask[k])
-                        memcpy(sc.work + 6 * q++, sc.sub + 6 * k, 6 * sizeof(double));
-                double L[36];
-                if (trn_linear_cameras(q, sc.work, 6, L) != TRN_OK)
+            memcpy(cand->C, C + 36 * h, sizeof cand->C);
+            memcpy(cand->mask, sc.mask, sc.m);
+            const int refit = local_opt(&sc, thr * thr, cand);
+            rep.local_optimisations += refit;
+            int slot = full ? keep - 1 : count_pool; /* where it goes: the worst, or a new entry */
+            for (int q = 0; q < count_pool; ++q)
+                if (same_set(cand->mask, cand->good, pool[q].mask, pool[q].good, sc.m)) {
+                    slot = q;
                     break;
-                const double c2 = score(&sc, L, thr * thr, &good);
-                if (!(c2 >= 0.0 && c2 < best_cost))
-                    break;
-                best_cost = c2, best = good;
-                memcpy(best_cameras, L, sizeof best_cameras);
-                ++rep.local_optimisations, refit = 1;
-            }
+                }
+            if (!(cand->cost < pool[slot].cost) && slot < count_pool)
+                continue;
+            const int new_best = cand->cost < best_cost;
+            if (slot == count_pool)
+                ++count_pool;
+            unsigned char *keep_mask = pool[slot].mask;
+            pool[slot] = *cand;
+            cand->mask = keep_mask;
+            sort_pool(pool, count_pool);
+            if (!new_best)
+                continue;
             /* the threshold follows the noise of the best model's inliers (it only shrinks;
              * a least-squares refit of at least twice the sample, not the sample's exact
-             * fit, whose own six residuals vanish); the best is scored again at it so that
+             * fit, whose own six residuals vanish); the pool is scored again at it so that
              * the comparison stays fair */
-            if (!fixed && refit && best >= 12 && score(&sc, best_cameras, thr * thr, &good) >= 0.0) {
-                const double sg = trn_est_noise(sc.m, sc.s, sc.mask, 18);
+            if (!fixed && refit && pool[0].good >= 12) {
+                rescore(&sc, thr * thr, &pool[0]);
+                const double sg = trn_est_noise(sc.m, sc.s, pool[0].mask, 18);
                 if (sg > 0.0) {
                     sigma = sg;
                     const double t2 = trn_est_threshold(sg, o->max_threshold);
                     if (t2 < thr) {
                         thr = t2;
-                        best_cost = score(&sc, best_cameras, thr * thr, &best);
+                        for (int q = 0; q < count_pool; ++q)
+                            rescore(&sc, thr * thr, &pool[q]);
+                        sort_pool(pool, count_pool);
                     }
                 }
             }
             needed = fmin((double)o->max_iterations,
-                          trn_ransac_samples_needed((double)best / (double)sc.m, 6, o->confidence));
+                          trn_ransac_samples_needed((double)pool[0].good / (double)sc.m, 6, o->confidence));
         }
     }
     trn_status st = TRN_OK;
     size_t all = 0;
-    if (!(best_cost < INFINITY) || trn_est_sampson_sq(best_cameras, n, triplets, stride, sc.s) != TRN_OK) {
+    if (!count_pool || !(pool[0].cost < INFINITY) ||
+        trn_est_sampson_sq(pool[0].C, n, triplets, stride, sc.s) != TRN_OK) {
         st = TRN_ERR_DEGENERATE;
     } else {
         all = trn_est_msac(n, sc.s, thr * thr, sc.mask, NULL);
@@ -180,13 +250,27 @@ trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride,
     rep.sampled_inliers = all;
     rep.threshold = thr;
     rep.noise = sigma;
+    *kept = 0;
     if (st == TRN_OK) {
-        memcpy(cameras, best_cameras, sizeof best_cameras);
+        for (int q = 0; q < count_pool; ++q)
+            if (pool[q].cost < INFINITY && (q == 0 || pool[q].cost <= TRN_EST_AMBIGUOUS * pool[0].cost))
+                memcpy(cameras + 36 * (*kept)++, pool[q].C, sizeof pool[q].C);
         if (inliers)
             memcpy(inliers, sc.mask, n);
     }
     if (report)
         *report = rep;
-    free(sc.sub), free(sc.s), free(sc.mask), free(sc.work);
+    free(sc.sub), free(sc.s), free(sc.mask), free(sc.work), free(masks);
     return st;
+}
+
+trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t stride, const trn_ransac_options *options,
+                                double cameras[36], unsigned char *inliers, trn_ransac_report *report)
+{
+    if (!triplets || !cameras)
+        return TRN_ERR_NULL_POINTER;
+    trn_ransac_options defaults;
+    trn_ransac_options_init(&defaults);
+    int kept;
+    return trn_est_ransac(n, triplets, stride, options ? options : &defaults, 1, cameras, &kept, inliers, report);
 }

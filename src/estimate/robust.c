@@ -1,6 +1,7 @@
 /* The estimator's robust default (robust.h): sampling (ransac.c), the dominant plane and
  * plane-and-parallax completion (robust_plane.c), re-growth, the non-robust candidate,
- * the consensus check. Each stage a function of its own; trn_est_robust runs them. */
+ * the choice among the candidates, the consensus check. Each stage a function of its
+ * own; trn_est_robust runs them in that order. */
 #include "robust.h"
 #include "common/rng.h"
 
@@ -12,11 +13,13 @@
 #define PLANE_SHARE 0.5
 /* plane-and-parallax samples at most */
 #define PP_MAX_SAMPLES 300
+/* plane-and-parallax hypotheses are scored on at most this many triplets (evenly spread) */
+#define PP_SUBSET 1000
 /* re-growth rounds at most */
 #define REGROWTH_MAX 6
-/* fewer off-plane inliers than max(this, 1% of the inliers): all on one plane (the noise tail of
- * a plane's points is 0.5%; two off it fix the cameras, trn_est_plane_parallax) */
-#define MIN_OFF_PLANE 2
+/* the inliers lie on one plane when a homography pair fitted to them leaves a noise at most
+ * this times the cameras' (trn_est_plane_noise, trn_est_noise) */
+#define PLANE_NOISE_RATIO 1.25
 
 typedef struct robust {
     const double *t;
@@ -25,12 +28,13 @@ typedef struct robust {
     trn_est_refine_fn refine;
     void *user;
     double *s;           /* n squared distances */
-    double *work;        /* n */
     unsigned char *next; /* n: re-growth scratch */
+    unsigned char *prev; /* n: the set of the last fit */
 } robust;
 
-/* a candidate: cameras, inliers (n bytes), threshold, MSAC cost */
+/* a candidate: its kind (trn_candidate), cameras, inliers (n bytes), threshold, MSAC cost */
 typedef struct cand {
+    int kind, ok;
     double C[36];
     unsigned char *mask;
     size_t inliers;
@@ -46,7 +50,7 @@ static size_t count(const unsigned char *m, size_t n)
     return c;
 }
 
-/* score: the inliers of C at thr (mask), its MSAC cost; SIZE_MAX when C gives no model */
+/* the inliers of C at thr (mask may be NULL) and its MSAC cost; SIZE_MAX when C gives no model */
 static size_t classify(robust *R, const double C[36], double thr, unsigned char *mask, double *cost)
 {
     if (trn_est_sampson_sq(C, R->n, R->t, R->stride, R->s) != TRN_OK)
@@ -54,169 +58,258 @@ static size_t classify(robust *R, const double C[36], double thr, unsigned char 
     return trn_est_msac(R->n, R->s, thr * thr, mask, cost);
 }
 
-/* Stage: plane-and-parallax completion. Two-triplet samples off the plane H; the best by
- * MSAC over all triplets at thr, if it beats `against` (its cost). */
+/* Stage: plane-and-parallax completion. Two-triplet samples off the plane H (among an
+ * evenly spread subset), scored by MSAC on the subset at thr; the best, classified on all,
+ * in c. Returns 1 when a model was found. */
 static int plane_parallax(robust *R, const double H[18], double thr, double plane_thr2, cand *c, int *samples)
 {
+    const size_t ms = R->n < PP_SUBSET ? R->n : PP_SUBSET;
     size_t m = 0;
-    size_t *off = malloc(R->n * sizeof *off);
-    if (!off)
-        return 0;
-    for (size_t k = 0; k < R->n; ++k)
-        if (trn_est_plane_error(H, R->t + k * R->stride) > plane_thr2)
-            off[m++] = k;
+    size_t *off = malloc(ms * sizeof *off);
+    double *sub = malloc(6 * ms * sizeof *sub), *s = malloc(ms * sizeof *s);
+    unsigned char *in = malloc(ms);
     int won = 0;
-    if (m >= 2) {
-        trn_rng rng;
-        trn_rng_seed(&rng, R->o->seed ^ 0x5bd1e995ull);
-        double needed = PP_MAX_SAMPLES;
-        for (int it = 0; it < PP_MAX_SAMPLES && (double)it < needed; ++it) {
-            size_t pick[2];
-            trn_rng_distinct(&rng, m, 2, pick);
-            double C[36], cost;
-            ++*samples;
-            if (trn_est_plane_parallax(H, R->t + off[pick[0]] * R->stride, R->t + off[pick[1]] * R->stride, C) != 0)
-                continue;
-            const size_t good = classify(R, C, thr, R->next, &cost);
-            if (good == (size_t)-1 || !(cost < c->cost))
-                continue;
-            memcpy(c->C, C, sizeof c->C);
-            memcpy(c->mask, R->next, R->n);
-            c->cost = cost, c->inliers = good, won = 1;
-            /* the share of the off-plane triplets it explains */
-            size_t offin = 0;
-            for (size_t q = 0; q < m; ++q)
-                offin += R->next[off[q]];
-            needed = trn_ransac_samples_needed((double)offin / (double)m, 2, R->o->confidence);
-        }
+    if (!off || !sub || !s || !in)
+        goto done;
+    for (size_t q = 0; q < ms; ++q) {
+        const double *row = R->t + (size_t)((double)q * (double)R->n / (double)ms) * R->stride;
+        memcpy(sub + 6 * q, row, 6 * sizeof(double));
+        if (trn_est_plane_error(H, row) > plane_thr2)
+            off[m++] = q;
     }
-    free(off);
+    if (m < 2)
+        goto done;
+    trn_rng rng;
+    trn_rng_seed(&rng, R->o->seed ^ 0x5bd1e995ull);
+    double needed = PP_MAX_SAMPLES, best = INFINITY;
+    for (int it = 0; it < PP_MAX_SAMPLES && (double)it < needed; ++it) {
+        size_t pick[2];
+        trn_rng_distinct(&rng, m, 2, pick);
+        double C[36], cost;
+        ++*samples;
+        if (trn_est_plane_parallax(H, sub + 6 * off[pick[0]], sub + 6 * off[pick[1]], C) != 0 ||
+            trn_est_sampson_sq(C, ms, sub, 6, s) != TRN_OK)
+            continue;
+        trn_est_msac(ms, s, thr * thr, in, &cost);
+        if (!(cost < best))
+            continue;
+        best = cost, won = 1;
+        memcpy(c->C, C, sizeof c->C);
+        size_t offin = 0; /* the share of the off-plane triplets it explains */
+        for (size_t q = 0; q < m; ++q)
+            offin += in[off[q]];
+        needed = trn_ransac_samples_needed((double)offin / (double)m, 2, R->o->confidence);
+    }
+    if (won) {
+        c->thr = thr;
+        c->inliers = classify(R, c->C, thr, c->mask, &c->cost);
+        won = c->inliers != (size_t)-1;
+    }
+done:
+    free(off), free(sub), free(s), free(in);
     return won;
 }
 
-/* Stage: local optimisation and re-growth. Refine on the inliers, re-classify every
- * triplet from the refined cameras at the threshold their noise gives, until the set is
- * stable. On return c holds the last fit's cameras, the mask it was fitted on, and that
- * mask's threshold and cost. */
+/* Stage: local optimisation and re-growth. Refine on the inliers (slot: where the caller
+ * keeps the fit), re-classify every triplet from the refined cameras at the threshold
+ * their noise gives, until the set is stable. On return c holds the last successful fit's
+ * cameras, the mask it was fitted on, and that mask's threshold and cost; a refit that
+ * fails after the first ends the rounds there. */
 static trn_status regrow(robust *R, int slot, cand *c)
 {
     const int fixed = R->o->threshold > 0.0;
+    double thr_prev = c->thr;
     for (c->rounds = 0; c->rounds < REGROWTH_MAX;) {
         if (c->inliers < TRN_ROBUST_MIN_INLIERS)
-            return TRN_ERR_NO_CONSENSUS;
+            return c->rounds ? TRN_OK : TRN_ERR_NO_CONSENSUS;
         double Cr[36];
         const trn_status st = R->refine(R->user, slot, c->mask, c->C, Cr);
-        if (st != TRN_OK)
-            return st;
+        if (st == TRN_OK && trn_est_sampson_sq(Cr, R->n, R->t, R->stride, R->s) != TRN_OK)
+            return TRN_ERR_DEGENERATE; /* cannot happen: the refined cameras gave a model */
+        if (st != TRN_OK) {
+            if (!c->rounds)
+                return st;
+            memcpy(c->mask, R->prev, R->n); /* back to the last fit's set */
+            c->thr = thr_prev;
+            c->inliers = count(c->mask, R->n);
+            classify(R, c->C, c->thr, NULL, &c->cost);
+            return TRN_OK;
+        }
         ++c->rounds;
         memcpy(c->C, Cr, sizeof Cr);
-        if (trn_est_sampson_sq(Cr, R->n, R->t, R->stride, R->s) != TRN_OK)
-            return TRN_ERR_DEGENERATE;
-        if (!fixed) {
-            const double sg = trn_est_noise(R->n, R->s, c->mask, 18);
-            c->thr = trn_est_threshold(sg, R->o->max_threshold);
-        }
+        thr_prev = c->thr;
+        if (!fixed)
+            c->thr = trn_est_threshold(trn_est_noise(R->n, R->s, c->mask, 18), R->o->max_threshold);
         double cost;
         const size_t good = trn_est_msac(R->n, R->s, c->thr * c->thr, R->next, &cost);
         const int stable = memcmp(R->next, c->mask, R->n) == 0;
         if (stable || good < TRN_ROBUST_MIN_INLIERS || c->rounds == REGROWTH_MAX) {
-            /* the cost of the fitted set at its threshold */
-            trn_est_msac(R->n, R->s, c->thr * c->thr, NULL, &c->cost);
+            trn_est_msac(R->n, R->s, c->thr * c->thr, NULL, &c->cost); /* of the fitted set */
             break;
         }
+        memcpy(R->prev, c->mask, R->n);
         memcpy(c->mask, R->next, R->n);
         c->inliers = good, c->cost = cost;
     }
     return TRN_OK;
 }
 
-/* Stage: the non-robust candidate, the linear cameras of every triplet, refined and
- * re-grown (slot 1) unless its start explains fewer than half the triplets the robust
- * winner does (contaminated data, where it cannot win). */
-static int linear_candidate(robust *R, const cand *win, cand *lin)
+/* Stage: the non-robust candidate: the linear cameras of every triplet, refined on every
+ * triplet, then re-grown like the others; skipped when its start explains fewer than half
+ * the triplets the best sampled model does (contaminated data, where it cannot win). */
+static int linear_start(robust *R, size_t sampled_inliers, double thr, cand *lin)
 {
     if (trn_linear_cameras(R->n, R->t, R->stride, lin->C) != TRN_OK)
         return 0;
-    lin->thr = win->thr;
-    lin->inliers = classify(R, lin->C, lin->thr, lin->mask, &lin->cost);
-    if (lin->inliers == (size_t)-1 || 2 * lin->inliers < win->inliers)
+    lin->thr = thr;
+    const size_t good = classify(R, lin->C, thr, NULL, &lin->cost);
+    if (good == (size_t)-1 || 2 * good < sampled_inliers)
         return 0;
-    return regrow(R, 1, lin) == TRN_OK;
+    memset(lin->mask, 1, R->n);
+    lin->inliers = R->n;
+    return 1;
+}
+
+/* Stage: the threshold ladder. A near-degenerate scene (points near the trifocal plane,
+ * few points) has wrong minima that explain most triplets within the noise and leave a
+ * few good ones at 5-40 px; refit from the winner on every triplet within f times its
+ * threshold (f = 4, 16) and re-grow, as further candidates, where that set adds at least
+ * max(2, 2%) triplets to its inliers. */
+static int ladder(robust *R, const cand *w, double f, cand *c)
+{
+    if (trn_est_sampson_sq(w->C, R->n, R->t, R->stride, R->s) != TRN_OK)
+        return 0;
+    const size_t good = trn_est_msac(R->n, R->s, f * f * w->thr * w->thr, c->mask, NULL);
+    const size_t have = count(w->mask, R->n);
+    if ((double)good < (double)have + fmax(2.0, 0.02 * (double)have))
+        return 0;
+    memcpy(c->C, w->C, sizeof c->C);
+    c->thr = w->thr, c->inliers = good, c->cost = INFINITY;
+    return 1;
+}
+
+/* Stage: the choice. The lowest MSAC cost over all triplets at the largest of the
+ * candidates' thresholds (so that no candidate gains by a tighter threshold of its own). */
+static int choose(robust *R, const cand *c, int count_c)
+{
+    double thr = 0.0, best = INFINITY;
+    int win = -1;
+    for (int q = 0; q < count_c; ++q)
+        if (c[q].ok)
+            thr = fmax(thr, c[q].thr);
+    for (int q = 0; q < count_c; ++q) {
+        double cost;
+        if (!c[q].ok || classify(R, c[q].C, thr, NULL, &cost) == (size_t)-1)
+            continue;
+        if (cost < best)
+            best = cost, win = q;
+    }
+    return win;
 }
 
 trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const trn_ransac_options *o,
                           trn_est_refine_fn refine, void *user, double cameras[36], unsigned char *mask,
-                          trn_ransac_report *report)
+                          int *slot, trn_ransac_report *report)
 {
     trn_ransac_report rep;
     memset(&rep, 0, sizeof rep);
     robust R = {triplets, n, stride, o, refine, user, NULL, NULL, NULL};
-    cand c = {{0}, NULL, 0, 0.0, 0.0, 0}, lin = c;
-    unsigned char *plane = NULL;
+    cand c[TRN_EST_SLOTS];
+    memset(c, 0, sizeof c);
+    unsigned char *masks = malloc(TRN_EST_SLOTS * n), *plane = malloc(n);
+    double *starts = malloc(TRN_EST_POOL * 36 * sizeof *starts);
     R.s = malloc(n * sizeof *R.s);
-    R.work = malloc(n * sizeof *R.work);
-    R.next = malloc(n), c.mask = malloc(n), lin.mask = malloc(n), plane = malloc(n);
+    R.next = malloc(n), R.prev = malloc(n);
     trn_status st = TRN_ERR_NO_MEMORY;
-    if (!R.s || !R.work || !R.next || !c.mask || !lin.mask || !plane)
+    if (!masks || !plane || !starts || !R.s || !R.next || !R.prev)
         goto done;
-    /* Stage: sampling (six-point RANSAC, MSAC, local optimisation) */
-    st = trn_ransac_six_point(n, triplets, stride, o, c.C, c.mask, &rep);
+    for (int q = 0; q < TRN_EST_SLOTS; ++q)
+        c[q].mask = masks + (size_t)q * n;
+    /* Stage: sampling (six-point RANSAC, MSAC, local optimisation): the best model and
+     * the runners-up that explain other sets about as well */
+    int kept = 0;
+    st = trn_est_ransac(n, triplets, stride, o, TRN_EST_POOL, starts, &kept, c[0].mask, &rep);
     if (st == TRN_ERR_DEGENERATE && rep.degenerate < rep.iterations)
         st = TRN_ERR_NO_CONSENSUS; /* models, but none with six inliers */
     if (st != TRN_OK)
         goto done;
-    c.thr = rep.threshold;
-    c.inliers = classify(&R, c.C, c.thr, c.mask, &c.cost);
-    rep.candidates = 1;
-    rep.winner = TRN_CANDIDATE_SAMPLED;
+    int count_c = 0;
+    for (int q = 0; q < kept && q < TRN_EST_POOL; ++q, ++count_c) {
+        c[q].kind = TRN_CANDIDATE_SAMPLED, c[q].thr = rep.threshold;
+        memcpy(c[q].C, starts + 36 * q, sizeof c[q].C);
+        c[q].inliers = classify(&R, c[q].C, c[q].thr, c[q].mask, &c[q].cost);
+    }
+    const size_t sampled = c[0].inliers;
     /* Stage: degeneracy of the consensus. A dominant plane: complete it by plane and parallax */
     double H[18];
-    const double plane_thr2 = 2.0 * TRN_CHI2_4_Q995 / TRN_CHI2_3_Q995 * c.thr * c.thr;
-    rep.plane_inliers = trn_est_dominant_plane(n, triplets, stride, c.mask, plane_thr2, o->seed, H, plane);
-    if (rep.plane_inliers >= PLANE_SHARE * (double)c.inliers && rep.plane_inliers > 0) {
-        if (plane_parallax(&R, H, c.thr, plane_thr2, &c, &rep.plane_parallax_samples))
-            rep.winner = TRN_CANDIDATE_PLANE_PARALLAX;
-        ++rep.candidates;
-    }
-    /* Stage: local optimisation and re-growth */
-    st = regrow(&R, 0, &c);
-    if (st != TRN_OK)
-        goto done;
-    /* Stage: the non-robust candidate; the lower MSAC cost at the larger threshold wins */
-    if (linear_candidate(&R, &c, &lin)) {
-        ++rep.candidates;
-        const double thr = fmax(c.thr, lin.thr);
-        double cc, cl;
-        const size_t gc = classify(&R, c.C, thr, NULL, &cc), gl = classify(&R, lin.C, thr, NULL, &cl);
-        if (gl != (size_t)-1 && (gc == (size_t)-1 || cl < cc)) {
-            cand tmp = c;
-            c = lin, lin = tmp;
-            rep.winner = TRN_CANDIDATE_LINEAR;
+    const double plane_thr2 = 2.0 * TRN_CHI2_4_Q995 / TRN_CHI2_3_Q995 * c[0].thr * c[0].thr;
+    rep.plane_inliers = trn_est_dominant_plane(n, triplets, stride, c[0].mask, plane_thr2, o->seed, H, plane);
+    if (count_c < TRN_EST_SLOTS && rep.plane_inliers > 0 && rep.plane_inliers >= PLANE_SHARE * (double)sampled &&
+        plane_parallax(&R, H, c[0].thr, plane_thr2, &c[count_c], &rep.plane_parallax_samples))
+        c[count_c++].kind = TRN_CANDIDATE_PLANE_PARALLAX;
+    /* Stage: the non-robust candidate */
+    if (count_c < TRN_EST_SLOTS && linear_start(&R, sampled, c[0].thr, &c[count_c]))
+        c[count_c++].kind = TRN_CANDIDATE_LINEAR;
+    /* Stage: local optimisation and re-growth of every candidate, each in its own slot */
+    trn_status first = TRN_OK;
+    for (int q = 0; q < count_c; ++q) {
+        const trn_status sq = regrow(&R, q, &c[q]);
+        if (sq == TRN_ERR_NO_MEMORY) {
+            st = sq;
+            goto done;
         }
+        c[q].ok = sq == TRN_OK;
+        if (!q)
+            first = sq;
     }
-    /* Stage: the consensus check */
-    c.inliers = count(c.mask, n);
+    /* Stage: the threshold ladder from the winner so far */
+    int win = choose(&R, c, count_c);
+    static const double rungs[2] = {4.0, 16.0};
+    for (int q = 0; q < 2 && win >= 0 && count_c < TRN_EST_SLOTS; ++q)
+        if (ladder(&R, &c[win], rungs[q], &c[count_c])) {
+            c[count_c].kind = c[win].kind;
+            const trn_status sq = regrow(&R, count_c, &c[count_c]);
+            if (sq == TRN_ERR_NO_MEMORY) {
+                st = sq;
+                goto done;
+            }
+            c[count_c++].ok = sq == TRN_OK;
+        }
+    rep.candidates = count_c;
+    win = choose(&R, c, count_c);
+    if (win < 0) {
+        st = first != TRN_OK ? first : TRN_ERR_NO_CONSENSUS;
+        goto done;
+    }
+    cand *w = &c[win];
+    rep.winner = w->kind;
+    /* Stage: the consensus check. Too few inliers: no model */
+    w->inliers = count(w->mask, n);
     const double need = fmax((double)TRN_ROBUST_MIN_INLIERS, o->min_inlier_ratio * (double)n);
-    st = (double)c.inliers >= need ? TRN_OK : TRN_ERR_NO_CONSENSUS;
-    if (st == TRN_OK && rep.plane_inliers > 0) { /* every inlier on the plane: nothing fixes the cameras */
-        size_t off = 0;
-        for (size_t k = 0; k < n; ++k)
-            off += c.mask[k] && trn_est_plane_error(H, triplets + k * stride) > plane_thr2;
-        if ((double)off < fmax(MIN_OFF_PLANE, 0.01 * (double)c.inliers))
+    st = (double)w->inliers >= need ? TRN_OK : TRN_ERR_NO_CONSENSUS;
+    /* every inlier on one plane: a homography pair explains them as well as the cameras
+     * do, and nothing fixes the cameras off that plane */
+    double sigma = -1.0;
+    if (trn_est_sampson_sq(w->C, n, triplets, stride, R.s) == TRN_OK)
+        sigma = trn_est_noise(n, R.s, w->mask, 18);
+    if (st == TRN_OK) {
+        const double sp = trn_est_plane_noise(n, triplets, stride, w->mask);
+        if (sp >= 0.0 && sp <= PLANE_NOISE_RATIO * sigma)
             st = TRN_ERR_NO_CONSENSUS;
     }
-    rep.inliers = c.inliers;
-    rep.threshold = c.thr;
-    rep.regrowth_rounds = c.rounds;
-    if (trn_est_sampson_sq(c.C, n, triplets, stride, R.s) == TRN_OK)
-        rep.noise = trn_est_noise(n, R.s, c.mask, 18);
+    rep.inliers = w->inliers;
+    rep.sampled_inliers = sampled;
+    rep.threshold = w->thr;
+    rep.noise = sigma;
+    rep.regrowth_rounds = w->rounds;
     if (st == TRN_OK) {
-        memcpy(cameras, c.C, sizeof c.C);
-        memcpy(mask, c.mask, n);
+        memcpy(cameras, w->C, sizeof w->C);
+        memcpy(mask, w->mask, n);
+        *slot = win;
     }
 done:
     if (report)
         *report = rep;
-    free(R.s), free(R.work), free(R.next), free(c.mask), free(lin.mask), free(plane);
+    free(masks), free(plane), free(starts), free(R.s), free(R.next), free(R.prev);
     return st;
 }

@@ -74,6 +74,11 @@ double trn_est_plane_error(const double H[18], const double *row);
 size_t trn_est_dominant_plane(size_t n, const double *triplets, size_t stride, const unsigned char *mask,
                               double thr2, uint64_t seed, double H[18], unsigned char *plane);
 
+/* The noise sigma (px) a homography pair (DLT of the rows in mask) leaves on those rows:
+ * sqrt(sum e / (2 (4m - 16))), e the plane error above (each transfer error carries the
+ * noise of two images, 4 coordinates a row, 16 parameters); -1 when m < 5 or no fit. */
+double trn_est_plane_noise(size_t n, const double *triplets, size_t stride, const unsigned char *mask);
+
 /* Plane-and-parallax completion: the cameras (pixel frame) with P1 = [I | 0],
  * P2 = [H12 | e2], P3 = [H13 | e3], the epipoles from the parallax of two rows a, b off
  * the plane. 0, or -1 when the rows' parallax does not fix them. */
@@ -81,24 +86,37 @@ int trn_est_plane_parallax(const double H[18], const double *a, const double *b,
 
 /* ---- ransac.c: the sampling loop (trn_ransac_six_point) */
 
+/* The sampling loop with a pool: the best model and up to keep - 1 runners-up whose
+ * consensus sets differ from every better one's by more than a tenth, within
+ * TRN_EST_AMBIGUOUS of the best cost (cameras: kept x 36, the best first). A near-degenerate
+ * scene (points near the trifocal plane) can give a wrong model that explains most
+ * triplets a little better than the sampled right ones, which only LM separates.
+ * inliers: the best model's on all n. trn_ransac_six_point is keep = 1. */
+#define TRN_EST_POOL 4
+#define TRN_EST_AMBIGUOUS 1.5
+trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const trn_ransac_options *o, int keep,
+                          double *cameras, int *kept, unsigned char *inliers, trn_ransac_report *report);
+
 /* 1 when the options are in their documented ranges */
 int trn_ransac_options_ok(const trn_ransac_options *o);
 
 /* ---- robust.c */
 
-/* The robust default: trn_ransac_six_point, the dominant-plane check with
- * plane-and-parallax completion, re-growth, the non-robust (linear on all) candidate, the
- * consensus check. refine(user, slot, mask, start, out): the caller's refinement of the
- * triplets selected by mask (n bytes) from start (pixel cameras), its cameras in out;
- * slot 0 for the sampled candidate, 1 for the linear one, so that the caller can keep
- * each candidate's last fit. Writes the winner's refined cameras and its inlier mask (the
- * triplets of its last fit, which are those its cameras classify as inliers); report:
- * everything trn_ransac_report records (winner: its slot's candidate). On an error
- * status neither is written. */
+/* The robust default: sampling with a pool of starts (trn_est_ransac), the dominant-plane
+ * check with plane-and-parallax completion, the non-robust (linear on all) candidate,
+ * re-growth of every candidate, the choice (least MSAC cost over all triplets at the
+ * largest of their thresholds), the consensus check. refine(user, slot, mask, start, out):
+ * the caller's refinement of the triplets selected by mask (n bytes) from start (pixel
+ * cameras), its cameras in out; each candidate has its own slot (< TRN_EST_SLOTS) so that
+ * the caller keeps each one's last fit. Writes the winner's refined cameras, its inlier
+ * mask (the triplets of its last fit, which its cameras classify as inliers unless the
+ * rounds ran out) and its slot; report: everything trn_ransac_report records. On an error
+ * status none of these is written. */
+#define TRN_EST_SLOTS (TRN_EST_POOL + 4)
 typedef trn_status (*trn_est_refine_fn)(void *user, int slot, const unsigned char *mask, const double start[36],
                                         double out[36]);
 trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const trn_ransac_options *o,
                           trn_est_refine_fn refine, void *user, double cameras[36], unsigned char *mask,
-                          trn_ransac_report *report);
+                          int *slot, trn_ransac_report *report);
 
 #endif

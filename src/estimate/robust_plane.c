@@ -186,6 +186,28 @@ size_t trn_est_dominant_plane(size_t n, const double *triplets, size_t stride, c
     return best;
 }
 
+double trn_est_plane_noise(size_t n, const double *triplets, size_t stride, const unsigned char *mask)
+{
+    size_t m = 0;
+    for (size_t k = 0; k < n; ++k)
+        m += mask[k];
+    if (m < 5)
+        return -1.0;
+    size_t *idx = malloc(m * sizeof *idx);
+    if (!idx)
+        return -1.0;
+    m = 0;
+    for (size_t k = 0; k < n; ++k)
+        if (mask[k])
+            idx[m++] = k;
+    double H[18], sum = 0.0;
+    const int ok = dlt(triplets, stride, idx, m, 1, H) == 0 && dlt(triplets, stride, idx, m, 2, H + 9) == 0;
+    for (size_t q = 0; ok && q < m; ++q)
+        sum += trn_est_plane_error(H, triplets + idx[q] * stride);
+    free(idx);
+    return ok && isfinite(sum) ? sqrt(sum / (2.0 * (4.0 * (double)m - 16.0))) : -1.0;
+}
+
 /* t with x ~ h + t e (least squares in the cross product); its weight |x x e|^2 */
 static double parallax(const double x[3], const double h[3], const double e[3], double *weight)
 {
