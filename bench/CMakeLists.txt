@@ -1,9 +1,11 @@
 add_executable(bench_geometry bench_geometry.c)
 add_executable(bench_solvers bench_solvers.c)
 add_executable(bench_estimate bench_estimate.c)
+add_executable(bench_robust bench_robust.c)
 add_executable(bench_network bench_network.c)
 target_link_libraries(bench_network PRIVATE trinocular_internal)
 target_link_libraries(bench_estimate PRIVATE trinocular_internal)
+target_link_libraries(bench_robust PRIVATE trinocular_internal)
 target_link_libraries(bench_solvers PRIVATE trinocular_internal)
 target_link_libraries(bench_geometry PRIVATE trinocular_internal)
 

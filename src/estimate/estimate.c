@@ -650,7 +650,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
  * Pstart): normalisation, model, LM on the chosen error, report in pixels. Every field of
  * result but inliers, inlier_count and ransac. */
 static trn_status refine(const trn_estimate_options *o, int init, const double *Pstart, const double *triplets,
-                         size_t n, size_t stride, trn_estimate_result *result)
+                         size_t n, size_t stride, int quick, trn_estimate_result *result)
 {
     if (n < (init == TRN_INIT_LINEAR ? 7u : 6u))
         return TRN_ERR_TOO_FEW_POINTS;
@@ -765,7 +765,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
             result->first_order_mismatch = fo_mismatch(&fitted, &smp);
         free(smp.t);
         /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
-        if (!fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
+        if (!quick && !fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
             trn_lm_report rep_b;
             fallback = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep_b) == TRN_OK &&
                        trn_model_from_cameras(Pb, &mo, &fitted) == TRN_OK;
@@ -820,6 +820,8 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
 
 /* The robust default's refinement (robust.h's trn_est_refine_fn): the triplets of the
  * mask, refined from start into the slot's result. */
+#define QUICK_TOLERANCE 1e-6
+#define QUICK_ITERATIONS 30
 typedef struct refine_ctx {
     const trn_estimate_options *o;
     const double *triplets;
@@ -828,7 +830,7 @@ typedef struct refine_ctx {
     trn_estimate_result res[TRN_EST_SLOTS];
 } refine_ctx;
 
-static trn_status refine_slot(void *user, int slot, const unsigned char *mask, const double start[36],
+static trn_status refine_slot(void *user, int slot, int quick, const unsigned char *mask, const double start[36],
                               double out[36])
 {
     refine_ctx *c = user;
@@ -838,7 +840,16 @@ static trn_status refine_slot(void *user, int slot, const unsigned char *mask, c
             memcpy(c->sel + 6 * m++, c->triplets + k * c->stride, 6 * sizeof(double));
     trn_estimate_result r; /* the slot keeps its last successful fit */
     memset(&r, 0, sizeof r);
-    const trn_status st = refine(c->o, TRN_INIT_GIVEN, start, c->sel, m, 6, &r);
+    /* a candidate's refit only classifies the triplets: LM stops earlier (the final fit
+     * runs to the options' tolerance) */
+    trn_estimate_options oq = *c->o;
+    if (quick) {
+        oq.lm.function_tolerance = fmax(oq.lm.function_tolerance, QUICK_TOLERANCE);
+        oq.lm.max_iterations = oq.lm.max_iterations < QUICK_ITERATIONS ? oq.lm.max_iterations : QUICK_ITERATIONS;
+    }
+    const trn_status st = refine(&oq, TRN_INIT_GIVEN, start, c->sel, m, 6, quick, &r);
+    if (getenv("TRN_DEBUG_ROBUST"))
+        fprintf(stderr, "refine slot %d quick %d m %zu st %d it %d fb %d\n", slot, quick, m, st, r.report.iterations, r.ba_fallback);
     if (st == TRN_OK) {
         c->res[slot] = r;
         memcpy(out, r.cameras, 36 * sizeof(double));
@@ -866,7 +877,7 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     unsigned char *const out_mask = result->inliers;
     memset(&result->ransac, 0, sizeof result->ransac);
     if (o->init != TRN_INIT_SIX_POINT_RANSAC) {
-        const trn_status st = refine(o, o->init, o->cameras, triplets, n, stride, result);
+        const trn_status st = refine(o, o->init, o->cameras, triplets, n, stride, 0, result);
         result->inliers = out_mask;
         if (st == TRN_OK) {
             result->inlier_count = n;

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* hypotheses are scored on at most this many triplets (evenly spread); the final mask on all */
+/* hypotheses are scored on at most this many triplets (a random subset); the final mask on all */
 #define SCORE_SUBSET 1000
 /* the five-of-six plane check of a sample: within 1.5 min(threshold, this) px */
 #define SAMPLE_PLANE_PX 3.0
@@ -154,10 +154,11 @@ trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const
     int count_pool = 0;
     trn_rng rng;
     trn_rng_seed(&rng, o->seed);
-    const double offset = trn_rng_uniform(&rng);
-    for (size_t k = 0; k < sc.m; ++k) {
-        size_t i = (size_t)(((double)k + offset) * (double)n / (double)sc.m);
-        memcpy(sc.sub + 6 * k, triplets + (i < n ? i : n - 1) * stride, 6 * sizeof(double));
+    {
+        size_t *idx = (size_t *)(void *)sc.s; /* scratch: n doubles hold m indices */
+        trn_est_subset(n, sc.m, o->seed, idx);
+        for (size_t k = 0; k < sc.m; ++k)
+            memcpy(sc.sub + 6 * k, triplets + idx[k] * stride, 6 * sizeof(double));
     }
     const double min_dist = 1e-3 * extent(n, triplets, stride);
     trn_ransac_report rep;

@@ -8,18 +8,24 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
+#define DBG(...) do { if (getenv("TRN_DEBUG_ROBUST")) fprintf(stderr, __VA_ARGS__); } while (0)
 
 /* a dominant plane holds at least this share of the sampled consensus */
 #define PLANE_SHARE 0.5
 /* plane-and-parallax samples at most */
 #define PP_MAX_SAMPLES 300
-/* plane-and-parallax hypotheses are scored on at most this many triplets (evenly spread) */
+/* plane-and-parallax hypotheses are scored on at most this many triplets (a random subset) */
 #define PP_SUBSET 1000
-/* re-growth rounds at most */
+/* re-growth rounds at most, for each candidate and for the final fit */
 #define REGROWTH_MAX 6
-/* the inliers lie on one plane when a homography pair fitted to them leaves a noise at most
- * this times the cameras' (trn_est_plane_noise, trn_est_noise) */
-#define PLANE_NOISE_RATIO 1.25
+#define FINAL_MAX 3
+/* a candidate's refits use at most this many of its inliers (a random subset) */
+#define REFIT_SUBSET 300
+/* the linear candidate's start uses at most this many triplets (a random subset) */
+#define LINEAR_SUBSET 1000
+/* a candidate whose MSAC cost after a refit exceeds this times the best finished one's stops */
+#define PRUNE 2.0
 
 typedef struct robust {
     const double *t;
@@ -30,6 +36,7 @@ typedef struct robust {
     double *s;           /* n squared distances */
     unsigned char *next; /* n: re-growth scratch */
     unsigned char *prev; /* n: the set of the last fit */
+    unsigned char *fit;  /* n: the thinned set a quick refit uses */
 } robust;
 
 /* a candidate: its kind (trn_candidate), cameras, inliers (n bytes), threshold, MSAC cost */
@@ -39,7 +46,7 @@ typedef struct cand {
     unsigned char *mask;
     size_t inliers;
     double thr, cost;
-    int rounds;
+    int rounds, exact;
 } cand;
 
 static size_t count(const unsigned char *m, size_t n)
@@ -58,8 +65,8 @@ static size_t classify(robust *R, const double C[36], double thr, unsigned char 
     return trn_est_msac(R->n, R->s, thr * thr, mask, cost);
 }
 
-/* Stage: plane-and-parallax completion. Two-triplet samples off the plane H (among an
- * evenly spread subset), scored by MSAC on the subset at thr; the best, classified on all,
+/* Stage: plane-and-parallax completion. Two-triplet samples off the plane H (among a
+ * random subset), scored by MSAC on the subset at thr; the best, classified on all,
  * in c. Returns 1 when a model was found. */
 static int plane_parallax(robust *R, const double H[18], double thr, double plane_thr2, cand *c, int *samples)
 {
@@ -71,8 +78,11 @@ static int plane_parallax(robust *R, const double H[18], double thr, double plan
     int won = 0;
     if (!off || !sub || !s || !in)
         goto done;
+    trn_est_subset(R->n, ms, R->o->seed, off);
+    for (size_t q = 0; q < ms; ++q)
+        memcpy(sub + 6 * q, R->t + off[q] * R->stride, 6 * sizeof(double));
     for (size_t q = 0; q < ms; ++q) {
-        const double *row = R->t + (size_t)((double)q * (double)R->n / (double)ms) * R->stride;
+        const double *row = sub + 6 * q;
         memcpy(sub + 6 * q, row, 6 * sizeof(double));
         if (trn_est_plane_error(H, row) > plane_thr2)
             off[m++] = q;
@@ -110,20 +120,46 @@ done:
     return won;
 }
 
+/* fitted on: all of mask, or (quick) a random REFIT_SUBSET of its triplets (into R->fit);
+ * returns the mask to fit and sets *thinned */
+static const unsigned char *fit_set(robust *R, const unsigned char *mask, size_t inliers, int quick, int *thinned)
+{
+    *thinned = quick && inliers > REFIT_SUBSET;
+    if (!*thinned)
+        return mask;
+    size_t pick[REFIT_SUBSET], seen = 0, q = 0;
+    trn_est_subset(inliers, REFIT_SUBSET, R->o->seed, pick);
+    for (size_t k = 0; k < R->n; ++k) {
+        R->fit[k] = 0;
+        if (mask[k]) {
+            if (q < REFIT_SUBSET && pick[q] == seen)
+                R->fit[k] = 1, ++q;
+            ++seen;
+        }
+    }
+    return R->fit;
+}
+
 /* Stage: local optimisation and re-growth. Refine on the inliers (slot: where the caller
  * keeps the fit), re-classify every triplet from the refined cameras at the threshold
- * their noise gives, until the set is stable. On return c holds the last successful fit's
- * cameras, the mask it was fitted on, and that mask's threshold and cost; a refit that
- * fails after the first ends the rounds there. */
-static trn_status regrow(robust *R, int slot, cand *c)
+ * their noise gives, until the set changes by at most 0.5% (boundary triplets). quick (a
+ * candidate): each refit on at most REFIT_SUBSET random inliers, and c keeps the fitted
+ * set; otherwise (the final fit) on all of them, and once stable c->mask becomes the set
+ * its cameras classify as inliers (c->exact). On return c holds the last successful
+ * fit's cameras, the mask, and its threshold and cost; a refit that fails after the first
+ * ends the rounds there, with the set of the last successful one. */
+static trn_status regrow(robust *R, int slot, cand *c, int quick, int max_rounds, double bound)
 {
     const int fixed = R->o->threshold > 0.0;
     double thr_prev = c->thr;
-    for (c->rounds = 0; c->rounds < REGROWTH_MAX;) {
+    c->exact = 0;
+    for (c->rounds = 0; c->rounds < max_rounds;) {
         if (c->inliers < TRN_ROBUST_MIN_INLIERS)
             return c->rounds ? TRN_OK : TRN_ERR_NO_CONSENSUS;
         double Cr[36];
-        const trn_status st = R->refine(R->user, slot, c->mask, c->C, Cr);
+        int thinned;
+        const unsigned char *fm = fit_set(R, c->mask, c->inliers, quick, &thinned);
+        const trn_status st = R->refine(R->user, slot, quick, fm, c->C, Cr);
         if (st == TRN_OK && trn_est_sampson_sq(Cr, R->n, R->t, R->stride, R->s) != TRN_OK)
             return TRN_ERR_DEGENERATE; /* cannot happen: the refined cameras gave a model */
         if (st != TRN_OK) {
@@ -138,12 +174,24 @@ static trn_status regrow(robust *R, int slot, cand *c)
         ++c->rounds;
         memcpy(c->C, Cr, sizeof Cr);
         thr_prev = c->thr;
+        /* a thinned fit: the others' residuals are not fitted, no degrees of freedom removed */
         if (!fixed)
-            c->thr = trn_est_threshold(trn_est_noise(R->n, R->s, c->mask, 18), R->o->max_threshold);
+            c->thr = trn_est_threshold(trn_est_noise(R->n, R->s, c->mask, thinned ? 0 : 18), R->o->max_threshold);
         double cost;
         const size_t good = trn_est_msac(R->n, R->s, c->thr * c->thr, R->next, &cost);
-        const int stable = memcmp(R->next, c->mask, R->n) == 0;
-        if (stable || good < TRN_ROBUST_MIN_INLIERS || c->rounds == REGROWTH_MAX) {
+        size_t changed = 0;
+        for (size_t k = 0; k < R->n; ++k)
+            changed += R->next[k] != c->mask[k];
+        const int stable = 200 * changed <= c->inliers;
+        c->exact = !quick && stable;
+        if (c->exact) { /* the final fit: its cameras' inliers (at most 0.5% off the fitted set) */
+            memcpy(c->mask, R->next, R->n);
+            c->inliers = good, c->cost = cost;
+            break;
+        }
+        /* far behind the best candidate so far: it will not win, stop refitting it */
+        const int behind = cost > PRUNE * bound;
+        if (stable || behind || good < TRN_ROBUST_MIN_INLIERS || c->rounds == max_rounds) {
             trn_est_msac(R->n, R->s, c->thr * c->thr, NULL, &c->cost); /* of the fitted set */
             break;
         }
@@ -154,12 +202,29 @@ static trn_status regrow(robust *R, int slot, cand *c)
     return TRN_OK;
 }
 
-/* Stage: the non-robust candidate: the linear cameras of every triplet, refined on every
- * triplet, then re-grown like the others; skipped when its start explains fewer than half
+/* Stage: the non-robust candidate: the linear cameras of every triplet (a random
+ * LINEAR_SUBSET of them beyond that), refined on every triplet, then re-grown like the others; skipped when its start explains fewer than half
  * the triplets the best sampled model does (contaminated data, where it cannot win). */
 static int linear_start(robust *R, size_t sampled_inliers, double thr, cand *lin)
 {
-    if (trn_linear_cameras(R->n, R->t, R->stride, lin->C) != TRN_OK)
+    /* beyond LINEAR_SUBSET triplets, the linear cameras of a random LINEAR_SUBSET of them
+     * (as good a start, at a fraction of the cost: 6.5k flops a triplet) */
+    const size_t m = R->n < LINEAR_SUBSET ? R->n : LINEAR_SUBSET;
+    trn_status st = TRN_ERR_NO_MEMORY;
+    if (m == R->n) {
+        st = trn_linear_cameras(R->n, R->t, R->stride, lin->C);
+    } else {
+        size_t *idx = malloc(m * sizeof *idx);
+        double *sub = malloc(6 * m * sizeof *sub);
+        if (idx && sub) {
+            trn_est_subset(R->n, m, R->o->seed, idx);
+            for (size_t q = 0; q < m; ++q)
+                memcpy(sub + 6 * q, R->t + idx[q] * R->stride, 6 * sizeof(double));
+            st = trn_linear_cameras(m, sub, 6, lin->C);
+        }
+        free(idx), free(sub);
+    }
+    if (st != TRN_OK)
         return 0;
     lin->thr = thr;
     const size_t good = classify(R, lin->C, thr, NULL, &lin->cost);
@@ -213,15 +278,15 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
 {
     trn_ransac_report rep;
     memset(&rep, 0, sizeof rep);
-    robust R = {triplets, n, stride, o, refine, user, NULL, NULL, NULL};
+    robust R = {triplets, n, stride, o, refine, user, NULL, NULL, NULL, NULL};
     cand c[TRN_EST_SLOTS];
     memset(c, 0, sizeof c);
     unsigned char *masks = malloc(TRN_EST_SLOTS * n), *plane = malloc(n);
     double *starts = malloc(TRN_EST_POOL * 36 * sizeof *starts);
     R.s = malloc(n * sizeof *R.s);
-    R.next = malloc(n), R.prev = malloc(n);
+    R.next = malloc(n), R.prev = malloc(n), R.fit = malloc(n);
     trn_status st = TRN_ERR_NO_MEMORY;
-    if (!masks || !plane || !starts || !R.s || !R.next || !R.prev)
+    if (!masks || !plane || !starts || !R.s || !R.next || !R.prev || !R.fit)
         goto done;
     for (int q = 0; q < TRN_EST_SLOTS; ++q)
         c[q].mask = masks + (size_t)q * n;
@@ -252,8 +317,11 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
         c[count_c++].kind = TRN_CANDIDATE_LINEAR;
     /* Stage: local optimisation and re-growth of every candidate, each in its own slot */
     trn_status first = TRN_OK;
+    double bound = INFINITY;
     for (int q = 0; q < count_c; ++q) {
-        const trn_status sq = regrow(&R, q, &c[q]);
+        const trn_status sq = regrow(&R, q, &c[q], 1, REGROWTH_MAX, bound);
+        if (sq == TRN_OK)
+            bound = fmin(bound, c[q].cost);
         if (sq == TRN_ERR_NO_MEMORY) {
             st = sq;
             goto done;
@@ -268,7 +336,7 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     for (int q = 0; q < 2 && win >= 0 && count_c < TRN_EST_SLOTS; ++q)
         if (ladder(&R, &c[win], rungs[q], &c[count_c])) {
             c[count_c].kind = c[win].kind;
-            const trn_status sq = regrow(&R, count_c, &c[count_c]);
+            const trn_status sq = regrow(&R, count_c, &c[count_c], 1, REGROWTH_MAX, INFINITY);
             if (sq == TRN_ERR_NO_MEMORY) {
                 st = sq;
                 goto done;
@@ -283,18 +351,33 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     }
     cand *w = &c[win];
     rep.winner = w->kind;
+    /* Stage: the final fit, on all of the winner's inliers, until they are those of its
+     * cameras (nothing to do where its last refit already was) */
+    if (!w->exact) {
+        const int rounds = w->rounds;
+        st = regrow(&R, win, w, 0, FINAL_MAX, INFINITY);
+        if (st != TRN_OK)
+            goto done;
+        w->rounds += rounds;
+    }
     /* Stage: the consensus check. Too few inliers: no model */
     w->inliers = count(w->mask, n);
     const double need = fmax((double)TRN_ROBUST_MIN_INLIERS, o->min_inlier_ratio * (double)n);
     st = (double)w->inliers >= need ? TRN_OK : TRN_ERR_NO_CONSENSUS;
-    /* every inlier on one plane: a homography pair explains them as well as the cameras
-     * do, and nothing fixes the cameras off that plane */
+    DBG("win %d kind %d inliers %zu need %g\n", win, w->kind, w->inliers, need);
+    /* every inlier on one plane: Torr's GRIC prefers a homography pair to the cameras (a
+     * 2-manifold of 16 parameters in the 6 coordinates against a 3-manifold of 18: the
+     * plane is chosen when its squared errors in units of the noise exceed the cameras'
+     * by less than m ln 6), so nothing fixes the cameras off the plane */
     double sigma = -1.0;
     if (trn_est_sampson_sq(w->C, n, triplets, stride, R.s) == TRN_OK)
         sigma = trn_est_noise(n, R.s, w->mask, 18);
-    if (st == TRN_OK) {
-        const double sp = trn_est_plane_noise(n, triplets, stride, w->mask);
-        if (sp >= 0.0 && sp <= PLANE_NOISE_RATIO * sigma)
+    if (st == TRN_OK && sigma > 0.0) {
+        const double m = (double)w->inliers, sp = trn_est_plane_noise(n, triplets, stride, w->mask);
+        const double plane = sp * sp / (sigma * sigma) * (4.0 * m - 16.0); /* sum e' / sigma^2 */
+        const double cams = TRN_CHI2_3_TRUNCATED * (3.0 * m - 18.0);       /* sum s / sigma^2 */
+        DBG("plane %g sigma %g gric %g vs %g\n", sp, sigma, plane - cams, log(6.0) * m);
+        if (sp >= 0.0 && plane - cams < log(6.0) * m)
             st = TRN_ERR_NO_CONSENSUS;
     }
     rep.inliers = w->inliers;
@@ -310,6 +393,6 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
 done:
     if (report)
         *report = rep;
-    free(masks), free(plane), free(starts), free(R.s), free(R.next), free(R.prev);
+    free(masks), free(plane), free(starts), free(R.s), free(R.next), free(R.prev), free(R.fit);
     return st;
 }

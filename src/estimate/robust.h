@@ -51,6 +51,11 @@ double trn_est_noise(size_t n, const double *s, const unsigned char *mask, int d
  * [TRN_ROBUST_MIN_THRESHOLD, max_threshold]. */
 double trn_est_threshold(double sigma, double max_threshold);
 
+/* m (<= n) distinct indices of 0..n-1, increasing, uniformly at random for the seed:
+ * the subsets hypotheses are scored on (an evenly strided subset aliases with data
+ * ordered in a pattern: every fifth triplet wrong, stride 100, saw only wrong ones) */
+void trn_est_subset(size_t n, size_t m, uint64_t seed, size_t *idx);
+
 /* ---- robust_sample.c */
 
 /* 1 when the six rows (stride 6) are a usable sample: in every image no two points closer
@@ -68,8 +73,9 @@ int trn_est_homography4(const double *rows[4], double H[18]);
 /* Squared transfer error |x2 - H12 x1|^2 + |x3 - H13 x1|^2 (px^2) of one row. */
 double trn_est_plane_error(const double H[18], const double *row);
 
-/* The dominant plane among the rows with mask[k] set: RANSAC over four-row samples, refit
- * by DLT on its inliers. H out; plane out (n bytes): rows of the mask within thr2 of the
+/* The dominant plane among the rows with mask[k] set: RANSAC over four-row samples (at
+ * most 107: enough to find a plane of half the rows with confidence 0.999) scored on a
+ * random subset of at most 1000 of them, refit by DLT on its inliers. H out; plane out (n bytes): rows of the mask within thr2 of the
  * plane. Returns how many, 0 when none found. */
 size_t trn_est_dominant_plane(size_t n, const double *triplets, size_t stride, const unsigned char *mask,
                               double thr2, uint64_t seed, double H[18], unsigned char *plane);
@@ -105,16 +111,17 @@ int trn_ransac_options_ok(const trn_ransac_options *o);
 /* The robust default: sampling with a pool of starts (trn_est_ransac), the dominant-plane
  * check with plane-and-parallax completion, the non-robust (linear on all) candidate,
  * re-growth of every candidate, the choice (least MSAC cost over all triplets at the
- * largest of their thresholds), the consensus check. refine(user, slot, mask, start, out):
+ * largest of their thresholds), the consensus check. refine(user, slot, quick, mask, start, out):
  * the caller's refinement of the triplets selected by mask (n bytes) from start (pixel
- * cameras), its cameras in out; each candidate has its own slot (< TRN_EST_SLOTS) so that
+ * cameras), its cameras in out (quick: a candidate's refit, which may skip what only the
+ * final fit needs, such as the estimator's fallback to bundle adjustment); each candidate has its own slot (< TRN_EST_SLOTS) so that
  * the caller keeps each one's last fit. Writes the winner's refined cameras, its inlier
  * mask (the triplets of its last fit, which its cameras classify as inliers unless the
  * rounds ran out) and its slot; report: everything trn_ransac_report records. On an error
  * status none of these is written. */
 #define TRN_EST_SLOTS (TRN_EST_POOL + 4)
-typedef trn_status (*trn_est_refine_fn)(void *user, int slot, const unsigned char *mask, const double start[36],
-                                        double out[36]);
+typedef trn_status (*trn_est_refine_fn)(void *user, int slot, int quick, const unsigned char *mask,
+                                        const double start[36], double out[36]);
 trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const trn_ransac_options *o,
                           trn_est_refine_fn refine, void *user, double cameras[36], unsigned char *mask,
                           int *slot, trn_ransac_report *report);

@@ -105,8 +105,10 @@ static int dlt(const double *triplets, size_t stride, const size_t *idx, size_t 
     return trn_all_finite(Hj, 9) ? 0 : -1;
 }
 
-/* the plane RANSAC counts on at most this many of the masked rows (evenly spread) */
+/* the plane RANSAC counts on at most this many of the masked rows (a random subset) */
 #define PLANE_SUBSET 1000
+/* plane samples at most: trn_ransac_samples_needed(0.5, 4, 0.999) */
+#define PLANE_SAMPLES 107
 
 static size_t plane_count_idx(const double *triplets, size_t stride, const size_t *idx, size_t m, const double H[18],
                               double thr2, size_t *sel)
@@ -139,13 +141,16 @@ size_t trn_est_dominant_plane(size_t n, const double *triplets, size_t stride, c
     for (size_t k = 0; k < n; ++k)
         if (mask[k])
             all[m++] = k;
+    trn_est_subset(m, ms, seed, idx);
     for (size_t q = 0; q < ms; ++q)
-        idx[q] = all[(size_t)((double)q * (double)m / (double)ms)];
+        idx[q] = all[idx[q]];
     trn_rng rng;
     trn_rng_seed(&rng, seed ^ 0x9e3779b97f4a7c15ull);
     size_t best = 0;
-    double needed = 500.0;
-    for (int it = 0; it < 500 && (double)it < needed; ++it) {
+    /* a plane that holds half the rows is found with confidence 0.999 after 107 samples;
+     * the caller looks for no smaller one */
+    double needed = PLANE_SAMPLES;
+    for (int it = 0; it < PLANE_SAMPLES && (double)it < needed; ++it) {
         size_t pick[4];
         trn_rng_distinct(&rng, ms, 4, pick);
         const double *rows[4];

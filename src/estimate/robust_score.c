@@ -4,6 +4,7 @@
 #include "robust.h"
 #include "trinocular/model.h"
 #include "trinocular/residual.h"
+#include "common/rng.h"
 
 #include <math.h>
 #include <string.h>
@@ -78,4 +79,14 @@ double trn_est_threshold(double sigma, double max_threshold)
     if (!(t >= TRN_ROBUST_MIN_THRESHOLD))
         return sigma < 0.0 ? max_threshold : TRN_ROBUST_MIN_THRESHOLD;
     return t < max_threshold ? t : max_threshold;
+}
+
+void trn_est_subset(size_t n, size_t m, uint64_t seed, size_t *idx)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, seed ^ 0xd1b54a32d192ed03ull);
+    size_t taken = 0;
+    for (size_t k = 0; k < n && taken < m; ++k) /* Knuth's selection sampling (Algorithm S) */
+        if ((double)(n - k) * trn_rng_uniform(&rng) < (double)(m - taken))
+            idx[taken++] = k;
 }
