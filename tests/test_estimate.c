@@ -239,26 +239,27 @@ START_TEST(test_ransac_with_outliers)
         unsigned char in[M], in2[M];
         trn_ransac_report rep;
         ck_assert_int_eq(trn_ransac_six_point(M, t, 6, &o, C, in, &rep), TRN_OK);
-        /* the reference: the triplets the true cameras accept at the same threshold */
+        /* the reference: the triplets the true cameras accept at the threshold RANSAC ended
+         * with (the first-order distance, from the data: 3.58 sigma, sigma 0.5 here) */
+        ck_assert(rep.threshold >= 0.05 && rep.threshold <= o.max_threshold);
+        ck_assert_msg(rep.noise > 0.3 && rep.noise < 1.0, "seed %d: noise %g px (0.5 px)", (int)seed, rep.noise);
         trn_model mt;
         ck_assert_int_eq(trn_model_from_cameras(P, NULL, &mt), TRN_OK);
-        static double epi[6 * M];
-        ck_assert_int_eq(trn_model_distances(&mt, M, t, 6, epi, 6, NULL, 0), TRN_OK);
+        static double rs[3 * M];
+        ck_assert_int_eq(trn_residuals(&mt, TRN_ERROR_SAMPSON, M, t, 6, rs, 3), TRN_OK);
         int tp = 0, fp = 0, ninl = 0, ref = 0;
         for (int k = 0; k < M; ++k) {
-            int ok = 1;
-            for (int q = 0; q < 6; ++q)
-                ok &= fabs(epi[6 * k + q]) <= o.threshold;
-            ref += ok && truth[k];
+            const double d2 = rs[3 * k] * rs[3 * k] + rs[3 * k + 1] * rs[3 * k + 1] + rs[3 * k + 2] * rs[3 * k + 2];
+            ref += d2 <= rep.threshold * rep.threshold && truth[k];
             ninl += truth[k];
             tp += in[k] && truth[k];
             fp += in[k] && !truth[k];
         }
-        /* >= 85% of what the true cameras accept (measured 91-100% over these seeds: the
-         * linear refit of LO-RANSAC is not the optimum), <= 3% of the outliers let in (a
-         * random point can land within 2 px of its epipolar lines; measured 0) */
-        ck_assert_msg(tp >= 0.85 * ref, "seed %d: %d inliers, the truth accepts %d of %d", (int)seed, tp, ref, ninl);
-        ck_assert_msg(fp <= 0.03 * (M - ninl) + 1, "seed %d: %d outliers accepted", (int)seed, fp);
+        /* >= 90% of what the true cameras accept (the LO-refitted linear cameras are not the
+         * optimum), no more than 1% of the outliers (a random point can land within the
+         * threshold of the true manifold) */
+        ck_assert_msg(tp >= 0.90 * ref, "seed %d: %d inliers, the truth accepts %d of %d", (int)seed, tp, ref, ninl);
+        ck_assert_msg(fp <= 0.01 * (M - ninl) + 1, "seed %d: %d outliers accepted", (int)seed, fp);
         ck_assert_uint_eq(rep.inliers, (size_t)(tp + fp));
         ck_assert_int_le(rep.iterations, o.max_iterations);
         /* deterministic for a seed */
@@ -281,7 +282,16 @@ START_TEST(test_ransac_bad_input)
     ck_assert_int_eq(trn_ransac_six_point(5, t, 6, &o, C, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
     ck_assert_int_eq(trn_ransac_six_point(20, NULL, 6, &o, C, NULL, NULL), TRN_ERR_NULL_POINTER);
     ck_assert_int_eq(trn_ransac_six_point(20, t, 4, &o, C, NULL, NULL), TRN_ERR_BAD_STRIDE);
-    o.threshold = 0.0;
+    o.threshold = -1.0; /* 0 is "from the data" */
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_ransac_options_init(&o);
+    o.max_threshold = 0.0;
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_ransac_options_init(&o);
+    o.min_inlier_ratio = 1.5;
+    ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_ransac_options_init(&o);
+    o.threshold = NAN;
     ck_assert_int_eq(trn_ransac_six_point(20, t, 6, &o, C, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
     trn_ransac_options_init(&o);
     o.confidence = 1.0;

@@ -7,7 +7,7 @@ import numpy as np
 
 from ._lib import Error
 
-__all__ = ["model_house", "model_house_triplets", "model_house_tracks"]
+__all__ = ["model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets"]
 
 
 def model_house(root):
@@ -50,3 +50,58 @@ def model_house_tracks(root):
         seen = matches[:, v] >= 0
         tracks[seen, v] = corners[v][matches[seen, v]]
     return tracks, cameras
+
+
+def _vgg_layout(root):
+    """(prefix, first index, views) of a VGG multi-view folder: ``PREFIX.nview-corners`` with
+    0-based ``PREFIX.000.corners`` (Model House, Corridor) or ``nview-corners`` with 1-based
+    ``001.corners`` (Merton College, Wadham College)."""
+    root = Path(root)
+    named = sorted(root.glob("*.nview-corners"))
+    if named:
+        prefix, first = named[0].name[: -len("nview-corners")], 0
+    elif (root / "nview-corners").is_file():
+        prefix, first = "", 1
+    else:
+        raise Error(f"vgg_dataset: no nview-corners in {root}")
+    views = 0
+    while (root / f"{prefix}{first + views:03d}.corners").is_file():
+        views += 1
+    if views < 3:
+        raise Error(f"vgg_dataset: {root} has {views} views with corners, need at least 3")
+    return prefix, first, views
+
+
+def vgg_dataset(root):
+    """A VGG multi-view set in its original layout (``../shared/data/vgg-*``; see
+    :func:`_vgg_layout` for the two namings): (corners, matches, cameras). ``corners`` is a
+    list of (k_v, 2) arrays (px), ``matches`` (tracks, views) int with -1 where a point is
+    not seen, ``cameras`` (views, 3, 4) the published projection matrices."""
+    root = Path(root)
+    prefix, first, views = _vgg_layout(root)
+    corners = [np.loadtxt(root / f"{prefix}{first + v:03d}.corners", ndmin=2) for v in range(views)]
+    rows = []
+    for lineno, line in enumerate((root / f"{prefix}nview-corners").read_text().splitlines(), 1):
+        tok = line.split()
+        if not tok:
+            continue
+        if len(tok) != views:
+            raise Error(f"vgg_dataset: {prefix}nview-corners:{lineno}: expected {views} entries, got {len(tok)}")
+        rows.append([-1 if x in ("*", "-1") else int(x) for x in tok])
+    matches = np.array(rows, dtype=np.int64)
+    for v in range(views):
+        if matches[:, v].max() >= len(corners[v]):
+            raise Error(f"vgg_dataset: view {v} refers to corner {matches[:, v].max()} of {len(corners[v])}")
+    cameras = np.stack([np.loadtxt(root / f"{prefix}{first + v:03d}.P").reshape(3, 4) for v in range(views)])
+    return corners, matches, cameras
+
+
+def vgg_triplets(root, views):
+    """Pixel triplets (n, 6) of the points of a VGG set seen in all three of ``views``
+    (0-based), and the published cameras of those views (3, 3, 4)."""
+    corners, matches, cameras = vgg_dataset(root)
+    views = tuple(int(v) for v in views)
+    if len(views) != 3 or len(set(views)) != 3 or not all(0 <= v < len(corners) for v in views):
+        raise Error(f"vgg_triplets: views must be three distinct indices in 0..{len(corners) - 1}, got {views}")
+    sel = matches[np.all(matches[:, views] >= 0, axis=1)]
+    return np.hstack([corners[v][sel[:, v]] for v in views]), cameras[list(views)]

@@ -765,7 +765,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
             result->first_order_mismatch = fo_mismatch(&fitted, &smp);
         free(smp.t);
         /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
-        if (!quick && !fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
+        if (quick != 2 && !fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
             trn_lm_report rep_b;
             fallback = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep_b) == TRN_OK &&
                        trn_model_from_cameras(Pb, &mo, &fitted) == TRN_OK;
@@ -843,7 +843,7 @@ static trn_status refine_slot(void *user, int slot, int quick, const unsigned ch
     /* a candidate's refit only classifies the triplets: LM stops earlier (the final fit
      * runs to the options' tolerance) */
     trn_estimate_options oq = *c->o;
-    if (quick) {
+    if (quick == 2) {
         oq.lm.function_tolerance = fmax(oq.lm.function_tolerance, QUICK_TOLERANCE);
         oq.lm.max_iterations = oq.lm.max_iterations < QUICK_ITERATIONS ? oq.lm.max_iterations : QUICK_ITERATIONS;
     }

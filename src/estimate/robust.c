@@ -159,7 +159,7 @@ static trn_status regrow(robust *R, int slot, cand *c, int quick, int max_rounds
         double Cr[36];
         int thinned;
         const unsigned char *fm = fit_set(R, c->mask, c->inliers, quick, &thinned);
-        const trn_status st = R->refine(R->user, slot, quick, fm, c->C, Cr);
+        const trn_status st = R->refine(R->user, slot, quick ? 1 + thinned : 0, fm, c->C, Cr);
         if (st == TRN_OK && trn_est_sampson_sq(Cr, R->n, R->t, R->stride, R->s) != TRN_OK)
             return TRN_ERR_DEGENERATE; /* cannot happen: the refined cameras gave a model */
         if (st != TRN_OK) {
@@ -239,14 +239,14 @@ static int linear_start(robust *R, size_t sampled_inliers, double thr, cand *lin
  * few points) has wrong minima that explain most triplets within the noise and leave a
  * few good ones at 5-40 px; refit from the winner on every triplet within f times its
  * threshold (f = 4, 16) and re-grow, as further candidates, where that set adds at least
- * max(2, 2%) triplets to its inliers. */
+ * max(1, 2%) triplets to its inliers. */
 static int ladder(robust *R, const cand *w, double f, cand *c)
 {
     if (trn_est_sampson_sq(w->C, R->n, R->t, R->stride, R->s) != TRN_OK)
         return 0;
     const size_t good = trn_est_msac(R->n, R->s, f * f * w->thr * w->thr, c->mask, NULL);
     const size_t have = count(w->mask, R->n);
-    if ((double)good < (double)have + fmax(2.0, 0.02 * (double)have))
+    if ((double)good < (double)have + fmax(1.0, 0.02 * (double)have))
         return 0;
     memcpy(c->C, w->C, sizeof c->C);
     c->thr = w->thr, c->inliers = good, c->cost = INFINITY;

@@ -113,8 +113,9 @@ int trn_ransac_options_ok(const trn_ransac_options *o);
  * re-growth of every candidate, the choice (least MSAC cost over all triplets at the
  * largest of their thresholds), the consensus check. refine(user, slot, quick, mask, start, out):
  * the caller's refinement of the triplets selected by mask (n bytes) from start (pixel
- * cameras), its cameras in out (quick: a candidate's refit, which may skip what only the
- * final fit needs, such as the estimator's fallback to bundle adjustment); each candidate has its own slot (< TRN_EST_SLOTS) so that
+ * cameras), its cameras in out (quick 1: a candidate's refit, which may skip what only
+ * the final fit needs, such as the estimator's fallback to bundle adjustment; 2: one on a
+ * random subset of its inliers, which may also stop LM early; 0: the final fit); each candidate has its own slot (< TRN_EST_SLOTS) so that
  * the caller keeps each one's last fit. Writes the winner's refined cameras, its inlier
  * mask (the triplets of its last fit, which its cameras classify as inliers unless the
  * rounds ran out) and its slot; report: everything trn_ransac_report records. On an error
