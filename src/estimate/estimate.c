@@ -848,8 +848,6 @@ static trn_status refine_slot(void *user, int slot, int quick, const unsigned ch
         oq.lm.max_iterations = oq.lm.max_iterations < QUICK_ITERATIONS ? oq.lm.max_iterations : QUICK_ITERATIONS;
     }
     const trn_status st = refine(&oq, TRN_INIT_GIVEN, start, c->sel, m, 6, quick, &r);
-    if (getenv("TRN_DEBUG_ROBUST"))
-        fprintf(stderr, "refine slot %d quick %d m %zu st %d it %d fb %d\n", slot, quick, m, st, r.report.iterations, r.ba_fallback);
     if (st == TRN_OK) {
         c->res[slot] = r;
         memcpy(out, r.cameras, 36 * sizeof(double));

@@ -8,8 +8,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
-#define DBG(...) do { if (getenv("TRN_DEBUG_ROBUST")) fprintf(stderr, __VA_ARGS__); } while (0)
 
 /* a dominant plane holds at least this share of the sampled consensus */
 #define PLANE_SHARE 0.5
@@ -364,7 +362,6 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     w->inliers = count(w->mask, n);
     const double need = fmax((double)TRN_ROBUST_MIN_INLIERS, o->min_inlier_ratio * (double)n);
     st = (double)w->inliers >= need ? TRN_OK : TRN_ERR_NO_CONSENSUS;
-    DBG("win %d kind %d inliers %zu need %g\n", win, w->kind, w->inliers, need);
     /* every inlier on one plane: Torr's GRIC prefers a homography pair to the cameras (a
      * 2-manifold of 16 parameters in the 6 coordinates against a 3-manifold of 18: the
      * plane is chosen when its squared errors in units of the noise exceed the cameras'
@@ -376,7 +373,6 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
         const double m = (double)w->inliers, sp = trn_est_plane_noise(n, triplets, stride, w->mask);
         const double plane = sp * sp / (sigma * sigma) * (4.0 * m - 16.0); /* sum e' / sigma^2 */
         const double cams = TRN_CHI2_3_TRUNCATED * (3.0 * m - 18.0);       /* sum s / sigma^2 */
-        DBG("plane %g sigma %g gric %g vs %g\n", sp, sigma, plane - cams, log(6.0) * m);
         if (sp >= 0.0 && plane - cams < log(6.0) * m)
             st = TRN_ERR_NO_CONSENSUS;
     }

@@ -81,8 +81,9 @@ size_t trn_est_dominant_plane(size_t n, const double *triplets, size_t stride, c
                               double thr2, uint64_t seed, double H[18], unsigned char *plane);
 
 /* The noise sigma (px) a homography pair (DLT of the rows in mask) leaves on those rows:
- * sqrt(sum e / (2 (4m - 16))), e the plane error above (each transfer error carries the
- * noise of two images, 4 coordinates a row, 16 parameters); -1 when m < 5 or no fit. */
+ * sqrt(sum e / (4m - 16)), e each row's first-order squared distance to the pair (four
+ * residuals, whitened by their Jacobian in the six coordinates; 16 parameters); -1 when
+ * m < 5 or no fit. */
 double trn_est_plane_noise(size_t n, const double *triplets, size_t stride, const unsigned char *mask);
 
 /* Plane-and-parallax completion: the cameras (pixel frame) with P1 = [I | 0],

@@ -191,6 +191,39 @@ size_t trn_est_dominant_plane(size_t n, const double *triplets, size_t stride, c
     return best;
 }
 
+/* The first-order (Sampson) squared distance of a row to the homography pair: the four
+ * transfer residuals r (image 2, image 3) whitened by J J^T, J their 4 x 6 Jacobian in
+ * the row's coordinates, so that it is sigma^2 chi^2_4 for noise sigma in every image
+ * whatever the homographies' local scale. */
+static double plane_sampson(const double H[18], const double *row)
+{
+    double r[4], D[2][4]; /* D[j]: d(transfer in image j+2) / d(x1, y1), 2 x 2 row-major */
+    for (int j = 0; j < 2; ++j) {
+        const double *h = H + 9 * j;
+        const double x = row[0], y = row[1];
+        const double p0 = h[0] * x + h[1] * y + h[2], p1 = h[3] * x + h[4] * y + h[5], w = h[6] * x + h[7] * y + h[8];
+        if (!(fabs(w) > 0.0))
+            return INFINITY;
+        r[2 * j] = p0 / w - row[2 * (j + 1)], r[2 * j + 1] = p1 / w - row[2 * (j + 1) + 1];
+        D[j][0] = (h[0] * w - p0 * h[6]) / (w * w), D[j][1] = (h[1] * w - p0 * h[7]) / (w * w);
+        D[j][2] = (h[3] * w - p1 * h[6]) / (w * w), D[j][3] = (h[4] * w - p1 * h[7]) / (w * w);
+    }
+    /* M = J J^T = [D2 D2^T + I, D2 D3^T; D3 D2^T, D3 D3^T + I] (4 x 4), e = r^T M^-1 r */
+    double M[16], Mi[16];
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) {
+            const double *da = D[a / 2] + 2 * (a % 2), *db = D[b / 2] + 2 * (b % 2);
+            M[4 * a + b] = da[0] * db[0] + da[1] * db[1] + (a == b);
+        }
+    if (trn_la_inverse(4, M, Mi) != 0)
+        return INFINITY;
+    double e = 0.0;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            e += r[a] * Mi[4 * a + b] * r[b];
+    return e;
+}
+
 double trn_est_plane_noise(size_t n, const double *triplets, size_t stride, const unsigned char *mask)
 {
     size_t m = 0;
@@ -208,9 +241,9 @@ double trn_est_plane_noise(size_t n, const double *triplets, size_t stride, cons
     double H[18], sum = 0.0;
     const int ok = dlt(triplets, stride, idx, m, 1, H) == 0 && dlt(triplets, stride, idx, m, 2, H + 9) == 0;
     for (size_t q = 0; ok && q < m; ++q)
-        sum += trn_est_plane_error(H, triplets + idx[q] * stride);
+        sum += plane_sampson(H, triplets + idx[q] * stride);
     free(idx);
-    return ok && isfinite(sum) ? sqrt(sum / (2.0 * (4.0 * (double)m - 16.0))) : -1.0;
+    return ok && isfinite(sum) ? sqrt(sum / (4.0 * (double)m - 16.0)) : -1.0;
 }
 
 /* t with x ~ h + t e (least squares in the cross product); its weight |x x e|^2 */
@@ -235,7 +268,8 @@ int trn_est_plane_parallax(const double H[18], const double *a, const double *b,
                 hx[j][p][r] = trn_dot3(H + 9 * j + 3 * r, x1);
             xv[j][p][0] = rows[p][2 * (j + 1)], xv[j][p][1] = rows[p][2 * (j + 1) + 1], xv[j][p][2] = 1.0;
             trn_cross3(xv[j][p], hx[j][p], l[p]);
-            if (!(trn_normalize(l[p], 3, l[p]) > 0.0))
+            const double scale = trn_norm(xv[j][p], 3) * trn_norm(hx[j][p], 3);
+            if (!(trn_normalize(l[p], 3, l[p]) > 1e-12 * scale))
                 return -1; /* on the plane: no parallax */
         }
         trn_cross3(l[0], l[1], e[j]);
