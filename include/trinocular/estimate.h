@@ -93,6 +93,9 @@ typedef enum trn_candidate {
     TRN_CANDIDATE_LINEAR = 2          /**< ::trn_linear_cameras on every triplet, refined */
 } trn_candidate;
 
+/** @brief "sampled", "plane-and-parallax" or "linear" for a ::trn_candidate; "" otherwise. */
+TRN_API const char *trn_candidate_name(int candidate);
+
 /** @brief What ::trn_ransac_six_point (the first fields) and the estimator's robust default
  *         (all of them) found. */
 typedef struct trn_ransac_report {

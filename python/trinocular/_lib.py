@@ -335,6 +335,7 @@ class EstimateResult(ctypes.Structure):
 
 
 _declare("trn_ransac_options_init", None, ctypes.POINTER(RansacOptions))
+_declare("trn_candidate_name", ctypes.c_char_p, _i)
 _declare("trn_estimate_options_init", None, ctypes.POINTER(EstimateOptions))
 _declare("trn_estimate", _i, _arr(), _sz, _sz, ctypes.POINTER(EstimateOptions), ctypes.POINTER(EstimateResult))
 _declare("trn_table_column_name", ctypes.c_char_p, _i, _i)

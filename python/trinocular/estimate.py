@@ -153,6 +153,8 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     out.report = {name: getattr(res.report, name) for name, _ in _lib.LMReport._fields_}
     out.report["termination"] = lib.trn_lm_termination_string(res.report.termination).decode()
     out.ransac = {name: getattr(res.ransac, name) for name, _ in _lib.RansacReport._fields_}
+    if init == "six-point":  # which start won the robust default: 'sampled', 'plane-and-parallax', 'linear'
+        out.ransac["winner"] = lib.trn_candidate_name(res.ransac.winner).decode()
     out.initial_rms, out.final_rms = res.initial_rms, res.final_rms
     out.first_order_mismatch, out.ba_fallback = res.first_order_mismatch, bool(res.ba_fallback)
     out.charts = res.charts

@@ -3,7 +3,12 @@
 PATH), prints the tables, and with --plot DIR writes one PNG per figure when matplotlib
 is installed.
 
-usage: python -m trinocular.experiments [--runs N] [--json] [--plot DIR]"""
+Every fit goes through trinocular.estimate's default path (the robust pipeline that starts
+from the paper's six-point solver); "Initial" is that six-point RANSAC model, "left_out"
+the triplets the default fit left out; --outliers F replaces a fraction F of the triplets
+by wrong matches first (errors are measured on the true inliers).
+
+usage: python -m trinocular.experiments [--runs N] [--outliers F] [--json] [--plot DIR]"""
 from __future__ import annotations
 
 import argparse
@@ -28,10 +33,10 @@ def command() -> str:
     return found
 
 
-def run(runs: int = 10) -> list:
+def run(runs: int = 10, outliers: float = 0.0) -> list:
     """The experiment rows (one dict per setting, as `trinocular experiment --json` prints)."""
-    out = subprocess.run([command(), "experiment", "--runs", str(int(runs)), "--json"], capture_output=True,
-                         text=True, check=False)
+    out = subprocess.run([command(), "experiment", "--runs", str(int(runs)), "--outliers", repr(float(outliers)),
+                          "--json"], capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise Error(f"experiments: trinocular experiment failed ({out.returncode}): {out.stderr.strip()}")
     return [json.loads(line) for line in out.stdout.splitlines() if line.strip()]
@@ -69,17 +74,18 @@ def plot(rows: list, folder: Path) -> list:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m trinocular.experiments", description=__doc__.splitlines()[0])
     p.add_argument("--runs", type=int, default=10)
+    p.add_argument("--outliers", type=float, default=0.0)
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", type=Path)
     a = p.parse_args(argv)
     try:
-        rows = run(a.runs)
+        rows = run(a.runs, a.outliers)
         for r in rows:
             if a.json:
                 print(json.dumps(r))
             else:
                 print(f"{r['experiment']:6} {r['setting']:14} " +
-                      "  ".join(f"{n} {r[n]['geometric_px']:.3f}" for n in FITS))
+                      "  ".join(f"{n} {r[n]['geometric_px']:.3f}" for n in FITS) + f"  left out {r['left_out']:.1f}")
         if a.plot:
             for path in plot(rows, a.plot):
                 print(f"wrote {path}", file=sys.stderr)

@@ -13,8 +13,13 @@ static void estimate_usage(FILE *f)
 {
     fprintf(f, "usage: trinocular estimate FILE|- [--error sampson|tri-epi|epi|geometric] [--params full|minimal]\n"
                "                           [--pinholes auto|collinear|noncollinear] [--x0 matched|centre|infinity]\n"
-               "                           [--ransac PX | --no-ransac] [--seed N] [--json]\n"
+               "                           [--ransac PX | --no-ransac] [--max-threshold PX] [--min-inlier-ratio R]\n"
+               "                           [--seed N] [--json]\n"
                "FILE: one triplet 'x1 y1 x2 y2 x3 y3' (px) per line, '#' starts a comment.\n"
+               "The default is the robust pipeline of trn_estimate (estimate.h): the inlier threshold from\n"
+               "the data's noise (--ransac PX fixes it, px, on each triplet's first-order geometric\n"
+               "distance), dominant-plane completion, re-growth, the linear start on every triplet as a\n"
+               "second candidate; --no-ransac fits every triplet from the linear start.\n"
                "exit: 0 estimated, 1 the estimation failed (status printed), 2 usage, 3 unreadable or\n"
                "malformed input (every bad line reported; nothing is estimated).\n");
 }
@@ -52,17 +57,25 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
             o.pinholes = k == 2 ? TRN_PINHOLES_AUTO : k, ++a;
         } else if (strcmp(arg, "--x0") == 0 && (k = pick(val, x0s, 3)) >= 0) {
             o.x0 = k, ++a;
-        } else if ((strcmp(arg, "--ransac") == 0 || strcmp(arg, "--seed") == 0) && val) {
+        } else if ((strcmp(arg, "--ransac") == 0 || strcmp(arg, "--seed") == 0 || strcmp(arg, "--max-threshold") == 0 ||
+                    strcmp(arg, "--min-inlier-ratio") == 0) &&
+                   val) {
             char *end;
             const double x = strtod(val, &end);
-            if (*end || !isfinite(x) || x <= 0.0 || (arg[2] == 's' && (x != floor(x) || x > 1e18))) {
+            const int seed = strcmp(arg, "--seed") == 0, ratio = strcmp(arg, "--min-inlier-ratio") == 0;
+            if (*end || !isfinite(x) || (ratio ? x < 0.0 || x > 1.0 : x <= 0.0) ||
+                (seed && (x != floor(x) || x > 1e18))) {
                 fprintf(stderr, "trinocular estimate: bad value '%s' for %s\n", val, arg);
                 return EXIT_USAGE;
             }
-            if (arg[2] == 'r')
+            if (strcmp(arg, "--ransac") == 0)
                 o.ransac.threshold = x, o.init = TRN_INIT_SIX_POINT_RANSAC;
-            else
+            else if (seed)
                 o.ransac.seed = (uint64_t)x;
+            else if (ratio)
+                o.ransac.min_inlier_ratio = x;
+            else
+                o.ransac.max_threshold = x;
             ++a;
         } else if ((strcmp(arg, "-") == 0 || arg[0] != '-') && !file) {
             file = arg;
@@ -132,9 +145,18 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
         else
             fprintf(out, "\"geometric_error_px\":null,");
         fprintf(out, "\"lm\":{\"iterations\":%d,\"termination\":\"%s\",\"initial_cost\":%.10g,\"final_cost\":%.10g},"
-                     "\"charts\":%d,\"ransac_iterations\":%d}\n",
+                     "\"charts\":%d,\"ransac_iterations\":%d,",
                 r.report.iterations, trn_lm_termination_string(r.report.termination), r.report.initial_cost,
                 r.report.final_cost, r.charts, r.ransac.iterations);
+        const trn_ransac_report *q = &r.ransac;
+        fprintf(out,
+                "\"robust\":{\"iterations\":%d,\"models\":%d,\"degenerate_samples\":%d,"
+                "\"local_optimisations\":%d,\"sampled_inliers\":%zu,\"inliers\":%zu,\"noise_px\":%.10g,"
+                "\"threshold_px\":%.10g,\"regrowth_rounds\":%d,\"plane_inliers\":%zu,"
+                "\"plane_parallax_samples\":%d,\"candidates\":%d,\"winner\":\"%s\"}}\n",
+                q->iterations, q->models, q->degenerate, q->local_optimisations, q->sampled_inliers, q->inliers,
+                q->noise, q->threshold, q->regrowth_rounds, q->plane_inliers, q->plane_parallax_samples,
+                q->candidates, o.init == TRN_INIT_SIX_POINT_RANSAC ? trn_candidate_name(q->winner) : "none");
         return 0;
     }
     fprintf(out, "%zu triplets, %zu used by the fit; %s pinholes; error %s\n", n, r.inlier_count,
@@ -155,5 +177,17 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     if (r.charts)
         fprintf(out, "; %d chart%s of the minimal form's atlas", r.charts, r.charts > 1 ? "s" : "");
     fprintf(out, "\n");
+    if (o.init == TRN_INIT_SIX_POINT_RANSAC) {
+        const trn_ransac_report *q = &r.ransac;
+        fprintf(out,
+                "robust: %d samples (%d degenerate), noise %.3f px, threshold %.3f px, inliers %zu sampled -> %zu "
+                "after %d re-growth rounds; %d candidates, %s won",
+                q->iterations, q->degenerate, q->noise, q->threshold, q->sampled_inliers, q->inliers,
+                q->regrowth_rounds, q->candidates, trn_candidate_name(q->winner));
+        if (q->plane_inliers)
+            fprintf(out, "; dominant plane %zu triplets, %d plane-and-parallax samples", q->plane_inliers,
+                    q->plane_parallax_samples);
+        fprintf(out, "\n");
+    }
     return 0;
 }

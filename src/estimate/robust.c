@@ -25,6 +25,12 @@
 /* a candidate whose MSAC cost after a refit exceeds this times the best finished one's stops */
 #define PRUNE 2.0
 
+const char *trn_candidate_name(int candidate)
+{
+    static const char *const names[3] = {"sampled", "plane-and-parallax", "linear"};
+    return candidate >= 0 && candidate < 3 ? names[candidate] : "";
+}
+
 typedef struct robust {
     const double *t;
     size_t n, stride;
@@ -354,8 +360,10 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     if (!w->exact) {
         const int rounds = w->rounds;
         st = regrow(&R, win, w, 0, FINAL_MAX, INFINITY);
-        if (st != TRN_OK)
+        if (st == TRN_ERR_NO_MEMORY)
             goto done;
+        /* a final fit that fails from the first round (seen: TRI_EPI drifting to degenerate
+         * cameras) leaves the candidate's last refit, which its slot still holds */
         w->rounds += rounds;
     }
     /* Stage: the consensus check. Too few inliers: no model */
@@ -365,7 +373,8 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     /* every inlier on one plane: Torr's GRIC prefers a homography pair to the cameras (a
      * 2-manifold of 16 parameters in the 6 coordinates against a 3-manifold of 18: the
      * plane is chosen when its squared errors in units of the noise exceed the cameras'
-     * by less than m ln 6), so nothing fixes the cameras off the plane */
+     * by less than m ln 6, the 18 - 16 parameters' term being negligible), so nothing fixes
+     * the cameras off the plane */
     double sigma = -1.0;
     if (trn_est_sampson_sq(w->C, n, triplets, stride, R.s) == TRN_OK)
         sigma = trn_est_noise(n, R.s, w->mask, 18);
@@ -373,7 +382,10 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
         const double m = (double)w->inliers, sp = trn_est_plane_noise(n, triplets, stride, w->mask);
         const double plane = sp * sp / (sigma * sigma) * (4.0 * m - 16.0); /* sum e' / sigma^2 */
         const double cams = TRN_CHI2_3_TRUNCATED * (3.0 * m - 18.0);       /* sum s / sigma^2 */
-        if (sp >= 0.0 && plane - cams < log(6.0) * m)
+        /* refused only when the plane wins by two standard deviations of its own term
+         * (sqrt(2 (4m - 16))): a near-planar scene fitted with a poorer error (TRI_EPI on 20
+         * collinear-pinhole triplets) is not refused for the error's fault */
+        if (sp >= 0.0 && plane - cams < log(6.0) * m - 2.0 * sqrt(2.0 * (4.0 * m - 16.0)))
             st = TRN_ERR_NO_CONSENSUS;
     }
     rep.inliers = w->inliers;

@@ -98,7 +98,11 @@ def test_experiment_tables():
     assert [r["experiment"] for r in rows] == ["fig7"] * 5 + ["fig8"] * 5 + ["fig10"] * 5
     for r in rows:
         g = {k: r[k]["geometric_px"] for k in ("Initial", "Epi", "Tri-Epi", "BA", "Sampson")}
-        assert all(r[k]["failed"] == 0 for k in g), r
+        # every fit runs through the default path; with collinear pinholes EPI cannot fix
+        # the cameras (the paper's Fig. 10) and the robust default may refuse it
+        # (TRN_ERR_NO_CONSENSUS): only those may fail
+        assert all(r[k]["failed"] == 0 for k in g if not (k == "Epi" and r["experiment"] == "fig10")), r
+        assert r["left_out"] >= 0 and r["wrong_matches"] == 0, r
         # BA minimises the geometric error from the same start (5% slack: one local minimum
         # at 2 px noise was measured 2% above Epi)
         assert g["BA"] <= 1.05 * min(g["Epi"], g["Tri-Epi"]), r
@@ -107,8 +111,27 @@ def test_experiment_tables():
         if r["experiment"] != "fig10" and r["setting"] != "slab 0.01":
             assert g["Sampson"] <= 1.02 * g["BA"], r
     # the paper's finding for collinear pinholes (Fig. 10): Epi fails, Tri-Epi does not
+    # (an EPI fit refused counts as failed)
     fig10 = [r for r in rows if r["experiment"] == "fig10"]
-    assert sum(r["Tri-Epi"]["geometric_px"] for r in fig10) < 0.7 * sum(r["Epi"]["geometric_px"] for r in fig10)
+    epi_ok = [r for r in fig10 if r["Epi"]["geometric_px"] is not None]
+    failed = sum(r["Epi"]["failed"] for r in fig10)
+    assert failed >= len(fig10) * 3 // 2 or \
+        sum(r["Tri-Epi"]["geometric_px"] for r in epi_ok) < 0.7 * sum(r["Epi"]["geometric_px"] for r in epi_ok)
+
+
+def test_experiment_with_outliers():
+    # 20% wrong matches: the default path leaves out about that many triplets, and its
+    # Sampson fit stays within 10% of BA's on the true inliers (both through the default)
+    out = run("experiment", "--runs", "2", "--outliers", "0.2", "--json")
+    assert out.returncode == 0, out.stderr
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    for r in rows:
+        assert r["wrong_matches"] == 4
+        # (with collinear pinholes a swapped point can stay on its epipolar lines: 2 seen)
+        assert 1.5 <= r["left_out"] <= 6.0, r
+        if r["experiment"] == "fig7":
+            assert r["Sampson"]["geometric_px"] <= 1.1 * r["BA"]["geometric_px"], r
+    assert run("experiment", "--outliers", "0.9").returncode == 2
 
 
 def test_experiment_usage():
