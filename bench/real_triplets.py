@@ -74,6 +74,10 @@ def run(root):
                 try:
                     e = trn.estimate(u)
                     g = trn.geometric_error(e.cameras, u[keep])
+                    # the fit against BA from the published cameras on the set it chose
+                    own = u[e.inliers]
+                    ref_own = trn.geometric_error(trn.bundle_adjust(P, own)[0], own)
+                    row.update(ratio_own=trn.geometric_error(e.cameras, own) / ref_own)
                     row.update(ratio=g / ref_k, kept=float(e.inliers[keep].mean()),
                                wrong_kept=int((e.inliers & wrong).sum()), winner=e.ransac["winner"],
                                noise_px=e.ransac["noise"], threshold_px=e.ransac["threshold"])
@@ -81,7 +85,7 @@ def run(root):
                     row.update(error=str(exc))
                 print(json.dumps(row), flush=True)
                 msg = (f"{name:22} {str(views):10} n={len(t):4d} wrong {int(100 * frac):2d}%: "
-                       + (f"ratio {row['ratio']:.4f} kept {100 * row['kept']:5.1f}% wrong kept {row['wrong_kept']} "
+                       + (f"own set {row['ratio_own']:.4f} clean set {row['ratio']:.4f} kept {100 * row['kept']:5.1f}% wrong kept {row['wrong_kept']} "
                           f"BA {ref_k:.3f} px winner {row['winner']}" if "ratio" in row else row["error"]))
                 print(msg, file=sys.stderr, flush=True)
 
