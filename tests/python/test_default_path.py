@@ -97,4 +97,4 @@ def test_cli_python_same_cameras(tmp_path):
     np.testing.assert_allclose(np.array(j["cameras"]).reshape(3, 3, 4), e.cameras, rtol=0, atol=1e-12)
     assert j["inliers"] == e.inliers.sum()
     assert j["robust"]["winner"] == e.ransac["winner"]
-    assert j["robust"]["threshold_px"] == pytest.approx(e.ransac["threshold"], rel=1e-12)
+    assert j["robust"]["threshold_px"] == pytest.approx(e.ransac["threshold"], rel=1e-9)  # printed %.10g
