@@ -1,6 +1,7 @@
-"""VGG Model House, every three consecutive views: RANSAC, then Sampson (the default),
-Tri-Epi, Epi and bundle adjustment; geometric error (Eq. 15, px) on the inliers and the
-time of each estimate (RANSAC included, the same for all). JSON lines on stdout, a table on
+"""VGG Model House, every three consecutive views: trinocular.estimate(t) with the defaults
+(the robust pipeline, Sampson), then Tri-Epi, Epi and bundle adjustment on its inliers
+from its cameras; geometric error (Eq. 15, px) on those inliers and the time of each
+estimate (the default's includes the robust stages). JSON lines on stdout, a table on
 stderr (docs/estimate.md records it).
 usage: PYTHONPATH=python python3 bench/house.py [DATA]   (default $TRINOCULAR_DATA)"""
 import json
@@ -16,13 +17,14 @@ def main(data: Path) -> None:
     for a in range(8):
         views = (a, a + 1, a + 2)
         t = trn.model_house_triplets(data / "vgg-model-house", views)
-        fits, sec = {}, {}
-        for err, x0 in (("sampson", "matched"), ("tri-epi", "centre"), ("epi", "centre"), ("geometric", "centre")):
+        t0 = time.perf_counter()
+        d = trn.estimate(t)
+        fits, sec = {"sampson": d}, {"sampson": time.perf_counter() - t0}
+        mask = d.inliers
+        for err, x0 in (("tri-epi", "centre"), ("epi", "centre"), ("geometric", "centre")):
             t0 = time.perf_counter()
-            fits[err] = trn.estimate(t, error=err, x0=x0)
+            fits[err] = trn.estimate(t[mask], error=err, x0=x0, init="given", cameras=d.cameras)
             sec[err] = time.perf_counter() - t0
-        mask = fits["tri-epi"].inliers
-        assert all((f.inliers == mask).all() for f in fits.values())  # one RANSAC, the same inliers
         g = {k: trn.geometric_error(f.cameras, t[mask]) for k, f in fits.items()}
         print(json.dumps({"bench": "house", "views": views, "triplets": len(t), "inliers": int(mask.sum()),
                           **{f"{k}_px": v for k, v in g.items()}, **{f"{k}_s": v for k, v in sec.items()}}))

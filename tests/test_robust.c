@@ -104,6 +104,25 @@ START_TEST(test_subset)
 }
 END_TEST
 
+START_TEST(test_median_and_extent)
+{
+    double a[5] = {5, 1, 4, 2, 3}, b[4] = {4, 1, 3, 2};
+    ck_assert_double_eq(trn_est_median(a, 5), 3.0);
+    ck_assert_double_eq(trn_est_median(b, 4), 2.5);
+    /* the extent ignores a point sent far away: 9 points on a circle of radius 10 around
+     * (100, 50) in every image, one at 1e8 px */
+    double t[60], work[10];
+    for (int k = 0; k < 10; ++k)
+        for (int j = 0; j < 3; ++j) {
+            const double th = 2.0 * 3.14159265358979 * k / 9.0;
+            t[6 * k + 2 * j] = k == 9 ? 1e8 : 100.0 + 10.0 * cos(th);
+            t[6 * k + 2 * j + 1] = k == 9 ? 1e8 : 50.0 + 10.0 * sin(th);
+        }
+    const double e = trn_est_extent(10, t, 6, work);
+    ck_assert_msg(e > 8.0 && e < 12.0, "extent %g", e);
+}
+END_TEST
+
 START_TEST(test_msac)
 {
     const double s[5] = {0.5, 2.0, 4.0, 9.0, INFINITY};
@@ -412,6 +431,7 @@ int main(void)
     tcase_add_test(stages, test_noise_estimate);
     tcase_add_test(stages, test_subset);
     tcase_add_test(stages, test_msac);
+    tcase_add_test(stages, test_median_and_extent);
     tcase_add_test(stages, test_homography_and_plane_parallax);
     tcase_add_test(stages, test_sample_check);
     suite_add_tcase(s, stages);

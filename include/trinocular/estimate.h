@@ -119,8 +119,10 @@ typedef struct trn_ransac_report {
 
 /**
  * @brief RANSAC over ::trn_six_point: draws six triplets at a time, refuses a degenerate
- *        sample (two image points closer than 1e-3 of the images' extent, three nearly
- *        collinear, five of the six on one plane to within 1.5 min(threshold, 3 px)),
+ *        sample (two image points closer than 1e-3 of the images' extent, the median
+ *        distance of their points to their median, three nearly
+ *        collinear, five of the six on one plane to within 1.5 min(threshold, 1 px), a
+ *        check dropped while the first 100 samples gave no model),
  *        scores every reconstruction by MSAC (sum of min(d^2, threshold^2)) on the
  *        first-order geometric distance d of each triplet (see ::trn_ransac_options) over
  *        an evenly spread subset of at most 1000 triplets, and keeps the model of least
@@ -146,7 +148,9 @@ TRN_API trn_status trn_ransac_six_point(size_t n, const double *triplets, size_t
 
 /** @brief How the estimator starts. */
 typedef enum trn_init {
-    TRN_INIT_SIX_POINT_RANSAC = 0, /**< ::trn_ransac_six_point; the refinement uses its inliers */
+    /** The robust default (see ::trn_estimate): six-point RANSAC with the threshold from the
+     *  data, dominant-plane completion, re-growth, the linear start as a second candidate */
+    TRN_INIT_SIX_POINT_RANSAC = 0,
     TRN_INIT_LINEAR = 1,           /**< ::trn_linear_cameras on every triplet */
     TRN_INIT_GIVEN = 2             /**< the caller's cameras (trn_estimate_options.cameras) */
 } trn_init;
@@ -210,10 +214,13 @@ TRN_API void trn_estimate_options_init(trn_estimate_options *options);
 
 /** @brief What ::trn_estimate found. Set `inliers` (n bytes, or NULL) before the call. */
 typedef struct trn_estimate_result {
-    unsigned char *inliers;       /**< in: n bytes or NULL; out: 1 for the triplets the fit used */
-    size_t inlier_count;          /**< triplets the refinement used */
+    /** in: n bytes or NULL; out: 1 for an inlier. The robust default: the triplets the final
+     *  cameras put within the final threshold (the final fit ran on the set of the round
+     *  before, which differs from it by at most 0.5%); other starts: every triplet */
+    unsigned char *inliers;
+    size_t inlier_count;          /**< how many (the robust default: ransac.inliers) */
     double cameras[36];           /**< the three 3x4 cameras, pixel frame, unit Frobenius norm */
-    double initial_cameras[36];   /**< the start, same frame */
+    double initial_cameras[36];   /**< the start of the final fit, same frame */
     trn_model model;              /**< the fitted model of the pixel cameras (x0 where the fit held it) */
     int collinear;                /**< 1 if fitted with collinear pinholes */
     int table_count;              /**< 9 or 12 */
@@ -223,7 +230,7 @@ typedef struct trn_estimate_result {
                                    *   image point, sqrt(sum |r|^2 / 3n), comparable to Eq. 15's) */
     double final_rms;             /**< and at the end */
     trn_lm_report report;         /**< costs in normalised units (px / scale)^2 */
-    trn_ransac_report ransac;     /**< with ::TRN_INIT_SIX_POINT_RANSAC */
+    trn_ransac_report ransac;     /**< with ::TRN_INIT_SIX_POINT_RANSAC: what each stage of the robust default did */
     double scale;                 /**< px per normalised unit */
     /** ::TRN_ERROR_SAMPSON: sum_k | |r_k|^2 - delta_k | / sum_k delta_k at its fit, over a
      *  sample of at most 128 inliers (delta_k the Eq. 15 term of the optimal triangulation):
@@ -259,8 +266,42 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
 /**
  * @brief Estimate three cameras from n pixel triplets.
  *
- * Initial cameras (RANSAC over six points, linear, or given), the model (collinear or
- * not; x0 as options->x0 says), then LM through ::trn_normal_equations.
+ * Initial cameras (the robust default, linear, or given), the model (collinear or not; x0
+ * as options->x0 says), then LM through ::trn_normal_equations.
+ *
+ * The robust default (::TRN_INIT_SIX_POINT_RANSAC, what ::trn_estimate_options_init sets),
+ * in stages (src/estimate/robust.h):
+ * 1. sampling: ::trn_ransac_six_point's MSAC on the first-order geometric distance of each
+ *    triplet, degenerate samples refused, the threshold following the noise
+ *    (::trn_ransac_options); the best model and up to three runners-up whose consensus sets
+ *    differ by more than a tenth within 1.5 times its cost;
+ * 2. degeneracy: when a homography pair holds half of the best consensus (a dominant
+ *    plane), plane-and-parallax completion (cameras from the plane and two triplets off it,
+ *    DEGENSAC's idea) gives one more start;
+ * 3. the non-robust candidate: the linear cameras of every triplet (of a random 1000 beyond
+ *    that), refined on every triplet, unless they explain fewer than half as many;
+ * 4. local optimisation and re-growth of every start: LM on its inliers (on a random 300 of
+ *    them beyond that), every triplet re-classified from the refined cameras at
+ *    sqrt(chi^2_3(0.995)) = 3.58 sigma of their noise (corrected for the 18 degrees of
+ *    freedom the fit removes), until the set changes by at most 0.5%; a start far behind
+ *    the best one stops; from the leader, refits on every triplet within 4 and 16 times its
+ *    threshold (a wrong minimum of a near-degenerate scene leaves a few good triplets at
+ *    5-40 px);
+ * 5. the choice: the least MSAC cost over all triplets at the largest of the starts'
+ *    thresholds (so that clean data are never worse than ::TRN_INIT_LINEAR's fit);
+ * 6. the final fit: LM on every inlier of the winner until its set is stable;
+ * 7. the consensus check: fewer than max(8, min_inlier_ratio n) inliers, or inliers that a
+ *    homography pair explains as well as the cameras do (Torr's GRIC, two standard
+ *    deviations in its favour: every point on one plane, seen from about 100 triplets on),
+ *    return ::TRN_ERR_NO_CONSENSUS instead of cameras.
+ * trn_estimate_result::ransac reports each stage. Measured (docs/estimate.md, through this
+ * default): within 0.5% of bundle adjustment from the true cameras on clean synthetic
+ * scenes of the paper's settings at n = 100 (within 2% at n = 20 but for 2 of 80 scenes),
+ * within 3% with 20% and 40% wrong matches at n = 100; on every triple of the VGG sets with
+ * published cameras within 0.25% of bundle adjustment from them on its inliers, clean and
+ * with 25% wrong matches (none kept); random triplets: ::TRN_ERR_NO_CONSENSUS. The robust
+ * stages cost less than the refinement itself from n = 1000 on (bench/bench_robust.c).
+ *
  * Inside, each image is centred and all are scaled by one common factor, so that the
  * minimiser is the pixels' one; cameras and tables come back in pixels.
  * Parameterisations: ::TRN_PARAMS_MINIMAL runs on the normal form of Prop. 7 / 8 over an
@@ -306,9 +347,12 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * @return ::TRN_OK (see result->report for how LM ended); ::TRN_ERR_NULL_POINTER;
  *         ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE; ::TRN_ERR_INVALID_ARGUMENT (bad options,
  *         ::TRN_INIT_GIVEN without cameras); ::TRN_ERR_TOO_FEW_POINTS (n < 6, or < 7 linear);
- *         ::TRN_ERR_DEGENERATE (no RANSAC model with 7 inliers, no chart for the minimal
- *         form, degenerate cameras); the errors of ::trn_linear_cameras and
- *         ::trn_model_from_cameras; ::TRN_ERR_NO_MEMORY.
+ *         ::TRN_ERR_DEGENERATE (every RANSAC sample degenerate, no chart for the minimal
+ *         form, degenerate cameras); ::TRN_ERR_NO_CONSENSUS (the robust default: no model
+ *         explains a meaningful share of the data, see above); the errors of
+ *         ::trn_linear_cameras and ::trn_model_from_cameras; ::TRN_ERR_NO_MEMORY. When
+ *         the robust default refuses, only trn_estimate_result::ransac is written (what
+ *         each stage found: the counts say why).
  */
 TRN_API trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
                                 trn_estimate_result *result);

@@ -894,17 +894,19 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
     trn_status st = ctx.sel && mask ? TRN_OK : TRN_ERR_NO_MEMORY;
     double C[36];
     trn_ransac_report rep;
+    memset(&rep, 0, sizeof rep);
     int slot = 0;
     if (st == TRN_OK)
         st = trn_est_robust(triplets, n, stride, &o->ransac, refine_slot, &ctx, C, mask, &slot, &rep);
     if (st == TRN_OK) {
         *result = ctx.res[slot];
         result->inliers = out_mask;
-        result->ransac = rep;
         result->inlier_count = rep.inliers;
         if (out_mask)
             memcpy(out_mask, mask, n);
     }
+    if (ctx.sel && mask)
+        result->ransac = rep; /* what the stages did, also when they refused */
     free(ctx.sel), free(mask);
     return st;
 }

@@ -13,8 +13,11 @@
 
 /* hypotheses are scored on at most this many triplets (a random subset); the final mask on all */
 #define SCORE_SUBSET 1000
-/* the five-of-six plane check of a sample: within 1.5 min(threshold, this) px */
-#define SAMPLE_PLANE_PX 3.0
+/* the five-of-six plane check of a sample: within 1.5 min(threshold, this) px; dropped
+ * while no model has come after SAMPLE_PLANE_GIVE_UP samples (a scene in a slab around the
+ * trifocal plane at 1 px noise had every sample refused at 4.5 px) */
+#define SAMPLE_PLANE_PX 1.0
+#define SAMPLE_PLANE_GIVE_UP 100
 
 void trn_ransac_options_init(trn_ransac_options *o)
 {
@@ -33,19 +36,6 @@ int trn_ransac_options_ok(const trn_ransac_options *o)
     return o->threshold >= 0.0 && isfinite(o->threshold) && o->max_threshold > 0.0 && isfinite(o->max_threshold) &&
            o->confidence > 0.0 && o->confidence < 1.0 && o->max_iterations >= 1 && o->min_inlier_ratio >= 0.0 &&
            o->min_inlier_ratio <= 1.0;
-}
-
-/* mean distance of the image points to their image's centroid */
-static double extent(size_t n, const double *triplets, size_t stride)
-{
-    double c[6] = {0}, e = 0.0;
-    for (size_t k = 0; k < n; ++k)
-        for (int q = 0; q < 6; ++q)
-            c[q] += triplets[k * stride + q] / (double)n;
-    for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j)
-            e += hypot(triplets[k * stride + 2 * j] - c[2 * j], triplets[k * stride + 2 * j + 1] - c[2 * j + 1]);
-    return e / (3.0 * (double)n);
 }
 
 typedef struct scorer {
@@ -160,7 +150,7 @@ trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const
         for (size_t k = 0; k < sc.m; ++k)
             memcpy(sc.sub + 6 * k, triplets + idx[k] * stride, 6 * sizeof(double));
     }
-    const double min_dist = 1e-3 * extent(n, triplets, stride);
+    const double min_dist = 1e-3 * trn_est_extent(n, triplets, stride, sc.s);
     trn_ransac_report rep;
     memset(&rep, 0, sizeof rep);
     const int fixed = o->threshold > 0.0;
@@ -175,7 +165,8 @@ trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const
             memcpy(sample + 6 * a, triplets + pick[a] * stride, 6 * sizeof(double));
         double C[108];
         int count = 0;
-        if (!trn_est_sample_ok(sample, min_dist, 1.5 * fmin(thr, SAMPLE_PLANE_PX)) ||
+        const double plane_px = count_pool || it < SAMPLE_PLANE_GIVE_UP ? 1.5 * fmin(thr, SAMPLE_PLANE_PX) : 0.0;
+        if (!trn_est_sample_ok(sample, min_dist, plane_px) ||
             trn_six_point(sample, 6, C, NULL, &count) != TRN_OK) {
             ++rep.degenerate;
             continue;
