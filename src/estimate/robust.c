@@ -207,8 +207,9 @@ static trn_status regrow(robust *R, int slot, cand *c, int quick, int max_rounds
 }
 
 /* Stage: the non-robust candidate: the linear cameras of every triplet (a random
- * LINEAR_SUBSET of them beyond that), refined on every triplet, then re-grown like the others; skipped when its start explains fewer than half
- * the triplets the best sampled model does (contaminated data, where it cannot win). */
+ * LINEAR_SUBSET of them beyond that), refined on every triplet, then re-grown like the
+ * others; skipped when its start explains (within max_threshold) fewer than half the
+ * triplets the best sampled model does (contaminated data, where it cannot win). */
 static int linear_start(robust *R, size_t sampled_inliers, double thr, cand *lin)
 {
     /* beyond LINEAR_SUBSET triplets, the linear cameras of a random LINEAR_SUBSET of them
@@ -230,8 +231,11 @@ static int linear_start(robust *R, size_t sampled_inliers, double thr, cand *lin
     }
     if (st != TRN_OK)
         return 0;
+    /* counted at max_threshold: the linear cameras are an algebraic fit, noisier than the
+     * sampled model's refits (20 clean triplets at 1 px: fewer than half within the
+     * sampled 3.9 px, all within 10 px) */
     lin->thr = thr;
-    const size_t good = classify(R, lin->C, thr, NULL, &lin->cost);
+    const size_t good = classify(R, lin->C, fmax(thr, R->o->max_threshold), NULL, &lin->cost);
     if (good == (size_t)-1 || 2 * good < sampled_inliers)
         return 0;
     memset(lin->mask, 1, R->n);
