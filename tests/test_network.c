@@ -1175,10 +1175,26 @@ START_TEST(test_calibrate_bad_input)
         }
     /* too few tracks for the pairs */
     ck_assert_int_eq(trn_network_calibrate(&o, s.m, 5, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
-    /* a view that sees nothing */
+    /* a view that sees nothing: an open sequence cannot skip it; a ring does not close
+     * there and its longest chain (the other m - 1 views) is calibrated, said so */
     for (size_t t = 0; t < s.n; ++t)
         s.t[2 * (t * s.m + 3)] = s.t[2 * (t * s.m + 3) + 1] = NAN;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
+    trn_network_options oo = o;
+    oo.closed = 0;
+    ck_assert_int_eq(trn_network_calibrate(&oo, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
+    if (o.closed) {
+        trn_network_report rr;
+        ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rr), TRN_OK);
+        ck_assert_int_eq(rr.ring_open, 1);
+        ck_assert_int_eq(rr.weak_triplets, 3); /* (1 2 3), (2 3 4), (3 4 5) */
+        ck_assert_int_eq(rr.first_weak_triplet, 1);
+        ck_assert_int_eq(rr.weakest_tracks, 0);
+        ck_assert_int_eq(rr.chain_first, 4);
+        ck_assert_int_eq(rr.chain_views, (int)s.m - 1);
+        for (int e = 0; e < 12; ++e)
+            ck_assert_double_eq(s.Pe[12 * 3 + e], 0.0);
+        ck_assert_double_gt(tu_norm(s.Pe + 12 * 4, 12), 0.5);
+    }
     trn_ring_scene_options so;
     trn_ring_scene_options_init(&so);
     so.min_length = 1;

@@ -451,7 +451,18 @@ typedef struct trn_network_report {
     double seconds_loop;         /**< the loop-constraint solver */
     double seconds_registration; /**< registration, cameras and the RMSE */
     double seconds_ba;           /**< the final bundle adjustment */
+    /* ::trn_network_calibrate on a ring (closed) that does not close: */
+    int ring_open;          /**< 1 when some consecutive triplets lacked data and a chain was calibrated instead */
+    int weak_triplets;      /**< consecutive triplets (v, v+1, v+2) with fewer than ::TRN_RING_MIN_TRACKS common
+                             *   tracks, or a pair of them with fewer than 8 */
+    int first_weak_triplet; /**< the first of them (its view v; 0 when ring_open is 0) */
+    int weakest_tracks;     /**< the fewest common tracks among them */
+    int chain_first;        /**< the first view of the chain calibrated (views chain_first, chain_first + 1, ... mod m) */
+    int chain_views;        /**< its views; the others get zero cameras */
 } trn_network_report;
+
+/** @brief A consecutive triplet of a ring needs this many tracks seen by its three views. */
+#define TRN_RING_MIN_TRACKS 8
 
 /**
  * @brief Calibrate an ordered sequence (or ring) of m uncalibrated views from point tracks (CDKS §3).
@@ -479,6 +490,12 @@ typedef struct trn_network_report {
  * two of the track's views reprojects within it); finally, unless final_ba is 0, the
  * projective bundle adjustment of ::trn_network_bundle_adjust on what is kept, the removal
  * redone from the adjusted cameras and BA run again when the kept set changed.
+ * A ring (closed) whose consecutive triplets do not all share ::TRN_RING_MIN_TRACKS tracks
+ * (or whose consecutive pairs do not share 8) does not close: then the longest chain of
+ * consecutive triplets that do is calibrated as an open sequence (its views keep their
+ * indices; the others get zero cameras), and the report says so (ring_open, the weak
+ * triplets, the chain). The VGG Dinosaur's views 35 and 0 share no track: its 36 views are
+ * calibrated as the chain 0..35.
  * @param m       views (>= 3; >= 4 when closed).
  * @param n       tracks.
  * @param tracks  n x m x 2 pixel coordinates, track t view v at tracks + 2 (t m + v);
@@ -652,6 +669,14 @@ typedef struct trn_triplet_graph_options {
     double gamma_ransac_threshold; /**< ::trn_network_calibrate_graph: as in ::trn_network_options; 2 */
     double outlier_threshold;      /**< ::trn_network_calibrate_graph: as in ::trn_network_options; 4 */
     trn_fundamental_options fundamental; /**< for every pair (::trn_fundamental_options_init) */
+    /** ::trn_network_calibrate_graph: the graph is built first with triplets of at least this
+     *  many common tracks, with min_triplet_tracks only where that leaves the views in more
+     *  components (or no triplet); <= min_triplet_tracks: off; 30. With min_triplet_tracks
+     *  alone (8), the VGG Dinosaur's weak triplets across its turntable (16-29 tracks, some
+     *  of them wrong) registered wrong cameras through the graph: d_proj 1.68 to the
+     *  published ones at RMSE 0.39 px after BA, 2505 observations removed as outliers;
+     *  with 30: d_proj 0.006, RMSE 0.385 px, 122 removed. */
+    int strong_triplet_tracks;
 } trn_triplet_graph_options;
 
 /** @brief The defaults documented in ::trn_triplet_graph_options. */
@@ -735,7 +760,8 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  * view_component); per component, wrong matches are removed (outlier_threshold) and, unless
  * final_ba is 0, the component's views are bundle adjusted (::trn_network_bundle_adjust).
  * The loop constraints themselves are not enforced here (docs/network.md).
- * @param graph_options NULL for the defaults.
+ * @param graph_options NULL for the defaults (strong triplets first: see
+ *        trn_triplet_graph_options::strong_triplet_tracks).
  * @param final_ba      max iterations of the final bundle adjustment (0: none).
  * @param P             out: m x 12; views in no fitted triplet (or alone in their component) are zero.
  * @param report        out (may be NULL): triplets, loops, loops_registered, components_calibrated,

@@ -447,6 +447,12 @@ class NetworkReport(ctypes.Structure):
         ("seconds_loop", ctypes.c_double),
         ("seconds_registration", ctypes.c_double),
         ("seconds_ba", ctypes.c_double),
+        ("ring_open", ctypes.c_int),
+        ("weak_triplets", ctypes.c_int),
+        ("first_weak_triplet", ctypes.c_int),
+        ("weakest_tracks", ctypes.c_int),
+        ("chain_first", ctypes.c_int),
+        ("chain_views", ctypes.c_int),
     ]
 
 
@@ -560,6 +566,7 @@ class TripletGraphOptions(ctypes.Structure):
         ("gamma_ransac_threshold", ctypes.c_double),
         ("outlier_threshold", ctypes.c_double),
         ("fundamental", FundamentalOptions),
+        ("strong_triplet_tracks", ctypes.c_int),
     ]
 
 

@@ -332,9 +332,12 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
 
 def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
                     min_triplet_tracks: int = 8, noise: float = 0.5, registration_loops: int = 8,
-                    gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0):
+                    gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0,
+                    strong_triplet_tracks: int = 30):
     """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
-    triplets (``trn_network_calibrate_graph``): no view order needed; ``registration_loops``
+    triplets (``trn_network_calibrate_graph``): no view order needed; the graph is built
+    from triplets of ``strong_triplet_tracks`` common tracks first (``min_triplet_tracks``
+    where that leaves more components; trinocular/network.h); ``registration_loops``
     loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only. Returns
     ``(cameras, report, view_component)``; views outside the calibrated component have
     zero cameras and component -1."""
@@ -345,6 +348,7 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     o.registration_loops = int(registration_loops)
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)
     o.outlier_threshold = float(outlier_threshold)
+    o.strong_triplet_tracks = int(strong_triplet_tracks)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

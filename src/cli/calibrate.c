@@ -14,7 +14,8 @@ static void calibrate_usage(FILE *f)
                "  read in the VGG layout instead: corner indices per view (-1 unseen) and the\n"
                "  corner files PREFIX.000.corners, PREFIX.001.corners, ... beside it.\n"
                "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
-               "  consecutive views. --approach alternating (default) enforces the loop constraints\n"
+               "  consecutive views; a ring whose consecutive triplets do not all share 8 tracks is\n"
+               "  calibrated as its longest open chain (said on stderr and in the JSON). --approach alternating (default) enforces the loop constraints\n"
                "  by alternating linear minimisation (CDKS Sec. 4), lp by sequential LP (Sec. 3;\n"
                "  needs GLPK), none only registers the triplets;\n"
                "  --no-ba skips the final projective bundle adjustment. --graph: the views need no\n"
@@ -118,6 +119,15 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
         free(P);
         return 1;
     }
+    if (r.ring_open) /* said on stderr whatever the output format */
+        fprintf(stderr,
+                "trinocular calibrate: the ring does not close: %d consecutive triplet(s) from views (%d, %d, %d) on "
+                "share fewer than %d tracks (the fewest: %d); calibrated the open chain of views %d..%d (%d of %zu "
+                "views%s)\n",
+                r.weak_triplets, r.first_weak_triplet, (int)((size_t)(r.first_weak_triplet + 1) % m),
+                (int)((size_t)(r.first_weak_triplet + 2) % m), TRN_RING_MIN_TRACKS, r.weakest_tracks, r.chain_first,
+                (int)((size_t)(r.chain_first + r.chain_views - 1) % m), r.chain_views, m,
+                (size_t)r.chain_views < m ? "; the others get zero cameras" : "");
     if (json) {
         fprintf(out, "{\"status\":\"ok\",\"views\":%zu,\"tracks\":%zu,\"triplets\":%d,\"loops\":%d,\"cameras\":[", m, n,
                 r.triplets, r.loops);
@@ -131,25 +141,34 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                      "\"lp_epsilon\":%g,\"alt_iterations\":%d,\"alt_converged\":%d,\"loops_registered\":%d,"
                      "\"components_calibrated\":%d,\"outliers\":%d,"
                      "\"rmse_px\":%.10g,\"rmse_ba_px\":%.10g,\"ba_iterations\":%d,\"seconds\":{\"fundamental\":%.6f,"
-                     "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f},\"rmse_triplets_px\":[",
+                     "\"gamma\":%.6f,\"loop\":%.6f,\"registration\":%.6f,\"ba\":%.6f},",
                 graph ? "graph" : approach_name(o.approach), r.closure_initial, r.closure_final, r.lp_iterations,
                 r.lp_epsilon, r.alt_iterations, r.alt_converged, r.loops_registered, r.components_calibrated,
                 r.outliers, r.rmse, r.rmse_ba,
                 r.ba_iterations, r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration,
                 r.seconds_ba);
-        /* the reprojection RMSE of each consecutive triplet (v, v+1, v+2); none for --graph */
-        const size_t nt = graph ? 0 : (o.closed ? m : m - 2);
-        for (size_t v = 0; v < nt; ++v) {
+        fprintf(out, "\"ring_open\":%s,\"weak_triplets\":%d,\"first_weak_triplet\":%d,\"weakest_tracks\":%d,"
+                     "\"chain_first\":%d,\"chain_views\":%d,",
+                r.ring_open ? "true" : "false", r.weak_triplets, r.first_weak_triplet, r.weakest_tracks, r.chain_first,
+                r.chain_views);
+        /* the reprojection RMSE of each consecutive triplet (v, v+1, v+2) calibrated (of the
+         * chain when the ring did not close); none for --graph */
+        const size_t first = r.ring_open ? (size_t)r.chain_first : 0;
+        const size_t nt = graph ? 0 : r.ring_open ? (size_t)r.chain_views - 2 : (o.closed ? m : m - 2);
+        fprintf(out, "\"rmse_triplets_px\":[");
+        for (size_t k = 0; k < nt; ++k) {
+            const size_t v = (first + k) % m;
             const int tri[3] = {(int)v, (int)((v + 1) % m), (int)((v + 2) % m)};
             double e = 0.0;
             if (trn_network_rmse(m, n, tracks, P, 3, tri, &e, NULL) == TRN_OK)
-                fprintf(out, "%s%.6g", v ? "," : "", e);
+                fprintf(out, "%s%.6g", k ? "," : "", e);
             else
-                fprintf(out, "%snull", v ? "," : "");
+                fprintf(out, "%snull", k ? "," : "");
         }
         fprintf(out, "]}\n");
     } else {
-        fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)\n", m, n, r.triplets, r.loops);
+        fprintf(out, "%zu views, %zu tracks, %d triplets, %d loop(s)%s\n", m, n, r.triplets, r.loops,
+                r.ring_open ? " (the ring did not close: its open chain)" : "");
         if (graph)
             fprintf(out, "%d loop(s) registered, %d component(s) calibrated\n", r.loops_registered,
                     r.components_calibrated);

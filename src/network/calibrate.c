@@ -302,6 +302,105 @@ static trn_status view_camera(const net *s, size_t c, double P[12])
     return trn_net_camera_from_estimates(S, Q[0], wt, P);
 }
 
+static trn_status calibrate_ordered(trn_network_options o, size_t m, size_t n, const double *tracks, double *P,
+                                    trn_network_report *report);
+
+/* tracks seen by views a, b (and c when c < m) */
+static size_t common_tracks(size_t m, size_t n, const double *tracks, size_t a, size_t b, size_t c)
+{
+    size_t k = 0;
+    for (size_t t = 0; t < n; ++t) {
+        const double *row = tracks + 2 * t * m;
+        k += !isnan(row[2 * a]) && !isnan(row[2 * b]) && (c >= m || !isnan(row[2 * c]));
+    }
+    return k;
+}
+
+/* A ring whose consecutive triplets do not all share TRN_RING_MIN_TRACKS tracks (or whose
+ * consecutive pairs do not share 8) does not close: the longest chain of triplets that do
+ * is calibrated as an open sequence, its views rotated to the front; the others get zero
+ * cameras. The report says which triplets lacked data and which chain was calibrated. */
+static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m, size_t n, const double *tracks,
+                                          double *P, trn_network_report *report)
+{
+    int *ok = malloc(m * sizeof *ok);
+    if (!ok)
+        return TRN_ERR_NO_MEMORY;
+    int weak = 0;
+    size_t first_weak = m, weakest = (size_t)-1;
+    for (size_t v = 0; v < m; ++v) {
+        const size_t c3 = common_tracks(m, n, tracks, v, (v + 1) % m, (v + 2) % m);
+        const size_t p01 = common_tracks(m, n, tracks, v, (v + 1) % m, m);
+        const size_t p12 = common_tracks(m, n, tracks, (v + 1) % m, (v + 2) % m, m);
+        ok[v] = c3 >= TRN_RING_MIN_TRACKS && p01 >= 8 && p12 >= 8;
+        if (!ok[v]) {
+            ++weak;
+            if (first_weak == m)
+                first_weak = v;
+            if (c3 < weakest)
+                weakest = c3;
+        }
+    }
+    if (!weak) {
+        free(ok);
+        return calibrate_ordered(*o, m, n, tracks, P, report);
+    }
+    /* the longest run of good triplets around the ring, starting after a weak one */
+    size_t best_len = 0, best_start = 0;
+    for (size_t k = 0; k < m; ++k) {
+        const size_t v = (first_weak + 1 + k) % m;
+        if (!ok[v])
+            continue;
+        if (k && ok[(v + m - 1) % m])
+            continue; /* not the start of a run */
+        size_t len = 0;
+        while (len < m && ok[(v + len) % m])
+            ++len;
+        if (len > best_len)
+            best_len = len, best_start = v;
+    }
+    free(ok);
+    trn_network_report rep;
+    memset(&rep, 0, sizeof rep);
+    rep.ring_open = 1;
+    rep.weak_triplets = weak;
+    rep.first_weak_triplet = (int)first_weak;
+    rep.weakest_tracks = (int)weakest;
+    const size_t views = best_len + 2; /* triplets t .. t+len-1 cover views t .. t+len+1 */
+    rep.chain_first = (int)best_start;
+    rep.chain_views = best_len ? (int)views : 0;
+    if (best_len < 1 || views < 3) {
+        if (report)
+            *report = rep;
+        return TRN_ERR_TOO_FEW_POINTS;
+    }
+    double *sub = malloc(2 * n * views * sizeof *sub + 1), *Ps = malloc(12 * views * sizeof *Ps);
+    if (!sub || !Ps) {
+        free(sub), free(Ps);
+        return TRN_ERR_NO_MEMORY;
+    }
+    for (size_t t = 0; t < n; ++t)
+        for (size_t k = 0; k < views; ++k)
+            memcpy(sub + 2 * (t * views + k), tracks + 2 * (t * m + (best_start + k) % m), 2 * sizeof(double));
+    trn_network_options oo = *o;
+    oo.closed = 0;
+    trn_network_report cr;
+    const trn_status st = calibrate_ordered(oo, views, n, sub, Ps, &cr);
+    if (st == TRN_OK) {
+        memset(P, 0, 12 * m * sizeof(double));
+        for (size_t k = 0; k < views; ++k)
+            memcpy(P + 12 * ((best_start + k) % m), Ps + 12 * k, 12 * sizeof(double));
+        cr.ring_open = rep.ring_open, cr.weak_triplets = rep.weak_triplets;
+        cr.first_weak_triplet = rep.first_weak_triplet, cr.weakest_tracks = rep.weakest_tracks;
+        cr.chain_first = rep.chain_first, cr.chain_views = rep.chain_views;
+        rep = cr;
+    }
+    if (report && (st == TRN_OK || st == TRN_ERR_TOO_FEW_POINTS))
+        *report = rep;
+    free(sub), free(Ps);
+    return st;
+}
+
 trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
                                  const double *tracks, double *P, trn_network_report *report)
 {
@@ -331,6 +430,17 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         return st;
     if (o.approach == TRN_NETWORK_LP && o.closed && !trn_net_lp_available())
         return TRN_ERR_UNSUPPORTED;
+    if (o.closed)
+        return calibrate_ring_or_chain(&o, m, n, tracks, P, report);
+    return calibrate_ordered(o, m, n, tracks, P, report);
+}
+
+/* trn_network_calibrate once the arguments are checked: the ring (o.closed) or the
+ * sequence as given. */
+static trn_status calibrate_ordered(trn_network_options o, size_t m, size_t n, const double *tracks, double *P,
+                                    trn_network_report *report)
+{
+    trn_status st = TRN_OK;
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
     net s;

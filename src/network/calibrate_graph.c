@@ -334,11 +334,31 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     trn_triplet_graph *g = NULL;
     loop_reg lr;
     memset(&lr, 0, sizeof lr);
-    trn_status st = trn_triplet_graph_build(&go, m, n, tracks, &g);
+    /* strong triplets first (strong_triplet_tracks common tracks), min_triplet_tracks only
+     * where the strong ones leave the views in more components */
+    const int strong = go.strong_triplet_tracks > go.min_triplet_tracks;
+    trn_triplet_graph_options gs = go;
+    if (strong)
+        gs.min_triplet_tracks = go.strong_triplet_tracks;
+    trn_status st = trn_triplet_graph_build(&gs, m, n, tracks, &g);
+    size_t T = 0, E = 0, C = 0, L = 0;
+    if (st == TRN_OK)
+        trn_triplet_graph_counts(g, NULL, &T, &E, &C, &L);
+    if (strong && (st != TRN_OK || T == 0 || C > 1)) {
+        trn_triplet_graph *gw = NULL;
+        size_t Tw = 0, Ew = 0, Cw = 0, Lw = 0;
+        const trn_status sw = trn_triplet_graph_build(&go, m, n, tracks, &gw);
+        if (sw == TRN_OK)
+            trn_triplet_graph_counts(gw, NULL, &Tw, &Ew, &Cw, &Lw);
+        if (sw == TRN_OK && Tw > 0 && (st != TRN_OK || T == 0 || Cw < C)) {
+            trn_triplet_graph_free(g);
+            g = gw, T = Tw, E = Ew, C = Cw, L = Lw, st = TRN_OK;
+        } else {
+            trn_triplet_graph_free(gw);
+        }
+    }
     if (st != TRN_OK)
         return st;
-    size_t T = 0, E = 0, C = 0, L = 0;
-    trn_triplet_graph_counts(g, NULL, &T, &E, &C, &L);
     rep.triplets = (int)T;
     rep.loops = (int)L;
     double *S = malloc(9 * m * sizeof(double)), *u = malloc((2 * n * m + 1) * sizeof(double));

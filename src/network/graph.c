@@ -182,6 +182,7 @@ void trn_triplet_graph_options_init(trn_triplet_graph_options *o)
     o->gamma_ransac_threshold = 2.0;
     o->outlier_threshold = 4.0;
     trn_fundamental_options_init(&o->fundamental);
+    o->strong_triplet_tracks = 30;
 }
 
 void trn_triplet_graph_free(trn_triplet_graph *g)

@@ -113,3 +113,25 @@ def test_calibrate_model_house_files(data_dir, tmp_path):
     assert bad.returncode == 3 and "x.nview-corners:2:" in bad.stderr
     (tmp_path / "x.002.corners").unlink()
     assert run("calibrate", str(tmp_path / "x.nview-corners")).returncode == 3
+
+
+@pytest.mark.parametrize("flags", [[], ["--graph"]], ids=["default", "graph"])
+def test_calibrate_dinosaur(data_dir, flags):
+    """Issue 18: `trinocular calibrate viff.xy` with no flags and with --graph gives the VGG
+    Dinosaur's published cameras (d_proj <= 0.01, RMSE after BA <= 0.40 px). Its views 35 and
+    0 share no track: the default says the ring does not close and calibrates the chain
+    0..35 (measured d_proj 0.0052, 0.385 px); --graph builds its graph from triplets of 30
+    common tracks (with 8: d_proj 1.68; measured now 0.0059, 0.385 px)."""
+    root = data_dir / "vgg-dinosaur"
+    out = run("calibrate", str(root / "viff.xy"), *flags, "--json")
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    C = np.array(res["cameras"]).reshape(36, 3, 4)
+    published = np.loadtxt(root / "dino_Ps.txt").reshape(36, 3, 4)
+    assert trn.dproj(C, published) <= 0.01
+    assert res["rmse_ba_px"] <= 0.40
+    if not flags:
+        assert res["ring_open"] is True and res["weak_triplets"] == 2 and res["first_weak_triplet"] == 34
+        assert res["weakest_tracks"] == 0 and res["chain_first"] == 0 and res["chain_views"] == 36
+        assert len(res["rmse_triplets_px"]) == 34
+        assert "the ring does not close" in out.stderr and "(34, 35, 0)" in out.stderr
