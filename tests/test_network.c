@@ -1184,7 +1184,8 @@ START_TEST(test_calibrate_bad_input)
     ck_assert_int_eq(trn_network_calibrate(&oo, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
     if (o.closed) {
         trn_network_report rr;
-        ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rr), TRN_OK);
+        /* a partial result, said so: the chain's cameras and the report written */
+        ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rr), TRN_ERR_DISCONNECTED);
         ck_assert_int_eq(rr.ring_open, 1);
         ck_assert_int_eq(rr.weak_triplets, 3); /* (1 2 3), (2 3 4), (3 4 5) */
         ck_assert_int_eq(rr.first_weak_triplet, 1);
@@ -1194,6 +1195,25 @@ START_TEST(test_calibrate_bad_input)
         for (int e = 0; e < 12; ++e)
             ck_assert_double_eq(s.Pe[12 * 3 + e], 0.0);
         ck_assert_double_gt(tu_norm(s.Pe + 12 * 4, 12), 0.5);
+    }
+    /* random tracks over 6 views: the wrong-match removal takes most observations, the
+     * calibration is refused with the report saying so (never cameras) */
+    {
+        enum { RM = 6, RN = 400 };
+        static double rt[2 * RN * RM], rp[12 * RM];
+        trn_rng rng;
+        trn_rng_seed(&rng, 77);
+        for (size_t i = 0; i < 2 * RN * RM; ++i)
+            rt[i] = 640.0 * trn_rng_uniform(&rng);
+        rp[0] = 12345.0;
+        trn_network_report rr;
+        trn_network_options ro = o;
+        ro.closed = 0;
+        ck_assert_int_eq(trn_network_calibrate(&ro, RM, RN, rt, rp, &rr), TRN_ERR_NO_CONSENSUS);
+        ck_assert_double_gt(rr.rejected_share, TRN_NETWORK_MAX_REJECTED);
+        ck_assert_int_gt(rr.inconsistent_views, 0);
+        ck_assert(rr.worst_view >= 0 && rr.worst_view < RM);
+        ck_assert_double_eq(rp[0], 12345.0);
     }
     trn_ring_scene_options so;
     trn_ring_scene_options_init(&so);
@@ -1495,8 +1515,8 @@ END_TEST
 
 /* Any view graph: the ring through its graph of triplets, noiseless (exact) and noisy (the
  * bundle adjustment reaches the optimum found from the true cameras); two unrelated
- * rings side by side: each calibrated in its own frame; a view that sees nothing left at
- * zero with component -1. */
+ * rings side by side: each calibrated in its own frame, TRN_ERR_DISCONNECTED; a view that
+ * sees nothing left at zero with component -1. */
 START_TEST(test_calibrate_graph)
 {
     scene s = scene_make(220, 12, 720, 0.0, 1);
@@ -1548,7 +1568,8 @@ START_TEST(test_calibrate_graph)
         memcpy(t + 2 * k * M, s.t + 2 * k * s.m, 2 * s.m * sizeof(double));
     for (size_t k = 0; k < r2.n; ++k)
         memcpy(t + 2 * ((s.n + k) * M + 12), r2.t + 2 * k * r2.m, 2 * r2.m * sizeof(double));
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 10, M, N, t, P, &rep, comp), TRN_OK);
+    /* a partial result, said so: every output written */
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 10, M, N, t, P, &rep, comp), TRN_ERR_DISCONNECTED);
     ck_assert_int_eq(rep.components_calibrated, 2); /* each ring in its own frame */
     for (size_t v = 0; v < 12; ++v)
         ck_assert_int_eq(comp[v], comp[0]);
@@ -1566,7 +1587,7 @@ START_TEST(test_calibrate_graph)
     /* one view that sees nothing: left at zero, component -1 */
     for (size_t k = 0; k < N; ++k)
         t[2 * (k * M + 19)] = t[2 * (k * M + 19) + 1] = NAN;
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, t, P, &rep, comp), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, t, P, &rep, comp), TRN_ERR_DISCONNECTED);
     ck_assert_int_eq(comp[19], -1);
     for (int i = 0; i < 12; ++i)
         ck_assert_double_eq(P[12 * 19 + (size_t)i], 0.0);

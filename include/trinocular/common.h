@@ -61,11 +61,14 @@ typedef enum trn_status {
     /** no model explains a meaningful share of the data (the estimator's robust default:
      *  fewer inliers than trn_ransac_options::min_inlier_ratio asks, or all of them on one
      *  plane; random triplets) */
-    TRN_ERR_NO_CONSENSUS = 13
+    TRN_ERR_NO_CONSENSUS = 13,
+    /** the views fall apart: some share too little data with the rest to be calibrated with
+     *  them (the network pipelines, which then write the partial result they say they do) */
+    TRN_ERR_DISCONNECTED = 14
 } trn_status;
 
 /** Number of status codes: valid codes are 0 .. TRN_STATUS_COUNT - 1. */
-#define TRN_STATUS_COUNT 14
+#define TRN_STATUS_COUNT 15
 
 /**
  * @brief Name and one-line meaning of a status code.

@@ -459,7 +459,18 @@ typedef struct trn_network_report {
     int weakest_tracks;     /**< the fewest common tracks among them */
     int chain_first;        /**< the first view of the chain calibrated (views chain_first, chain_first + 1, ... mod m) */
     int chain_views;        /**< its views; the others get zero cameras */
+    /* the consensus check after the wrong-match removal (outlier_threshold > 0): */
+    double rejected_share;      /**< observations removed over those of the calibrated views (the graph: of
+                                 *   its worst component) */
+    int inconsistent_views;     /**< calibrated views that lost more than ::TRN_NETWORK_MAX_REJECTED of theirs */
+    int worst_view;             /**< the view that lost the largest share (-1: none lost any) */
+    double worst_view_rejected; /**< that share */
 } trn_network_report;
+
+/** @brief The calibration is refused (::TRN_ERR_NO_CONSENSUS) when the wrong-match removal
+ *         takes more than this share of all observations, or of one calibrated view's: the
+ *         data do not support it (random tracks: 88% of them; a view registered wrong). */
+#define TRN_NETWORK_MAX_REJECTED 0.5
 
 /** @brief A consecutive triplet of a ring needs this many tracks seen by its three views. */
 #define TRN_RING_MIN_TRACKS 8
@@ -495,7 +506,9 @@ typedef struct trn_network_report {
  * consecutive triplets that do is calibrated as an open sequence (its views keep their
  * indices; the others get zero cameras), and the report says so (ring_open, the weak
  * triplets, the chain). The VGG Dinosaur's views 35 and 0 share no track: its 36 views are
- * calibrated as the chain 0..35.
+ * calibrated as the chain 0..35. A chain that leaves views out (a view that sees nothing,
+ * two unrelated scenes in one file) is a partial result: its cameras are written (the
+ * others zero), the report too, and the status is ::TRN_ERR_DISCONNECTED.
  * @param m       views (>= 3; >= 4 when closed).
  * @param n       tracks.
  * @param tracks  n x m x 2 pixel coordinates, track t view v at tracks + 2 (t m + v);
@@ -506,7 +519,11 @@ typedef struct trn_network_report {
  *         small); ::TRN_ERR_NONFINITE (an Inf, or a NaN paired with a number);
  *         ::TRN_ERR_TOO_FEW_POINTS (fewer than 8 tracks for a pair, or 4 for a triplet);
  *         ::TRN_ERR_DEGENERATE; ::TRN_ERR_UNSUPPORTED (TRN_NETWORK_LP in a build without
- *         GLPK); ::TRN_ERR_NO_MEMORY; ::TRN_ERR_LAPACK.
+ *         GLPK); ::TRN_ERR_NO_MEMORY; ::TRN_ERR_LAPACK; ::TRN_ERR_NO_CONSENSUS (the wrong-match
+ *         removal took more than ::TRN_NETWORK_MAX_REJECTED of all observations or of one
+ *         view's: random tracks; the report, not the cameras, is written);
+ *         ::TRN_ERR_DISCONNECTED (a ring calibrated as a chain that leaves views out: the
+ *         chain's cameras and the report are written).
  */
 TRN_API trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
                                          const double *tracks, double *P, trn_network_report *report);
@@ -770,7 +787,10 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  * @param view_component out (may be NULL): m, the component a view was calibrated in, -1 if none.
  * @return ::TRN_OK; the errors of ::trn_triplet_graph_build; ::TRN_ERR_TOO_FEW_POINTS (no
  *         valid triplet); ::TRN_ERR_INVALID_ARGUMENT (final_ba < 0); ::TRN_ERR_NO_MEMORY;
- *         ::TRN_ERR_LAPACK; ::TRN_ERR_DEGENERATE.
+ *         ::TRN_ERR_LAPACK; ::TRN_ERR_DEGENERATE; ::TRN_ERR_NO_CONSENSUS (as for
+ *         ::trn_network_calibrate, per component); ::TRN_ERR_DISCONNECTED (the views fall in
+ *         several components, or some in none: every output is written, each component's
+ *         cameras in its own frame, the others zero).
  */
 TRN_API trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba,
                                                size_t m, size_t n, const double *tracks, double *P,

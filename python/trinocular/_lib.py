@@ -453,6 +453,10 @@ class NetworkReport(ctypes.Structure):
         ("weakest_tracks", ctypes.c_int),
         ("chain_first", ctypes.c_int),
         ("chain_views", ctypes.c_int),
+        ("rejected_share", ctypes.c_double),
+        ("inconsistent_views", ctypes.c_int),
+        ("worst_view", ctypes.c_int),
+        ("worst_view_rejected", ctypes.c_double),
     ]
 
 

@@ -11,6 +11,7 @@ import ctypes
 
 import numpy as np
 
+from ._lib import status_string
 from ._lib import Error, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
 from .geometry import _real_array
 
@@ -89,6 +90,19 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
     return P, X, t
 
 
+def _check_partial(status, what, partial, report):
+    """check(), and for TRN_ERR_DISCONNECTED (14: a partial result) or TRN_ERR_NO_CONSENSUS
+    (13: refused) an Error that carries what the C call wrote: ``err.partial`` (the
+    function's return value for the part it calibrated; None when refused) and
+    ``err.report``."""
+    if status in (13, 14):
+        err = Error(f"{what}: {status_string(status)}", status)
+        err.partial = partial if status == 14 else None
+        err.report = report
+        raise err
+    check(status, what)
+
+
 def calibrate_network(tracks, approach: str = "alternating", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
                       weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5,
@@ -132,9 +146,10 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
     tt = np.ascontiguousarray(t).reshape(-1)
-    check(lib.trn_network_calibrate(ctypes.byref(o), m, n, tt if tt.size else np.empty(1), P.reshape(-1),
-                                    ctypes.byref(rep)), "calibrate_network")
+    st = lib.trn_network_calibrate(ctypes.byref(o), m, n, tt if tt.size else np.empty(1), P.reshape(-1),
+                                   ctypes.byref(rep))
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
+    _check_partial(st, "calibrate_network", (P, report), report)
     return P, report
 
 
@@ -354,8 +369,9 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     rep = NetworkReport()
     comp = (ctypes.c_int * max(m, 1))()
     tt = np.ascontiguousarray(t).reshape(-1)
-    check(lib.trn_network_calibrate_graph(ctypes.byref(o), 50 if final_ba is True else int(final_ba), m, n,
-                                          tt if tt.size else np.empty(1), P.reshape(-1), ctypes.byref(rep), comp),
-          "calibrate_graph")
+    st = lib.trn_network_calibrate_graph(ctypes.byref(o), 50 if final_ba is True else int(final_ba), m, n,
+                                         tt if tt.size else np.empty(1), P.reshape(-1), ctypes.byref(rep), comp)
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
-    return P, report, np.frombuffer(comp, dtype=np.int32)[:m].astype(np.int64)
+    result = (P, report, np.frombuffer(comp, dtype=np.int32)[:m].astype(np.int64))
+    _check_partial(st, "calibrate_graph", result, report)
+    return result

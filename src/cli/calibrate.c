@@ -22,8 +22,9 @@ static void calibrate_usage(FILE *f)
                "  order: the graph of triplets of every pair with enough common tracks, several loops\n"
                "  registered, the rest along a spanning forest, then bundle adjustment; each\n"
                "  component in its own frame (views in none: zero cameras).\n"
-               "  Exit: 0 cameras written, 1 the calibration failed (status printed), 2 bad usage,\n"
-               "  3 unreadable or malformed input.\n");
+               "  Exit: 0 cameras written, 1 the calibration failed (status printed; with\n"
+               "  TRN_ERR_DISCONNECTED the partial cameras are printed too, JSON \"partial\": true),\n"
+               "  2 bad usage, 3 unreadable or malformed input.\n");
 }
 
 static const char *approach_name(int approach)
@@ -109,11 +110,25 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                       : "F, gammas, loop constraints, registration, bundle adjustment");
     const trn_status st = graph ? trn_network_calibrate_graph(NULL, o.final_ba, m, n, tracks, P, &r, NULL)
                                 : trn_network_calibrate(&o, m, n, tracks, P, &r);
-    if (st != TRN_OK) {
+    const int partial = st == TRN_ERR_DISCONNECTED; /* cameras written for part of the views */
+    if (partial)
+        fprintf(stderr, "trinocular calibrate: %s: %s\n", trn_status_string(st),
+                graph ? "the views fall in several components (each in its own frame) or some in none (zero cameras)"
+                      : "the chain calibrated leaves views out (zero cameras)");
+    if (st != TRN_OK && !partial) {
         free(tracks);
+        if (st == TRN_ERR_NO_CONSENSUS)
+            fprintf(stderr,
+                    "trinocular calibrate: the data do not support a calibration: the wrong-match removal took "
+                    "%.0f%% of the observations, view %d lost %.0f%% of its own (%d view(s) above %.0f%%)\n",
+                    100.0 * r.rejected_share, r.worst_view, 100.0 * r.worst_view_rejected, r.inconsistent_views,
+                    100.0 * TRN_NETWORK_MAX_REJECTED);
         if (json)
-            fprintf(out, "{\"status\":\"%s\",\"code\":%d,\"views\":%zu,\"tracks\":%zu}\n", trn_status_string(st),
-                    (int)st, m, n);
+            fprintf(out,
+                    "{\"status\":\"%s\",\"code\":%d,\"views\":%zu,\"tracks\":%zu,\"rejected_share\":%.6g,"
+                    "\"worst_view\":%d,\"worst_view_rejected\":%.6g,\"inconsistent_views\":%d}\n",
+                    trn_status_string(st), (int)st, m, n, r.rejected_share, r.worst_view, r.worst_view_rejected,
+                    r.inconsistent_views);
         else
             fprintf(out, "calibration failed: %s\n", trn_status_string(st));
         free(P);
@@ -129,8 +144,9 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                 (int)((size_t)(r.chain_first + r.chain_views - 1) % m), r.chain_views, m,
                 (size_t)r.chain_views < m ? "; the others get zero cameras" : "");
     if (json) {
-        fprintf(out, "{\"status\":\"ok\",\"views\":%zu,\"tracks\":%zu,\"triplets\":%d,\"loops\":%d,\"cameras\":[", m, n,
-                r.triplets, r.loops);
+        fprintf(out, "{\"status\":\"%s\",\"partial\":%s,\"views\":%zu,", partial ? trn_status_string(st) : "ok",
+                partial ? "true" : "false", m);
+        fprintf(out, "\"tracks\":%zu,\"triplets\":%d,\"loops\":%d,\"cameras\":[", n, r.triplets, r.loops);
         for (size_t v = 0; v < m; ++v) {
             fprintf(out, "%s[", v ? "," : "");
             for (int e = 0; e < 12; ++e)
@@ -147,6 +163,8 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                 r.outliers, r.rmse, r.rmse_ba,
                 r.ba_iterations, r.seconds_fundamental, r.seconds_gamma, r.seconds_loop, r.seconds_registration,
                 r.seconds_ba);
+        fprintf(out, "\"rejected_share\":%.6g,\"worst_view\":%d,\"worst_view_rejected\":%.6g,", r.rejected_share,
+                r.worst_view, r.worst_view_rejected);
         fprintf(out, "\"ring_open\":%s,\"weak_triplets\":%d,\"first_weak_triplet\":%d,\"weakest_tracks\":%d,"
                      "\"chain_first\":%d,\"chain_views\":%d,",
                 r.ring_open ? "true" : "false", r.weak_triplets, r.first_weak_triplet, r.weakest_tracks, r.chain_first,
@@ -190,5 +208,5 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
         }
     }
     free(P), free(tracks);
-    return 0;
+    return partial ? 1 : 0;
 }

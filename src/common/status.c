@@ -15,6 +15,7 @@ static const char *const status_names[TRN_STATUS_COUNT] = {
     "TRN_ERR_TOO_FEW_POINTS: fewer data than the method needs",
     "TRN_ERR_NO_MEMORY: an allocation failed",
     "TRN_ERR_NO_CONSENSUS: no model explains a meaningful share of the data",
+    "TRN_ERR_DISCONNECTED: the views fall apart; a partial result is written",
 };
 
 const char *trn_status_string(int status)

@@ -393,12 +393,24 @@ static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m
         cr.ring_open = rep.ring_open, cr.weak_triplets = rep.weak_triplets;
         cr.first_weak_triplet = rep.first_weak_triplet, cr.weakest_tracks = rep.weakest_tracks;
         cr.chain_first = rep.chain_first, cr.chain_views = rep.chain_views;
+        if (cr.worst_view >= 0) /* back to the ring's view indices */
+            cr.worst_view = (int)(((size_t)cr.worst_view + best_start) % m);
         rep = cr;
     }
-    if (report && (st == TRN_OK || st == TRN_ERR_TOO_FEW_POINTS))
+    if (report && (st == TRN_OK || st == TRN_ERR_TOO_FEW_POINTS || st == TRN_ERR_NO_CONSENSUS)) {
+        if (st == TRN_ERR_NO_CONSENSUS) { /* the chain's refusal, with the ring's facts */
+            cr.ring_open = rep.ring_open, cr.weak_triplets = rep.weak_triplets;
+            cr.first_weak_triplet = rep.first_weak_triplet, cr.weakest_tracks = rep.weakest_tracks;
+            cr.chain_first = rep.chain_first, cr.chain_views = rep.chain_views;
+            if (cr.worst_view >= 0) /* back to the ring's view indices */
+                cr.worst_view = (int)(((size_t)cr.worst_view + best_start) % m);
+            rep = cr;
+        }
         *report = rep;
+    }
     free(sub), free(Ps);
-    return st;
+    /* the chain leaves views out: a partial result (written), said so by the status */
+    return st == TRN_OK && views < m ? TRN_ERR_DISCONNECTED : st;
 }
 
 trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
@@ -512,11 +524,10 @@ static trn_status calibrate_ordered(trn_network_options o, size_t m, size_t n, c
     rep.seconds_registration = trn_net_seconds() - t3;
     if (st == TRN_OK)
         st = trn_net_finish(m, n, tracks, s.u, s.S, Pn, Pout, o.final_ba, o.outlier_threshold, &rep);
-    if (st == TRN_OK) {
+    if (st == TRN_OK)
         memcpy(P, Pout, 12 * m * sizeof(double));
-        if (report)
-            *report = rep;
-    }
+    if (report && (st == TRN_OK || st == TRN_ERR_NO_CONSENSUS)) /* a refusal says why */
+        *report = rep;
     free(Pn), free(Pout);
     net_free(&s);
     return st;

@@ -265,6 +265,7 @@ static trn_status finish_components(size_t m, size_t n, const double *tracks, co
     }
     double ss = 0.0, ss_ba = 0.0, obs = 0.0;
     int outliers = 0, iterations = 0, parts = 0;
+    rep->worst_view = -1, rep->worst_view_rejected = 0.0, rep->inconsistent_views = 0, rep->rejected_share = 0.0;
     double seconds = 0.0;
     trn_status st = TRN_OK;
     for (size_t c = 0; c < C && st == TRN_OK; ++c) {
@@ -290,6 +291,11 @@ static trn_status finish_components(size_t m, size_t n, const double *tracks, co
         trn_network_report r;
         memset(&r, 0, sizeof r);
         st = trn_net_finish(k, n, tr, uu, Sk, Pnk, Pk, final_ba, outlier_threshold, &r);
+        /* the consensus check, per component (a refusal names the view in the input's indices) */
+        if (r.worst_view >= 0 && r.worst_view_rejected > rep->worst_view_rejected)
+            rep->worst_view_rejected = r.worst_view_rejected, rep->worst_view = (int)sel[r.worst_view];
+        rep->inconsistent_views += r.inconsistent_views;
+        rep->rejected_share = fmax(rep->rejected_share, r.rejected_share);
         if (st != TRN_OK)
             break;
         for (size_t q = 0; q < k; ++q)
@@ -581,9 +587,16 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
             trn_net_camera_to_pixels(S + 9 * c, Pn + 12 * c, P + 12 * c);
     rep.seconds_registration = trn_net_seconds() - t2;
     st = finish_components(m, n, tracks, u, S, Pn, P, vcomp, C, final_ba, go.outlier_threshold, &rep);
+    /* views in several components, or in none: the partial result is written (each
+     * component in its own frame), said so by the status */
+    int apart = 0;
+    for (size_t v = 0; v < m && !apart; ++v)
+        apart = vcomp[v] < 0 || vcomp[v] != vcomp[0];
     free(vcomp);
-    if (st == TRN_OK && report)
+    if ((st == TRN_OK || st == TRN_ERR_NO_CONSENSUS) && report) /* a refusal says why */
         *report = rep;
+    if (st == TRN_OK && apart)
+        st = TRN_ERR_DISCONNECTED;
 done:
     loop_reg_free(&lr);
     trn_triplet_graph_free(g);

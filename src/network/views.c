@@ -401,6 +401,36 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
     return TRN_OK;
 }
 
+/* The consensus check after the wrong-match removal: kept (n x m x 2, NaN where removed or
+ * unseen) against tracks. Views with a zero camera (outside the calibrated part) do not
+ * count. More than half of all observations removed, or of one view's: the data do not
+ * support the calibration (TRN_ERR_NO_CONSENSUS); the report says which view. */
+static trn_status consensus_check(size_t m, size_t n, const double *tracks, const double *kept, const double *P,
+                                  trn_network_report *rep)
+{
+    size_t all = 0, gone = 0;
+    rep->inconsistent_views = 0, rep->worst_view = -1, rep->worst_view_rejected = 0.0;
+    for (size_t v = 0; v < m; ++v) {
+        if (!(trn_norm(P + 12 * v, 12) > 0.0))
+            continue;
+        size_t seen = 0, lost = 0;
+        for (size_t t = 0; t < n; ++t) {
+            const size_t i = 2 * (t * m + v);
+            if (!trn_net_seen(tracks + i))
+                continue;
+            ++seen;
+            lost += !trn_net_seen(kept + i);
+        }
+        all += seen, gone += lost;
+        const double f = seen ? (double)lost / (double)seen : 0.0;
+        if (f > rep->worst_view_rejected)
+            rep->worst_view_rejected = f, rep->worst_view = (int)v;
+        rep->inconsistent_views += f > TRN_NETWORK_MAX_REJECTED;
+    }
+    rep->rejected_share = all ? (double)gone / (double)all : 0.0;
+    return rep->rejected_share > TRN_NETWORK_MAX_REJECTED || rep->inconsistent_views ? TRN_ERR_NO_CONSENSUS : TRN_OK;
+}
+
 trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *S,
                           const double *Pn, double *P, int final_ba, double outlier_threshold,
                           trn_network_report *rep)
@@ -410,6 +440,7 @@ trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double
     size_t rejected = 0;
     const size_t nm2 = 2 * n * m;
     trn_status st = TRN_OK;
+    int checked = 0;
     if (outlier_threshold > 0.0) {
         clean = malloc((2 * nm2 + 1) * sizeof(double));
         Pn2 = malloc(12 * m * sizeof(double));
@@ -454,10 +485,15 @@ trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double
                     rep->outliers = r2 > (size_t)INT_MAX ? INT_MAX : (int)r2;
                 }
             }
+            if (st == TRN_OK)
+                st = consensus_check(m, n, tracks, changed ? again : clean, P, rep);
+            checked = 1;
             free(again);
         }
         rep->seconds_ba = trn_net_seconds() - t0;
     }
+    if (st == TRN_OK && clean && !checked)
+        st = consensus_check(m, n, tracks, clean, P, rep);
     free(clean), free(Pn2);
     return st;
 }

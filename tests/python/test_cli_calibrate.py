@@ -135,3 +135,70 @@ def test_calibrate_dinosaur(data_dir, flags):
         assert res["weakest_tracks"] == 0 and res["chain_first"] == 0 and res["chain_views"] == 36
         assert len(res["rmse_triplets_px"]) == 34
         assert "the ring does not close" in out.stderr and "(34, 35, 0)" in out.stderr
+
+
+def _save(tr, path):
+    np.savetxt(path, np.where(np.isnan(tr), -1.0, tr).reshape(len(tr), -1), fmt="%.6f")
+
+
+@pytest.mark.parametrize("flags", [[], ["--open"], ["--graph"]], ids=["ring", "open", "graph"])
+def test_calibrate_garbage_fails(tmp_path, flags):
+    """Issue 18: random tracks give TRN_ERR_NO_CONSENSUS (the wrong-match removal takes ~90%
+    of the observations), never cameras; exit 1 and the reason on stderr."""
+    tr = np.random.default_rng(1).uniform(0, 640, size=(500, 6, 2))
+    _save(tr, tmp_path / "rand.xy")
+    out = run("calibrate", str(tmp_path / "rand.xy"), *flags, "--json")
+    assert out.returncode == 1
+    res = json.loads(out.stdout)
+    assert res["code"] == 13 and "cameras" not in res and res["rejected_share"] > 0.5
+    assert "do not support a calibration" in out.stderr
+    with pytest.raises(trn.Error) as exc:
+        if flags == ["--graph"]:
+            trn.calibrate_graph(tr)
+        else:
+            trn.calibrate_network(tr, closed=not flags)
+    assert exc.value.status == 13 and exc.value.partial is None and exc.value.report["rejected_share"] > 0.5
+
+
+@pytest.mark.parametrize("case", ["glued", "empty view"])
+def test_calibrate_disconnected_is_partial(tmp_path, case):
+    """Two unrelated scenes in one file, or a view that sees nothing: TRN_ERR_DISCONNECTED
+    (exit 1) with the partial result said to be partial: every calibrated part's cameras
+    are the truth's (d_proj <= 1e-3; the graph puts each scene in its own frame), the views
+    left out zero; Python raises with err.partial."""
+    if case == "glued":
+        P1, _, a = trn.ring_scene(6, 600, seed=1)
+        P2, _, b = trn.ring_scene(6, 600, seed=2)
+        tr = np.full((1200, 12, 2), np.nan)
+        tr[:600, :6], tr[600:, 6:] = a, b
+        parts = [(list(range(6)), P1), (list(range(6, 12)), P2)]
+    else:
+        P, _, tr = trn.ring_scene(8, 800, seed=3)
+        tr[:, 4] = np.nan
+        keep = [5, 6, 7, 0, 1, 2, 3]
+        parts = [(keep, P[keep])]
+
+    def check_parts(C):
+        nonzero = np.abs(C).sum(axis=(1, 2)) > 0
+        assert not nonzero.all() or case == "glued"
+        done = 0
+        for views, truth in parts:
+            if nonzero[views].all():
+                assert trn.dproj(C[views], truth) <= 1e-3
+                done += 1
+            else:
+                assert not nonzero[views].any()
+        assert done >= 1
+
+    _save(tr, tmp_path / "t.xy")
+    for flags in ([], ["--graph"]):
+        out = run("calibrate", str(tmp_path / "t.xy"), *flags, "--json")
+        assert out.returncode == 1, out.stderr
+        res = json.loads(out.stdout)
+        assert res["status"].startswith("TRN_ERR_DISCONNECTED") and res["partial"] is True
+        check_parts(np.array(res["cameras"]).reshape(-1, 3, 4))
+        assert "TRN_ERR_DISCONNECTED" in out.stderr
+    with pytest.raises(trn.Error) as exc:
+        trn.calibrate_network(tr)
+    assert exc.value.status == 14 and exc.value.report["ring_open"] == 1
+    check_parts(exc.value.partial[0])
