@@ -202,3 +202,17 @@ def test_calibrate_disconnected_is_partial(tmp_path, case):
         trn.calibrate_network(tr)
     assert exc.value.status == 14 and exc.value.report["ring_open"] == 1
     check_parts(exc.value.partial[0])
+
+
+def test_dinosaur_weak_graph_is_refused(data_dir):
+    """The check that catches the old --graph result (triplets of 8 tracks: d_proj 1.68 at a
+    low RMSE): views that lose most of their observations to the wrong-match removal make
+    the calibration TRN_ERR_NO_CONSENSUS, naming the worst view (measured: view 23, 98.7%)."""
+    a = np.loadtxt(data_dir / "vgg-dinosaur" / "viff.xy")
+    tracks = a.reshape(len(a), a.shape[1] // 2, 2).copy()
+    tracks[tracks < 0] = np.nan
+    with pytest.raises(trn.Error) as exc:
+        trn.calibrate_graph(tracks, strong_triplet_tracks=0)
+    rep = exc.value.report
+    assert exc.value.status == 13 and rep["inconsistent_views"] >= 1 and rep["worst_view_rejected"] > 0.9
+    assert 0 <= rep["worst_view"] < 36
