@@ -386,10 +386,7 @@ static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m
     oo.closed = 0;
     trn_network_report cr;
     const trn_status st = calibrate_ordered(oo, views, n, sub, Ps, &cr);
-    if (st == TRN_OK) {
-        memset(P, 0, 12 * m * sizeof(double));
-        for (size_t k = 0; k < views; ++k)
-            memcpy(P + 12 * ((best_start + k) % m), Ps + 12 * k, 12 * sizeof(double));
+    if (st == TRN_OK || st == TRN_ERR_NO_CONSENSUS) { /* the chain's report, with the ring's facts */
         cr.ring_open = rep.ring_open, cr.weak_triplets = rep.weak_triplets;
         cr.first_weak_triplet = rep.first_weak_triplet, cr.weakest_tracks = rep.weakest_tracks;
         cr.chain_first = rep.chain_first, cr.chain_views = rep.chain_views;
@@ -397,17 +394,13 @@ static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m
             cr.worst_view = (int)(((size_t)cr.worst_view + best_start) % m);
         rep = cr;
     }
-    if (report && (st == TRN_OK || st == TRN_ERR_TOO_FEW_POINTS || st == TRN_ERR_NO_CONSENSUS)) {
-        if (st == TRN_ERR_NO_CONSENSUS) { /* the chain's refusal, with the ring's facts */
-            cr.ring_open = rep.ring_open, cr.weak_triplets = rep.weak_triplets;
-            cr.first_weak_triplet = rep.first_weak_triplet, cr.weakest_tracks = rep.weakest_tracks;
-            cr.chain_first = rep.chain_first, cr.chain_views = rep.chain_views;
-            if (cr.worst_view >= 0) /* back to the ring's view indices */
-                cr.worst_view = (int)(((size_t)cr.worst_view + best_start) % m);
-            rep = cr;
-        }
-        *report = rep;
+    if (st == TRN_OK) {
+        memset(P, 0, 12 * m * sizeof(double));
+        for (size_t k = 0; k < views; ++k)
+            memcpy(P + 12 * ((best_start + k) % m), Ps + 12 * k, 12 * sizeof(double));
     }
+    if (report && (st == TRN_OK || st == TRN_ERR_TOO_FEW_POINTS || st == TRN_ERR_NO_CONSENSUS))
+        *report = rep;
     free(sub), free(Ps);
     /* the chain leaves views out: a partial result (written), said so by the status */
     return st == TRN_OK && views < m ? TRN_ERR_DISCONNECTED : st;
