@@ -35,4 +35,4 @@ def main(data: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("TRINOCULAR_DATA", "../shared/data")))
+    main(Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("TRINOCULAR_DATA", "data")))

@@ -87,7 +87,7 @@ def triplet_rmse(tracks, C):
 
 def main():
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/figures")
-    data = Path(sys.argv[2] if len(sys.argv) > 2 else os.environ.get("TRINOCULAR_DATA", "../shared/data"))
+    data = Path(sys.argv[2] if len(sys.argv) > 2 else os.environ.get("TRINOCULAR_DATA", "data"))
     P, _, tracks = trn.ring_scene(36, 2160, seed=9, noise=1.0)
     f6 = fig6(tracks)
     for r in f6:

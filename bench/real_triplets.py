@@ -9,7 +9,7 @@ set over the reference's, the share of the clean set it keeps, wrong matches it 
 the winner (0 sampled, 1 plane-and-parallax, 2 linear). JSON lines on stdout, a table on
 stderr.
 
-usage: PYTHONPATH=python python3 bench/real_triplets.py [data folder]   (default $TRINOCULAR_DATA or ../shared/data)"""
+usage: PYTHONPATH=python python3 bench/real_triplets.py [data folder]   (default $TRINOCULAR_DATA or data/)"""
 import json
 import os
 import sys
@@ -91,7 +91,7 @@ def run(root):
 
 
 def main():
-    root = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("TRINOCULAR_DATA", "../shared/data"))
+    root = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("TRINOCULAR_DATA", "data"))
     run(root)
 
 

@@ -6,9 +6,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$(cd "${1:-build}" && pwd)
 
-# The data beside the project (../shared/data in this workplace) unless told otherwise.
-if [ -z "${TRINOCULAR_DATA:-}" ] && [ -d ../shared/data ]; then
-  export TRINOCULAR_DATA=$(cd ../shared/data && pwd)
+# The real data the tests read ships in data/ (a copy of what arrived in ../shared/data)
+# unless told otherwise.
+if [ -z "${TRINOCULAR_DATA:-}" ]; then
+  export TRINOCULAR_DATA=$(cd data && pwd)
 fi
 
 ctest --test-dir "$build" --output-on-failure -j2

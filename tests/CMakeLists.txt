@@ -5,7 +5,7 @@ function(trn_check_suite name)
   target_link_libraries(${name} PRIVATE trinocular_internal PkgConfig::CHECK ${TRN_PRIVATE_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME ${name} COMMAND ${name})
-  # Tests that need ../shared/data find it here (see README, "Data").
+  # Tests that need the real data find it here (data/ by default; see README).
   if(DEFINED ENV{TRINOCULAR_DATA})
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "TRINOCULAR_DATA=$ENV{TRINOCULAR_DATA}")
   endif()
