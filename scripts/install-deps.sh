@@ -4,7 +4,7 @@
 # pass --minimal to leave them out.
 set -euo pipefail
 
-packages=(build-essential cmake ninja-build pkg-config check liblapacke-dev libopenblas-dev clang valgrind
+packages=(build-essential cmake ninja-build pkg-config check liblapacke-dev libopenblas-dev clang libclang-rt-dev valgrind
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user doxygen)
 if [ "${1:-}" != "--minimal" ]; then
   packages+=(libceres-dev libglpk-dev)
