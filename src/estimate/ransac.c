@@ -145,10 +145,15 @@ trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const
     trn_rng rng;
     trn_rng_seed(&rng, o->seed);
     {
-        size_t *idx = (size_t *)(void *)sc.s; /* scratch: n doubles hold m indices */
+        size_t *idx = malloc(sc.m * sizeof *idx);
+        if (!idx) {
+            free(sc.sub), free(sc.s), free(sc.mask), free(sc.work), free(masks);
+            return TRN_ERR_NO_MEMORY;
+        }
         trn_est_subset(n, sc.m, o->seed, idx);
         for (size_t k = 0; k < sc.m; ++k)
             memcpy(sc.sub + 6 * k, triplets + idx[k] * stride, 6 * sizeof(double));
+        free(idx);
     }
     const double min_dist = 1e-3 * trn_est_extent(n, triplets, stride, sc.s);
     trn_ransac_report rep;
