@@ -3,13 +3,17 @@
  * @brief Projective bundle adjustment of three cameras (PHT Eq. 15 minimised over the
  *        cameras and the points), the comparator of the paper's §4.
  *
- * Variable projection: the cost is a function of the 36 camera entries alone, each point
- * being optimally triangulated (trinocular/triangulate.h) at every evaluation, starting
- * from where it was at the previous one; LM
- * (::trn_lm_solve, fused path) runs on the reduced normal equations, the Schur complement
- * S = sum_k (U_k - W_k V_k^-1 W_k^T) of the 3x3 point blocks V_k (tangent of the sphere)
- * and the reduced gradient. Time and memory are linear in n; nothing of size n x n or
- * 3n x 3n is formed. The gauge (15 projective + 3 camera scales) is left to LM's damping.
+ * The joint problem over the cameras and the points, solved as Ceres' DENSE_SCHUR solves
+ * it but with the points eliminated in closed form: LM (::trn_lm_solve, fused path) runs
+ * on the reduced camera system (36 x 36; the 3 camera scales are fixed by a step onto each
+ * camera's unit sphere, the 15 projective gauge freedoms are left to LM's damping), in the
+ * estimator's normalised image frame with the residuals weighed back to pixels. Each
+ * point's 4x4 block (its sphere's tangent) is inverted in closed form and its contribution
+ * to the reduced system has the Kronecker form M (x) X X^T (a 9x9 M per point), so that one
+ * pass over the points accumulates the whole system with 450 multiply-adds per point; the
+ * points follow every camera step by back-substitution (Gauss-Newton in the points). Time
+ * and memory are linear in n (48 doubles per point); nothing of size n x n or 3n x 3n is
+ * formed and nothing is allocated per iteration.
  */
 #ifndef TRINOCULAR_BA_H
 #define TRINOCULAR_BA_H
@@ -22,22 +26,41 @@ extern "C" {
 #endif
 
 /**
- * @brief Refine cameras by bundle adjustment on n pixel triplets.
+ * @brief Refine cameras by bundle adjustment on n pixel triplets (PHT Eq. 15 minimised over
+ *        the three cameras and the n points), the points started at their linear (DLT)
+ *        triangulation in the normalised frame.
  * @param cameras_in  36 doubles, the start (three row-major 3x4, rank 3).
  * @param lm          LM options (NULL: ::trn_lm_options_init with max_iterations 100 and
  *                    function_tolerance 1e-10).
- * @param cameras_out out: 36 doubles, each camera unit Frobenius norm (may be cameras_in).
- * @param points      out (may be NULL): 4n doubles, the optimal points of cameras_out.
- * @param rms         out (may be NULL): the geometric error (::trn_geometric_error) at the end, px.
+ * @param cameras_out out: 36 doubles, each camera unit Frobenius norm, largest entry
+ *                    positive (may be cameras_in).
+ * @param points      out (may be NULL): 4n doubles, the adjusted points (unit, largest entry
+ *                    positive); at convergence the optimal points of cameras_out
+ *                    (::trn_triangulate's, to the tolerance).
+ * @param rms         out (may be NULL): sqrt(sum of squared px distances / 3n) of those
+ *                    points, the geometric error (::trn_geometric_error) at convergence.
  * @param report      out (may be NULL): the LM report (cost = 1/2 sum of squared px distances).
  * @return ::TRN_OK; the errors of ::trn_triangulate (NULL, stride, non-finite, degenerate
  *         camera, n = 0); ::TRN_ERR_TOO_FEW_POINTS for n < 7 (fewer residuals than the 18
- *         dof); ::TRN_ERR_DEGENERATE if a point projects at infinity at the start or end;
- *         ::TRN_ERR_INVALID_ARGUMENT for bad LM options; ::TRN_ERR_NO_MEMORY (4n doubles).
+ *         dof); ::TRN_ERR_DEGENERATE if a point projects at infinity (or is not fixed by its
+ *         three rays) at the start or end, or all points of an image coincide;
+ *         ::TRN_ERR_INVALID_ARGUMENT for bad LM options; ::TRN_ERR_NO_MEMORY (48n doubles).
  */
 TRN_API trn_status trn_bundle_adjust(const double cameras_in[36], size_t n, const double *triplets, size_t stride,
                                      const trn_lm_options *lm, double cameras_out[36], double *points, double *rms,
                                      trn_lm_report *report);
+
+/**
+ * @brief ::trn_bundle_adjust from given start points: points_in (4n doubles, homogeneous,
+ *        each non-zero; NULL: the DLT points) instead of the DLT's, so that another solver
+ *        (a Ceres program, bench/ceres_ba.cc) can start from exactly the same cameras and
+ *        points. Same outputs and errors, and ::TRN_ERR_NONFINITE for a non-finite start
+ *        point, ::TRN_ERR_DEGENERATE for a zero one.
+ */
+TRN_API trn_status trn_bundle_adjust_points(const double cameras_in[36], const double *points_in, size_t n,
+                                            const double *triplets, size_t stride, const trn_lm_options *lm,
+                                            double cameras_out[36], double *points, double *rms,
+                                            trn_lm_report *report);
 
 /**
  * @brief ::trn_bundle_adjust's problem through Ceres (the second backend): the same cost

@@ -32,6 +32,17 @@ TRN_API trn_status trn_triangulate(const double cameras[36], size_t n, const dou
                                    double *points, double *delta);
 
 /**
+ * @brief The linear (DLT) point of each triplet, in the estimator's normalised image frame
+ *        (each image centred on its points, one common scale; the rows of each point's 6x4
+ *        system scaled to unit norm): the start of ::trn_bundle_adjust and of its Ceres
+ *        backend. Exact on noiseless data; not the optimum of Eq. 15 (::trn_triangulate).
+ * @param points out: 4n doubles, unit norm, largest-magnitude entry positive.
+ * @return as ::trn_triangulate, and ::TRN_ERR_DEGENERATE when all points of an image coincide.
+ */
+TRN_API trn_status trn_triangulate_linear(const double cameras[36], size_t n, const double *triplets, size_t stride,
+                                          double *points);
+
+/**
  * @brief The geometric distance error of Eq. 15 as an RMS in px: sqrt(sum_k delta_k / 3n),
  *        the root mean square distance of each image point to its optimally corresponding
  *        one, and per view j sqrt(sum_k d_jk^2 / n).

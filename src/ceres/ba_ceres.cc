@@ -47,11 +47,14 @@ void canonical_sign_unit(double *v, int n)
 
 // Ceres' Levenberg-Marquardt, DENSE_SCHUR (points eliminated), one thread, silent, with
 // these limits; true if the solution is usable.
-bool solve(ceres::Problem &problem, int max_iterations, double function_tolerance, double gradient_tolerance,
-           double parameter_tolerance, ceres::Solver::Summary *s)
+bool solve(ceres::Problem &problem, ceres::ParameterBlockOrdering *ordering, int max_iterations,
+           double function_tolerance, double gradient_tolerance, double parameter_tolerance,
+           ceres::Solver::Summary *s)
 {
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
+    if (ordering)
+        so.linear_solver_ordering.reset(ordering);
     so.max_num_iterations = max_iterations;
     so.function_tolerance = function_tolerance;
     so.gradient_tolerance = gradient_tolerance;
@@ -76,6 +79,24 @@ int termination(const ceres::Solver::Summary &s)
     return TRN_LM_CONVERGED_FUNCTION;
 }
 
+// The normalisation of trn_bundle_adjust (per-image centre, one common scale s: the mean
+// distance of the points to their image's centre); false when s is not positive.
+bool common_normalisation(size_t n, const double *t, size_t stride, double centre[3][2], double *s)
+{
+    double c[3][2] = {{0, 0}, {0, 0}, {0, 0}}, d = 0.0;
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            c[j][0] += t[k * stride + 2 * j] / static_cast<double>(n),
+                c[j][1] += t[k * stride + 2 * j + 1] / static_cast<double>(n);
+    for (size_t k = 0; k < n; ++k)
+        for (int j = 0; j < 3; ++j)
+            d += std::hypot(t[k * stride + 2 * j] - c[j][0], t[k * stride + 2 * j + 1] - c[j][1]);
+    *s = d / (3.0 * static_cast<double>(n));
+    for (int j = 0; j < 3; ++j)
+        centre[j][0] = c[j][0], centre[j][1] = c[j][1];
+    return *s > 0.0;
+}
+
 trn_status adjust(const double cameras_in[36], size_t n, const double *triplets, size_t stride,
                   const trn_lm_options *lm, double cameras_out[36], double *points, double *rms, trn_lm_report *report)
 {
@@ -92,22 +113,30 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
     if (o.max_iterations < 0 || !(o.function_tolerance >= 0.0) || !(o.gradient_tolerance >= 0.0) ||
         !(o.parameter_tolerance >= 0.0))
         return TRN_ERR_INVALID_ARGUMENT;
-    // the argument checks and the start points of trn_triangulate (as trn_bundle_adjust)
-    std::vector<double> X(4 * (n ? n : 1)), delta(n ? n : 1);
-    double P[36];
-    for (int i = 0; i < 36; ++i)
-        P[i] = cameras_in ? cameras_in[i] : 0.0;
-    trn_status st = trn_triangulate(cameras_in, n, triplets, stride, X.data(), delta.data());
+    // the argument checks and the start points of trn_bundle_adjust (linear, normalised frame)
+    std::vector<double> X(4 * (n ? n : 1));
+    trn_status st = trn_triangulate_linear(cameras_in, n, triplets, stride, X.data());
     if (st != TRN_OK)
         return st;
     if (n < 7)
         return TRN_ERR_TOO_FEW_POINTS;
-    for (size_t k = 0; k < n; ++k)
-        if (!std::isfinite(delta[k]))
-            return TRN_ERR_DEGENERATE; // a point at infinity at the start
-    for (int j = 0; j < 3; ++j)
+    double centre[3][2], s;
+    if (!common_normalisation(n, triplets, stride, centre, &s))
+        return TRN_ERR_DEGENERATE;
+    // the cameras in the normalised frame: rows 0, 1 become (row - centre row 2) / s
+    double P[36];
+    for (int j = 0; j < 3; ++j) {
+        const double *C = cameras_in + 12 * j;
+        for (int c = 0; c < 4; ++c) {
+            P[12 * j + c] = (C[c] - centre[j][0] * C[8 + c]) / s;
+            P[12 * j + 4 + c] = (C[4 + c] - centre[j][1] * C[8 + c]) / s;
+            P[12 * j + 8 + c] = C[8 + c];
+        }
         canonical_sign_unit(P + 12 * j, 12);
+    }
 
+    // as a Ceres user writes it: autodiff, the residual in px (weight s), SphereManifold on
+    // cameras and points, DENSE_SCHUR with the points in the first elimination group
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     po.manifold_ownership = ceres::TAKE_OWNERSHIP;
@@ -115,49 +144,68 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
     for (size_t k = 0; k < n; ++k)
         for (int j = 0; j < 3; ++j) {
             const double *u = triplets + k * stride;
-            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Reprojection, 2, 12, 4>(
-                                         new Reprojection{u[2 * j], u[2 * j + 1], 1.0}),
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Reprojection, 2, 12, 4>(new Reprojection{
+                                         (u[2 * j] - centre[j][0]) / s, (u[2 * j + 1] - centre[j][1]) / s, s}),
                                      nullptr, P + 12 * j, X.data() + 4 * k);
         }
-    for (size_t k = 0; k < n; ++k)
-        problem.SetManifold(X.data() + 4 * k, new ceres::SphereManifold<4>());
-    for (int j = 0; j < 3; ++j)
-        problem.SetManifold(P + 12 * j, new ceres::SphereManifold<12>());
-    ceres::Solver::Summary s;
-    if (!solve(problem, o.max_iterations, o.function_tolerance, o.gradient_tolerance, o.parameter_tolerance, &s))
-        return TRN_ERR_DEGENERATE;
-    for (int j = 0; j < 3; ++j)
-        canonical_sign_unit(P + 12 * j, 12);
-    // one final triangulation (as trn_bundle_adjust): the points and the geometric error
-    st = trn_triangulate(P, n, triplets, stride, X.data(), delta.data());
-    if (st != TRN_OK)
-        return st;
-    double sum = 0.0;
+    auto *ordering = new ceres::ParameterBlockOrdering;
     for (size_t k = 0; k < n; ++k) {
-        if (!std::isfinite(delta[k]))
-            return TRN_ERR_DEGENERATE; // a point at infinity at the end
-        sum += delta[k];
+        problem.SetManifold(X.data() + 4 * k, new ceres::SphereManifold<4>());
+        ordering->AddElementToGroup(X.data() + 4 * k, 0);
     }
-    const double g = std::sqrt(sum / (3.0 * static_cast<double>(n)));
+    for (int j = 0; j < 3; ++j) {
+        problem.SetManifold(P + 12 * j, new ceres::SphereManifold<12>());
+        ordering->AddElementToGroup(P + 12 * j, 1);
+    }
+    ceres::Solver::Summary sum;
+    if (!solve(problem, ordering, o.max_iterations, o.function_tolerance, o.gradient_tolerance,
+               o.parameter_tolerance, &sum))
+        return TRN_ERR_DEGENERATE;
+    // back to pixels; the points are Ceres' own (the joint optimum's)
+    for (int j = 0; j < 3; ++j) {
+        double *C = P + 12 * j;
+        for (int c = 0; c < 4; ++c) {
+            C[c] = s * C[c] + centre[j][0] * C[8 + c];
+            C[4 + c] = s * C[4 + c] + centre[j][1] * C[8 + c];
+        }
+        canonical_sign_unit(C, 12);
+    }
+    double ss = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+        const double *u = triplets + k * stride, *Xk = X.data() + 4 * k;
+        for (int j = 0; j < 3; ++j) {
+            const double *Pj = P + 12 * j;
+            double p[3];
+            for (int r = 0; r < 3; ++r)
+                p[r] = Pj[4 * r] * Xk[0] + Pj[4 * r + 1] * Xk[1] + Pj[4 * r + 2] * Xk[2] + Pj[4 * r + 3] * Xk[3];
+            const double dx = p[0] / p[2] - u[2 * j], dy = p[1] / p[2] - u[2 * j + 1];
+            ss += dx * dx + dy * dy;
+        }
+    }
+    if (!std::isfinite(ss))
+        return TRN_ERR_DEGENERATE; // a point at infinity at the end
     for (int i = 0; i < 36; ++i)
         cameras_out[i] = P[i];
     if (points)
-        for (size_t i = 0; i < 4 * n; ++i)
-            points[i] = X[i];
+        for (size_t k = 0; k < n; ++k) {
+            for (int i = 0; i < 4; ++i)
+                points[4 * k + i] = X[4 * k + i];
+            canonical_sign_unit(points + 4 * k, 4);
+        }
     if (rms)
-        *rms = g;
+        *rms = std::sqrt(ss / (3.0 * static_cast<double>(n)));
     if (report) {
         trn_lm_report r{};
-        r.initial_cost = s.initial_cost;
-        r.final_cost = s.final_cost;
-        r.iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
-        r.accepted_steps = s.num_successful_steps;
-        r.evaluations = s.num_residual_evaluations;
-        r.jacobian_evaluations = s.num_jacobian_evaluations;
-        r.gradient_max_norm = s.iterations.empty() ? 0.0 : s.iterations.back().gradient_max_norm;
-        r.final_damping = s.iterations.empty() ? 0.0 : 1.0 / s.iterations.back().trust_region_radius;
+        r.initial_cost = sum.initial_cost;
+        r.final_cost = sum.final_cost;
+        r.iterations = sum.iterations.empty() ? 0 : static_cast<int>(sum.iterations.size()) - 1;
+        r.accepted_steps = sum.num_successful_steps;
+        r.evaluations = sum.num_residual_evaluations;
+        r.jacobian_evaluations = sum.num_jacobian_evaluations;
+        r.gradient_max_norm = sum.iterations.empty() ? 0.0 : sum.iterations.back().gradient_max_norm;
+        r.final_damping = sum.iterations.empty() ? 0.0 : 1.0 / sum.iterations.back().trust_region_radius;
         r.eigen_fallbacks = 0;
-        r.termination = termination(s);
+        r.termination = termination(sum);
         *report = r;
     }
     return TRN_OK;
@@ -252,7 +300,7 @@ trn_status network_adjust(size_t m, size_t n, const double *tracks, double *P, d
     if (max_iterations > 0) {
         ceres::Solver::Summary s;
         /* the own backend's stop (1e-10 relative decrease); its other tolerances are 0 */
-        if (!solve(problem, max_iterations, 1e-10, 1e-14, 1e-14, &s))
+        if (!solve(problem, nullptr, max_iterations, 1e-10, 1e-14, 1e-14, &s))
             return TRN_ERR_DEGENERATE;
         iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
     }

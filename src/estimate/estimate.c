@@ -924,7 +924,7 @@ int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, doub
     s /= 3.0 * (double)n;
     if (!(s > 0.0))
         return -1;
-    for (size_t k = 0; k < n; ++k)
+    for (size_t k = 0; t && k < n; ++k)
         for (int j = 0; j < 3; ++j) {
             t[6 * k + 2 * j] = (triplets[k * stride + 2 * j] - c[j][0]) / s;
             t[6 * k + 2 * j + 1] = (triplets[k * stride + 2 * j + 1] - c[j][1]) / s;

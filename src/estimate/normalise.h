@@ -11,7 +11,7 @@
 /* t (n x 6, contiguous) = S_j u_j for each image j, where S_j centres image j on the mean
  * of its points and divides by s, the mean distance of all points to their image's
  * centre; Si_j is the inverse of S_j (both 3x3, row-major). Returns 0, or -1 when s is
- * not positive (every point of each image the same). */
+ * not positive (every point of each image the same). t may be NULL (S, Si and s only). */
 int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, double *t, double S[3][9],
                            double Si[3][9], double *s);
 

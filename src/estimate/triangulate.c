@@ -6,6 +6,7 @@
 #include "trinocular/residual.h"
 #include "common/linalg.h"
 #include "common/vec.h"
+#include "normalise.h"
 #include "triangulate_internal.h"
 
 #include <math.h>
@@ -96,6 +97,86 @@ trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets
     return TRN_OK;
 }
 
+/* The smallest eigenvector of the 4x4 normal matrix N = A^T A by inverse iteration from the
+ * 4D cross product of three rows (exact without noise); 0 when it does not settle (the
+ * caller then takes the SVD). */
+static int dlt_inverse_iteration(const double A[24], double X[4])
+{
+    double N[16] = {0};
+    for (int i = 0; i < 6; ++i)
+        for (int a = 0; a < 4; ++a)
+            for (int b = a; b < 4; ++b)
+                N[4 * a + b] += A[4 * i + a] * A[4 * i + b];
+    const double tr = N[0] + N[5] + N[10] + N[15];
+    if (!(tr > 0.0) || !isfinite(tr))
+        return 0;
+    /* Cholesky of N + tau I (upper triangle, in place in L, row-major lower) */
+    double L[16] = {0};
+    const double tau = 1e-13 * tr;
+    for (int j = 0; j < 4; ++j) {
+        double d = N[5 * j] + tau;
+        for (int k = 0; k < j; ++k)
+            d -= L[4 * j + k] * L[4 * j + k];
+        if (!(d > 0.0))
+            return 0;
+        L[5 * j] = sqrt(d);
+        for (int i = j + 1; i < 4; ++i) {
+            double v = N[4 * j + i];
+            for (int k = 0; k < j; ++k)
+                v -= L[4 * i + k] * L[4 * j + k];
+            L[4 * i + j] = v / L[5 * j];
+        }
+    }
+    /* start: the 4D cross product of the x rows of the three views */
+    const double *r0 = A, *r1 = A + 8, *r2 = A + 16;
+    double x[4];
+    for (int i = 0; i < 4; ++i) {
+        int c[3], m = 0;
+        for (int k = 0; k < 4; ++k)
+            if (k != i)
+                c[m++] = k;
+        const double det = r0[c[0]] * (r1[c[1]] * r2[c[2]] - r1[c[2]] * r2[c[1]]) -
+                           r0[c[1]] * (r1[c[0]] * r2[c[2]] - r1[c[2]] * r2[c[0]]) +
+                           r0[c[2]] * (r1[c[0]] * r2[c[1]] - r1[c[1]] * r2[c[0]]);
+        x[i] = (i & 1) ? -det : det;
+    }
+    double nx = trn_norm(x, 4);
+    if (!(nx > 1e-6)) /* three rows nearly dependent: start from a generic vector */
+        x[0] = 0.5, x[1] = -0.4, x[2] = 0.6, x[3] = 0.3, nx = trn_norm(x, 4);
+    for (int i = 0; i < 4; ++i)
+        x[i] /= nx;
+    for (int it = 0; it < 12; ++it) {
+        double y[4];
+        for (int i = 0; i < 4; ++i) { /* L L^T y = x */
+            double v = x[i];
+            for (int k = 0; k < i; ++k)
+                v -= L[4 * i + k] * y[k];
+            y[i] = v / L[5 * i];
+        }
+        for (int i = 3; i >= 0; --i) {
+            double v = y[i];
+            for (int k = i + 1; k < 4; ++k)
+                v -= L[4 * k + i] * y[k];
+            y[i] = v / L[5 * i];
+        }
+        const double ny = trn_norm(y, 4);
+        if (!(ny > 0.0) || !isfinite(ny))
+            return 0;
+        double dot = 0.0, change = 0.0;
+        for (int i = 0; i < 4; ++i)
+            y[i] /= ny, dot += y[i] * x[i];
+        for (int i = 0; i < 4; ++i)
+            change = fmax(change, fabs(y[i] - (dot < 0.0 ? -x[i] : x[i])));
+        memcpy(x, y, sizeof x);
+        if (change < 1e-15) { /* settled to the last bits */
+            memcpy(X, x, sizeof x);
+            trn_la_canonical_sign_unit(X, 4);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 void trn_tri_dlt(const double *P, const double *u, double X[4])
 {
     double A[6 * 4], ratio;
@@ -111,7 +192,10 @@ void trn_tri_dlt(const double *P, const double *u, double X[4])
             for (int c = 0; c < 4; ++c)
                 A[4 * i + c] /= nrm;
     }
-    trn_la_null_vector(6, 4, A, X, &ratio);
+    /* the last right singular vector of A: inverse iteration on A^T A (a tenth of the
+     * SVD's time), the SVD itself when that does not settle */
+    if (!dlt_inverse_iteration(A, X))
+        trn_la_null_vector(6, 4, A, X, &ratio);
 }
 
 void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta)
@@ -196,6 +280,31 @@ trn_status trn_triangulate(const double cameras[36], size_t n, const double *tri
     trn_tri_all(cameras, n, triplets, stride, points, d);
     if (!delta)
         free(d);
+    return TRN_OK;
+}
+
+trn_status trn_triangulate_linear(const double cameras[36], size_t n, const double *triplets, size_t stride,
+                                  double *points)
+{
+    if (!points)
+        return TRN_ERR_NULL_POINTER;
+    const trn_status st = trn_tri_check(cameras, n, triplets, stride);
+    if (st != TRN_OK)
+        return st;
+    double S[3][9], Si[3][9], s, Pn[36];
+    if (trn_normalise_triplets(n, triplets, stride, NULL, S, Si, &s) != 0)
+        return TRN_ERR_DEGENERATE;
+    for (int j = 0; j < 3; ++j)
+        trn_la_matmul(3, 3, 4, S[j], cameras + 12 * j, Pn + 12 * j);
+    for (size_t k = 0; k < n; ++k) {
+        const double *u = triplets + k * stride;
+        double un[6];
+        for (int j = 0; j < 3; ++j) {
+            un[2 * j] = S[j][0] * u[2 * j] + S[j][2];
+            un[2 * j + 1] = S[j][4] * u[2 * j + 1] + S[j][5];
+        }
+        trn_tri_dlt(Pn, un, points + 4 * k);
+    }
     return TRN_OK;
 }
 
