@@ -38,3 +38,16 @@ if(TRN_HAVE_CERES)
   target_link_libraries(bench_lm PRIVATE trinocular_static Ceres::ceres)
   target_include_directories(bench_lm PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 endif()
+
+# Three-view BA against the plain Ceres program (ceres_ba, a separate executable that
+# knows nothing of trinocular and reads the scene file bench_ba writes).
+add_executable(bench_ba bench_ba.c)
+target_link_libraries(bench_ba PRIVATE trinocular_internal)
+if(TRN_HAVE_CERES)
+  add_executable(ceres_ba ceres_ba.cc)
+  set_target_properties(ceres_ba PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_link_libraries(ceres_ba PRIVATE Ceres::ceres)
+  target_link_libraries(bench_ba PRIVATE trinocular_ceres)
+  target_compile_definitions(bench_ba PRIVATE TRN_BENCH_CERES TRN_CERES_BA_PATH="$<TARGET_FILE:ceres_ba>")
+  add_dependencies(bench_ba ceres_ba)
+endif()

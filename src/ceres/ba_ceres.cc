@@ -79,24 +79,6 @@ int termination(const ceres::Solver::Summary &s)
     return TRN_LM_CONVERGED_FUNCTION;
 }
 
-// The normalisation of trn_bundle_adjust (per-image centre, one common scale s: the mean
-// distance of the points to their image's centre); false when s is not positive.
-bool common_normalisation(size_t n, const double *t, size_t stride, double centre[3][2], double *s)
-{
-    double c[3][2] = {{0, 0}, {0, 0}, {0, 0}}, d = 0.0;
-    for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j)
-            c[j][0] += t[k * stride + 2 * j] / static_cast<double>(n),
-                c[j][1] += t[k * stride + 2 * j + 1] / static_cast<double>(n);
-    for (size_t k = 0; k < n; ++k)
-        for (int j = 0; j < 3; ++j)
-            d += std::hypot(t[k * stride + 2 * j] - c[j][0], t[k * stride + 2 * j + 1] - c[j][1]);
-    *s = d / (3.0 * static_cast<double>(n));
-    for (int j = 0; j < 3; ++j)
-        centre[j][0] = c[j][0], centre[j][1] = c[j][1];
-    return *s > 0.0;
-}
-
 trn_status adjust(const double cameras_in[36], size_t n, const double *triplets, size_t stride,
                   const trn_lm_options *lm, double cameras_out[36], double *points, double *rms, trn_lm_report *report)
 {
@@ -120,22 +102,16 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
         return st;
     if (n < 7)
         return TRN_ERR_TOO_FEW_POINTS;
-    double centre[3][2], s;
-    if (!common_normalisation(n, triplets, stride, centre, &s))
-        return TRN_ERR_DEGENERATE;
-    // the cameras in the normalised frame: rows 0, 1 become (row - centre row 2) / s
+    // in pixels, as a Ceres user writes it (the estimator's normalised frame was measured
+    // slower: with 10^5 points Ceres' damped point steps crawled there for 100 iterations
+    // where it took 42 in pixels, bench/bench_ba.c)
     double P[36];
-    for (int j = 0; j < 3; ++j) {
-        const double *C = cameras_in + 12 * j;
-        for (int c = 0; c < 4; ++c) {
-            P[12 * j + c] = (C[c] - centre[j][0] * C[8 + c]) / s;
-            P[12 * j + 4 + c] = (C[4 + c] - centre[j][1] * C[8 + c]) / s;
-            P[12 * j + 8 + c] = C[8 + c];
-        }
+    for (int i = 0; i < 36; ++i)
+        P[i] = cameras_in[i];
+    for (int j = 0; j < 3; ++j)
         canonical_sign_unit(P + 12 * j, 12);
-    }
 
-    // as a Ceres user writes it: autodiff, the residual in px (weight s), SphereManifold on
+    // autodiff, the residual in px, SphereManifold on
     // cameras and points, DENSE_SCHUR with the points in the first elimination group
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -144,8 +120,8 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
     for (size_t k = 0; k < n; ++k)
         for (int j = 0; j < 3; ++j) {
             const double *u = triplets + k * stride;
-            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Reprojection, 2, 12, 4>(new Reprojection{
-                                         (u[2 * j] - centre[j][0]) / s, (u[2 * j + 1] - centre[j][1]) / s, s}),
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Reprojection, 2, 12, 4>(
+                                         new Reprojection{u[2 * j], u[2 * j + 1], 1.0}),
                                      nullptr, P + 12 * j, X.data() + 4 * k);
         }
     auto *ordering = new ceres::ParameterBlockOrdering;
@@ -161,15 +137,9 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
     if (!solve(problem, ordering, o.max_iterations, o.function_tolerance, o.gradient_tolerance,
                o.parameter_tolerance, &sum))
         return TRN_ERR_DEGENERATE;
-    // back to pixels; the points are Ceres' own (the joint optimum's)
-    for (int j = 0; j < 3; ++j) {
-        double *C = P + 12 * j;
-        for (int c = 0; c < 4; ++c) {
-            C[c] = s * C[c] + centre[j][0] * C[8 + c];
-            C[4 + c] = s * C[4 + c] + centre[j][1] * C[8 + c];
-        }
-        canonical_sign_unit(C, 12);
-    }
+    // the points are Ceres' own (the joint optimum's)
+    for (int j = 0; j < 3; ++j)
+        canonical_sign_unit(P + 12 * j, 12);
     double ss = 0.0;
     for (size_t k = 0; k < n; ++k) {
         const double *u = triplets + k * stride, *Xk = X.data() + 4 * k;

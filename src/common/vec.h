@@ -31,8 +31,10 @@ static inline trn_status trn_check_triplets(const double *triplets, size_t n, si
 static inline double trn_max_abs(const double *v, int n)
 {
     double m = 0.0;
-    for (int i = 0; i < n; ++i)
-        m = fmax(m, fabs(v[i]));
+    for (int i = 0; i < n; ++i) {
+        const double a = fabs(v[i]);
+        m = a > m ? a : m; /* fmax's NaN rule (a NaN entry is passed over), inlined */
+    }
     return m;
 }
 
@@ -43,9 +45,17 @@ static inline double trn_norm(const double *v, int n)
     if (m == 0.0)
         return 0.0;
     double s = 0.0;
-    for (int i = 0; i < n; ++i) {
-        const double t = v[i] / m;
-        s += t * t;
+    const double im = 1.0 / m;
+    if (isfinite(im)) { /* m above DBL_MIN / DBL_EPSILON-ish: one division */
+        for (int i = 0; i < n; ++i) {
+            const double t = v[i] * im;
+            s += t * t;
+        }
+    } else {
+        for (int i = 0; i < n; ++i) {
+            const double t = v[i] / m;
+            s += t * t;
+        }
     }
     return m * sqrt(s);
 }
@@ -58,9 +68,13 @@ static inline double trn_normalize(const double *v, int n, double *out)
         return 0.0;
     const double m = trn_max_abs(v, n);
     /* Divide in two steps so that a norm near DBL_MIN does not lose bits. */
-    const double r = m / nv;
-    for (int i = 0; i < n; ++i)
-        out[i] = (v[i] / m) * r;
+    const double r = m / nv, im = 1.0 / m;
+    if (isfinite(im))
+        for (int i = 0; i < n; ++i)
+            out[i] = (v[i] * im) * r;
+    else
+        for (int i = 0; i < n; ++i)
+            out[i] = (v[i] / m) * r;
     return nv;
 }
 

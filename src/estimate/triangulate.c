@@ -97,9 +97,9 @@ trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets
     return TRN_OK;
 }
 
-/* The smallest eigenvector of the 4x4 normal matrix N = A^T A by inverse iteration from the
- * 4D cross product of three rows (exact without noise); 0 when it does not settle (the
- * caller then takes the SVD). */
+/* The smallest eigenvector of the 4x4 normal matrix N = A^T A: the dominant one of
+ * (N + tau I)^-1, by repeated squaring; 0 when a step is not finite (the caller then takes
+ * the SVD). */
 static int dlt_inverse_iteration(const double A[24], double X[4])
 {
     double N[16] = {0};
@@ -127,54 +127,51 @@ static int dlt_inverse_iteration(const double A[24], double X[4])
             L[4 * i + j] = v / L[5 * j];
         }
     }
-    /* start: the 4D cross product of the x rows of the three views */
-    const double *r0 = A, *r1 = A + 8, *r2 = A + 16;
-    double x[4];
-    for (int i = 0; i < 4; ++i) {
-        int c[3], m = 0;
-        for (int k = 0; k < 4; ++k)
-            if (k != i)
-                c[m++] = k;
-        const double det = r0[c[0]] * (r1[c[1]] * r2[c[2]] - r1[c[2]] * r2[c[1]]) -
-                           r0[c[1]] * (r1[c[0]] * r2[c[2]] - r1[c[2]] * r2[c[0]]) +
-                           r0[c[2]] * (r1[c[0]] * r2[c[1]] - r1[c[1]] * r2[c[0]]);
-        x[i] = (i & 1) ? -det : det;
+    /* K^-1 = L^-T L^-1, then repeated squaring: the power method on K^-1 with the ratio of
+     * its two largest eigenvalues squared at every step (2^6 = 64 steps' worth) */
+    double Li[4][4] = {{0}}, M[4][4];
+    for (int j = 0; j < 4; ++j) {
+        Li[j][j] = 1.0 / L[5 * j];
+        for (int i = j + 1; i < 4; ++i) {
+            double v = 0.0;
+            for (int k = j; k < i; ++k)
+                v -= L[4 * i + k] * Li[k][j];
+            Li[i][j] = v / L[5 * i];
+        }
     }
-    double nx = trn_norm(x, 4);
-    if (!(nx > 1e-6)) /* three rows nearly dependent: start from a generic vector */
-        x[0] = 0.5, x[1] = -0.4, x[2] = 0.6, x[3] = 0.3, nx = trn_norm(x, 4);
-    for (int i = 0; i < 4; ++i)
-        x[i] /= nx;
-    for (int it = 0; it < 12; ++it) {
-        double y[4];
-        for (int i = 0; i < 4; ++i) { /* L L^T y = x */
-            double v = x[i];
-            for (int k = 0; k < i; ++k)
-                v -= L[4 * i + k] * y[k];
-            y[i] = v / L[5 * i];
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) {
+            double v = 0.0;
+            for (int k = a > b ? a : b; k < 4; ++k)
+                v += Li[k][a] * Li[k][b];
+            M[a][b] = v;
         }
-        for (int i = 3; i >= 0; --i) {
-            double v = y[i];
-            for (int k = i + 1; k < 4; ++k)
-                v -= L[4 * k + i] * y[k];
-            y[i] = v / L[5 * i];
-        }
-        const double ny = trn_norm(y, 4);
-        if (!(ny > 0.0) || !isfinite(ny))
+    for (int it = 0; it < 6; ++it) {
+        double Q[4][4], big = 0.0;
+        for (int a = 0; a < 4; ++a)
+            for (int b = 0; b < 4; ++b) {
+                Q[a][b] = M[a][0] * M[0][b] + M[a][1] * M[1][b] + M[a][2] * M[2][b] + M[a][3] * M[3][b];
+                big = fabs(Q[a][b]) > big ? fabs(Q[a][b]) : big;
+            }
+        const double ib = 1.0 / big;
+        if (!(big > 0.0) || !isfinite(ib) || !isfinite(big))
             return 0;
-        double dot = 0.0, change = 0.0;
-        for (int i = 0; i < 4; ++i)
-            y[i] /= ny, dot += y[i] * x[i];
-        for (int i = 0; i < 4; ++i)
-            change = fmax(change, fabs(y[i] - (dot < 0.0 ? -x[i] : x[i])));
-        memcpy(x, y, sizeof x);
-        if (change < 1e-15) { /* settled to the last bits */
-            memcpy(X, x, sizeof x);
-            trn_la_canonical_sign_unit(X, 4);
-            return 1;
-        }
+        for (int a = 0; a < 4; ++a)
+            for (int b = 0; b < 4; ++b)
+                M[a][b] = Q[a][b] * ib;
     }
-    return 0;
+    int col = 0;
+    for (int a = 1; a < 4; ++a)
+        if (M[a][a] > M[col][col])
+            col = a;
+    double x[4] = {M[0][col], M[1][col], M[2][col], M[3][col]};
+    const double nx = trn_norm(x, 4);
+    if (!(nx > 0.0) || !isfinite(nx))
+        return 0;
+    for (int i = 0; i < 4; ++i)
+        X[i] = x[i] / nx;
+    trn_la_canonical_sign_unit(X, 4);
+    return 1;
 }
 
 void trn_tri_dlt(const double *P, const double *u, double X[4])

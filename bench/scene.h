@@ -1,0 +1,37 @@
+/* The bundle-adjustment scene file the benchmarks write and bench/ceres_ba.cc (the plain
+ * Ceres peer) reads, so that both solvers start from exactly the same cameras and points:
+ *
+ *   trinocular-ba-scene 1
+ *   m n o                      cameras, points, observations
+ *   m lines of 12 numbers      each camera, row-major 3x4 (px)
+ *   n lines of 4 numbers       each homogeneous point
+ *   o lines "camera point x y" each observation (px)
+ *
+ * Numbers in %.17g: the peer reads back the same doubles. */
+#ifndef TRN_BENCH_SCENE_H
+#define TRN_BENCH_SCENE_H
+
+#include <stdio.h>
+#include <stddef.h>
+
+/* A scene whose every point is seen by every camera; u (n x m x 2: point k in camera j at
+ * u[2 (k m + j)]). Returns 0, -1 when the file cannot be written. */
+static int bench_write_full_scene(const char *path, size_t m, size_t n, const double *P, const double *X,
+                                  const double *u)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "trinocular-ba-scene 1\n%zu %zu %zu\n", m, n, m * n);
+    for (size_t j = 0; j < m; ++j)
+        for (int i = 0; i < 12; ++i)
+            fprintf(f, "%.17g%c", P[12 * j + i], i == 11 ? '\n' : ' ');
+    for (size_t k = 0; k < n; ++k)
+        fprintf(f, "%.17g %.17g %.17g %.17g\n", X[4 * k], X[4 * k + 1], X[4 * k + 2], X[4 * k + 3]);
+    for (size_t k = 0; k < n; ++k)
+        for (size_t j = 0; j < m; ++j)
+            fprintf(f, "%zu %zu %.17g %.17g\n", j, k, u[2 * (k * m + j)], u[2 * (k * m + j) + 1]);
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+#endif
