@@ -134,6 +134,7 @@ set(TRN_SOURCES
   src/estimate/atlas.c
   src/estimate/triangulate.c
   src/estimate/ba.c
+  src/estimate/many.c
   kernels/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)

@@ -51,3 +51,6 @@ if(TRN_HAVE_CERES)
   target_compile_definitions(bench_ba PRIVATE TRN_BENCH_CERES TRN_CERES_BA_PATH="$<TARGET_FILE:ceres_ba>")
   add_dependencies(bench_ba ceres_ba)
 endif()
+
+add_executable(bench_many bench_many.c)
+target_link_libraries(bench_many PRIVATE trinocular_internal)

@@ -70,12 +70,84 @@ START_TEST(test_concurrent_equals_sequential)
 }
 END_TEST
 
+/* trn_estimate_many: each set's result bitwise the same on 1, 2, 3 threads and the
+ * cores, and trn_estimate's on the set alone (to rounding: the pool holds OpenBLAS to one
+ * thread, which may round differently from the process's own setting; bitwise with
+ * OPENBLAS_NUM_THREADS=1); a set that fails has its own status (and the call returns the
+ * first failing set's); bad arguments run nothing. */
+START_TEST(test_estimate_many)
+{
+    enum { SETS = 7, NMAX = 90 };
+    static double t[SETS][6 * NMAX];
+    const double *tp[SETS];
+    size_t n[SETS];
+    for (int i = 0; i < SETS; ++i) {
+        trn_scene_options so;
+        trn_scene_options_init(&so);
+        so.noise = 0.8;
+        double P[36];
+        n[i] = i == 4 ? 3 : 40 + 8 * (size_t)i; /* set 4: too few triplets */
+        ck_assert_int_eq(trn_scene_generate(&so, 70 + (uint64_t)i, i == 4 ? 10 : n[i], P, NULL, t[i]), TRN_OK);
+        tp[i] = t[i];
+    }
+    trn_estimate_result alone[SETS];
+    memset(alone, 0, sizeof alone);
+    for (int i = 0; i < SETS; ++i)
+        alone[i].status = trn_estimate(t[i], n[i], 6, NULL, &alone[i]);
+    ck_assert_int_eq(alone[4].status, TRN_ERR_TOO_FEW_POINTS);
+    static trn_estimate_result one[SETS];
+    memset(one, 0, sizeof one);
+    ck_assert_int_eq(trn_estimate_many(SETS, tp, n, 6, NULL, 1, one), TRN_ERR_TOO_FEW_POINTS);
+    for (int i = 0; i < SETS; ++i) {
+        ck_assert_int_eq(one[i].status, alone[i].status);
+        if (alone[i].status == TRN_OK)
+            ck_assert_double_eq_tol(one[i].report.final_cost, alone[i].report.final_cost,
+                                    1e-5 * alone[i].report.final_cost); /* seen 1e-6: LM stops at 1e-8 */
+    }
+    static const int threads[3] = {2, 3, 0};
+    for (int k = 0; k < 3; ++k) {
+        trn_estimate_result many[SETS];
+        memset(many, 0, sizeof many);
+        ck_assert_int_eq(trn_estimate_many(SETS, tp, n, 6, NULL, threads[k], many), TRN_ERR_TOO_FEW_POINTS);
+        for (int i = 0; i < SETS; ++i) {
+            ck_assert_int_eq(many[i].status, one[i].status);
+            if (one[i].status != TRN_OK)
+                continue;
+            ck_assert_mem_eq(many[i].cameras, one[i].cameras, sizeof many[i].cameras);
+            ck_assert_mem_eq(&many[i].report.final_cost, &one[i].report.final_cost, sizeof(double));
+            ck_assert_int_eq(many[i].report.iterations, one[i].report.iterations);
+            ck_assert_uint_eq(many[i].inlier_count, one[i].inlier_count);
+        }
+    }
+    /* all good sets: TRN_OK */
+    const double *good[2] = {t[0], t[1]};
+    trn_estimate_result two[2];
+    memset(two, 0, sizeof two);
+    ck_assert_int_eq(trn_estimate_many(2, good, n, 6, NULL, 2, two), TRN_OK);
+    ck_assert_mem_eq(two[1].cameras, one[1].cameras, sizeof two[1].cameras);
+    /* bad arguments */
+    trn_estimate_result r[SETS];
+    ck_assert_int_eq(trn_estimate_many(0, tp, n, 6, NULL, 1, r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate_many(SETS, NULL, n, 6, NULL, 1, r), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_estimate_many(SETS, tp, NULL, 6, NULL, 1, r), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_estimate_many(SETS, tp, n, 6, NULL, 1, NULL), TRN_ERR_NULL_POINTER);
+    const double *holey[2] = {t[0], NULL};
+    ck_assert_int_eq(trn_estimate_many(2, holey, n, 6, NULL, 2, r), TRN_ERR_NULL_POINTER);
+    /* a bad stride is every set's own error */
+    memset(two, 0, sizeof two);
+    ck_assert_int_eq(trn_estimate_many(2, good, n, 5, NULL, 2, two), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(two[0].status, TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(two[1].status, TRN_ERR_BAD_STRIDE);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("threads");
     TCase *tc = tcase_create("threads");
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, test_concurrent_equals_sequential);
+    tcase_add_test(tc, test_estimate_many);
     suite_add_tcase(s, tc);
     return tu_run(s);
 }

@@ -251,6 +251,9 @@ typedef struct trn_estimate_result {
      *  for the best one at its iterate (an atlas of Prop. 7 / 8's normal forms, see
      *  ::trn_estimate). */
     int charts;
+    /** ::trn_estimate_many: this set's status (what ::trn_estimate returned for it);
+     *  ::trn_estimate itself does not write it. */
+    int status;
 } trn_estimate_result;
 
 /** @brief ::TRN_ERROR_SAMPSON's limit on trn_estimate_result::first_order_mismatch. */
@@ -356,6 +359,33 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  */
 TRN_API trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
                                 trn_estimate_result *result);
+
+/**
+ * @brief ::trn_estimate on `count` independent sets of triplets at once, on a pool of
+ *        threads: set i is triplets[i] (n[i] rows, `stride` doubles apart), its result
+ *        results[i] (set results[i].inliers to n[i] bytes or NULL before the call, as for
+ *        ::trn_estimate), its status results[i].status.
+ *
+ * The sets are taken in turn by `threads` workers (<= 0: the online cores; never more
+ * than count); each result is exactly what ::trn_estimate returns for that set alone, so
+ * the results are bitwise the same whatever the number of threads (the robust default is
+ * seeded by options->ransac.seed, per set, not by a shared generator). While the call runs,
+ * OpenBLAS (when the library is linked to it) is held to one thread, so that the small
+ * LAPACK calls inside each fit do not oversubscribe the cores; its previous setting is
+ * restored at the end (a process-wide setting: a BLAS call of another of the caller's
+ * threads during this call runs single-threaded too). Measured on 2 cores, 24 sets of 300
+ * triplets: bench/bench_many.c.
+ * @param options one set of options for every set (NULL: the defaults). With
+ *                ::TRN_INIT_GIVEN, options->cameras is every set's start.
+ * @return ::TRN_OK when every set succeeded; ::TRN_ERR_NULL_POINTER (triplets, n or
+ *         results NULL with count > 0, or one triplets[i] NULL: nothing is run);
+ *         ::TRN_ERR_INVALID_ARGUMENT for count 0; otherwise the status of the first set
+ *         (lowest i) that failed, every set's own in its result (a worker thread that
+ *         cannot be started leaves its sets to the others, down to the calling thread).
+ */
+TRN_API trn_status trn_estimate_many(size_t count, const double *const *triplets, const size_t *n, size_t stride,
+                                     const trn_estimate_options *options, int threads,
+                                     trn_estimate_result *results);
 
 #ifdef __cplusplus
 }
