@@ -26,5 +26,5 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 # matplotlib: the experiment plots; opencv-python-headless: the OpenCV example (examples/python)
-python3 -m pip install -q --disable-pip-version-check numpy pytest matplotlib opencv-python-headless
+python3 -m pip install -q --disable-pip-version-check numpy pytest matplotlib opencv-python-headless "dask[distributed]"
 echo "install-deps: done"

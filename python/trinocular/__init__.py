@@ -10,7 +10,8 @@ from .model import *  # noqa: F401,F403
 from .model import __all__ as _model_all
 from .scene import synthetic_scene
 from .lm import lm_solve
-from .estimate import six_point, linear_cameras, ransac, estimate, Estimate
+from .estimate import six_point, linear_cameras, ransac, estimate, estimate_many, Estimate
+from .cluster import read_triplets, estimate_files
 from .triangulate import triangulate, geometric_error, bundle_adjust
 from .data import model_house, model_house_triplets, model_house_tracks, vgg_dataset, vgg_triplets
 from .opencv import triplets_from_matches, opencv_cameras, estimate_from_opencv
@@ -28,4 +29,4 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "Estimate", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]
+__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "estimate_many", "Estimate", "read_triplets", "estimate_files", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]

@@ -331,6 +331,7 @@ class EstimateResult(ctypes.Structure):
         ("first_order_mismatch", ctypes.c_double),
         ("ba_fallback", ctypes.c_int),
         ("charts", ctypes.c_int),
+        ("status", ctypes.c_int),
     ]
 
 
@@ -338,6 +339,8 @@ _declare("trn_ransac_options_init", None, ctypes.POINTER(RansacOptions))
 _declare("trn_candidate_name", ctypes.c_char_p, _i)
 _declare("trn_estimate_options_init", None, ctypes.POINTER(EstimateOptions))
 _declare("trn_estimate", _i, _arr(), _sz, _sz, ctypes.POINTER(EstimateOptions), ctypes.POINTER(EstimateResult))
+_declare("trn_estimate_many", _i, _sz, ctypes.POINTER(ctypes.POINTER(ctypes.c_double)), ctypes.POINTER(_sz), _sz,
+         ctypes.POINTER(EstimateOptions), _i, ctypes.POINTER(EstimateResult))
 _declare("trn_table_column_name", ctypes.c_char_p, _i, _i)
 _declare("trn_ransac_six_point", _i, _sz, _arr(), _sz, ctypes.POINTER(RansacOptions), _arr(36),
          ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS"), ctypes.POINTER(RansacReport))

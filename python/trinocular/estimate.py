@@ -9,7 +9,7 @@ from . import _lib
 from ._lib import Error, check, lib
 from .model import _triplets
 
-__all__ = ["six_point", "linear_cameras", "ransac", "estimate", "Estimate"]
+__all__ = ["six_point", "linear_cameras", "ransac", "estimate", "estimate_many", "Estimate"]
 
 
 def six_point(triplets6) -> list:
@@ -107,9 +107,24 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     fewer than max(8, min_inlier_ratio * n) inliers (default 0.1) raise Error with status
     TRN_ERR_NO_CONSENSUS. 'linear' refines the linear start on every triplet, 'given'
     the cameras passed."""
-    from .model import Model, _ERRORS, _KINDS, _LOSSES
-
     t = _triplets(triplets)
+    o, keep = _estimate_options(error, params, pinholes, init, cameras, loss, ransac_threshold, seed,
+                                max_iterations, x0, function_tolerance, max_threshold, min_inlier_ratio,
+                                "estimate")
+    mask = np.zeros(t.shape[0], dtype=np.uint8)
+    res = _lib.EstimateResult()
+    res.inliers = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
+    check(lib.trn_estimate(t.reshape(-1), t.shape[0], 6, ctypes.byref(o), ctypes.byref(res)), "estimate")
+    del keep
+    return _estimate_result(res, mask, init)
+
+
+def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_threshold, seed, max_iterations, x0,
+                      function_tolerance, max_threshold, min_inlier_ratio, where):
+    """The C options of estimate()'s keywords, and the array the options point into (keep
+    it alive while they are used)."""
+    from .model import _ERRORS, _KINDS, _LOSSES
+
     o = _lib.EstimateOptions()
     lib.trn_estimate_options_init(ctypes.byref(o))
     try:
@@ -117,28 +132,31 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
         o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
         o.x0 = _X0[x0]
     except KeyError as exc:
-        raise Error(f"estimate: unknown value {exc.args[0]!r}") from None
+        raise Error(f"{where}: unknown value {exc.args[0]!r}") from None
     keep = None
     if cameras is not None:
         keep = np.ascontiguousarray(np.asarray(cameras, dtype=np.float64)).reshape(-1)
         if keep.shape != (36,):
-            raise Error("estimate: cameras must have shape (3, 3, 4)")
+            raise Error(f"{where}: cameras must have shape (3, 3, 4)")
         o.cameras = keep.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
     if loss is not None:
         try:
             name, scale = loss
             o.loss, o.loss_scale = _LOSSES[name], float(scale)
         except (KeyError, TypeError, ValueError):
-            raise Error(f"estimate: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
-    _ransac_options(o.ransac, ransac_threshold, max_threshold, min_inlier_ratio, "estimate")
+            raise Error(f"{where}: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+    _ransac_options(o.ransac, ransac_threshold, max_threshold, min_inlier_ratio, where)
     o.ransac.seed = int(seed)
     o.lm.max_iterations = int(max_iterations)
     if function_tolerance is not None:
         o.lm.function_tolerance = float(function_tolerance)
-    mask = np.zeros(t.shape[0], dtype=np.uint8)
-    res = _lib.EstimateResult()
-    res.inliers = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
-    check(lib.trn_estimate(t.reshape(-1), t.shape[0], 6, ctypes.byref(o), ctypes.byref(res)), "estimate")
+    return o, keep
+
+
+def _estimate_result(res, mask, init) -> "Estimate":
+    """The Estimate of a C result whose inliers point into mask."""
+    from .model import Model
+
     out = Estimate()
     out.cameras = np.array(res.cameras[:]).reshape(3, 3, 4)
     out.initial_cameras = np.array(res.initial_cameras[:]).reshape(3, 3, 4)
@@ -158,4 +176,62 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     out.initial_rms, out.final_rms = res.initial_rms, res.final_rms
     out.first_order_mismatch, out.ba_fallback = res.first_order_mismatch, bool(res.ba_fallback)
     out.charts = res.charts
+    return out
+
+
+def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimate_kwargs) -> list:
+    """estimate() on many independent sets of pixel triplets at once (trn_estimate_many): a
+    list of Estimate, one per set, in order. The sets run on a pool of `threads` C threads
+    (None: every core) with the GIL released, each exactly as estimate() would run it alone
+    with the same keywords (the same keywords for every set), so the results do not depend
+    on the number of threads; OpenBLAS is held to one thread during the call.
+    on_error: 'raise' (the default: trinocular.Error for the first set that failed, its
+    index in the message and in .index, after every set has run), 'none' (None in that
+    set's place) or 'return' (that set's trinocular.Error, with .status and .index, in its
+    place)."""
+    if on_error not in ("raise", "none", "return"):
+        raise Error(f"estimate_many: on_error must be 'raise', 'none' or 'return', got {on_error!r}")
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise Error(f"estimate_many: threads must be a positive int or None, got {threads!r}")
+    sets = [_triplets(t) for t in triplet_sets]
+    if not sets:
+        return []
+    kw = {"error": "sampson", "params": "full", "pinholes": "auto", "init": "six-point", "cameras": None,
+          "loss": None, "ransac_threshold": None, "seed": 0, "max_iterations": 200, "x0": "matched",
+          "function_tolerance": None, "max_threshold": None, "min_inlier_ratio": None}
+    unknown = set(estimate_kwargs) - set(kw)
+    if unknown:
+        raise Error(f"estimate_many: unknown keyword {sorted(unknown)[0]!r} (estimate's keywords only)")
+    kw.update(estimate_kwargs)
+    o, keep = _estimate_options(*(kw[k] for k in ("error", "params", "pinholes", "init", "cameras", "loss",
+                                                   "ransac_threshold", "seed", "max_iterations", "x0",
+                                                   "function_tolerance", "max_threshold", "min_inlier_ratio")),
+                                "estimate_many")
+    count = len(sets)
+    flat = [np.ascontiguousarray(t.reshape(-1)) for t in sets]
+    ptrs = (ctypes.POINTER(ctypes.c_double) * count)(*[f.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+                                                        for f in flat])
+    sizes = (ctypes.c_size_t * count)(*[t.shape[0] for t in sets])
+    results = (_lib.EstimateResult * count)()
+    masks = [np.zeros(t.shape[0], dtype=np.uint8) for t in sets]
+    for r, m in zip(results, masks):
+        r.inliers = m.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
+    st = lib.trn_estimate_many(count, ptrs, sizes, 6, ctypes.byref(o), 0 if threads is None else int(threads),
+                               results)
+    del keep
+    if st in (1, 2):  # TRN_ERR_NULL_POINTER, TRN_ERR_INVALID_ARGUMENT: nothing ran
+        check(st, "estimate_many")
+    out = []
+    for i, (r, m) in enumerate(zip(results, masks)):
+        if r.status != 0:
+            try:
+                check(r.status, f"estimate_many: set {i}")
+            except Error as exc:
+                exc.index = i
+                if on_error == "raise":
+                    raise
+                out.append(exc if on_error == "return" else None)
+            continue
+        out.append(_estimate_result(r, m, kw["init"]))
     return out

@@ -1,0 +1,81 @@
+"""Past one machine: many files of triplets estimated on a Dask cluster (docs/parallel.md).
+
+Each file holds one set of pixel triplets in the text format of ``trinocular estimate
+FILE`` (six numbers a row, ``#`` comments). The files are cut into partitions of
+``files_per_task``; each task reads its files and calls :func:`trinocular.estimate_many` on
+them (the C thread pool, the GIL released, ``threads`` C threads in the task), so a
+cluster of P worker processes with T threads each runs P x T fits at once. Results come
+back as plain dicts (picklable, no C structs), in the order of ``paths``.
+
+Dask is imported only when these functions are called: ``pip install "dask[distributed]"``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._lib import Error
+
+__all__ = ["read_triplets", "estimate_files"]
+
+
+def read_triplets(path) -> np.ndarray:
+    """The triplets (n, 6) of a file in ``trinocular estimate``'s format; Error when a row
+    does not have six finite numbers."""
+    try:
+        t = np.loadtxt(path, comments="#", ndmin=2, dtype=np.float64)
+    except (OSError, ValueError) as exc:
+        raise Error(f"read_triplets: {path}: {exc}") from None
+    if t.size and (t.shape[1] != 6 or not np.all(np.isfinite(t))):
+        raise Error(f"read_triplets: {path}: rows of six finite numbers expected, got shape {t.shape}")
+    return t.reshape(-1, 6)
+
+
+def _summary(path, est, error):
+    if est is None:
+        return {"path": str(path), "error": error, "cameras": None, "inliers": None, "final_rms": None,
+                "report": None}
+    return {"path": str(path), "error": None, "cameras": est.cameras, "inliers": est.inliers,
+            "final_rms": est.final_rms, "report": est.report}
+
+
+def _estimate_partition(paths, threads, kwargs):
+    """One task: read its files, estimate them together (estimate_many), summarise."""
+    from .estimate import estimate_many
+
+    paths = list(paths)
+    sets, out = {}, [None] * len(paths)
+    for i, p in enumerate(paths):
+        try:
+            sets[i] = read_triplets(p)
+        except Error as exc:
+            out[i] = _summary(p, None, str(exc))
+    todo = sorted(sets)
+    ests = estimate_many([sets[i] for i in todo], threads=threads, on_error="return", **kwargs) if todo else []
+    for i, e in zip(todo, ests):
+        out[i] = _summary(paths[i], None, str(e)) if isinstance(e, Error) else _summary(paths[i], e, None)
+    return out
+
+
+def estimate_files(paths, client=None, files_per_task: int = 8, threads=None, **estimate_kwargs) -> list:
+    """Estimate the triplets of every file in ``paths`` on Dask: a list of dicts (path,
+    error, cameras, inliers, final_rms, report), one per file, in order; a file that cannot
+    be read or estimated has its message in ``error`` and None elsewhere.
+
+    client: a ``distributed.Client`` (its cluster runs the tasks), or None for Dask's
+    default scheduler. files_per_task: the files one task estimates together
+    (estimate_many's sets). threads: C threads per task (None: the worker's cores; give 1
+    when the workers already have a thread per core). estimate_kwargs: estimate()'s."""
+    try:
+        import dask.bag as db
+    except ImportError:
+        raise Error('estimate_files needs Dask: pip install "dask[distributed]"') from None
+    if isinstance(files_per_task, bool) or not isinstance(files_per_task, (int, np.integer)) or files_per_task < 1:
+        raise Error(f"estimate_files: files_per_task must be a positive int, got {files_per_task!r}")
+    paths = [str(p) for p in paths]
+    if not paths:
+        return []
+    bag = db.from_sequence(paths, partition_size=int(files_per_task))
+    tasks = bag.map_partitions(_estimate_partition, threads, dict(estimate_kwargs))
+    if client is not None:
+        return list(client.compute(tasks).result())
+    return list(tasks.compute())
