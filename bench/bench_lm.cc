@@ -29,7 +29,7 @@ int main(int argc, char **argv)
             for (int r = 0; r < reps; ++r) {
                 double x[4], ws[256];
                 std::memcpy(x, p->x0, sizeof x);
-                trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p), nullptr, 0};
+                trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p), nullptr, 0, nullptr};
                 trn_lm_options o;
                 trn_lm_options_init(&o);
                 trn_lm_report rep;

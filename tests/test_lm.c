@@ -24,7 +24,7 @@ static trn_status eval_mgh(void *user, const double *x, double *r, double *J)
 /* Solve one problem through the evaluate path; returns F = 2 cost. */
 static double solve(const mgh *p, const trn_lm_options *o, double *x, trn_lm_report *rep)
 {
-    trn_lm_problem pr = {p->n, p->m, eval_mgh, NULL, NULL, (void *)p, NULL, 0};
+    trn_lm_problem pr = {p->n, p->m, eval_mgh, NULL, NULL, (void *)p, NULL, 0, NULL};
     double ws[256];
     ck_assert_uint_le(trn_lm_workspace_size(&pr), 256);
     memcpy(x, p->x0, sizeof(double) * (size_t)p->n);
@@ -108,7 +108,7 @@ START_TEST(test_fused_path_same_minima)
     trn_lm_report rep, repf;
     const double F = solve(p, &o, x, &rep);
     fused_user u = {p};
-    trn_lm_problem pr = {p->n, 0, NULL, fused_mgh, NULL, &u, NULL, 0};
+    trn_lm_problem pr = {p->n, 0, NULL, fused_mgh, NULL, &u, NULL, 0, NULL};
     memcpy(xf, p->x0, sizeof xf);
     ck_assert_int_eq(trn_lm_solve(&pr, &o, xf, ws, 256, &repf), TRN_OK);
     ck_assert_double_eq_tol(2.0 * repf.final_cost, F, 1e-10 * (1.0 + F));
@@ -131,7 +131,7 @@ static trn_status rank_deficient(void *user, const double *x, double *r, double 
 START_TEST(test_rank_deficient)
 {
     for (int scaling = 0; scaling <= 1; ++scaling) {
-        trn_lm_problem pr = {2, 3, rank_deficient, NULL, NULL, NULL, NULL, 0};
+        trn_lm_problem pr = {2, 3, rank_deficient, NULL, NULL, NULL, NULL, 0, NULL};
         trn_lm_options o;
         trn_lm_options_init(&o);
         o.diagonal_scaling = scaling;
@@ -154,7 +154,7 @@ static int abort_at_3(void *user, int iteration, const double *x, double cost)
 
 START_TEST(test_callback_abort)
 {
-    trn_lm_problem pr = {2, 2, eval_mgh, NULL, abort_at_3, (void *)&problems[0], NULL, 0};
+    trn_lm_problem pr = {2, 2, eval_mgh, NULL, abort_at_3, (void *)&problems[0], NULL, 0, NULL};
     double x[2] = {-1.2, 1}, ws[64];
     trn_lm_report rep;
     ck_assert_int_eq(trn_lm_solve(&pr, NULL, x, ws, 64, &rep), TRN_OK);
@@ -195,7 +195,7 @@ START_TEST(test_nan_from_callback)
 {
     double x[2] = {-1.2, 1}, ws[64];
     trn_lm_report rep;
-    trn_lm_problem pr = {2, 2, nan_region, NULL, NULL, NULL, NULL, 0};
+    trn_lm_problem pr = {2, 2, nan_region, NULL, NULL, NULL, NULL, 0, NULL};
     ck_assert_int_eq(trn_lm_solve(&pr, NULL, x, ws, 64, &rep), TRN_OK);
     ck_assert(isfinite(x[0]) && isfinite(x[1]));
     ck_assert(isfinite(rep.final_cost));
@@ -219,7 +219,7 @@ START_TEST(test_bad_arguments)
 {
     double x[2] = {1, 1}, ws[64];
     trn_lm_report rep;
-    trn_lm_problem pr = {2, 2, eval_mgh, NULL, NULL, (void *)&problems[0], NULL, 0};
+    trn_lm_problem pr = {2, 2, eval_mgh, NULL, NULL, (void *)&problems[0], NULL, 0, NULL};
     trn_lm_options o;
     ck_assert_int_eq(trn_lm_solve(NULL, NULL, x, ws, 64, &rep), TRN_ERR_NULL_POINTER);
     ck_assert_int_eq(trn_lm_solve(&pr, NULL, NULL, ws, 64, &rep), TRN_ERR_NULL_POINTER);
@@ -299,7 +299,7 @@ START_TEST(test_manifold_plus)
 {
     double b[3] = {3.0, -1.0, 2.0}, x[3] = {0.0, 0.0, 1.0}, ws[64];
     const double nb = sqrt(14.0);
-    trn_lm_problem pr = {2, 3, sphere_eval, NULL, NULL, b, sphere_plus, 3};
+    trn_lm_problem pr = {2, 3, sphere_eval, NULL, NULL, b, sphere_plus, 3, NULL};
     ck_assert_uint_le(trn_lm_workspace_size(&pr), 64);
     trn_lm_options o;
     trn_lm_options_init(&o);
@@ -314,7 +314,7 @@ START_TEST(test_manifold_plus)
         ck_assert_double_eq_tol(x[i], b[i] / nb, 1e-9);
     ck_assert_double_eq_tol(rep.final_cost, 0.5 * (nb - 1.0) * (nb - 1.0), 1e-12);
     /* n_ambient without plus, or smaller than n_params, is a bad problem */
-    trn_lm_problem bad = {2, 3, sphere_eval, NULL, NULL, b, NULL, 3};
+    trn_lm_problem bad = {2, 3, sphere_eval, NULL, NULL, b, NULL, 3, NULL};
     ck_assert_int_eq(trn_lm_solve(&bad, &o, x, ws, 64, &rep), TRN_ERR_INVALID_ARGUMENT);
     bad.plus = sphere_plus, bad.n_ambient = 1;
     ck_assert_int_eq(trn_lm_solve(&bad, &o, x, ws, 64, &rep), TRN_ERR_INVALID_ARGUMENT);

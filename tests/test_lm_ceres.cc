@@ -17,7 +17,7 @@ int main()
         std::memcpy(xt, p->x0, sizeof xt);
         ceres::Solver::Summary summary;
         mgh_ceres_solve(p, xc, 2000, 1e-15, 1e-20, 1e-15, &summary);
-        trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p), nullptr, 0};
+        trn_lm_problem pr = {p->n, p->m, mgh_evaluate, nullptr, nullptr, const_cast<mgh *>(p), nullptr, 0, nullptr};
         trn_lm_options lo;
         trn_lm_options_init(&lo);
         lo.max_iterations = 2000;

@@ -68,8 +68,20 @@ typedef int (*trn_lm_iteration_fn)(void *user, int iteration, const double *x, d
  */
 typedef trn_status (*trn_lm_plus_fn)(void *user, const double *x, const double *delta, double *x_new);
 
+/**
+ * @brief Optional, with a fused callback: the problem solves its own normal equations (a
+ *        structured or sparse J^T J the dense driver never sees). fused then receives in
+ *        JtJ a buffer of n_params doubles for the diagonal of J^T J only, and keeps the
+ *        matrix itself; solve returns the delta of (J^T J + mu diag(D)) delta = -g and, in
+ *        dAd, delta^T J^T J delta (for the model's predicted decrease).
+ * @return 0; a positive value when the damped matrix is not positive definite (the driver
+ *         raises mu, as for a failed factorisation); a negative one on a failure.
+ */
+typedef int (*trn_lm_solve_fn)(void *user, double mu, const double *D, const double *g, double *delta, double *dAd);
+
 /** @brief A least-squares problem. Exactly one of evaluate and fused is set; plus and
- *         n_ambient are zero (NULL) for an ordinary vector of n_params unknowns. */
+ *         n_ambient are zero (NULL) for an ordinary vector of n_params unknowns; solve is
+ *         NULL for the driver's dense Cholesky (n_params <= 4096; with solve, up to 2^24). */
 typedef struct trn_lm_problem {
     int n_params;                  /**< > 0: the tangent dimension (the size of x without plus) */
     int n_residuals;               /**< > 0 with evaluate; ignored with fused */
@@ -79,6 +91,7 @@ typedef struct trn_lm_problem {
     void *user;                    /**< passed to the callbacks */
     trn_lm_plus_fn plus;           /**< optional: steps go x [+] delta instead of x + delta */
     int n_ambient;                 /**< with plus: the size of x (>= n_params); 0 = n_params */
+    trn_lm_solve_fn solve;         /**< optional (fused only): the problem's own linear solver */
 } trn_lm_problem;
 
 /** @brief Options; ::trn_lm_options_init sets the defaults written beside each field. */

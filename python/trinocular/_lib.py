@@ -264,6 +264,7 @@ class LMProblem(ctypes.Structure):
         ("user", ctypes.c_void_p),
         ("plus", LM_PLUS),
         ("n_ambient", ctypes.c_int),
+        ("solve", ctypes.c_void_p),  # trn_lm_solve_fn: the C problems' own solver; NULL from Python
     ]
 
 

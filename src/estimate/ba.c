@@ -318,7 +318,7 @@ trn_status trn_bundle_adjust_points(const double cameras_in[36], const double *p
         for (int i = 0; i < 4; ++i)
             bp.X[4 * k + i] = points_in[4 * k + i] / nrm;
     }
-    trn_lm_problem pr = {36, 0, NULL, ba_fused, NULL, &bp, ba_plus, 36};
+    trn_lm_problem pr = {36, 0, NULL, ba_fused, NULL, &bp, ba_plus, 36, NULL};
     double ws[2 * 36 * 36 + 12 * 36];
     if (trn_lm_workspace_size(&pr) > sizeof ws / sizeof ws[0]) {
         free(mem);

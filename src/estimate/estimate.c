@@ -524,7 +524,7 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     if (!tc)
         return TRN_ERR_NO_MEMORY;
     trn_lm_problem pr = {trn_param_count(TRN_PARAMS_MINIMAL, m0->collinear), 0, NULL, fused, rechart ? chart_watch : NULL,
-                         f, NULL, 0};
+                         f, NULL, 0, NULL};
     trn_lm_options o = *lo;
     trn_lm_report sum;
     memset(&sum, 0, sizeof sum);
@@ -637,7 +637,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     if (st == TRN_OK)
         st = complement_basis(&f, x);
     if (st == TRN_OK) {
-        trn_lm_problem pr = {f.nz, 0, NULL, fused, NULL, &f, plus, 27};
+        trn_lm_problem pr = {f.nz, 0, NULL, fused, NULL, &f, plus, 27, NULL};
         double ws[2 * 27 * 27 + 8 * 27];
         st = trn_lm_solve(&pr, &o->lm, x, ws, sizeof ws / sizeof ws[0], rep);
     }

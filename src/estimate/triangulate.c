@@ -203,7 +203,7 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
         trn_tri_dlt(P, u, X);
     }
     point_problem pp = {P, u};
-    trn_lm_problem pr = {3, 6, point_eval, NULL, NULL, &pp, point_plus, 4};
+    trn_lm_problem pr = {3, 6, point_eval, NULL, NULL, &pp, point_plus, 4, NULL};
     trn_lm_options o;
     trn_lm_options_init(&o);
     o.max_iterations = 50;

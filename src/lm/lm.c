@@ -31,11 +31,16 @@ void trn_lm_options_init(trn_lm_options *o)
     o->max_diagonal = 1e32;
 }
 
+/* The driver's dense limit, and the limit with the problem's own solver. */
+#define LM_MAX_DENSE 4096
+#define LM_MAX_SOLVE (1 << 24)
+
 static int problem_ok(const trn_lm_problem *p)
 {
-    if (p->n_params <= 0 || p->n_params > 4096 || (!p->evaluate == !p->fused))
+    const int limit = p->solve ? LM_MAX_SOLVE : LM_MAX_DENSE;
+    if (p->n_params <= 0 || p->n_params > limit || (!p->evaluate == !p->fused) || (p->solve && !p->fused))
         return 0;
-    if (p->plus ? (p->n_ambient != 0 && (p->n_ambient < p->n_params || p->n_ambient > 4096)) : p->n_ambient != 0)
+    if (p->plus ? (p->n_ambient != 0 && (p->n_ambient < p->n_params || p->n_ambient > limit)) : p->n_ambient != 0)
         return 0;
     return !p->evaluate || p->n_residuals > 0;
 }
@@ -61,6 +66,8 @@ size_t trn_lm_workspace_size(const trn_lm_problem *p)
     if (!p || !problem_ok(p))
         return 0;
     const size_t n = (size_t)p->n_params, m = p->evaluate ? (size_t)p->n_residuals : 0;
+    if (p->solve) /* diag(A), g, D, delta, x_new (ambient): the problem keeps its matrix */
+        return 4 * n + ambient(p) + 8;
     /* A, M (factor / eigenvectors), g, D, delta, x_new (ambient), eigenvalues, dsyev work
      * (3n), residuals and Jacobian for the evaluate path */
     return 2 * n * n + 7 * n + ambient(p) + m + m * n;
@@ -93,7 +100,7 @@ static int evaluate(lm_state *s, const double *x, double *cost, double *A, doubl
     if (p->fused) {
         if (p->fused(p->user, x, cost, A, g) != TRN_OK || !isfinite(*cost))
             return 0;
-        return !A || (all_finite(A, n * n) && all_finite(g, n));
+        return !A || (all_finite(A, p->solve ? n : n * n) && all_finite(g, n));
     }
     if (p->evaluate(p->user, x, s->r, A ? s->J : NULL) != TRN_OK || !all_finite(s->r, m))
         return 0;
@@ -197,7 +204,8 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
         return TRN_ERR_NONFINITE;
 
     lm_state s = {problem, n, problem->evaluate ? (size_t)problem->n_residuals : 0, NULL, NULL, 0, 0};
-    double *A = workspace, *M = A + n * n, *g = M + n * n, *D = g + n, *delta = D + n;
+    const int own = problem->solve != NULL; /* the problem solves; A is diag(J^T J) */
+    double *A = workspace, *M = A + (own ? n : n * n), *g = M + (own ? 0 : n * n), *D = g + n, *delta = D + n;
     double *xn = delta + n, *w = xn + na, *eigwork = w + n; /* dsyev: 3n */
     s.r = eigwork + 3 * n;
     s.J = s.r + s.m;
@@ -223,8 +231,19 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
             break;
         }
         for (size_t i = 0; i < n; ++i)
-            D[i] = o->diagonal_scaling ? fmin(fmax(A[i * n + i], o->min_diagonal), o->max_diagonal) : 1.0;
-        const int solved = solve_step(n, A, D, mu, g, M, w, eigwork, delta);
+            D[i] = o->diagonal_scaling ? fmin(fmax(A[own ? i : i * n + i], o->min_diagonal), o->max_diagonal) : 1.0;
+        double dAd = 0.0;
+        int solved;
+        if (own) {
+            const int r = problem->solve(problem->user, mu, D, g, delta, &dAd);
+            solved = r == 0 && all_finite(delta, n) && isfinite(dAd) ? 0 : -1;
+            if (r < 0) {
+                term = TRN_LM_NUMERICAL_FAILURE;
+                break;
+            }
+        } else {
+            solved = solve_step(n, A, D, mu, g, M, w, eigwork, delta);
+        }
         if (solved < 0) {
             mu *= nu, nu *= 2.0;
             if (!(mu < 1e32)) {
@@ -245,9 +264,11 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
             for (size_t i = 0; i < n; ++i)
                 xn[i] = x[i] + delta[i];
         /* predicted decrease of the quadratic model: -(g.delta + 1/2 delta^T A delta) */
-        double gd = 0.0, dAd = 0.0;
+        double gd = 0.0;
         for (size_t a = 0; a < n; ++a) {
             gd += g[a] * delta[a];
+            if (own)
+                continue;
             double Ad = 0.0;
             for (size_t b = 0; b < n; ++b)
                 Ad += A[a * n + b] * delta[b];
