@@ -54,3 +54,14 @@ endif()
 
 add_executable(bench_many bench_many.c)
 target_link_libraries(bench_many PRIVATE trinocular_internal)
+
+# The m-view BA on the real problems (data/bal-ladybug-49, data/vgg-dinosaur) against the
+# plain Ceres program with SPARSE_SCHUR and ITERATIVE_SCHUR.
+add_executable(bench_network_ba bench_network_ba.c)
+target_link_libraries(bench_network_ba PRIVATE trinocular_internal)
+target_compile_definitions(bench_network_ba PRIVATE TRN_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+if(TRN_HAVE_CERES)
+  target_link_libraries(bench_network_ba PRIVATE trinocular_ceres)
+  target_compile_definitions(bench_network_ba PRIVATE TRN_BENCH_CERES TRN_CERES_BA_PATH="$<TARGET_FILE:ceres_ba>")
+  add_dependencies(bench_network_ba ceres_ba)
+endif()

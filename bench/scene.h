@@ -11,12 +11,13 @@
 #ifndef TRN_BENCH_SCENE_H
 #define TRN_BENCH_SCENE_H
 
-#include <stdio.h>
 #include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
 
 /* A scene whose every point is seen by every camera; u (n x m x 2: point k in camera j at
  * u[2 (k m + j)]). Returns 0, -1 when the file cannot be written. */
-static int bench_write_full_scene(const char *path, size_t m, size_t n, const double *P, const double *X,
+static inline int bench_write_full_scene(const char *path, size_t m, size_t n, const double *P, const double *X,
                                   const double *u)
 {
     FILE *f = fopen(path, "w");
@@ -31,6 +32,46 @@ static int bench_write_full_scene(const char *path, size_t m, size_t n, const do
     for (size_t k = 0; k < n; ++k)
         for (size_t j = 0; j < m; ++j)
             fprintf(f, "%zu %zu %.17g %.17g\n", j, k, u[2 * (k * m + j)], u[2 * (k * m + j) + 1]);
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+/* A scene of tracks (n x m x 2, NaN unseen): the cameras, the points X (n x 4) of the
+ * tracks seen twice or more, their observations. Returns 0, -1 when it cannot be written. */
+static inline int bench_write_tracks_scene(const char *path, size_t m, size_t n, const double *P, const double *X,
+                                           const double *tracks)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    size_t npts = 0, nobs = 0;
+    size_t *id = malloc(n * sizeof *id);
+    for (size_t t = 0; id && t < n; ++t) {
+        size_t seen = 0;
+        for (size_t v = 0; v < m; ++v)
+            seen += tracks[2 * (t * m + v)] == tracks[2 * (t * m + v)];
+        id[t] = seen >= 2 ? npts++ : (size_t)-1;
+        if (seen >= 2)
+            nobs += seen;
+    }
+    if (!id) {
+        fclose(f);
+        return -1;
+    }
+    fprintf(f, "trinocular-ba-scene 1\n%zu %zu %zu\n", m, npts, nobs);
+    for (size_t v = 0; v < m; ++v)
+        for (int i = 0; i < 12; ++i)
+            fprintf(f, "%.17g%c", P[12 * v + (size_t)i], i == 11 ? '\n' : ' ');
+    for (size_t t = 0; t < n; ++t)
+        if (id[t] != (size_t)-1)
+            fprintf(f, "%.17g %.17g %.17g %.17g\n", X[4 * t], X[4 * t + 1], X[4 * t + 2], X[4 * t + 3]);
+    for (size_t t = 0; t < n; ++t)
+        if (id[t] != (size_t)-1)
+            for (size_t v = 0; v < m; ++v) {
+                const double *u = tracks + 2 * (t * m + v);
+                if (u[0] == u[0])
+                    fprintf(f, "%zu %zu %.17g %.17g\n", v, id[t], u[0], u[1]);
+            }
+    free(id);
     return fclose(f) == 0 ? 0 : -1;
 }
 

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Install every build and test dependency of trinocular: Debian packages (apt-get)
-# and Python packages (pip). Optional backends (Ceres, GLPK) are installed too;
+# and Python packages (pip). Optional backends (Ceres, GLPK, CHOLMOD) are installed too;
 # pass --minimal to leave them out.
 set -euo pipefail
 
 packages=(build-essential cmake ninja-build pkg-config check liblapacke-dev libopenblas-dev clang libclang-rt-dev valgrind
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user doxygen)
 if [ "${1:-}" != "--minimal" ]; then
-  packages+=(libceres-dev libglpk-dev)
+  packages+=(libceres-dev libglpk-dev libsuitesparse-dev)
 fi
 
 sudo=""

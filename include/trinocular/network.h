@@ -602,28 +602,42 @@ typedef struct trn_network_ba_report {
     double rmse_final;    /**< after the adjustment */
     int iterations;       /**< LM iterations, accepted or not */
     int observations;     /**< image points used (tracks seen by >= 2 views) */
+    int termination;      /**< why LM stopped (::trn_lm_termination; ::TRN_LM_ABORTED: the RMS fell
+                               below 1e-9 px, exact data; ::TRN_LM_MAX_ITERATIONS with max_iterations 0) */
+    int sparse;           /**< 1 when the reduced camera system was solved by CHOLMOD, 0 dense */
+    int points;           /**< points adjusted (tracks seen by >= 2 views) */
 } trn_network_ba_report;
+
+/** @brief Up to this many views ::trn_network_bundle_adjust factors its reduced camera
+ *         system densely (LAPACK); above, with CHOLMOD (when built with it). */
+#define TRN_NETWORK_BA_DENSE_MAX_VIEWS 300
 
 /**
  * @brief Projective bundle adjustment of m cameras and every track seen twice or more (CDKS §3.4, step 7).
  *
  * Minimises the sum of squared reprojection errors (px) over all cameras (12 entries
- * each) and homogeneous points (4 each) by Levenberg's method with identity damping
- * on unit-norm blocks (the scale and projective gauges are left to the damping), solving
- * each step through the Schur complement on the points: a dense 12m x 12m reduced camera
- * system (LAPACKE Cholesky), then 4x4 point back-substitution. Points start from DLT
+ * each, on their unit spheres) and homogeneous points (4 each) on the shared LM driver
+ * (::trn_lm_solve: Marquardt's scaling, the projective gauge left to the damping), the
+ * design of ::trn_bundle_adjust for m views: every point is eliminated in closed form at
+ * each linearisation (its 4x4 block inverted; its contribution to the reduced camera system
+ * has the Kronecker form M (x) X X^T on each pair of views that see it) and follows each
+ * camera step by back-substitution (Gauss-Newton in the points). The reduced camera system
+ * is block-sparse on the pairs of views that share a point; it is factored densely (LAPACK
+ * Cholesky) up to ::TRN_NETWORK_BA_DENSE_MAX_VIEWS views and by CHOLMOD's supernodal
+ * Cholesky above (analysed once; dense when built without CHOLMOD). Points start from DLT
  * triangulation with the given cameras; work is done in per-view normalised coordinates.
- * Stops when the cost decreases by less than 1e-10 relative, when the RMS is below 1e-9 px
- * (exact data), or after max_iterations.
+ * Stops when the cost decreases by less than 1e-10 relative, when the step is below
+ * 1e-12 relative, when the RMS is below 1e-9 px (exact data), or after max_iterations
+ * (report->termination says which).
  * @param m, n, tracks  as ::trn_network_calibrate.
  * @param P   in: m x 12 start cameras; out: the adjusted cameras (each of unit norm).
  * @param X   out (may be NULL): n x 4 points (zeros for tracks seen by fewer than 2 views).
- * @param max_iterations  >= 0 (0: only measure the start).
+ * @param max_iterations  >= 0 (0: only measure the start; X then receives the DLT points).
  * @param report out (may be NULL).
- * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 2, max_iterations < 0);
- *         ::TRN_ERR_NONFINITE; ::TRN_ERR_TOO_FEW_POINTS (no track seen twice);
- *         ::TRN_ERR_DEGENERATE (a zero camera, a view with no point); ::TRN_ERR_NO_MEMORY;
- *         ::TRN_ERR_LAPACK.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 2 or > 4096,
+ *         max_iterations < 0); ::TRN_ERR_NONFINITE; ::TRN_ERR_TOO_FEW_POINTS (no track seen
+ *         twice); ::TRN_ERR_DEGENERATE (a zero camera, a view with no point, a point at
+ *         infinity or not fixed by its rays at the start); ::TRN_ERR_NO_MEMORY.
  */
 TRN_API trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, double *P, double *X,
                                              int max_iterations, trn_network_ba_report *report);

@@ -552,6 +552,9 @@ class NetworkBAReport(ctypes.Structure):
         ("rmse_final", ctypes.c_double),
         ("iterations", ctypes.c_int),
         ("observations", ctypes.c_int),
+        ("termination", ctypes.c_int),
+        ("sparse", ctypes.c_int),
+        ("points", ctypes.c_int),
     ]
 
 

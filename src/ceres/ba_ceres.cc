@@ -45,14 +45,14 @@ void canonical_sign_unit(double *v, int n)
         v[i] *= k;
 }
 
-// Ceres' Levenberg-Marquardt, DENSE_SCHUR (points eliminated), one thread, silent, with
-// these limits; true if the solution is usable.
-bool solve(ceres::Problem &problem, ceres::ParameterBlockOrdering *ordering, int max_iterations,
-           double function_tolerance, double gradient_tolerance, double parameter_tolerance,
+// Ceres' Levenberg-Marquardt with this Schur solver (points eliminated), one thread,
+// silent, with these limits; true if the solution is usable.
+bool solve(ceres::Problem &problem, ceres::ParameterBlockOrdering *ordering, ceres::LinearSolverType type,
+           int max_iterations, double function_tolerance, double gradient_tolerance, double parameter_tolerance,
            ceres::Solver::Summary *s)
 {
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.linear_solver_type = type;
     if (ordering)
         so.linear_solver_ordering.reset(ordering);
     so.max_num_iterations = max_iterations;
@@ -134,7 +134,7 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
         ordering->AddElementToGroup(P + 12 * j, 1);
     }
     ceres::Solver::Summary sum;
-    if (!solve(problem, ordering, o.max_iterations, o.function_tolerance, o.gradient_tolerance,
+    if (!solve(problem, ordering, ceres::DENSE_SCHUR, o.max_iterations, o.function_tolerance, o.gradient_tolerance,
                o.parameter_tolerance, &sum))
         return TRN_ERR_DEGENERATE;
     // the points are Ceres' own (the joint optimum's)
@@ -266,13 +266,15 @@ trn_status network_adjust(size_t m, size_t n, const double *tracks, double *P, d
     for (size_t v = 0; v < m; ++v)
         if (camera_used[v])
             problem.SetManifold(&Pn[12 * v], new ceres::SphereManifold<12>());
-    int iterations = 0;
+    int iterations = 0, termination_code = TRN_LM_MAX_ITERATIONS;
     if (max_iterations > 0) {
         ceres::Solver::Summary s;
         /* the own backend's stop (1e-10 relative decrease); its other tolerances are 0 */
-        if (!solve(problem, nullptr, max_iterations, 1e-10, 1e-14, 1e-14, &s))
+        // many cameras: SPARSE_SCHUR, as Ceres' BA users (and its bundle_adjuster example) do
+        if (!solve(problem, nullptr, ceres::SPARSE_SCHUR, max_iterations, 1e-10, 1e-14, 1e-14, &s))
             return TRN_ERR_DEGENERATE;
         iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
+        termination_code = termination(s);
     }
     // back to pixels; the RMSE of the adjusted points in px
     double ss = 0.0;
@@ -306,6 +308,11 @@ trn_status network_adjust(size_t m, size_t n, const double *tracks, double *P, d
         report->rmse_final = nobs ? std::sqrt(ss / static_cast<double>(nobs)) : 0.0;
         report->iterations = iterations;
         report->observations = static_cast<int>(nobs);
+        report->termination = termination_code;
+        report->sparse = 1; // Ceres' SPARSE_SCHUR
+        report->points = 0;
+        for (size_t t = 0; t < n; ++t)
+            report->points += used[t] ? 1 : 0;
     }
     return std::isfinite(ss) ? TRN_OK : TRN_ERR_DEGENERATE;
 }

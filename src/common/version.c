@@ -20,6 +20,9 @@ const char *trn_build_features(void)
 #if TRN_HAVE_GLPK
            " glpk"
 #endif
+#if TRN_HAVE_CHOLMOD
+           " cholmod"
+#endif
 #if TRN_HAVE_SANITIZE
            " sanitize"
 #endif

@@ -75,6 +75,10 @@ double trn_net_rmse(size_t m, size_t n, const double *tracks, const double *u, c
 int trn_net_reprojection(const double Pv[12], const double Xp[4], const double u[2], double scale, double r[2],
                          double *JP, double *JX);
 
+/* 1 when trn_network_bundle_adjust solves with CHOLMOD (built with it, m above
+ * TRN_NETWORK_BA_DENSE_MAX_VIEWS), 0 for the dense Cholesky. */
+int trn_net_ba_uses_sparse(size_t m);
+
 /* CDKS Eq. 18: the unit-norm least-squares camera over S unit-norm estimates Q (S x 12)
  * with weights w (S): min sum w_s^2 ‖alpha_s Q_s - P‖^2, ‖P‖^2 + ‖alpha‖^2 = 1. */
 trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w, double P[12]);
