@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L /* setenv */
 /* Network calibration (CDKS): two-view geometry, the 4-vector parameterisation of a
  * triplet (Eq. 2, 3, 9), the homography between triplets (Eq. 5) and the loop
  * constraints (Eq. 7-8). Oracles: the bilinear-determinant formula of F (independent of
@@ -1256,6 +1257,82 @@ START_TEST(test_reprojection_jacobian)
 }
 END_TEST
 
+/* max |J^T r| of the reprojection cost in px over every camera entry and point entry
+ * (trn_net_reprojection: its Jacobian is pinned by finite differences above), the cost's
+ * own gradient, independent of the adjustment's reduced system. */
+static double full_gradient(size_t m, size_t n, const double *t, const double *P, const double *X)
+{
+    double *g = calloc(12 * m + 4 * n, sizeof(double)), big = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+        if (tu_norm(X + 4 * k, 4) < 0.5)
+            continue; /* not adjusted: seen once */
+        for (size_t v = 0; v < m; ++v) {
+            const double *u = t + 2 * (k * m + v);
+            if (u[0] != u[0])
+                continue;
+            double r[2], JP[24], JX[8];
+            ck_assert_int_eq(trn_net_reprojection(P + 12 * v, X + 4 * k, u, 1.0, r, JP, JX), 0);
+            for (int i = 0; i < 12; ++i)
+                g[12 * v + (size_t)i] += JP[i] * r[0] + JP[12 + i] * r[1];
+            for (int i = 0; i < 4; ++i)
+                g[12 * m + 4 * k + (size_t)i] += JX[i] * r[0] + JX[4 + i] * r[1];
+        }
+    }
+    for (size_t i = 0; i < 12 * m + 4 * n; ++i)
+        big = fmax(big, fabs(g[i]));
+    free(g);
+    return big;
+}
+
+/* The adjustment ends at a stationary point of the cost itself (its gradient below 3e-5
+ * of the start's: measured 9e-6 at the 1e-10 relative-decrease stop, under 1e-6 at 1e-12),
+ * dense and sparse (CHOLMOD) solvers alike; exact data end exact. */
+START_TEST(test_bundle_adjust_stationary)
+{
+    scene s = scene_make(216, 12, 700, 0.5, 1);
+    const size_t m = s.m, n = s.n;
+    double *X0 = malloc(4 * n * sizeof(double)), *X = malloc(4 * n * sizeof(double));
+    double *P0 = malloc(12 * m * sizeof(double)), *P = malloc(12 * m * sizeof(double));
+    for (size_t i = 0; i < 12 * m; ++i) /* the true cameras, perturbed */
+        P0[i] = s.P[i] * (1.0 + 2e-3 * sin(7.0 * (double)i));
+    memcpy(P, P0, 12 * m * sizeof(double));
+    trn_network_ba_report r0, a, b;
+    ck_assert_int_eq(trn_network_bundle_adjust(m, n, s.t, P, X0, 0, &r0), TRN_OK);
+    ck_assert_int_eq(r0.termination, TRN_LM_MAX_ITERATIONS);
+    const double g0 = full_gradient(m, n, s.t, P0, X0);
+    ck_assert_int_eq(trn_network_bundle_adjust(m, n, s.t, P, X, 100, &a), TRN_OK);
+    const double g1 = full_gradient(m, n, s.t, P, X);
+    ck_assert_msg(g1 < 3e-5 * g0, "gradient %g at the start, %g at the end", g0, g1);
+    ck_assert_int_le(a.termination, TRN_LM_CONVERGED_PARAMETER);
+    ck_assert_int_eq(a.sparse, 0);
+    ck_assert_int_eq(a.points, (int)r0.points);
+    ck_assert_double_lt(a.rmse_final, 0.5 * sqrt(2.0));
+    if (strstr(trn_build_features(), "cholmod")) {
+        setenv("TRINOCULAR_NETWORK_BA_SOLVER", "sparse", 1);
+        double *Ps = malloc(12 * m * sizeof(double)), *Xs = malloc(4 * n * sizeof(double));
+        memcpy(Ps, P0, 12 * m * sizeof(double));
+        ck_assert_int_eq(trn_network_bundle_adjust(m, n, s.t, Ps, Xs, 100, &b), TRN_OK);
+        unsetenv("TRINOCULAR_NETWORK_BA_SOLVER");
+        ck_assert_int_eq(b.sparse, 1);
+        ck_assert_double_eq_tol(b.rmse_final, a.rmse_final, 1e-9 * a.rmse_final);
+        ck_assert_double_lt(full_gradient(m, n, s.t, Ps, Xs), 3e-5 * g0);
+        free(Ps), free(Xs);
+    }
+    /* exact data: to the rounding level, stopped as exact or converged */
+    scene e = scene_make(217, 8, 300, 0.0, 1);
+    double *Pe = malloc(12 * e.m * sizeof(double));
+    for (size_t i = 0; i < 12 * e.m; ++i)
+        Pe[i] = e.P[i] * (1.0 + 1e-3 * cos(5.0 * (double)i));
+    ck_assert_int_eq(trn_network_bundle_adjust(e.m, e.n, e.t, Pe, NULL, 100, &a), TRN_OK);
+    ck_assert_double_lt(a.rmse_final, 1e-8);
+    ck_assert(a.termination == TRN_LM_ABORTED || a.termination <= TRN_LM_CONVERGED_PARAMETER);
+    free(Pe);
+    scene_free(&e);
+    free(X0), free(X), free(P0), free(P);
+    scene_free(&s);
+}
+END_TEST
+
 /* From the pipeline's cameras the adjustment reaches the optimum found from the true cameras. */
 START_TEST(test_bundle_adjust_reaches_truth_optimum)
 {
@@ -1629,6 +1706,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_network_rmse);
     tcase_add_test(t, test_reprojection_jacobian);
     tcase_add_test(t, test_bundle_adjust_reaches_truth_optimum);
+    tcase_add_test(t, test_bundle_adjust_stationary);
     suite_add_tcase(s, t);
     t = tcase_create("graph");
     tcase_set_timeout(t, 120);

@@ -624,7 +624,9 @@ typedef struct trn_network_ba_report {
  * camera step by back-substitution (Gauss-Newton in the points). The reduced camera system
  * is block-sparse on the pairs of views that share a point; it is factored densely (LAPACK
  * Cholesky) up to ::TRN_NETWORK_BA_DENSE_MAX_VIEWS views and by CHOLMOD's supernodal
- * Cholesky above (analysed once; dense when built without CHOLMOD). Points start from DLT
+ * Cholesky above (analysed once; dense when built without CHOLMOD; the environment variable
+ * TRINOCULAR_NETWORK_BA_SOLVER=dense|sparse overrides the choice, CHOLMOD builds only).
+ * Points start from DLT
  * triangulation with the given cameras; work is done in per-view normalised coordinates.
  * Stops when the cost decreases by less than 1e-10 relative, when the step is below
  * 1e-12 relative, when the RMS is below 1e-9 px (exact data), or after max_iterations

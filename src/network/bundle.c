@@ -556,6 +556,11 @@ static trn_status build_sparse(nba *b)
 int trn_net_ba_uses_sparse(size_t m)
 {
 #if TRN_HAVE_CHOLMOD
+    const char *e = getenv("TRINOCULAR_NETWORK_BA_SOLVER");
+    if (e && !strcmp(e, "sparse"))
+        return 1;
+    if (e && !strcmp(e, "dense"))
+        return 0;
     return m > TRN_NETWORK_BA_DENSE_MAX_VIEWS;
 #else
     (void)m;
