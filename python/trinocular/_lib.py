@@ -350,6 +350,9 @@ _declare("trn_ransac_six_point", _i, _sz, _arr(), _sz, ctypes.POINTER(RansacOpti
 _declare("trn_triangulate", _i, _arr(36), _sz, _arr(), _sz, _arr(), _arr())
 _declare("trn_bundle_adjust", _i, _arr(36), _sz, _arr(), _sz, ctypes.POINTER(LMOptions), _arr(36), _arr(), _dp,
          ctypes.POINTER(LMReport))
+_declare("trn_bundle_adjust_points", _i, _arr(36), _arr(), _sz, _arr(), _sz, ctypes.POINTER(LMOptions), _arr(36),
+         _arr(), _dp, ctypes.POINTER(LMReport))
+_declare("trn_triangulate_linear", _i, _arr(36), _sz, _arr(), _sz, _arr())
 
 _declare("trn_geometric_error", _i, _arr(36), _sz, _arr(), _sz, ctypes.POINTER(ctypes.c_double), _arr(3))
 

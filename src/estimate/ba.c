@@ -302,21 +302,20 @@ trn_status trn_bundle_adjust_points(const double cameras_in[36], const double *p
     if (!mem)
         return TRN_ERR_NO_MEMORY;
     bp.X = mem, bp.Xt = mem + 4 * n, bp.keep = mem + 8 * n;
-    if (!points_in) {
-        st = trn_triangulate_linear(cameras_in, n, triplets, stride, bp.X);
-        if (st != TRN_OK) {
-            free(mem);
-            return st;
-        }
+    if (points_in) {
+        memcpy(bp.X, points_in, 4 * n * sizeof(double));
+    } else if ((st = trn_triangulate_linear(cameras_in, n, triplets, stride, bp.X)) != TRN_OK) {
+        free(mem);
+        return st;
     }
-    for (size_t k = 0; points_in && k < n; ++k) {
-        const double nrm = trn_norm(points_in + 4 * k, 4);
+    for (size_t k = 0; k < n; ++k) { /* each start point to the unit sphere, either way */
+        const double nrm = trn_norm(bp.X + 4 * k, 4);
         if (!(nrm > 0.0)) {
             free(mem);
             return TRN_ERR_DEGENERATE;
         }
         for (int i = 0; i < 4; ++i)
-            bp.X[4 * k + i] = points_in[4 * k + i] / nrm;
+            bp.X[4 * k + i] /= nrm;
     }
     trn_lm_problem pr = {36, 0, NULL, ba_fused, NULL, &bp, ba_plus, 36, NULL};
     double ws[2 * 36 * 36 + 12 * 36];

@@ -106,3 +106,34 @@ def test_degenerate_input_raises_status_7():
     with pytest.raises(trn.Error) as err:
         trn.estimate(line, init="linear")
     assert err.value.status == 7
+
+
+def test_linear_points_start_the_bundle_adjustment():
+    """triangulate(method='linear') is the BA's start: bundle_adjust from those points is
+    bitwise the default call; from the optimal points it reaches the same minimum."""
+    P, X, t = trn.synthetic_scene(n=40, seed=12, noise=1.0)
+    XL = trn.triangulate(P, t, method="linear")
+    assert XL.shape == (40, 4)
+    assert np.allclose(np.linalg.norm(XL, axis=1), 1.0, atol=1e-12)
+    # exact on noiseless data
+    P0, X0, t0 = trn.synthetic_scene(n=10, seed=3, noise=0.0)
+    X1 = trn.triangulate(P0, t0, method="linear")
+    x = np.einsum("vij,nj->nvi", P0, X1)
+    assert np.max(np.abs(x[..., :2] / x[..., 2:] - t0.reshape(10, 3, 2))) < 1e-8
+    C0 = P * (1 + 1e-3 * np.sin(np.arange(36)).reshape(3, 3, 4))
+    XL = trn.triangulate(C0, t, method="linear")
+    a = trn.bundle_adjust(C0, t)
+    b = trn.bundle_adjust(C0, t, points=XL)
+    assert np.array_equal(a[0], b[0]) and a[2]["final_cost"] == b[2]["final_cost"]
+    c = trn.bundle_adjust(C0, t, points=trn.triangulate(C0, t))
+    assert c[2]["final_cost"] == pytest.approx(a[2]["final_cost"], rel=1e-8)
+    with pytest.raises(trn.Error, match="method"):
+        trn.triangulate(P, t, method="dlt")
+    with pytest.raises(trn.Error, match="shape"):
+        trn.bundle_adjust(C0, t, points=XL[:5])
+    with pytest.raises(trn.Error):
+        bad = XL.copy()
+        bad[3] = np.nan
+        trn.bundle_adjust(C0, t, points=bad)
+    with pytest.raises(trn.Error):
+        trn.bundle_adjust(C0, t, points=np.zeros((40, 4)))
