@@ -65,3 +65,6 @@ if(TRN_HAVE_CERES)
   target_compile_definitions(bench_network_ba PRIVATE TRN_BENCH_CERES TRN_CERES_BA_PATH="$<TARGET_FILE:ceres_ba>")
   add_dependencies(bench_network_ba ceres_ba)
 endif()
+
+add_executable(bench_scaling bench_scaling.c)
+target_link_libraries(bench_scaling PRIVATE trinocular_internal)
