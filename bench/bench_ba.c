@@ -29,12 +29,7 @@
 #define TRN_CERES_BA_PATH ""
 #endif
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#define now bench_now
 
 typedef struct run {
     double seconds, initial_cost, final_cost, geometric_px;
@@ -73,22 +68,8 @@ static int run_ceres(const char *exe, const char *scene, double ftol, int iters,
         snprintf(cmd, sizeof cmd, "'%s' '%s' --function-tolerance %g --max-iterations %d", exe, scene, ftol, iters);
     else
         snprintf(cmd, sizeof cmd, "'%s' '%s'", exe, scene);
-    FILE *p = popen(cmd, "r");
-    if (!p)
+    if (bench_run_peer(cmd, &out->seconds, &out->iterations, &out->initial_cost, &out->final_cost) != 0)
         return -1;
-    char line[4096] = {0};
-    const int got = fgets(line, sizeof line, p) != NULL;
-    pclose(p);
-    const char *s = got ? strstr(line, "\"seconds\":") : NULL;
-    const char *it = got ? strstr(line, "\"iterations\":") : NULL;
-    const char *ic = got ? strstr(line, "\"initial_cost\":") : NULL;
-    const char *fc = got ? strstr(line, "\"final_cost\":") : NULL;
-    if (!s || !it || !ic || !fc || !strstr(line, "\"usable\":1"))
-        return -1;
-    out->seconds = strtod(s + 10, NULL);
-    out->iterations = atoi(it + 13);
-    out->initial_cost = strtod(ic + 15, NULL);
-    out->final_cost = strtod(fc + 13, NULL);
     out->status = 0;
     return 0;
 }

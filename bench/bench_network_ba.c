@@ -31,12 +31,7 @@
 #define TRN_DATA_DIR "data"
 #endif
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#define now bench_now
 
 typedef struct problem {
     const char *name;
@@ -187,20 +182,11 @@ static int run_ceres(const char *exe, const char *scene, const char *solver, siz
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "'%s' '%s' --solver %s --function-tolerance 1e-10 --max-iterations 100", exe, scene,
              solver);
-    FILE *p = popen(cmd, "r");
-    if (!p)
+    double c0, c1;
+    if (bench_run_peer(cmd, &out->seconds, &out->iterations, &c0, &c1) != 0)
         return -1;
-    char line[4096] = {0};
-    const int got = fgets(line, sizeof line, p) != NULL;
-    pclose(p);
-    const char *s = got ? strstr(line, "\"seconds\":") : NULL, *it = got ? strstr(line, "\"iterations\":") : NULL;
-    const char *ic = got ? strstr(line, "\"initial_cost\":") : NULL, *fc = got ? strstr(line, "\"final_cost\":") : NULL;
-    if (!s || !it || !ic || !fc || !strstr(line, "\"usable\":1"))
-        return -1;
-    out->seconds = strtod(s + 10, NULL);
-    out->iterations = atoi(it + 13);
-    out->rms0 = sqrt(2.0 * strtod(ic + 15, NULL) / (double)nobs);
-    out->rms = sqrt(2.0 * strtod(fc + 13, NULL) / (double)nobs);
+    out->rms0 = sqrt(2.0 * c0 / (double)nobs);
+    out->rms = sqrt(2.0 * c1 / (double)nobs);
     out->ok = 1;
     return 0;
 }

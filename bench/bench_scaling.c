@@ -6,6 +6,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "trinocular.h"
 #include "common/rng.h"
+#include "scene.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -13,12 +14,7 @@
 #include <string.h>
 #include <time.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#define now bench_now
 
 int main(int argc, char **argv)
 {

@@ -14,6 +14,38 @@
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Monotonic seconds (the caller defines _POSIX_C_SOURCE 199309L or later). */
+static inline double bench_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Run the peer (bench/ceres_ba.cc) by its command line and read its JSON line: seconds,
+ * iterations, initial and final cost. 0 when it ran and its solution is usable. */
+static inline int bench_run_peer(const char *cmd, double *seconds, int *iterations, double *initial_cost,
+                                 double *final_cost)
+{
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return -1;
+    char line[4096] = {0};
+    const int got = fgets(line, sizeof line, p) != NULL;
+    pclose(p);
+    const char *s = got ? strstr(line, "\"seconds\":") : NULL, *it = got ? strstr(line, "\"iterations\":") : NULL;
+    const char *ic = got ? strstr(line, "\"initial_cost\":") : NULL, *fc = got ? strstr(line, "\"final_cost\":") : NULL;
+    if (!s || !it || !ic || !fc || !strstr(line, "\"usable\":1"))
+        return -1;
+    *seconds = strtod(s + 10, NULL);
+    *iterations = atoi(it + 13);
+    *initial_cost = strtod(ic + 15, NULL);
+    *final_cost = strtod(fc + 13, NULL);
+    return 0;
+}
 
 /* A scene whose every point is seen by every camera; u (n x m x 2: point k in camera j at
  * u[2 (k m + j)]). Returns 0, -1 when the file cannot be written. */

@@ -50,21 +50,31 @@ typedef struct ba_problem {
     int have_trial;
 } ba_problem;
 
+/* X through the normalised camera Pj of image j: the projection (x, y), 1 / p2 and the
+ * px residuals r against the pixel point of u; 0 when X projects at infinity. */
+static inline int project(const ba_problem *bp, const double *Pj, const double X[4], const double *u, int j,
+                          double *x, double *y, double *iz, double r[2])
+{
+    const double p0 = Pj[0] * X[0] + Pj[1] * X[1] + Pj[2] * X[2] + Pj[3] * X[3];
+    const double p1 = Pj[4] * X[0] + Pj[5] * X[1] + Pj[6] * X[2] + Pj[7] * X[3];
+    const double p2 = Pj[8] * X[0] + Pj[9] * X[1] + Pj[10] * X[2] + Pj[11] * X[3];
+    if (!(fabs(p2) > 1e-300))
+        return 0;
+    *iz = 1.0 / p2, *x = p0 * *iz, *y = p1 * *iz;
+    r[0] = bp->s * (*x - (u[2 * j] - bp->centre[j][0]) * bp->inv_s);
+    r[1] = bp->s * (*y - (u[2 * j + 1] - bp->centre[j][1]) * bp->inv_s);
+    return 1;
+}
+
 /* 1/2 sum of squared px residuals of X in the normalised cameras P; -1 at infinity. */
 static double point_cost(const ba_problem *bp, const double *P, const double *u, const double X[4])
 {
     double c = 0.0;
     for (int j = 0; j < 3; ++j) {
-        const double *Pj = P + 12 * j;
-        const double p0 = Pj[0] * X[0] + Pj[1] * X[1] + Pj[2] * X[2] + Pj[3] * X[3];
-        const double p1 = Pj[4] * X[0] + Pj[5] * X[1] + Pj[6] * X[2] + Pj[7] * X[3];
-        const double p2 = Pj[8] * X[0] + Pj[9] * X[1] + Pj[10] * X[2] + Pj[11] * X[3];
-        if (!(fabs(p2) > 1e-300))
+        double x, y, iz, r[2];
+        if (!project(bp, P + 12 * j, X, u, j, &x, &y, &iz, r))
             return -1.0;
-        const double iz = 1.0 / p2;
-        const double r0 = bp->s * (p0 * iz - (u[2 * j] - bp->centre[j][0]) * bp->inv_s);
-        const double r1 = bp->s * (p1 * iz - (u[2 * j + 1] - bp->centre[j][1]) * bp->inv_s);
-        c += r0 * r0 + r1 * r1;
+        c += r[0] * r[0] + r[1] * r[1];
     }
     return isfinite(c) ? 0.5 * c : -1.0;
 }
@@ -78,14 +88,10 @@ static int linearise(const ba_problem *bp, const double *P, const double *u, con
     double E[9][4], V[4][4] = {{0}}, gp[4] = {0}, kk[3], xs[3], ys[3], c = 0.0;
     for (int j = 0; j < 3; ++j) {
         const double *Pj = P + 12 * j;
-        const double p0 = Pj[0] * X[0] + Pj[1] * X[1] + Pj[2] * X[2] + Pj[3] * X[3];
-        const double p1 = Pj[4] * X[0] + Pj[5] * X[1] + Pj[6] * X[2] + Pj[7] * X[3];
-        const double p2 = Pj[8] * X[0] + Pj[9] * X[1] + Pj[10] * X[2] + Pj[11] * X[3];
-        if (!(fabs(p2) > 1e-300))
+        double x, y, iz, rr[2];
+        if (!project(bp, Pj, X, u, j, &x, &y, &iz, rr))
             return 0;
-        const double iz = 1.0 / p2, x = p0 * iz, y = p1 * iz, k = bp->s * iz;
-        const double r0 = bp->s * (x - (u[2 * j] - bp->centre[j][0]) * bp->inv_s);
-        const double r1 = bp->s * (y - (u[2 * j + 1] - bp->centre[j][1]) * bp->inv_s);
+        const double k = bp->s * iz, r0 = rr[0], r1 = rr[1];
         c += r0 * r0 + r1 * r1;
         double d0[4], d1[4];
         for (int a = 0; a < 4; ++a) {
