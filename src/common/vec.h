@@ -45,17 +45,9 @@ static inline double trn_norm(const double *v, int n)
     if (m == 0.0)
         return 0.0;
     double s = 0.0;
-    const double im = 1.0 / m;
-    if (isfinite(im)) { /* m above DBL_MIN / DBL_EPSILON-ish: one division */
-        for (int i = 0; i < n; ++i) {
-            const double t = v[i] * im;
-            s += t * t;
-        }
-    } else {
-        for (int i = 0; i < n; ++i) {
-            const double t = v[i] / m;
-            s += t * t;
-        }
+    for (int i = 0; i < n; ++i) {
+        const double t = v[i] / m;
+        s += t * t;
     }
     return m * sqrt(s);
 }
@@ -68,13 +60,9 @@ static inline double trn_normalize(const double *v, int n, double *out)
         return 0.0;
     const double m = trn_max_abs(v, n);
     /* Divide in two steps so that a norm near DBL_MIN does not lose bits. */
-    const double r = m / nv, im = 1.0 / m;
-    if (isfinite(im))
-        for (int i = 0; i < n; ++i)
-            out[i] = (v[i] * im) * r;
-    else
-        for (int i = 0; i < n; ++i)
-            out[i] = (v[i] / m) * r;
+    const double r = m / nv;
+    for (int i = 0; i < n; ++i)
+        out[i] = (v[i] / m) * r;
     return nv;
 }
 

@@ -100,7 +100,7 @@ trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets
 /* The smallest eigenvector of the 4x4 normal matrix N = A^T A: the dominant one of
  * (N + tau I)^-1, by repeated squaring; 0 when a step is not finite (the caller then takes
  * the SVD). */
-static int dlt_inverse_iteration(const double A[24], double X[4])
+static int dlt_power_squaring(const double A[24], double X[4])
 {
     double N[16] = {0};
     for (int i = 0; i < 6; ++i)
@@ -174,24 +174,35 @@ static int dlt_inverse_iteration(const double A[24], double X[4])
     return 1;
 }
 
-void trn_tri_dlt(const double *P, const double *u, double X[4])
+/* The DLT system of a triplet, rows scaled to unit norm (the algebraic residuals then weigh
+ * the views alike). */
+static void dlt_rows(const double *P, const double *u, double A[24])
 {
-    double A[6 * 4], ratio;
     for (int j = 0; j < 3; ++j)
         for (int c = 0; c < 4; ++c) {
             A[(2 * j) * 4 + c] = u[2 * j] * P[12 * j + 8 + c] - P[12 * j + c];
             A[(2 * j + 1) * 4 + c] = u[2 * j + 1] * P[12 * j + 8 + c] - P[12 * j + 4 + c];
         }
-    /* rows scaled to unit norm: the DLT's algebraic residuals then weigh the views alike */
     for (int i = 0; i < 6; ++i) {
         const double nrm = trn_norm(A + 4 * i, 4);
         if (nrm > 0.0)
             for (int c = 0; c < 4; ++c)
                 A[4 * i + c] /= nrm;
     }
-    /* the last right singular vector of A: inverse iteration on A^T A (a tenth of the
-     * SVD's time), the SVD itself when that does not settle */
-    if (!dlt_inverse_iteration(A, X))
+}
+
+void trn_tri_dlt(const double *P, const double *u, double X[4])
+{
+    double A[6 * 4], ratio;
+    dlt_rows(P, u, A);
+    trn_la_null_vector(6, 4, A, X, &ratio);
+}
+
+void trn_tri_dlt_fast(const double *P, const double *u, double X[4])
+{
+    double A[6 * 4], ratio;
+    dlt_rows(P, u, A);
+    if (!dlt_power_squaring(A, X))
         trn_la_null_vector(6, 4, A, X, &ratio);
 }
 
@@ -300,7 +311,7 @@ trn_status trn_triangulate_linear(const double cameras[36], size_t n, const doub
             un[2 * j] = S[j][0] * u[2 * j] + S[j][2];
             un[2 * j + 1] = S[j][4] * u[2 * j + 1] + S[j][5];
         }
-        trn_tri_dlt(Pn, un, points + 4 * k);
+        trn_tri_dlt_fast(Pn, un, points + 4 * k);
     }
     return TRN_OK;
 }

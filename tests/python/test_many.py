@@ -2,7 +2,11 @@
 (trinocular.estimate_files) on a local distributed cluster of processes. Oracles: the same
 call on one thread (bitwise), estimate() on each set alone (to LM's stop), and the counts of
 a Python thread that must run while the C pool does."""
+import os
+import subprocess
+import sys
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +18,7 @@ def _sets(count, n=120, seed=300):
     return [trn.synthetic_scene(n=n, seed=seed + i, noise=1.0)[-1] for i in range(count)]
 
 
-def test_results_do_not_depend_on_threads():
+def test_results_do_not_depend_on_threads(tmp_path):
     sets = _sets(6)
     one = trn.estimate_many(sets, threads=1)
     for threads in (2, 3, None):
@@ -27,11 +31,22 @@ def test_results_do_not_depend_on_threads():
     for s, a in zip(sets, one):
         alone = trn.estimate_many([s], threads=1)[0]  # each set as alone: bitwise
         assert np.array_equal(alone.cameras, a.cameras)
-        # estimate() itself runs with OpenBLAS as the process has it, which rounds otherwise
-        # (seen: a final RMS 7e-4 apart after a different RANSAC path); the same fit
-        e = trn.estimate(s)
-        assert a.final_rms == pytest.approx(e.final_rms, rel=1e-2)
-        assert abs(int(a.inliers.sum()) - int(e.inliers.sum())) <= 0.02 * len(s)
+    # estimate() itself runs with OpenBLAS as the process has it, whose threads round
+    # otherwise (seen: final RMS 1.4% apart after another RANSAC path); with OpenBLAS on one
+    # thread, as the pool holds it, estimate() gives every set's result bitwise. A child
+    # process with OPENBLAS_NUM_THREADS=1, so that this one's BLAS state is left alone.
+    np.savez(tmp_path / "sets.npz", *sets)
+    code = (
+        "import sys, numpy as np; sys.path.insert(0, sys.argv[1]); import trinocular as trn\n"
+        "d = np.load(sys.argv[2]); sets = [d[f'arr_{i}'] for i in range(len(d.files))]\n"
+        "np.save(sys.argv[3], np.stack([trn.estimate(s).cameras for s in sets]))\n")
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", code, str(Path(trn.__file__).parents[1]), str(tmp_path / "sets.npz"),
+                          str(tmp_path / "cams.npy")], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    alone = np.load(tmp_path / "cams.npy")
+    for e, a in zip(alone, one):
+        assert np.array_equal(e, a.cameras)
 
 
 def test_keywords_reach_every_set():
@@ -123,9 +138,14 @@ def test_estimate_files_on_a_local_cluster(tmp_path):
     (tmp_path / "short.txt").write_text("1 2 3 4 5 6\n2 3 4 5 6 7\n")
     paths += [tmp_path / "missing.txt", tmp_path / "short.txt"]
     local = trn.estimate_many([trn.read_triplets(p) for p in paths[:5]], threads=1)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
-        out = trn.estimate_files(paths, client=client, files_per_task=2, threads=1)
+    environ = dict(os.environ)  # distributed sets OPENBLAS_NUM_THREADS=1 (and more) in this process
+    try:
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+                Client(cluster) as client:
+            out = trn.estimate_files(paths, client=client, files_per_task=2, threads=1)
+    finally:
+        os.environ.clear()
+        os.environ.update(environ)
     assert [o["path"] for o in out] == [str(p) for p in paths]
     for o, e in zip(out[:5], local):
         assert o["error"] is None
