@@ -609,8 +609,10 @@ typedef struct trn_network_ba_report {
 } trn_network_ba_report;
 
 /** @brief Up to this many views ::trn_network_bundle_adjust factors its reduced camera
- *         system densely (LAPACK); above, with CHOLMOD (when built with it). */
-#define TRN_NETWORK_BA_DENSE_MAX_VIEWS 300
+ *         system densely (LAPACK); above, with CHOLMOD (when built with it). Measured
+ *         (docs/speed.md): on rings of 100 and 200 views CHOLMOD is 3x faster than the dense
+ *         factorisation, on the 36- and 49-view real problems the two are within 10%. */
+#define TRN_NETWORK_BA_DENSE_MAX_VIEWS 64
 
 /**
  * @brief Projective bundle adjustment of m cameras and every track seen twice or more (CDKS §3.4, step 7).
