@@ -70,11 +70,14 @@ START_TEST(test_concurrent_equals_sequential)
 }
 END_TEST
 
+/* OpenBLAS's thread controls, when the BLAS is OpenBLAS (weak: NULL otherwise). */
+extern int openblas_get_num_threads(void) __attribute__((weak));
+extern void openblas_set_num_threads(int) __attribute__((weak));
+
 /* trn_estimate_many: each set's result bitwise the same on 1, 2, 3 threads and the
- * cores, and trn_estimate's on the set alone (to rounding: the pool holds OpenBLAS to one
- * thread, which may round differently from the process's own setting; bitwise with
- * OPENBLAS_NUM_THREADS=1); a set that fails has its own status (and the call returns the
- * first failing set's); bad arguments run nothing. */
+ * cores, and bitwise trn_estimate's on the set alone with OpenBLAS on one thread (the pool
+ * holds it there); a set that fails has its own status (and the call returns the first
+ * failing set's); bad arguments run nothing. */
 START_TEST(test_estimate_many)
 {
     enum { SETS = 7, NMAX = 90 };
@@ -90,19 +93,28 @@ START_TEST(test_estimate_many)
         ck_assert_int_eq(trn_scene_generate(&so, 70 + (uint64_t)i, i == 4 ? 10 : n[i], P, NULL, t[i]), TRN_OK);
         tp[i] = t[i];
     }
+    /* trn_estimate alone with OpenBLAS on one thread, as the pool holds it (its threads
+     * round otherwise: seen 1.5e-4 apart in the final cost) */
     trn_estimate_result alone[SETS];
     memset(alone, 0, sizeof alone);
+    const int blas = openblas_get_num_threads && openblas_set_num_threads ? openblas_get_num_threads() : 0;
+    if (blas)
+        openblas_set_num_threads(1);
     for (int i = 0; i < SETS; ++i)
         alone[i].status = trn_estimate(t[i], n[i], 6, NULL, &alone[i]);
+    if (blas)
+        openblas_set_num_threads(blas);
     ck_assert_int_eq(alone[4].status, TRN_ERR_TOO_FEW_POINTS);
     static trn_estimate_result one[SETS];
     memset(one, 0, sizeof one);
     ck_assert_int_eq(trn_estimate_many(SETS, tp, n, 6, NULL, 1, one), TRN_ERR_TOO_FEW_POINTS);
     for (int i = 0; i < SETS; ++i) {
         ck_assert_int_eq(one[i].status, alone[i].status);
-        if (alone[i].status == TRN_OK)
+        if (alone[i].status == TRN_OK && blas)
+            ck_assert_mem_eq(one[i].cameras, alone[i].cameras, sizeof one[i].cameras);
+        else if (alone[i].status == TRN_OK) /* another BLAS: the same fit to its rounding */
             ck_assert_double_eq_tol(one[i].report.final_cost, alone[i].report.final_cost,
-                                    1e-5 * alone[i].report.final_cost); /* seen 1e-6: LM stops at 1e-8 */
+                                    1e-3 * alone[i].report.final_cost);
     }
     static const int threads[3] = {2, 3, 0};
     for (int k = 0; k < 3; ++k) {
