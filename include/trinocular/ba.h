@@ -65,11 +65,13 @@ TRN_API trn_status trn_bundle_adjust_points(const double cameras_in[36], const d
 /**
  * @brief ::trn_bundle_adjust's problem through Ceres (the second backend): the same cost
  *        (1/2 sum of squared px distances over the 3n image points) over the three cameras
- *        and the n points, each on its unit sphere (SphereManifold<12> / <4>), Ceres'
- *        Levenberg-Marquardt with DENSE_SCHUR on one thread, the points started by
- *        ::trn_triangulate. Same arguments, conventions and outputs as ::trn_bundle_adjust
- *        (cameras unit norm, largest entry positive; points and rms from one final
- *        triangulation); report from Ceres' summary (iterations, successful steps,
+ *        and the n points, each on its unit sphere (SphereManifold<12> / <4>), autodiff, in
+ *        pixels, Ceres' Levenberg-Marquardt with DENSE_SCHUR and the points in the first
+ *        elimination group, on one thread, from the same start as ::trn_bundle_adjust (the
+ *        linear points of ::trn_triangulate_linear), as Ceres users configure it (within
+ *        0.91-1.07x of a plain Ceres program, docs/speed.md). Same arguments, conventions
+ *        and outputs as ::trn_bundle_adjust (cameras unit norm, largest entry positive;
+ *        points Ceres' own, rms from them); report from Ceres' summary (iterations, successful steps,
  *        evaluations, costs; termination mapped onto ::trn_lm_termination; final_damping
  *        is 1 / Ceres' trust-region radius).
  *

@@ -650,7 +650,7 @@ TRN_API trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *t
  * @brief ::trn_network_bundle_adjust's problem through Ceres (its second backend, CDKS §3.4
  *        step 7): the same cost over the m cameras (SphereManifold<12>) and every track seen
  *        twice or more (SphereManifold<4>), in the same per-view normalised coordinates, Ceres'
- *        Levenberg-Marquardt with DENSE_SCHUR on one thread, function tolerance 1e-10, from
+ *        Levenberg-Marquardt with SPARSE_SCHUR on one thread, function tolerance 1e-10, from
  *        the same start (the own backend's DLT points). Same arguments, outputs and
  *        statuses (its argument checks are the own backend's: it runs it with
  *        max_iterations 0 first); rmse_final is the RMSE of the adjusted points.
