@@ -7,8 +7,9 @@
  *
  * Cost is 1/2 sum r_i^2 (as in Ceres). Each iteration solves
  * (J^T J + mu D) delta = -J^T r, D = diag(J^T J) clamped to [min_diagonal, max_diagonal]
- * (Marquardt's scaling, on by default) or the identity, by Cholesky (LAPACKE dpotrf,
- * column-major, no allocation); when the factorisation fails it falls back to a
+ * (Marquardt's scaling, on by default) or the identity, by Cholesky (its own for up to 128
+ * unknowns, so that small fits never wake a threaded BLAS; LAPACKE dpotrf above; no
+ * allocation); when the factorisation fails it falls back to a
  * symmetric eigendecomposition (dsyev_work) and the minimum-norm solution over the
  * eigenvalues above 1e-14 of the largest, so rank-deficient J^T J (gauge freedoms) is
  * handled. A step is accepted when the actual decrease is positive relative to the
