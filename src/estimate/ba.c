@@ -333,8 +333,8 @@ trn_status trn_bundle_adjust_points(const double cameras_in[36], const double *p
     st = trn_lm_solve(&pr, &o, x, ws, sizeof ws / sizeof ws[0], &rep);
     if (st == TRN_OK && !isfinite(rep.initial_cost))
         st = TRN_ERR_DEGENERATE; /* a point at infinity, or not fixed by its rays, at the start */
-    /* the points that go with x: the trial's if x is the last accepted trial */
-    const double *Xf = bp.have_trial && memcmp(x, bp.xtrial, sizeof x) == 0 ? bp.Xt : bp.X;
+    /* the points that go with x: an accepted trial's points became bp.X in ba_fused */
+    const double *Xf = bp.X;
     double sum = 0.0;
     for (size_t k = 0; k < n && st == TRN_OK; ++k) {
         const double ck = point_cost(&bp, x, triplets + k * stride, Xf + 4 * k);

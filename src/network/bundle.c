@@ -709,8 +709,8 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
             goto done;
         }
     }
-    /* the points that go with the returned cameras */
-    const double *Xf = b.have_trial && memcmp(Pn, b.xtrial, NP * sizeof(double)) == 0 ? b.Xt : b.X;
+    /* the points that go with the returned cameras: an accepted trial's became b.X in nba_fused */
+    const double *Xf = b.X;
     const double cost = total_cost(&b, Pn, Xf);
     for (size_t v = 0; v < m; ++v)
         trn_net_camera_to_pixels(S + 9 * v, Pn + 12 * v, P_io + 12 * v);
