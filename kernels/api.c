@@ -285,6 +285,51 @@ void trn_normal_options_init(trn_normal_options *o)
     o->chart[0] = o->chart[1] = o->chart[2] = 2;
     o->loss = TRN_LOSS_NONE;
     o->loss_scale = 1.0;
+    o->sampson_subset = NULL;
+    o->sampson_hysteresis = 4.0;
+}
+
+/* The checks and kernel arguments shared by trn_normal_equations and trn_normal_cost. */
+static trn_status normal_setup(const trn_model *model, const trn_normal_options *o, size_t n,
+                               const double *triplets, size_t stride, trn_kernel_args *a, int *map, int *p,
+                               const trn_kernel_table **t)
+{
+    trn_status st = make_args(model, o->error, a);
+    if (st != TRN_OK)
+        return st;
+    if (o->loss < TRN_LOSS_NONE || o->loss > TRN_LOSS_CAUCHY ||
+        (o->loss != TRN_LOSS_NONE && !(o->loss_scale > 0.0 && isfinite(o->loss_scale))))
+        return TRN_ERR_INVALID_ARGUMENT;
+    if (a->sampson && o->sampson_subset && !(o->sampson_hysteresis >= 1.0)) /* INFINITY passes */
+        return TRN_ERR_INVALID_ARGUMENT;
+    *p = trn_param_map(o->params, model->collinear, o->chart, map);
+    if (*p < 0)
+        return TRN_ERR_INVALID_ARGUMENT;
+    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
+        return st;
+    *t = table_or_null();
+    if (!*t)
+        return TRN_ERR_UNSUPPORTED;
+    a->loss = o->loss;
+    a->loss_scale = o->loss_scale;
+    a->samp_hyst = o->sampson_hysteresis;
+    return TRN_OK;
+}
+
+/* The held Sampson subsets of rows [k0, k0 + m) into a padded block of doubles (none
+ * held: -1), and back. */
+static void subset_in(const unsigned char *sub, size_t k0, size_t m, size_t padded, double *keep)
+{
+    for (size_t k = 0; k < padded; ++k) {
+        const unsigned char e = sub[k0 + (k < m ? k : m - 1)];
+        keep[k] = e <= 3 ? (double)e : -1.0;
+    }
+}
+
+static void subset_out(unsigned char *sub, size_t k0, size_t m, const double *chosen)
+{
+    for (size_t k = 0; k < m; ++k)
+        sub[k0 + k] = (unsigned char)(chosen[k] + 0.5);
 }
 
 trn_status trn_normal_equations(const trn_model *model, const trn_normal_options *options, size_t n,
@@ -296,32 +341,27 @@ trn_status trn_normal_equations(const trn_model *model, const trn_normal_options
     trn_normal_options_init(&defaults);
     const trn_normal_options *o = options ? options : &defaults;
     trn_kernel_args a;
-    trn_status st = make_args(model, o->error, &a);
+    int map[TRN_K_NPARAM], p;
+    const trn_kernel_table *t;
+    trn_status st = normal_setup(model, o, n, triplets, stride, &a, map, &p, &t);
     if (st != TRN_OK)
         return st;
-    if (o->loss < TRN_LOSS_NONE || o->loss > TRN_LOSS_CAUCHY ||
-        (o->loss != TRN_LOSS_NONE && !(o->loss_scale > 0.0 && isfinite(o->loss_scale))))
-        return TRN_ERR_INVALID_ARGUMENT;
-    int map[TRN_K_NPARAM];
-    const int p = trn_param_map(o->params, model->collinear, o->chart, map);
-    if (p < 0)
-        return TRN_ERR_INVALID_ARGUMENT;
-    if ((st = check_rows(n, triplets, stride)) != TRN_OK)
-        return st;
-    const trn_kernel_table *t = table_or_null();
-    if (!t)
-        return TRN_ERR_UNSUPPORTED;
-    a.loss = o->loss;
-    a.loss_scale = o->loss_scale;
+    unsigned char *const sub = a.sampson ? o->sampson_subset : NULL;
     const size_t lanes = (size_t)t->lanes;
-    double acc[TRN_K_NACC * 8], soa[6 * BLK], mask[BLK];
+    double acc[TRN_K_NACC * 8], soa[6 * BLK], mask[BLK], keep[BLK], chosen[BLK];
     memset(acc, 0, sizeof acc);
     for (size_t k0 = 0; k0 < n; k0 += BLK) {
         const size_t m = n - k0 < BLK ? n - k0 : BLK;
         const size_t padded = fill_block(triplets, stride, k0, m, lanes, soa, BLK);
         for (size_t k = 0; k < padded; ++k)
             mask[k] = k < m ? 1.0 : 0.0;
+        if (sub) {
+            subset_in(sub, k0, m, padded, keep);
+            a.samp_keep = keep, a.samp_out = chosen;
+        }
         t->normal(&a, padded, soa, BLK, mask, acc);
+        if (sub)
+            subset_out(sub, k0, m, chosen);
     }
     double sum[TRN_K_NACC];
     for (int e = 0; e < TRN_K_NACC; ++e) {
@@ -341,6 +381,61 @@ trn_status trn_normal_equations(const trn_model *model, const trn_normal_options
         }
     }
     *cost = sum[TRN_K_NPACK + TRN_K_NPARAM];
+    return TRN_OK;
+}
+
+/* rho(s) of the kernels' losses (residual_body.h KF(loss)), s = r^2. */
+static double loss_rho(int loss, double scale, double s)
+{
+    if (loss == TRN_LOSS_HUBER) {
+        const double ex = fmax(sqrt(s) - scale, 0.0);
+        return s - ex * ex;
+    }
+    if (loss == TRN_LOSS_CAUCHY)
+        return scale * scale * log1p(s / (scale * scale));
+    return s;
+}
+
+trn_status trn_normal_cost(const trn_model *model, const trn_normal_options *options, size_t n,
+                           const double *triplets, size_t stride, double *cost)
+{
+    if (!model || !triplets || !cost)
+        return TRN_ERR_NULL_POINTER;
+    trn_normal_options defaults;
+    trn_normal_options_init(&defaults);
+    const trn_normal_options *o = options ? options : &defaults;
+    trn_kernel_args a;
+    int map[TRN_K_NPARAM], p;
+    const trn_kernel_table *t;
+    trn_status st = normal_setup(model, o, n, triplets, stride, &a, map, &p, &t);
+    if (st != TRN_OK)
+        return st;
+    unsigned char *const sub = a.sampson ? o->sampson_subset : NULL;
+    const size_t nres = (size_t)a.nres;
+    double soa[6 * BLK], rb[TRN_K_MAXRES * BLK], keep[BLK], chosen[BLK], sum = 0.0;
+    for (size_t k0 = 0; k0 < n; k0 += BLK) {
+        const size_t m = n - k0 < BLK ? n - k0 : BLK;
+        const size_t padded = fill_block(triplets, stride, k0, m, (size_t)t->lanes, soa, BLK);
+        if (sub) {
+            subset_in(sub, k0, m, padded, keep);
+            a.samp_keep = keep, a.samp_out = chosen;
+        }
+        t->residuals(&a, padded, soa, BLK, rb);
+        if (sub)
+            subset_out(sub, k0, m, chosen);
+        for (size_t l = 0; l < m; ++l) {
+            if (a.sampson) { /* the loss on the triplet's |r| */
+                const double s2 = rb[l] * rb[l] + rb[BLK + l] * rb[BLK + l] + rb[2 * BLK + l] * rb[2 * BLK + l];
+                sum += loss_rho(a.loss, a.loss_scale, s2);
+            } else {
+                for (size_t q = 0; q < nres; ++q)
+                    sum += loss_rho(a.loss, a.loss_scale, rb[q * BLK + l] * rb[q * BLK + l]);
+            }
+        }
+    }
+    if (!isfinite(sum))
+        return TRN_ERR_DEGENERATE;
+    *cost = 0.5 * sum;
     return TRN_OK;
 }
 

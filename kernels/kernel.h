@@ -28,6 +28,14 @@ typedef struct trn_kernel_args {
     int sampson;     /* 1: the whitened first-order error (TRN_ERROR_SAMPSON), nres = 3 */
     int loss;        /* TRN_K_LOSS_* */
     double loss_scale;
+    /* Sampson only: the constraint each triplet leaves out (0-3 as doubles, one per
+     * triplet of the block the kernel is called on), NULL to choose it at the model; with
+     * it, the best-conditioned choice replaces it only where its score exceeds samp_hyst
+     * times the held one's (INFINITY: held). samp_out (NULL or the same length) receives
+     * the choice made. */
+    const double *samp_keep;
+    double *samp_out;
+    double samp_hyst;
 } trn_kernel_args;
 
 /* Every kernel takes n triplets in structure-of-arrays form: six arrays of length ld

@@ -489,8 +489,18 @@ static inline void KF(samp_phi)(V B[3][3], const V *r, V *o)
 }
 
 /* Residuals r (3) and, when J is not NULL, their 3 x 27 dense Jacobian of one vector of triplets. */
+typedef struct KF(samp_sel) {
+    V keep, hyst, chosen;
+} KF(samp_sel);
+
+/* sel: NULL to choose the constraint left out at the model; else the held choice (keep,
+ * 0-3), the hysteresis, and out the choice made (trn_kernel_args.samp_keep).
+ * proj (with J): instead of dr, J = Q d(du) = L^-1 dc - B r for the first-order correction
+ * du = G3^T M3^-1 c3 = Q^T r, the part of its change in the span of Q^T: the same gradient
+ * r^T J (r^T Phi(B + B^T) r = r^T B r), without the rotation of r the Cholesky frame adds
+ * (only |r| is defined), whose J^T J is curvature the cost does not have. */
 static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *u, V *r, V J[3][TRN_K_NPARAM],
-                                 V *corr)
+                                 V *corr, KF(samp_sel) *sel, int proj)
 {
     const signed char(*mono)[5] = KF(samp_mono)[col];
     const int nm = KF(samp_nmono)[col];
@@ -540,9 +550,27 @@ static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *
         score[e] = V_MUL(det, M4[e][e]);
     }
     /* one-hot argmax (ties to the lower index), then g_s = [e > s] */
-    const V m0 = V_MUL(V_MUL(V_GE01(score[0], score[1]), V_GE01(score[0], score[2])), V_GE01(score[0], score[3]));
-    const V m1 = V_MUL(V_MUL(V_GT01(score[1], score[0]), V_GE01(score[1], score[2])), V_GE01(score[1], score[3]));
-    const V m3 = V_MUL(V_MUL(V_GT01(score[3], score[0]), V_GT01(score[3], score[1])), V_GT01(score[3], score[2]));
+    V m0 = V_MUL(V_MUL(V_GE01(score[0], score[1]), V_GE01(score[0], score[2])), V_GE01(score[0], score[3]));
+    V m1 = V_MUL(V_MUL(V_GT01(score[1], score[0]), V_GE01(score[1], score[2])), V_GE01(score[1], score[3]));
+    V m3 = V_MUL(V_MUL(V_GT01(score[3], score[0]), V_GT01(score[3], score[1])), V_GT01(score[3], score[2]));
+    if (sel) { /* a held choice: replaced only where the best scores above hyst times it */
+        /* one-hot of the held index (all zero for none held, -1: then any choice replaces it) */
+        const V kp = sel->keep, c05 = V_SET1(0.5), c15 = V_SET1(1.5), c25 = V_SET1(2.5);
+        const V h0 = V_MUL(V_GT01(c05, kp), V_GT01(kp, V_SET1(-0.5))), h1 = V_MUL(V_GT01(kp, c05), V_GT01(c15, kp));
+        const V h2 = V_MUL(V_GT01(kp, c15), V_GT01(c25, kp)), h3 = V_GT01(kp, c25);
+        const V held = V_FMA(h0, score[0], V_FMA(h1, score[1], V_FMA(h2, score[2], V_MUL(h3, score[3]))));
+        const V best = V_FMA(m0, score[0], V_FMA(m1, score[1], V_FMA(V_SUB(V_SUB(V_SUB(one, m0), m1), m3), score[2],
+                                                                      V_MUL(m3, score[3]))));
+        /* replaced where the best scores above hyst times the held one, or nothing usable is held */
+        const V better = V_GT01(best, V_MUL(sel->hyst, held)), none = V_GE01(zero, held);
+        const V sw = V_SUB(V_ADD(better, none), V_MUL(better, none)), stay = V_SUB(one, sw);
+        m0 = V_FMA(sw, m0, V_MUL(stay, h0));
+        m1 = V_FMA(sw, m1, V_MUL(stay, h1));
+        m3 = V_FMA(sw, m3, V_MUL(stay, h3));
+    }
+    /* the choice, 0-3: m1 + 2 m2 + 3 m3 = 2 (1 - m0) - m1 + m3 */
+    if (sel)
+        sel->chosen = V_ADD(V_SUB(V_MUL(V_ADD(one, one), V_SUB(one, m0)), m1), m3);
     const V gs[3] = {V_SUB(one, m0), V_SUB(V_SUB(one, m0), m1), m3};
     V c[3], G[3][6];
     for (int s = 0; s < 3; ++s) {
@@ -625,17 +653,27 @@ static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *
             KF(samp_fwd)(L, col, z);
             B[0][b] = z[0], B[1][b] = z[1], B[2][b] = z[2];
         }
-        KF(samp_phi)(B, r, o);
+        if (proj) /* B r */
+            for (int a = 0; a < 3; ++a)
+                o[a] = V_FMA(B[a][0], r[0], V_FMA(B[a][1], r[1], V_MUL(B[a][2], r[2])));
+        else
+            KF(samp_phi)(B, r, o);
         V j2[3];
         for (int s = 0; s < 3; ++s)
             j2[s] = V_SUB(w[s], o[s]);
         const V uc[2] = {u->x[j], u->y[j]};
         for (int cc = 0; cc < 2; ++cc) {
             /* d / d rho_q,cc = u_j,cc d / dy_q + the part through G's column 2j + cc */
-            for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b)
-                    B[a][b] = V_MUL(w[a], Q[2 * j + cc][b]);
-            KF(samp_phi)(B, r, o);
+            if (proj) { /* B = w Q_(2j+cc)^T: B r = w (Q_(2j+cc) . r) */
+                const V qr = V_FMA(Q[2 * j + cc][0], r[0], V_FMA(Q[2 * j + cc][1], r[1], V_MUL(Q[2 * j + cc][2], r[2])));
+                for (int a = 0; a < 3; ++a)
+                    o[a] = V_MUL(w[a], qr);
+            } else {
+                for (int a = 0; a < 3; ++a)
+                    for (int b = 0; b < 3; ++b)
+                        B[a][b] = V_MUL(w[a], Q[2 * j + cc][b]);
+                KF(samp_phi)(B, r, o);
+            }
             for (int s = 0; s < 3; ++s)
                 J[s][3 * q + cc] = V_SUB(V_MUL(uc[cc], j2[s]), o[s]);
         }
@@ -645,6 +683,22 @@ static inline void KF(samp_eval)(const V *p, int col, const V *y, const KF(pt) *
 }
 
 static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r, double *out);
+
+/* The held choices of the vector at k (NULL when the args hold none). */
+static inline KF(samp_sel) *KF(samp_sel_load)(const trn_kernel_args *a, size_t k, KF(samp_sel) *s)
+{
+    if (!a->samp_keep)
+        return NULL;
+    s->keep = V_LOAD(a->samp_keep + k);
+    s->hyst = V_SET1(a->samp_hyst);
+    return s;
+}
+
+static inline void KF(samp_sel_store)(const trn_kernel_args *a, size_t k, const KF(samp_sel) *s)
+{
+    if (s && a->samp_out)
+        V_STORE(a->samp_out + k, s->chosen);
+}
 
 static void KF(samp_residuals)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r)
 {
@@ -660,7 +714,9 @@ static void KF(samp_correct)(const trn_kernel_args *a, size_t n, const double *s
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, out ? d : NULL);
+        KF(samp_sel) sel, *ps = KF(samp_sel_load)(a, k, &sel);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, NULL, out ? d : NULL, ps, 0);
+        KF(samp_sel_store)(a, k, ps);
         for (int t = 0; t < 3; ++t)
             V_STORE(r + (size_t)t * ld + k, rr[t]);
         for (int i = 0; i < 3 && out; ++i) {
@@ -677,7 +733,9 @@ static void KF(samp_jacobian)(const trn_kernel_args *a, size_t n, const double *
     for (size_t k = 0; k < n; k += VL) {
         KF(pt) u;
         KF(load)(a, soa, ld, k, p, &u, y);
-        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv, NULL);
+        KF(samp_sel) sel, *ps = KF(samp_sel_load)(a, k, &sel);
+        KF(samp_eval)(p, a->collinear, y, &u, rr, Jv, NULL, ps, 0);
+        KF(samp_sel_store)(a, k, ps);
         for (int t = 0; t < 3; ++t) {
             V_STORE(r + (size_t)t * ld + k, rr[t]);
             for (int c = 0; c < TRN_K_NPARAM; ++c)
@@ -706,7 +764,9 @@ static void KF(samp_normal)(const trn_kernel_args *a, size_t n, const double *so
             const size_t k = k0 + (size_t)v * VL;
             KF(pt) u;
             KF(load)(a, soa, ld, k, p, &u, y);
-            KF(samp_eval)(p, a->collinear, y, &u, R[v], E[v], NULL);
+            KF(samp_sel) sel, *ps = KF(samp_sel_load)(a, k, &sel);
+            KF(samp_eval)(p, a->collinear, y, &u, R[v], E[v], NULL, ps, 1);
+            KF(samp_sel_store)(a, k, ps);
             const V mk = V_LOAD(mask + k);
             const V s2 = V_FMA(R[v][0], R[v][0], V_FMA(R[v][1], R[v][1], V_MUL(R[v][2], R[v][2])));
             V rho;

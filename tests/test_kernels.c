@@ -359,6 +359,19 @@ START_TEST(test_normal_equations_match_materialised)
                             ref[a * 27 + b] += w * J[row * 27 + a] * J[row * 27 + b];
                     }
                 }
+                if (error == TRN_ERROR_SAMPSON) {
+                    /* J^T W J of SAMPSON is that of the projected J (residual.h; its
+                     * properties against the correction's differences: test_sampson.c), not
+                     * of the rows above (whose gradient it shares): the reference is the sum
+                     * of the scalar table's one-triplet calls */
+                    double one[27 * 27], g1[27], c1;
+                    memset(ref, 0, sizeof ref);
+                    for (size_t t = 0; t < n; ++t) {
+                        ck_assert_int_eq(trn_normal_equations(&s.m, &o, 1, g_t + 6 * t, 6, &c1, one, g1), TRN_OK);
+                        for (int a = 0; a < 27 * 27; ++a)
+                            ref[a] += one[a];
+                    }
+                }
                 for (int a = 0; a < 27 * 27; ++a)
                     norm = fmax(norm, fabs(ref[a]));
                 for (int i = 0; i < ni; ++i) {

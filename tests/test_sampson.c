@@ -172,6 +172,150 @@ END_TEST
  * three residuals by rho'(|r|^2)): test_kernels.c, test_normal_equations_match_materialised,
  * with the other errors. */
 
+/* d(du) / dp of the first-order correction du = u - trn_sampson_correct(u) of one triplet
+ * u, Richardson-extrapolated central differences: D (6 x 27, row-major). */
+static void correction_differences(const trn_model *m, const double *u, double *D)
+{
+    double p[27], pmax = 0.0;
+    ck_assert_int_eq(trn_model_to_params(m, TRN_PARAMS_FULL, NULL, p), TRN_OK);
+    for (int q = 0; q < 27; ++q)
+        pmax = fmax(pmax, fabs(p[q]));
+    for (int q = 0; q < 27; ++q) {
+        const double h = 1e-5 * fmax(fabs(p[q]), 1e-3 * pmax), steps[4] = {h, -h, h / 2, -h / 2};
+        double c[4][6];
+        for (int k = 0; k < 4; ++k) {
+            double pq[27];
+            trn_model mm;
+            memcpy(pq, p, sizeof pq);
+            pq[q] += steps[k];
+            ck_assert_int_eq(trn_model_from_params(TRN_PARAMS_FULL, m->collinear, NULL, pq, m->H, &mm), TRN_OK);
+            ck_assert_int_eq(trn_sampson_correct(&mm, 1, u, 6, c[k], 6), TRN_OK);
+        }
+        for (int i = 0; i < 6; ++i) { /* du = u - u': its derivative is minus the corrected point's */
+            const double d1 = (c[0][i] - c[1][i]) / (2 * h), d2 = (c[2][i] - c[3][i]) / h;
+            D[i * 27 + q] = -(4 * d2 - d1) / 3;
+        }
+    }
+}
+
+/* SAMPSON's normal equations (residual.h): J^T J of the projected Jacobian Q d(du), one
+ * triplet at a time, against independent quantities. Oracles: the exact Jacobian of r
+ * (checked by differences above) for the gradient, which must be the same; the differences
+ * D of the first-order correction du (trn_sampson_correct), whose change the projected J
+ * is the in-plane part of: J^T r = D^T du, and D^T D - J^T J = D^T (I - P) D is positive
+ * semi-definite; on exactly corresponding triplets (r = 0) it is the exact J's J^T J. */
+START_TEST(test_normal_equations_projected)
+{
+    const size_t n = 9;
+    static double J[3 * 27], r[3], H[27 * 27], g[27], D[6 * 27];
+    for (int c = 0; c < 3; ++c) {
+        sscene s;
+        make(c == 2, c == 1 ? 0.1 : -1.0, 40 + (uint64_t)c, n, 1.0, &s);
+        trn_normal_options o;
+        trn_normal_options_init(&o);
+        o.error = TRN_ERROR_SAMPSON;
+        for (size_t k = 0; k < n; ++k) {
+            for (int noisy = 0; noisy <= 1; ++noisy) {
+                const double *u = (noisy ? g_t : g_t0) + 6 * k;
+                double cost;
+                ck_assert_int_eq(trn_normal_equations(&s.m, &o, 1, u, 6, &cost, H, g), TRN_OK);
+                ck_assert_int_eq(trn_residuals_jacobian(&s.m, TRN_ERROR_SAMPSON, TRN_PARAMS_FULL, NULL, 1, u, 6, r, J),
+                                 TRN_OK);
+                double jmax = 0.0, hmax = 0.0, eg = 0.0, eh = 0.0;
+                for (int a = 0; a < 3 * 27; ++a)
+                    jmax = fmax(jmax, fabs(J[a]));
+                for (int a = 0; a < 27 * 27; ++a)
+                    hmax = fmax(hmax, fabs(H[a]));
+                const double rn = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+                for (int a = 0; a < 27; ++a) {
+                    const double jr = J[a] * r[0] + J[27 + a] * r[1] + J[54 + a] * r[2];
+                    eg = fmax(eg, fabs(g[a] - jr));
+                    for (int b = 0; noisy == 0 && b < 27; ++b) {
+                        const double jj = J[a] * J[b] + J[27 + a] * J[27 + b] + J[54 + a] * J[54 + b];
+                        eh = fmax(eh, fabs(H[a * 27 + b] - jj));
+                    }
+                }
+                ck_assert_msg(eg <= 1e-10 * jmax * rn + 1e-300, "case %d triplet %zu: gradient off by %g", c, k, eg);
+                /* noiseless: r ~ 1e-9 px, the projection's difference of that order */
+                ck_assert_msg(eh <= 1e-6 * hmax, "case %d triplet %zu: noiseless J^T J off by %g of %g", c, k, eh, hmax);
+                if (!noisy)
+                    continue;
+                double du[6];
+                ck_assert_int_eq(trn_sampson_correct(&s.m, 1, u, 6, du, 6), TRN_OK);
+                for (int i = 0; i < 6; ++i)
+                    du[i] = u[i] - du[i];
+                correction_differences(&s.m, u, D);
+                double dmax = 0.0;
+                for (int a = 0; a < 6 * 27; ++a)
+                    dmax = fmax(dmax, fabs(D[a]));
+                for (int a = 0; a < 27; ++a) {
+                    double dd = 0.0;
+                    for (int i = 0; i < 6; ++i)
+                        dd += D[i * 27 + a] * du[i];
+                    ck_assert_msg(fabs(g[a] - dd) <= 1e-6 * dmax * rn, "case %d triplet %zu: J^T r %g, D^T du %g", c,
+                                  k, g[a], dd);
+                }
+                /* v^T (D^T D - J^T J) v >= 0 on random directions (and the J^T J part is not empty) */
+                uint64_t state = 0x9E3779B97F4A7C15ULL * (k + 1) + (uint64_t)c;
+                for (int trial = 0; trial < 16; ++trial) {
+                    double v[27], Dv[6] = {0}, vHv = 0.0, dd = 0.0;
+                    for (int a = 0; a < 27; ++a) {
+                        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+                        v[a] = (double)(state >> 11) / 9007199254740992.0 - 0.5;
+                    }
+                    for (int i = 0; i < 6; ++i)
+                        for (int a = 0; a < 27; ++a)
+                            Dv[i] += D[i * 27 + a] * v[a];
+                    for (int i = 0; i < 6; ++i)
+                        dd += Dv[i] * Dv[i];
+                    for (int a = 0; a < 27; ++a)
+                        for (int b = 0; b < 27; ++b)
+                            vHv += v[a] * H[a * 27 + b] * v[b];
+                    ck_assert_msg(vHv > 0.0 && vHv <= dd * (1.0 + 1e-6), "case %d triplet %zu: v^T H v %g, |D v|^2 %g",
+                                  c, k, vHv, dd);
+                }
+            }
+        }
+    }
+}
+END_TEST
+
+/* A Levenberg–Marquardt fit on SAMPSON's normal equations with held subsets (the
+ * estimator's path) converges like Gauss-Newton: from cameras ~4 px off, 1000 triplets, at
+ * most 8 linearisations to the default tolerance (measured 5, and 11 iterations: the
+ * balancing of x0 after each step costs rejected trial points, cost-only evaluations; with
+ * the exact J's J^T J it took 12 linearisations in 30 iterations, and with the subsets
+ * chosen anew at each evaluation 45 iterations: the rotation of r and the cost's jumps,
+ * residual.h). Its geometric error within 0.1% of BA's. */
+START_TEST(test_estimate_iterations)
+{
+    sscene s;
+    const size_t n = 1000;
+    make(0, -1.0, 7, n, 1.0, &s);
+    double P0[36];
+    uint64_t state = 11;
+    for (int i = 0; i < 36; ++i) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        P0[i] = s.P[i] * (1.0 + 0.0068 * ((double)(state >> 11) / 9007199254740992.0 - 0.5));
+    }
+    trn_estimate_options o;
+    trn_estimate_options_init(&o);
+    o.init = TRN_INIT_GIVEN;
+    o.cameras = P0;
+    trn_estimate_result res, rb;
+    memset(&res, 0, sizeof res), memset(&rb, 0, sizeof rb);
+    ck_assert_int_eq(trn_estimate(g_t, n, 6, &o, &res), TRN_OK);
+    ck_assert_int_eq(res.ba_fallback, 0);
+    ck_assert_msg(res.report.jacobian_evaluations <= 8, "%d linearisations", res.report.jacobian_evaluations);
+    o.error = TRN_ERROR_GEOMETRIC;
+    ck_assert_int_eq(trn_estimate(g_t, n, 6, &o, &rb), TRN_OK);
+    double gs, gb;
+    ck_assert_int_eq(trn_geometric_error(res.cameras, n, g_t, 6, &gs, NULL), TRN_OK);
+    ck_assert_int_eq(trn_geometric_error(rb.cameras, n, g_t, 6, &gb, NULL), TRN_OK);
+    ck_assert_double_le(gs, 1.001 * gb);
+}
+END_TEST
+
 /* trn_sampson_correct: |u - u'| = |r|; the corrected triplets correspond to second order
  * (their residuals shrink with the noise: at 0.1 px below 1e-3 of the original ones; for
  * collinear pinholes, whose variety is more curved, at 0.01 px); in place gives the same;
@@ -408,6 +552,8 @@ int main(void)
     tcase_add_test(t, test_noiseless_zero);
     tcase_add_test(t, test_first_order_geometric);
     tcase_add_test(t, test_jacobian_finite_differences);
+    tcase_add_test(t, test_normal_equations_projected);
+    tcase_add_test(t, test_estimate_iterations);
     tcase_add_test(t, test_correct);
     tcase_add_test(t, test_geometric_error_frame_invariant);
     tcase_add_test(t, test_estimate_against_ba);

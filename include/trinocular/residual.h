@@ -26,9 +26,13 @@
  * epipolar ones) and whitens them: with G3 G3^T = L L^T the residuals are r = L^{-1} c3,
  * so |r|^2 = c3^T (G3 G3^T)^{-1} c3 is the first-order (Sampson) approximation of the
  * triplet's squared geometric distance of Eq. 15, in px^2. The three residuals are
- * defined up to a rotation (only |r| means something) and the choice of subset is made
- * anew at each evaluation (the cost jumps at second order where it changes). The Jacobian
- * is exact (docs/estimate.md), dense in the 27 entries. The float32 kernel refuses it.
+ * defined up to a rotation (only |r| means something). By default the choice of subset is
+ * made anew at each evaluation, so the cost jumps (at second order in the distance) where
+ * it changes; ::trn_normal_options.sampson_subset holds the choices instead (with
+ * hysteresis), which makes the cost smooth along a Levenberg–Marquardt step (the
+ * estimator's path: a step is judged on the subsets of the point it was linearised at).
+ * The Jacobian is exact (docs/estimate.md), dense in the 27 entries (for the subset used).
+ * The float32 kernel refuses it.
  *
  * @section res_params Parameters
  * Jacobians are taken with respect to the full parameters (27, ::TRN_PARAMS_FULL,
@@ -136,7 +140,19 @@ typedef struct trn_normal_options {
     int chart[3];      /**< the chart of the minimal kind; default {2, 2, 2} */
     int loss;          /**< ::trn_loss; default ::TRN_LOSS_NONE */
     double loss_scale; /**< d of the loss, in px (> 0); default 1 */
+    /** ::TRN_ERROR_SAMPSON only (ignored otherwise). NULL (default): each triplet's kept
+     *  constraints are chosen at the model (@ref res_sampson). Else n bytes, in and out:
+     *  in, the constraint (0-3, residual order E12 E13 E23 trilinear; collinear: E12 E13
+     *  and the two of Eq. 13) each triplet leaves out, or ::TRN_SAMPSON_SUBSET_NONE; out,
+     *  the one it left out: the best-conditioned one where its score (det(M_-e) M_ee)
+     *  exceeds sampson_hysteresis times the held one's or none is held, else the held one. */
+    unsigned char *sampson_subset;
+    /** >= 1, or INFINITY to hold every subset given; default 4. */
+    double sampson_hysteresis;
 } trn_normal_options;
+
+/** @brief ::trn_normal_options.sampson_subset entry: nothing held, choose at the model. */
+#define TRN_SAMPSON_SUBSET_NONE 255
 
 /** @brief Defaults documented in ::trn_normal_options. */
 TRN_API void trn_normal_options_init(trn_normal_options *options);
@@ -157,6 +173,15 @@ TRN_API void trn_normal_options_init(trn_normal_options *options);
 TRN_API trn_status trn_normal_equations(const trn_model *model, const trn_normal_options *options, size_t n,
                                         const double *triplets, size_t stride, double *cost, double *JtJ,
                                         double *Jtr);
+
+/**
+ * @brief The cost of ::trn_normal_equations alone (1/2 sum rho(r_i^2), the same options,
+ *        sampson_subset and hysteresis included), at the price of the residuals: what a
+ *        Levenberg–Marquardt trial point needs.
+ * @return as ::trn_normal_equations.
+ */
+TRN_API trn_status trn_normal_cost(const trn_model *model, const trn_normal_options *options, size_t n,
+                                   const double *triplets, size_t stride, double *cost);
 
 /**
  * @brief Float32 residuals for scoring many candidate models (RANSAC).

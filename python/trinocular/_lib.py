@@ -194,6 +194,8 @@ class NormalOptions(ctypes.Structure):
         ("chart", ctypes.c_int * 3),
         ("loss", ctypes.c_int),
         ("loss_scale", ctypes.c_double),
+        ("sampson_subset", ctypes.c_void_p),
+        ("sampson_hysteresis", ctypes.c_double),
     ]
 
 
@@ -206,6 +208,7 @@ _declare("trn_triplets_to_soa", _i, _sz, _arr(), _sz, _arr(), _sz)
 _declare("trn_residuals_jacobian", _i, _mp, _i, _i, _i3p, _sz, _arr(), _sz, _arr(), _arr())
 _declare("trn_normal_options_init", None, ctypes.POINTER(NormalOptions))
 _declare("trn_normal_equations", _i, _mp, ctypes.POINTER(NormalOptions), _sz, _arr(), _sz, _dp, _arr(), _arr())
+_declare("trn_normal_cost", _i, _mp, ctypes.POINTER(NormalOptions), _sz, _arr(), _sz, _dp)
 _declare("trn_residuals_f32", _i, _mp, _i, _sz, _f32, _sz, _f32, _sz)
 _declare("trn_kernel_isa", ctypes.c_char_p)
 _declare("trn_kernel_isa_list", ctypes.c_char_p)

@@ -381,9 +381,12 @@ class Model:
                   "Model.residuals_f32")
         return r
 
-    def normal_equations(self, triplets, kind: str = "tri-epi", params: str = "full", loss=None, chart=None):
+    def normal_equations(self, triplets, kind: str = "tri-epi", params: str = "full", loss=None, chart=None,
+                         cost_only: bool = False):
         """(cost, JtJ (p, p), Jtr (p,)) with cost = 1/2 sum rho(r^2), accumulated without storing J;
-        ``loss`` None, ('huber', scale) or ('cauchy', scale) in px (IRLS weights)."""
+        ``loss`` None, ('huber', scale) or ('cauchy', scale) in px (IRLS weights). For
+        kind='sampson' JtJ is that of the projected Jacobian (residual.h), Jtr the exact
+        gradient. ``cost_only``: the cost alone (trn_normal_cost), at the price of the residuals."""
         opts = _lib.NormalOptions()
         lib.trn_normal_options_init(ctypes.byref(opts))
         opts.error = _error(kind)
@@ -399,6 +402,11 @@ class Model:
             except (KeyError, TypeError, ValueError):
                 raise Error(f"loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
         t = _triplets(triplets)
+        if cost_only:
+            cost = ctypes.c_double()
+            check(lib.trn_normal_cost(ctypes.byref(self._m), ctypes.byref(opts), t.shape[0], t.reshape(-1), 6,
+                                      ctypes.byref(cost)), "Model.normal_equations")
+            return cost.value
         p = lib.trn_param_count(pk, self._m.collinear)
         cost, JtJ, Jtr = ctypes.c_double(), np.empty((p, p)), np.empty(p)
         check(lib.trn_normal_equations(ctypes.byref(self._m), ctypes.byref(opts), t.shape[0], t.reshape(-1), 6,

@@ -278,6 +278,10 @@ static trn_status plus(void *user, const double *x, const double *delta, double 
     return st;
 }
 
+/* A held Sampson subset is replaced where the best-conditioned one scores this many times
+ * its score (trn_normal_options.sampson_hysteresis). */
+#define SAMPSON_HYSTERESIS 2.0
+
 static trn_status fused(void *user, const double *x, double *cost, double *JtJ, double *Jtr)
 {
     fit *f = (fit *)user;
@@ -286,10 +290,16 @@ static trn_status fused(void *user, const double *x, double *cost, double *JtJ, 
                                           x, f->frame.H, &m);
     if (st != TRN_OK)
         return st;
+    /* SAMPSON: a trial point is judged on the subsets of the point it was linearised at
+     * (held: the cost is smooth along the step); a linearisation may change them (with
+     * hysteresis, trn_normal_options) */
+    f->nopt.sampson_hysteresis = JtJ ? SAMPSON_HYSTERESIS : INFINITY;
+    if (!JtJ)
+        return trn_normal_cost(&m, &f->nopt, f->n, f->t, 6, cost);
     if (f->kind != TRN_PARAMS_FULL)
-        return trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, JtJ ? JtJ : f->A, JtJ ? Jtr : f->g);
+        return trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, JtJ, Jtr);
     st = trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, f->A, f->g);
-    if (st != TRN_OK || !JtJ)
+    if (st != TRN_OK)
         return st;
     st = complement_basis(f, x);
     if (st != TRN_OK)
@@ -596,6 +606,9 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     return st;
 }
 
+static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_model *m0, trn_model *start_out,
+                          trn_model *fitted, trn_lm_report *rep, int *charts);
+
 /* The LM fit of a non-geometric error from the model m0 (normalised frame, triplets t, n,
  * image scale s, pixel frame Si): its start model (m0 or the first chart's normal form),
  * the fitted model, the report and (MINIMAL) the charts used. */
@@ -617,6 +630,22 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     f.t = t;
     *charts = 0;
     *start_out = *m0;
+    if (o->error == TRN_ERROR_SAMPSON) { /* nothing held at the start */
+        f.nopt.sampson_subset = malloc(n);
+        if (!f.nopt.sampson_subset)
+            return TRN_ERR_NO_MEMORY;
+        memset(f.nopt.sampson_subset, TRN_SAMPSON_SUBSET_NONE, n);
+    }
+    const trn_status st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
+    free(f.nopt.sampson_subset);
+    return st;
+}
+
+/* fit_model's LM, on the prepared f. */
+static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_model *m0, trn_model *start_out,
+                          trn_model *fitted, trn_lm_report *rep, int *charts)
+{
+    fit f = *fp;
     /* MINIMAL: EPI does not see x0 (any chart, re-charting); TRI_EPI does (non-collinear:
      * the charts that keep x0, re-charting; collinear: its first chart); SAMPSON sees x0
      * only through the trilinear constraints it keeps, and FULL does not hold it either
@@ -628,7 +657,9 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
                              fitted, rep, charts);
     }
     /* FULL. EPI does not see x0; SAMPSON sees it only through the trilinear constraints it
-     * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md) */
+     * keeps, and with x0 free its fits were seen moving x0 to false minima (MATH.md). Both
+     * balance its orbits after each step (measured for SAMPSON: without, the fits moved
+     * x0 to where they ended up to 1.1% above BA on a slab of 0.3, test_sampson) */
     double x[27];
     f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
     trn_status st = trn_model_to_params(m0, TRN_PARAMS_FULL, NULL, x);

@@ -38,11 +38,31 @@ def test_jacobian_central_differences():
         rm = trn.Model.from_params(xm, kind="full", H=m.H).residuals(t, kind="sampson")
         Jfd[:, i] = ((rp - rm) / (2 * h)).reshape(-1)
     assert np.abs(J - Jfd).max() <= 1e-6 * np.abs(J).max()
-    # the fused normal equations are J^T J and J^T r
+    # the fused normal equations: the gradient J^T r; J^T J of the projected Jacobian
+    # (residual.h: without the rotation of r), the sum of the triplets' own
     cost, JtJ, Jtr = m.normal_equations(t, kind="sampson")
     assert cost == pytest.approx(0.5 * (r ** 2).sum(), rel=1e-12)
-    assert np.abs(JtJ - J.T @ J).max() <= 1e-12 * np.abs(JtJ).max()
     assert np.abs(Jtr - J.T @ r.reshape(-1)).max() <= 1e-11 * np.abs(Jtr).max()
+    each = sum(m.normal_equations(t[k:k + 1], kind="sampson")[1] for k in range(len(t)))
+    assert np.abs(JtJ - each).max() <= 1e-12 * np.abs(JtJ).max()
+    # on noisy triplets it is not the exact J's (the rotation's curvature is gone) ...
+    assert np.abs(JtJ - J.T @ J).max() > 1e-6 * np.abs(JtJ).max()
+    # ... and on exactly corresponding ones (r = 0) it is
+    t0 = trn.synthetic_scene(n=9, seed=8, noise=0.0)[2]
+    _, J0 = m.residuals(t0, kind="sampson", jacobian=True)
+    JtJ0 = m.normal_equations(t0, kind="sampson")[1]
+    assert np.abs(JtJ0 - J0.T @ J0).max() <= 1e-6 * np.abs(JtJ0).max()
+    # the cost alone, as the normal equations' (other losses: test_normal_cost)
+    assert m.normal_equations(t, kind="sampson", cost_only=True) == pytest.approx(cost, rel=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["tri-epi", "epi", "sampson"])
+@pytest.mark.parametrize("loss", [None, ("huber", 1.5), ("cauchy", 1.5)])
+def test_normal_cost(kind, loss):
+    P, _, t = trn.synthetic_scene(n=37, seed=3, noise=2.0)[:3]
+    m = trn.Model.from_cameras(P)
+    cost = m.normal_equations(t, kind=kind, loss=loss)[0]
+    assert m.normal_equations(t, kind=kind, loss=loss, cost_only=True) == pytest.approx(cost, rel=1e-12)
 
 
 def test_sampson_correct():
