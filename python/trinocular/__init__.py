@@ -2,7 +2,8 @@
 Revisited") and network calibration (Courchay, Dalalyan, Keriven, Sturm) — a thin
 ctypes binding over the C library libtrinocular. numpy in, numpy out, float64.
 """
-from ._lib import Error, lib as _clib, library_path
+from ._lib import Error, InputError, DegenerateError, NumericalError, UnsupportedError, OutOfMemoryError
+from ._lib import lib as _clib, library_path
 from ._lib import status_string
 from .geometry import *  # noqa: F401,F403
 from .geometry import __all__ as _geometry_all
@@ -13,6 +14,7 @@ from .lm import lm_solve
 from .estimate import six_point, linear_cameras, ransac, estimate, estimate_many, Estimate
 from .cluster import read_triplets, estimate_files
 from .triangulate import triangulate, geometric_error, bundle_adjust
+from .io import read_vgg, read_tracks, write_tracks, read_bal, BALProblem, read_colmap, write_colmap
 from .data import model_house, model_house_triplets, model_house_tracks, vgg_dataset, vgg_triplets
 from .opencv import triplets_from_matches, opencv_cameras, estimate_from_opencv
 from .network import fundamental, ring_scene, calibrate_network, network_bundle_adjust, dproj, cycle_basis, triplet_graph, calibrate_graph, loop_linear_system, loop_closure_error, loop_alternating, network_rmse
@@ -29,4 +31,4 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "estimate_many", "Estimate", "read_triplets", "estimate_files", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]
+__all__ = ["Error", "InputError", "DegenerateError", "NumericalError", "UnsupportedError", "OutOfMemoryError", "read_vgg", "read_tracks", "write_tracks", "read_bal", "BALProblem", "read_colmap", "write_colmap", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "estimate_many", "Estimate", "read_triplets", "estimate_files", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]

@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 from numpy.ctypeslib import ndpointer
 
-__all__ = ["lib", "library_path", "Error", "check"]
+__all__ = ["lib", "library_path", "Error", "InputError", "DegenerateError", "NumericalError", "UnsupportedError",
+           "OutOfMemoryError", "error_class", "check"]
 
 _SUFFIXES = {"darwin": ".dylib", "win32": ".dll"}
 _SUFFIX = _SUFFIXES.get(sys.platform, ".so")
@@ -36,6 +37,38 @@ class Error(ValueError):
     def __init__(self, message: str, status: int | None = None):
         super().__init__(message)
         self.status = status
+
+
+class InputError(Error):
+    """Bad input: a wrong shape, dtype or range found in Python (``status`` None), or the C
+    library's NULL_POINTER, INVALID_ARGUMENT, BAD_STRIDE, NONFINITE, ZERO_VECTOR, NOT_A_LINE,
+    TOO_FEW_POINTS."""
+
+
+class DegenerateError(Error):
+    """Valid input the method cannot use: DEGENERATE, NO_CONSENSUS, DISCONNECTED."""
+
+
+class NumericalError(Error):
+    """A computation failed: RANGE (overflow / underflow), LAPACK."""
+
+
+class UnsupportedError(Error):
+    """Not in this build or on this machine: UNSUPPORTED (an ISA, a backend)."""
+
+
+class OutOfMemoryError(Error, MemoryError):
+    """An allocation failed: NO_MEMORY (also a MemoryError)."""
+
+
+_FAMILY = {1: InputError, 2: InputError, 3: InputError, 4: InputError, 5: InputError, 6: InputError,
+           7: DegenerateError, 8: NumericalError, 9: NumericalError, 10: UnsupportedError, 11: InputError,
+           12: OutOfMemoryError, 13: DegenerateError, 14: DegenerateError}
+
+
+def error_class(status):
+    """The :class:`Error` subclass of a ``trn_status`` family (Error itself for an unknown code)."""
+    return _FAMILY.get(status, Error)
 
 
 def _candidates():
@@ -406,9 +439,9 @@ def status_string(status: int) -> str:
 
 
 def check(status: int, what: str) -> None:
-    """Raise :class:`Error` for a non-zero ``trn_status``."""
+    """Raise the :class:`Error` subclass of its family for a non-zero ``trn_status``."""
     if status != 0:
-        raise Error(f"{what}: {status_string(status)}", status)
+        raise error_class(status)(f"{what}: {status_string(status)}", status)
 
 
 class NetworkOptions(ctypes.Structure):

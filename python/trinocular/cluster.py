@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import Error
+from ._lib import Error, InputError
 
 __all__ = ["read_triplets", "estimate_files"]
 
@@ -24,9 +24,9 @@ def read_triplets(path) -> np.ndarray:
     try:
         t = np.loadtxt(path, comments="#", ndmin=2, dtype=np.float64)
     except (OSError, ValueError) as exc:
-        raise Error(f"read_triplets: {path}: {exc}") from None
+        raise InputError(f"read_triplets: {path}: {exc}") from None
     if t.size and (t.shape[1] != 6 or not np.all(np.isfinite(t))):
-        raise Error(f"read_triplets: {path}: rows of six finite numbers expected, got shape {t.shape}")
+        raise InputError(f"read_triplets: {path}: rows of six finite numbers expected, got shape {t.shape}")
     return t.reshape(-1, 6)
 
 
@@ -68,9 +68,9 @@ def estimate_files(paths, client=None, files_per_task: int = 8, threads=None, **
     try:
         import dask.bag as db
     except ImportError:
-        raise Error('estimate_files needs Dask: pip install "dask[distributed]"') from None
+        raise InputError('estimate_files needs Dask: pip install "dask[distributed]"') from None
     if isinstance(files_per_task, bool) or not isinstance(files_per_task, (int, np.integer)) or files_per_task < 1:
-        raise Error(f"estimate_files: files_per_task must be a positive int, got {files_per_task!r}")
+        raise InputError(f"estimate_files: files_per_task must be a positive int, got {files_per_task!r}")
     paths = [str(p) for p in paths]
     if not paths:
         return []

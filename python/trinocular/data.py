@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._lib import Error
+from ._lib import InputError
 
 __all__ = ["model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets"]
 
@@ -16,7 +16,7 @@ def model_house(root):
     ``cameras`` (10, 3, 4) the ground-truth projection matrices."""
     root = Path(root)
     if not (root / "house.nview-corners").is_file():
-        raise Error(f"model_house: no house.nview-corners in {root}")
+        raise InputError(f"model_house: no house.nview-corners in {root}")
     corners = [np.loadtxt(root / f"house.{v:03d}.corners", ndmin=2) for v in range(10)]
     rows = []
     for lineno, line in enumerate((root / "house.nview-corners").read_text().splitlines(), 1):
@@ -24,7 +24,7 @@ def model_house(root):
         if not tok:
             continue
         if len(tok) != 10:
-            raise Error(f"model_house: house.nview-corners:{lineno}: expected 10 entries, got {len(tok)}")
+            raise InputError(f"model_house: house.nview-corners:{lineno}: expected 10 entries, got {len(tok)}")
         rows.append([-1 if x in ("*", "-1") else int(x) for x in tok])
     matches = np.array(rows, dtype=np.int64)
     cameras = np.stack([np.loadtxt(root / f"house.{v:03d}.P").reshape(3, 4) for v in range(10)])
@@ -36,7 +36,7 @@ def model_house_triplets(root, views):
     corners, matches, _ = model_house(root)
     views = tuple(int(v) for v in views)
     if len(views) != 3 or not all(0 <= v < 10 for v in views):
-        raise Error(f"model_house_triplets: views must be three indices in 0..9, got {views}")
+        raise InputError(f"model_house_triplets: views must be three indices in 0..9, got {views}")
     sel = matches[np.all(matches[:, views] >= 0, axis=1)]
     return np.hstack([corners[v][sel[:, v]] for v in views])
 
@@ -63,20 +63,21 @@ def _vgg_layout(root):
     elif (root / "nview-corners").is_file():
         prefix, first = "", 1
     else:
-        raise Error(f"vgg_dataset: no nview-corners in {root}")
+        raise InputError(f"vgg_dataset: no nview-corners in {root}")
     views = 0
     while (root / f"{prefix}{first + views:03d}.corners").is_file():
         views += 1
     if views < 3:
-        raise Error(f"vgg_dataset: {root} has {views} views with corners, need at least 3")
+        raise InputError(f"vgg_dataset: {root} has {views} views with corners, need at least 3")
     return prefix, first, views
 
 
-def vgg_dataset(root):
-    """A VGG multi-view set in its original layout (``../shared/data/vgg-*``; see
+def vgg_dataset(root, cameras_optional=False):
+    """A VGG multi-view set in its original layout (``data/vgg-*``; see
     :func:`_vgg_layout` for the two namings): (corners, matches, cameras). ``corners`` is a
     list of (k_v, 2) arrays (px), ``matches`` (tracks, views) int with -1 where a point is
-    not seen, ``cameras`` (views, 3, 4) the published projection matrices."""
+    not seen, ``cameras`` (views, 3, 4) the published projection matrices (None, with
+    ``cameras_optional``, when the folder has no ``.P`` files)."""
     root = Path(root)
     prefix, first, views = _vgg_layout(root)
     corners = [np.loadtxt(root / f"{prefix}{first + v:03d}.corners", ndmin=2) for v in range(views)]
@@ -86,13 +87,16 @@ def vgg_dataset(root):
         if not tok:
             continue
         if len(tok) != views:
-            raise Error(f"vgg_dataset: {prefix}nview-corners:{lineno}: expected {views} entries, got {len(tok)}")
+            raise InputError(f"vgg_dataset: {prefix}nview-corners:{lineno}: expected {views} entries, got {len(tok)}")
         rows.append([-1 if x in ("*", "-1") else int(x) for x in tok])
     matches = np.array(rows, dtype=np.int64)
     for v in range(views):
         if matches[:, v].max() >= len(corners[v]):
-            raise Error(f"vgg_dataset: view {v} refers to corner {matches[:, v].max()} of {len(corners[v])}")
-    cameras = np.stack([np.loadtxt(root / f"{prefix}{first + v:03d}.P").reshape(3, 4) for v in range(views)])
+            raise InputError(f"vgg_dataset: view {v} refers to corner {matches[:, v].max()} of {len(corners[v])}")
+    pfiles = [root / f"{prefix}{first + v:03d}.P" for v in range(views)]
+    if cameras_optional and not any(p.is_file() for p in pfiles):
+        return corners, matches, None
+    cameras = np.stack([np.loadtxt(p).reshape(3, 4) for p in pfiles])
     return corners, matches, cameras
 
 
@@ -102,6 +106,6 @@ def vgg_triplets(root, views):
     corners, matches, cameras = vgg_dataset(root)
     views = tuple(int(v) for v in views)
     if len(views) != 3 or len(set(views)) != 3 or not all(0 <= v < len(corners) for v in views):
-        raise Error(f"vgg_triplets: views must be three distinct indices in 0..{len(corners) - 1}, got {views}")
+        raise InputError(f"vgg_triplets: views must be three distinct indices in 0..{len(corners) - 1}, got {views}")
     sel = matches[np.all(matches[:, views] >= 0, axis=1)]
     return np.hstack([corners[v][sel[:, v]] for v in views]), cameras[list(views)]

@@ -6,7 +6,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import Error, check, lib
+from ._lib import Error, InputError, check, lib
 from .model import _triplets
 
 __all__ = ["six_point", "linear_cameras", "ransac", "estimate", "estimate_many", "Estimate"]
@@ -18,7 +18,7 @@ def six_point(triplets6) -> list:
     sextuples: three collinear image points, four coplanar scene points."""
     t = _triplets(triplets6)
     if t.shape != (6, 6):
-        raise Error(f"six_point takes six triplets (6, 6), got {t.shape}")
+        raise InputError(f"six_point takes six triplets (6, 6), got {t.shape}")
     C, count = np.empty(108), ctypes.c_int()
     check(lib.trn_six_point(t.reshape(-1), 6, C, None, ctypes.byref(count)), "six_point")
     return [C[36 * k:36 * (k + 1)].reshape(3, 3, 4).copy() for k in range(count.value)]
@@ -42,7 +42,7 @@ def _ransac_options(o, threshold, max_threshold, min_inlier_ratio, where):
         try:
             value = float(value)
         except (TypeError, ValueError):
-            raise Error(f"{where}: {name} must be a number, got {value!r}") from None
+            raise InputError(f"{where}: {name} must be a number, got {value!r}") from None
         setattr(o, name, value)
 
 
@@ -59,7 +59,7 @@ def ransac(triplets, threshold=None, confidence: float = 0.999, max_iterations: 
     _ransac_options(o, threshold, max_threshold, None, "ransac")
     o.confidence, o.max_iterations = float(confidence), int(max_iterations)
     if not 0 <= seed < 2**64:
-        raise Error(f"ransac: seed must be in [0, 2**64), got {seed}")
+        raise InputError(f"ransac: seed must be in [0, 2**64), got {seed}")
     o.seed = int(seed)
     C, mask, rep = np.empty(36), np.zeros(t.shape[0], dtype=np.uint8), _lib.RansacReport()
     check(lib.trn_ransac_six_point(t.shape[0], t.reshape(-1), 6, ctypes.byref(o), C, mask, ctypes.byref(rep)),
@@ -132,19 +132,19 @@ def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_thres
         o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
         o.x0 = _X0[x0]
     except KeyError as exc:
-        raise Error(f"{where}: unknown value {exc.args[0]!r}") from None
+        raise InputError(f"{where}: unknown value {exc.args[0]!r}") from None
     keep = None
     if cameras is not None:
         keep = np.ascontiguousarray(np.asarray(cameras, dtype=np.float64)).reshape(-1)
         if keep.shape != (36,):
-            raise Error(f"{where}: cameras must have shape (3, 3, 4)")
+            raise InputError(f"{where}: cameras must have shape (3, 3, 4)")
         o.cameras = keep.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
     if loss is not None:
         try:
             name, scale = loss
             o.loss, o.loss_scale = _LOSSES[name], float(scale)
         except (KeyError, TypeError, ValueError):
-            raise Error(f"{where}: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+            raise InputError(f"{where}: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
     _ransac_options(o.ransac, ransac_threshold, max_threshold, min_inlier_ratio, where)
     o.ransac.seed = int(seed)
     o.lm.max_iterations = int(max_iterations)
@@ -190,10 +190,10 @@ def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimat
     set's place) or 'return' (that set's trinocular.Error, with .status and .index, in its
     place)."""
     if on_error not in ("raise", "none", "return"):
-        raise Error(f"estimate_many: on_error must be 'raise', 'none' or 'return', got {on_error!r}")
+        raise InputError(f"estimate_many: on_error must be 'raise', 'none' or 'return', got {on_error!r}")
     if threads is not None:
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-            raise Error(f"estimate_many: threads must be a positive int or None, got {threads!r}")
+            raise InputError(f"estimate_many: threads must be a positive int or None, got {threads!r}")
     sets = [_triplets(t) for t in triplet_sets]
     if not sets:
         return []
@@ -202,7 +202,7 @@ def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimat
           "function_tolerance": None, "max_threshold": None, "min_inlier_ratio": None}
     unknown = set(estimate_kwargs) - set(kw)
     if unknown:
-        raise Error(f"estimate_many: unknown keyword {sorted(unknown)[0]!r} (estimate's keywords only)")
+        raise InputError(f"estimate_many: unknown keyword {sorted(unknown)[0]!r} (estimate's keywords only)")
     kw.update(estimate_kwargs)
     o, keep = _estimate_options(*(kw[k] for k in ("error", "params", "pinholes", "init", "cameras", "loss",
                                                    "ransac_threshold", "seed", "max_iterations", "x0",

@@ -18,7 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ._lib import Error, library_path
+from ._lib import Error, InputError, library_path
 
 FITS = ("Initial", "Epi", "Tri-Epi", "BA", "Sampson")
 
@@ -29,7 +29,7 @@ def command() -> str:
         return str(local)
     found = shutil.which("trinocular")
     if not found:
-        raise Error("experiments: the trinocular command is neither beside the library nor on PATH")
+        raise InputError("experiments: the trinocular command is neither beside the library nor on PATH")
     return found
 
 
@@ -38,7 +38,7 @@ def run(runs: int = 10, outliers: float = 0.0) -> list:
     out = subprocess.run([command(), "experiment", "--runs", str(int(runs)), "--outliers", repr(float(outliers)),
                           "--json"], capture_output=True, text=True, check=False)
     if out.returncode != 0:
-        raise Error(f"experiments: trinocular experiment failed ({out.returncode}): {out.stderr.strip()}")
+        raise InputError(f"experiments: trinocular experiment failed ({out.returncode}): {out.stderr.strip()}")
     return [json.loads(line) for line in out.stdout.splitlines() if line.strip()]
 
 
@@ -49,7 +49,7 @@ def plot(rows: list, folder: Path) -> list:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as exc:
-        raise Error("experiments: --plot needs matplotlib (pip install matplotlib)") from exc
+        raise InputError("experiments: --plot needs matplotlib (pip install matplotlib)") from exc
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for fig in dict.fromkeys(r["experiment"] for r in rows):

@@ -13,7 +13,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ._lib import Error, check, lib
+from ._lib import Error, InputError, check, lib
 
 __all__ = [
     "LineConfig",
@@ -57,7 +57,7 @@ class LineConfig(IntEnum):
 def _vector(x, n: int, name: str) -> np.ndarray:
     a = _real_array(x, name)
     if a.shape != (n,):
-        raise Error(f"{name} must have shape ({n},), got {a.shape}")
+        raise InputError(f"{name} must have shape ({n},), got {a.shape}")
     return np.ascontiguousarray(a)
 
 
@@ -65,9 +65,9 @@ def _real_array(x, name: str) -> np.ndarray:
     try:
         a = np.asarray(x)
     except Exception as exc:  # ragged lists and the like
-        raise Error(f"{name} is not an array: {exc}") from exc
+        raise InputError(f"{name} is not an array: {exc}") from exc
     if a.dtype.kind not in "biuf":
-        raise Error(f"{name} must be real numbers, got dtype {a.dtype}")
+        raise InputError(f"{name} must be real numbers, got dtype {a.dtype}")
     return a.astype(np.float64, copy=False)
 
 
@@ -75,7 +75,7 @@ def _tolerance(tol) -> float:
     try:
         return float(tol)
     except (TypeError, ValueError) as exc:
-        raise Error(f"tol must be a number, got {tol!r}") from exc
+        raise InputError(f"tol must be a number, got {tol!r}") from exc
 
 
 def plucker(x, y) -> np.ndarray:
@@ -143,7 +143,7 @@ def ray(c, Pi, u) -> np.ndarray:
     c, u = _vector(c, 4, "c"), _vector(u, 3, "u")
     P = _real_array(Pi, "Pi")
     if P.shape != (4, 3):
-        raise Error(f"Pi must have shape (4, 3), got {P.shape}")
+        raise InputError(f"Pi must have shape (4, 3), got {P.shape}")
     out = np.empty(6)
     check(lib.trn_ray(c, np.ascontiguousarray(P).reshape(12), u, out), "ray")
     return out
@@ -162,10 +162,10 @@ def line_minors(xi1, xi2, xi3) -> np.ndarray:
             continue
         if a.ndim == 2 and a.shape[1] == 6:
             if n is not None and a.shape[0] != n:
-                raise Error(f"line_minors: batch sizes differ ({n} and {a.shape[0]} in {name})")
+                raise InputError(f"line_minors: batch sizes differ ({n} and {a.shape[0]} in {name})")
             n = a.shape[0]
             continue
-        raise Error(f"{name} must have shape (6,) or (n, 6), got {a.shape}")
+        raise InputError(f"{name} must have shape (6,) or (n, 6), got {a.shape}")
     if n is None:
         out = np.empty(4)
         a, b, c = (np.ascontiguousarray(x) for x in arrs)
@@ -209,7 +209,7 @@ def lines_converge(xi1, xi2, xi3, tol: float = DEFAULT_TOLERANCE):
 def line_config_example(config: int, seed: int = 0):
     """Three lines (3, 6) in the configuration ``config`` (0..6) of PHT Lemma 1, from a seed."""
     if not 0 <= seed < 2**64:
-        raise Error(f"seed must be in [0, 2**64), got {seed}")
+        raise InputError(f"seed must be in [0, 2**64), got {seed}")
     out = np.empty((3, 6))
     check(lib.trn_line_config_example(int(config), int(seed), out[0], out[1], out[2]), "line_config_example")
     return out
@@ -231,7 +231,7 @@ def _three_lines(xi1, xi2, xi3):
 
 def _index(value, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise Error(f"{name} must be an integer, got {value!r}")
+        raise InputError(f"{name} must be an integer, got {value!r}")
     return int(value)
 
 
@@ -284,7 +284,7 @@ def reduced_minors_converge(xi1, xi2, xi3, pair=None, tol: float = DEFAULT_TOLER
         try:
             j, k = pair
         except (TypeError, ValueError) as exc:
-            raise Error(f"pair must be two integers (j, k), got {pair!r}") from exc
+            raise InputError(f"pair must be two integers (j, k), got {pair!r}") from exc
         j, k = _index(j, "pair[0]"), _index(k, "pair[1]")
     conv = ctypes.c_int()
     used = (ctypes.c_int * 2)()
@@ -310,9 +310,9 @@ def ambiguous_ray_triples(c1, c2, c3, n: int, seed: int = 0) -> np.ndarray:
     p = [_vector(x, 4, name) for x, name in ((c1, "c1"), (c2, "c2"), (c3, "c3"))]
     n = _index(n, "n")
     if n < 0:
-        raise Error(f"n must be >= 0, got {n}")
+        raise InputError(f"n must be >= 0, got {n}")
     if not 0 <= seed < 2**64:
-        raise Error(f"seed must be in [0, 2**64), got {seed}")
+        raise InputError(f"seed must be in [0, 2**64), got {seed}")
     out = np.empty((n, 3, 6))
     check(lib.trn_ambiguous_ray_triples(*p, n, int(seed), out.reshape(-1) if n else np.empty(1)),
           "ambiguous_ray_triples")

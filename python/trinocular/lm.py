@@ -7,7 +7,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import Error, check, lib
+from ._lib import InputError, check, lib
 
 __all__ = ["lm_solve"]
 
@@ -28,11 +28,11 @@ def lm_solve(fun, x0, jac=None, **options):
     """
     x = np.array(x0, dtype=np.float64).ravel().copy()
     if x.size == 0 or not np.all(np.isfinite(x)):
-        raise Error("lm_solve: x0 must be a non-empty array of finite numbers")
+        raise InputError("lm_solve: x0 must be a non-empty array of finite numbers")
     r0 = np.asarray(fun(x.copy()), dtype=np.float64).ravel()
     m, n = r0.size, x.size
     if m == 0:
-        raise Error("lm_solve: fun returned no residuals")
+        raise InputError("lm_solve: fun returned no residuals")
     errors = []
 
     def numeric_jac(xx):
@@ -52,12 +52,12 @@ def lm_solve(fun, x0, jac=None, **options):
             xx = np.ctypeslib.as_array(px, shape=(n,)).copy()
             r = np.asarray(fun(xx), dtype=np.float64).ravel()
             if r.shape != (m,):
-                raise Error(f"lm_solve: fun returned shape {r.shape}, expected ({m},)")
+                raise InputError(f"lm_solve: fun returned shape {r.shape}, expected ({m},)")
             np.ctypeslib.as_array(pr, shape=(m,))[:] = r
             if pj:
                 J = np.asarray(jacobian(xx), dtype=np.float64)
                 if J.shape != (m, n):
-                    raise Error(f"lm_solve: jac returned shape {J.shape}, expected ({m}, {n})")
+                    raise InputError(f"lm_solve: jac returned shape {J.shape}, expected ({m}, {n})")
                 np.ctypeslib.as_array(pj, shape=(m * n,))[:] = J.ravel()
             return 0
         except Exception as exc:  # noqa: BLE001 - re-raised after the solver returns
@@ -68,13 +68,13 @@ def lm_solve(fun, x0, jac=None, **options):
     lib.trn_lm_options_init(ctypes.byref(opts))
     for key, value in options.items():
         if key not in _OPTION_NAMES:
-            raise Error(f"lm_solve: unknown option {key!r}")
+            raise InputError(f"lm_solve: unknown option {key!r}")
         setattr(opts, key, int(value) if key in ("max_iterations", "diagonal_scaling") else float(value))
     cb = _lib.LM_EVALUATE(evaluate)
     prob = _lib.LMProblem(n, m, cb, _lib.LM_FUSED(), _lib.LM_ITERATION(), None)
     size = lib.trn_lm_workspace_size(ctypes.byref(prob))
     if size == 0:
-        raise Error("lm_solve: the problem is too large for the dense solver")
+        raise InputError("lm_solve: the problem is too large for the dense solver")
     ws = np.empty(size)
     rep = _lib.LMReport()
     check(lib.trn_lm_solve(ctypes.byref(prob), ctypes.byref(opts), x, ws, size, ctypes.byref(rep)), "lm_solve")

@@ -16,7 +16,7 @@ from enum import IntEnum
 import numpy as np
 
 from . import _lib
-from ._lib import Error, check, lib
+from ._lib import Error, InputError, check, lib
 from .geometry import DEFAULT_TOLERANCE, _real_array, _tolerance, _vector
 
 __all__ = ["Model", "Convergence", "param_count", "param_map", "point_line_distance", "kernel_isa",
@@ -31,7 +31,7 @@ def _error(kind: str) -> int:
     try:
         return _ERRORS[kind]
     except (KeyError, TypeError):
-        raise Error(f"kind must be 'tri-epi', 'epi' or 'sampson', got {kind!r}") from None
+        raise InputError(f"kind must be 'tri-epi', 'epi' or 'sampson', got {kind!r}") from None
 
 
 def kernel_isa() -> str:
@@ -53,7 +53,7 @@ def force_isa(name: str) -> None:
     """Run the kernels on ``name`` from now on ("auto" for the best); Error if unavailable."""
     st = lib.trn_kernel_force_isa(str(name).encode())
     if st != 0:
-        raise Error(f"force_isa({name!r}): {_lib.status_string(st)}; this machine runs: "
+        raise InputError(f"force_isa({name!r}): {_lib.status_string(st)}; this machine runs: "
                     + " ".join(n for n in kernel_isa_list() if kernel_isa_available(n)), st)
 
 
@@ -63,7 +63,7 @@ def param_map(kind: str, collinear: bool, chart=(3, 3, 3)) -> np.ndarray:
     out = (ctypes.c_int * 27)()
     n = lib.trn_param_map(k, int(bool(collinear)), _chart_c(chart) if k == 1 else None, out)
     if n < 0:
-        raise Error(f"param_map: bad arguments kind={kind!r} chart={chart!r}")
+        raise InputError(f"param_map: bad arguments kind={kind!r} chart={chart!r}")
     return np.array(out[:n])
 
 
@@ -84,7 +84,7 @@ def _kind(kind: str) -> int:
     try:
         return _KINDS[kind]
     except (KeyError, TypeError):
-        raise Error(f"kind must be 'full' or 'minimal', got {kind!r}") from None
+        raise InputError(f"kind must be 'full' or 'minimal', got {kind!r}") from None
 
 
 def param_count(kind: str, collinear: bool) -> int:
@@ -96,9 +96,9 @@ def _chart_c(chart) -> ctypes.Array:
     try:
         cols = [int(c) for c in chart]
     except (TypeError, ValueError):
-        raise Error(f"chart must be three column indices in 1..3, got {chart!r}") from None
+        raise InputError(f"chart must be three column indices in 1..3, got {chart!r}") from None
     if len(cols) != 3 or any(c not in (1, 2, 3) for c in cols):
-        raise Error(f"chart must be three column indices in 1..3, got {chart!r}")
+        raise InputError(f"chart must be three column indices in 1..3, got {chart!r}")
     return (ctypes.c_int * 3)(*[c - 1 for c in cols])
 
 
@@ -115,7 +115,7 @@ def _triplets(triplets) -> np.ndarray:
     if t.ndim == 1 and t.shape == (6,):
         t = t[None, :]
     if t.ndim != 2 or t.shape[1] != 6:
-        raise Error(f"triplets must have shape (n, 6) = x1 y1 x2 y2 x3 y3, got {t.shape}")
+        raise InputError(f"triplets must have shape (n, 6) = x1 y1 x2 y2 x3 y3, got {t.shape}")
     return np.ascontiguousarray(t)
 
 
@@ -139,7 +139,7 @@ class Model:
         """
         P = _real_array(P, "P")
         if P.shape != (3, 3, 4):
-            raise Error(f"P must have shape (3, 3, 4), got {P.shape}")
+            raise InputError(f"P must have shape (3, 3, 4), got {P.shape}")
         opts = _lib.ModelOptions()
         lib.trn_model_options_init(ctypes.byref(opts))
         opts.collinear_tol = _tolerance(collinear_tol)
@@ -166,13 +166,13 @@ class Model:
         n = lib.trn_param_count(k, int(bool(collinear)))
         p = _real_array(params, "params")
         if p.shape != (n,):
-            raise Error(f"params for kind={kind!r}, collinear={bool(collinear)} must have shape ({n},), got {p.shape}")
+            raise InputError(f"params for kind={kind!r}, collinear={bool(collinear)} must have shape ({n},), got {p.shape}")
         ch = _chart_c(chart)
         Hp = None
         if H is not None:
             Ha = _real_array(H, "H")
             if Ha.shape != (4, 4):
-                raise Error(f"H must have shape (4, 4), got {Ha.shape}")
+                raise InputError(f"H must have shape (4, 4), got {Ha.shape}")
             Hc = np.ascontiguousarray(Ha).reshape(16)
             Hp = Hc.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         m = _lib.Model()
@@ -261,7 +261,7 @@ class Model:
         """Why the visual rays of a pixel triplet (6,) do or do not converge (Prop. 3 / 4)."""
         t = _triplets(triplet)
         if t.shape[0] != 1:
-            raise Error(f"convergence takes one triplet (6,), got {t.shape[0]} rows")
+            raise InputError(f"convergence takes one triplet (6,), got {t.shape[0]} rows")
         x1, y1, x2, y2, x3, y3 = t[0]
         u = np.array([x1, y1, 1.0, x2, y2, 1.0, x3, y3, 1.0])
         out = ctypes.c_int()
@@ -302,7 +302,7 @@ class Model:
     def _chart_or_raise(self, chart):
         chart = self.chart if chart is None else chart
         if chart is None:
-            raise Error("no chart of this model reaches the quality needed for the minimal form", 7)
+            raise InputError("no chart of this model reaches the quality needed for the minimal form", 7)
         return chart
 
     def normal_form(self, chart=None) -> "Model":
@@ -371,7 +371,7 @@ class Model:
         """float32 residuals (n, k) of float32 triplets (for scoring many models); not 'sampson'."""
         e = _error(kind)
         if e == _ERRORS["sampson"]:
-            raise Error("residuals_f32: kind 'sampson' has no float32 kernel; use 'tri-epi' or 'epi'")
+            raise InputError("residuals_f32: kind 'sampson' has no float32 kernel; use 'tri-epi' or 'epi'")
         t = _triplets(triplets).astype(np.float32)
         n = t.shape[0]
         k = lib.trn_residual_count(ctypes.byref(self._m), e)
@@ -400,7 +400,7 @@ class Model:
                 opts.loss = _LOSSES[name]
                 opts.loss_scale = float(scale)
             except (KeyError, TypeError, ValueError):
-                raise Error(f"loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+                raise InputError(f"loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
         t = _triplets(triplets)
         if cost_only:
             cost = ctypes.c_double()

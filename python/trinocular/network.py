@@ -12,7 +12,7 @@ import ctypes
 import numpy as np
 
 from ._lib import status_string
-from ._lib import Error, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
+from ._lib import Error, InputError, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
@@ -24,7 +24,7 @@ _APPROACHES = {"none": 0, "lp": 1, "alternating": 2}
 def _points2(x, name: str) -> np.ndarray:
     a = _real_array(x, name)
     if a.ndim != 2 or a.shape[1] != 2:
-        raise Error(f"{name} must have shape (n, 2), got {a.shape}")
+        raise InputError(f"{name} must have shape (n, 2), got {a.shape}")
     return np.ascontiguousarray(a)
 
 
@@ -37,7 +37,7 @@ def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = Tru
     ``(F, inliers)`` with a boolean mask (n,)."""
     a, b = _points2(x1, "x1"), _points2(x2, "x2")
     if a.shape != b.shape:
-        raise Error(f"x1 and x2 must have the same shape, got {a.shape} and {b.shape}")
+        raise InputError(f"x1 and x2 must have the same shape, got {a.shape} and {b.shape}")
     o = FundamentalOptions()
     lib.trn_fundamental_options_init(ctypes.byref(o))
     if ransac_threshold is None:
@@ -46,7 +46,7 @@ def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = Tru
         o.threshold = float(ransac_threshold)
     o.refine = int(bool(refine))
     if not 0 <= seed < 2**64:
-        raise Error(f"seed must be in [0, 2**64), got {seed}")
+        raise InputError(f"seed must be in [0, 2**64), got {seed}")
     o.seed = int(seed)
     n = a.shape[0]
     F = np.empty(9)
@@ -73,13 +73,13 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
     o.closed = int(bool(closed))
     for key, value in options.items():
         if key not in dict(RingSceneOptions._fields_):
-            raise Error(f"ring_scene: unknown option {key!r}")
+            raise InputError(f"ring_scene: unknown option {key!r}")
         setattr(o, key, value)
     if not 0 <= seed < 2**64:
-        raise Error(f"seed must be in [0, 2**64), got {seed}")
+        raise InputError(f"seed must be in [0, 2**64), got {seed}")
     m, n = int(m), int(n)
     if m < 3 or n < 1:
-        raise Error(f"ring_scene needs m >= 3 views and n >= 1 tracks, got m = {m}, n = {n}")
+        raise InputError(f"ring_scene needs m >= 3 views and n >= 1 tracks, got m = {m}, n = {n}")
     P = np.empty((m, 3, 4))
     X = np.empty((n, 4))
     t = np.empty((n, m, 2))
@@ -121,9 +121,9 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     """
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
-        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
     if approach not in _APPROACHES:
-        raise Error(f"unknown value {approach!r} for approach; expected one of {sorted(_APPROACHES)}")
+        raise InputError(f"unknown value {approach!r} for approach; expected one of {sorted(_APPROACHES)}")
     o = NetworkOptions()
     lib.trn_network_options_init(ctypes.byref(o))
     o.approach = _APPROACHES[approach]
@@ -136,7 +136,7 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     o.final_ba = 50 if final_ba is True else int(final_ba)
     o.fundamental_threshold = float(fundamental_threshold)
     if registration not in ("svd", "chain"):
-        raise Error(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
+        raise InputError(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
     o.registration = 0 if registration == "svd" else 1
     o.alt_k = float(alt_k)
     o.alt_max_iterations = int(alt_max_iterations)
@@ -162,9 +162,9 @@ def network_bundle_adjust(tracks, cameras, max_iterations: int = 50, backend: st
     t = _real_array(tracks, "tracks")
     P = _real_array(cameras, "cameras")
     if t.ndim != 3 or t.shape[2] != 2:
-        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
     if P.shape != (t.shape[1], 3, 4):
-        raise Error(f"cameras must have shape ({t.shape[1]}, 3, 4), got {P.shape}")
+        raise InputError(f"cameras must have shape ({t.shape[1]}, 3, 4), got {P.shape}")
     out = np.ascontiguousarray(P).copy()
     X = np.empty((t.shape[0], 4))
     rep = NetworkBAReport()
@@ -179,7 +179,7 @@ def dproj(P, P_true) -> float:
     """d_proj of CDKS Eq. 23 between two camera sets (m, 3, 4), each camera scaled to unit norm."""
     a, b = _real_array(P, "P"), _real_array(P_true, "P_true")
     if a.ndim != 3 or a.shape[1:] != (3, 4) or a.shape != b.shape:
-        raise Error(f"P and P_true must both have shape (m, 3, 4), got {a.shape} and {b.shape}")
+        raise InputError(f"P and P_true must both have shape (m, 3, 4), got {a.shape} and {b.shape}")
     d = ctypes.c_double()
     check(lib.trn_network_dproj(a.shape[0], np.ascontiguousarray(a).reshape(-1),
                                 np.ascontiguousarray(b).reshape(-1), ctypes.byref(d)), "dproj")
@@ -200,9 +200,9 @@ def _loop_arrays(F, gamma):
     Fa = np.ascontiguousarray(_real_array(F, "F"))
     g = np.ascontiguousarray(_real_array(gamma, "gamma"))
     if Fa.ndim != 3 or Fa.shape[1:] != (3, 3):
-        raise Error(f"F must have shape (n, 3, 3), got {Fa.shape}")
+        raise InputError(f"F must have shape (n, 3, 3), got {Fa.shape}")
     if g.shape != (Fa.shape[0], 4):
-        raise Error(f"gamma must have shape ({Fa.shape[0]}, 4), got {g.shape}")
+        raise InputError(f"gamma must have shape ({Fa.shape[0]}, 4), got {g.shape}")
     return Fa, g
 
 
@@ -214,7 +214,7 @@ def loop_linear_system(F, gamma, nodes):
     Fa, g = _loop_arrays(F, gamma)
     nd = [int(v) for v in nodes]
     if len(nd) != 4:
-        raise Error(f"nodes must hold 4 node indices, got {len(nd)}")
+        raise InputError(f"nodes must hold 4 node indices, got {len(nd)}")
     C, d, sol, nul = np.empty(240), np.empty(15), np.empty(16), np.empty(16)
     check(lib.trn_loop_linear_system(Fa.shape[0], Fa.reshape(-1), g.reshape(-1), (ctypes.c_int * 4)(*nd), C, d,
                                      sol, nul), "loop_linear_system")
@@ -231,16 +231,16 @@ def loop_alternating(F, gamma, node, M, m, w=None, K: float = 19.0, max_iteratio
     ma = np.ascontiguousarray(_real_array(m, "m"))
     R = Ma.shape[0] if Ma.ndim == 2 else -1
     if Ma.ndim != 2 or Ma.shape[1] != 4 or ma.shape != (R,):
-        raise Error(f"M must have shape (R, 4) and m (R,), got {Ma.shape} and {ma.shape}")
+        raise InputError(f"M must have shape (R, 4) and m (R,), got {Ma.shape} and {ma.shape}")
     nd = np.asarray(node)
     if nd.shape != (R,) or not np.issubdtype(nd.dtype, np.integer):
-        raise Error(f"node must hold R = {R} integers, got shape {nd.shape} of {nd.dtype}")
+        raise InputError(f"node must hold R = {R} integers, got shape {nd.shape} of {nd.dtype}")
     nd = np.ascontiguousarray(nd, dtype=np.intc)
     wa = None
     if w is not None:
         wa = np.ascontiguousarray(_real_array(w, "w"))
         if wa.shape != (R,):
-            raise Error(f"w must have shape ({R},), got {wa.shape}")
+            raise InputError(f"w must have shape ({R},), got {wa.shape}")
     o = LoopAlternatingOptions()
     lib.trn_loop_alternating_options_init(ctypes.byref(o))
     o.K = float(K)
@@ -261,10 +261,10 @@ def network_rmse(tracks, cameras, views=None):
     None for all of them, or e.g. a triplet's three views. Returns ``(rmse, observations)``."""
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
-        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
     P = np.ascontiguousarray(_real_array(cameras, "cameras"))
     if P.shape != (t.shape[1], 3, 4):
-        raise Error(f"cameras must have shape ({t.shape[1]}, 3, 4), got {P.shape}")
+        raise InputError(f"cameras must have shape ({t.shape[1]}, 3, 4), got {P.shape}")
     vs = [] if views is None else [int(v) for v in views]
     r, count = ctypes.c_double(), ctypes.c_size_t()
     tt = np.ascontiguousarray(t).reshape(-1)
@@ -288,7 +288,7 @@ def cycle_basis(n_nodes: int, edges):
     e = np.ascontiguousarray(np.asarray(edges, dtype=np.int64).reshape(-1, 2).astype(np.int32))
     n = int(n_nodes)
     if n < 0:
-        raise Error(f"n_nodes must be >= 0, got {n}")
+        raise InputError(f"n_nodes must be >= 0, got {n}")
     comp = (ctypes.c_int * max(n, 1))()
     nc, length, ncy = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()
     ep = e.ctypes.data_as(ctypes.POINTER(ctypes.c_int)) if len(e) else None
@@ -315,7 +315,7 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
     ``components`` (T,), ``edges`` (count), ``loops`` (list of triplet-index arrays)."""
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
-        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     g = ctypes.c_void_p()
     tt = np.ascontiguousarray(t).reshape(-1)
@@ -358,7 +358,7 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     zero cameras and component -1."""
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
-        raise Error(f"tracks must have shape (t, m, 2), got {t.shape}")
+        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     o.registration_loops = int(registration_loops)
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)

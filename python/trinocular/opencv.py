@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import Error
+from ._lib import InputError
 from .estimate import estimate
 
 __all__ = ["triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]
@@ -16,7 +16,7 @@ def _points(keypoints, name):
     try:
         return np.array([kp.pt for kp in keypoints], dtype=np.float64).reshape(-1, 2)
     except (AttributeError, TypeError, ValueError) as exc:
-        raise Error(f"{name} must be a sequence of keypoints with a .pt (x, y): {exc}") from exc
+        raise InputError(f"{name} must be a sequence of keypoints with a .pt (x, y): {exc}") from exc
 
 
 def _pairs(matches, n_query, n_train, name):
@@ -25,9 +25,9 @@ def _pairs(matches, n_query, n_train, name):
         try:
             q, t, d = int(m.queryIdx), int(m.trainIdx), float(m.distance)
         except (AttributeError, TypeError, ValueError) as exc:
-            raise Error(f"{name} must hold matches with queryIdx, trainIdx and distance: {exc}") from exc
+            raise InputError(f"{name} must hold matches with queryIdx, trainIdx and distance: {exc}") from exc
         if not (0 <= q < n_query and 0 <= t < n_train):
-            raise Error(f"{name}: match ({q}, {t}) out of range ({n_query}, {n_train} keypoints)")
+            raise InputError(f"{name}: match ({q}, {t}) out of range ({n_query}, {n_train} keypoints)")
         if q not in best or d < best[q][1]:
             best[q] = (t, d)
     return {q: t for q, (t, _) in best.items()}
@@ -48,7 +48,7 @@ def opencv_cameras(cameras):
     """Three C-contiguous float64 (3, 4) arrays from cameras (3, 3, 4)."""
     c = np.asarray(cameras, dtype=np.float64)
     if c.shape != (3, 3, 4):
-        raise Error(f"cameras must have shape (3, 3, 4), got {c.shape}")
+        raise InputError(f"cameras must have shape (3, 3, 4), got {c.shape}")
     return [np.ascontiguousarray(c[j]) for j in range(3)]
 
 

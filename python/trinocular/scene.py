@@ -6,7 +6,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import Error, check, lib
+from ._lib import InputError, check, lib
 
 __all__ = ["synthetic_scene"]
 
@@ -22,15 +22,15 @@ def synthetic_scene(n: int = 20, seed: int = 0, **options):
     lib.trn_scene_options_init(ctypes.byref(opts))
     for key, value in options.items():
         if key not in dict(opts._fields_):
-            raise Error(f"synthetic_scene: unknown option {key!r}")
+            raise InputError(f"synthetic_scene: unknown option {key!r}")
         try:
             setattr(opts, key, int(bool(value)) if key == "collinear" else float(value))
         except (TypeError, ValueError):
-            raise Error(f"synthetic_scene: option {key} must be a number, got {value!r}") from None
+            raise InputError(f"synthetic_scene: option {key} must be a number, got {value!r}") from None
     if not isinstance(n, (int, np.integer)) or n < 1:
-        raise Error(f"synthetic_scene: n must be a positive integer, got {n!r}")
+        raise InputError(f"synthetic_scene: n must be a positive integer, got {n!r}")
     if not 0 <= seed < 2**64:
-        raise Error(f"synthetic_scene: seed must be in [0, 2**64), got {seed}")
+        raise InputError(f"synthetic_scene: seed must be in [0, 2**64), got {seed}")
     P, X, t = np.empty(36), np.empty(4 * n), np.empty(6 * n)
     check(lib.trn_scene_generate(ctypes.byref(opts), int(seed), int(n), P, X, t), "synthetic_scene")
     return P.reshape(3, 3, 4), X.reshape(n, 4), t.reshape(n, 6)

@@ -7,7 +7,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import Error, check, lib
+from ._lib import InputError, check, lib
 from .geometry import _real_array
 from .model import _triplets
 
@@ -17,7 +17,7 @@ __all__ = ["triangulate", "geometric_error", "bundle_adjust"]
 def _cameras(cameras, who: str) -> np.ndarray:
     C = _real_array(cameras, "cameras")
     if C.shape != (3, 3, 4):
-        raise Error(f"{who}: cameras must have shape (3, 3, 4), got {C.shape}")
+        raise InputError(f"{who}: cameras must have shape (3, 3, 4), got {C.shape}")
     return np.ascontiguousarray(C).reshape(36)
 
 
@@ -28,11 +28,11 @@ def triangulate(cameras, triplets, return_delta: bool = False, method: str = "op
     normalised image frame instead (trn_triangulate_linear, the bundle adjustment's start;
     return_delta is then not available)."""
     if method not in ("optimal", "linear"):
-        raise Error(f"triangulate: method must be 'optimal' or 'linear', got {method!r}")
+        raise InputError(f"triangulate: method must be 'optimal' or 'linear', got {method!r}")
     C, t = _cameras(cameras, "triangulate"), _triplets(triplets)
     if method == "linear":
         if return_delta:
-            raise Error("triangulate: return_delta needs method 'optimal'")
+            raise InputError("triangulate: return_delta needs method 'optimal'")
         X = np.empty(4 * t.shape[0])
         check(lib.trn_triangulate_linear(C, t.shape[0], t.reshape(-1), 6, X), "triangulate")
         return X.reshape(-1, 4)
@@ -64,10 +64,10 @@ def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int =
     X0 = None
     if points is not None:
         if backend != "own":
-            raise Error("bundle_adjust: start points need backend 'own'")
+            raise InputError("bundle_adjust: start points need backend 'own'")
         X0 = np.ascontiguousarray(np.asarray(points, dtype=np.float64))
         if X0.shape != (t.shape[0], 4):
-            raise Error(f"bundle_adjust: points must have shape ({t.shape[0]}, 4), got {X0.shape}")
+            raise InputError(f"bundle_adjust: points must have shape ({t.shape[0]}, 4), got {X0.shape}")
     o = _lib.LMOptions()
     lib.trn_lm_options_init(ctypes.byref(o))
     o.max_iterations, o.function_tolerance = int(max_iterations), 1e-10

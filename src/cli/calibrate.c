@@ -4,6 +4,7 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 
 static void calibrate_usage(FILE *f)
@@ -22,9 +23,10 @@ static void calibrate_usage(FILE *f)
                "  order: the graph of triplets of every pair with enough common tracks, several loops\n"
                "  registered, the rest along a spanning forest, then bundle adjustment; each\n"
                "  component in its own frame (views in none: zero cameras).\n"
-               "  Exit: 0 cameras written, 1 the calibration failed (status printed; with\n"
-               "  TRN_ERR_DISCONNECTED the partial cameras are printed too, JSON \"partial\": true),\n"
-               "  2 bad usage, 3 unreadable or malformed input.\n");
+               "  --graph excludes --open and --approach.\n"
+               "  Exit: 0 cameras written, 1 the calibration failed (status on stderr, and in the JSON;\n"
+               "  with TRN_ERR_DISCONNECTED the partial cameras are printed too, JSON \"partial\": true),\n"
+               "  2 bad usage, 3 unreadable or malformed input, 4 the output could not be written.\n");
 }
 
 static const char *approach_name(int approach)
@@ -35,7 +37,7 @@ static const char *approach_name(int approach)
 int trn_cli_calibrate(int argc, char **argv, FILE *out)
 {
     const char *path = NULL;
-    int json = 0, graph = 0;
+    int json = 0, graph = 0, approach_given = 0;
     trn_network_options o;
     trn_network_options_init(&o);
     for (int i = 0; i < argc; ++i) {
@@ -50,6 +52,7 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
             o.final_ba = 0;
         } else if (strcmp(arg, "--approach") == 0 && i + 1 < argc) {
             const char *v = argv[++i];
+            approach_given = 1;
             if (strcmp(v, "alternating") == 0)
                 o.approach = TRN_NETWORK_ALTERNATING;
             else if (strcmp(v, "lp") == 0)
@@ -78,6 +81,11 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
         calibrate_usage(stderr);
         return 2;
     }
+    if (graph && (!o.closed || approach_given)) {
+        fprintf(stderr, "trinocular calibrate: --graph takes neither --open nor --approach (its loops are the "
+                        "graph's cycles, its method its own)\n");
+        return 2;
+    }
     double *tracks = NULL;
     size_t n = 0, m = 0;
     const size_t plen = strlen(path);
@@ -87,7 +95,7 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
     } else {
         FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
         if (!in) {
-            fprintf(stderr, "trinocular calibrate: cannot open %s\n", path);
+            fprintf(stderr, "trinocular calibrate: cannot open %s: %s\n", path, strerror(errno));
             return 3;
         }
         const int rc = trn_cli_read_tracks(in, path, stderr, &tracks, &n, &m);
@@ -104,12 +112,15 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
     }
     trn_network_report r;
     memset(&r, 0, sizeof r);
+    const double t0 = trn_cli_now();
     if (m * n > 20000) /* progress on stderr for runs that may take more than a second */
-        fprintf(stderr, "[calibrate] %zu views, %zu tracks: %s...\n", m, n,
-                graph ? "graph of triplets, registration, bundle adjustment"
-                      : "F, gammas, loop constraints, registration, bundle adjustment");
+        trn_cli_progress("calibrate", "%zu views, %zu tracks: %s...", m, n,
+                         graph ? "graph of triplets, registration, bundle adjustment"
+                               : "F, gammas, loop constraints, registration, bundle adjustment");
     const trn_status st = graph ? trn_network_calibrate_graph(NULL, o.final_ba, m, n, tracks, P, &r, NULL)
                                 : trn_network_calibrate(&o, m, n, tracks, P, &r);
+    if (trn_cli_now() - t0 > 1.0)
+        trn_cli_progress("calibrate", "done in %.1f s: %s", trn_cli_now() - t0, trn_status_string(st));
     const int partial = st == TRN_ERR_DISCONNECTED; /* cameras written for part of the views */
     if (partial)
         fprintf(stderr, "trinocular calibrate: %s: %s\n", trn_status_string(st),
@@ -130,7 +141,7 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
                     trn_status_string(st), (int)st, m, n, r.rejected_share, r.worst_view, r.worst_view_rejected,
                     r.inconsistent_views);
         else
-            fprintf(out, "calibration failed: %s\n", trn_status_string(st));
+            fprintf(stderr, "trinocular calibrate: calibration failed: %s\n", trn_status_string(st));
         free(P);
         return 1;
     }

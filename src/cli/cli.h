@@ -10,10 +10,13 @@ int trn_cli_experiment(int argc, char **argv, FILE *out);
 
 /* Read pixel triplets, one 'x1 y1 x2 y2 x3 y3' per line ('#' comments, blank lines
  * skipped) from in until EOF. Every bad line (not six finite numbers, longer than 4094
- * characters) is reported to err (if not NULL) as "name:LINE: ..."; then nothing is
+ * characters, holding a NUL byte) is reported to err (if not NULL) as "name:LINE: ..."; then nothing is
  * returned. On success *out (malloc'd, 6 * count doubles; the caller frees it) and
  * *count. Returns 0, or -1 (bad lines, read error, no memory). */
 int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, size_t *count);
+
+/* Longest line the readers accept, in characters without its newline. */
+#define TRN_CLI_MAX_LINE 4094
 
 /* Most numbers on one line of a text file the readers accept (256 views of x y). */
 #define TRN_CLI_MAX_COLS 512
@@ -32,5 +35,15 @@ int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, siz
 int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count, size_t *views);
 
 int trn_cli_calibrate(int argc, char **argv, FILE *out);
+
+/* Progress lines on stderr (main.c sets it): 0 never (--quiet), 1 when stderr is a
+ * terminal (the default), 2 always (--progress). */
+extern int trn_cli_progress_mode;
+
+/* Seconds on a monotonic clock. */
+double trn_cli_now(void);
+
+/* A progress line "[cmd] ..." on stderr when the mode allows it. */
+void trn_cli_progress(const char *cmd, const char *fmt, ...);
 
 #endif

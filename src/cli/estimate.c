@@ -20,8 +20,10 @@ static void estimate_usage(FILE *f)
                "the data's noise (--ransac PX fixes it, px, on each triplet's first-order geometric\n"
                "distance), dominant-plane completion, re-growth, the linear start on every triplet as a\n"
                "second candidate; --no-ransac fits every triplet from the linear start.\n"
-               "exit: 0 estimated, 1 the estimation failed (status printed), 2 usage, 3 unreadable or\n"
-               "malformed input (every bad line reported; nothing is estimated).\n");
+               "--ransac PX and --no-ransac exclude each other.\n"
+               "exit: 0 estimated, 1 the estimation failed (status on stderr), 2 usage, 3 unreadable or\n"
+               "malformed input (every bad line reported; nothing is estimated), 4 the output could not\n"
+               "be written. Progress lines on stderr: see 'trinocular help' (--quiet, --progress).\n");
 }
 
 static int pick(const char *value, const char *const *names, int count)
@@ -39,7 +41,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     static const char *const pinholes[] = {"noncollinear", "collinear", "auto"};
     static const char *const x0s[] = {"centre", "infinity", "matched"};
     const char *file = NULL;
-    int json = 0;
+    int json = 0, no_ransac = 0;
     trn_estimate_options o;
     trn_estimate_options_init(&o);
     for (int a = 0; a < argc; ++a) {
@@ -48,7 +50,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
         if (strcmp(arg, "--json") == 0) {
             json = 1;
         } else if (strcmp(arg, "--no-ransac") == 0) {
-            o.init = TRN_INIT_LINEAR;
+            no_ransac = 1;
         } else if (strcmp(arg, "--error") == 0 && (k = pick(val, errors, 4)) >= 0) {
             o.error = k, ++a; /* TRN_ERROR_TRI_EPI 0, EPI 1, GEOMETRIC 2, SAMPSON 3 */
         } else if (strcmp(arg, "--params") == 0 && (k = pick(val, params, 2)) >= 0) {
@@ -93,6 +95,12 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
         estimate_usage(stderr);
         return EXIT_USAGE;
     }
+    if (no_ransac && o.init == TRN_INIT_SIX_POINT_RANSAC && o.ransac.threshold > 0.0) {
+        fprintf(stderr, "trinocular estimate: --ransac PX and --no-ransac exclude each other\n");
+        return EXIT_USAGE;
+    }
+    if (no_ransac)
+        o.init = TRN_INIT_LINEAR;
     FILE *in = strcmp(file, "-") == 0 ? stdin : fopen(file, "r");
     if (!in) {
         fprintf(stderr, "trinocular estimate: cannot open %s: %s\n", file, strerror(errno));
@@ -100,11 +108,14 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     }
     double *t = NULL;
     size_t n = 0;
+    const double t0 = trn_cli_now();
     const int rc = trn_cli_read_triplets(in, strcmp(file, "-") == 0 ? "<stdin>" : file, stderr, &t, &n) ? EXIT_INPUT : 0;
     if (in != stdin)
         fclose(in);
     if (rc)
         return rc;
+    if (n >= 100000 || trn_cli_now() - t0 > 1.0) /* work of about a second or more */
+        trn_cli_progress("estimate", "%zu triplets read in %.1f s; estimating...", n, trn_cli_now() - t0);
     unsigned char *mask = malloc(n ? n : 1);
     trn_estimate_result r;
     memset(&r, 0, sizeof r);
@@ -121,6 +132,8 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
             geo = NAN;
     }
     free(t), free(mask);
+    if (trn_cli_now() - t0 > 1.0)
+        trn_cli_progress("estimate", "done in %.1f s: %s", trn_cli_now() - t0, trn_status_string(st));
     if (st != TRN_OK) {
         if (json)
             fprintf(out, "{\"status\":\"%s\",\"code\":%d,\"n\":%zu}\n", trn_status_string(st), (int)st, n);

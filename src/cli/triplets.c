@@ -1,5 +1,6 @@
 /* The text readers of `trinocular estimate` (triplets) and `trinocular calibrate`
  * (tracks) (cli.h), also the fuzz targets' input (tests/fuzz/). */
+#define _POSIX_C_SOURCE 200809L /* getline */
 #include "cli/cli.h"
 
 #include <ctype.h>
@@ -18,16 +19,20 @@ static int read_rows(FILE *in, const char *name, FILE *err, const char *what, co
     size_t cap = 256, n = 0, lineno = 0;
     int bad = 0, k_want = *cols;
     double *t = NULL, v[TRN_CLI_MAX_COLS];
-    char line[4096];
-    while (fgets(line, sizeof line, in)) {
+    char *line = NULL;
+    size_t line_cap = 0;
+    ssize_t got;
+    while ((got = getline(&line, &line_cap, in)) >= 0) {
         ++lineno;
-        const size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n' && !feof(in)) {
-            REPORT("%s:%zu: line longer than %zu characters\n", name, lineno, sizeof line - 2);
+        const size_t len = (size_t)got;
+        if (len > TRN_CLI_MAX_LINE + (line[len - 1] == '\n')) {
+            REPORT("%s:%zu: line longer than %d characters\n", name, lineno, TRN_CLI_MAX_LINE);
             ++bad;
-            int c;
-            while ((c = fgetc(in)) != EOF && c != '\n')
-                ;
+            continue;
+        }
+        if (strlen(line) != len) { /* a NUL byte would end the line early: refused, not dropped */
+            REPORT("%s:%zu: a NUL byte in the line\n", name, lineno);
+            ++bad;
             continue;
         }
         char *hash = strchr(line, '#');
@@ -65,7 +70,7 @@ static int read_rows(FILE *in, const char *name, FILE *err, const char *what, co
             const size_t newcap = t ? 2 * cap : cap;
             double *g = realloc(t, newcap * (size_t)k_want * sizeof *t);
             if (!g) {
-                free(t);
+                free(t), free(line);
                 REPORT("trinocular %s: out of memory\n", cmd);
                 return -1;
             }
@@ -73,8 +78,9 @@ static int read_rows(FILE *in, const char *name, FILE *err, const char *what, co
         }
         memcpy(t + (size_t)k_want * n++, v, (size_t)k_want * sizeof *v);
     }
+    free(line);
     if (ferror(in)) {
-        REPORT("%s: read error\n", name);
+        REPORT("%s: read error: %s\n", name, strerror(errno));
         ++bad;
     }
     if (bad) {

@@ -1,0 +1,101 @@
+"""The `trinocular` command's conventions (issue 22): --help on stdout with exit 0 and
+--version for every subcommand, failures on stderr, a failed write is an error exit,
+mutually exclusive flags refused, progress lines only where asked, NUL bytes refused."""
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import trinocular as trn
+
+BIN = Path(trn.library_path).resolve().parent.parent / "bin" / "trinocular"
+COMMANDS = ["demo", "estimate", "calibrate", "experiment", "version", "isa"]
+
+
+def run(*args, stdin=None, stdout=subprocess.PIPE):
+    assert BIN.exists(), f"the trinocular command is not built at {BIN}"
+    return subprocess.run([str(BIN), *args], input=stdin, stdout=stdout, stderr=subprocess.PIPE, text=True,
+                          timeout=300)
+
+
+@pytest.fixture(scope="module")
+def triplets(tmp_path_factory):
+    _, _, t = trn.synthetic_scene(n=40, noise=0.5, seed=8)[:3]
+    path = tmp_path_factory.mktemp("conv") / "t.txt"
+    np.savetxt(path, t)
+    return path
+
+
+@pytest.mark.parametrize("cmd", COMMANDS)
+def test_every_command_answers_help_and_version(cmd):
+    for flag in ("--help", "-h"):
+        out = run(cmd, flag)
+        assert out.returncode == 0 and out.stdout.startswith(f"usage: trinocular {cmd}") and out.stderr == ""
+    out = run(cmd, "--version")
+    assert out.returncode == 0 and out.stdout.startswith(f"trinocular {trn.version()}")
+
+
+def test_top_level_help_names_graph_and_sampson():
+    out = run("help")
+    assert out.returncode == 0 and "--graph" in out.stdout and "Sampson" in out.stdout
+    assert "4 the output could not be written" in out.stdout
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full on this system")
+def test_a_failed_write_is_an_error(triplets):
+    with open("/dev/full", "w") as full:
+        out = run("estimate", str(triplets), stdout=full)
+    assert out.returncode == 4 and "could not be written" in out.stderr
+    with open("/dev/full", "w") as full:
+        out = run("version", stdout=full)
+    assert out.returncode == 4
+
+
+def test_exclusive_flags_refused(triplets, data_dir):
+    out = run("estimate", str(triplets), "--ransac", "2", "--no-ransac")
+    assert out.returncode == 2 and "exclude each other" in out.stderr
+    out = run("calibrate", str(data_dir / "vgg-dinosaur" / "viff.xy"), "--open", "--graph")
+    assert out.returncode == 2 and "--graph takes neither" in out.stderr
+    out = run("calibrate", str(data_dir / "vgg-dinosaur" / "viff.xy"), "--graph", "--approach", "lp")
+    assert out.returncode == 2
+
+
+def test_unknown_options_exit_2():
+    for args in (("demo", "--bogus"), ("experiment", "--bogus"), ("isa", "--bogus"), ("version", "--bogus")):
+        out = run(*args)
+        assert out.returncode == 2 and out.stdout == "" and out.stderr
+
+
+def test_failures_go_to_stderr(tmp_path):
+    missing = tmp_path / "absent.txt"
+    out = run("calibrate", str(missing))
+    assert out.returncode == 3 and out.stdout == "" and "No such file or directory" in out.stderr
+    out = run("estimate", str(missing))
+    assert out.returncode == 3 and out.stdout == "" and "No such file or directory" in out.stderr
+    (tmp_path / "few.txt").write_text("1 2 3 4 5 6\n")
+    out = run("estimate", str(tmp_path / "few.txt"))
+    assert out.returncode == 1 and out.stdout == "" and "TOO_FEW_POINTS" in out.stderr
+
+
+def test_a_nul_byte_is_refused(tmp_path, triplets):
+    text = triplets.read_text()
+    bad = tmp_path / "nul.txt"
+    bad.write_bytes(b"\0" + text.encode())
+    out = run("estimate", str(bad))
+    assert out.returncode == 3 and f"{bad}:1: a NUL byte" in out.stderr
+
+
+def test_progress_only_where_asked(tmp_path):
+    """Not a terminal: no progress line unless --progress; --quiet silences it."""
+    _, _, t = trn.synthetic_scene(n=100000, noise=0.5, seed=3)[:3]
+    path = tmp_path / "big.txt"
+    np.savetxt(path, t)
+    quiet = run("estimate", str(path), "--json")
+    assert quiet.returncode == 0 and "[estimate]" not in quiet.stderr
+    loud = run("estimate", str(path), "--json", "--progress")
+    assert loud.returncode == 0 and "[estimate] 100000 triplets read" in loud.stderr
+    assert loud.stdout == quiet.stdout  # the result does not depend on it
+    silent = run("estimate", str(path), "--json", "--progress", "--quiet")
+    assert "[estimate]" not in silent.stderr
