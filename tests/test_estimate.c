@@ -742,6 +742,14 @@ START_TEST(test_estimate_ransac_and_bad_input)
     trn_estimate_options_init(&o);
     o.x0 = 3;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    /* a loss needs a finite scale > 0 (was accepted, ending in a numerical failure) */
+    const double bad_scales[3] = {-1.0, 0.0, NAN};
+    for (int k = 0; k < 3; ++k) {
+        trn_estimate_options_init(&o);
+        o.loss = k == 2 ? TRN_LOSS_CAUCHY : TRN_LOSS_HUBER;
+        o.loss_scale = bad_scales[k];
+        ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    }
     double Pnan[36];
     for (int i = 0; i < 36; ++i)
         Pnan[i] = i % 5 == 0 ? 1.0 : 0.0;

@@ -595,6 +595,11 @@ START_TEST(test_bad_queries)
     epi[0] = SENTINEL;
     ck_assert_int_eq(trn_model_distances(&m, 1, t, 6, epi, 6, tri, 3), TRN_ERR_NONFINITE);
     ck_assert_double_eq(epi[0], SENTINEL);
+    /* finite input that overflows: RANGE, not NONFINITE */
+    for (int i = 0; i < 6; ++i)
+        t[i] = 1e300;
+    ck_assert_int_eq(trn_model_distances(&m, 1, t, 6, epi, 6, NULL, 3), TRN_ERR_RANGE);
+    ck_assert_int_eq(trn_model_distances(&m, 1, t, 6, NULL, 6, tri, 3), TRN_ERR_RANGE);
     ck_assert_int_eq(trn_model_distances(&m, 0, s.t, 6, epi, 6, tri, 3), TRN_OK);
     /* point-line distance: a point at infinity, a line at infinity */
     const double pinf[3] = {1, 2, 0}, linf[3] = {0, 0, 1}, line[3] = {1, 1, 1};

@@ -201,7 +201,7 @@ typedef struct trn_estimate_options {
     int init;                  /**< ::trn_init: ::TRN_INIT_SIX_POINT_RANSAC */
     const double *cameras;     /**< 36 doubles (pixel frame) for ::TRN_INIT_GIVEN; NULL */
     int loss;                  /**< ::trn_loss: ::TRN_LOSS_NONE */
-    double loss_scale;         /**< px: 1 */
+    double loss_scale;         /**< px (> 0 and finite with a loss, else ::TRN_ERR_INVALID_ARGUMENT): 1 */
     trn_ransac_options ransac; /**< ::trn_ransac_options_init */
     trn_lm_options lm;         /**< ::trn_lm_options_init with max_iterations 200, function_tolerance 1e-8 */
 } trn_estimate_options;

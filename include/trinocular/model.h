@@ -172,9 +172,11 @@ TRN_API int trn_model_trinocular_count(const trn_model *model);
  * @param epi     out (may be NULL): n rows of 6 at epi + k*epi_stride (epi_stride >= 6).
  * @param tri     out (may be NULL): n rows of 3 (collinear 6) at tri + k*tri_stride.
  * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_BAD_STRIDE; ::TRN_ERR_NONFINITE (input);
- *         ::TRN_ERR_DEGENERATE if a line is undefined for some triplet (l1 = l2 = 0: e.g. the
- *         image point is an epipole, or x0 projects onto an image point); the outputs of
- *         earlier triplets are then written, later ones unspecified.
+ *         ::TRN_ERR_RANGE when finite input overflows (a line or a distance beyond double,
+ *         e.g. coordinates of 1e300); ::TRN_ERR_DEGENERATE if a line is undefined for some
+ *         triplet (l1 = l2 = 0: e.g. the image point is an epipole, or x0 projects onto an
+ *         image point); the outputs of earlier triplets are then written, later ones
+ *         unspecified.
  */
 TRN_API trn_status trn_model_distances(const trn_model *model, size_t n, const double *triplets,
                                        size_t stride, double *epi, size_t epi_stride, double *tri,

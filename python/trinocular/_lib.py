@@ -11,6 +11,7 @@ Search order (the first that exists wins):
 from __future__ import annotations
 
 import ctypes
+import math
 import ctypes.util
 import os
 import sys
@@ -20,7 +21,7 @@ import numpy as np
 from numpy.ctypeslib import ndpointer
 
 __all__ = ["lib", "library_path", "Error", "InputError", "DegenerateError", "NumericalError", "UnsupportedError",
-           "OutOfMemoryError", "error_class", "check"]
+           "OutOfMemoryError", "error_class", "check", "int_arg", "seed_arg", "positive_arg"]
 
 _SUFFIXES = {"darwin": ".dylib", "win32": ".dll"}
 _SUFFIX = _SUFFIXES.get(sys.platform, ".so")
@@ -64,6 +65,45 @@ class OutOfMemoryError(Error, MemoryError):
 _FAMILY = {1: InputError, 2: InputError, 3: InputError, 4: InputError, 5: InputError, 6: InputError,
            7: DegenerateError, 8: NumericalError, 9: NumericalError, 10: UnsupportedError, 11: InputError,
            12: OutOfMemoryError, 13: DegenerateError, 14: DegenerateError}
+
+
+INT_MAX = 2**31 - 1
+U64_MAX = 2**64 - 1
+
+
+def int_arg(value, name: str, lo: int = 0, hi: int = INT_MAX) -> int:
+    """``value`` as an int in [lo, hi] for a C int (or uint64_t) argument: bools, non-integral
+    numbers and out-of-range values are refused (ctypes would wrap them silently)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{name} must be an integer, got the bool {value!r}")
+    try:
+        v = int(value)
+        integral = v == value
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be an integer, got {value!r}") from None
+    if not integral:
+        raise InputError(f"{name} must be an integer, got {value!r}")
+    if not lo <= v <= hi:
+        raise InputError(f"{name} must be in [{lo}, {hi}], got {v}")
+    return v
+
+
+def seed_arg(value, name: str = "seed") -> int:
+    """A uint64_t seed: an integer in [0, 2**64)."""
+    return int_arg(value, name, 0, U64_MAX)
+
+
+def positive_arg(value, name: str) -> float:
+    """A finite number > 0 (a scale, a threshold)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{name} must be a number, got the bool {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0.0):
+        raise InputError(f"{name} must be finite and > 0, got {value!r}")
+    return v
 
 
 def error_class(status):

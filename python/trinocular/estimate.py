@@ -6,7 +6,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import Error, InputError, check, lib
+from ._lib import Error, InputError, check, int_arg, lib, positive_arg, seed_arg
 from .model import _triplets
 
 __all__ = ["six_point", "linear_cameras", "ransac", "estimate", "estimate_many", "Estimate"]
@@ -57,10 +57,9 @@ def ransac(triplets, threshold=None, confidence: float = 0.999, max_iterations: 
     o = _lib.RansacOptions()
     lib.trn_ransac_options_init(ctypes.byref(o))
     _ransac_options(o, threshold, max_threshold, None, "ransac")
-    o.confidence, o.max_iterations = float(confidence), int(max_iterations)
-    if not 0 <= seed < 2**64:
-        raise InputError(f"ransac: seed must be in [0, 2**64), got {seed}")
-    o.seed = int(seed)
+    o.confidence = float(confidence)
+    o.max_iterations = int_arg(max_iterations, "ransac: max_iterations", 1)
+    o.seed = seed_arg(seed, "ransac: seed")
     C, mask, rep = np.empty(36), np.zeros(t.shape[0], dtype=np.uint8), _lib.RansacReport()
     check(lib.trn_ransac_six_point(t.shape[0], t.reshape(-1), 6, ctypes.byref(o), C, mask, ctypes.byref(rep)),
           "ransac")
@@ -142,12 +141,13 @@ def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_thres
     if loss is not None:
         try:
             name, scale = loss
-            o.loss, o.loss_scale = _LOSSES[name], float(scale)
+            o.loss = _LOSSES[name]
         except (KeyError, TypeError, ValueError):
             raise InputError(f"{where}: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+        o.loss_scale = positive_arg(scale, f"{where}: the loss scale")
     _ransac_options(o.ransac, ransac_threshold, max_threshold, min_inlier_ratio, where)
-    o.ransac.seed = int(seed)
-    o.lm.max_iterations = int(max_iterations)
+    o.ransac.seed = seed_arg(seed, f"{where}: seed")
+    o.lm.max_iterations = int_arg(max_iterations, f"{where}: max_iterations")
     if function_tolerance is not None:
         o.lm.function_tolerance = float(function_tolerance)
     return o, keep

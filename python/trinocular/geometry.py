@@ -13,7 +13,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ._lib import Error, InputError, check, lib
+from ._lib import Error, InputError, check, int_arg, lib, seed_arg
 
 __all__ = [
     "LineConfig",
@@ -66,8 +66,9 @@ def _real_array(x, name: str) -> np.ndarray:
         a = np.asarray(x)
     except Exception as exc:  # ragged lists and the like
         raise InputError(f"{name} is not an array: {exc}") from exc
-    if a.dtype.kind not in "biuf":
-        raise InputError(f"{name} must be real numbers, got dtype {a.dtype}")
+    if a.dtype.kind not in "iuf":
+        raise InputError(f"{name} must be real numbers, got dtype {a.dtype}"
+                         + (" (bool arrays are refused: they are masks, not coordinates)" if a.dtype.kind == "b" else ""))
     return a.astype(np.float64, copy=False)
 
 
@@ -208,10 +209,10 @@ def lines_converge(xi1, xi2, xi3, tol: float = DEFAULT_TOLERANCE):
 
 def line_config_example(config: int, seed: int = 0):
     """Three lines (3, 6) in the configuration ``config`` (0..6) of PHT Lemma 1, from a seed."""
-    if not 0 <= seed < 2**64:
-        raise InputError(f"seed must be in [0, 2**64), got {seed}")
     out = np.empty((3, 6))
-    check(lib.trn_line_config_example(int(config), int(seed), out[0], out[1], out[2]), "line_config_example")
+    check(lib.trn_line_config_example(int_arg(config, "config", -2**31, 2**31 - 1), seed_arg(seed), out[0], out[1],
+                                      out[2]),
+          "line_config_example")
     return out
 
 
@@ -314,6 +315,6 @@ def ambiguous_ray_triples(c1, c2, c3, n: int, seed: int = 0) -> np.ndarray:
     if not 0 <= seed < 2**64:
         raise InputError(f"seed must be in [0, 2**64), got {seed}")
     out = np.empty((n, 3, 6))
-    check(lib.trn_ambiguous_ray_triples(*p, n, int(seed), out.reshape(-1) if n else np.empty(1)),
+    check(lib.trn_ambiguous_ray_triples(*p, n, seed_arg(seed), out.reshape(-1) if n else np.empty(1)),
           "ambiguous_ray_triples")
     return out

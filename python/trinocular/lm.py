@@ -7,7 +7,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import InputError, check, lib
+from ._lib import InputError, NumericalError, check, int_arg, lib
 
 __all__ = ["lm_solve"]
 
@@ -69,7 +69,12 @@ def lm_solve(fun, x0, jac=None, **options):
     for key, value in options.items():
         if key not in _OPTION_NAMES:
             raise InputError(f"lm_solve: unknown option {key!r}")
-        setattr(opts, key, int(value) if key in ("max_iterations", "diagonal_scaling") else float(value))
+        if key == "max_iterations":
+            setattr(opts, key, int_arg(value, "lm_solve: max_iterations"))
+        elif key == "diagonal_scaling":
+            setattr(opts, key, int(bool(value)))
+        else:
+            setattr(opts, key, float(value))
     cb = _lib.LM_EVALUATE(evaluate)
     prob = _lib.LMProblem(n, m, cb, _lib.LM_FUSED(), _lib.LM_ITERATION(), None)
     size = lib.trn_lm_workspace_size(ctypes.byref(prob))
@@ -80,6 +85,9 @@ def lm_solve(fun, x0, jac=None, **options):
     check(lib.trn_lm_solve(ctypes.byref(prob), ctypes.byref(opts), x, ws, size, ctypes.byref(rep)), "lm_solve")
     if errors:
         raise errors[0]
+    if not np.isfinite(rep.final_cost):
+        raise NumericalError("lm_solve: the residuals are not finite at x0 (termination: numerical failure); "
+                             "nothing was minimised")
     out = {name: getattr(rep, name) for name, _ in _lib.LMReport._fields_}
     out["termination"] = lib.trn_lm_termination_string(rep.termination).decode()
     out["x"] = x

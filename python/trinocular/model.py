@@ -16,7 +16,7 @@ from enum import IntEnum
 import numpy as np
 
 from . import _lib
-from ._lib import Error, InputError, check, lib
+from ._lib import Error, InputError, check, int_arg, lib, positive_arg
 from .geometry import DEFAULT_TOLERANCE, _real_array, _tolerance, _vector
 
 __all__ = ["Model", "Convergence", "param_count", "param_map", "point_line_distance", "kernel_isa",
@@ -217,14 +217,16 @@ class Model:
     def fundamental(self, i: int, j: int) -> np.ndarray:
         """F_ij (3, 3) with u_i^T F_ij u_j = 0, 1-based views (Prop. 5 / 6)."""
         out = np.empty(9)
-        check(lib.trn_model_fundamental(ctypes.byref(self._m), int(i), int(j), out), "Model.fundamental")
+        check(lib.trn_model_fundamental(ctypes.byref(self._m), int_arg(i, "i", 1, 3), int_arg(j, "j", 1, 3), out),
+              "Model.fundamental")
         return out.reshape(3, 3)
 
     def epipolar_line(self, i: int, j: int, uj) -> np.ndarray:
         """E_ij(u_j) = F_ij u_j, the line (3,) of image i."""
         uj = _vector(uj, 3, "uj")
         out = np.empty(3)
-        check(lib.trn_model_epipolar_line(ctypes.byref(self._m), int(i), int(j), uj, out), "Model.epipolar_line")
+        check(lib.trn_model_epipolar_line(ctypes.byref(self._m), int_arg(i, "i", 1, 3), int_arg(j, "j", 1, 3), uj, out),
+              "Model.epipolar_line")
         return out
 
     def trinocular_lines(self, u1, u2, u3) -> np.ndarray:
@@ -398,9 +400,9 @@ class Model:
             try:
                 name, scale = loss
                 opts.loss = _LOSSES[name]
-                opts.loss_scale = float(scale)
             except (KeyError, TypeError, ValueError):
                 raise InputError(f"loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+            opts.loss_scale = positive_arg(scale, "the loss scale")
         t = _triplets(triplets)
         if cost_only:
             cost = ctypes.c_double()

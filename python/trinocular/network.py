@@ -12,7 +12,7 @@ import ctypes
 import numpy as np
 
 from ._lib import status_string
-from ._lib import Error, InputError, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
+from ._lib import Error, InputError, int_arg, seed_arg, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
@@ -47,7 +47,7 @@ def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = Tru
     o.refine = int(bool(refine))
     if not 0 <= seed < 2**64:
         raise InputError(f"seed must be in [0, 2**64), got {seed}")
-    o.seed = int(seed)
+    o.seed = seed_arg(seed)
     n = a.shape[0]
     F = np.empty(9)
     flags = (ctypes.c_ubyte * max(n, 1))()
@@ -77,13 +77,13 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
         setattr(o, key, value)
     if not 0 <= seed < 2**64:
         raise InputError(f"seed must be in [0, 2**64), got {seed}")
-    m, n = int(m), int(n)
+    m, n = int_arg(m, "m", 0), int_arg(n, "n", 0)
     if m < 3 or n < 1:
         raise InputError(f"ring_scene needs m >= 3 views and n >= 1 tracks, got m = {m}, n = {n}")
     P = np.empty((m, 3, 4))
     X = np.empty((n, 4))
     t = np.empty((n, m, 2))
-    check(lib.trn_network_ring_scene(ctypes.byref(o), int(seed), m, n,
+    check(lib.trn_network_ring_scene(ctypes.byref(o), seed_arg(seed), m, n,
                                      P.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
                                      X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), t.reshape(-1)),
           "ring_scene")
@@ -128,9 +128,9 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     lib.trn_network_options_init(ctypes.byref(o))
     o.approach = _APPROACHES[approach]
     o.closed = int(bool(closed))
-    o.max_correspondences = int(max_correspondences)
+    o.max_correspondences = int_arg(max_correspondences, "max_correspondences")
     o.lp_epsilon = float(lp_epsilon)
-    o.lp_max_iterations = int(lp_max_iterations)
+    o.lp_max_iterations = int_arg(lp_max_iterations, "lp_max_iterations")
     o.lp_step_bound = float(lp_step_bound)
     o.weighted = int(bool(weighted))
     o.final_ba = 50 if final_ba is True else int(final_ba)
@@ -139,7 +139,7 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
         raise InputError(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
     o.registration = 0 if registration == "svd" else 1
     o.alt_k = float(alt_k)
-    o.alt_max_iterations = int(alt_max_iterations)
+    o.alt_max_iterations = int_arg(alt_max_iterations, "alt_max_iterations")
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)
     o.outlier_threshold = float(outlier_threshold)
     n, m = t.shape[0], t.shape[1]
@@ -170,7 +170,7 @@ def network_bundle_adjust(tracks, cameras, max_iterations: int = 50, backend: st
     rep = NetworkBAReport()
     tt = np.ascontiguousarray(t).reshape(-1)
     check(fn(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), out.reshape(-1),
-             X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), int(max_iterations), ctypes.byref(rep)),
+             X.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), int_arg(max_iterations, "max_iterations"), ctypes.byref(rep)),
           "network_bundle_adjust")
     return out, X, {name: getattr(rep, name) for name, _ in NetworkBAReport._fields_}
 
@@ -244,7 +244,7 @@ def loop_alternating(F, gamma, node, M, m, w=None, K: float = 19.0, max_iteratio
     o = LoopAlternatingOptions()
     lib.trn_loop_alternating_options_init(ctypes.byref(o))
     o.K = float(K)
-    o.max_iterations = int(max_iterations)
+    o.max_iterations = int_arg(max_iterations, "max_iterations")
     out = g.copy()
     rep = LoopAlternatingReport()
     check(lib.trn_loop_alternating(ctypes.byref(o), Fa.shape[0], Fa.reshape(-1), R,
@@ -277,8 +277,9 @@ def network_rmse(tracks, cameras, views=None):
 def _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise) -> TripletGraphOptions:
     o = TripletGraphOptions()
     lib.trn_triplet_graph_options_init(ctypes.byref(o))
-    o.min_pair_tracks, o.min_pair_inliers = int(min_pair_tracks), int(min_pair_inliers)
-    o.min_triplet_tracks, o.noise = int(min_triplet_tracks), float(noise)
+    o.min_pair_tracks = int_arg(min_pair_tracks, "min_pair_tracks")
+    o.min_pair_inliers = int_arg(min_pair_inliers, "min_pair_inliers")
+    o.min_triplet_tracks, o.noise = int_arg(min_triplet_tracks, "min_triplet_tracks"), float(noise)
     return o
 
 
@@ -286,7 +287,7 @@ def cycle_basis(n_nodes: int, edges):
     """Components (n_nodes,) and a cycle basis (list of node arrays) of an undirected graph
     with edges (e, 2) (``trn_graph_cycle_basis``: fundamental cycles of a BFS forest)."""
     e = np.ascontiguousarray(np.asarray(edges, dtype=np.int64).reshape(-1, 2).astype(np.int32))
-    n = int(n_nodes)
+    n = int_arg(n_nodes, "n_nodes")
     if n < 0:
         raise InputError(f"n_nodes must be >= 0, got {n}")
     comp = (ctypes.c_int * max(n, 1))()
@@ -360,10 +361,10 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     if t.ndim != 3 or t.shape[2] != 2:
         raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
-    o.registration_loops = int(registration_loops)
+    o.registration_loops = int_arg(registration_loops, "registration_loops")
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)
     o.outlier_threshold = float(outlier_threshold)
-    o.strong_triplet_tracks = int(strong_triplet_tracks)
+    o.strong_triplet_tracks = int_arg(strong_triplet_tracks, "strong_triplet_tracks")
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

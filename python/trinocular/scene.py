@@ -6,7 +6,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import InputError, check, lib
+from ._lib import InputError, check, int_arg, lib, seed_arg
 
 __all__ = ["synthetic_scene"]
 
@@ -32,5 +32,6 @@ def synthetic_scene(n: int = 20, seed: int = 0, **options):
     if not 0 <= seed < 2**64:
         raise InputError(f"synthetic_scene: seed must be in [0, 2**64), got {seed}")
     P, X, t = np.empty(36), np.empty(4 * n), np.empty(6 * n)
-    check(lib.trn_scene_generate(ctypes.byref(opts), int(seed), int(n), P, X, t), "synthetic_scene")
+    check(lib.trn_scene_generate(ctypes.byref(opts), seed_arg(seed), int_arg(n, "n", 0, 2**40), P, X, t),
+          "synthetic_scene")
     return P.reshape(3, 3, 4), X.reshape(n, 4), t.reshape(n, 6)

@@ -7,7 +7,7 @@ import ctypes
 import numpy as np
 
 from . import _lib
-from ._lib import InputError, check, lib
+from ._lib import InputError, check, int_arg, lib
 from .geometry import _real_array
 from .model import _triplets
 
@@ -70,7 +70,7 @@ def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int =
             raise InputError(f"bundle_adjust: points must have shape ({t.shape[0]}, 4), got {X0.shape}")
     o = _lib.LMOptions()
     lib.trn_lm_options_init(ctypes.byref(o))
-    o.max_iterations, o.function_tolerance = int(max_iterations), 1e-10
+    o.max_iterations, o.function_tolerance = int_arg(max_iterations, "max_iterations"), 1e-10
     out, X, rms, rep = np.empty(36), np.empty(4 * t.shape[0]), ctypes.c_double(), _lib.LMReport()
     if X0 is not None:
         check(lib.trn_bundle_adjust_points(C, X0.reshape(-1), t.shape[0], t.reshape(-1), 6, ctypes.byref(o), out, X,

@@ -482,6 +482,7 @@ static int options_ok(const trn_estimate_options *o)
            (o->init == TRN_INIT_LINEAR || o->init == TRN_INIT_SIX_POINT_RANSAC ||
             (o->init == TRN_INIT_GIVEN && o->cameras)) &&
            o->loss >= TRN_LOSS_NONE && o->loss <= TRN_LOSS_CAUCHY &&
+           (o->loss == TRN_LOSS_NONE || (o->loss_scale > 0.0 && isfinite(o->loss_scale))) &&
            (o->init != TRN_INIT_SIX_POINT_RANSAC || trn_ransac_options_ok(&o->ransac));
 }
 

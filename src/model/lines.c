@@ -175,6 +175,8 @@ trn_status trn_model_distances(const trn_model *model, size_t n, const double *t
                 double line[3];
                 for (int r = 0; r < 3; ++r)
                     line[r] = trn_dot3(F[e] + 3 * r, uj);
+                if (!trn_all_finite(line, 3))
+                    return TRN_ERR_RANGE; /* finite input whose line overflowed */
                 st = trn_point_line_distance(ui, line, epi + k * epi_stride + e);
                 if (st != TRN_OK)
                     return st;
@@ -183,6 +185,8 @@ trn_status trn_model_distances(const trn_model *model, size_t n, const double *t
         if (tri) {
             double lines[18];
             trn_model_trinocular_lines(model, u, lines, NULL);
+            if (!trn_all_finite(lines, 3 * ntri))
+                return TRN_ERR_RANGE; /* finite input whose lines overflowed */
             const int *image = ntri == 3 ? tri_image3 : tri_image6;
             for (int q = 0; q < ntri; ++q) {
                 st = trn_point_line_distance(u + 3 * (image[q] - 1), lines + 3 * q, tri + k * tri_stride + q);

@@ -1,0 +1,113 @@
+"""Arguments checked in Python before C sees them (issue 22): a test per bad argument that
+used to pass through (wrapped by ctypes, taken as numbers, or reported as the wrong thing),
+and the Error subclasses by status family."""
+import ctypes
+
+import numpy as np
+import pytest
+
+import trinocular as trn
+from trinocular import _lib
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return trn.synthetic_scene(n=30, seed=2, noise=0.5)[:3]
+
+
+@pytest.mark.parametrize("loss", [("huber", -1), ("cauchy", float("nan")), ("huber", 0), ("cauchy", float("inf")),
+                                  ("huber", True)])
+def test_loss_scale_refused(scene, loss):
+    _, _, t = scene
+    with pytest.raises(trn.InputError, match="loss scale"):
+        trn.estimate(t, loss=loss)
+    m = trn.Model.from_cameras(scene[0])
+    with pytest.raises(trn.InputError, match="loss scale"):
+        m.normal_equations(t, loss=loss)
+
+
+def test_loss_scale_refused_in_c(scene):
+    """The C library refuses it too (it was OK with a 'numerical failure' termination)."""
+    _, _, t = scene
+    o = _lib.EstimateOptions()
+    trn._clib.trn_estimate_options_init(ctypes.byref(o))
+    o.loss, o.loss_scale, o.init = 1, -1.0, 0  # huber, linear start
+    res = _lib.EstimateResult()
+    tt = np.ascontiguousarray(t)
+    st = trn._clib.trn_estimate(tt.reshape(-1), len(t), 6, ctypes.byref(o), ctypes.byref(res))
+    assert st == 2  # TRN_ERR_INVALID_ARGUMENT
+
+
+@pytest.mark.parametrize("value", [2**32, 2**31, -1, 1.5, True, "200"])
+def test_max_iterations_range(scene, value):
+    _, _, t = scene
+    with pytest.raises(trn.InputError, match="max_iterations"):
+        trn.estimate(t, max_iterations=value)
+
+
+def test_max_iterations_integral_float_accepted(scene):
+    _, _, t = scene
+    assert trn.estimate(t, max_iterations=50.0, init="linear").report["iterations"] <= 50
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 0.5, True])
+def test_seed_range(scene, seed):
+    _, _, t = scene
+    with pytest.raises(trn.InputError, match="seed"):
+        trn.estimate(t, seed=seed)
+    with pytest.raises(trn.InputError, match="seed"):
+        trn.synthetic_scene(n=10, seed=seed)
+    with pytest.raises(trn.InputError, match="seed"):
+        trn.ring_scene(12, 100, seed=seed)
+
+
+def test_seed_top_of_range(scene):
+    _, _, t = scene
+    trn.synthetic_scene(n=10, seed=2**64 - 1)  # uint64_t: the largest is fine
+
+
+def test_bool_arrays_refused(scene):
+    P, _, t = scene
+    with pytest.raises(trn.InputError, match="bool arrays are refused"):
+        trn.estimate(np.ones((30, 6), dtype=bool))
+    m = trn.Model.from_cameras(P)
+    with pytest.raises(trn.InputError, match="bool"):
+        m.epipolar_distances(t > 100)
+
+
+def test_lm_solve_nan_raises():
+    with pytest.raises(trn.NumericalError, match="not finite at x0"):
+        trn.lm_solve(lambda x: np.array([np.nan, x[0]]), [1.0])
+    with pytest.raises(trn.InputError, match="max_iterations"):
+        trn.lm_solve(lambda x: x - 1.0, [0.0], max_iterations=2**32)
+
+
+def test_overflow_is_range_not_nonfinite(scene):
+    P, _, t = scene
+    m = trn.Model.from_cameras(P)
+    big = t.copy()
+    big[0] = 1e300
+    with pytest.raises(trn.NumericalError) as exc:
+        m.trinocular_distances(big)
+    assert exc.value.status == 8 and "RANGE" in str(exc.value)
+    with pytest.raises(trn.InputError) as exc:
+        m.trinocular_distances(np.where(np.arange(6) == 0, np.inf, t[:1]))
+    assert exc.value.status == 4
+
+
+def test_error_families():
+    assert issubclass(trn.InputError, trn.Error) and issubclass(trn.DegenerateError, trn.Error)
+    assert issubclass(trn.OutOfMemoryError, MemoryError)
+    for status, cls in [(1, trn.InputError), (4, trn.InputError), (7, trn.DegenerateError), (8, trn.NumericalError),
+                        (9, trn.NumericalError), (10, trn.UnsupportedError), (11, trn.InputError),
+                        (12, trn.OutOfMemoryError), (13, trn.DegenerateError), (14, trn.DegenerateError)]:
+        with pytest.raises(cls) as exc:
+            _lib.check(status, "x")
+        assert exc.value.status == status
+    rng = np.random.default_rng(5)
+    with pytest.raises(trn.DegenerateError) as exc:  # garbage: no consensus
+        trn.estimate(rng.uniform(0, 640, size=(40, 6)))
+    assert exc.value.status == 13
+    with pytest.raises(trn.InputError) as exc:
+        trn.estimate(np.zeros((3, 6)))
+    assert exc.value.status == 11
