@@ -218,10 +218,12 @@ foreach(t trinocular trinocular_static)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${t} PRIVATE ${TRN_PRIVATE_LIBS})
 endforeach()
-set_target_properties(trinocular PROPERTIES
-  VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  EXPORT_NAME trinocular)
+set_target_properties(trinocular PROPERTIES EXPORT_NAME trinocular)
+if(NOT SKBUILD) # a wheel carries one file per library (a zip has no symlinks)
+  set_target_properties(trinocular PROPERTIES
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+endif()
 set_target_properties(trinocular_static PROPERTIES
   OUTPUT_NAME trinocular
   EXPORT_NAME trinocular_static)
@@ -236,11 +238,14 @@ if(TRN_HAVE_CERES)
   add_library(trinocular_ceres SHARED src/ceres/ba_ceres.cc)
   set_target_properties(trinocular_ceres PROPERTIES
     CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_VISIBILITY_PRESET hidden
-    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
     BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
+  if(NOT SKBUILD)
+    set_target_properties(trinocular_ceres PROPERTIES
+      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  endif()
   target_compile_definitions(trinocular_ceres PRIVATE TRN_BUILDING_LIBRARY)
   target_link_libraries(trinocular_ceres PUBLIC trinocular PRIVATE Ceres::ceres)
-  install(TARGETS trinocular_ceres LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS trinocular_ceres LIBRARY DESTINATION $<IF:$<BOOL:${SKBUILD}>,trinocular,${CMAKE_INSTALL_LIBDIR}>)
 endif()
 
 # Internal code (CLI, tests, bench) links the static library and may use src/ headers.
@@ -269,6 +274,14 @@ if(TRN_BUILD_FUZZ)
 endif()
 
 # ---------------------------------------------------------------- install
+if(SKBUILD)
+  # a Python wheel (python/pyproject.toml, scikit-build-core): the library and the command
+  # inside the package, where trinocular/_lib.py and trinocular.experiments.command() look
+  install(TARGETS trinocular LIBRARY DESTINATION trinocular)
+  set_target_properties(trinocular_cli PROPERTIES INSTALL_RPATH "$ORIGIN/..")
+  install(TARGETS trinocular_cli RUNTIME DESTINATION trinocular/_bin)
+  return()
+endif()
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CMAKE_BINARY_DIR}/include/trinocular/version.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trinocular)

@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(build-essential cmake ninja-build pkg-config check liblapacke-dev libopenblas-dev clang libclang-rt-dev valgrind
-          gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user doxygen)
+          gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user doxygen python3-venv)
 if [ "${1:-}" != "--minimal" ]; then
   packages+=(libceres-dev libglpk-dev libsuitesparse-dev)
 fi

@@ -16,5 +16,10 @@ def main() -> int:
     return subprocess.call([exe, *sys.argv[1:]])
 
 
-if __name__ == "__main__":
+def main_exit() -> None:
+    """The console script `trinocular` of an installed wheel."""
     sys.exit(main())
+
+
+if __name__ == "__main__":
+    main_exit()

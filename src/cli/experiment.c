@@ -139,11 +139,11 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
                 fprintf(out, " %10s", f ? fit_names[f] : "6-pt RANSAC");
             fprintf(out, " %8s   | %8s %8s %8s %8s\n", "Left out", "Epi ms", "Tri ms", "BA ms", "Samp ms");
         }
-        double sum[FITS] = {0}, sec[FITS] = {0}, left = 0.0;
+        double sum[FITS] = {0}, ss[FITS] = {0}, sec[FITS] = {0}, left = 0.0;
         int ok[FITS] = {0}, left_runs = 0;
         if (now() - t_all > 1.0) /* progress on stderr for runs longer than a second */
-            fprintf(stderr, "[experiment] setting %d/%d (%s %s), %.1f s\n", k + 1, count, st->figure, st->label,
-                    now() - t_all);
+            trn_cli_progress("experiment", "setting %d/%d (%s %s), %.1f s", k + 1, count, st->figure, st->label,
+                             now() - t_all);
         for (int r = 0; r < runs; ++r) {
             double g[FITS], s[FITS];
             int lo;
@@ -153,7 +153,7 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
                 left += lo, ++left_runs;
             for (int f = 0; f < FITS; ++f)
                 if (isfinite(g[f]))
-                    sum[f] += g[f], sec[f] += s[f], ++ok[f];
+                    sum[f] += g[f], ss[f] += g[f] * g[f], sec[f] += s[f], ++ok[f];
         }
         if (json) {
             fprintf(out, "{\"experiment\":\"%s\",\"setting\":\"%s\",\"collinear\":%s,\"noise_px\":%g,\"slab\":%g,"
@@ -162,10 +162,13 @@ int trn_cli_experiment(int argc, char **argv, FILE *out)
                     (int)lround(outliers * POINTS), left_runs ? left / left_runs : -1.0);
             for (int f = 0; f < FITS; ++f) {
                 fprintf(out, ",\"%s\":{\"geometric_px\":", fit_names[f]);
-                if (ok[f])
-                    fprintf(out, "%.6g", sum[f] / ok[f]);
-                else
-                    fprintf(out, "null");
+                if (ok[f]) { /* the mean, and the sample standard deviation over the runs */
+                    const double mean = sum[f] / ok[f];
+                    const double var = ok[f] > 1 ? fmax(0.0, ss[f] - ok[f] * mean * mean) / (ok[f] - 1) : 0.0;
+                    fprintf(out, "%.6g,\"sd_px\":%.6g", mean, sqrt(var));
+                } else {
+                    fprintf(out, "null,\"sd_px\":null");
+                }
                 fprintf(out, ",\"failed\":%d,\"ms\":%.4g}", runs - ok[f], ok[f] ? 1e3 * sec[f] / ok[f] : 0.0);
             }
             fprintf(out, "}\n");

@@ -75,7 +75,7 @@ static void experiment_usage(FILE *f)
 {
     fprintf(f, "usage: trinocular experiment [--runs N] [--outliers F] [--json]\n"
                "The paper's synthetic experiments (Fig. 7, 8, 10): geometric error and time of Initial,\n"
-               "Epi, Tri-Epi and bundle adjustment over N runs (default 10, at most 1000) per setting,\n"
+               "Epi, Tri-Epi and bundle adjustment over N runs (default 10, at most 100) per setting,\n"
                "with a fraction F in [0, 0.5] of wrong matches injected (default 0).\n"
                "exit: 0, 1 a fit failed, or 2 for a bad option.\n");
 }

@@ -154,10 +154,17 @@ def test_python_experiments_module_plots(tmp_path):
     from trinocular import experiments
     rows = experiments.run(runs=1)
     assert len(rows) == 15
+    assert all(r[f]["sd_px"] >= 0.0 for r in rows for f in experiments.FITS if r[f]["geometric_px"] is not None)
     written = experiments.plot(rows, tmp_path)
-    assert [p.name for p in written] == ["fig7.png", "fig8.png", "fig10.png"]
+    assert [p.name for p in written] == ["fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "fig10.png", "fig10.svg"]
     for p in written:
-        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
+        if p.suffix == ".png":
+            assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
+        else:  # titled, labelled with units, every fit in the legend
+            svg = p.read_text()
+            assert "<svg" in svg and "(px" in svg and "PHT Fig." in svg
+            for name in experiments.FITS:
+                assert name in svg
 
 
 def test_python_dash_m_trinocular_runs_the_command(triplet_file):
