@@ -11,9 +11,10 @@ static void calibrate_usage(FILE *f)
 {
     fprintf(f, "usage: trinocular calibrate TRACKS|- [--approach alternating|lp|none] [--open | --graph] [--no-ba] [--json]\n"
                "  TRACKS: one track per line, 'x y' (px) per view, '-1 -1' where the view misses it\n"
-               "  (the Dinosaur viff.xy layout); '#' starts a comment. A file named *.nview-corners is\n"
-               "  read in the VGG layout instead: corner indices per view (-1 unseen) and the\n"
-               "  corner files PREFIX.000.corners, PREFIX.001.corners, ... beside it.\n"
+               "  (the Dinosaur viff.xy layout); '#' starts a comment. A file named PREFIX.nview-corners\n"
+               "  or nview-corners is read in the VGG layout instead: corner indices per view (-1 or *\n"
+               "  unseen) and the corner files PREFIX.000.corners, ... (0-based) or 001.corners, ...\n"
+               "  (1-based) beside it.\n"
                "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
                "  consecutive views; a ring whose consecutive triplets do not all share 8 tracks is\n"
                "  calibrated as its longest open chain (said on stderr and in the JSON). --approach alternating (default) enforces the loop constraints\n"
@@ -88,8 +89,7 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
     }
     double *tracks = NULL;
     size_t n = 0, m = 0;
-    const size_t plen = strlen(path);
-    if (plen > 14 && strcmp(path + plen - 14, ".nview-corners") == 0) {
+    if (trn_cli_nview_first(path) >= 0) {
         if (trn_cli_read_nview(path, stderr, &tracks, &n, &m) != 0)
             return 3;
     } else {

@@ -27,9 +27,14 @@ int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, s
  * *views. Returns 0 or -1. */
 int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, size_t *count, size_t *views);
 
-/* Read tracks in the VGG Model House layout: PATH ends in .nview-corners, one match per
- * line with a corner index per view (-1 where unseen), and PREFIX.NNN.corners
- * beside it with 'x y' per corner (NNN = the view, from 000). The line numbers of errors
+/* 0 for a VGG match file PREFIX.nview-corners (corner files PREFIX.000.corners, ...), 1 for
+ * one named nview-corners (001.corners, ... beside it), -1 for any other name. */
+int trn_cli_nview_first(const char *path);
+
+/* Read tracks in a VGG multi-view layout: PATH is PREFIX.nview-corners (corner files
+ * PREFIX.000.corners, ..., 0-based: Model House, Corridor) or DIR/nview-corners (DIR/001.corners,
+ * ..., 1-based: Merton, Wadham), one match per line with a corner index per view (-1 or *
+ * where unseen), the corner files with 'x y' per corner. The line numbers of errors
  * are reported as in trn_cli_read_triplets (the line of the match; a corner index out of
  * range names it). Returns 0 or -1. */
 int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count, size_t *views);

@@ -12,8 +12,9 @@
 #define REPORT(...) (err ? (void)fprintf(err, __VA_ARGS__) : (void)0)
 
 /* Rows of finite numbers, `cols` per row (0: as many as the first row has, at most
- * TRN_CLI_MAX_COLS); what the two readers below share. */
-static int read_rows(FILE *in, const char *name, FILE *err, const char *what, const char *cmd, int *cols,
+ * TRN_CLI_MAX_COLS); what the two readers below share. star: a lone '*' reads as -1 (the
+ * VGG match files' "unseen"). */
+static int read_rows(FILE *in, const char *name, FILE *err, const char *what, const char *cmd, int star, int *cols,
                      double **out, size_t *count)
 {
     size_t cap = 256, n = 0, lineno = 0;
@@ -48,7 +49,11 @@ static int read_rows(FILE *in, const char *name, FILE *err, const char *what, co
         while (ok && *p) {
             char *end;
             errno = 0;
-            const double x = strtod(p, &end);
+            double x;
+            if (star && *p == '*' && (p[1] == '\0' || isspace((unsigned char)p[1]))) /* VGG's "unseen" */
+                x = -1.0, end = p + 1;
+            else
+                x = strtod(p, &end);
             if (end == p || errno == ERANGE || !isfinite(x) || (*end && !isspace((unsigned char)*end)))
                 ok = 0;
             else if (k < limit)
@@ -100,7 +105,7 @@ static int read_rows(FILE *in, const char *name, FILE *err, const char *what, co
 int trn_cli_read_triplets(FILE *in, const char *name, FILE *err, double **out, size_t *count)
 {
     int cols = 6;
-    return read_rows(in, name, err, "six finite numbers x1 y1 x2 y2 x3 y3", "estimate", &cols, out, count);
+    return read_rows(in, name, err, "six finite numbers x1 y1 x2 y2 x3 y3", "estimate", 0, &cols, out, count);
 }
 
 int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, size_t *count, size_t *views)
@@ -109,7 +114,7 @@ int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, siz
     double *t = NULL;
     size_t n = 0;
     if (read_rows(in, name, err, "the same even number of finite numbers on every line (x y per view)",
-                  "calibrate", &cols, &t, &n) != 0)
+                  "calibrate", 0, &cols, &t, &n) != 0)
         return -1;
     if (n == 0 || cols % 2 != 0) {
         REPORT("%s: %s\n", name, n == 0 ? "no track" : "an odd number of coordinates per line");
@@ -123,24 +128,37 @@ int trn_cli_read_tracks(FILE *in, const char *name, FILE *err, double **out, siz
     return 0;
 }
 
+int trn_cli_nview_first(const char *path)
+{
+    static const char base[] = "nview-corners";
+    const size_t len = strlen(path), bl = sizeof base - 1;
+    if (len < bl || strcmp(path + len - bl, base) != 0)
+        return -1;
+    if (len == bl || path[len - bl - 1] == '/')
+        return 1; /* DIR/nview-corners: 001.corners ... */
+    return path[len - bl - 1] == '.' && len > bl + 1 ? 0 : -1; /* PREFIX.nview-corners */
+}
+
 int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count, size_t *views)
 {
-    static const char suffix[] = ".nview-corners";
-    const size_t len = strlen(path), sl = sizeof suffix - 1;
-    if (len <= sl || strcmp(path + len - sl, suffix) != 0) {
-        REPORT("%s: a match file's name ends in %s\n", path, suffix);
+    /* PREFIX.nview-corners with PREFIX.000.corners ... (0-based: Model House, Corridor), or a
+     * file named nview-corners with 001.corners ... beside it (1-based: Merton, Wadham) */
+    const int first = trn_cli_nview_first(path);
+    if (first < 0) {
+        REPORT("%s: a match file is named PREFIX.nview-corners or nview-corners\n", path);
         return -1;
     }
+    const size_t len = strlen(path), sl = sizeof "nview-corners" - 1;
     FILE *in = fopen(path, "r");
     if (!in) {
-        REPORT("%s: cannot open\n", path);
+        REPORT("%s: cannot open: %s\n", path, strerror(errno));
         return -1;
     }
     double *idx = NULL;
     size_t n = 0;
     int cols = 0;
     const int rc = read_rows(in, path, err, "the same number of corner indices (or -1 / *) on every line",
-                             "calibrate", &cols, &idx, &n);
+                             "calibrate", 1, &cols, &idx, &n);
     fclose(in);
     (void)rc;
     if (rc != 0)
@@ -162,17 +180,17 @@ int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count,
         t[i] = NAN;
     int bad = 0;
     for (size_t v = 0; v < m && !bad; ++v) {
-        snprintf(name, len + 32, "%.*s.%03zu.corners", (int)(len - sl), path, v);
+        snprintf(name, len + 32, "%.*s%03zu.corners", (int)(len - sl), path, v + (size_t)first);
         FILE *cf = fopen(name, "r");
         if (!cf) {
-            REPORT("%s: cannot open the corner file of view %zu\n", name, v);
+            REPORT("%s: cannot open the corner file of view %zu: %s\n", name, v, strerror(errno));
             bad = 1;
             break;
         }
         double *xy = NULL;
         size_t nc = 0;
         int two = 2;
-        const int r2 = read_rows(cf, name, err, "two finite numbers x y", "calibrate", &two, &xy, &nc);
+        const int r2 = read_rows(cf, name, err, "two finite numbers x y", "calibrate", 0, &two, &xy, &nc);
         fclose(cf);
         if (r2 != 0) {
             bad = 1;

@@ -99,3 +99,20 @@ def test_progress_only_where_asked(tmp_path):
     assert loud.stdout == quiet.stdout  # the result does not depend on it
     silent = run("estimate", str(path), "--json", "--progress", "--quiet")
     assert "[estimate]" not in silent.stderr
+
+
+def test_calibrate_reads_both_vgg_namings(data_dir, tmp_path):
+    """The CLI reads what trinocular.read_vgg reads: 1-based DIR/nview-corners with '*' for
+    unseen (Wadham) and 0-based PREFIX.nview-corners (Corridor)."""
+    import json
+    out = run("calibrate", str(data_dir / "vgg-wadham-college" / "nview-corners"), "--open", "--json")
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    tracks, P = trn.read_vgg(data_dir / "vgg-wadham-college")
+    assert (res["views"], res["tracks"]) == tracks.shape[1::-1]
+    # at the published cameras' own RMS (0.19 px, data/README.md)
+    assert res["rmse_ba_px"] < 0.2
+    out = run("calibrate", str(data_dir / "vgg-corridor" / "bt.nview-corners"), "--open", "--json")
+    assert out.returncode == 0 and json.loads(out.stdout)["views"] == 11
+    out = run("calibrate", str(tmp_path / "nview-corners"))
+    assert out.returncode == 3 and "No such file or directory" in out.stderr
