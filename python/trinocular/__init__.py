@@ -32,3 +32,31 @@ def build_features() -> str:
 
 __version__ = version()
 __all__ = ["Error", "InputError", "DegenerateError", "NumericalError", "UnsupportedError", "OutOfMemoryError", "read_vgg", "read_tracks", "write_tracks", "read_bal", "BALProblem", "read_colmap", "write_colmap", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "estimate_many", "Estimate", "read_triplets", "estimate_files", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]
+
+
+def _out_of_memory_as_ours(fn):
+    """fn with numpy's (or Python's) MemoryError raised as trinocular.OutOfMemoryError
+    (status TRN_ERR_NO_MEMORY, still a MemoryError), as the C library's own is."""
+    import functools
+
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except OutOfMemoryError:
+            raise
+        except MemoryError as exc:
+            raise OutOfMemoryError(f"{fn.__name__}: out of memory ({exc})", 12) from exc
+    return call
+
+
+def _wrap_public():
+    import inspect
+    g = globals()
+    for name in __all__:
+        obj = g.get(name)
+        if inspect.isfunction(obj) and name not in ("version", "build_features", "status_string"):
+            g[name] = _out_of_memory_as_ours(obj)
+
+
+_wrap_public()

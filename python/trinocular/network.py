@@ -77,7 +77,7 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, cl
         setattr(o, key, value)
     if not 0 <= seed < 2**64:
         raise InputError(f"seed must be in [0, 2**64), got {seed}")
-    m, n = int_arg(m, "m", 0), int_arg(n, "n", 0)
+    m, n = int_arg(m, "m", 0, 2**62), int_arg(n, "n", 0, 2**62)  # size_t
     if m < 3 or n < 1:
         raise InputError(f"ring_scene needs m >= 3 views and n >= 1 tracks, got m = {m}, n = {n}")
     P = np.empty((m, 3, 4))

@@ -1,10 +1,12 @@
 /* `trinocular calibrate TRACKS`: the CDKS pipeline on an ordered sequence or ring of views. */
+#define _POSIX_C_SOURCE 200809L /* stat */
 #include "cli/cli.h"
 #include "trinocular.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <errno.h>
+#include <sys/stat.h>
 #include <string.h>
 
 static void calibrate_usage(FILE *f)
@@ -14,7 +16,9 @@ static void calibrate_usage(FILE *f)
                "  (the Dinosaur viff.xy layout); '#' starts a comment. A file named PREFIX.nview-corners\n"
                "  or nview-corners is read in the VGG layout instead: corner indices per view (-1 or *\n"
                "  unseen) and the corner files PREFIX.000.corners, ... (0-based) or 001.corners, ...\n"
-               "  (1-based) beside it.\n"
+               "  (1-based) beside it. A directory is read as a COLMAP text model (images.txt and\n"
+               "  points3D.txt: one track per 3D point, views in images.txt's order), a file whose first\n"
+               "  line is three integers as a Bundle Adjustment in the Large problem (its observations).\n"
                "  Views are an ordered ring (view m-1 meets view 0) unless --open; triplets are\n"
                "  consecutive views; a ring whose consecutive triplets do not all share 8 tracks is\n"
                "  calibrated as its longest open chain (said on stderr and in the JSON). --approach alternating (default) enforces the loop constraints\n"
@@ -89,8 +93,16 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
     }
     double *tracks = NULL;
     size_t n = 0, m = 0;
-    if (trn_cli_nview_first(path) >= 0) {
+    struct stat sb;
+    const int is_dir = strcmp(path, "-") != 0 && stat(path, &sb) == 0 && S_ISDIR(sb.st_mode);
+    if (is_dir) { /* a COLMAP text model */
+        if (trn_cli_read_colmap(path, stderr, &tracks, &n, &m) != 0)
+            return 3;
+    } else if (trn_cli_nview_first(path) >= 0) {
         if (trn_cli_read_nview(path, stderr, &tracks, &n, &m) != 0)
+            return 3;
+    } else if (strcmp(path, "-") != 0 && trn_cli_looks_bal(path) == 1) {
+        if (trn_cli_read_bal(path, stderr, &tracks, &n, &m) != 0)
             return 3;
     } else {
         FILE *in = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");

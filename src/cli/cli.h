@@ -39,6 +39,18 @@ int trn_cli_nview_first(const char *path);
  * range names it). Returns 0 or -1. */
 int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count, size_t *views);
 
+/* 1 when the first data line of path is three non-negative integers (a Bundle Adjustment in
+ * the Large header), 0 when not, -1 unreadable. */
+int trn_cli_looks_bal(const char *path);
+
+/* Tracks of a BAL problem: its observations (px, BAL's centred frame), point by camera,
+ * NaN unseen; the cameras and points after them are not read. Returns 0 or -1 (reported). */
+int trn_cli_read_bal(const char *path, FILE *err, double **out, size_t *count, size_t *views);
+
+/* Tracks of a COLMAP text model in dir (images.txt: the POINTS2D of each image, in file
+ * order = view order; points3D.txt: one track per point). Returns 0 or -1 (reported). */
+int trn_cli_read_colmap(const char *dir, FILE *err, double **out, size_t *count, size_t *views);
+
 int trn_cli_calibrate(int argc, char **argv, FILE *out);
 
 /* Progress lines on stderr (main.c sets it): 0 never (--quiet), 1 when stderr is a

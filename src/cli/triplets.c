@@ -218,3 +218,283 @@ int trn_cli_read_nview(const char *path, FILE *err, double **out, size_t *count,
     *out = t, *count = n, *views = m;
     return 0;
 }
+
+/* ---------------------------------------------------------------- BAL and COLMAP */
+
+/* Is the first non-blank, non-comment line of path three non-negative integers (a BAL
+ * header "cameras points observations")? 1 yes, 0 no, -1 unreadable. */
+int trn_cli_looks_bal(const char *path)
+{
+    FILE *in = fopen(path, "r");
+    if (!in)
+        return -1;
+    char *line = NULL;
+    size_t cap = 0;
+    int yes = 0;
+    while (getline(&line, &cap, in) >= 0) {
+        char *p = line;
+        while (isspace((unsigned char)*p))
+            ++p;
+        if (!*p || *p == '#')
+            continue;
+        unsigned long a, b, c;
+        int used = 0;
+        yes = sscanf(p, "%lu %lu %lu %n", &a, &b, &c, &used) == 3 && p[used] == '\0' && strchr(p, '-') == NULL &&
+              strchr(p, '.') == NULL;
+        break;
+    }
+    free(line);
+    fclose(in);
+    return yes;
+}
+
+int trn_cli_read_bal(const char *path, FILE *err, double **out, size_t *count, size_t *views)
+{
+    FILE *in = fopen(path, "r");
+    if (!in) {
+        REPORT("%s: cannot open: %s\n", path, strerror(errno));
+        return -1;
+    }
+    unsigned long nc = 0, np = 0, no = 0;
+    if (fscanf(in, "%lu %lu %lu", &nc, &np, &no) != 3 || nc < 3 || np < 1 || no < 1 ||
+        nc > (1ul << 20) || np > (1ul << 31) || (double)nc * (double)np > 2e9) {
+        REPORT("%s:1: expected a BAL header 'cameras points observations' (at least 3 cameras; at most 2e9 "
+               "camera-point pairs for the dense tracks)\n", path);
+        fclose(in);
+        return -1;
+    }
+    double *t = malloc(2 * (size_t)np * (size_t)nc * sizeof *t);
+    if (!t) {
+        REPORT("trinocular calibrate: out of memory for %lu x %lu tracks\n", np, nc);
+        fclose(in);
+        return -1;
+    }
+    for (size_t i = 0; i < 2 * (size_t)np * (size_t)nc; ++i)
+        t[i] = NAN;
+    for (unsigned long k = 0; k < no; ++k) {
+        unsigned long c, p;
+        double x, y;
+        if (fscanf(in, "%lu %lu %lf %lf", &c, &p, &x, &y) != 4 || c >= nc || p >= np || !isfinite(x) ||
+            !isfinite(y)) {
+            REPORT("%s:%lu: expected an observation 'camera point x y' with camera < %lu, point < %lu\n", path,
+                   k + 2, nc, np);
+            free(t);
+            fclose(in);
+            return -1;
+        }
+        t[2 * (p * nc + c)] = x, t[2 * (p * nc + c) + 1] = y;
+    }
+    fclose(in); /* the cameras and points that follow are a start the calibration does not need */
+    *out = t, *count = np, *views = nc;
+    return 0;
+}
+
+/* One COLMAP text file's data lines (comments skipped; blank lines kept when keep_blank),
+ * each handed to fn with its line number; fn returns 0 or -1 (it reported the error). */
+static int colmap_lines(const char *path, FILE *err, int keep_blank, int (*fn)(void *, size_t, char *), void *ctx)
+{
+    FILE *in = fopen(path, "r");
+    if (!in) {
+        REPORT("%s: cannot open: %s\n", path, strerror(errno));
+        return -1;
+    }
+    char *line = NULL;
+    size_t cap = 0, lineno = 0;
+    ssize_t got;
+    int rc = 0;
+    while (rc == 0 && (got = getline(&line, &cap, in)) >= 0) {
+        ++lineno;
+        if (strlen(line) != (size_t)got) {
+            REPORT("%s:%zu: a NUL byte in the line\n", path, lineno);
+            rc = -1;
+            break;
+        }
+        char *p = line;
+        while (isspace((unsigned char)*p))
+            ++p;
+        if (*p == '#' || (!*p && !keep_blank))
+            continue;
+        rc = fn(ctx, lineno, line);
+    }
+    free(line);
+    fclose(in);
+    return rc;
+}
+
+typedef struct colmap_image {
+    long id;
+    size_t count; /* POINTS2D */
+    double *xy;   /* 2 per point */
+} colmap_image;
+
+typedef struct colmap_ctx {
+    const char *path;
+    FILE *err;
+    colmap_image *img;
+    size_t n_img, cap_img;
+    int expect_points; /* images.txt: the next line is the last image's POINTS2D */
+    /* points3D.txt: rows of (image index, x, y) per track */
+    double *t;
+    size_t n_pts, cap_pts;
+} colmap_ctx;
+
+static int colmap_image_line(void *v, size_t lineno, char *line)
+{
+    colmap_ctx *c = v;
+    FILE *err = c->err;
+    if (c->expect_points) { /* X Y POINT3D_ID triples */
+        colmap_image *im = &c->img[c->n_img - 1];
+        size_t cap = 0;
+        char *p = line, *end;
+        c->expect_points = 0;
+        for (;;) {
+            double x = strtod(p, &end);
+            if (end == p)
+                break;
+            p = end;
+            const double y = strtod(p, &end);
+            if (end == p)
+                goto bad;
+            p = end;
+            (void)strtol(p, &end, 10);
+            if (end == p || !isfinite(x) || !isfinite(y))
+                goto bad;
+            p = end;
+            if (im->count == cap) {
+                cap = cap ? 2 * cap : 64;
+                double *g = realloc(im->xy, 2 * cap * sizeof *g);
+                if (!g)
+                    goto bad;
+                im->xy = g;
+            }
+            im->xy[2 * im->count] = x, im->xy[2 * im->count + 1] = y;
+            ++im->count;
+        }
+        while (isspace((unsigned char)*p))
+            ++p;
+        if (*p)
+            goto bad;
+        return 0;
+    bad:
+        REPORT("%s:%zu: expected triples X Y POINT3D_ID\n", c->path, lineno);
+        return -1;
+    }
+    long id, cam;
+    double q[7];
+    int used = 0;
+    const char *b = line;
+    while (isspace((unsigned char)*b))
+        ++b;
+    if (!*b)
+        return 0; /* a blank line between images (after an image's POINTS2D line) */
+    if (sscanf(line, "%ld %lf %lf %lf %lf %lf %lf %lf %ld %n", &id, q, q + 1, q + 2, q + 3, q + 4, q + 5, q + 6, &cam,
+               &used) != 9 || !line[used]) {
+        REPORT("%s:%zu: expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME\n", c->path, lineno);
+        return -1;
+    }
+    if (c->n_img == c->cap_img) {
+        c->cap_img = c->cap_img ? 2 * c->cap_img : 16;
+        colmap_image *g = realloc(c->img, c->cap_img * sizeof *g);
+        if (!g) {
+            REPORT("trinocular calibrate: out of memory\n");
+            return -1;
+        }
+        c->img = g;
+    }
+    c->img[c->n_img++] = (colmap_image){id, 0, NULL};
+    c->expect_points = 1;
+    return 0;
+}
+
+static int colmap_point_line(void *v, size_t lineno, char *line)
+{
+    colmap_ctx *c = v;
+    FILE *err = c->err;
+    long pid;
+    double xyz[3], rgb[3], e;
+    int used = 0;
+    if (sscanf(line, "%ld %lf %lf %lf %lf %lf %lf %lf %n", &pid, xyz, xyz + 1, xyz + 2, rgb, rgb + 1, rgb + 2, &e,
+               &used) != 8) {
+        REPORT("%s:%zu: expected POINT3D_ID X Y Z R G B ERROR (IMAGE_ID POINT2D_IDX)...\n", c->path, lineno);
+        return -1;
+    }
+    const size_t m = c->n_img;
+    if (c->n_pts == c->cap_pts) {
+        c->cap_pts = c->cap_pts ? 2 * c->cap_pts : 256;
+        double *g = realloc(c->t, 2 * m * c->cap_pts * sizeof *g);
+        if (!g) {
+            REPORT("trinocular calibrate: out of memory\n");
+            return -1;
+        }
+        c->t = g;
+    }
+    double *row = c->t + 2 * m * c->n_pts;
+    for (size_t i = 0; i < 2 * m; ++i)
+        row[i] = NAN;
+    char *p = line + used, *end;
+    for (;;) {
+        const long img = strtol(p, &end, 10);
+        if (end == p)
+            break;
+        p = end;
+        const long idx = strtol(p, &end, 10);
+        if (end == p) {
+            REPORT("%s:%zu: an IMAGE_ID without its POINT2D_IDX\n", c->path, lineno);
+            return -1;
+        }
+        p = end;
+        size_t v = 0;
+        while (v < m && c->img[v].id != img)
+            ++v;
+        if (v == m || idx < 0 || (size_t)idx >= c->img[v].count) {
+            REPORT("%s:%zu: image %ld %s\n", c->path, lineno, img,
+                   v == m ? "is not in images.txt" : "has no such point (POINT2D_IDX)");
+            return -1;
+        }
+        row[2 * v] = c->img[v].xy[2 * idx], row[2 * v + 1] = c->img[v].xy[2 * idx + 1];
+    }
+    while (isspace((unsigned char)*p))
+        ++p;
+    if (*p) {
+        REPORT("%s:%zu: expected pairs IMAGE_ID POINT2D_IDX after the error\n", c->path, lineno);
+        return -1;
+    }
+    ++c->n_pts;
+    return 0;
+}
+
+int trn_cli_read_colmap(const char *dir, FILE *err, double **out, size_t *count, size_t *views)
+{
+    const size_t len = strlen(dir);
+    char *name = malloc(len + 16);
+    if (!name)
+        return -1;
+    colmap_ctx c;
+    memset(&c, 0, sizeof c);
+    c.err = err;
+    snprintf(name, len + 16, "%s/images.txt", dir);
+    c.path = name;
+    int rc = colmap_lines(name, err, 1, colmap_image_line, &c);
+    if (rc == 0 && c.n_img < 3) {
+        REPORT("%s: %zu image(s), at least 3 needed\n", name, c.n_img);
+        rc = -1;
+    }
+    if (rc == 0) {
+        snprintf(name, len + 16, "%s/points3D.txt", dir);
+        c.path = name;
+        rc = colmap_lines(name, err, 0, colmap_point_line, &c);
+    }
+    if (rc == 0 && c.n_pts == 0) {
+        REPORT("%s: no point\n", name);
+        rc = -1;
+    }
+    for (size_t v = 0; v < c.n_img; ++v)
+        free(c.img[v].xy);
+    free(c.img), free(name);
+    if (rc != 0) {
+        free(c.t);
+        return -1;
+    }
+    *out = c.t, *count = c.n_pts, *views = c.n_img;
+    return 0;
+}

@@ -111,3 +111,11 @@ def test_error_families():
     with pytest.raises(trn.InputError) as exc:
         trn.estimate(np.zeros((3, 6)))
     assert exc.value.status == 11
+
+
+def test_allocation_failure_is_ours():
+    """An allocation the machine cannot make surfaces as trinocular.OutOfMemoryError (also a
+    MemoryError), not as numpy's bare MemoryError."""
+    with pytest.raises(trn.OutOfMemoryError) as exc:
+        trn.ring_scene(1000, 2**40)  # 16 PiB of tracks: beyond any address space, whatever the overcommit
+    assert exc.value.status == 12 and isinstance(exc.value, MemoryError) and "ring_scene" in str(exc.value)

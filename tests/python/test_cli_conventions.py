@@ -116,3 +116,52 @@ def test_calibrate_reads_both_vgg_namings(data_dir, tmp_path):
     assert out.returncode == 0 and json.loads(out.stdout)["views"] == 11
     out = run("calibrate", str(tmp_path / "nview-corners"))
     assert out.returncode == 3 and "No such file or directory" in out.stderr
+
+
+def _bal_text(tracks):
+    """A BAL problem whose observations are the tracks (cameras and points as zeros)."""
+    n, m = tracks.shape[:2]
+    seen = np.argwhere(np.isfinite(tracks).all(axis=2))
+    lines = [f"{m} {n} {len(seen)}"]
+    lines += [f"{v} {p} {float(tracks[p, v, 0])!r} {float(tracks[p, v, 1])!r}" for p, v in seen[np.lexsort((seen[:, 0], seen[:, 1]))]]
+    lines += ["0"] * (9 * m + 3 * n)
+    return "\n".join(lines) + "\n"
+
+
+def test_calibrate_reads_colmap_and_bal(tmp_path):
+    """`trinocular calibrate DIR` (a COLMAP text model) and `calibrate problem.txt` (BAL) read
+    the tracks trinocular.io reads, and calibrate them as the viff.xy layout does."""
+    import json
+    _, _, tracks = trn.ring_scene(12, 400, seed=3)
+    m = tracks.shape[1]
+    trn.write_colmap(tmp_path / "colmap", tracks, np.stack([np.eye(3)] * m), np.stack([np.eye(3)] * m),
+                     np.zeros((m, 3)))
+    back = trn.read_colmap(tmp_path / "colmap")[0]
+    assert np.array_equal(np.isnan(back), np.isnan(tracks))
+    (tmp_path / "problem.txt").write_text(_bal_text(tracks))
+    b = trn.read_bal(tmp_path / "problem.txt")
+    assert np.array_equal(np.isnan(b.tracks()), np.isnan(tracks))
+    trn.write_tracks(tmp_path / "t.xy", tracks)
+    res = {}
+    for name, path in (("colmap", tmp_path / "colmap"), ("bal", tmp_path / "problem.txt"), ("viff", tmp_path / "t.xy")):
+        out = run("calibrate", str(path), "--json")
+        assert out.returncode == 0, (name, out.stderr)
+        res[name] = json.loads(out.stdout)
+        assert (res[name]["views"], res[name]["tracks"]) == (12, 400)
+    # the same tracks: the same calibration
+    assert res["colmap"]["rmse_ba_px"] == pytest.approx(res["viff"]["rmse_ba_px"], rel=1e-9)
+    assert res["bal"]["rmse_ba_px"] == pytest.approx(res["viff"]["rmse_ba_px"], rel=1e-9)
+    assert res["viff"]["rmse_ba_px"] < 0.65  # 0.5 px noise per coordinate: measured 0.601
+
+
+def test_calibrate_reader_errors_name_file_and_line(tmp_path):
+    (tmp_path / "p.txt").write_text("3 2 2\n0 0 1.0 2.0\n0 5 1.0 2.0\n")
+    out = run("calibrate", str(tmp_path / "p.txt"))
+    assert out.returncode == 3 and f"{tmp_path / 'p.txt'}:3: expected an observation" in out.stderr
+    d = tmp_path / "model"
+    d.mkdir()
+    (d / "images.txt").write_text("1 1 0 0 0 0 0 0 1 a.png\n1.0 2.0 -1\n2 1 0 0 0 0 0 0 1 b.png\n\n"
+                                  "3 1 0 0 0 0 0 0 1 c.png\n\n")
+    (d / "points3D.txt").write_text("1 0 0 0 1 1 1 0 1 0 2 0\n")
+    out = run("calibrate", str(d))
+    assert out.returncode == 3 and f"{d / 'points3D.txt'}:1: image 2 has no such point" in out.stderr
