@@ -290,10 +290,15 @@ void trn_normal_options_init(trn_normal_options *o)
 }
 
 /* The checks and kernel arguments shared by trn_normal_equations and trn_normal_cost. */
-static trn_status normal_setup(const trn_model *model, const trn_normal_options *o, size_t n,
-                               const double *triplets, size_t stride, trn_kernel_args *a, int *map, int *p,
+static trn_status normal_setup(const trn_model *model, const trn_normal_options **opt, trn_normal_options *defaults,
+                               size_t n, const double *triplets, size_t stride, trn_kernel_args *a, int *map, int *p,
                                const trn_kernel_table **t)
 {
+    if (!*opt) {
+        trn_normal_options_init(defaults);
+        *opt = defaults;
+    }
+    const trn_normal_options *o = *opt;
     trn_status st = make_args(model, o->error, a);
     if (st != TRN_OK)
         return st;
@@ -338,12 +343,11 @@ trn_status trn_normal_equations(const trn_model *model, const trn_normal_options
     if (!model || !triplets || !cost || !JtJ || !Jtr)
         return TRN_ERR_NULL_POINTER;
     trn_normal_options defaults;
-    trn_normal_options_init(&defaults);
-    const trn_normal_options *o = options ? options : &defaults;
+    const trn_normal_options *o = options;
     trn_kernel_args a;
     int map[TRN_K_NPARAM], p;
     const trn_kernel_table *t;
-    trn_status st = normal_setup(model, o, n, triplets, stride, &a, map, &p, &t);
+    trn_status st = normal_setup(model, &o, &defaults, n, triplets, stride, &a, map, &p, &t);
     if (st != TRN_OK)
         return st;
     unsigned char *const sub = a.sampson ? o->sampson_subset : NULL;
@@ -402,12 +406,11 @@ trn_status trn_normal_cost(const trn_model *model, const trn_normal_options *opt
     if (!model || !triplets || !cost)
         return TRN_ERR_NULL_POINTER;
     trn_normal_options defaults;
-    trn_normal_options_init(&defaults);
-    const trn_normal_options *o = options ? options : &defaults;
+    const trn_normal_options *o = options;
     trn_kernel_args a;
     int map[TRN_K_NPARAM], p;
     const trn_kernel_table *t;
-    trn_status st = normal_setup(model, o, n, triplets, stride, &a, map, &p, &t);
+    trn_status st = normal_setup(model, &o, &defaults, n, triplets, stride, &a, map, &p, &t);
     if (st != TRN_OK)
         return st;
     unsigned char *const sub = a.sampson ? o->sampson_subset : NULL;

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Network calibration at scale (issue 23): synthetic turntables (trinocular.ring_scene, 50
+tracks per view over runs of consecutive views, 0.5 px) of 36 to 1000 views, calibrated with
+the defaults (calibrate_network, calibrate_graph), against the optimum: the bundle adjustment
+started from the true cameras (own, and Ceres SPARSE_SCHUR through backend='ceres').
+
+One JSON line per run on stdout: views, tracks, method, status, seconds (and the stages'),
+iterations, RMSE (px) and d_proj (CDKS Eq. 23) against the true cameras, and the optimum's;
+a table on stderr. Each run in its own process with a time limit (--limit, default 600 s),
+so that one that does not end is recorded as such.
+
+usage: python3 bench/network_scale.py [--views 36,100,200,500,1000] [--limit S] [--methods network,graph]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+CHILD = r"""
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+import trinocular as trn
+m, method = int(sys.argv[2]), sys.argv[3]
+n = 50 * m
+P, X, t = trn.ring_scene(m, n, seed=1)
+row = {"bench": "network_scale", "views": m, "tracks": n, "method": method}
+t0 = time.perf_counter()
+try:
+    if method == "network":
+        C, rep = trn.calibrate_network(t)[:2]
+    elif method == "graph":
+        C, rep = trn.calibrate_graph(t)[:2]
+    elif method == "optimum":
+        C, _, rep = trn.network_bundle_adjust(t, P)
+    elif method == "optimum_ceres":
+        C, _, rep = trn.network_bundle_adjust(t, P, backend="ceres")
+    row["seconds"] = time.perf_counter() - t0
+    row["status"] = "ok"
+    row["rmse_px"] = trn.network_rmse(t, C)[0]
+    row["dproj"] = trn.dproj(C, P)
+    if isinstance(rep, dict):
+        for k, v in rep.items():
+            if k.startswith("seconds") or k in ("alt_iterations", "ba_iterations", "iterations", "loops", "outliers",
+                                                "loops_registered", "termination"):
+                row[k] = v
+except trn.Error as exc:
+    row["seconds"] = time.perf_counter() - t0
+    row["status"] = str(exc)
+print(json.dumps(row))
+"""
+
+
+def main(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--views", default="36,100,200,500,1000")
+    p.add_argument("--limit", type=float, default=600.0)
+    p.add_argument("--methods", default="network,graph,optimum,optimum_ceres")
+    a = p.parse_args(argv)
+    python_dir = str(HERE.parent / "python")
+    rows = []
+    for m in [int(v) for v in a.views.split(",")]:
+        for method in a.methods.split(","):
+            t0 = time.perf_counter()
+            try:
+                out = subprocess.run([sys.executable, "-c", CHILD, python_dir, str(m), method], capture_output=True,
+                                     text=True, timeout=a.limit, env=dict(os.environ))
+                line = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
+                row = json.loads(line[-1]) if line else {"bench": "network_scale", "views": m, "method": method,
+                                                         "status": f"exit {out.returncode}: {out.stderr[-200:]}"}
+            except subprocess.TimeoutExpired:
+                row = {"bench": "network_scale", "views": m, "tracks": 50 * m, "method": method,
+                       "status": f"not done in {a.limit:g} s", "seconds": time.perf_counter() - t0}
+            print(json.dumps(row), flush=True)
+            rows.append(row)
+    sys.stderr.write(f"\n{'views':>6} {'method':>14} {'seconds':>9} {'RMSE px':>9} {'d_proj':>10}  status\n")
+    for r in rows:
+        sys.stderr.write(f"{r['views']:>6} {r['method']:>14} {r.get('seconds', float('nan')):>9.2f} "
+                         f"{r.get('rmse_px', float('nan')):>9.4f} {r.get('dproj', float('nan')):>10.3g}  "
+                         f"{r['status'][:60]}\n")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
