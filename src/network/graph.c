@@ -194,25 +194,34 @@ void trn_triplet_graph_free(trn_triplet_graph *g)
     free(g);
 }
 
-/* GRIC of F^{ab} on the tracks seen by a, b, c. */
-static double triplet_gric(const trn_triplet_graph *g, size_t n, const double *tracks, int a, int b, int c,
-                           double sigma, double *buf)
+/* GRIC of F^{ab} on the k tracks `list` (ascending) seen by a, b and c. */
+static double triplet_gric(const trn_triplet_graph *g, const double *tracks, const size_t *list, size_t k, int a,
+                           int b, double sigma, double *buf)
 {
     const size_t m = g->m;
-    size_t k = 0;
-    for (size_t t = 0; t < n; ++t) {
-        const double *pa = tracks + 2 * (t * m + (size_t)a), *pb = tracks + 2 * (t * m + (size_t)b),
-                     *pc = tracks + 2 * (t * m + (size_t)c);
-        if (trn_net_seen(pa) && trn_net_seen(pb) && trn_net_seen(pc)) {
-            memcpy(buf + 4 * k, pa, 2 * sizeof(double));
-            memcpy(buf + 4 * k + 2, pb, 2 * sizeof(double));
-            ++k;
-        }
+    for (size_t i = 0; i < k; ++i) {
+        memcpy(buf + 4 * i, tracks + 2 * (list[i] * m + (size_t)a), 2 * sizeof(double));
+        memcpy(buf + 4 * i + 2, tracks + 2 * (list[i] * m + (size_t)b), 2 * sizeof(double));
     }
     double gric = INFINITY;
     if (k == 0 || trn_fundamental_gric(g->F + 9 * ((size_t)a * m + (size_t)b), k, buf, 4, buf + 2, 4, sigma, &gric) != TRN_OK)
         return INFINITY;
     return gric;
+}
+
+/* The tracks in both ascending lists x (nx) and y (ny), ascending, into out; their number. */
+static size_t intersect(const size_t *x, size_t nx, const size_t *y, size_t ny, size_t *out)
+{
+    size_t i = 0, j = 0, k = 0;
+    while (i < nx && j < ny) {
+        if (x[i] < y[j])
+            ++i;
+        else if (y[j] < x[i])
+            ++j;
+        else
+            out[k++] = x[i], ++i, ++j;
+    }
+    return k;
 }
 
 trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, size_t m, size_t n,
@@ -238,9 +247,34 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
         return st;
     trn_triplet_graph *g = calloc(1, sizeof *g);
     double *buf = malloc((4 * n + 4) * sizeof(double));
-    if (!g || !buf) {
-        free(g), free(buf);
+    /* the tracks each view sees, ascending: vt[vs[v] .. vs[v + 1]) (pairs and triplets of
+     * views are counted by intersecting these, not by a pass over every track) */
+    size_t *vs = calloc(m + 1, sizeof *vs), *vt = NULL, *l2 = malloc((n + 1) * sizeof *l2),
+           *l3 = malloc((n + 1) * sizeof *l3);
+    if (vs)
+        for (size_t t = 0; t < n; ++t)
+            for (size_t v = 0; v < m; ++v)
+                vs[v + 1] += trn_net_seen(tracks + 2 * (t * m + v));
+    for (size_t v = 0; vs && v < m; ++v)
+        vs[v + 1] += vs[v];
+    if (vs)
+        vt = malloc((vs[m] + 1) * sizeof *vt);
+    if (!g || !buf || !vs || !vt || !l2 || !l3) {
+        free(g), free(buf), free(vs), free(vt), free(l2), free(l3);
         return TRN_ERR_NO_MEMORY;
+    }
+    {
+        size_t *fill = malloc((m + 1) * sizeof *fill);
+        if (!fill) {
+            free(g), free(buf), free(vs), free(vt), free(l2), free(l3);
+            return TRN_ERR_NO_MEMORY;
+        }
+        memcpy(fill, vs, (m + 1) * sizeof *fill);
+        for (size_t t = 0; t < n; ++t)
+            for (size_t v = 0; v < m; ++v)
+                if (trn_net_seen(tracks + 2 * (t * m + v)))
+                    vt[fill[v]++] = t;
+        free(fill);
     }
     g->m = m;
     g->F = calloc(m * m * 9, sizeof(double));
@@ -255,17 +289,13 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
     /* known pairs */
     for (size_t a = 0; a < m; ++a)
         for (size_t b = a + 1; b < m; ++b) {
-            size_t k = 0;
-            for (size_t t = 0; t < n; ++t) {
-                const double *pa = tracks + 2 * (t * m + a), *pb = tracks + 2 * (t * m + b);
-                if (trn_net_seen(pa) && trn_net_seen(pb)) {
-                    memcpy(buf + 4 * k, pa, 2 * sizeof(double));
-                    memcpy(buf + 4 * k + 2, pb, 2 * sizeof(double));
-                    ++k;
-                }
-            }
+            const size_t k = intersect(vt + vs[a], vs[a + 1] - vs[a], vt + vs[b], vs[b + 1] - vs[b], l2);
             if (k < (size_t)o.min_pair_tracks)
                 continue;
+            for (size_t i = 0; i < k; ++i) {
+                memcpy(buf + 4 * i, tracks + 2 * (l2[i] * m + a), 2 * sizeof(double));
+                memcpy(buf + 4 * i + 2, tracks + 2 * (l2[i] * m + b), 2 * sizeof(double));
+            }
             double F[9];
             size_t inl = 0;
             o.fundamental.seed = (uint64_t)(a * m + b);
@@ -284,17 +314,15 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
                 const int kab = g->known[a * m + b], kac = g->known[a * m + c], kbc = g->known[b * m + c];
                 if (kab + kac + kbc < 2)
                     continue;
-                size_t k = 0;
-                for (size_t t = 0; t < n; ++t)
-                    k += trn_net_seen(tracks + 2 * (t * m + a)) && trn_net_seen(tracks + 2 * (t * m + b)) &&
-                         trn_net_seen(tracks + 2 * (t * m + c));
+                const size_t kab2 = intersect(vt + vs[a], vs[a + 1] - vs[a], vt + vs[b], vs[b + 1] - vs[b], l2);
+                const size_t k = intersect(l2, kab2, vt + vs[c], vs[c + 1] - vs[c], l3);
                 if (k < (size_t)o.min_triplet_tracks)
                     continue;
                 int drop = -1; /* 0: ab, 1: ac, 2: bc */
                 if (kab + kac + kbc == 3) {
-                    const double gab = triplet_gric(g, n, tracks, (int)a, (int)b, (int)c, o.noise, buf);
-                    const double gac = triplet_gric(g, n, tracks, (int)a, (int)c, (int)b, o.noise, buf);
-                    const double gbc = triplet_gric(g, n, tracks, (int)b, (int)c, (int)a, o.noise, buf);
+                    const double gab = triplet_gric(g, tracks, l3, k, (int)a, (int)b, o.noise, buf);
+                    const double gac = triplet_gric(g, tracks, l3, k, (int)a, (int)c, o.noise, buf);
+                    const double gbc = triplet_gric(g, tracks, l3, k, (int)b, (int)c, o.noise, buf);
                     drop = gab >= gac && gab >= gbc ? 0 : (gac >= gbc ? 1 : 2);
                 } else {
                     drop = !kab ? 0 : (!kac ? 1 : 2);
@@ -383,11 +411,11 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
         if (st != TRN_OK)
             goto fail;
     }
-    free(buf);
+    free(buf), free(vs), free(vt), free(l2), free(l3);
     *out = g;
     return TRN_OK;
 fail:
-    free(buf);
+    free(buf), free(vs), free(vt), free(l2), free(l3);
     trn_triplet_graph_free(g);
     return st;
 }
