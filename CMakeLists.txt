@@ -111,6 +111,7 @@ set(TRN_SOURCES
   src/common/version.c
   src/common/rng.c
   src/common/linalg.c
+  src/common/blas_threads.c
   src/geometry/lines.c
   src/geometry/minors.c
   src/geometry/configuration.c

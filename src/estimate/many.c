@@ -4,17 +4,12 @@
  * too). */
 #define _POSIX_C_SOURCE 200809L
 #include "trinocular/estimate.h"
+#include "common/blas_threads.h"
 
 #include <pthread.h>
 #include <stdlib.h>
 #include <unistd.h>
 
-/* OpenBLAS' thread controls, when the BLAS linked is OpenBLAS (weak: NULL otherwise). */
-#if defined(__GNUC__) || defined(__clang__)
-extern int openblas_get_num_threads(void) __attribute__((weak));
-extern void openblas_set_num_threads(int) __attribute__((weak));
-#define TRN_HAVE_WEAK_OPENBLAS 1
-#endif
 
 typedef struct many_job {
     size_t count, next;
@@ -70,13 +65,7 @@ trn_status trn_estimate_many(size_t count, const double *const *triplets, const 
         if (!triplets[i])
             return TRN_ERR_NULL_POINTER;
     many_job job = {count, 0, triplets, n, stride, options, results, PTHREAD_MUTEX_INITIALIZER};
-    int blas_threads = 0;
-#ifdef TRN_HAVE_WEAK_OPENBLAS
-    if (openblas_get_num_threads && openblas_set_num_threads) {
-        blas_threads = openblas_get_num_threads();
-        openblas_set_num_threads(1);
-    }
-#endif
+    const int blas_threads = trn_blas_single_begin();
     const size_t workers = pool_size(threads, count);
     pthread_t pool[256];
     size_t started = 0;
@@ -88,10 +77,7 @@ trn_status trn_estimate_many(size_t count, const double *const *triplets, const 
     worker(&job);
     for (size_t w = 0; w < started; ++w)
         pthread_join(pool[w], NULL);
-#ifdef TRN_HAVE_WEAK_OPENBLAS
-    if (blas_threads > 0 && openblas_set_num_threads)
-        openblas_set_num_threads(blas_threads);
-#endif
+    trn_blas_single_end(blas_threads);
     pthread_mutex_destroy(&job.lock);
     for (size_t i = 0; i < count && st == TRN_OK; ++i)
         if (results[i].status != TRN_OK)

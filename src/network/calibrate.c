@@ -2,6 +2,7 @@
  * gamma per triplet, sequential LP on the loop constraints, homography registration
  * (Prop. 2, Eq. 14) and the cameras of Eq. 18. */
 #include "network/internal.h"
+#include "common/blas_threads.h"
 #include "common/linalg.h"
 #include "common/vec.h"
 
@@ -435,9 +436,10 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
         return st;
     if (o.approach == TRN_NETWORK_LP && o.closed && !trn_net_lp_available())
         return TRN_ERR_UNSUPPORTED;
-    if (o.closed)
-        return calibrate_ring_or_chain(&o, m, n, tracks, P, report);
-    return calibrate_ordered(o, m, n, tracks, P, report);
+    const int blas = trn_blas_single_begin(); /* small LAPACK calls: no OpenBLAS threads (blas_threads.h) */
+    st = o.closed ? calibrate_ring_or_chain(&o, m, n, tracks, P, report) : calibrate_ordered(o, m, n, tracks, P, report);
+    trn_blas_single_end(blas);
+    return st;
 }
 
 /* trn_network_calibrate once the arguments are checked: the ring (o.closed) or the

@@ -3,6 +3,7 @@
  * chained along a breadth-first forest from them, the cameras of CDKS Eq. 17-18 over every
  * triplet (and loop) that sees a view, then the projective bundle adjustment. */
 #include "network/internal.h"
+#include "common/blas_threads.h"
 #include "common/linalg.h"
 #include "common/vec.h"
 
@@ -321,9 +322,21 @@ static trn_status finish_components(size_t m, size_t n, const double *tracks, co
     return st;
 }
 
+static trn_status calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba, size_t m, size_t n,
+                                  const double *tracks, double *P, trn_network_report *report, int *view_component);
+
 trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
                                        size_t n, const double *tracks, double *P, trn_network_report *report,
                                        int *view_component)
+{
+    const int blas = trn_blas_single_begin(); /* small LAPACK calls: no OpenBLAS threads (blas_threads.h) */
+    const trn_status st = calibrate_graph(graph_options, final_ba, m, n, tracks, P, report, view_component);
+    trn_blas_single_end(blas);
+    return st;
+}
+
+static trn_status calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba, size_t m, size_t n,
+                                  const double *tracks, double *P, trn_network_report *report, int *view_component)
 {
     if (!tracks || !P)
         return TRN_ERR_NULL_POINTER;
