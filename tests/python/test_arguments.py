@@ -113,9 +113,17 @@ def test_error_families():
     assert exc.value.status == 11
 
 
-def test_allocation_failure_is_ours():
-    """An allocation the machine cannot make surfaces as trinocular.OutOfMemoryError (also a
-    MemoryError), not as numpy's bare MemoryError."""
+def test_allocation_failure_is_ours(monkeypatch):
+    """An allocation that fails surfaces as trinocular.OutOfMemoryError (also a MemoryError),
+    not as numpy's bare MemoryError. The failure is simulated: a real one of that size is
+    refused by the kernel here, but under ASan (MAP_NORESERVE) it succeeds and is then
+    written, which exhausts the machine."""
+    import trinocular.network as net
+
+    def refuse(*args, **kwargs):
+        raise MemoryError("Unable to allocate 16.0 PiB for an array")
+
+    monkeypatch.setattr(net.np, "empty", refuse)
     with pytest.raises(trn.OutOfMemoryError) as exc:
-        trn.ring_scene(1000, 2**40)  # 16 PiB of tracks: beyond any address space, whatever the overcommit
+        trn.ring_scene(12, 100)
     assert exc.value.status == 12 and isinstance(exc.value, MemoryError) and "ring_scene" in str(exc.value)

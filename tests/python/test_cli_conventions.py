@@ -92,12 +92,13 @@ def test_progress_only_where_asked(tmp_path):
     _, _, t = trn.synthetic_scene(n=100000, noise=0.5, seed=3)[:3]
     path = tmp_path / "big.txt"
     np.savetxt(path, t)
-    quiet = run("estimate", str(path), "--json")
+    fast = ("--json", "--no-ransac", "--error", "epi")  # the cheapest fit: the sanitizer builds run this too
+    quiet = run("estimate", str(path), *fast)
     assert quiet.returncode == 0 and "[estimate]" not in quiet.stderr
-    loud = run("estimate", str(path), "--json", "--progress")
+    loud = run("estimate", str(path), *fast, "--progress")
     assert loud.returncode == 0 and "[estimate] 100000 triplets read" in loud.stderr
     assert loud.stdout == quiet.stdout  # the result does not depend on it
-    silent = run("estimate", str(path), "--json", "--progress", "--quiet")
+    silent = run("estimate", str(path), *fast, "--progress", "--quiet")
     assert "[estimate]" not in silent.stderr
 
 
