@@ -353,7 +353,7 @@ trn_status trn_normal_equations(const trn_model *model, const trn_normal_options
     unsigned char *const sub = a.sampson ? o->sampson_subset : NULL;
     const size_t lanes = (size_t)t->lanes;
     double acc[TRN_K_NACC * 8], soa[6 * BLK], mask[BLK], keep[BLK], chosen[BLK];
-    memset(acc, 0, sizeof acc);
+    memset(acc, 0, TRN_K_NACC * lanes * sizeof acc[0]); /* the lanes the kernel uses */
     for (size_t k0 = 0; k0 < n; k0 += BLK) {
         const size_t m = n - k0 < BLK ? n - k0 : BLK;
         const size_t padded = fill_block(triplets, stride, k0, m, lanes, soa, BLK);

@@ -644,7 +644,11 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
     /* collinear pinholes, 1 px noise: an epipolar fit leaves larger trinocular distances
      * (the epipolar error does not see pi21, pi12, omega3 and x0), the trinocular-epipolar
      * one does not. Measured over these seeds, mean trinocular distance, EPI / TRI_EPI:
-     * FULL 2.1-8.1 / 1.2-1.9 px (ratio 1.6-5.3, 2.9 overall), MINIMAL 2.1-9.5 / 1.2-1.8 px
+     * FULL 1.5-13.3 / 1.2-1.9 px (ratio 1.15-8.7, 3.4 overall; where EPI leaves x0 is
+     * arbitrary, so the smallest ratio moves with rounding: 1.21 with AVX2, 1.15 with
+     * SSE2 on seed 4, 1.6 before the x0 balance was made a projection,
+     * trn_est_full_retract; hence a per-seed bound of 1.05 and the overall one of 2),
+     * MINIMAL 2.1-9.5 / 1.2-1.8 px
      * (ratio 1.4-5.4, 3.1 overall; x0 and x3 where its chart puts them, so these move with
      * the atlas). Before MINIMAL's atlas of charts (x0 where a poorly conditioned chart put
      * it) MINIMAL's EPI fits left 8-818 px. */
@@ -663,7 +667,7 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
         ck_assert_int_eq(trn_estimate(t, N, 6, &o, &epi), TRN_OK);
         ck_assert_int_eq(tri.collinear, 1);
         ck_assert_double_lt(mean_trinocular(&tri), 4.0);
-        ck_assert_msg(mean_trinocular(&epi) > 1.25 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
+        ck_assert_msg(mean_trinocular(&epi) > 1.05 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
                       (int)seed, mean_trinocular(&epi), mean_trinocular(&tri));
         sum_epi += mean_trinocular(&epi), sum_tri += mean_trinocular(&tri);
     }

@@ -20,7 +20,8 @@
  * R^n_ambient (gauge-free parameterisations); the parameter tolerance then compares
  * |delta| with |x| of the ambient vector.
  * Termination, as in Ceres: |delta cost| / cost <= function_tolerance after an accepted
- * step; max_i |g_i| <= gradient_tolerance; |delta| <= parameter_tolerance (|x| +
+ * step, or (MINPACK's predicted-reduction test) a rejected step whose predicted decrease
+ * was at most function_tolerance * cost; max_i |g_i| <= gradient_tolerance; |delta| <= parameter_tolerance (|x| +
  * parameter_tolerance); or max_iterations. The solver allocates nothing: the caller
  * passes a workspace of ::trn_lm_workspace_size doubles.
  */
@@ -35,7 +36,7 @@ extern "C" {
 
 /** @brief Why ::trn_lm_solve stopped. */
 typedef enum trn_lm_termination {
-    TRN_LM_CONVERGED_FUNCTION = 0,  /**< relative cost decrease below function_tolerance */
+    TRN_LM_CONVERGED_FUNCTION = 0,  /**< relative cost decrease (or a rejected step's predicted one) below function_tolerance */
     TRN_LM_CONVERGED_GRADIENT = 1,  /**< max |J^T r| below gradient_tolerance */
     TRN_LM_CONVERGED_PARAMETER = 2, /**< step below parameter_tolerance */
     TRN_LM_MAX_ITERATIONS = 3,      /**< max_iterations reached */

@@ -167,28 +167,28 @@ double trn_la_solve2(double a, double b, double c, double d, const double r[2], 
 
 int trn_la_row_complement(int m, int n, const double *a, double rtol, double *basis, int *rank)
 {
-    /* w = a^T (n x m, row-major); Householder vectors stored below the diagonal of w */
+    /* w = a^T kept as its m columns of n (a's rows, contiguous); the Householder vectors
+     * overwrite them from row k down */
     double w[32 * 32], beta[32], cn[32];
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < m; ++j)
-            w[i * m + j] = a[j * n + i];
+    memcpy(w, a, (size_t)m * (size_t)n * sizeof(double));
     int r = 0;
     double first = 0.0;
     for (int k = 0; k < m; ++k) {
         /* pivot: the remaining column of largest norm (below row k) */
         int best = k;
         for (int j = k; j < m; ++j) {
+            const double *wj = w + j * n;
             double ss = 0.0;
             for (int i = k; i < n; ++i)
-                ss += w[i * m + j] * w[i * m + j];
+                ss += wj[i] * wj[i];
             cn[j] = ss;
             if (ss > cn[best])
                 best = j;
         }
         if (best != k)
             for (int i = 0; i < n; ++i) {
-                const double tmp = w[i * m + k];
-                w[i * m + k] = w[i * m + best], w[i * m + best] = tmp;
+                const double tmp = w[k * n + i];
+                w[k * n + i] = w[best * n + i], w[best * n + i] = tmp;
             }
         const double nrm = sqrt(cn[best]);
         if (k == 0)
@@ -196,19 +196,21 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
         if (!(nrm > rtol * first) || nrm == 0.0)
             break;
         /* reflector v = x - alpha e_k, alpha = -sign(x_k) |x| */
-        const double alpha = w[k * m + k] > 0.0 ? -nrm : nrm;
-        w[k * m + k] -= alpha;
+        double *v = w + k * n;
+        const double alpha = v[k] > 0.0 ? -nrm : nrm;
+        v[k] -= alpha;
         double vv = 0.0;
         for (int i = k; i < n; ++i)
-            vv += w[i * m + k] * w[i * m + k];
+            vv += v[i] * v[i];
         beta[k] = 2.0 / vv;
         for (int j = k + 1; j < m; ++j) {
+            double *wj = w + j * n;
             double d = 0.0;
             for (int i = k; i < n; ++i)
-                d += w[i * m + k] * w[i * m + j];
+                d += v[i] * wj[i];
             d *= beta[k];
             for (int i = k; i < n; ++i)
-                w[i * m + j] -= d * w[i * m + k];
+                wj[i] -= d * v[i];
         }
         ++r;
     }
@@ -219,12 +221,13 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
         for (int i = 0; i < n; ++i)
             q[i] = i == r + c ? 1.0 : 0.0;
         for (int k = r - 1; k >= 0; --k) {
+            const double *v = w + k * n;
             double d = 0.0;
             for (int i = k; i < n; ++i)
-                d += w[i * m + k] * q[i];
+                d += v[i] * q[i];
             d *= beta[k];
             for (int i = k; i < n; ++i)
-                q[i] -= d * w[i * m + k];
+                q[i] -= d * v[i];
         }
         for (int i = 0; i < n; ++i)
             basis[i * n + c] = q[i];

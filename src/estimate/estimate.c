@@ -67,6 +67,7 @@ typedef struct fit {
     const double (*Si)[9];    /* FULL SAMPSON: the pixel frame (S_j^-1): plus() refuses a step
                                * whose pixel cameras no longer give a model with the frame's x0 */
     double A[27 * 27], g[27]; /* scratch */
+    double lin_cost;          /* FULL: the cost at the last linearisation */
     double chart_floor;       /* MINIMAL re-charting: leave the chart below this quality */
 } fit;
 
@@ -229,11 +230,32 @@ static trn_status balance_gauge(double *p, int collinear)
     return TRN_OK;
 }
 
+/* At most this many alternations of the x0 and gauge balances in a retraction. */
+#define RETRACT_SWEEPS 16
+
 trn_status trn_est_full_retract(double x[27], int collinear, int hold_x0)
 {
-    if (hold_x0)
+    if (!hold_x0)
+        return balance_gauge(x, collinear);
+    /* the block scales of balance_gauge undo part of the x0 balance (it weighs the two
+     * cameras of each group by their blocks' norms): alternate to the common fixed point,
+     * so that retracting a retracted point leaves it where it is (once, a point moved by up
+     * to 1e-8 at each retraction, and LM's tail, with the cost moving with it, was spent
+     * on that drift) */
+    for (int sweep = 0; sweep < RETRACT_SWEEPS; ++sweep) {
+        double before[27];
+        memcpy(before, x, sizeof before);
         x0_balance(x, collinear);
-    return balance_gauge(x, collinear);
+        const trn_status st = balance_gauge(x, collinear);
+        if (st != TRN_OK)
+            return st;
+        double moved = 0.0;
+        for (int i = 0; i < 27; ++i)
+            moved = fmax(moved, fabs(x[i] - before[i]));
+        if (moved <= 1e-15)
+            break;
+    }
+    return TRN_OK;
 }
 
 /* FULL's manifold step: x_new = balance(x + B(x) delta). */
@@ -272,10 +294,43 @@ static trn_status plus(void *user, const double *x, const double *delta, double 
             acc += f->B[27 * i + k] * delta[k];
         xn[i] = acc;
     }
-    st = trn_est_full_retract(xn, f->frame.collinear, f->hold_x0);
-    if (st == TRN_OK && f->Si)
-        st = pixel_cameras_ok(f, xn);
-    return st;
+    return trn_est_full_retract(xn, f->frame.collinear, f->hold_x0);
+}
+
+/* The normal equations on the tangent basis: JtJ = B^T A B (nz x nz) and Jtr = B^T g,
+ * with B 27 x nz in rows of 27 and A symmetric; row-wise loops over contiguous columns
+ * (they vectorise), the upper triangle computed and mirrored. */
+static void project_normal(int nz, const double *B, const double *A, const double *g, double *JtJ, double *Jtr)
+{
+    double AB[27 * 27];
+    for (int i = 0; i < 27; ++i) {
+        double *ab = AB + 27 * i;
+        for (int k = 0; k < nz; ++k)
+            ab[k] = 0.0;
+        for (int j = 0; j < 27; ++j) {
+            const double aij = A[27 * i + j];
+            const double *bj = B + 27 * j;
+            for (int k = 0; k < nz; ++k)
+                ab[k] += aij * bj[k];
+        }
+    }
+    for (int a = 0; a < nz * nz; ++a)
+        JtJ[a] = 0.0;
+    for (int a = 0; a < nz; ++a)
+        Jtr[a] = 0.0;
+    for (int i = 0; i < 27; ++i) {
+        const double *bi = B + 27 * i, *ab = AB + 27 * i;
+        for (int a = 0; a < nz; ++a) {
+            const double bia = bi[a];
+            double *row = JtJ + a * nz;
+            for (int b = a; b < nz; ++b)
+                row[b] += bia * ab[b];
+            Jtr[a] += bia * g[i];
+        }
+    }
+    for (int a = 0; a < nz; ++a)
+        for (int b = 0; b < a; ++b)
+            JtJ[a * nz + b] = JtJ[b * nz + a];
 }
 
 /* A held Sampson subset is replaced where the best-conditioned one scores this many times
@@ -294,37 +349,24 @@ static trn_status fused(void *user, const double *x, double *cost, double *JtJ, 
      * (held: the cost is smooth along the step); a linearisation may change them (with
      * hysteresis, trn_normal_options) */
     f->nopt.sampson_hysteresis = JtJ ? SAMPSON_HYSTERESIS : INFINITY;
-    if (!JtJ)
-        return trn_normal_cost(&m, &f->nopt, f->n, f->t, 6, cost);
+    if (!JtJ) {
+        st = trn_normal_cost(&m, &f->nopt, f->n, f->t, 6, cost);
+        /* plus()'s guard, on the trial points LM could accept (below the cost it was
+         * linearised at) only: the others are rejected whatever it says */
+        if (st == TRN_OK && f->Si && *cost < f->lin_cost)
+            st = pixel_cameras_ok(f, x);
+        return st;
+    }
     if (f->kind != TRN_PARAMS_FULL)
         return trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, JtJ, Jtr);
     st = trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, f->A, f->g);
     if (st != TRN_OK)
         return st;
+    f->lin_cost = *cost;
     st = complement_basis(f, x);
     if (st != TRN_OK)
         return st;
-    /* B^T A B and B^T g */
-    double AB[27 * 27];
-    for (int i = 0; i < 27; ++i)
-        for (int k = 0; k < f->nz; ++k) {
-            double acc = 0.0;
-            for (int j = 0; j < 27; ++j)
-                acc += f->A[27 * i + j] * f->B[27 * j + k];
-            AB[27 * i + k] = acc;
-        }
-    for (int a = 0; a < f->nz; ++a) {
-        double acc = 0.0;
-        for (int i = 0; i < 27; ++i)
-            acc += f->B[27 * i + a] * f->g[i];
-        Jtr[a] = acc;
-        for (int b = 0; b < f->nz; ++b) {
-            double s2 = 0.0;
-            for (int i = 0; i < 27; ++i)
-                s2 += f->B[27 * i + a] * AB[27 * i + b];
-            JtJ[a * f->nz + b] = s2;
-        }
-    }
+    project_normal(f->nz, f->B, f->A, f->g, JtJ, Jtr);
     return TRN_OK;
 }
 

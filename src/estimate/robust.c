@@ -50,6 +50,7 @@ typedef struct cand {
     unsigned char *mask;
     size_t inliers;
     double thr, cost;
+    double noise; /* the noise thr came from (trn_est_noise at C), or 0 when it came otherwise */
     int rounds, exact;
 } cand;
 
@@ -115,7 +116,7 @@ static int plane_parallax(robust *R, const double H[18], double thr, double plan
         needed = trn_ransac_samples_needed((double)offin / (double)m, 2, R->o->confidence);
     }
     if (won) {
-        c->thr = thr;
+        c->thr = thr, c->noise = 0.0;
         c->inliers = classify(R, c->C, thr, c->mask, &c->cost);
         won = c->inliers != (size_t)-1;
     }
@@ -155,7 +156,7 @@ static const unsigned char *fit_set(robust *R, const unsigned char *mask, size_t
 static trn_status regrow(robust *R, int slot, cand *c, int quick, int max_rounds, double bound)
 {
     const int fixed = R->o->threshold > 0.0;
-    double thr_prev = c->thr;
+    double thr_prev = c->thr, noise_prev = c->noise;
     c->exact = 0;
     for (c->rounds = 0; c->rounds < max_rounds;) {
         if (c->inliers < TRN_ROBUST_MIN_INLIERS)
@@ -170,17 +171,19 @@ static trn_status regrow(robust *R, int slot, cand *c, int quick, int max_rounds
             if (!c->rounds)
                 return st;
             memcpy(c->mask, R->prev, R->n); /* back to the last fit's set */
-            c->thr = thr_prev;
+            c->thr = thr_prev, c->noise = noise_prev;
             c->inliers = count(c->mask, R->n);
             classify(R, c->C, c->thr, NULL, &c->cost);
             return TRN_OK;
         }
         ++c->rounds;
         memcpy(c->C, Cr, sizeof Cr);
-        thr_prev = c->thr;
+        thr_prev = c->thr, noise_prev = c->noise;
         /* a thinned fit: the others' residuals are not fitted, no degrees of freedom removed */
-        if (!fixed)
-            c->thr = trn_est_threshold(trn_est_noise(R->n, R->s, c->mask, thinned ? 0 : 18), R->o->max_threshold);
+        if (!fixed) {
+            c->noise = trn_est_noise(R->n, R->s, c->mask, thinned ? 0 : 18);
+            c->thr = trn_est_threshold(c->noise, R->o->max_threshold);
+        }
         double cost;
         const size_t good = trn_est_msac(R->n, R->s, c->thr * c->thr, R->next, &cost);
         size_t changed = 0;
@@ -234,7 +237,7 @@ static int linear_start(robust *R, size_t sampled_inliers, double thr, cand *lin
     /* counted at max_threshold: the linear cameras are an algebraic fit, noisier than the
      * sampled model's refits (20 clean triplets at 1 px: fewer than half within the
      * sampled 3.9 px, all within 10 px) */
-    lin->thr = thr;
+    lin->thr = thr, lin->noise = 0.0;
     const size_t good = classify(R, lin->C, fmax(thr, R->o->max_threshold), NULL, &lin->cost);
     if (good == (size_t)-1 || 2 * good < sampled_inliers)
         return 0;
@@ -257,7 +260,7 @@ static int ladder(robust *R, const cand *w, double f, cand *c)
     if ((double)good < (double)have + fmax(1.0, 0.02 * (double)have))
         return 0;
     memcpy(c->C, w->C, sizeof c->C);
-    c->thr = w->thr, c->inliers = good, c->cost = INFINITY;
+    c->thr = w->thr, c->noise = w->noise, c->inliers = good, c->cost = INFINITY;
     return 1;
 }
 
@@ -308,7 +311,7 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
         goto done;
     int count_c = 0;
     for (int q = 0; q < kept && q < TRN_EST_POOL; ++q, ++count_c) {
-        c[q].kind = TRN_CANDIDATE_SAMPLED, c[q].thr = rep.threshold;
+        c[q].kind = TRN_CANDIDATE_SAMPLED, c[q].thr = rep.threshold, c[q].noise = 0.0;
         memcpy(c[q].C, starts + 36 * q, sizeof c[q].C);
         c[q].inliers = classify(&R, c[q].C, c[q].thr, c[q].mask, &c[q].cost);
     }
@@ -395,7 +398,7 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     rep.inliers = w->inliers;
     rep.sampled_inliers = sampled;
     rep.threshold = w->thr;
-    rep.noise = sigma;
+    rep.noise = w->noise > 0.0 ? w->noise : sigma; /* the noise the threshold came from, when it did */
     rep.regrowth_rounds = w->rounds;
     if (st == TRN_OK) {
         memcpy(cameras, w->C, sizeof w->C);

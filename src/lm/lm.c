@@ -346,6 +346,14 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
                 break;
             }
         } else {
+            /* rejected, and the model promised less than the function tolerance: a step it
+             * accepts cannot gain more than about that (MINPACK's predicted-reduction test;
+             * the cost's rounding noise is then what rejected it) */
+            if (ok && predicted >= 0.0 && predicted <= o->function_tolerance * cost) {
+                term = TRN_LM_CONVERGED_FUNCTION;
+                ++it;
+                break;
+            }
             mu *= nu, nu *= 2.0;
             if (problem->iteration && problem->iteration(problem->user, it + 1, x, cost)) {
                 term = TRN_LM_ABORTED;
