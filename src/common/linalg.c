@@ -6,14 +6,17 @@
 
 /* One-sided Jacobi (Hestenes): rotate pairs of columns of A until they are orthogonal;
  * the column norms are the singular values and the accumulated rotations V the right
- * singular vectors (all n of them, also for m < n: the columns that vanish span the null
- * space). Plain C on purpose: for these sizes LAPACK's overhead, and OpenBLAS's threads
+ * singular vectors (m >= n; m < n: svd_wide, on the columns of A^T). Plain C on purpose: for these sizes LAPACK's overhead, and OpenBLAS's threads
  * for the BLAS inside it, cost far more than the arithmetic. */
+static int svd_wide(int m, int n, const double *a, double *s, double *vt);
+
 int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
 {
     double A[32 * 32], V[32 * 32];
     if (m < 1 || n < 1 || m > 32 || n > 32)
         return -1;
+    if (m < n)
+        return svd_wide(m, n, a, s, vt);
     memcpy(A, a, (size_t)(m * n) * sizeof(double));
     for (int i = 0; i < n * n; ++i)
         V[i] = (i % (n + 1)) == 0 ? 1.0 : 0.0;
@@ -71,6 +74,73 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
     }
     for (int k = (m < n ? m : n); k < n && k < m; ++k)
         s[k] = 0.0;
+    return trn_all_finite(vt, n * n) ? 0 : -1;
+}
+
+/* m < n: one-sided Jacobi on the m columns of a^T (m (m - 1) / 2 pairs, not the n (n - 1) /
+ * 2 of a's columns, n - m of which the rotations must drive to zero: a 3 x 4 camera took 5
+ * sweeps of 6 pairs). a^T V = W with orthogonal columns: s_k = |W_k| and a's right singular
+ * vectors are W_k / s_k; the null space (the rows past the rank), which those would give
+ * only to eps s_0 / s_k, comes from a Householder QR of a^T instead (row complement), as
+ * accurate as the rotations' own V was. */
+static int svd_wide(int m, int n, const double *a, double *s, double *vt)
+{
+    double W[32 * 32], null[32 * 32]; /* W: n x m, a^T */
+    for (int i = 0; i < m; ++i)
+        for (int j = 0; j < n; ++j)
+            W[j * m + i] = a[i * n + j];
+    double frob = 0.0;
+    for (int i = 0; i < m * n; ++i)
+        frob += a[i] * a[i];
+    const double tiny = 1e-32 * frob;
+    for (int sweep = 0; sweep < 60; ++sweep) {
+        double off = 0.0;
+        for (int p = 0; p < m - 1; ++p)
+            for (int q = p + 1; q < m; ++q) {
+                double alpha = 0.0, beta = 0.0, gamma = 0.0;
+                for (int i = 0; i < n; ++i) {
+                    const double x = W[i * m + p], y = W[i * m + q];
+                    alpha += x * x, beta += y * y, gamma += x * y;
+                }
+                if (gamma == 0.0 || alpha <= tiny || beta <= tiny || fabs(gamma) <= 1e-16 * sqrt(alpha * beta))
+                    continue;
+                off = fmax(off, fabs(gamma) / sqrt(alpha * beta));
+                const double zeta = (beta - alpha) / (2.0 * gamma);
+                const double t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
+                const double c = 1.0 / sqrt(1.0 + t * t), sn = c * t;
+                for (int i = 0; i < n; ++i) {
+                    const double x = W[i * m + p], y = W[i * m + q];
+                    W[i * m + p] = c * x - sn * y, W[i * m + q] = sn * x + c * y;
+                }
+            }
+        if (!(off > 1e-15))
+            break;
+    }
+    int order[32];
+    double norm[32];
+    for (int j = 0; j < m; ++j) {
+        double q = 0.0;
+        for (int i = 0; i < n; ++i)
+            q += W[i * m + j] * W[i * m + j];
+        norm[j] = sqrt(q);
+        order[j] = j;
+    }
+    for (int i = 1; i < m; ++i) /* descending */
+        for (int j = i; j > 0 && norm[order[j - 1]] < norm[order[j]]; --j) {
+            const int t = order[j];
+            order[j] = order[j - 1], order[j - 1] = t;
+        }
+    int rank;
+    trn_la_row_complement(m, n, a, 0.0, null, &rank);
+    for (int k = 0; k < m; ++k)
+        s[k] = norm[order[k]];
+    for (int k = 0; k < n; ++k)
+        for (int i = 0; i < n; ++i) {
+            if (k < rank) /* the singular vectors of the nonzero values */
+                vt[k * n + i] = W[i * m + order[k]] / norm[order[k]];
+            else /* the null space */
+                vt[k * n + i] = null[i * n + (k - rank)];
+        }
     return trn_all_finite(vt, n * n) ? 0 : -1;
 }
 
@@ -214,23 +284,31 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
         }
         ++r;
     }
-    /* columns r .. n-1 of Q = H_0 ... H_{r-1}: apply the reflectors, last first, to e_c */
+    /* columns r .. n-1 of Q = H_0 ... H_{r-1}: the reflectors, last first, applied to the
+     * unit vectors e_r .. e_{n-1} at once (basis row-major: the loops over the columns
+     * are contiguous) */
     const int nz = n - r;
-    for (int c = 0; c < nz; ++c) {
-        double q[32];
-        for (int i = 0; i < n; ++i)
-            q[i] = i == r + c ? 1.0 : 0.0;
-        for (int k = r - 1; k >= 0; --k) {
-            const double *v = w + k * n;
-            double d = 0.0;
-            for (int i = k; i < n; ++i)
-                d += v[i] * q[i];
-            d *= beta[k];
-            for (int i = k; i < n; ++i)
-                q[i] -= d * v[i];
+    for (int i = 0; i < n; ++i)
+        for (int c = 0; c < nz; ++c)
+            basis[i * n + c] = i == r + c ? 1.0 : 0.0;
+    for (int k = r - 1; k >= 0; --k) {
+        const double *v = w + k * n;
+        double d[32];
+        for (int c = 0; c < nz; ++c)
+            d[c] = 0.0;
+        for (int i = k; i < n; ++i) {
+            const double vi = v[i], *row = basis + i * n;
+            for (int c = 0; c < nz; ++c)
+                d[c] += vi * row[c];
         }
-        for (int i = 0; i < n; ++i)
-            basis[i * n + c] = q[i];
+        for (int c = 0; c < nz; ++c)
+            d[c] *= beta[k];
+        for (int i = k; i < n; ++i) {
+            const double vi = v[i];
+            double *row = basis + i * n;
+            for (int c = 0; c < nz; ++c)
+                row[c] -= vi * d[c];
+        }
     }
     *rank = r;
     return nz;

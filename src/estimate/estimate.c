@@ -230,32 +230,73 @@ static trn_status balance_gauge(double *p, int collinear)
     return TRN_OK;
 }
 
+/* The gauge near its balanced representative: every coordinate's group of rows and every
+ * camera block of norm within [1/2, 2] (finite). */
+static int gauge_near(const double *p, int collinear)
+{
+    static const int coord_nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
+    static const int coord_co[9] = {1, 3, 4, 1, 3, 4, 1, 3, 4};
+    const int *coord = collinear ? coord_co : coord_nc;
+    double group[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+    for (int q = 0; q < 9; ++q)
+        group[coord[q]] += p[3 * q] * p[3 * q] + p[3 * q + 1] * p[3 * q + 1] + p[3 * q + 2] * p[3 * q + 2];
+    for (int i = 1; i <= 4; ++i)
+        if (!(collinear && i == 2) && !(group[i] >= 0.25 && group[i] <= 4.0))
+            return 0;
+    for (int j = 0; j < 3; ++j) {
+        const double ss = trn_dot3(p + 9 * j, p + 9 * j) + trn_dot3(p + 9 * j + 3, p + 9 * j + 3) +
+                          trn_dot3(p + 9 * j + 6, p + 9 * j + 6);
+        if (!(ss >= 0.25 && ss <= 4.0))
+            return 0;
+    }
+    return 1;
+}
+
 /* At most this many alternations of the x0 and gauge balances in a retraction. */
-#define RETRACT_SWEEPS 16
+#define RETRACT_SWEEPS 32
+
+/* x0_balance to its fixed point: one sweep non-collinear (exact), collinear its sweeps
+ * until they no longer move p. */
+static void x0_settle(double *p, int collinear)
+{
+    x0_balance(p, collinear);
+    for (int k = 0; collinear && k < RETRACT_SWEEPS; ++k) {
+        double before[27], moved = 0.0;
+        memcpy(before, p, sizeof before);
+        x0_balance(p, collinear);
+        for (int i = 0; i < 27; ++i)
+            moved = fmax(moved, fabs(p[i] - before[i]));
+        if (!(moved > 1e-15))
+            break;
+    }
+}
 
 trn_status trn_est_full_retract(double x[27], int collinear, int hold_x0)
 {
     if (!hold_x0)
         return balance_gauge(x, collinear);
-    /* the block scales of balance_gauge undo part of the x0 balance (it weighs the two
-     * cameras of each group by their blocks' norms): alternate to the common fixed point,
-     * so that retracting a retracted point leaves it where it is (once, a point moved by up
-     * to 1e-8 at each retraction, and LM's tail, with the cost moving with it, was spent
-     * on that drift) */
+    /* x0 held: its balance to its fixed point, so that retracting a retracted point
+     * leaves it where it is (else LM's model and the cost part ways: SAMPSON's tail once
+     * chased a drift of 1e-8 per retraction). The gauge is balanced only once it has
+     * drifted from unit norms by 2x (the cost does not see it): its block scales undo
+     * part of the x0 balance (they weigh a group's cameras by their norms), and the two
+     * then alternate to their common fixed point (linearly, about 0.2 a sweep). */
+    x0_settle(x, collinear);
+    if (gauge_near(x, collinear))
+        return trn_all_finite(x, 27) ? TRN_OK : TRN_ERR_DEGENERATE;
     for (int sweep = 0; sweep < RETRACT_SWEEPS; ++sweep) {
-        double before[27];
+        double before[27], moved = 0.0;
         memcpy(before, x, sizeof before);
-        x0_balance(x, collinear);
         const trn_status st = balance_gauge(x, collinear);
         if (st != TRN_OK)
             return st;
-        double moved = 0.0;
+        x0_settle(x, collinear);
         for (int i = 0; i < 27; ++i)
             moved = fmax(moved, fabs(x[i] - before[i]));
-        if (moved <= 1e-15)
+        if (!(moved > 1e-15))
             break;
     }
-    return TRN_OK;
+    return trn_all_finite(x, 27) ? TRN_OK : TRN_ERR_DEGENERATE;
 }
 
 /* FULL's manifold step: x_new = balance(x + B(x) delta). */
@@ -266,20 +307,25 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
  * near-degenerate cameras (rank-deficient rows, near-collinear pinholes) where every
  * error but the geometric one is unreliable, and then fail when the result's model was
  * built. */
-static trn_status pixel_cameras_ok(const fit *f, const double *p)
+static trn_status pixel_model_ok(const trn_model *m, const double Si[3][9])
 {
-    trn_model m, pm;
+    trn_model pm;
     double Pc[36], Pp[36];
-    trn_status st = trn_model_from_params(TRN_PARAMS_FULL, f->frame.collinear, NULL, p, f->frame.H, &m);
-    if (st == TRN_OK)
-        st = trn_model_cameras(&m, Pc);
+    trn_status st = trn_model_cameras(m, Pc);
     for (int j = 0; j < 3 && st == TRN_OK; ++j) {
-        trn_la_matmul(3, 3, 4, f->Si[j], Pc + 12 * j, Pp + 12 * j);
+        trn_la_matmul(3, 3, 4, Si[j], Pc + 12 * j, Pp + 12 * j);
         trn_la_canonical_sign_unit(Pp + 12 * j, 12);
     }
     if (st == TRN_OK)
-        st = pixel_model(Pp, &m, &pm);
+        st = pixel_model(Pp, m, &pm);
     return st == TRN_OK ? TRN_OK : TRN_ERR_DEGENERATE;
+}
+
+static trn_status pixel_cameras_ok(const fit *f, const double *p)
+{
+    trn_model m;
+    const trn_status st = trn_model_from_params(TRN_PARAMS_FULL, f->frame.collinear, NULL, p, f->frame.H, &m);
+    return st == TRN_OK ? pixel_model_ok(&m, f->Si) : TRN_ERR_DEGENERATE;
 }
 
 static trn_status plus(void *user, const double *x, const double *delta, double *xn)
@@ -351,9 +397,9 @@ static trn_status fused(void *user, const double *x, double *cost, double *JtJ, 
     f->nopt.sampson_hysteresis = JtJ ? SAMPSON_HYSTERESIS : INFINITY;
     if (!JtJ) {
         st = trn_normal_cost(&m, &f->nopt, f->n, f->t, 6, cost);
-        /* plus()'s guard, on the trial points LM could accept (below the cost it was
-         * linearised at) only: the others are rejected whatever it says */
-        if (st == TRN_OK && f->Si && *cost < f->lin_cost)
+        /* the guard, on the trial points LM could accept (below the cost it was linearised
+         * at) only: the others are rejected whatever it says */
+        if (st == TRN_OK && f->Si && f->kind == TRN_PARAMS_FULL && *cost < f->lin_cost)
             st = pixel_cameras_ok(f, x);
         return st;
     }
@@ -656,12 +702,12 @@ static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_mode
  * image scale s, pixel frame Si): its start model (m0 or the first chart's normal form),
  * the fitted model, the report and (MINIMAL) the charts used. */
 static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, size_t n, const double *t, double s,
-                            const double Si[3][9], trn_model *start_out, trn_model *fitted, trn_lm_report *rep,
-                            int *charts)
+                            const double Si[3][9], int guard_always, trn_model *start_out, trn_model *fitted,
+                            trn_lm_report *rep, int *charts, int *unguarded)
 {
     fit f;
     memset(&f, 0, sizeof f);
-    f.Si = o->error == TRN_ERROR_SAMPSON ? Si : NULL; /* the guard of plus(): SAMPSON's only */
+    f.Si = o->error == TRN_ERROR_SAMPSON && o->params == TRN_PARAMS_FULL ? Si : NULL; /* the guard: FULL SAMPSON's */
     f.kind = o->params;
     f.frame = *m0;
     trn_normal_options_init(&f.nopt);
@@ -679,7 +725,31 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
             return TRN_ERR_NO_MEMORY;
         memset(f.nopt.sampson_subset, TRN_SAMPSON_SUBSET_NONE, n);
     }
-    const trn_status st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
+    /* The guard (FULL SAMPSON: a trial point must keep pixel cameras that give a model with
+     * the frame's x0) is lazy unless guard_always: a first run without it, kept when its
+     * result passes; only when it does not (or the run fails) the fit is run again from
+     * the start with every trial point guarded (*unguarded then 0). Fits rarely come near
+     * such cameras, and a guarded run cost a sixth of a fit of 20 triplets (a model built
+     * by SVDs per accepted step). The caller reruns guarded (guard_always) where an
+     * unguarded result's first-order mismatch is too large: an unguarded path through
+     * such cameras was seen ending in a false minimum (29 px, where the guarded one ends
+     * at 0.75 px and BA from the same start at 29 px too). */
+    const double(*guard)[9] = f.Si;
+    if (!guard_always)
+        f.Si = NULL;
+    trn_status st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
+    *unguarded = guard && !f.Si;
+    if (guard && !f.Si && (st != TRN_OK || pixel_model_ok(fitted, guard) != TRN_OK)) {
+        *unguarded = 0;
+        const trn_lm_report first = *rep;
+        memset(f.nopt.sampson_subset, TRN_SAMPSON_SUBSET_NONE, n);
+        f.Si = guard;
+        st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
+        rep->initial_cost = first.initial_cost;
+        rep->iterations += first.iterations, rep->accepted_steps += first.accepted_steps;
+        rep->evaluations += first.evaluations, rep->jacobian_evaluations += first.jacobian_evaluations;
+        rep->eigen_fallbacks += first.eigen_fallbacks;
+    }
     free(f.nopt.sampson_subset);
     return st;
 }
@@ -776,6 +846,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
                     * are (their pinholes need not stay collinear; the model is built for the
                     * tables only) */
     const double(*Sic)[9] = (const double(*)[9])Si;
+    int unguarded = 0; /* SAMPSON's fit ran without the guard (fit_model) */
     result->charts = 0;
     if (st == TRN_OK && geometric) { /* bundle adjustment (ba.h) in the normalised frame */
         start = m0;
@@ -784,7 +855,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
             st = trn_model_from_cameras(Pb, &mo, &fitted);
     }
     if (st == TRN_OK && !geometric)
-        st = fit_model(o, &m0, n, t, s, Sic, &start, &fitted, &rep, &result->charts);
+        st = fit_model(o, &m0, n, t, s, Sic, 0, &start, &fitted, &rep, &result->charts, &unguarded);
     /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched
      * at the start can end near the data's epipolar planes, where the first-order error is
      * far from the geometric one; while the held pair's mismatch at the fitted cameras is
@@ -813,7 +884,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
         mr_o.x0 = xa;
         mr_o.x3 = xb;
         if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK ||
-            fit_model(o, &mr, n, t, s, Sic, &st_r, &fit_r, &rep_r, &charts_r) != TRN_OK)
+            fit_model(o, &mr, n, t, s, Sic, 0, &st_r, &fit_r, &rep_r, &charts_r, &unguarded) != TRN_OK)
             break;
         free(smp.t); /* made at the cameras before this fit */
         smp.t = NULL;
@@ -838,6 +909,24 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
         if (smp.t || (trn_model_cameras(&fitted, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0))
             result->first_order_mismatch = fo_mismatch(&fitted, &smp);
         free(smp.t);
+        smp.t = NULL;
+        /* an unguarded fit that failed the check: the guarded one instead, if it does better */
+        trn_model fit_g, start_g;
+        trn_lm_report rep_g;
+        int charts_g;
+        if (unguarded && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX) &&
+            fit_model(o, &m0, n, t, s, Sic, 1, &start_g, &fit_g, &rep_g, &charts_g, &unguarded) == TRN_OK &&
+            trn_model_cameras(&fit_g, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0) {
+            const double mm = fo_mismatch(&fit_g, &smp);
+            free(smp.t);
+            if (!(mm >= result->first_order_mismatch)) {
+                rep_g.initial_cost = rep.initial_cost;
+                rep_g.iterations += rep.iterations, rep_g.accepted_steps += rep.accepted_steps;
+                rep_g.evaluations += rep.evaluations, rep_g.jacobian_evaluations += rep.jacobian_evaluations;
+                rep = rep_g, fitted = fit_g, start = start_g, result->charts = charts_g;
+                result->first_order_mismatch = mm;
+            }
+        }
         /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
         if (quick != 2 && !fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
             trn_lm_report rep_b;

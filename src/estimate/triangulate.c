@@ -191,13 +191,6 @@ static void dlt_rows(const double *P, const double *u, double A[24])
     }
 }
 
-void trn_tri_dlt(const double *P, const double *u, double X[4])
-{
-    double A[6 * 4], ratio;
-    dlt_rows(P, u, A);
-    trn_la_null_vector(6, 4, A, X, &ratio);
-}
-
 void trn_tri_dlt_fast(const double *P, const double *u, double X[4])
 {
     double A[6 * 4], ratio;
@@ -211,7 +204,7 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
     if (start) {
         memcpy(X, start, 4 * sizeof(double));
     } else {
-        trn_tri_dlt(P, u, X);
+        trn_tri_dlt_fast(P, u, X); /* a start: LM below makes it optimal */
     }
     point_problem pp = {P, u};
     trn_lm_problem pr = {3, 6, point_eval, NULL, NULL, &pp, point_plus, 4, NULL};
@@ -262,7 +255,7 @@ void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t st
                 trn_tri_refine(P, u, NULL, Xk, &d);
             if (have_corr) {
                 double S[4], X2[4], d2;
-                trn_tri_dlt(P, corr + 6 * l, S);
+                trn_tri_dlt_fast(P, corr + 6 * l, S);
                 trn_tri_refine(P, u, S, X2, &d2);
                 if (d2 < d || !isfinite(d)) {
                     memcpy(Xk, X2, sizeof X2);

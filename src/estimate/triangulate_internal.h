@@ -16,14 +16,11 @@ int trn_tri_reproject(const double *P, const double *u, const double X[4], doubl
 /* The argument checks of trn_triangulate (cameras of rank 3, finite data, stride, n > 0). */
 trn_status trn_tri_check(const double *cameras, size_t n, const double *triplets, size_t stride);
 
-/* The linear (DLT) point of a triplet, rows scaled to unit norm (unit X, canonical sign):
- * the SVD's last right singular vector. */
-void trn_tri_dlt(const double *P, const double *u, double X[4]);
-
-/* The same point by repeated squaring of the inverse 4x4 normal matrix (a tenth of the
- * SVD's time; the SVD when a step is not finite), equal to trn_tri_dlt's to rounding:
- * trn_triangulate_linear's, the bundle adjustment's start. The optimal triangulation keeps
- * the SVD's (its starts, and what depends on them, stay bitwise as they were). */
+/* The linear (DLT) point of a triplet, rows scaled to unit norm (unit X, canonical sign),
+ * by repeated squaring of the inverse 4x4 normal matrix (a tenth of an SVD's time; the
+ * SVD's last right singular vector when a step is not finite, equal to it to rounding
+ * otherwise): trn_triangulate_linear's, the bundle adjustment's start, and the optimal
+ * triangulation's starts. */
 void trn_tri_dlt_fast(const double *P, const double *u, double X[4]);
 
 /* n triplets: each point the better of the refinement from the raw DLT and that from the DLT of its

@@ -105,7 +105,8 @@ def test_experiment_tables():
         assert r["left_out"] >= 0 and r["wrong_matches"] == 0, r
         # BA minimises the geometric error from the same start (5% slack: one local minimum
         # at 2 px noise was measured 2% above Epi)
-        assert g["BA"] <= 1.05 * min(g["Epi"], g["Tri-Epi"]), r
+        # (Epi may have failed every run of a Fig. 10 setting: no figure then)
+        assert g["BA"] <= 1.05 * min(v for v in (g["Epi"], g["Tri-Epi"]) if v is not None), r
         # issue 9: Sampson close to BA except in the thinnest slab (the start decides) and
         # for collinear pinholes (BA there has two more degrees of freedom)
         if r["experiment"] != "fig10" and r["setting"] != "slab 0.01":
