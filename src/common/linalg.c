@@ -244,17 +244,17 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
     int r = 0;
     double first = 0.0;
     for (int k = 0; k < m; ++k) {
-        /* pivot: the remaining column of largest norm (below row k) */
+        /* pivot: the remaining column of largest norm (below row k); the sums over i run
+         * for all columns at once (independent accumulators, each in the order of i) */
+        for (int j = k; j < m; ++j)
+            cn[j] = 0.0;
+        for (int i = k; i < n; ++i)
+            for (int j = k; j < m; ++j)
+                cn[j] += w[j * n + i] * w[j * n + i];
         int best = k;
-        for (int j = k; j < m; ++j) {
-            const double *wj = w + j * n;
-            double ss = 0.0;
-            for (int i = k; i < n; ++i)
-                ss += wj[i] * wj[i];
-            cn[j] = ss;
-            if (ss > cn[best])
+        for (int j = k; j < m; ++j)
+            if (cn[j] > cn[best])
                 best = j;
-        }
         if (best != k)
             for (int i = 0; i < n; ++i) {
                 const double tmp = w[k * n + i];
@@ -273,14 +273,17 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
         for (int i = k; i < n; ++i)
             vv += v[i] * v[i];
         beta[k] = 2.0 / vv;
+        double d[32];
+        for (int j = k + 1; j < m; ++j)
+            d[j] = 0.0;
+        for (int i = k; i < n; ++i)
+            for (int j = k + 1; j < m; ++j)
+                d[j] += v[i] * w[j * n + i];
         for (int j = k + 1; j < m; ++j) {
             double *wj = w + j * n;
-            double d = 0.0;
+            const double dj = d[j] * beta[k];
             for (int i = k; i < n; ++i)
-                d += v[i] * wj[i];
-            d *= beta[k];
-            for (int i = k; i < n; ++i)
-                wj[i] -= d * v[i];
+                wj[i] -= dj * v[i];
         }
         ++r;
     }

@@ -182,11 +182,23 @@ int trn_est_full_tangent(const double x[27], int collinear, double B[27 * 27])
     return trn_la_row_complement(d, 27, &U[0][0], 1e-10, B, &rank);
 }
 
-/* The tangent basis B at x (see fit.B); reused while x stays xb. */
+/* A tangent basis stays in use while the iterate is within this (max-norm, relative) of
+ * the point it was computed at: still transverse to the gauge and x0 orbits there, and the
+ * steps' small parts along them are what the balances remove. Its QR was a sixth of a
+ * fit of 20 triplets; measured, from 0 to 1e-3: 10 bases a fit become 4-7, geometric
+ * errors equal to 1e-5 relative (one collinear scene of 100, 0.2% lower). */
+#define TANGENT_REUSE 1e-3
+
+/* The tangent basis B at x (see fit.B); reused while x stays within TANGENT_REUSE of xb. */
 static trn_status complement_basis(fit *f, const double *x)
 {
-    if (f->have_B && memcmp(x, f->xb, sizeof f->xb) == 0)
-        return TRN_OK;
+    if (f->have_B) {
+        double dmax = 0.0, xmax = 0.0;
+        for (int i = 0; i < 27; ++i)
+            dmax = fmax(dmax, fabs(x[i] - f->xb[i])), xmax = fmax(xmax, fabs(x[i]));
+        if (dmax <= TANGENT_REUSE * xmax)
+            return TRN_OK;
+    }
     const int nz = trn_est_full_tangent(x, f->frame.collinear, f->B);
     if (f->have_B && nz != f->nz)
         return TRN_ERR_DEGENERATE; /* the gauge orbit lost dimension: a degenerate camera */
@@ -1125,10 +1137,15 @@ static double x0_sine(const double Pn[36], const double x0[4])
 
 trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4])
 {
+    /* from the raw DLT only: the corrected start of trn_triangulate needs a model of Pn
+     * (four SVDs), and this point only says where x0 is held */
     const double zero[6] = {0, 0, 0, 0, 0, 0};
-    const trn_status st = trn_triangulate(Pn, 1, zero, 6, x0, NULL);
-    if (st != TRN_OK)
-        return st;
+    double d;
+    if (!trn_all_finite(Pn, 36))
+        return TRN_ERR_NONFINITE;
+    trn_tri_refine(Pn, zero, NULL, x0, &d);
+    if (!isfinite(d))
+        return TRN_ERR_DEGENERATE;
     /* The centroids' rays can meet near the trifocal plane (a scene in a slab around it):
      * there x0 makes the model's frame degenerate (seen: x0 at a pinhole); refuse it. */
     const double sine = x0_sine(Pn, x0);

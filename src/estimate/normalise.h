@@ -16,12 +16,11 @@ int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, doub
                            double Si[3][9], double *s);
 
 /* TRN_X0_CENTRE's x0 for normalised cameras Pn (36): the point they see at the centroid
- * of every image (normalised coordinates 0), triangulated. Returns trn_triangulate's
- * status, or TRN_ERR_DEGENERATE when the point lies within a sine of
+ * of every image (normalised coordinates 0), triangulated (LM from the DLT point). Returns
+ * TRN_ERR_NONFINITE for non-finite cameras, or TRN_ERR_DEGENERATE when the point lies within a sine of
  * TRN_X0_CENTRE_MIN_SINE of the trifocal plane (collinear: of the baseline); the
  * estimator then takes the default place. */
 #define TRN_X0_CENTRE_MIN_SINE 0.05
-trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4]);
 trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4]);
 
 #endif
