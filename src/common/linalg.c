@@ -1,6 +1,7 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 
+#include <cblas.h>
 #include <math.h>
 #include <string.h>
 
@@ -219,6 +220,18 @@ void trn_la_matmul(int m, int k, int n, const double *a, const double *b, double
                 acc += a[i * k + t] * b[t * n + j];
             c[i * n + j] = acc;
         }
+}
+
+void trn_la_congruence(int n, int k, const double *a, const double *b, int ldb, const double *g, double *c,
+                       double *h)
+{
+    /* column-major: b is the k x n matrix bt = b^T (leading dimension ldb); t = bt a
+     * (k x n), c = t bt^T (symmetric: the same in either order) */
+    double t[32 * 32];
+    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, k, n, n, 1.0, b, ldb, a, n, 0.0, t, k);
+    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasTrans, k, k, n, 1.0, t, k, b, ldb, 0.0, c, k);
+    if (g)
+        cblas_dgemv(CblasColMajor, CblasNoTrans, k, n, 1.0, b, ldb, g, 1, 0.0, h, 1);
 }
 
 double trn_la_solve2(double a, double b, double c, double d, const double r[2], double x[2])

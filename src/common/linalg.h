@@ -25,6 +25,13 @@ int trn_la_inverse(int n, const double *a, double *inv);
 /* c = a b for row-major a (m x k) and b (k x n); c must not alias a or b. */
 void trn_la_matmul(int m, int k, int n, const double *a, const double *b, double *c);
 
+/* c = b^T a b (k x k, row-major) and, when g is not NULL, h = b^T g (k), for a symmetric
+ * n x n a and the n x k matrix b stored row-major with row stride ldb (n, k <= 32). BLAS
+ * dgemm (at 27 x 27 and k = 17, FULL's tangent projection, 1.5-2x the plain loops;
+ * single-threaded at these sizes whatever OpenBLAS is set to). */
+void trn_la_congruence(int n, int k, const double *a, const double *b, int ldb, const double *g, double *c,
+                       double *h);
+
 /* Solve the 2x2 system [a b; c d] x = r; returns the normalised |det| / (‖row 1‖ ‖row 2‖)
  * (0 when a row is zero), and x only if it is non-zero. */
 double trn_la_solve2(double a, double b, double c, double d, const double r[2], double x[2]);

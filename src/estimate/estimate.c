@@ -355,42 +355,6 @@ static trn_status plus(void *user, const double *x, const double *delta, double 
     return trn_est_full_retract(xn, f->frame.collinear, f->hold_x0);
 }
 
-/* The normal equations on the tangent basis: JtJ = B^T A B (nz x nz) and Jtr = B^T g,
- * with B 27 x nz in rows of 27 and A symmetric; row-wise loops over contiguous columns
- * (they vectorise), the upper triangle computed and mirrored. */
-static void project_normal(int nz, const double *B, const double *A, const double *g, double *JtJ, double *Jtr)
-{
-    double AB[27 * 27];
-    for (int i = 0; i < 27; ++i) {
-        double *ab = AB + 27 * i;
-        for (int k = 0; k < nz; ++k)
-            ab[k] = 0.0;
-        for (int j = 0; j < 27; ++j) {
-            const double aij = A[27 * i + j];
-            const double *bj = B + 27 * j;
-            for (int k = 0; k < nz; ++k)
-                ab[k] += aij * bj[k];
-        }
-    }
-    for (int a = 0; a < nz * nz; ++a)
-        JtJ[a] = 0.0;
-    for (int a = 0; a < nz; ++a)
-        Jtr[a] = 0.0;
-    for (int i = 0; i < 27; ++i) {
-        const double *bi = B + 27 * i, *ab = AB + 27 * i;
-        for (int a = 0; a < nz; ++a) {
-            const double bia = bi[a];
-            double *row = JtJ + a * nz;
-            for (int b = a; b < nz; ++b)
-                row[b] += bia * ab[b];
-            Jtr[a] += bia * g[i];
-        }
-    }
-    for (int a = 0; a < nz; ++a)
-        for (int b = 0; b < a; ++b)
-            JtJ[a * nz + b] = JtJ[b * nz + a];
-}
-
 /* A held Sampson subset is replaced where the best-conditioned one scores this many times
  * its score (trn_normal_options.sampson_hysteresis). */
 #define SAMPSON_HYSTERESIS 2.0
@@ -424,7 +388,7 @@ static trn_status fused(void *user, const double *x, double *cost, double *JtJ, 
     st = complement_basis(f, x);
     if (st != TRN_OK)
         return st;
-    project_normal(f->nz, f->B, f->A, f->g, JtJ, Jtr);
+    trn_la_congruence(27, f->nz, f->A, f->B, 27, f->g, JtJ, Jtr); /* B^T A B, B^T g */
     return TRN_OK;
 }
 
