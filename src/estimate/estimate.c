@@ -464,7 +464,8 @@ static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sam
         s->t = NULL; /* its callers free s->t whatever the outcome */
         return -1;
     }
-    trn_tri_starts(Pn, s->m, s->t, 6, 1, X, s->g);
+    /* the mismatch is a ratio judged at 0.05: each term to 1e-8 of itself is plenty */
+    trn_tri_starts(Pn, s->m, s->t, 6, 1, 1e-8, X, s->g);
     s->den = 0.0;
     for (size_t k = 0; k < s->m; ++k)
         s->den += s->g[k];
@@ -1107,7 +1108,7 @@ trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4])
     double d;
     if (!trn_all_finite(Pn, 36))
         return TRN_ERR_NONFINITE;
-    trn_tri_refine(Pn, zero, NULL, x0, &d);
+    trn_tri_refine(Pn, zero, NULL, TRN_TRI_FTOL, x0, &d);
     if (!isfinite(d))
         return TRN_ERR_DEGENERATE;
     /* The centroids' rays can meet near the trifocal plane (a scene in a slab around it):

@@ -199,7 +199,7 @@ void trn_tri_dlt_fast(const double *P, const double *u, double X[4])
         trn_la_null_vector(6, 4, A, X, &ratio);
 }
 
-void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta)
+void trn_tri_refine(const double *P, const double *u, const double *start, double ftol, double X[4], double *delta)
 {
     if (start) {
         memcpy(X, start, 4 * sizeof(double));
@@ -211,7 +211,7 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
     trn_lm_options o;
     trn_lm_options_init(&o);
     o.max_iterations = 50;
-    o.function_tolerance = 1e-12;
+    o.function_tolerance = ftol;
     double ws[2 * 9 + 7 * 3 + 4 + 6 + 18], Xs[4];
     trn_lm_report rep;
     memcpy(Xs, X, sizeof Xs);
@@ -231,11 +231,11 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
 
 void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta)
 {
-    trn_tri_starts(P, n, triplets, stride, 2, X, delta);
+    trn_tri_starts(P, n, triplets, stride, 2, TRN_TRI_FTOL, X, delta);
 }
 
-void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double *X,
-                    double *delta)
+void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double ftol,
+                    double *X, double *delta)
 {
     /* A second start, from the DLT of the first-order corrected triplet (residual.h,
      * trn_sampson_correct): it corresponds exactly to first order, so its DLT point does not
@@ -252,11 +252,11 @@ void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t st
             const double *u = triplets + (k0 + l) * stride;
             double *Xk = X + 4 * (k0 + l), d = INFINITY;
             if (starts > 1 || !have_corr)
-                trn_tri_refine(P, u, NULL, Xk, &d);
+                trn_tri_refine(P, u, NULL, ftol, Xk, &d);
             if (have_corr) {
                 double S[4], X2[4], d2;
                 trn_tri_dlt_fast(P, corr + 6 * l, S);
-                trn_tri_refine(P, u, S, X2, &d2);
+                trn_tri_refine(P, u, S, ftol, X2, &d2);
                 if (d2 < d || !isfinite(d)) {
                     memcpy(Xk, X2, sizeof X2);
                     d = d2;

@@ -28,14 +28,18 @@ void trn_tri_dlt_fast(const double *P, const double *u, double X[4]);
  * delta n. */
 void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta);
 
-/* trn_tri_all with starts = 2; with starts = 1 only the corrected triplet's start (the raw
- * DLT's when no model of P exists): half the work, for checks on a sample. */
-void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double *X,
-                    double *delta);
+/* The optimal triangulation's LM stop (relative decrease of a point's cost). */
+#define TRN_TRI_FTOL 1e-12
+
+/* trn_tri_all with starts = 2 and ftol TRN_TRI_FTOL; with starts = 1 only the corrected
+ * triplet's start (the raw DLT's when no model of P exists): half the work, for checks on
+ * a sample, which may stop earlier (ftol). */
+void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double ftol,
+                    double *X, double *delta);
 
 /* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
- * +INFINITY when X projects at infinity), refined from a given start (unit 4-vector; NULL:
- * the DLT point). X may not alias start. */
-void trn_tri_refine(const double *P, const double *u, const double *start, double X[4], double *delta);
+ * +INFINITY when X projects at infinity), refined by LM to a relative decrease ftol from a
+ * given start (unit 4-vector; NULL: the DLT point). X may not alias start. */
+void trn_tri_refine(const double *P, const double *u, const double *start, double ftol, double X[4], double *delta);
 
 #endif
