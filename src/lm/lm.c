@@ -134,9 +134,11 @@ static int evaluate(lm_state *s, const double *x, double *cost, double *A, doubl
 
 static double max_abs(const double *v, size_t n)
 {
-    double m = 0.0;
-    for (size_t i = 0; i < n; ++i)
-        m = fmax(m, fabs(v[i]));
+    double m = 0.0; /* a NaN entry is passed over, as fmax would */
+    for (size_t i = 0; i < n; ++i) {
+        const double a = fabs(v[i]);
+        m = a > m ? a : m;
+    }
     return m;
 }
 
@@ -190,6 +192,14 @@ static int own_cholesky_solve(size_t n, double *M, const double *g, double *delt
 
 /* Solve (A + mu D) delta = -g. M and the tail of the workspace are scratch. Returns 0 on
  * success, 1 if the eigen fallback was used, -1 on failure. */
+/* v within [lo, hi], lo for a NaN v (fmin(fmax(v, lo), hi) without the calls: the loops
+ * of small problems, the per-point triangulations' among them, spent a tenth of LM's own
+ * time in them). */
+static inline double clamp(double v, double lo, double hi)
+{
+    return v > lo ? (v < hi ? v : hi) : lo;
+}
+
 static int solve_step(size_t n, const double *A, const double *D, double mu, const double *g, double *M, double *w,
                       double *work, double *delta)
 {
@@ -274,7 +284,7 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
             break;
         }
         for (size_t i = 0; i < n; ++i)
-            D[i] = o->diagonal_scaling ? fmin(fmax(A[own ? i : i * n + i], o->min_diagonal), o->max_diagonal) : 1.0;
+            D[i] = o->diagonal_scaling ? clamp(A[own ? i : i * n + i], o->min_diagonal, o->max_diagonal) : 1.0;
         double dAd = 0.0;
         int solved;
         if (own) {
@@ -332,7 +342,7 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
                 break;
             }
             ++rep.accepted_steps;
-            const double f = 1.0 - pow(2.0 * rho - 1.0, 3.0);
+            const double q = 2.0 * rho - 1.0, f = 1.0 - q * q * q;
             mu *= fmax(1.0 / 3.0, f);
             nu = 2.0;
             if (problem->iteration && problem->iteration(problem->user, it + 1, x, cost)) {
