@@ -719,7 +719,8 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     if (guard && !f.Si && (st != TRN_OK || pixel_model_ok(fitted, guard) != TRN_OK)) {
         *unguarded = 0;
         const trn_lm_report first = *rep;
-        memset(f.nopt.sampson_subset, TRN_SAMPSON_SUBSET_NONE, n);
+        if (f.nopt.sampson_subset)
+            memset(f.nopt.sampson_subset, TRN_SAMPSON_SUBSET_NONE, n);
         f.Si = guard;
         st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
         rep->initial_cost = first.initial_cost;
