@@ -5,34 +5,29 @@
 #include <math.h>
 #include <string.h>
 
-/* One-sided Jacobi (Hestenes): rotate pairs of columns of A until they are orthogonal;
- * the column norms are the singular values and the accumulated rotations V the right
- * singular vectors (m >= n; m < n: svd_wide, on the columns of A^T). Plain C on purpose: for these sizes LAPACK's overhead, and OpenBLAS's threads
- * for the BLAS inside it, cost far more than the arithmetic. */
-static int svd_wide(int m, int n, const double *a, double *s, double *vt);
+/* SVD by one-sided Jacobi (Hestenes): rotate pairs of columns of A until they are
+ * orthogonal; the column norms are the singular values and the accumulated rotations V the
+ * right singular vectors (m >= n; m < n: svd_wide, on the columns of A^T). Plain C on
+ * purpose: for these sizes LAPACK's overhead, and OpenBLAS's threads for the BLAS inside
+ * it, cost far more than the arithmetic. */
 
-int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
+/* One-sided Jacobi on the cols columns of the rows x cols row-major A until they are
+ * orthogonal, the rotations accumulated in V (cols x cols, identity on entry) unless NULL;
+ * then each column's norm, and the columns' order by descending norm. */
+static void jacobi_columns(int rows, int cols, double *A, double *V, double *norm, int *order)
 {
-    double A[32 * 32], V[32 * 32];
-    if (m < 1 || n < 1 || m > 32 || n > 32)
-        return -1;
-    if (m < n)
-        return svd_wide(m, n, a, s, vt);
-    memcpy(A, a, (size_t)(m * n) * sizeof(double));
-    for (int i = 0; i < n * n; ++i)
-        V[i] = (i % (n + 1)) == 0 ? 1.0 : 0.0;
     double frob = 0.0;
-    for (int i = 0; i < m * n; ++i)
+    for (int i = 0; i < rows * cols; ++i)
         frob += A[i] * A[i];
     /* columns below this are numerically zero: rotating them against others gains nothing */
     const double tiny = 1e-32 * frob;
     for (int sweep = 0; sweep < 60; ++sweep) {
         double off = 0.0;
-        for (int p = 0; p < n - 1; ++p)
-            for (int q = p + 1; q < n; ++q) {
+        for (int p = 0; p < cols - 1; ++p)
+            for (int q = p + 1; q < cols; ++q) {
                 double alpha = 0.0, beta = 0.0, gamma = 0.0;
-                for (int i = 0; i < m; ++i) {
-                    const double x = A[i * n + p], y = A[i * n + q];
+                for (int i = 0; i < rows; ++i) {
+                    const double x = A[i * cols + p], y = A[i * cols + q];
                     alpha += x * x, beta += y * y, gamma += x * y;
                 }
                 if (gamma == 0.0 || alpha <= tiny || beta <= tiny || fabs(gamma) <= 1e-16 * sqrt(alpha * beta))
@@ -41,40 +36,51 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
                 const double zeta = (beta - alpha) / (2.0 * gamma);
                 const double t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
                 const double c = 1.0 / sqrt(1.0 + t * t), sn = c * t;
-                for (int i = 0; i < m; ++i) {
-                    const double x = A[i * n + p], y = A[i * n + q];
-                    A[i * n + p] = c * x - sn * y, A[i * n + q] = sn * x + c * y;
+                for (int i = 0; i < rows; ++i) {
+                    const double x = A[i * cols + p], y = A[i * cols + q];
+                    A[i * cols + p] = c * x - sn * y, A[i * cols + q] = sn * x + c * y;
                 }
-                for (int i = 0; i < n; ++i) {
-                    const double x = V[i * n + p], y = V[i * n + q];
-                    V[i * n + p] = c * x - sn * y, V[i * n + q] = sn * x + c * y;
+                for (int i = 0; V && i < cols; ++i) {
+                    const double x = V[i * cols + p], y = V[i * cols + q];
+                    V[i * cols + p] = c * x - sn * y, V[i * cols + q] = sn * x + c * y;
                 }
             }
         if (!(off > 1e-15))
             break;
     }
-    int order[32];
-    double norm[32];
-    for (int j = 0; j < n; ++j) {
+    for (int j = 0; j < cols; ++j) {
         double q = 0.0;
-        for (int i = 0; i < m; ++i)
-            q += A[i * n + j] * A[i * n + j];
+        for (int i = 0; i < rows; ++i)
+            q += A[i * cols + j] * A[i * cols + j];
         norm[j] = sqrt(q);
         order[j] = j;
     }
-    for (int i = 1; i < n; ++i) /* descending */
+    for (int i = 1; i < cols; ++i) /* descending */
         for (int j = i; j > 0 && norm[order[j - 1]] < norm[order[j]]; --j) {
             const int t = order[j];
             order[j] = order[j - 1], order[j - 1] = t;
         }
+}
+
+static int svd_wide(int m, int n, const double *a, double *s, double *vt);
+
+int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
+{
+    double A[32 * 32], V[32 * 32], norm[32];
+    int order[32];
+    if (m < 1 || n < 1 || m > 32 || n > 32)
+        return -1;
+    if (m < n)
+        return svd_wide(m, n, a, s, vt);
+    memcpy(A, a, (size_t)(m * n) * sizeof(double));
+    for (int i = 0; i < n * n; ++i)
+        V[i] = (i % (n + 1)) == 0 ? 1.0 : 0.0;
+    jacobi_columns(m, n, A, V, norm, order);
     for (int k = 0; k < n; ++k) {
-        if (k < (m < n ? m : n))
-            s[k] = norm[order[k]];
+        s[k] = norm[order[k]];
         for (int i = 0; i < n; ++i)
             vt[k * n + i] = V[i * n + order[k]];
     }
-    for (int k = (m < n ? m : n); k < n && k < m; ++k)
-        s[k] = 0.0;
     return trn_all_finite(vt, n * n) ? 0 : -1;
 }
 
@@ -86,52 +92,12 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
  * accurate as the rotations' own V was. */
 static int svd_wide(int m, int n, const double *a, double *s, double *vt)
 {
-    double W[32 * 32], null[32 * 32]; /* W: n x m, a^T */
+    double W[32 * 32], null[32 * 32], norm[32]; /* W: n x m, a^T */
+    int order[32], rank;
     for (int i = 0; i < m; ++i)
         for (int j = 0; j < n; ++j)
             W[j * m + i] = a[i * n + j];
-    double frob = 0.0;
-    for (int i = 0; i < m * n; ++i)
-        frob += a[i] * a[i];
-    const double tiny = 1e-32 * frob;
-    for (int sweep = 0; sweep < 60; ++sweep) {
-        double off = 0.0;
-        for (int p = 0; p < m - 1; ++p)
-            for (int q = p + 1; q < m; ++q) {
-                double alpha = 0.0, beta = 0.0, gamma = 0.0;
-                for (int i = 0; i < n; ++i) {
-                    const double x = W[i * m + p], y = W[i * m + q];
-                    alpha += x * x, beta += y * y, gamma += x * y;
-                }
-                if (gamma == 0.0 || alpha <= tiny || beta <= tiny || fabs(gamma) <= 1e-16 * sqrt(alpha * beta))
-                    continue;
-                off = fmax(off, fabs(gamma) / sqrt(alpha * beta));
-                const double zeta = (beta - alpha) / (2.0 * gamma);
-                const double t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
-                const double c = 1.0 / sqrt(1.0 + t * t), sn = c * t;
-                for (int i = 0; i < n; ++i) {
-                    const double x = W[i * m + p], y = W[i * m + q];
-                    W[i * m + p] = c * x - sn * y, W[i * m + q] = sn * x + c * y;
-                }
-            }
-        if (!(off > 1e-15))
-            break;
-    }
-    int order[32];
-    double norm[32];
-    for (int j = 0; j < m; ++j) {
-        double q = 0.0;
-        for (int i = 0; i < n; ++i)
-            q += W[i * m + j] * W[i * m + j];
-        norm[j] = sqrt(q);
-        order[j] = j;
-    }
-    for (int i = 1; i < m; ++i) /* descending */
-        for (int j = i; j > 0 && norm[order[j - 1]] < norm[order[j]]; --j) {
-            const int t = order[j];
-            order[j] = order[j - 1], order[j - 1] = t;
-        }
-    int rank;
+    jacobi_columns(n, m, W, NULL, norm, order);
     trn_la_row_complement(m, n, a, 0.0, null, &rank);
     for (int k = 0; k < m; ++k)
         s[k] = norm[order[k]];
