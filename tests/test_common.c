@@ -6,6 +6,7 @@
 #include <math.h>
 
 #include "common/linalg.h"
+#include <lapacke.h>
 #include "common/rng.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -132,6 +133,87 @@ START_TEST(test_row_complement)
 }
 END_TEST
 
+/* trn_la_svd on every shape against LAPACK's dgesvd (an independent oracle): the singular
+ * values, orthonormal right vectors, |a v_k| = s_k, and a v = 0 on the null rows (wide
+ * matrices take svd_wide: Jacobi on a^T's columns, the null space by Householder). */
+START_TEST(test_svd_shapes)
+{
+    static const int shapes[][2] = {{3, 4}, {2, 4}, {1, 4}, {4, 4}, {6, 4}, {4, 3}, {10, 27}, {5, 9}};
+    unsigned x = 777u;
+    for (size_t c = 0; c < sizeof shapes / sizeof shapes[0]; ++c) {
+        const int m = shapes[c][0], n = shapes[c][1], r = m < n ? m : n;
+        double a[32 * 32], a2[32 * 32], s[32], vt[32 * 32], s2[32], u2[32 * 32], vt2[32 * 32], sup[32];
+        for (int i = 0; i < m * n; ++i) {
+            x = x * 1103515245u + 12345u;
+            a[i] = (double)(x >> 8) / 16777216.0 - 0.5;
+        }
+        if (m == 10) /* rank deficient: row 9 = row 0 + 2 row 3 */
+            for (int k = 0; k < n; ++k)
+                a[9 * n + k] = a[k] + 2.0 * a[3 * n + k];
+        memcpy(a2, a, sizeof(double) * (size_t)(m * n));
+        ck_assert_int_eq(trn_la_svd(m, n, a, s, vt), 0);
+        ck_assert_int_eq(LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'N', m, n, a2, n, s2, u2, m, vt2, n, sup), 0);
+        for (int k = 0; k < r; ++k) {
+            ck_assert_msg(fabs(s[k] - s2[k]) <= 1e-13 * s2[0], "%dx%d s[%d] %.17g, LAPACK %.17g", m, n, k, s[k], s2[k]);
+            if (k)
+                ck_assert(s[k] <= s[k - 1]);
+        }
+        for (int k = 0; k < n; ++k) {
+            for (int l = 0; l < n; ++l) {
+                double d = 0.0;
+                for (int i = 0; i < n; ++i)
+                    d += vt[k * n + i] * vt[l * n + i];
+                ck_assert_msg(fabs(d - (k == l ? 1.0 : 0.0)) <= 1e-13, "%dx%d: vt rows %d, %d: %g", m, n, k, l, d);
+            }
+            double av = 0.0; /* |a v_k| */
+            for (int i = 0; i < m; ++i) {
+                double e = 0.0;
+                for (int j = 0; j < n; ++j)
+                    e += a[i * n + j] * vt[k * n + j];
+                av += e * e;
+            }
+            const double want = k < r && s2[k] > 1e-12 * s2[0] ? s2[k] : 0.0;
+            ck_assert_msg(fabs(sqrt(av) - want) <= 1e-12 * s2[0], "%dx%d: |a v_%d| %g, s %g", m, n, k, sqrt(av), want);
+        }
+    }
+}
+END_TEST
+
+/* trn_la_congruence (BLAS) against the plain loops: c = b^T a b, h = b^T g, b with a row
+ * stride larger than its columns (FULL's tangent basis: 27 x 17 in rows of 27). */
+START_TEST(test_congruence)
+{
+    enum { N = 27, K = 17 };
+    double a[N * N], b[N * N], g[N], c[K * K], h[K];
+    unsigned x = 99u;
+    for (int i = 0; i < N; ++i) {
+        for (int j = 0; j <= i; ++j) {
+            x = x * 1103515245u + 12345u;
+            a[i * N + j] = a[j * N + i] = (double)(x >> 8) / 16777216.0 - 0.5;
+        }
+        for (int j = 0; j < N; ++j) {
+            x = x * 1103515245u + 12345u;
+            b[i * N + j] = j < K ? (double)(x >> 8) / 16777216.0 - 0.5 : NAN; /* past k: unread */
+        }
+        g[i] = (double)i - 13.0;
+    }
+    trn_la_congruence(N, K, a, b, N, g, c, h);
+    for (int p = 0; p < K; ++p) {
+        double hp = 0.0;
+        for (int i = 0; i < N; ++i)
+            hp += b[i * N + p] * g[i];
+        ck_assert_double_eq_tol(h[p], hp, 1e-12);
+        for (int q = 0; q < K; ++q) {
+            double cpq = 0.0;
+            for (int i = 0; i < N; ++i)
+                for (int j = 0; j < N; ++j)
+                    cpq += b[i * N + p] * a[i * N + j] * b[j * N + q];
+            ck_assert_double_eq_tol(c[p * K + q], cpq, 1e-12);
+        }
+    }
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("common");
@@ -140,6 +222,8 @@ int main(void)
     tcase_add_test(t, test_version_matches_macros);
     tcase_add_test(t, test_build_features);
     tcase_add_test(t, test_row_complement);
+    tcase_add_test(t, test_svd_shapes);
+    tcase_add_test(t, test_congruence);
     tcase_add_test(t, test_ransac_samples_needed);
     tcase_add_test(t, test_det4);
     suite_add_tcase(s, t);

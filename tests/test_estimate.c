@@ -2,6 +2,7 @@
  * synthetic scene's points — the estimated cameras must explain the data. */
 #include "test_util.h"
 #include "trinocular.h"
+#include "estimate/full_chart.h"
 
 #include <check.h>
 #include <math.h>
@@ -639,6 +640,33 @@ static double mean_trinocular(const trn_estimate_result *r)
     return sum / 6.0;
 }
 
+/* FULL's retraction with x0 held (EPI, SAMPSON) is a projection: retracting a retracted
+ * point leaves it where it is. Once the gauge balance's block scales undid part of the x0
+ * balance, each retraction moved the point by up to 1e-8, and SAMPSON's LM spent its tail
+ * in that drift of the cost (docs/speed.md). Random rows, both pinhole kinds, far from the
+ * balanced gauge (norms 0.1-10) and near it. */
+START_TEST(test_full_retraction_is_a_projection)
+{
+    unsigned x = 4242u;
+    for (int collinear = 0; collinear <= 1; ++collinear)
+        for (int trial = 0; trial < 40; ++trial) {
+            double p[27], q[27];
+            const double scale = trial % 2 ? 1.0 : pow(10.0, (double)(trial % 5) - 2.0);
+            for (int i = 0; i < 27; ++i) {
+                x = x * 1103515245u + 12345u;
+                p[i] = scale * ((double)(x >> 8) / 16777216.0 - 0.5) * (i < 9 ? 3.0 : 1.0);
+            }
+            ck_assert_int_eq(trn_est_full_retract(p, collinear, 1), TRN_OK);
+            memcpy(q, p, sizeof q);
+            ck_assert_int_eq(trn_est_full_retract(q, collinear, 1), TRN_OK);
+            double moved = 0.0, size = 0.0;
+            for (int i = 0; i < 27; ++i)
+                moved = fmax(moved, fabs(q[i] - p[i])), size = fmax(size, fabs(p[i]));
+            ck_assert_msg(moved <= 1e-14 * size, "collinear %d trial %d: moved %g", collinear, trial, moved / size);
+        }
+}
+END_TEST
+
 START_TEST(test_estimate_collinear_epi_vs_tri)
 {
     /* collinear pinholes, 1 px noise: an epipolar fit leaves larger trinocular distances
@@ -803,6 +831,7 @@ int main(void)
     tcase_add_test(t, test_estimate_geometric);
     tcase_add_test(t, test_estimate_deterministic_across_isas);
     tcase_add_loop_test(t, test_estimate_collinear_epi_vs_tri, 0, 2);
+    tcase_add_test(t, test_full_retraction_is_a_projection);
     tcase_add_test(t, test_epi_blind_rows_collinear);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);

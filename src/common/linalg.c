@@ -70,14 +70,15 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
     int order[32];
     if (m < 1 || n < 1 || m > 32 || n > 32)
         return -1;
-    if (m < n)
-        return svd_wide(m, n, a, s, vt);
+    if (m < n && svd_wide(m, n, a, s, vt) == 0)
+        return 0;
     memcpy(A, a, (size_t)(m * n) * sizeof(double));
     for (int i = 0; i < n * n; ++i)
         V[i] = (i % (n + 1)) == 0 ? 1.0 : 0.0;
-    jacobi_columns(m, n, A, V, norm, order);
+    jacobi_columns(m, n, A, V, norm, order); /* m < n: the columns past m go to zero */
     for (int k = 0; k < n; ++k) {
-        s[k] = norm[order[k]];
+        if (k < m)
+            s[k] = norm[order[k]];
         for (int i = 0; i < n; ++i)
             vt[k * n + i] = V[i * n + order[k]];
     }
@@ -87,9 +88,12 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt)
 /* m < n: one-sided Jacobi on the m columns of a^T (m (m - 1) / 2 pairs, not the n (n - 1) /
  * 2 of a's columns, n - m of which the rotations must drive to zero: a 3 x 4 camera took 5
  * sweeps of 6 pairs). a^T V = W with orthogonal columns: s_k = |W_k| and a's right singular
- * vectors are W_k / s_k; the null space (the rows past the rank), which those would give
- * only to eps s_0 / s_k, comes from a Householder QR of a^T instead (row complement), as
- * accurate as the rotations' own V was. */
+ * vectors are W_k / s_k, to eps s_0 / s_k; the null space comes from a Householder QR of a^T
+ * (row complement), as accurate as the rotations' own V was. Returns 1, and leaves the
+ * matrix to the rotations of all n columns, when s_min / s_max is below WIDE_MIN_RATIO
+ * (the vectors' error would show: test_svd_shapes asks for 1e-13). */
+#define WIDE_MIN_RATIO 1e-3 /* s_min / s_max below which svd_wide leaves the matrix to trn_la_svd */
+
 static int svd_wide(int m, int n, const double *a, double *s, double *vt)
 {
     double W[32 * 32], null[32 * 32], norm[32]; /* W: n x m, a^T */
@@ -98,7 +102,11 @@ static int svd_wide(int m, int n, const double *a, double *s, double *vt)
         for (int j = 0; j < n; ++j)
             W[j * m + i] = a[i * n + j];
     jacobi_columns(n, m, W, NULL, norm, order);
+    if (!(norm[order[m - 1]] > WIDE_MIN_RATIO * norm[order[0]]))
+        return 1; /* W_k / s_k would be off by eps s_0 / s_k: the rotations' own V instead */
     trn_la_row_complement(m, n, a, 0.0, null, &rank);
+    if (rank != m)
+        return 1;
     for (int k = 0; k < m; ++k)
         s[k] = norm[order[k]];
     for (int k = 0; k < n; ++k)
