@@ -111,10 +111,10 @@ static int svd_wide(int m, int n, const double *a, double *s, double *vt)
         s[k] = norm[order[k]];
     for (int k = 0; k < n; ++k)
         for (int i = 0; i < n; ++i) {
-            if (k < rank) /* the singular vectors of the nonzero values */
+            if (k < m) /* the singular vectors of the nonzero values (rank m, checked) */
                 vt[k * n + i] = W[i * m + order[k]] / norm[order[k]];
             else /* the null space */
-                vt[k * n + i] = null[i * n + (k - rank)];
+                vt[k * n + i] = null[i * n + (k - m)];
         }
     return trn_all_finite(vt, n * n) ? 0 : -1;
 }

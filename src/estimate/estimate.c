@@ -144,6 +144,17 @@ static void x0_balance(double *p, int collinear)
         }
 }
 
+/* The fundamental coordinate each of the 27 rows' groups of three belongs to (kernel order),
+ * the group a diagonal homography scales: collinear, x1 and x2 as one (diag(a, a, c, d);
+ * omega3 = pi23 - pi13 scales with a). What the gauge's directions, its balance and its
+ * nearness test share. */
+static const int *gauge_coordinates(int collinear)
+{
+    static const int nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
+    static const int co[9] = {1, 3, 4, 1, 3, 4, 1, 3, 4};
+    return collinear ? co : nc;
+}
+
 /* The gauge: the scale of each camera block, and the diagonal homographies (collinear:
  * diag(a, a, c, d)) scaling rows of every camera. No distance changes along them. */
 static int gauge_directions(const double *p, int collinear, double U[][27])
@@ -153,21 +164,16 @@ static int gauge_directions(const double *p, int collinear, double U[][27])
         memset(U[d], 0, sizeof U[d]);
         memcpy(U[d] + 9 * j, p + 9 * j, 9 * sizeof(double));
     }
-    /* diag: the fundamental coordinate i scales the rows i of every camera; rows of the
-     * parameter vector by coordinate (kernel order) */
-    static const int coord_nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
-    static const int coord_co[9] = {2, 3, 4, 1, 3, 4, 2, 3, 4}; /* omega3 = pi23 - pi13 scales with a */
-    const int *coord = collinear ? coord_co : coord_nc;
+    /* diag: the fundamental coordinate i scales the rows i of every camera */
+    const int *coord = gauge_coordinates(collinear);
     for (int i = 1; i <= 4; ++i) {
         if (collinear && i == 2)
             continue; /* x1 and x2 scale together: diag(a, a, c, d) */
         memset(U[d], 0, sizeof U[d]);
-        for (int q = 0; q < 9; ++q) {
-            const int ci = coord[q] == 2 && collinear ? 1 : coord[q];
-            if (ci == i)
+        for (int q = 0; q < 9; ++q)
+            if (coord[q] == i)
                 for (int k = 0; k < 3; ++k)
                     U[d][3 * q + k] = p[3 * q + k];
-        }
         ++d;
     }
     return d;
@@ -182,6 +188,15 @@ int trn_est_full_tangent(const double x[27], int collinear, double B[27 * 27])
     return trn_la_row_complement(d, 27, &U[0][0], 1e-10, B, &rank);
 }
 
+/* max_i |a_i - b_i| over the 27 rows' entries. */
+static double max_moved(const double *a, const double *b)
+{
+    double moved = 0.0;
+    for (int i = 0; i < 27; ++i)
+        moved = fmax(moved, fabs(a[i] - b[i]));
+    return moved;
+}
+
 /* A tangent basis stays in use while the iterate is within this (max-norm, relative) of
  * the point it was computed at: still transverse to the gauge and x0 orbits there, and the
  * steps' small parts along them are what the balances remove. Its QR was a sixth of a
@@ -192,13 +207,8 @@ int trn_est_full_tangent(const double x[27], int collinear, double B[27 * 27])
 /* The tangent basis B at x (see fit.B); reused while x stays within TANGENT_REUSE of xb. */
 static trn_status complement_basis(fit *f, const double *x)
 {
-    if (f->have_B) {
-        double dmax = 0.0, xmax = 0.0;
-        for (int i = 0; i < 27; ++i)
-            dmax = fmax(dmax, fabs(x[i] - f->xb[i])), xmax = fmax(xmax, fabs(x[i]));
-        if (dmax <= TANGENT_REUSE * xmax)
-            return TRN_OK;
-    }
+    if (f->have_B && max_moved(x, f->xb) <= TANGENT_REUSE * trn_max_abs(x, 27))
+        return TRN_OK;
     const int nz = trn_est_full_tangent(x, f->frame.collinear, f->B);
     if (f->have_B && nz != f->nz)
         return TRN_ERR_DEGENERATE; /* the gauge orbit lost dimension: a degenerate camera */
@@ -214,9 +224,7 @@ static trn_status complement_basis(fit *f, const double *x)
  * along the gauge. */
 static trn_status balance_gauge(double *p, int collinear)
 {
-    static const int coord_nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
-    static const int coord_co[9] = {1, 3, 4, 1, 3, 4, 1, 3, 4}; /* x1, x2 as one group */
-    const int *coord = collinear ? coord_co : coord_nc;
+    const int *coord = gauge_coordinates(collinear);
     for (int i = 1; i <= 4; ++i) {
         double ss = 0.0;
         for (int q = 0; q < 9; ++q)
@@ -246,9 +254,7 @@ static trn_status balance_gauge(double *p, int collinear)
  * camera block of norm within [1/2, 2] (finite). */
 static int gauge_near(const double *p, int collinear)
 {
-    static const int coord_nc[9] = {2, 3, 4, 1, 3, 4, 1, 2, 4};
-    static const int coord_co[9] = {1, 3, 4, 1, 3, 4, 1, 3, 4};
-    const int *coord = collinear ? coord_co : coord_nc;
+    const int *coord = gauge_coordinates(collinear);
     double group[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
     for (int q = 0; q < 9; ++q)
         group[coord[q]] += p[3 * q] * p[3 * q] + p[3 * q + 1] * p[3 * q + 1] + p[3 * q + 2] * p[3 * q + 2];
@@ -273,12 +279,10 @@ static void x0_settle(double *p, int collinear)
 {
     x0_balance(p, collinear);
     for (int k = 0; collinear && k < RETRACT_SWEEPS; ++k) {
-        double before[27], moved = 0.0;
+        double before[27];
         memcpy(before, p, sizeof before);
         x0_balance(p, collinear);
-        for (int i = 0; i < 27; ++i)
-            moved = fmax(moved, fabs(p[i] - before[i]));
-        if (!(moved > 1e-15))
+        if (!(max_moved(p, before) > 1e-15))
             break;
     }
 }
@@ -297,15 +301,13 @@ trn_status trn_est_full_retract(double x[27], int collinear, int hold_x0)
     if (gauge_near(x, collinear))
         return trn_all_finite(x, 27) ? TRN_OK : TRN_ERR_DEGENERATE;
     for (int sweep = 0; sweep < RETRACT_SWEEPS; ++sweep) {
-        double before[27], moved = 0.0;
+        double before[27];
         memcpy(before, x, sizeof before);
         const trn_status st = balance_gauge(x, collinear);
         if (st != TRN_OK)
             return st;
         x0_settle(x, collinear);
-        for (int i = 0; i < 27; ++i)
-            moved = fmax(moved, fabs(x[i] - before[i]));
-        if (!(moved > 1e-15))
+        if (!(max_moved(x, before) > 1e-15))
             break;
     }
     return trn_all_finite(x, 27) ? TRN_OK : TRN_ERR_DEGENERATE;
@@ -672,6 +674,15 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     return st;
 }
 
+/* rep, a run after the run `first`: the counts of both, first's initial cost. */
+static void report_after(trn_lm_report *rep, const trn_lm_report *first)
+{
+    rep->initial_cost = first->initial_cost;
+    rep->iterations += first->iterations, rep->accepted_steps += first->accepted_steps;
+    rep->evaluations += first->evaluations, rep->jacobian_evaluations += first->jacobian_evaluations;
+    rep->eigen_fallbacks += first->eigen_fallbacks;
+}
+
 static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_model *m0, trn_model *start_out,
                           trn_model *fitted, trn_lm_report *rep, int *charts);
 
@@ -723,10 +734,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
             memset(f.nopt.sampson_subset, TRN_SAMPSON_SUBSET_NONE, n);
         f.Si = guard;
         st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
-        rep->initial_cost = first.initial_cost;
-        rep->iterations += first.iterations, rep->accepted_steps += first.accepted_steps;
-        rep->evaluations += first.evaluations, rep->jacobian_evaluations += first.jacobian_evaluations;
-        rep->eigen_fallbacks += first.eigen_fallbacks;
+        report_after(rep, &first);
     }
     free(f.nopt.sampson_subset);
     return st;
@@ -898,9 +906,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
             const double mm = fo_mismatch(&fit_g, &smp);
             free(smp.t);
             if (!(mm >= result->first_order_mismatch)) {
-                rep_g.initial_cost = rep.initial_cost;
-                rep_g.iterations += rep.iterations, rep_g.accepted_steps += rep.accepted_steps;
-                rep_g.evaluations += rep.evaluations, rep_g.jacobian_evaluations += rep.jacobian_evaluations;
+                report_after(&rep_g, &rep);
                 rep = rep_g, fitted = fit_g, start = start_g, result->charts = charts_g;
                 result->first_order_mismatch = mm;
             }

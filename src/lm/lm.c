@@ -1,5 +1,6 @@
 /* Dense Levenberg–Marquardt on callbacks (see trinocular/lm.h). Knows nothing about geometry. */
 #include "trinocular/lm.h"
+#include "common/vec.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -132,16 +133,6 @@ static int evaluate(lm_state *s, const double *x, double *cost, double *A, doubl
     return all_finite(A, n * n);
 }
 
-static double max_abs(const double *v, size_t n)
-{
-    double m = 0.0; /* a NaN entry is passed over, as fmax would */
-    for (size_t i = 0; i < n; ++i) {
-        const double a = fabs(v[i]);
-        m = a > m ? a : m;
-    }
-    return m;
-}
-
 static double norm2(const double *v, size_t n)
 {
     double s = 0.0;
@@ -190,8 +181,6 @@ static int own_cholesky_solve(size_t n, double *M, const double *g, double *delt
     return 0;
 }
 
-/* Solve (A + mu D) delta = -g. M and the tail of the workspace are scratch. Returns 0 on
- * success, 1 if the eigen fallback was used, -1 on failure. */
 /* v within [lo, hi], lo for a NaN v (fmin(fmax(v, lo), hi) without the calls: the loops
  * of small problems, the per-point triangulations' among them, spent a tenth of LM's own
  * time in them). */
@@ -200,6 +189,8 @@ static inline double clamp(double v, double lo, double hi)
     return v > lo ? (v < hi ? v : hi) : lo;
 }
 
+/* Solve (A + mu D) delta = -g. M and the tail of the workspace are scratch. Returns 0 on
+ * success, 1 if the eigen fallback was used, -1 on failure. */
 static int solve_step(size_t n, const double *A, const double *D, double mu, const double *g, double *M, double *w,
                       double *work, double *delta)
 {
@@ -279,7 +270,7 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
     int term = TRN_LM_MAX_ITERATIONS;
     int it = 0;
     for (; it < o->max_iterations; ++it) {
-        if (max_abs(g, n) <= o->gradient_tolerance) {
+        if (trn_max_abs(g, (int)n) <= o->gradient_tolerance) {
             term = TRN_LM_CONVERGED_GRADIENT;
             break;
         }
@@ -379,7 +370,7 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
     }
     rep.iterations = it;
     rep.final_cost = cost;
-    rep.gradient_max_norm = max_abs(g, n);
+    rep.gradient_max_norm = trn_max_abs(g, (int)n);
     rep.final_damping = mu;
     rep.termination = term;
     rep.evaluations = s.evaluations;
