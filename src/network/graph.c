@@ -194,15 +194,23 @@ void trn_triplet_graph_free(trn_triplet_graph *g)
     free(g);
 }
 
+/* The points of views a and b on the k tracks `list` (m views) into buf, x_a y_a x_b y_b
+ * per track. */
+static void gather_pair(const double *tracks, size_t m, const size_t *list, size_t k, size_t a, size_t b,
+                        double *buf)
+{
+    for (size_t i = 0; i < k; ++i) {
+        memcpy(buf + 4 * i, tracks + 2 * (list[i] * m + a), 2 * sizeof(double));
+        memcpy(buf + 4 * i + 2, tracks + 2 * (list[i] * m + b), 2 * sizeof(double));
+    }
+}
+
 /* GRIC of F^{ab} on the k tracks `list` (ascending) seen by a, b and c. */
 static double triplet_gric(const trn_triplet_graph *g, const double *tracks, const size_t *list, size_t k, int a,
                            int b, double sigma, double *buf)
 {
     const size_t m = g->m;
-    for (size_t i = 0; i < k; ++i) {
-        memcpy(buf + 4 * i, tracks + 2 * (list[i] * m + (size_t)a), 2 * sizeof(double));
-        memcpy(buf + 4 * i + 2, tracks + 2 * (list[i] * m + (size_t)b), 2 * sizeof(double));
-    }
+    gather_pair(tracks, m, list, k, (size_t)a, (size_t)b, buf);
     double gric = INFINITY;
     if (k == 0 || trn_fundamental_gric(g->F + 9 * ((size_t)a * m + (size_t)b), k, buf, 4, buf + 2, 4, sigma, &gric) != TRN_OK)
         return INFINITY;
@@ -292,10 +300,7 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
             const size_t k = intersect(vt + vs[a], vs[a + 1] - vs[a], vt + vs[b], vs[b + 1] - vs[b], l2);
             if (k < (size_t)o.min_pair_tracks)
                 continue;
-            for (size_t i = 0; i < k; ++i) {
-                memcpy(buf + 4 * i, tracks + 2 * (l2[i] * m + a), 2 * sizeof(double));
-                memcpy(buf + 4 * i + 2, tracks + 2 * (l2[i] * m + b), 2 * sizeof(double));
-            }
+            gather_pair(tracks, m, l2, k, a, b, buf);
             double F[9];
             size_t inl = 0;
             o.fundamental.seed = (uint64_t)(a * m + b);
