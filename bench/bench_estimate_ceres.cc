@@ -48,7 +48,7 @@ public:
     bool Plus(const double *x, const double *delta, double *x_plus_delta) const override
     {
         double B[27 * 27];
-        if (trn_est_full_tangent(x, 0, B) != nz_)
+        if (trn_est_full_tangent(x, 0, 0, B) != nz_)
             return false;
         for (int i = 0; i < 27; ++i) {
             double acc = x[i];
@@ -61,7 +61,7 @@ public:
     bool PlusJacobian(const double *x, double *jacobian) const override
     {
         double B[27 * 27];
-        if (trn_est_full_tangent(x, 0, B) != nz_)
+        if (trn_est_full_tangent(x, 0, 0, B) != nz_)
             return false;
         for (int i = 0; i < 27; ++i)
             for (int k = 0; k < nz_; ++k)
@@ -71,7 +71,7 @@ public:
     bool Minus(const double *y, const double *x, double *y_minus_x) const override
     {
         double B[27 * 27];
-        if (trn_est_full_tangent(x, 0, B) != nz_)
+        if (trn_est_full_tangent(x, 0, 0, B) != nz_)
             return false;
         for (int k = 0; k < nz_; ++k) {
             double acc = 0.0;
@@ -84,7 +84,7 @@ public:
     bool MinusJacobian(const double *x, double *jacobian) const override
     {
         double B[27 * 27];
-        if (trn_est_full_tangent(x, 0, B) != nz_)
+        if (trn_est_full_tangent(x, 0, 0, B) != nz_)
             return false;
         for (int k = 0; k < nz_; ++k)
             for (int i = 0; i < 27; ++i)
@@ -124,7 +124,7 @@ extern "C" int bench_estimate_ceres_full(size_t n, const double *t, double x[27]
     if (trn_est_full_retract(x, 0, 0) != TRN_OK)
         return -1;
     double B[27 * 27];
-    const int nz = trn_est_full_tangent(x, 0, B);
+    const int nz = trn_est_full_tangent(x, 0, 0, B);
     ceres::Problem problem(problem_options());
     add_residuals(problem, n, t, x);
     problem.SetManifold(x, new FullManifold(nz));

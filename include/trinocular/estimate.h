@@ -163,10 +163,11 @@ typedef enum trn_pinholes {
 } trn_pinholes;
 
 /** @brief Where the start model puts x0 (the point the trinocular lines are built on, PHT
- *         §3.3). FULL holds it there while it runs (to first order: its steps are off the
- *         directions that move x0); non-collinear MINIMAL starts in a chart whose normal
- *         form keeps it there, collinear MINIMAL's normal form moves x0 and x3 where its
- *         Q puts them. EPI does not see x0. */
+ *         §3.3). Whether the fit then holds it there or lets it move with the parameters is
+ *         ::trn_x0_motion's. Held: FULL's steps are off the directions that move x0 (to first
+ *         order); non-collinear MINIMAL starts in a chart whose normal form keeps it there,
+ *         collinear MINIMAL's normal form moves x0 and x3 where its Q puts them. EPI does
+ *         not see x0. */
 typedef enum trn_x0_placement {
     /** The point the initial cameras see at the centroid of every image's points
      *  (triangulated): in the middle of the scene. Measured on 20-point scenes with 1 px
@@ -174,7 +175,8 @@ typedef enum trn_x0_placement {
      *  within a sine of 0.05 of the trifocal plane (a scene in a slab around it; seen: at
      *  a pinhole), the default place is taken instead. */
     TRN_X0_CENTRE = 0,
-    /** Where ::trn_model_from_cameras puts it by default (it projects at infinity). */
+    /** Where ::trn_model_from_cameras puts it by default: it projects at infinity in the three
+     *  initial images (PHT §4.1), tilted off the trifocal plane to a sine of at least 0.05. */
     TRN_X0_INFINITY = 1,
     /** Collinear pinholes: x0 and x3 where the first-order distances of the triplets (a
      *  sample of at most 128) best match their geometric distances at the initial cameras:
@@ -187,10 +189,33 @@ typedef enum trn_x0_placement {
      *  when they do; docs/estimate.md). After each fit the mismatch of the held placement
      *  is measured again at the fitted cameras; while it exceeds 1% and twice the best
      *  candidate's, x0 and x3 are placed anew and the fit repeated (at most 4 fits). Only for
-     *  ::TRN_ERROR_SAMPSON: other errors, and non-collinear pinholes, take ::TRN_X0_CENTRE
-     *  (the matched placement made collinear TRI_EPI fits 5-15% worse). */
+     *  ::TRN_ERROR_SAMPSON: ::TRN_ERROR_TRI_EPI takes ::TRN_X0_INFINITY (the paper's; with x0
+     *  free, measured best of the placements on the paper's settings and on real triplets,
+     *  docs/estimate.md), EPI and non-collinear SAMPSON ::TRN_X0_CENTRE (the matched
+     *  placement made collinear TRI_EPI fits 5-15% worse). */
     TRN_X0_MATCHED = 2
 } trn_x0_placement;
+
+/** @brief Whether the fit holds x0 (and x3) where ::trn_x0_placement put them or lets them move
+ *         with the parameters. */
+typedef enum trn_x0_motion {
+    /** ::TRN_X0_FREE for ::TRN_ERROR_TRI_EPI with ::TRN_PARAMS_FULL (the paper's refinement of
+     *  all the entries of the retinal bases); ::TRN_X0_HELD otherwise. */
+    TRN_X0_MOTION_AUTO = -1,
+    /** x0 held (see ::trn_x0_placement). */
+    TRN_X0_HELD = 0,
+    /** ::TRN_PARAMS_FULL only (MINIMAL's normal form fixes x0: ::TRN_ERR_INVALID_ARGUMENT):
+     *  each step also moves along the directions that move x0 (and x3) relative to the
+     *  cameras (Eq. 33 / 42: the tangent space is the complement of the gauge alone, 21 / 22
+     *  variables). Every trial point must keep pixel cameras that give a model (the guard of
+     *  ::trn_estimate) and keep x0 off the trifocal plane: in each camera the volume sine of
+     *  the images of the other two pinholes and of x0 (normalised image) at least a tenth of
+     *  its start's. Unbounded, the iterate was seen drifting along the nearly flat x0
+     *  directions (x0 towards the trifocal plane, the cost still falling by 1e-6 a step) to
+     *  cameras of sigma_3 / sigma_1 down to 1e-10. ::TRN_ERROR_EPI does not see x0 and holds
+     *  it whatever this says. */
+    TRN_X0_FREE = 1
+} trn_x0_motion;
 
 /** @brief Options; ::trn_estimate_options_init sets the defaults written beside each field. */
 typedef struct trn_estimate_options {
@@ -204,6 +229,7 @@ typedef struct trn_estimate_options {
     double loss_scale;         /**< px (> 0 and finite with a loss, else ::TRN_ERR_INVALID_ARGUMENT): 1 */
     trn_ransac_options ransac; /**< ::trn_ransac_options_init */
     trn_lm_options lm;         /**< ::trn_lm_options_init with max_iterations 200, function_tolerance 1e-8 */
+    int x0_motion;             /**< ::trn_x0_motion: ::TRN_X0_MOTION_AUTO */
 } trn_estimate_options;
 
 /** @brief The defaults documented in ::trn_estimate_options. */

@@ -384,6 +384,7 @@ class EstimateOptions(ctypes.Structure):
         ("loss_scale", ctypes.c_double),
         ("ransac", RansacOptions),
         ("lm", LMOptions),
+        ("x0_motion", ctypes.c_int),
     ]
 
 

@@ -69,6 +69,7 @@ def ransac(triplets, threshold=None, confidence: float = 0.999, max_iterations: 
 _INITS = {"six-point": 0, "linear": 1, "given": 2}
 _PINHOLES = {"auto": -1, "noncollinear": 0, "collinear": 1}
 _X0 = {"centre": 0, "infinity": 1, "matched": 2}
+_X0_MOTION = {"auto": -1, "held": 0, "free": 1}
 
 
 class Estimate:
@@ -89,15 +90,18 @@ class Estimate:
 def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: str = "auto",
              init: str = "six-point", cameras=None, loss=None, ransac_threshold=None, seed: int = 0,
              max_iterations: int = 200, x0: str = "matched", function_tolerance=None, max_threshold=None,
-             min_inlier_ratio=None):
+             min_inlier_ratio=None, x0_motion: str = "auto"):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
     error: 'sampson' (the default: the first-order geometric error, within 1% of bundle
     adjustment in the paper's settings, docs/estimate.md), 'tri-epi' (the paper's
     trinocular-epipolar error), 'epi', or 'geometric' (bundle adjustment).
     x0: 'matched' (the default: for 'sampson' with collinear pinholes, x0 and x3 where the
-    first-order and geometric distances agree; otherwise 'centre'), 'centre' (the point
-    seen at every image's centroid) or 'infinity' (the model's default), where the FULL
-    fit holds the point its trinocular lines are built on. max_iterations and
+    first-order and geometric distances agree; for 'tri-epi' 'infinity'; otherwise
+    'centre'), 'centre' (the point seen at every image's centroid) or 'infinity' (it
+    projects at infinity in the initial images, PHT §4.1), where the fit starts the point
+    its trinocular lines are built on. x0_motion: 'auto' (the default: 'free' for 'tri-epi'
+    with params 'full', as the paper refines every entry; 'held' otherwise), 'held' or
+    'free' (params 'full' only: x0 moves with the parameters). max_iterations and
     function_tolerance are LM's (trinocular/lm.h; None: the estimator's 1e-8).
     init 'six-point' (the default) is the robust pipeline (trinocular/estimate.h): RANSAC
     with the threshold from the data (ransac_threshold None; a number fixes it, px, on the
@@ -109,7 +113,7 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     t = _triplets(triplets)
     o, keep = _estimate_options(error, params, pinholes, init, cameras, loss, ransac_threshold, seed,
                                 max_iterations, x0, function_tolerance, max_threshold, min_inlier_ratio,
-                                "estimate")
+                                "estimate", x0_motion)
     mask = np.zeros(t.shape[0], dtype=np.uint8)
     res = _lib.EstimateResult()
     res.inliers = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
@@ -119,7 +123,7 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
 
 
 def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_threshold, seed, max_iterations, x0,
-                      function_tolerance, max_threshold, min_inlier_ratio, where):
+                      function_tolerance, max_threshold, min_inlier_ratio, where, x0_motion="auto"):
     """The C options of estimate()'s keywords, and the array the options point into (keep
     it alive while they are used)."""
     from .model import _ERRORS, _KINDS, _LOSSES
@@ -130,8 +134,11 @@ def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_thres
         o.error, o.params = {**_ERRORS, "geometric": 2}[error], _KINDS[params]
         o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
         o.x0 = _X0[x0]
+        o.x0_motion = _X0_MOTION[x0_motion]
     except KeyError as exc:
         raise InputError(f"{where}: unknown value {exc.args[0]!r}") from None
+    if x0_motion == "free" and params != "full":
+        raise InputError(f"{where}: x0_motion 'free' needs params 'full' (the minimal normal form fixes x0)")
     keep = None
     if cameras is not None:
         keep = np.ascontiguousarray(np.asarray(cameras, dtype=np.float64)).reshape(-1)
@@ -199,7 +206,7 @@ def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimat
         return []
     kw = {"error": "sampson", "params": "full", "pinholes": "auto", "init": "six-point", "cameras": None,
           "loss": None, "ransac_threshold": None, "seed": 0, "max_iterations": 200, "x0": "matched",
-          "function_tolerance": None, "max_threshold": None, "min_inlier_ratio": None}
+          "function_tolerance": None, "max_threshold": None, "min_inlier_ratio": None, "x0_motion": "auto"}
     unknown = set(estimate_kwargs) - set(kw)
     if unknown:
         raise InputError(f"estimate_many: unknown keyword {sorted(unknown)[0]!r} (estimate's keywords only)")
@@ -207,7 +214,7 @@ def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimat
     o, keep = _estimate_options(*(kw[k] for k in ("error", "params", "pinholes", "init", "cameras", "loss",
                                                    "ransac_threshold", "seed", "max_iterations", "x0",
                                                    "function_tolerance", "max_threshold", "min_inlier_ratio")),
-                                "estimate_many")
+                                "estimate_many", kw["x0_motion"])
     count = len(sets)
     flat = [np.ascontiguousarray(t.reshape(-1)) for t in sets]
     ptrs = (ctypes.POINTER(ctypes.c_double) * count)(*[f.ctypes.data_as(ctypes.POINTER(ctypes.c_double))

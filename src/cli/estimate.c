@@ -13,14 +13,15 @@ static void estimate_usage(FILE *f)
 {
     fprintf(f, "usage: trinocular estimate FILE|- [--error sampson|tri-epi|epi|geometric] [--params full|minimal]\n"
                "                           [--pinholes auto|collinear|noncollinear] [--x0 matched|centre|infinity]\n"
-               "                           [--ransac PX | --no-ransac] [--max-threshold PX] [--min-inlier-ratio R]\n"
+               "                           [--x0-motion auto|held|free] [--ransac PX | --no-ransac]\n"
+               "                           [--max-threshold PX] [--min-inlier-ratio R]\n"
                "                           [--seed N] [--json]\n"
                "FILE: one triplet 'x1 y1 x2 y2 x3 y3' (px) per line, '#' starts a comment.\n"
                "The default is the robust pipeline of trn_estimate (estimate.h): the inlier threshold from\n"
                "the data's noise (--ransac PX fixes it, px, on each triplet's first-order geometric\n"
                "distance), dominant-plane completion, re-growth, the linear start on every triplet as a\n"
                "second candidate; --no-ransac fits every triplet from the linear start.\n"
-               "--ransac PX and --no-ransac exclude each other.\n"
+               "--ransac PX and --no-ransac exclude each other; --x0-motion free needs --params full.\n"
                "exit: 0 estimated, 1 the estimation failed (status on stderr), 2 usage, 3 unreadable or\n"
                "malformed input (every bad line reported; nothing is estimated), 4 the output could not\n"
                "be written. Progress lines on stderr: see 'trinocular help' (--quiet, --progress).\n");
@@ -40,6 +41,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     static const char *const params[] = {"full", "minimal"};
     static const char *const pinholes[] = {"noncollinear", "collinear", "auto"};
     static const char *const x0s[] = {"centre", "infinity", "matched"};
+    static const char *const motions[] = {"held", "free", "auto"};
     const char *file = NULL;
     int json = 0, no_ransac = 0;
     trn_estimate_options o;
@@ -59,6 +61,8 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
             o.pinholes = k == 2 ? TRN_PINHOLES_AUTO : k, ++a;
         } else if (strcmp(arg, "--x0") == 0 && (k = pick(val, x0s, 3)) >= 0) {
             o.x0 = k, ++a;
+        } else if (strcmp(arg, "--x0-motion") == 0 && (k = pick(val, motions, 3)) >= 0) {
+            o.x0_motion = k == 2 ? TRN_X0_MOTION_AUTO : k, ++a; /* TRN_X0_HELD 0, TRN_X0_FREE 1 */
         } else if ((strcmp(arg, "--ransac") == 0 || strcmp(arg, "--seed") == 0 || strcmp(arg, "--max-threshold") == 0 ||
                     strcmp(arg, "--min-inlier-ratio") == 0) &&
                    val) {
@@ -97,6 +101,10 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     }
     if (no_ransac && o.init == TRN_INIT_SIX_POINT_RANSAC && o.ransac.threshold > 0.0) {
         fprintf(stderr, "trinocular estimate: --ransac PX and --no-ransac exclude each other\n");
+        return EXIT_USAGE;
+    }
+    if (o.x0_motion == TRN_X0_FREE && o.params != TRN_PARAMS_FULL) {
+        fprintf(stderr, "trinocular estimate: --x0-motion free needs --params full (the minimal normal form fixes x0)\n");
         return EXIT_USAGE;
     }
     if (no_ransac)

@@ -26,6 +26,7 @@ void trn_estimate_options_init(trn_estimate_options *o)
     o->params = TRN_PARAMS_FULL; /* fewer iterations than MINIMAL to convergence: docs/estimate.md */
     o->pinholes = TRN_PINHOLES_AUTO;
     o->x0 = TRN_X0_MATCHED;
+    o->x0_motion = TRN_X0_MOTION_AUTO; /* free for TRI_EPI FULL, as the paper refines it */
     o->init = TRN_INIT_SIX_POINT_RANSAC;
     trn_ransac_options_init(&o->ransac);
     o->cameras = NULL;
@@ -63,6 +64,8 @@ typedef struct fit {
     double B[27 * 27]; /* FULL: columns 0..nz-1, orthonormal: the tangent space at xb, the
                         * complement of the gauge and x0-moving directions there */
     int nz, have_B;
+    int free_x0;       /* FULL: x0 moves with the parameters (its directions in the tangent) */
+    double vs0[3];     /* free_x0: the start's x0_volume_sines */
     int hold_x0;       /* FULL: the error does not see x0 (EPI): step off and balance its orbits */
     const double (*Si)[9];    /* FULL SAMPSON: the pixel frame (S_j^-1): plus() refuses a step
                                * whose pixel cameras no longer give a model with the frame's x0 */
@@ -179,10 +182,10 @@ static int gauge_directions(const double *p, int collinear, double U[][27])
     return d;
 }
 
-int trn_est_full_tangent(const double x[27], int collinear, double B[27 * 27])
+int trn_est_full_tangent(const double x[27], int collinear, int free_x0, double B[27 * 27])
 {
     double U[12][27];
-    int d = x0_directions(x, collinear, U);
+    int d = free_x0 ? 0 : x0_directions(x, collinear, U);
     d += gauge_directions(x, collinear, U + d);
     int rank;
     return trn_la_row_complement(d, 27, &U[0][0], 1e-10, B, &rank);
@@ -209,7 +212,7 @@ static trn_status complement_basis(fit *f, const double *x)
 {
     if (f->have_B && max_moved(x, f->xb) <= TANGENT_REUSE * trn_max_abs(x, 27))
         return TRN_OK;
-    const int nz = trn_est_full_tangent(x, f->frame.collinear, f->B);
+    const int nz = trn_est_full_tangent(x, f->frame.collinear, f->free_x0, f->B);
     if (f->have_B && nz != f->nz)
         return TRN_ERR_DEGENERATE; /* the gauge orbit lost dimension: a degenerate camera */
     f->nz = nz;
@@ -335,10 +338,50 @@ static trn_status pixel_model_ok(const trn_model *m, const double Si[3][9])
     return st == TRN_OK ? TRN_OK : TRN_ERR_DEGENERATE;
 }
 
+/* A free x0 must keep, in every camera, the volume sine of x0_volume_sines at least this
+ * fraction of its start's: x0 may move but not onto the trifocal plane, where the trinocular
+ * lines are not defined (PHT §3.3). Unbounded, the iterate was seen drifting along the
+ * nearly flat x0 directions (the cost still falling by 1e-6 a step) to cameras of
+ * sigma_3 / sigma_1 down to 1e-10 that the pixel model still accepted. Measured, 20 scenes
+ * of each of the paper's settings and 12 real triplets, default and linear starts
+ * (docs/estimate.md): 0.1 and 0.01 within 2% of each other on every mean, no scene
+ * refused; a bound on the cameras' sigma_3 / sigma_1 instead blocked the linear start's
+ * large moves (a real triplet 8.4x above BA). */
+#define X0_FREE_SINE_FRACTION 0.1
+
+/* Per camera j of FULL parameters p, the volume sine of the images of the three basis points
+ * its used rows belong to (the columns of the inverse of its 3 x 3 block; homogeneous points
+ * of the normalised image): non-collinear the other two pinholes and x0, 0 when x0 is on the
+ * trifocal plane; collinear points of the baseline, x3 and x0, 0 when x3 and x0 are
+ * coplanar with the baseline. -1 when a block is singular. */
+static int x0_volume_sines(const double *p, double vs[3])
+{
+    for (int j = 0; j < 3; ++j) {
+        double Ri[9];
+        if (trn_la_inverse(3, p + 9 * j, Ri) != 0)
+            return -1;
+        const double det = Ri[0] * (Ri[4] * Ri[8] - Ri[5] * Ri[7]) - Ri[1] * (Ri[3] * Ri[8] - Ri[5] * Ri[6]) +
+                           Ri[2] * (Ri[3] * Ri[7] - Ri[4] * Ri[6]);
+        double pr = 1.0;
+        for (int c = 0; c < 3; ++c)
+            pr *= sqrt(Ri[c] * Ri[c] + Ri[3 + c] * Ri[3 + c] + Ri[6 + c] * Ri[6 + c]);
+        vs[j] = pr > 0.0 ? fabs(det) / pr : 0.0;
+    }
+    return 0;
+}
+
 static trn_status pixel_cameras_ok(const fit *f, const double *p)
 {
     trn_model m;
-    const trn_status st = trn_model_from_params(TRN_PARAMS_FULL, f->frame.collinear, NULL, p, f->frame.H, &m);
+    trn_status st = trn_model_from_params(TRN_PARAMS_FULL, f->frame.collinear, NULL, p, f->frame.H, &m);
+    if (st == TRN_OK && f->free_x0) {
+        double vs[3];
+        if (x0_volume_sines(p, vs) != 0)
+            return TRN_ERR_DEGENERATE;
+        for (int j = 0; j < 3; ++j)
+            if (!(vs[j] >= X0_FREE_SINE_FRACTION * f->vs0[j]))
+                return TRN_ERR_DEGENERATE;
+    }
     return st == TRN_OK ? pixel_model_ok(&m, f->Si) : TRN_ERR_DEGENERATE;
 }
 
@@ -539,6 +582,14 @@ static int matched_x0_x3(const double Pn[36], const fo_sample *smp, const double
     return ok && isfinite(best) ? 0 : -1;
 }
 
+/* The fit lets x0 move (trn_x0_motion): FULL, an error that sees x0, FREE or AUTO's TRI_EPI. */
+static int x0_free(const trn_estimate_options *o)
+{
+    if (o->params != TRN_PARAMS_FULL || o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_GEOMETRIC)
+        return 0;
+    return o->x0_motion == TRN_X0_FREE || (o->x0_motion == TRN_X0_MOTION_AUTO && o->error == TRN_ERROR_TRI_EPI);
+}
+
 static int options_ok(const trn_estimate_options *o)
 {
     return (o->error == TRN_ERROR_TRI_EPI || o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON ||
@@ -550,7 +601,9 @@ static int options_ok(const trn_estimate_options *o)
             (o->init == TRN_INIT_GIVEN && o->cameras)) &&
            o->loss >= TRN_LOSS_NONE && o->loss <= TRN_LOSS_CAUCHY &&
            (o->loss == TRN_LOSS_NONE || (o->loss_scale > 0.0 && isfinite(o->loss_scale))) &&
-           (o->init != TRN_INIT_SIX_POINT_RANSAC || trn_ransac_options_ok(&o->ransac));
+           (o->init != TRN_INIT_SIX_POINT_RANSAC || trn_ransac_options_ok(&o->ransac)) &&
+           o->x0_motion >= TRN_X0_MOTION_AUTO && o->x0_motion <= TRN_X0_FREE &&
+           !(o->x0_motion == TRN_X0_FREE && o->params == TRN_PARAMS_MINIMAL);
 }
 
 /* Fits of TRN_X0_MATCHED's re-placement loop (trn_estimate). */
@@ -695,7 +748,11 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
 {
     fit f;
     memset(&f, 0, sizeof f);
-    f.Si = o->error == TRN_ERROR_SAMPSON && o->params == TRN_PARAMS_FULL ? Si : NULL; /* the guard: FULL SAMPSON's */
+    const int free_x0 = x0_free(o);
+    /* the guard: FULL SAMPSON's, and every fit with x0 free (always: such fits routinely
+     * drift along the nearly flat x0 directions, see trn_x0_motion) */
+    f.Si = o->params == TRN_PARAMS_FULL && (o->error == TRN_ERROR_SAMPSON || free_x0) ? Si : NULL;
+    guard_always = guard_always || free_x0;
     f.kind = o->params;
     f.frame = *m0;
     trn_normal_options_init(&f.nopt);
@@ -760,10 +817,13 @@ static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_mode
      * balance its orbits after each step (measured for SAMPSON: without, the fits moved
      * x0 to where they ended up to 1.1% above BA on a slab of 0.3, test_sampson) */
     double x[27];
-    f.hold_x0 = o->error == TRN_ERROR_EPI || o->error == TRN_ERROR_SAMPSON;
+    f.free_x0 = x0_free(o);
+    f.hold_x0 = o->error == TRN_ERROR_EPI || (o->error == TRN_ERROR_SAMPSON && !f.free_x0);
     trn_status st = trn_model_to_params(m0, TRN_PARAMS_FULL, NULL, x);
     if (st == TRN_OK)
         st = trn_est_full_retract(x, m0->collinear, f.hold_x0);
+    if (st == TRN_OK && f.free_x0 && x0_volume_sines(x, f.vs0) != 0)
+        st = TRN_ERR_DEGENERATE;
     if (st == TRN_OK)
         st = complement_basis(&f, x);
     if (st == TRN_OK) {
@@ -808,7 +868,9 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
     trn_model_options_init(&mo);
     mo.collinear = o->pinholes;
     double xc[4], xm[4], x3m[4];
-    if (st == TRN_OK && o->x0 != TRN_X0_INFINITY && trn_estimate_centre_x0(Pn, xc) == TRN_OK)
+    /* TRN_X0_MATCHED: TRI_EPI's x0 at infinity (the paper's, PHT §4.1) */
+    const int at_infinity = o->x0 == TRN_X0_INFINITY || (o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_TRI_EPI);
+    if (st == TRN_OK && !at_infinity && trn_estimate_centre_x0(Pn, xc) == TRN_OK)
         mo.x0 = xc;
     if (st == TRN_OK)
         st = trn_model_from_cameras(Pn, &mo, &m0);
@@ -990,6 +1052,18 @@ static trn_status refine_slot(void *user, int slot, int quick, const unsigned ch
     /* a candidate's refit only classifies the triplets: LM stops earlier (the final fit
      * runs to the options' tolerance) */
     trn_estimate_options oq = *c->o;
+    /* TRI_EPI: a candidate's refits (they only classify the triplets) by the default's
+     * first-order error, FULL, x0 as it places and holds it; the final fit, from the
+     * winner's cameras, by TRI_EPI. Measured through this default, 20 scenes each
+     * (docs/estimate.md): TRI_EPI refits there ended 1.11 / 9.7 times above bundle
+     * adjustment on average in the Fig. 7 / Fig. 10 settings (single scenes up to 72x,
+     * their x0 drifting in refits of subsets) where these end 1.06 / 1.09. */
+    if (quick && oq.error == TRN_ERROR_TRI_EPI) {
+        oq.error = TRN_ERROR_SAMPSON;
+        oq.params = TRN_PARAMS_FULL;
+        oq.x0 = TRN_X0_MATCHED;
+        oq.x0_motion = TRN_X0_MOTION_AUTO;
+    }
     if (quick == 2) {
         oq.lm.function_tolerance = fmax(oq.lm.function_tolerance, QUICK_TOLERANCE);
         oq.lm.max_iterations = oq.lm.max_iterations < QUICK_ITERATIONS ? oq.lm.max_iterations : QUICK_ITERATIONS;
