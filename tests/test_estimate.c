@@ -449,6 +449,7 @@ START_TEST(test_estimate_minimal_keeps_x0)
                 o.x0 = x0 ? TRN_X0_INFINITY : TRN_X0_CENTRE;
                 o.params = params;
                 o.pinholes = TRN_PINHOLES_NONCOLLINEAR;
+                o.x0_motion = TRN_X0_HELD; /* one fit from that x0 (AUTO's FULL also tries others) */
                 o.lm.max_iterations = 1; /* the start is what is compared */
                 r[params].inliers = NULL;
                 ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r[params]), TRN_OK);
@@ -773,6 +774,17 @@ START_TEST(test_estimate_ransac_and_bad_input)
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     trn_estimate_options_init(&o);
     o.x0 = 3;
+    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    /* x0_motion: -1..1; FREE needs FULL (MINIMAL's normal form fixes x0) */
+    const int bad_motions[2] = {-2, 2};
+    for (int k = 0; k < 2; ++k) {
+        trn_estimate_options_init(&o);
+        o.x0_motion = bad_motions[k];
+        ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    }
+    trn_estimate_options_init(&o);
+    o.x0_motion = TRN_X0_FREE;
+    o.params = TRN_PARAMS_MINIMAL;
     ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     /* a loss needs a finite scale > 0 (was accepted, ending in a numerical failure) */
     const double bad_scales[3] = {-1.0, 0.0, NAN};

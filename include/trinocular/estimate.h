@@ -199,8 +199,15 @@ typedef enum trn_x0_placement {
 /** @brief Whether the fit holds x0 (and x3) where ::trn_x0_placement put them or lets them move
  *         with the parameters. */
 typedef enum trn_x0_motion {
-    /** ::TRN_X0_FREE for ::TRN_ERROR_TRI_EPI with ::TRN_PARAMS_FULL (the paper's refinement of
-     *  all the entries of the retinal bases); ::TRN_X0_HELD otherwise. */
+    /** ::TRN_ERROR_TRI_EPI with ::TRN_PARAMS_FULL: three fits from the same start cameras, x0
+     *  free from where ::trn_x0_placement puts it (the paper's refinement of every entry of
+     *  the retinal bases), x0 held there, and x0 held at the scene's centre (when
+     *  ::TRN_X0_CENTRE accepts it); the result is the one whose cameras have the lowest
+     *  geometric error (Eq. 15, optimal triangulation) on an evenly spaced sample of at
+     *  most 128 of the fitted triplets, its report joining all the runs. None alone is
+     *  reliable: measured (docs/estimate.md) each ended 1.5-5x above bundle adjustment on
+     *  some scene of the paper's settings or of the real sets where another stayed within
+     *  1-10%. ::TRN_X0_HELD for every other error and for MINIMAL. */
     TRN_X0_MOTION_AUTO = -1,
     /** x0 held (see ::trn_x0_placement). */
     TRN_X0_HELD = 0,

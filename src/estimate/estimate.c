@@ -755,6 +755,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
     guard_always = guard_always || free_x0;
     f.kind = o->params;
     f.frame = *m0;
+    f.free_x0 = free_x0;
     trn_normal_options_init(&f.nopt);
     f.nopt.error = o->error;
     f.nopt.params = o->params;
@@ -817,7 +818,6 @@ static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_mode
      * balance its orbits after each step (measured for SAMPSON: without, the fits moved
      * x0 to where they ended up to 1.1% above BA on a slab of 0.3, test_sampson) */
     double x[27];
-    f.free_x0 = x0_free(o);
     f.hold_x0 = o->error == TRN_ERROR_EPI || (o->error == TRN_ERROR_SAMPSON && !f.free_x0);
     trn_status st = trn_model_to_params(m0, TRN_PARAMS_FULL, NULL, x);
     if (st == TRN_OK)
@@ -833,6 +833,55 @@ static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_mode
     }
     if (st == TRN_OK)
         st = trn_model_from_params(TRN_PARAMS_FULL, m0->collinear, NULL, x, m0->H, fitted);
+    return st;
+}
+
+/* The geometric error (Eq. 15) of model m's cameras on fo_sample's sample of t; INFINITY
+ * when it cannot be computed. */
+static double sample_geometric(const trn_model *m, size_t n, const double *t)
+{
+    double P[36];
+    fo_sample smp = {0, NULL, NULL, NULL, 0.0};
+    const double cost = trn_model_cameras(m, P) == TRN_OK && fo_sample_make(P, t, n, &smp) == 0 ? smp.den : INFINITY;
+    free(smp.t);
+    return isfinite(cost) ? cost : INFINITY;
+}
+
+/* TRN_X0_MOTION_AUTO's TRI_EPI (trn_x0_motion): after the fit with x0 free from m0 (status
+ * st_free; its start, fit, report and charts in the outputs), the fits with x0 held from m0
+ * and from mc (x0 at the scene's centre; NULL: none); the outputs become the one whose
+ * cameras have the lowest sample_geometric (the reports joined). Measured through the
+ * default path, 20 scenes a setting and 12 real triplets (docs/estimate.md), mean geometric
+ * error over bundle adjustment's in the Fig. 7, Fig. 10, slab 0.1 and slab 0.3 settings
+ * and on the real triplets: free alone 1.049 / 1.056 / 1.45 / 1.46 / 1.046, held at
+ * infinity alone 1.27 / 1.15 / 1.67 / 1.63 / 1.12 (4 of 80 scenes refused), the best of
+ * those two 1.048 / 1.039 / 1.44 / 1.45 / 1.037, of the three 1.047 / 1.039 / 1.44 / 1.28 /
+ * 1.037 (8 Model House triples 1.036 free, 1.032 held, 1.014 chosen). */
+static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_model *m0, const trn_model *mc,
+                                   size_t n, const double *t, double s, const double Si[3][9], trn_status st_free,
+                                   trn_model *start, trn_model *fitted, trn_lm_report *rep, int *charts)
+{
+    trn_estimate_options oh = *o;
+    oh.x0_motion = TRN_X0_HELD;
+    trn_status st = st_free;
+    double best = st == TRN_OK ? sample_geometric(fitted, n, t) : INFINITY;
+    const trn_model *from[2] = {m0, mc};
+    for (int k = 0; k < 2; ++k) {
+        trn_model start_h, fit_h;
+        trn_lm_report rep_h;
+        int charts_h, unguarded;
+        if (!from[k] || fit_model(&oh, from[k], n, t, s, Si, 0, &start_h, &fit_h, &rep_h, &charts_h, &unguarded) != TRN_OK)
+            continue;
+        const double g = sample_geometric(&fit_h, n, t);
+        if (st == TRN_OK && !(g < best)) {
+            report_after(rep, &rep_h);
+            continue;
+        }
+        if (st == TRN_OK)
+            report_after(&rep_h, rep);
+        *start = start_h, *fitted = fit_h, *rep = rep_h, *charts = charts_h;
+        best = g, st = TRN_OK;
+    }
     return st;
 }
 
@@ -904,6 +953,15 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
     }
     if (st == TRN_OK && !geometric)
         st = fit_model(o, &m0, n, t, s, Sic, 0, &start, &fitted, &rep, &result->charts, &unguarded);
+    if (!geometric && o->error == TRN_ERROR_TRI_EPI && o->x0_motion == TRN_X0_MOTION_AUTO && x0_free(o) &&
+        (st == TRN_OK || st == TRN_ERR_DEGENERATE))
+    {
+        trn_model mc;
+        trn_model_options moc = mo;
+        moc.x0 = xc;
+        const int centre = trn_estimate_centre_x0(Pn, xc) == TRN_OK && trn_model_from_cameras(Pn, &moc, &mc) == TRN_OK;
+        st = tri_epi_x0_choice(o, &m0, centre ? &mc : NULL, n, t, s, Sic, st, &start, &fitted, &rep, &result->charts);
+    }
     /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched
      * at the start can end near the data's epipolar planes, where the first-order error is
      * far from the geometric one; while the held pair's mismatch at the fitted cameras is
@@ -1052,13 +1110,14 @@ static trn_status refine_slot(void *user, int slot, int quick, const unsigned ch
     /* a candidate's refit only classifies the triplets: LM stops earlier (the final fit
      * runs to the options' tolerance) */
     trn_estimate_options oq = *c->o;
-    /* TRI_EPI: a candidate's refits (they only classify the triplets) by the default's
-     * first-order error, FULL, x0 as it places and holds it; the final fit, from the
-     * winner's cameras, by TRI_EPI. Measured through this default, 20 scenes each
-     * (docs/estimate.md): TRI_EPI refits there ended 1.11 / 9.7 times above bundle
-     * adjustment on average in the Fig. 7 / Fig. 10 settings (single scenes up to 72x,
-     * their x0 drifting in refits of subsets) where these end 1.06 / 1.09. */
-    if (quick && oq.error == TRN_ERROR_TRI_EPI) {
+    /* TRI_EPI: every refit of the robust stages (they classify the triplets) by the
+     * default's first-order error, FULL, x0 as it places and holds it; trn_estimate then
+     * fits the winner's inliers by TRI_EPI once, from its cameras. Measured through this
+     * default, 20 scenes each (docs/estimate.md): TRI_EPI refits in the stages ended 1.11 /
+     * 9.7 times above bundle adjustment on average in the Fig. 7 / Fig. 10 settings (single
+     * scenes up to 72x, x0 drifting in refits of subsets), and the final re-growth's
+     * rounds of TRI_EPI refits compounded the drift (a Model House triple 3.3x). */
+    if (oq.error == TRN_ERROR_TRI_EPI) {
         oq.error = TRN_ERROR_SAMPSON;
         oq.params = TRN_PARAMS_FULL;
         oq.x0 = TRN_X0_MATCHED;
@@ -1121,6 +1180,15 @@ trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const t
         st = trn_est_robust(triplets, n, stride, &o->ransac, refine_slot, &ctx, C, mask, &slot, &rep);
     if (st == TRN_OK) {
         *result = ctx.res[slot];
+        if (o->error == TRN_ERROR_TRI_EPI) { /* the winner's inliers by TRI_EPI (refine_slot) */
+            size_t m = 0;
+            for (size_t k = 0; k < n; ++k)
+                if (mask[k])
+                    memcpy(ctx.sel + 6 * m++, triplets + k * stride, 6 * sizeof(double));
+            st = refine(o, TRN_INIT_GIVEN, C, ctx.sel, m, 6, 0, result);
+        }
+    }
+    if (st == TRN_OK) {
         result->inliers = out_mask;
         result->inlier_count = rep.inliers;
         if (out_mask)
