@@ -47,6 +47,20 @@ def test_estimate_json_matches_the_library(triplet_file):
     assert res_min["lm"]["final_cost"] == pytest.approx(res["lm"]["final_cost"], rel=1e-8)
 
 
+def test_estimate_x0_motion(triplet_file):
+    # --x0-motion is the library's x0_motion: the same cameras; free needs --params full
+    path, _, t = triplet_file
+    for motion in ("held", "free", "auto"):
+        out = run("estimate", str(path), "--json", "--no-ransac", "--error", "tri-epi", "--x0-motion", motion)
+        assert out.returncode == 0, out.stderr
+        C = np.array(json.loads(out.stdout)["cameras"]).reshape(3, 3, 4)
+        est = trn.estimate(t, init="linear", error="tri-epi", x0_motion=motion)
+        np.testing.assert_allclose(C, est.cameras, rtol=0, atol=1e-12)
+    bad = run("estimate", str(path), "--error", "tri-epi", "--params", "minimal", "--x0-motion", "free")
+    assert bad.returncode == 2 and "needs --params full" in bad.stderr
+    assert run("estimate", str(path), "--x0-motion", "sideways").returncode == 2
+
+
 def test_estimate_text_and_stdin(triplet_file):
     path, _, _ = triplet_file
     out = run("estimate", "-", "--error", "geometric", stdin=path.read_text())
@@ -111,6 +125,21 @@ def test_experiment_tables():
         # for collinear pinholes (BA there has two more degrees of freedom)
         if r["experiment"] != "fig10" and r["setting"] != "slab 0.01":
             assert g["Sampson"] <= 1.02 * g["BA"], r
+    # the paper's Fig. 7 finding: Tri-Epi slightly better than Epi (summed over the noise
+    # levels; measured 4.39 px against 4.67 on 3 runs, 4.63 against 4.75 on 10), bundle
+    # adjustment the most accurate, Tri-Epi within 15% of it at every level (measured at
+    # most 7.3% on 3 runs)
+    fig7 = [r for r in rows if r["experiment"] == "fig7"]
+    px = lambda rs, k: [r[k]["geometric_px"] for r in rs]
+    assert sum(px(fig7, "Tri-Epi")) <= 1.02 * sum(px(fig7, "Epi")), fig7
+    assert all(tri <= 1.15 * ba for tri, ba in zip(px(fig7, "Tri-Epi"), px(fig7, "BA"))), fig7
+    # Fig. 8: Epi degrades towards the trifocal plane (measured 0.99 px at slab 1.0, 24 px at
+    # 0.01) where Tri-Epi stays bounded (1.0-1.5 px, at most 1.9x BA): PHT's "independent of
+    # the distance" holds for BA only, Tri-Epi's error grows 1.3-1.9x (docs/estimate.md)
+    fig8 = {r["setting"]: r for r in rows if r["experiment"] == "fig8"}
+    assert fig8["slab 0.01"]["Epi"]["geometric_px"] >= 3.0 * fig8["slab 0.01"]["Tri-Epi"]["geometric_px"], fig8
+    assert fig8["slab 0.01"]["Epi"]["geometric_px"] >= 2.0 * fig8["slab 1.0"]["Epi"]["geometric_px"], fig8
+    assert all(r["Tri-Epi"]["geometric_px"] <= 2.5 * r["BA"]["geometric_px"] for r in fig8.values()), fig8
     # the paper's finding for collinear pinholes (Fig. 10): Epi fails, Tri-Epi does not
     # (an EPI fit refused counts as failed)
     fig10 = [r for r in rows if r["experiment"] == "fig10"]
