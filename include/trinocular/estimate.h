@@ -207,7 +207,10 @@ typedef enum trn_x0_motion {
      *  most 128 of the fitted triplets, its report joining all the runs. None alone is
      *  reliable: measured (docs/estimate.md) each ended 1.5-5x above bundle adjustment on
      *  some scene of the paper's settings or of the real sets where another stayed within
-     *  1-10%. ::TRN_X0_HELD for every other error and for MINIMAL. */
+     *  1-10%. ::TRN_PARAMS_MINIMAL (whose normal form fixes x0): two fits, x0 held where
+     *  ::trn_x0_placement puts it and at the centre, chosen the same way. The centre is
+     *  tried only for ::TRN_X0_MATCHED (the default placement). ::TRN_X0_HELD for every
+     *  other error. */
     TRN_X0_MOTION_AUTO = -1,
     /** x0 held (see ::trn_x0_placement). */
     TRN_X0_HELD = 0,

@@ -847,10 +847,10 @@ static double sample_geometric(const trn_model *m, size_t n, const double *t)
     return isfinite(cost) ? cost : INFINITY;
 }
 
-/* TRN_X0_MOTION_AUTO's TRI_EPI (trn_x0_motion): after the fit with x0 free from m0 (status
- * st_free; its start, fit, report and charts in the outputs), the fits with x0 held from m0
- * and from mc (x0 at the scene's centre; NULL: none); the outputs become the one whose
- * cameras have the lowest sample_geometric (the reports joined). Measured through the
+/* TRN_X0_MOTION_AUTO's TRI_EPI (trn_x0_motion): after the first fit (status st_free; its
+ * start, fit, report and charts in the outputs: FULL's with x0 free, MINIMAL's held), the
+ * fits with x0 held from m0 and from mc (x0 at the scene's centre; NULL: none); the outputs
+ * become the one whose cameras have the lowest sample_geometric (the reports joined). Measured through the
  * default path, 20 scenes a setting and 12 real triplets (docs/estimate.md), mean geometric
  * error over bundle adjustment's in the Fig. 7, Fig. 10, slab 0.1 and slab 0.3 settings
  * and on the real triplets: free alone 1.049 / 1.056 / 1.45 / 1.46 / 1.046, held at
@@ -953,14 +953,15 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
     }
     if (st == TRN_OK && !geometric)
         st = fit_model(o, &m0, n, t, s, Sic, 0, &start, &fitted, &rep, &result->charts, &unguarded);
-    if (!geometric && o->error == TRN_ERROR_TRI_EPI && o->x0_motion == TRN_X0_MOTION_AUTO && x0_free(o) &&
-        (st == TRN_OK || st == TRN_ERR_DEGENERATE))
-    {
+    if (!geometric && o->error == TRN_ERROR_TRI_EPI && o->x0_motion == TRN_X0_MOTION_AUTO &&
+        (st == TRN_OK || st == TRN_ERR_DEGENERATE)) { /* trn_x0_motion: TRI_EPI's choice of x0 */
         trn_model mc;
         trn_model_options moc = mo;
         moc.x0 = xc;
-        const int centre = trn_estimate_centre_x0(Pn, xc) == TRN_OK && trn_model_from_cameras(Pn, &moc, &mc) == TRN_OK;
-        st = tri_epi_x0_choice(o, &m0, centre ? &mc : NULL, n, t, s, Sic, st, &start, &fitted, &rep, &result->charts);
+        const int centre = o->x0 == TRN_X0_MATCHED && at_infinity && trn_estimate_centre_x0(Pn, xc) == TRN_OK &&
+                           trn_model_from_cameras(Pn, &moc, &mc) == TRN_OK;
+        st = tri_epi_x0_choice(o, x0_free(o) ? &m0 : NULL, centre ? &mc : NULL, n, t, s, Sic, st, &start, &fitted,
+                               &rep, &result->charts);
     }
     /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched
      * at the start can end near the data's epipolar planes, where the first-order error is

@@ -12,14 +12,14 @@ import pytest
 import trinocular as trn
 
 
-def _ratio(t, **kw):
-    ba = trn.estimate(t, error="geometric", **kw)
-    tri = trn.estimate(t, error="tri-epi", **kw)
+def _ratio(t, **tri_kw):
+    ba = trn.estimate(t, error="geometric")
+    tri = trn.estimate(t, error="tri-epi", **tri_kw)
     keep = ba.inliers & tri.inliers
     return trn.geometric_error(tri.cameras, t[keep]) / trn.geometric_error(ba.cameras, t[keep]), tri
 
 
-def _family(name, seeds=20):
+def _family(name, seeds=20, **tri_kw):
     out = []
     for seed in range(seeds):
         kw = dict(n=20, seed=seed, noise=1.0)
@@ -27,7 +27,7 @@ def _family(name, seeds=20):
             kw["collinear"] = True
         if name.startswith("slab"):
             kw["slab"] = float(name[4:])
-        out.append(_ratio(trn.synthetic_scene(**kw)[2])[0])
+        out.append(_ratio(trn.synthetic_scene(**kw)[2], **tri_kw)[0])
     return np.array(out)
 
 
@@ -38,6 +38,14 @@ def test_tri_epi_paper_settings(family, bound):
     r = _family(family)
     assert r.mean() <= bound, (family, r.mean(), r)
     assert r.min() >= 0.98, (family, r)  # BA minimises the geometric error (2% slack: inlier sets differ)
+
+
+# MINIMAL's normal form fixes x0: its two held fits (at infinity, at the centre) measured
+# Fig. 7 1.068 and Fig. 10 1.035 (docs/estimate.md)
+@pytest.mark.parametrize("family,bound", [("fig7", 1.09), ("fig10", 1.05)])
+def test_tri_epi_minimal_paper_settings(family, bound):
+    r = _family(family, params="minimal")
+    assert r.mean() <= bound, (family, r.mean(), r)
 
 
 REAL = {
