@@ -333,6 +333,9 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  *    homography pair explains as well as the cameras do (Torr's GRIC, two standard
  *    deviations in its favour: every point on one plane, seen from about 100 triplets on),
  *    return ::TRN_ERR_NO_CONSENSUS instead of cameras.
+ * With ::TRN_ERROR_TRI_EPI every refit of stages 4-6 is by ::TRN_ERROR_SAMPSON (FULL, the
+ * default x0), and the winner's inliers are then fitted by TRI_EPI once from its cameras
+ * (TRI_EPI refits there let x0 drift round after round: docs/estimate.md).
  * trn_estimate_result::ransac reports each stage. Measured (docs/estimate.md, through this
  * default): within 0.5% of bundle adjustment from the true cameras on clean synthetic
  * scenes of the paper's settings at n = 100 (within 2% at n = 20 but for 2 of 80 scenes),
