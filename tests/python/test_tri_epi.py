@@ -66,6 +66,27 @@ def test_tri_epi_real_triplets(data_dir, name):
     assert r.mean() <= (1.10 if name == "vgg-corridor" else 1.05), (name, r)
 
 
+@pytest.mark.parametrize("name,views", [("vgg-model-house", (0, 1, 2)), ("vgg-wadham-college", (0, 1, 2)),
+                                        ("vgg-corridor", (0, 1, 2))])
+def test_tri_epi_real_with_wrong_matches(data_dir, name, views):
+    # a quarter of the triplets given a wrong point in one image: the robust stages (by the
+    # first-order error) keep none of them, and Tri-Epi stays as close to BA as on clean
+    # data (measured on the 12 real triplets: none kept, 1.001-1.082, mean 1.037)
+    t = trn.vgg_triplets(data_dir / name, views)[0].copy()
+    rng = np.random.default_rng(0)
+    bad = rng.permutation(len(t))[: len(t) // 4]
+    for k in bad:
+        j, other = rng.integers(3), (k + 1 + rng.integers(len(t) - 1)) % len(t)
+        t[k, 2 * j:2 * j + 2] = t[other, 2 * j:2 * j + 2]
+    wrong = np.zeros(len(t), bool)
+    wrong[bad] = True
+    ba = trn.estimate(t, error="geometric")
+    tri = trn.estimate(t, error="tri-epi")
+    assert not (tri.inliers & wrong).any()
+    keep = ba.inliers & tri.inliers & ~wrong
+    assert trn.geometric_error(tri.cameras, t[keep]) <= 1.10 * trn.geometric_error(ba.cameras, t[keep])
+
+
 def test_tri_epi_cameras_stay_usable():
     # x0 free without its bound drifted to cameras of sigma_3 / sigma_1 1e-10, from which no
     # model could be built and a Sampson refit failed; with it every result is usable
