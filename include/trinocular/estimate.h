@@ -204,13 +204,14 @@ typedef enum trn_x0_motion {
      *  the retinal bases), x0 held there, and x0 held at the scene's centre (when
      *  ::TRN_X0_CENTRE accepts it); the result is the one whose cameras have the lowest
      *  geometric error (Eq. 15, optimal triangulation) on an evenly spaced sample of at
-     *  most 128 of the fitted triplets, its report joining all the runs. None alone is
+     *  most 128 of the fitted triplets; its report's costs are that fit's own (each x0 makes
+     *  its own cost function), its counts (iterations, evaluations) those of every run. None alone is
      *  reliable: measured (docs/estimate.md) each ended 1.5-5x above bundle adjustment on
      *  some scene of the paper's settings or of the real sets where another stayed within
-     *  1-10%. ::TRN_PARAMS_MINIMAL (whose normal form fixes x0): two fits, x0 held where
-     *  ::trn_x0_placement puts it and at the centre, chosen the same way. The centre is
-     *  tried only for ::TRN_X0_MATCHED (the default placement). ::TRN_X0_HELD for every
-     *  other error. */
+     *  1-10%. ::TRN_PARAMS_MINIMAL (whose normal form fixes x0): three MINIMAL fits, x0 held
+     *  where ::trn_x0_placement puts it, at the centre, and where a FULL fit with x0 free
+     *  from the same start left it, chosen the same way. The centre is tried only for
+     *  ::TRN_X0_MATCHED (the default placement). ::TRN_X0_HELD for every other error. */
     TRN_X0_MOTION_AUTO = -1,
     /** x0 held (see ::trn_x0_placement). */
     TRN_X0_HELD = 0,

@@ -730,13 +730,19 @@ static trn_status minimal_atlas(fit *f, const trn_model *m0, const trn_lm_option
     return st;
 }
 
+/* rep: its own costs, the counts of both runs. */
+static void report_counts(trn_lm_report *rep, const trn_lm_report *other)
+{
+    rep->iterations += other->iterations, rep->accepted_steps += other->accepted_steps;
+    rep->evaluations += other->evaluations, rep->jacobian_evaluations += other->jacobian_evaluations;
+    rep->eigen_fallbacks += other->eigen_fallbacks;
+}
+
 /* rep, a run after the run `first`: the counts of both, first's initial cost. */
 static void report_after(trn_lm_report *rep, const trn_lm_report *first)
 {
     rep->initial_cost = first->initial_cost;
-    rep->iterations += first->iterations, rep->accepted_steps += first->accepted_steps;
-    rep->evaluations += first->evaluations, rep->jacobian_evaluations += first->jacobian_evaluations;
-    rep->eigen_fallbacks += first->eigen_fallbacks;
+    report_counts(rep, first);
 }
 
 static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_model *m0, trn_model *start_out,
@@ -850,10 +856,13 @@ static double sample_geometric(const trn_model *m, size_t n, const double *t)
     return isfinite(cost) ? cost : INFINITY;
 }
 
-/* TRN_X0_MOTION_AUTO's TRI_EPI (trn_x0_motion): after the first fit (status st_free; its
- * start, fit, report and charts in the outputs: FULL's with x0 free, MINIMAL's held), the
- * fits with x0 held from m0 and from mc (x0 at the scene's centre; NULL: none); the outputs
- * become the one whose cameras have the lowest sample_geometric (the reports joined). Measured through the
+/* TRN_X0_MOTION_AUTO's TRI_EPI (trn_x0_motion): after the first fit from m0 (status
+ * st_free; its start, fit, report and charts in the outputs: FULL's with x0 free, MINIMAL's
+ * held), the fits with x0 held from m0 (FULL) and from mc (x0 at the scene's centre; NULL:
+ * none), and for MINIMAL the one from the model a FULL fit with x0 free from m0 ends at
+ * (measured: Fig. 7 1.068 -> 1.041 over BA, Corridor 1.12 -> 1.08); the outputs become the
+ * one whose cameras have the lowest sample_geometric (its report's costs its own, the counts
+ * every run's). Measured through the
  * default path, 20 scenes a setting and 12 real triplets (docs/estimate.md), mean geometric
  * error over bundle adjustment's in the Fig. 7, Fig. 10, slab 0.1 and slab 0.3 settings
  * and on the real triplets: free alone 1.049 / 1.056 / 1.45 / 1.46 / 1.046, held at
@@ -868,8 +877,20 @@ static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_mod
     oh.x0_motion = TRN_X0_HELD;
     trn_status st = st_free;
     double best = st == TRN_OK ? sample_geometric(fitted, n, t) : INFINITY;
-    const trn_model *from[2] = {m0, mc};
-    for (int k = 0; k < 2; ++k) {
+    trn_model via_full;
+    const int minimal = o->params == TRN_PARAMS_MINIMAL;
+    const trn_model *from[3] = {minimal ? NULL : m0, mc, NULL};
+    trn_lm_report rf; /* MINIMAL: from where a FULL fit with x0 free left it */
+    memset(&rf, 0, sizeof rf);
+    if (minimal) {
+        trn_estimate_options of = *o;
+        of.params = TRN_PARAMS_FULL;
+        trn_model sf;
+        int cf, uf;
+        if (fit_model(&of, m0, n, t, s, Si, 0, &sf, &via_full, &rf, &cf, &uf) == TRN_OK)
+            from[2] = &via_full;
+    }
+    for (int k = 0; k < 3; ++k) {
         trn_model start_h, fit_h;
         trn_lm_report rep_h;
         int charts_h, unguarded;
@@ -877,14 +898,15 @@ static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_mod
             continue;
         const double g = sample_geometric(&fit_h, n, t);
         if (st == TRN_OK && !(g < best)) {
-            report_after(rep, &rep_h);
+            report_counts(rep, &rep_h);
             continue;
         }
-        if (st == TRN_OK)
-            report_after(&rep_h, rep);
+        if (st == TRN_OK) /* the costs stay the chosen fit's own (each x0 its own function) */
+            report_counts(&rep_h, rep);
         *start = start_h, *fitted = fit_h, *rep = rep_h, *charts = charts_h;
         best = g, st = TRN_OK;
     }
+    report_counts(rep, &rf); /* the FULL fit's */
     return st;
 }
 
@@ -963,7 +985,7 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
         moc.x0 = xc;
         const int centre = o->x0 == TRN_X0_MATCHED && at_infinity && trn_estimate_centre_x0(Pn, xc) == TRN_OK &&
                            trn_model_from_cameras(Pn, &moc, &mc) == TRN_OK;
-        st = tri_epi_x0_choice(o, x0_free(o) ? &m0 : NULL, centre ? &mc : NULL, n, t, s, Sic, st, &start, &fitted,
+        st = tri_epi_x0_choice(o, &m0, centre ? &mc : NULL, n, t, s, Sic, st, &start, &fitted,
                                &rep, &result->charts);
     }
     /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched

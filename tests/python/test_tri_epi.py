@@ -40,9 +40,10 @@ def test_tri_epi_paper_settings(family, bound):
     assert r.min() >= 0.98, (family, r)  # BA minimises the geometric error (2% slack: inlier sets differ)
 
 
-# MINIMAL's normal form fixes x0: its two held fits (at infinity, at the centre) measured
-# Fig. 7 1.068 and Fig. 10 1.035 (docs/estimate.md)
-@pytest.mark.parametrize("family,bound", [("fig7", 1.09), ("fig10", 1.05)])
+# MINIMAL's normal form fixes x0: the best of its three held fits (at infinity, at the
+# centre, where FULL's free fit left x0) measured Fig. 7 1.041-1.042 and Fig. 10 1.030-1.036
+# (AVX2, scalar; docs/estimate.md)
+@pytest.mark.parametrize("family,bound", [("fig7", 1.05), ("fig10", 1.05)])
 def test_tri_epi_minimal_paper_settings(family, bound):
     r = _family(family, params="minimal")
     assert r.mean() <= bound, (family, r.mean(), r)
