@@ -112,6 +112,7 @@ set(TRN_SOURCES
   src/common/rng.c
   src/common/linalg.c
   src/common/blas_threads.c
+  src/common/parallel.c
   src/geometry/lines.c
   src/geometry/minors.c
   src/geometry/configuration.c
@@ -125,6 +126,8 @@ set(TRN_SOURCES
   src/network/register.c
   src/network/lp_glpk.c
   src/network/calibrate.c
+  src/network/sequence.c
+  src/network/segments.c
   src/network/dproj.c
   src/network/scene.c
   src/network/views.c

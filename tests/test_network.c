@@ -849,11 +849,27 @@ START_TEST(test_register_loop_and_pair)
             XA[16 * v + i] = (v == 1 ? -3.0 : 0.7) * tmp[i];
     }
     for (int k = 1; k <= 3; k += 2) {
-        ck_assert_int_eq(trn_net_register_pair((size_t)k, XA, XB, w, Gh), TRN_OK);
+        ck_assert_int_eq(trn_net_register_pair((size_t)k, 4, XA, XB, w, Gh), TRN_OK);
         ck_assert_double_le(direction_distance(Gh, G, 16), 1e-10);
         ck_assert_double_eq_tol(tu_norm(Gh, 16), 1.0, 1e-12);
     }
-    ck_assert_int_eq(trn_net_register_pair(0, XA, XB, w, Gh), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_net_register_pair(0, 4, XA, XB, w, Gh), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_net_register_pair(3, 0, XA, XB, w, Gh), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_net_register_pair(3, 5, XA, XB, w, Gh), TRN_ERR_INVALID_ARGUMENT);
+    /* on cameras (3 x 4 each, the segments' links): two pin G, one does not */
+    double CA[36], CB[36];
+    for (int v = 0; v < 3; ++v) {
+        for (int i = 0; i < 12; ++i)
+            CB[12 * v + i] = trn_rng_normal(&rng);
+        trn_la_matmul(3, 4, 4, CB + 12 * v, G, CA + 12 * v);
+        for (int i = 0; i < 12; ++i)
+            CA[12 * v + i] *= v == 2 ? -2.0 : 1.5;
+    }
+    for (int k = 2; k <= 3; ++k) {
+        ck_assert_int_eq(trn_net_register_pair((size_t)k, 3, CA, CB, w, Gh), TRN_OK);
+        ck_assert_double_le(direction_distance(Gh, G, 16), 1e-10);
+    }
+    ck_assert_int_eq(trn_net_register_pair(1, 3, CA, CB, w, Gh), TRN_ERR_DEGENERATE);
 }
 END_TEST
 
@@ -1129,6 +1145,59 @@ START_TEST(test_network_rmse)
 }
 END_TEST
 
+/* A ring by overlapping segments (segment_threshold below its views): noiseless, the cameras
+ * up to a homography; the same cameras bitwise on one and on two threads. */
+START_TEST(test_calibrate_segments_noiseless)
+{
+    scene s = scene_make(231, 40, 1500, 0.0, 1);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    o.segment_threshold = 20;
+    o.segment_views = 10;
+    o.threads = 1;
+    trn_network_report rep;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(rep.segments, 8); /* 40 views, a new segment every 5 */
+    ck_assert_int_eq(rep.segments_failed, 0);
+    double d = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_double_le(d, 1e-16);
+    ck_assert_double_le(rep.rmse, 1e-6);
+    double *P2 = malloc(12 * s.m * sizeof(double));
+    o.threads = 2;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, P2, &rep), TRN_OK);
+    ck_assert_int_eq(memcmp(P2, s.Pe, 12 * s.m * sizeof(double)), 0);
+    free(P2);
+    scene_free(&s);
+}
+END_TEST
+
+/* 0.5 px: the segments' registration brings the final bundle adjustment to the minimum it
+ * reaches from the true cameras (RMSE to 1e-4 relative, d_proj within 1.5x). */
+START_TEST(test_calibrate_segments_noisy)
+{
+    scene s = scene_make(232, 60, 3000, 0.5, 1);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    o.segment_threshold = 40;
+    o.segment_views = 12;
+    trn_network_report rep;
+    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(rep.segments, 10);
+    double *Po = malloc(12 * s.m * sizeof(double));
+    memcpy(Po, s.P, 12 * s.m * sizeof(double));
+    trn_network_ba_report br;
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Po, NULL, 200, &br), TRN_OK);
+    double d = -1.0, dopt = -1.0;
+    ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
+    ck_assert_int_eq(trn_network_dproj(s.m, Po, s.P, &dopt), TRN_OK);
+    ck_assert_double_le(d, 1.5 * dopt);
+    ck_assert_double_le(fabs(rep.rmse_ba - br.rmse_final), 1e-4 * br.rmse_final);
+    free(Po);
+    scene_free(&s);
+}
+END_TEST
+
 START_TEST(test_calibrate_bad_input)
 {
     scene s = scene_make(213, 8, 400, 0.5, 1);
@@ -1161,6 +1230,15 @@ START_TEST(test_calibrate_bad_input)
     ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.lp_step_bound = NAN;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.segment_views = 3;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.segment_threshold = -1;
+    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    bad = o;
+    bad.threads = -1;
     ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     /* a NaN paired with a number, an Inf */
     double keep = s.t[1];
@@ -1700,6 +1778,8 @@ static Suite *network_suite(void)
     tcase_set_timeout(t, 120);
     tcase_add_test(t, test_dproj_invariance);
     tcase_add_test(t, test_calibrate_noiseless);
+    tcase_add_test(t, test_calibrate_segments_noiseless);
+    tcase_add_test(t, test_calibrate_segments_noisy);
     tcase_add_test(t, test_calibrate_small_noisy_ring);
     tcase_add_test(t, test_calibrate_bad_input);
     tcase_add_test(t, test_calibrate_outliers);

@@ -411,7 +411,8 @@ typedef struct trn_network_options {
     int lp_max_iterations;  /**< sequential LP iterations; 20 */
     double lp_step_bound;   /**< max |Gamma - Gamma_k| per entry and iteration, 0 = none; 0 */
     int weighted;           /**< 1: per-triplet weights 1/sigma_v (CDKS §3.2); 1 */
-    int final_ba;           /**< max iterations of the final ::trn_network_bundle_adjust, 0 = none; 50 */
+    int final_ba;           /**< max iterations of the final ::trn_network_bundle_adjust, 0 = none;
+                                 ::TRN_NETWORK_FINAL_BA */
     double fundamental_threshold; /**< px: the inlier threshold of ::trn_fundamental_estimate; 1.5 */
     int registration;       /**< ::trn_network_registration; TRN_REGISTRATION_SVD */
     double alt_k;           /**< K of Algorithm 1 (TRN_NETWORK_ALTERNATING), in (1, 20); 19 */
@@ -423,6 +424,12 @@ typedef struct trn_network_options {
                                    that no point triangulated from two of the track's views reprojects
                                    within it (wrong matches; report->outliers); the RMSEs are then over
                                    what is kept; 0 = keep all; 4 */
+    /* large rings (docs/network.md, "At scale"): */
+    int segment_views;     /**< views per segment, >= 4 (::TRN_NETWORK_SEGMENT_VIEWS) */
+    int segment_threshold; /**< a closed ring of more views than this is calibrated by overlapping segments
+                                (see ::trn_network_calibrate); 0 = never; ::TRN_NETWORK_SEGMENT_THRESHOLD */
+    int threads;           /**< threads for the segments, 0 = the online cores; the cameras do not
+                                depend on it; 0 */
 } trn_network_options;
 
 /** @brief The defaults documented in ::trn_network_options. */
@@ -465,12 +472,35 @@ typedef struct trn_network_report {
     int inconsistent_views;     /**< calibrated views that lost more than ::TRN_NETWORK_MAX_REJECTED of theirs */
     int worst_view;             /**< the view that lost the largest share (-1: none lost any) */
     double worst_view_rejected; /**< that share */
+    /* a large ring by overlapping segments (segment_threshold): */
+    int segments;            /**< segments calibrated and registered (0: the ring was calibrated as one) */
+    int segments_failed;     /**< segments that could not be calibrated (then segments is 0 and the ring
+                                  was calibrated as one) */
+    int segment_ba_iterations; /**< the segments' bundle adjustments' iterations, summed */
+    double seconds_segments; /**< wall time of the segments' calibrations */
 } trn_network_report;
 
 /** @brief The calibration is refused (::TRN_ERR_NO_CONSENSUS) when the wrong-match removal
  *         takes more than this share of all observations, or of one calibrated view's: the
  *         data do not support it (random tracks: 88% of them; a view registered wrong). */
 #define TRN_NETWORK_MAX_REJECTED 0.5
+
+/** @brief Default ::trn_network_options.final_ba: the final bundle adjustment's iterations at
+ *         most (it stops earlier on its tolerances; measured: 30 iterations from the true
+ *         cameras on a 500-view ring, 57 from its segments' registration; docs/network.md). */
+#define TRN_NETWORK_FINAL_BA 200
+
+/** @brief Default views per segment of a large ring (::trn_network_options.segment_views):
+ *         consecutive segments share half of them. */
+#define TRN_NETWORK_SEGMENT_VIEWS 20
+
+/** @brief Default ::trn_network_options.segment_threshold: rings of more views go by segments. */
+#define TRN_NETWORK_SEGMENT_THRESHOLD 120
+
+/** @brief Each segment of a large ring is bundle adjusted for at most this many iterations
+ *         (at least final_ba; whatever final_ba, 0 included: registering the segments needs
+ *         them at their minimum). */
+#define TRN_NETWORK_SEGMENT_BA_ITERATIONS 500
 
 /** @brief A consecutive triplet of a ring needs this many tracks seen by its three views. */
 #define TRN_RING_MIN_TRACKS 8
@@ -506,7 +536,20 @@ typedef struct trn_network_report {
  * consecutive triplets that do is calibrated as an open sequence (its views keep their
  * indices; the others get zero cameras), and the report says so (ring_open, the weak
  * triplets, the chain). The VGG Dinosaur's views 35 and 0 share no track: its 36 views are
- * calibrated as the chain 0..35. A chain that leaves views out (a view that sees nothing,
+ * calibrated as the chain 0..35. A closed ring of more than segment_threshold views
+ * (::TRN_NETWORK_SEGMENT_THRESHOLD, 120) whose consecutive triplets all have data is
+ * calibrated by overlapping segments instead (the loop constraints stop scaling there:
+ * Algorithm 1's iterations grow like the square of the views and its four-node systems
+ * turn degenerate on a turntable's coplanar centres, docs/network.md): K = ceil(m / s)
+ * segments of L = segment_views consecutive views, a new one every s = L / 2 views (the
+ * last wrapping onto the first), each calibrated as an open sequence by the steps above and
+ * bundle adjusted (at most ::TRN_NETWORK_SEGMENT_BA_ITERATIONS), on `threads` threads;
+ * consecutive segments related by the change of frame of the cameras they share (CDKS
+ * Eq. 15-16 on cameras, each segment's frame whitened first), the K frames registered
+ * around the ring by Prop. 2 / Eq. 14 (links weighted by the segments' RMSE), each view's
+ * camera Eq. 18 over the segments holding it; then the wrong-match removal and the final
+ * bundle adjustment of the whole ring as above (report->segments; when a segment cannot be
+ * calibrated the ring is calibrated as one, report->segments_failed). A chain that leaves views out (a view that sees nothing,
  * two unrelated scenes in one file) is a partial result: its cameras are written (the
  * others zero), the report too, and the status is ::TRN_ERR_DISCONNECTED.
  * @param m       views (>= 3; >= 4 when closed).

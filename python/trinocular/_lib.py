@@ -503,6 +503,9 @@ class NetworkOptions(ctypes.Structure):
         ("alt_max_iterations", ctypes.c_int),
         ("gamma_ransac_threshold", ctypes.c_double),
         ("outlier_threshold", ctypes.c_double),
+        ("segment_views", ctypes.c_int),
+        ("segment_threshold", ctypes.c_int),
+        ("threads", ctypes.c_int),
     ]
 
 
@@ -541,6 +544,10 @@ class NetworkReport(ctypes.Structure):
         ("inconsistent_views", ctypes.c_int),
         ("worst_view", ctypes.c_int),
         ("worst_view_rejected", ctypes.c_double),
+        ("segments", ctypes.c_int),
+        ("segments_failed", ctypes.c_int),
+        ("segment_ba_iterations", ctypes.c_int),
+        ("seconds_segments", ctypes.c_double),
     ]
 
 

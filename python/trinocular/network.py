@@ -103,11 +103,20 @@ def _check_partial(status, what, partial, report):
     check(status, what)
 
 
+def _default_final_ba() -> int:
+    """The C default of the final bundle adjustment's iterations (TRN_NETWORK_FINAL_BA)."""
+    o = NetworkOptions()
+    lib.trn_network_options_init(ctypes.byref(o))
+    return o.final_ba
+
+
 def calibrate_network(tracks, approach: str = "alternating", closed: bool = True, max_correspondences: int = 50,
                       lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
                       weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5,
                       registration: str = "svd", alt_k: float = 19.0, alt_max_iterations: int = 20000,
-                      gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0):
+                      gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0,
+                      segment_views: int | None = None, segment_threshold: int | None = None,
+                      threads: int | None = None):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
     (t, m, 2), NaN where missing (``trn_network_calibrate``).
 
@@ -116,8 +125,13 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     (sequential LP on the linearised loop constraints, CDKS §3; needs a build with GLPK) or
     ``'none'`` (least-squares gammas and registration only). ``gamma_ransac_threshold`` (px,
     > 0) fits each triplet's gamma by RANSAC on four correspondences first; ``outlier_threshold``
-    (px, > 0) removes wrong matches before the final bundle adjustment. Returns
-    ``(cameras, report)`` with ``report`` a dict of the C report's fields.
+    (px, > 0) removes wrong matches before the final bundle adjustment. ``final_ba``: True
+    for the C default (``TRN_NETWORK_FINAL_BA``, 200), False or 0 for none, or an iteration cap.
+    A closed ring of more than ``segment_threshold`` views (None: the C default, 0: never) is
+    calibrated by overlapping segments of ``segment_views`` views on ``threads`` threads
+    (None: the cores; the cameras do not depend on it), registered around the ring, then
+    bundle adjusted whole (report: ``segments``). Returns ``(cameras, report)`` with
+    ``report`` a dict of the C report's fields.
     """
     t = _real_array(tracks, "tracks")
     if t.ndim != 3 or t.shape[2] != 2:
@@ -133,7 +147,10 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     o.lp_max_iterations = int_arg(lp_max_iterations, "lp_max_iterations")
     o.lp_step_bound = float(lp_step_bound)
     o.weighted = int(bool(weighted))
-    o.final_ba = 50 if final_ba is True else int(final_ba)
+    if final_ba is False:
+        o.final_ba = 0
+    elif final_ba is not True:
+        o.final_ba = int_arg(final_ba, "final_ba")
     o.fundamental_threshold = float(fundamental_threshold)
     if registration not in ("svd", "chain"):
         raise InputError(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
@@ -142,6 +159,12 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     o.alt_max_iterations = int_arg(alt_max_iterations, "alt_max_iterations")
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)
     o.outlier_threshold = float(outlier_threshold)
+    if segment_views is not None:
+        o.segment_views = int_arg(segment_views, "segment_views")
+    if segment_threshold is not None:
+        o.segment_threshold = int_arg(segment_threshold, "segment_threshold")
+    if threads is not None:
+        o.threads = int_arg(threads, "threads")
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
@@ -370,7 +393,8 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     rep = NetworkReport()
     comp = (ctypes.c_int * max(m, 1))()
     tt = np.ascontiguousarray(t).reshape(-1)
-    st = lib.trn_network_calibrate_graph(ctypes.byref(o), 50 if final_ba is True else int(final_ba), m, n,
+    fb = _default_final_ba() if final_ba is True else 0 if final_ba is False else int_arg(final_ba, "final_ba")
+    st = lib.trn_network_calibrate_graph(ctypes.byref(o), fb, m, n,
                                          tt if tt.size else np.empty(1), P.reshape(-1), ctypes.byref(rep), comp)
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
     result = (P, report, np.frombuffer(comp, dtype=np.int32)[:m].astype(np.int64))

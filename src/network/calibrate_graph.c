@@ -233,7 +233,7 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
                                 w[k++] = 1.0 / sig[out->node[j]];
                                 break;
                             }
-                    st = trn_net_register_pair(k, XA, XB, w, G);
+                    st = trn_net_register_pair(k, 4, XA, XB, w, G);
                     free(XA), free(XB), free(w);
                     for (size_t j = out->at[b]; j < out->at[b + 1] && st == TRN_OK; ++j) {
                         trn_la_matmul(4, 4, 4, out->X + 16 * j, G, tmp);

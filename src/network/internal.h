@@ -114,8 +114,11 @@ trn_status trn_net_register_loop(size_t T, const double *H, const double *sigma,
 
 /* CDKS Eq. 15-16: G with alpha_v XA_v ~ XB_v G over k nodes two registrations share,
  * minimising sum_v w_v² ‖alpha_v XA_v / ‖XA_v‖ - XB_v G / ‖XB_v‖‖² subject to ‖G‖² +
- * ‖alpha‖² = 1 (each X scaled to unit norm first); G unit norm. */
-trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, const double *w, double G[16]);
+ * ‖alpha‖² = 1 (each X scaled to unit norm first); G unit norm. Each X is rows x 4 (row-major,
+ * 1 <= rows <= 4): 4 for the nodes' homographies, 3 for cameras two frames share.
+ * TRN_ERR_DEGENERATE when G is not unique. */
+trn_status trn_net_register_pair(size_t k, size_t rows, const double *XA, const double *XB, const double *w,
+                                double G[16]);
 
 /* A triplet's gamma and sigma (CDKS §2.2.1) from the normalised tracks: the max_corr
  * correspondences most compatible with its F's (trn_net_triplet_correspondences, 0: all)
@@ -149,6 +152,17 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
 trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double *u, const double *S,
                           const double *Pn, double *P, int final_ba, double outlier_threshold,
                           trn_network_report *rep);
+
+/* trn_network_calibrate once the arguments are checked, on the ring (o.closed) or the
+ * sequence as given, as one (sequence.c). */
+trn_status trn_net_calibrate_ordered(trn_network_options o, size_t m, size_t n, const double *tracks, double *P,
+                                     trn_network_report *report);
+
+/* trn_network_calibrate on a closed ring whose consecutive triplets all have data, by
+ * overlapping segments (segments.c; o->segment_views, o->threads); a segment that cannot be
+ * calibrated sends the ring to trn_net_calibrate_ordered whole (report->segments_failed). */
+trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, size_t n, const double *tracks,
+                                      double *P, trn_network_report *report);
 
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);

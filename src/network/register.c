@@ -82,13 +82,16 @@ out:
     return st;
 }
 
-trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, const double *w, double G[16])
+trn_status trn_net_register_pair(size_t k, size_t rows, const double *XA, const double *XB, const double *w,
+                                double G[16])
 {
     if (k == 0)
         return TRN_ERR_TOO_FEW_POINTS;
-    /* unknowns (vec G row-major, alpha_1..alpha_k); block v: w_v (alpha_v XA_v - XB_v G), 16 rows */
-    const size_t rows = 16 * k, cols = 16 + k;
-    double *A = calloc(rows * cols, sizeof(double)), *sv = malloc(cols * sizeof(double));
+    if (rows < 1 || rows > 4)
+        return TRN_ERR_INVALID_ARGUMENT;
+    /* unknowns (vec G row-major, alpha_1..alpha_k); block v: w_v (alpha_v XA_v - XB_v G), 4 rows rows */
+    const size_t e = 4 * rows, nr = e * k, cols = 16 + k;
+    double *A = calloc((nr > cols ? nr : cols) * cols, sizeof(double)), *sv = malloc(cols * sizeof(double));
     double *vt = malloc(cols * cols * sizeof(double)), *superb = malloc(cols * sizeof(double));
     trn_status st = TRN_OK;
     if (!A || !sv || !vt || !superb) {
@@ -96,21 +99,23 @@ trn_status trn_net_register_pair(size_t k, const double *XA, const double *XB, c
         goto out;
     }
     for (size_t v = 0; v < k; ++v) {
-        const double *a = XA + 16 * v, *b = XB + 16 * v;
-        const double na = trn_norm(a, 16), nb = trn_norm(b, 16);
+        const double *a = XA + e * v, *b = XB + e * v;
+        const double na = trn_norm(a, (int)e), nb = trn_norm(b, (int)e);
         if (!(na > 0.0) || !(nb > 0.0)) {
             st = TRN_ERR_DEGENERATE;
             goto out;
         }
-        for (int r = 0; r < 4; ++r)
+        for (size_t r = 0; r < rows; ++r)
             for (int c = 0; c < 4; ++c) {
-                double *row = A + (16 * v + 4 * (size_t)r + (size_t)c) * cols;
-                row[16 + v] = w[v] * a[4 * r + c] / na;
+                double *row = A + (e * v + 4 * r + (size_t)c) * cols;
+                row[16 + v] = w[v] * a[4 * r + (size_t)c] / na;
                 for (int q = 0; q < 4; ++q)
-                    row[4 * q + c] = -w[v] * b[4 * r + q] / nb;
+                    row[4 * q + c] = -w[v] * b[4 * r + (size_t)q] / nb;
             }
     }
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', (lapack_int)rows, (lapack_int)cols, A, (lapack_int)cols, sv, NULL,
+    /* (zero rows pad a system shorter than wide: the same null space) */
+    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', (lapack_int)(nr > cols ? nr : cols), (lapack_int)cols, A,
+                       (lapack_int)cols, sv, NULL,
                        1, vt, (lapack_int)cols, superb) != 0) {
         st = TRN_ERR_LAPACK;
         goto out;

@@ -217,3 +217,30 @@ def test_network_rmse():
         t.network_rmse(tr, cams, views=[1, 1, 2])
     with pytest.raises(t.Error, match="shape"):
         t.network_rmse(tr, cams[:3])
+
+
+def test_ring_200_views_at_the_optimum():
+    """A 200-view turntable (50 tracks per view, 0.5 px) with the defaults goes by overlapping
+    segments and ends at the minimum bundle adjustment reaches from the true cameras: the
+    RMSE to 1e-3 relative (measured 1.8e-4), d_proj within 1.5x (measured equal to 4 digits)."""
+    P, X, tr = t.ring_scene(200, 10000, seed=1)
+    C, rep = t.calibrate_network(tr)
+    assert rep["segments"] == 20 and rep["segments_failed"] == 0
+    Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=200)
+    r, ropt = t.network_rmse(tr, C)[0], t.network_rmse(tr, Co)[0]
+    assert abs(r - ropt) <= 1e-3 * ropt, (r, ropt)
+    assert t.dproj(C, P) <= 1.5 * t.dproj(Co, P), (t.dproj(C, P), t.dproj(Co, P))
+
+
+def test_segments_options():
+    P, X, tr = t.ring_scene(30, 1500, seed=2)
+    C1, r1 = t.calibrate_network(tr, segment_threshold=20, segment_views=10, threads=1)
+    C2, r2 = t.calibrate_network(tr, segment_threshold=20, segment_views=10, threads=2)
+    assert r1["segments"] == 6 and np.array_equal(C1, C2)  # the cameras do not depend on the threads
+    C0, r0 = t.calibrate_network(tr, segment_threshold=0)
+    assert r0["segments"] == 0
+    assert abs(r0["rmse_ba"] - r1["rmse_ba"]) <= 1e-4 * r0["rmse_ba"]  # the same minimum
+    with pytest.raises(t.InputError, match="threads"):
+        t.calibrate_network(tr, threads=-1)
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.calibrate_network(tr, segment_views=3)
