@@ -4,6 +4,7 @@
 #include "test_util.h"
 #include "trinocular.h"
 #include "estimate/robust.h"
+#include "common/linalg.h"
 
 #include <check.h>
 #include <math.h>
@@ -107,8 +108,8 @@ END_TEST
 START_TEST(test_median_and_extent)
 {
     double a[5] = {5, 1, 4, 2, 3}, b[4] = {4, 1, 3, 2};
-    ck_assert_double_eq(trn_est_median(a, 5), 3.0);
-    ck_assert_double_eq(trn_est_median(b, 4), 2.5);
+    ck_assert_double_eq(trn_median(a, 5), 3.0);
+    ck_assert_double_eq(trn_median(b, 4), 2.5);
     /* the extent ignores a point sent far away: 9 points on a circle of radius 10 around
      * (100, 50) in every image, one at 1e8 px */
     double t[60], work[10];

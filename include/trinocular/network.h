@@ -478,6 +478,8 @@ typedef struct trn_network_report {
                                   was calibrated as one) */
     int segment_ba_iterations; /**< the segments' bundle adjustments' iterations, summed */
     double seconds_segments; /**< wall time of the segments' calibrations */
+    int segment_stride;      /**< the segments' views are every segment_stride-th view of the ring (1: all);
+                                  the others resected */
 } trn_network_report;
 
 /** @brief The calibration is refused (::TRN_ERR_NO_CONSENSUS) when the wrong-match removal
@@ -501,6 +503,9 @@ typedef struct trn_network_report {
  *         (at least final_ba; whatever final_ba, 0 included: registering the segments needs
  *         them at their minimum). */
 #define TRN_NETWORK_SEGMENT_BA_ITERATIONS 500
+
+/** @brief The largest stride ::trn_network_calibrate tries for a large ring's segments. */
+#define TRN_NETWORK_MAX_STRIDE 4
 
 /** @brief A consecutive triplet of a ring needs this many tracks seen by its three views. */
 #define TRN_RING_MIN_TRACKS 8

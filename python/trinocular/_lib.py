@@ -548,6 +548,7 @@ class NetworkReport(ctypes.Structure):
         ("segments_failed", ctypes.c_int),
         ("segment_ba_iterations", ctypes.c_int),
         ("seconds_segments", ctypes.c_double),
+        ("segment_stride", ctypes.c_int),
     ]
 
 

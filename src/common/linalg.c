@@ -314,3 +314,38 @@ double trn_la_det4(const double A[16])
     const double c1 = A[8] * A[14] - A[10] * A[12], c0 = A[8] * A[13] - A[9] * A[12];
     return s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0;
 }
+
+/* the k-th smallest of a[0..m-1] (a is reordered): Wirth's selection */
+static double select_kth(double *a, size_t m, size_t k)
+{
+    long lo = 0, hi = (long)m - 1;
+    const long kk = (long)k;
+    while (lo < hi) {
+        const double pivot = a[kk];
+        long i = lo, j = hi;
+        do {
+            while (a[i] < pivot)
+                ++i;
+            while (pivot < a[j])
+                --j;
+            if (i <= j) {
+                const double t = a[i];
+                a[i] = a[j], a[j] = t;
+                ++i, --j;
+            }
+        } while (i <= j);
+        if (j < kk)
+            lo = i;
+        if (kk < i)
+            hi = j;
+    }
+    return a[kk];
+}
+
+double trn_median(double *a, size_t m)
+{
+    if (!m)
+        return NAN;
+    const double hi = select_kth(a, m, m / 2);
+    return m % 2 ? hi : 0.5 * (hi + select_kth(a, m, m / 2 - 1));
+}

@@ -2,6 +2,8 @@
 #ifndef TRN_LINALG_H
 #define TRN_LINALG_H
 
+#include <stddef.h>
+
 /* Singular values (descending) and right singular vectors (rows of vt, n x n) of the
  * m x n matrix a (m*n doubles, not modified). Returns 0, or -1 if LAPACK fails.
  * Sizes up to 32 x 32. */
@@ -42,5 +44,8 @@ double trn_la_det4(const double a[16]);
 
 /* Scale v (n entries) to unit norm with its largest-magnitude entry positive. */
 void trn_la_canonical_sign_unit(double *v, int n);
+
+/* The median of a[0..m-1] (a is reordered: Wirth's selection; NaN for m = 0). */
+double trn_median(double *a, size_t m);
 
 #endif

@@ -51,9 +51,6 @@ double trn_est_noise(size_t n, const double *s, const unsigned char *mask, int d
  * [TRN_ROBUST_MIN_THRESHOLD, max_threshold]. */
 double trn_est_threshold(double sigma, double max_threshold);
 
-/* The median of a[0..m-1] (a is reordered; NaN for m = 0). */
-double trn_est_median(double *a, size_t m);
-
 /* The images' extent: the median distance of each image's points to their coordinate-wise
  * median, averaged over the three images (a mean is dominated by the few points a
  * synthetic slab scene sends to 1e8 px). work: n doubles. */

@@ -4,6 +4,7 @@
 #include "robust.h"
 #include "trinocular/model.h"
 #include "trinocular/residual.h"
+#include "common/linalg.h"
 #include "common/rng.h"
 
 #include <math.h>
@@ -60,41 +61,6 @@ size_t trn_est_msac(size_t n, const double *s, double thr2, unsigned char *mask,
     return good;
 }
 
-/* the k-th smallest of a[0..m-1] (a is reordered): Wirth's selection */
-static double select_kth(double *a, size_t m, size_t k)
-{
-    long lo = 0, hi = (long)m - 1;
-    const long kk = (long)k;
-    while (lo < hi) {
-        const double pivot = a[kk];
-        long i = lo, j = hi;
-        do {
-            while (a[i] < pivot)
-                ++i;
-            while (pivot < a[j])
-                --j;
-            if (i <= j) {
-                const double t = a[i];
-                a[i] = a[j], a[j] = t;
-                ++i, --j;
-            }
-        } while (i <= j);
-        if (j < kk)
-            lo = i;
-        if (kk < i)
-            hi = j;
-    }
-    return a[kk];
-}
-
-double trn_est_median(double *a, size_t m)
-{
-    if (!m)
-        return NAN;
-    const double hi = select_kth(a, m, m / 2);
-    return m % 2 ? hi : 0.5 * (hi + select_kth(a, m, m / 2 - 1));
-}
-
 double trn_est_extent(size_t n, const double *triplets, size_t stride, double *work)
 {
     double e = 0.0;
@@ -103,11 +69,11 @@ double trn_est_extent(size_t n, const double *triplets, size_t stride, double *w
         for (int d = 0; d < 2; ++d) {
             for (size_t k = 0; k < n; ++k)
                 work[k] = triplets[k * stride + 2 * j + d];
-            c[d] = trn_est_median(work, n);
+            c[d] = trn_median(work, n);
         }
         for (size_t k = 0; k < n; ++k)
             work[k] = hypot(triplets[k * stride + 2 * j] - c[0], triplets[k * stride + 2 * j + 1] - c[1]);
-        e += trn_est_median(work, n) / 3.0;
+        e += trn_median(work, n) / 3.0;
     }
     return e;
 }
