@@ -113,6 +113,85 @@ static double total_cost(const nba *b, const double *P, const double *X)
     return bad || !isfinite(c) ? INFINITY : 0.5 * c;
 }
 
+/* The Cholesky factor L (lower) of a point's 4x4 normal matrix V (upper triangle given; made
+ * V + tau X X^T + 1e-12 tau I, tau = tr V / 4: the point's scale along X fixed, as on its
+ * sphere). 0 when the point is not fixed by its rays. */
+static int point_cholesky(double V[4][4], const double X[4], double L[4][4])
+{
+    const double tau = 0.25 * (V[0][0] + V[1][1] + V[2][2] + V[3][3]);
+    for (int a = 0; a < 4; ++a) {
+        for (int e = a; e < 4; ++e)
+            V[a][e] += tau * X[a] * X[e];
+        V[a][a] += 1e-12 * tau;
+        double d = V[a][a];
+        for (int e = 0; e < a; ++e)
+            d -= L[a][e] * L[a][e];
+        if (!(d > 1e-13 * tau))
+            return 0;
+        L[a][a] = sqrt(d);
+        for (int i = a + 1; i < 4; ++i) {
+            double v = V[a][i];
+            for (int e = 0; e < a; ++e)
+                v -= L[i][e] * L[a][e];
+            L[i][a] = v / L[a][a];
+        }
+    }
+    return 1;
+}
+
+/* One Gauss-Newton step of point p alone for the cameras P (its normal equations as in
+ * linearise_point), kept when it lowers the point's cost: the trial points follow a camera
+ * step to their own minimum, not only to first order (Ceres' inner iterations). */
+static void refine_point(const nba *b, size_t p, const double *P, double *X)
+{
+    double V[4][4] = {{0}}, gp[4] = {0}, c0 = 0.0;
+    for (size_t i = b->first[p]; i < b->first[p + 1]; ++i) {
+        const nba_obs *q = &b->o[i];
+        const double *Pv = P + 12 * q->view;
+        const double p0 = trn_dot4(Pv, X), p1 = trn_dot4(Pv + 4, X), p2 = trn_dot4(Pv + 8, X);
+        if (!(fabs(p2) > 1e-300))
+            return;
+        const double iz = 1.0 / p2, x = p0 * iz, y = p1 * iz, kq = q->scale * iz;
+        const double r0 = q->scale * (x - q->u[0]), r1 = q->scale * (y - q->u[1]);
+        c0 += r0 * r0 + r1 * r1;
+        double d0[4], d1[4];
+        for (int a = 0; a < 4; ++a) {
+            d0[a] = kq * (Pv[a] - x * Pv[8 + a]);
+            d1[a] = kq * (Pv[4 + a] - y * Pv[8 + a]);
+        }
+        for (int a = 0; a < 4; ++a) {
+            for (int e = a; e < 4; ++e)
+                V[a][e] += d0[a] * d0[e] + d1[a] * d1[e];
+            gp[a] += d0[a] * r0 + d1[a] * r1;
+        }
+    }
+    double L[4][4] = {{0}}, w[4], Xn[4];
+    if (!point_cholesky(V, X, L))
+        return;
+    for (int i = 0; i < 4; ++i) { /* L L^T dX = gp */
+        double v = gp[i];
+        for (int e = 0; e < i; ++e)
+            v -= L[i][e] * w[e];
+        w[i] = v / L[i][i];
+    }
+    for (int i = 3; i >= 0; --i) {
+        double v = w[i];
+        for (int e = i + 1; e < 4; ++e)
+            v -= L[e][i] * Xn[e];
+        Xn[i] = v / L[i][i];
+    }
+    for (int e = 0; e < 4; ++e)
+        Xn[e] = X[e] - Xn[e];
+    if (!(trn_normalize(Xn, 4, Xn) > 0.0))
+        return;
+    double c1 = 0.0;
+    int bad = 0;
+    for (size_t i = b->first[p]; i < b->first[p + 1]; ++i)
+        c1 += obs_cost(&b->o[i], P, Xn, &bad);
+    if (!bad && c1 < c0)
+        memcpy(X, Xn, sizeof Xn);
+}
+
 /* One point's linearisation: accumulates into R and g, writes its keep; its cost in *cost.
  * 0 when it projects at infinity or is not fixed by its rays. */
 static int linearise_point(nba *b, size_t p, const double *P, double *g, double *cost)
@@ -150,25 +229,9 @@ static int linearise_point(nba *b, size_t p, const double *P, double *g, double 
         kxy[3 * i] = kq * kq, kxy[3 * i + 1] = x, kxy[3 * i + 2] = y;
     }
     *cost = 0.5 * c;
-    const double tau = 0.25 * (V[0][0] + V[1][1] + V[2][2] + V[3][3]);
     double L[4][4] = {{0}};
-    for (int a = 0; a < 4; ++a) {
-        for (int e = a; e < 4; ++e)
-            V[a][e] += tau * X[a] * X[e];
-        V[a][a] += 1e-12 * tau;
-        double d = V[a][a];
-        for (int e = 0; e < a; ++e)
-            d -= L[a][e] * L[a][e];
-        if (!(d > 1e-13 * tau))
-            return 0;
-        L[a][a] = sqrt(d);
-        for (int i = a + 1; i < 4; ++i) {
-            double v = V[a][i];
-            for (int e = 0; e < a; ++e)
-                v -= L[i][e] * L[a][e];
-            L[i][a] = v / L[a][a];
-        }
-    }
+    if (!point_cholesky(V, X, L))
+        return 0;
     /* G = L^-1 [E^T g_p]: column 3i + a is row a of E_i, the last g_p */
     for (size_t col = 0; col < cols; ++col)
         for (int i = 0; i < 4; ++i) {
@@ -410,6 +473,7 @@ static trn_status nba_plus(void *user, const double *x, const double *delta, dou
             return TRN_ERR_DEGENERATE;
         for (int e = 0; e < 4; ++e)
             Xt[e] /= nrm;
+        refine_point(b, p, xn, Xt);
     }
     memcpy(b->xtrial, xn, 12 * b->m * sizeof(double));
     b->have_trial = 1;
