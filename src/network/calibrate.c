@@ -34,15 +34,21 @@ void trn_network_options_init(trn_network_options *o)
     o->threads = 0;
 }
 
-/* tracks seen by views a, b (and c when c < m) */
-static size_t common_tracks(size_t m, size_t n, const double *tracks, size_t a, size_t b, size_t c)
+/* For every view v of the ring, the tracks seen by v and v + 1 (pairs[v]) and by v, v + 1 and
+ * v + 2 (triples[v]), indices mod m; one pass over the tracks in memory order. */
+static void consecutive_counts(size_t m, size_t n, const double *tracks, size_t *pairs, size_t *triples)
 {
-    size_t k = 0;
+    memset(pairs, 0, m * sizeof *pairs);
+    memset(triples, 0, m * sizeof *triples);
     for (size_t t = 0; t < n; ++t) {
         const double *row = tracks + 2 * t * m;
-        k += !isnan(row[2 * a]) && !isnan(row[2 * b]) && (c >= m || !isnan(row[2 * c]));
+        for (size_t v = 0; v < m; ++v) {
+            if (!trn_net_seen(row + 2 * v) || !trn_net_seen(row + 2 * ((v + 1) % m)))
+                continue;
+            ++pairs[v];
+            triples[v] += (size_t)trn_net_seen(row + 2 * ((v + 2) % m));
+        }
     }
-    return k;
 }
 
 /* A ring whose consecutive triplets do not all share TRN_RING_MIN_TRACKS tracks (or whose
@@ -53,14 +59,16 @@ static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m
                                           double *P, trn_network_report *report)
 {
     int *ok = malloc(m * sizeof *ok);
-    if (!ok)
+    size_t *pairs = malloc(2 * m * sizeof *pairs), *triples = pairs + m;
+    if (!ok || !pairs) {
+        free(ok), free(pairs);
         return TRN_ERR_NO_MEMORY;
+    }
+    consecutive_counts(m, n, tracks, pairs, triples);
     int weak = 0;
     size_t first_weak = m, weakest = (size_t)-1;
     for (size_t v = 0; v < m; ++v) {
-        const size_t c3 = common_tracks(m, n, tracks, v, (v + 1) % m, (v + 2) % m);
-        const size_t p01 = common_tracks(m, n, tracks, v, (v + 1) % m, m);
-        const size_t p12 = common_tracks(m, n, tracks, (v + 1) % m, (v + 2) % m, m);
+        const size_t c3 = triples[v], p01 = pairs[v], p12 = pairs[(v + 1) % m];
         ok[v] = c3 >= TRN_RING_MIN_TRACKS && p01 >= 8 && p12 >= 8;
         if (!ok[v]) {
             ++weak;
@@ -70,6 +78,7 @@ static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m
                 weakest = c3;
         }
     }
+    free(pairs);
     if (!weak) {
         free(ok);
         if (o->segment_threshold > 0 && m > (size_t)o->segment_threshold)

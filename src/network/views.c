@@ -33,42 +33,57 @@ trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks)
 trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u, int allow_empty)
 {
     static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    for (size_t v = 0; v < m; ++v) {
-        double cx = 0.0, cy = 0.0, d = 0.0;
-        size_t k = 0;
-        for (size_t t = 0; t < n; ++t) {
+    /* three passes in memory order (track-major): the views' centroids, their mean distances,
+     * the normalised points; S holds (cx, cy, k) and then (d) while they are summed */
+    double *acc = calloc(4 * m + 1, sizeof(double));
+    if (!acc)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t t = 0; t < n; ++t)
+        for (size_t v = 0; v < m; ++v) {
             const double *p = tracks + 2 * (t * m + v);
             if (trn_net_seen(p))
-                cx += p[0], cy += p[1], ++k;
+                acc[4 * v] += p[0], acc[4 * v + 1] += p[1], acc[4 * v + 2] += 1.0;
         }
-        if (k == 0 && !allow_empty)
-            return TRN_ERR_TOO_FEW_POINTS;
-        cx /= (double)(k ? k : 1), cy /= (double)(k ? k : 1);
-        for (size_t t = 0; t < n; ++t) {
+    trn_status st = TRN_OK;
+    for (size_t v = 0; v < m && st == TRN_OK; ++v) {
+        const double k = acc[4 * v + 2];
+        if (k == 0.0 && !allow_empty)
+            st = TRN_ERR_TOO_FEW_POINTS;
+        acc[4 * v] /= k > 0.0 ? k : 1.0, acc[4 * v + 1] /= k > 0.0 ? k : 1.0;
+    }
+    for (size_t t = 0; t < n && st == TRN_OK; ++t)
+        for (size_t v = 0; v < m; ++v) {
             const double *p = tracks + 2 * (t * m + v);
             if (trn_net_seen(p))
-                d += hypot(p[0] - cx, p[1] - cy);
+                acc[4 * v + 3] += hypot(p[0] - acc[4 * v], p[1] - acc[4 * v + 1]);
         }
-        d /= (double)(k ? k : 1);
+    for (size_t v = 0; v < m && st == TRN_OK; ++v) {
+        const double k = acc[4 * v + 2], d = acc[4 * v + 3] / (k > 0.0 ? k : 1.0);
         if (!(d > 0.0) && allow_empty) { /* nothing to normalise: the view takes no part */
             memcpy(S + 9 * v, eye, sizeof eye);
-            for (size_t t = 0; t < n; ++t)
-                u[2 * (t * m + v)] = u[2 * (t * m + v) + 1] = NAN;
+            acc[4 * v + 3] = 0.0; /* its points become NaN below */
             continue;
         }
-        if (!(d > 0.0))
-            return TRN_ERR_DEGENERATE;
-        const double sc = sqrt(2.0) / d;
+        if (!(d > 0.0)) {
+            st = TRN_ERR_DEGENERATE;
+            break;
+        }
+        const double sc = sqrt(2.0) / d, cx = acc[4 * v], cy = acc[4 * v + 1];
         const double Sv[9] = {sc, 0, -sc * cx, 0, sc, -sc * cy, 0, 0, 1};
         memcpy(S + 9 * v, Sv, sizeof Sv);
-        for (size_t t = 0; t < n; ++t) {
+        acc[4 * v + 3] = sc;
+    }
+    for (size_t t = 0; t < n && st == TRN_OK; ++t)
+        for (size_t v = 0; v < m; ++v) {
             const double *p = tracks + 2 * (t * m + v);
             double *q = u + 2 * (t * m + v);
-            q[0] = trn_net_seen(p) ? sc * (p[0] - cx) : NAN;
-            q[1] = trn_net_seen(p) ? sc * (p[1] - cy) : NAN;
+            const double sc = acc[4 * v + 3];
+            const int use = trn_net_seen(p) && sc > 0.0;
+            q[0] = use ? sc * (p[0] - acc[4 * v]) : NAN;
+            q[1] = use ? sc * (p[1] - acc[4 * v + 1]) : NAN;
         }
-    }
-    return TRN_OK;
+    free(acc);
+    return st;
 }
 
 int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *A, double X[4])
