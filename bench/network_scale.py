@@ -5,8 +5,11 @@ the defaults (calibrate_network, calibrate_graph), against the optimum: the bund
 started from the true cameras (own, and Ceres SPARSE_SCHUR through backend='ceres').
 
 One JSON line per run on stdout: views, tracks, method, status, seconds (and the stages'),
-iterations, RMSE (px) and d_proj (CDKS Eq. 23) against the true cameras, and the optimum's;
-a table on stderr. Each run in its own process with a time limit (--limit, default 600 s),
+iterations, the bundle adjustment's own RMSE at its end (px; `rmse_ba`: the minimised cost,
+the figure to compare with the optimum's), the RMSE of DLT-triangulated points (`rmse_px`:
+not invariant to the projective frame, so two camera sets at one minimum can differ there)
+and d_proj (CDKS Eq. 23) against the true cameras; then one `network_scale_ratio` line per
+size with ours over the optimum's; a table on stderr. Each run in its own process with a time limit (--limit, default 600 s),
 so that one that does not end is recorded as such.
 
 usage: python3 bench/network_scale.py [--views 36,100,200,500,1000] [--limit S] [--methods network,graph]
@@ -34,12 +37,16 @@ t0 = time.perf_counter()
 try:
     if method == "network":
         C, rep = trn.calibrate_network(t)[:2]
+        row["rmse_ba"] = rep["rmse_ba"]
     elif method == "graph":
         C, rep = trn.calibrate_graph(t)[:2]
+        row["rmse_ba"] = rep["rmse_ba"]
     elif method == "optimum":
-        C, _, rep = trn.network_bundle_adjust(t, P)
+        C, _, rep = trn.network_bundle_adjust(t, P, max_iterations=500)
+        row["rmse_ba"] = rep["rmse_final"]
     elif method == "optimum_ceres":
-        C, _, rep = trn.network_bundle_adjust(t, P, backend="ceres")
+        C, _, rep = trn.network_bundle_adjust(t, P, max_iterations=500, backend="ceres")
+        row["rmse_ba"] = rep["rmse_final"]
     row["seconds"] = time.perf_counter() - t0
     row["status"] = "ok"
     row["rmse_px"] = trn.network_rmse(t, C)[0]
@@ -47,7 +54,8 @@ try:
     if isinstance(rep, dict):
         for k, v in rep.items():
             if k.startswith("seconds") or k in ("alt_iterations", "ba_iterations", "iterations", "loops", "outliers",
-                                                "loops_registered", "termination"):
+                                                "loops_registered", "termination", "segments", "segment_stride",
+                                                "segment_ba_iterations", "sparse"):
                 row[k] = v
 except trn.Error as exc:
     row["seconds"] = time.perf_counter() - t0
@@ -78,10 +86,20 @@ def main(argv):
                        "status": f"not done in {a.limit:g} s", "seconds": time.perf_counter() - t0}
             print(json.dumps(row), flush=True)
             rows.append(row)
-    sys.stderr.write(f"\n{'views':>6} {'method':>14} {'seconds':>9} {'RMSE px':>9} {'d_proj':>10}  status\n")
+        by = {r["method"]: r for r in rows if r["views"] == m and r.get("status") == "ok"}
+        if "optimum" in by:
+            o = by["optimum"]
+            for method in ("network", "graph"):
+                if method in by:
+                    print(json.dumps({"bench": "network_scale_ratio", "views": m, "method": method,
+                                      "rmse_ba_over_optimum": by[method]["rmse_ba"] / o["rmse_ba"],
+                                      "dproj_over_optimum": by[method]["dproj"] / o["dproj"],
+                                      "seconds": by[method]["seconds"]}), flush=True)
+    sys.stderr.write(f"\n{'views':>6} {'method':>14} {'seconds':>9} {'BA RMSE':>9} {'DLT RMSE':>9} {'d_proj':>10}  status\n")
     for r in rows:
         sys.stderr.write(f"{r['views']:>6} {r['method']:>14} {r.get('seconds', float('nan')):>9.2f} "
-                         f"{r.get('rmse_px', float('nan')):>9.4f} {r.get('dproj', float('nan')):>10.3g}  "
+                         f"{r.get('rmse_ba', float('nan')):>9.5f} {r.get('rmse_px', float('nan')):>9.4f} "
+                         f"{r.get('dproj', float('nan')):>10.3g}  "
                          f"{r['status'][:60]}\n")
 
 
