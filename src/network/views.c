@@ -355,22 +355,33 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
                                    const double *P, double threshold, double *tracks_out, double *u_out,
                                    size_t *rejected)
 {
+    /* each track in the compact space of its k observed views with a camera: their pixel and
+     * normalised points and cameras gathered, so that a track costs O(k^2), not O(k m) */
     double *A = malloc(8 * m * sizeof(double)), *sub = malloc(2 * m * sizeof(double));
+    double *cu = malloc(2 * m * sizeof(double)), *ct = malloc(2 * m * sizeof(double));
+    double *cP = malloc(12 * m * sizeof(double)), *cPn = malloc(12 * m * sizeof(double));
     unsigned char *in = malloc(m), *best = malloc(m);
     size_t *seen = malloc(m * sizeof(size_t));
-    if (!A || !sub || !in || !best || !seen) {
-        free(A), free(sub), free(in), free(best), free(seen);
-        return TRN_ERR_NO_MEMORY;
+    unsigned char *has = malloc(m);
+    trn_status st = A && sub && cu && ct && cP && cPn && in && best && seen && has ? TRN_OK : TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK) {
+        for (size_t v = 0; v < m; ++v)
+            has[v] = trn_max_abs(P + 12 * v, 12) != 0.0;
+        memcpy(tracks_out, tracks, 2 * n * m * sizeof(double));
+        memcpy(u_out, u, 2 * n * m * sizeof(double));
     }
-    memcpy(tracks_out, tracks, 2 * n * m * sizeof(double));
-    memcpy(u_out, u, 2 * n * m * sizeof(double));
     size_t count = 0;
-    for (size_t t = 0; t < n; ++t) {
+    for (size_t t = 0; t < n && st == TRN_OK; ++t) {
         const double *tr = tracks + 2 * t * m, *ut = u + 2 * t * m;
         size_t k = 0;
         for (size_t v = 0; v < m; ++v)
-            if (trn_net_seen(tr + 2 * v) && trn_max_abs(P + 12 * v, 12) != 0.0)
+            if (has[v] && trn_net_seen(tr + 2 * v)) {
+                memcpy(ct + 2 * k, tr + 2 * v, 2 * sizeof(double));
+                memcpy(cu + 2 * k, ut + 2 * v, 2 * sizeof(double));
+                memcpy(cP + 12 * k, P + 12 * v, 12 * sizeof(double));
+                memcpy(cPn + 12 * k, Pn + 12 * v, 12 * sizeof(double));
                 seen[k++] = v;
+            }
         if (k < 2)
             continue;
         /* every pair of its views at most two apart in the track triangulates a
@@ -378,42 +389,42 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
         int nbest = 0;
         for (size_t a = 0; a < k; ++a)
             for (size_t b = a + 1; b < k && b <= a + 2; ++b) {
-                for (size_t v = 0; v < 2 * m; ++v)
-                    sub[v] = NAN;
-                memcpy(sub + 2 * seen[a], ut + 2 * seen[a], 2 * sizeof(double));
-                memcpy(sub + 2 * seen[b], ut + 2 * seen[b], 2 * sizeof(double));
+                for (size_t q = 0; q < 2 * k; ++q)
+                    sub[q] = NAN;
+                memcpy(sub + 2 * a, cu + 2 * a, 2 * sizeof(double));
+                memcpy(sub + 2 * b, cu + 2 * b, 2 * sizeof(double));
                 double X[4];
-                if (trn_net_triangulate(m, sub, Pn, A, X) < 2)
+                if (trn_net_triangulate(k, sub, cPn, A, X) < 2)
                     continue;
-                const int c = track_inliers(m, tr, P, X, threshold, in);
+                const int c = track_inliers(k, ct, cP, X, threshold, in);
                 if (c > nbest) {
                     nbest = c;
-                    memcpy(best, in, m);
+                    memcpy(best, in, k);
                 }
             }
         if (nbest >= 2) { /* refit on the inliers; keep the larger set */
-            for (size_t v = 0; v < m; ++v) {
-                sub[2 * v] = best[v] ? ut[2 * v] : NAN;
-                sub[2 * v + 1] = best[v] ? ut[2 * v + 1] : NAN;
+            for (size_t q = 0; q < k; ++q) {
+                sub[2 * q] = best[q] ? cu[2 * q] : NAN;
+                sub[2 * q + 1] = best[q] ? cu[2 * q + 1] : NAN;
             }
             double X[4];
-            if (trn_net_triangulate(m, sub, Pn, A, X) >= 2 && track_inliers(m, tr, P, X, threshold, in) >= nbest)
-                memcpy(best, in, m);
+            if (trn_net_triangulate(k, sub, cPn, A, X) >= 2 && track_inliers(k, ct, cP, X, threshold, in) >= nbest)
+                memcpy(best, in, k);
         } else {
-            memset(best, 0, m);
+            memset(best, 0, k);
         }
         for (size_t q = 0; q < k; ++q) {
             const size_t v = seen[q];
-            if (best[v])
+            if (best[q])
                 continue;
             tracks_out[2 * (t * m + v)] = tracks_out[2 * (t * m + v) + 1] = NAN;
             u_out[2 * (t * m + v)] = u_out[2 * (t * m + v) + 1] = NAN;
             ++count;
         }
     }
-    free(A), free(sub), free(in), free(best), free(seen);
+    free(A), free(sub), free(cu), free(ct), free(cP), free(cPn), free(in), free(best), free(seen), free(has);
     *rejected = count;
-    return TRN_OK;
+    return st;
 }
 
 /* The consensus check after the wrong-match removal: kept (n x m x 2, NaN where removed or
@@ -423,25 +434,27 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
 static trn_status consensus_check(size_t m, size_t n, const double *tracks, const double *kept, const double *P,
                                   trn_network_report *rep)
 {
+    size_t *seen = calloc(2 * m + 1, sizeof(size_t)), *lost = seen + m;
+    if (!seen)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t t = 0; t < n; ++t) /* in memory order */
+        for (size_t v = 0; v < m; ++v) {
+            const size_t i = 2 * (t * m + v);
+            if (trn_net_seen(tracks + i))
+                ++seen[v], lost[v] += !trn_net_seen(kept + i);
+        }
     size_t all = 0, gone = 0;
     rep->inconsistent_views = 0, rep->worst_view = -1, rep->worst_view_rejected = 0.0;
     for (size_t v = 0; v < m; ++v) {
         if (!(trn_norm(P + 12 * v, 12) > 0.0))
             continue;
-        size_t seen = 0, lost = 0;
-        for (size_t t = 0; t < n; ++t) {
-            const size_t i = 2 * (t * m + v);
-            if (!trn_net_seen(tracks + i))
-                continue;
-            ++seen;
-            lost += !trn_net_seen(kept + i);
-        }
-        all += seen, gone += lost;
-        const double f = seen ? (double)lost / (double)seen : 0.0;
+        all += seen[v], gone += lost[v];
+        const double f = seen[v] ? (double)lost[v] / (double)seen[v] : 0.0;
         if (f > rep->worst_view_rejected)
             rep->worst_view_rejected = f, rep->worst_view = (int)v;
         rep->inconsistent_views += f > TRN_NETWORK_MAX_REJECTED;
     }
+    free(seen);
     rep->rejected_share = all ? (double)gone / (double)all : 0.0;
     return rep->rejected_share > TRN_NETWORK_MAX_REJECTED || rep->inconsistent_views ? TRN_ERR_NO_CONSENSUS : TRN_OK;
 }
