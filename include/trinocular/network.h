@@ -671,7 +671,9 @@ typedef struct trn_network_ba_report {
  * design of ::trn_bundle_adjust for m views: every point is eliminated in closed form at
  * each linearisation (its 4x4 block inverted; its contribution to the reduced camera system
  * has the Kronecker form M (x) X X^T on each pair of views that see it) and follows each
- * camera step by back-substitution (Gauss-Newton in the points). The reduced camera system
+ * camera step by back-substitution, then one Gauss-Newton step of its own for the trial
+ * cameras, kept when it lowers its cost (Ceres' inner iterations: 16 iterations instead of
+ * 256 on a 1000-view ring from its true cameras, docs/network.md). The reduced camera system
  * is block-sparse on the pairs of views that share a point; it is factored densely (LAPACK
  * Cholesky) up to ::TRN_NETWORK_BA_DENSE_MAX_VIEWS views and by CHOLMOD's supernodal
  * Cholesky above (analysed once; dense when built without CHOLMOD; the environment variable
