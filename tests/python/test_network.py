@@ -244,3 +244,16 @@ def test_segments_options():
         t.calibrate_network(tr, threads=-1)
     with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
         t.calibrate_network(tr, segment_views=3)
+
+
+def test_ring_of_close_views_by_a_stride():
+    """300 views at 8 radii (1 px): consecutive triplets too thin for segment 0, so the
+    segments take every 2nd view and the others are resected; the end is the optimum's
+    (measured: BA RMSE 1.20599 against 1.20989 from the true cameras, which keep the
+    observations the removal drops; d_proj 0.1424 against 0.1427)."""
+    P, X, tr = t.ring_scene(300, 15000, seed=1, radius=8.0, noise=1.0)
+    C, rep = t.calibrate_network(tr)
+    assert rep["segment_stride"] == 2 and rep["segments"] > 0
+    Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=300)
+    assert rep["rmse_ba"] <= 1.001 * ro["rmse_final"], (rep["rmse_ba"], ro["rmse_final"])
+    assert t.dproj(C, P) <= 1.5 * t.dproj(Co, P), (t.dproj(C, P), t.dproj(Co, P))
