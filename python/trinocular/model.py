@@ -19,7 +19,7 @@ from . import _lib
 from ._lib import Error, InputError, check, int_arg, lib, positive_arg
 from .geometry import DEFAULT_TOLERANCE, _real_array, _tolerance, _vector
 
-__all__ = ["Model", "Convergence", "param_count", "param_map", "point_line_distance", "kernel_isa",
+__all__ = ["Model", "Params", "Convergence", "param_count", "param_map", "point_line_distance", "kernel_isa",
            "kernel_isa_list", "kernel_isa_available", "force_isa"]
 
 _KINDS = {"full": 0, "minimal": 1}
@@ -119,6 +119,30 @@ def _triplets(triplets) -> np.ndarray:
     return np.ascontiguousarray(t)
 
 
+class Params(np.ndarray):
+    """A parameter vector from :meth:`Model.to_params`: the numbers, as any float array, and
+    what :meth:`Model.from_params` needs to give the same model back: ``kind``,
+    ``collinear``, ``chart`` (1-based, minimal kind; None for full) and ``H`` (the frame of the
+    model the numbers were taken from: for the minimal kind, its normal form's). Arithmetic
+    and slicing give plain arrays; only the vector itself carries them."""
+
+    def __new__(cls, values, kind, collinear, chart, H):
+        obj = np.asarray(values, dtype=float).view(cls)
+        obj.kind, obj.collinear, obj.chart, obj.H = kind, bool(collinear), chart, np.array(H, dtype=float)
+        return obj
+
+    def __array_finalize__(self, obj):
+        for name in ("kind", "collinear", "chart", "H"):
+            setattr(self, name, getattr(obj, name, None))
+
+    def __array_wrap__(self, out, context=None, return_scalar=False):  # results of ufuncs: plain arrays
+        out = np.asarray(out)
+        return out[()] if return_scalar else out
+
+    def __getitem__(self, key):
+        return np.asarray(self)[key]
+
+
 class Model:
     """Three cameras in the paper's frame: ``pi`` (3, 4, 3) retinal bases, ``H`` (4, 4)
     the homography from the caller's frame to the model's, ``collinear`` (bool), and
@@ -158,10 +182,25 @@ class Model:
         return model
 
     @classmethod
-    def from_params(cls, params, kind: str = "minimal", collinear: bool = False, chart=(3, 3, 3),
+    def from_params(cls, params, kind: str = "minimal", collinear: bool | None = None, chart=None,
                     H=None) -> "Model":
-        """Inverse of :meth:`to_params`. ``chart`` is used by the minimal kind (1-based);
-        ``H`` (4, 4) defaults to the identity."""
+        """Inverse of :meth:`to_params`: ``Model.from_params(m.to_params(kind), kind)`` is the
+        model ``m`` (for the minimal kind, its normal form: the same cameras up to the frame,
+        the same distances). ``collinear``, ``chart`` (1-based, minimal kind) and ``H`` (4, 4)
+        default to what a :class:`Params` vector carries, otherwise to False, (3, 3, 3) and
+        the identity; given, they override it (a vector of another kind or pinhole layout is
+        refused)."""
+        carried = isinstance(params, Params)
+        if carried and params.kind != kind:
+            raise InputError(f"from_params: the vector is of kind {params.kind!r}, not {kind!r}")
+        if carried and collinear is not None and bool(collinear) != params.collinear:
+            raise InputError(f"from_params: the vector is of collinear={params.collinear}, not {bool(collinear)}")
+        if collinear is None:
+            collinear = params.collinear if carried else False
+        if chart is None:
+            chart = params.chart if carried and params.chart is not None else (3, 3, 3)
+        if H is None and carried:
+            H = params.H
         k = _kind(kind)
         n = lib.trn_param_count(k, int(bool(collinear)))
         p = _real_array(params, "params")
@@ -316,13 +355,17 @@ class Model:
               "Model.normal_form")
         return Model(out, chart=chart)
 
-    def to_params(self, kind: str = "minimal", chart=None) -> np.ndarray:
-        """Parameter vector (27,) full, or (18,) / (16,) minimal for ``chart`` (default ``self.chart``)."""
+    def to_params(self, kind: str = "minimal", chart=None) -> "Params":
+        """Parameter vector (27,) full, or (18,) / (16,) minimal for ``chart`` (default
+        ``self.chart``): a :class:`Params`, which carries the kind, the pinholes' layout, the
+        chart and the frame so that :meth:`from_params` gives the model back."""
         k = _kind(kind)
-        ch = _chart_c(self._chart_or_raise(chart)) if k == 1 else None
+        used = tuple(self._chart_or_raise(chart)) if k == 1 else None
+        ch = _chart_c(used) if k == 1 else None
         out = np.empty(lib.trn_param_count(k, self._m.collinear))
         check(lib.trn_model_to_params(ctypes.byref(self._m), k, ch, out), "Model.to_params")
-        return out
+        H = self.normal_form(used).H if k == 1 else self.H
+        return Params(out, kind, self.collinear, used, H)
 
     # ----------------------------------------------------------- kernels
     def _params_args(self, params, chart):

@@ -228,3 +228,33 @@ def test_model_errors():
         m.epipolar_distances(np.r_[tr[0, :5], np.inf])
     assert err.value.status == 4
     assert m.epipolar_distances(np.empty((0, 6))).shape == (0, 6)
+
+
+@pytest.mark.parametrize("collinear", [False, True])
+def test_minimal_round_trip_as_written(collinear):
+    """``Model.from_params(m.to_params('minimal'), kind='minimal', collinear=...)`` gives the
+    model back (its normal form: the same pi and H), on random models of both kinds, whatever
+    chart the model's own is; before, from_params read the numbers in chart (3, 3, 3) with H = I,
+    and the epipolar distances moved by up to 3e5 px."""
+    charts = set()
+    for seed in range(30):
+        P, X, tr = t.synthetic_scene(20, 100 + seed, collinear=collinear)
+        m = t.Model.from_cameras(P)
+        charts.add(m.chart)
+        back = t.Model.from_params(m.to_params("minimal"), kind="minimal", collinear=collinear)
+        n = m.normal_form()
+        np.testing.assert_array_equal(back.pi, n.pi)
+        np.testing.assert_array_equal(back.H, n.H)
+        noisy = tr + rng.normal(size=tr.shape)
+        np.testing.assert_allclose(np.abs(back.epipolar_distances(noisy)), np.abs(m.epipolar_distances(noisy)),
+                                   rtol=1e-7, atol=1e-7)  # signed: the normal form may flip a sign
+        full = t.Model.from_params(m.to_params("full"), kind="full")
+        np.testing.assert_array_equal(full.pi, m.pi)
+        np.testing.assert_array_equal(full.H, m.H)
+    assert len(charts) > 1 or (3, 3, 3) not in charts  # the round trip was tried off chart (3, 3, 3)
+    p = m.to_params("minimal")
+    assert type(p + 0.0) is np.ndarray and type(p[:3]) is np.ndarray  # arithmetic and slices: plain arrays
+    with pytest.raises(t.InputError, match="kind"):
+        t.Model.from_params(p, kind="full")
+    with pytest.raises(t.InputError, match="collinear"):
+        t.Model.from_params(p, kind="minimal", collinear=not collinear)
