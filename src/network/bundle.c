@@ -139,6 +139,25 @@ static int point_cholesky(double V[4][4], const double X[4], double L[4][4])
     return 1;
 }
 
+/* One observation's residual r (px) and its rows d0, d1 with respect to the point X (2 x 4),
+ * its projection (x, y) and kq = scale / z. 0 at the camera's focal plane. */
+static int obs_point_rows(const nba_obs *q, const double *P, const double *X, double r[2], double d0[4],
+                          double d1[4], double xy[2], double *kq)
+{
+    const double *Pv = P + 12 * q->view;
+    const double p0 = trn_dot4(Pv, X), p1 = trn_dot4(Pv + 4, X), p2 = trn_dot4(Pv + 8, X);
+    if (!(fabs(p2) > 1e-300))
+        return 0;
+    const double iz = 1.0 / p2, x = p0 * iz, y = p1 * iz, k = q->scale * iz;
+    r[0] = q->scale * (x - q->u[0]), r[1] = q->scale * (y - q->u[1]);
+    for (int a = 0; a < 4; ++a) {
+        d0[a] = k * (Pv[a] - x * Pv[8 + a]);
+        d1[a] = k * (Pv[4 + a] - y * Pv[8 + a]);
+    }
+    xy[0] = x, xy[1] = y, *kq = k;
+    return 1;
+}
+
 /* One Gauss-Newton step of point p alone for the cameras P (its normal equations as in
  * linearise_point), kept when it lowers the point's cost: the trial points follow a camera
  * step to their own minimum, not only to first order (Ceres' inner iterations). */
@@ -146,23 +165,14 @@ static void refine_point(const nba *b, size_t p, const double *P, double *X)
 {
     double V[4][4] = {{0}}, gp[4] = {0}, c0 = 0.0;
     for (size_t i = b->first[p]; i < b->first[p + 1]; ++i) {
-        const nba_obs *q = &b->o[i];
-        const double *Pv = P + 12 * q->view;
-        const double p0 = trn_dot4(Pv, X), p1 = trn_dot4(Pv + 4, X), p2 = trn_dot4(Pv + 8, X);
-        if (!(fabs(p2) > 1e-300))
+        double r[2], d0[4], d1[4], xy[2], kq;
+        if (!obs_point_rows(&b->o[i], P, X, r, d0, d1, xy, &kq))
             return;
-        const double iz = 1.0 / p2, x = p0 * iz, y = p1 * iz, kq = q->scale * iz;
-        const double r0 = q->scale * (x - q->u[0]), r1 = q->scale * (y - q->u[1]);
-        c0 += r0 * r0 + r1 * r1;
-        double d0[4], d1[4];
-        for (int a = 0; a < 4; ++a) {
-            d0[a] = kq * (Pv[a] - x * Pv[8 + a]);
-            d1[a] = kq * (Pv[4 + a] - y * Pv[8 + a]);
-        }
+        c0 += r[0] * r[0] + r[1] * r[1];
         for (int a = 0; a < 4; ++a) {
             for (int e = a; e < 4; ++e)
                 V[a][e] += d0[a] * d0[e] + d1[a] * d1[e];
-            gp[a] += d0[a] * r0 + d1[a] * r1;
+            gp[a] += d0[a] * r[0] + d1[a] * r[1];
         }
     }
     double L[4][4] = {{0}}, w[4], Xn[4];
@@ -203,19 +213,11 @@ static int linearise_point(nba *b, size_t p, const double *P, double *g, double 
     const size_t cols = 3 * k + 1;
     double V[4][4] = {{0}}, gp[4] = {0}, c = 0.0;
     for (size_t i = 0; i < k; ++i) {
-        const nba_obs *q = &b->o[k0 + i];
-        const double *Pv = P + 12 * q->view;
-        const double p0 = trn_dot4(Pv, X), p1 = trn_dot4(Pv + 4, X), p2 = trn_dot4(Pv + 8, X);
-        if (!(fabs(p2) > 1e-300))
+        double rr[2], d0[4], d1[4], xy[2], kq;
+        if (!obs_point_rows(&b->o[k0 + i], P, X, rr, d0, d1, xy, &kq))
             return 0;
-        const double iz = 1.0 / p2, x = p0 * iz, y = p1 * iz, kq = q->scale * iz;
-        const double r0 = q->scale * (x - q->u[0]), r1 = q->scale * (y - q->u[1]);
+        const double r0 = rr[0], r1 = rr[1], x = xy[0], y = xy[1];
         c += r0 * r0 + r1 * r1;
-        double d0[4], d1[4];
-        for (int a = 0; a < 4; ++a) {
-            d0[a] = kq * (Pv[a] - x * Pv[8 + a]);
-            d1[a] = kq * (Pv[4 + a] - y * Pv[8 + a]);
-        }
         double *Ei = E + 12 * i;
         for (int a = 0; a < 4; ++a) {
             for (int e = a; e < 4; ++e)
