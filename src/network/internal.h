@@ -112,6 +112,15 @@ trn_status trn_net_triplet_correspondences(size_t m, size_t n, const double *u, 
  * for a singular H. */
 trn_status trn_net_register_loop(size_t T, const double *H, const double *sigma, int closed, double *X);
 
+/* Prop. 2 / Eq. 14 generalised to a graph of K frames and E links (ends: 2 E frame indices,
+ * X_a ~ H_e X_b for ends (a, b)), weights w (E): each H_e scaled to |det| = 1 and signed to
+ * agree with the frames chained along a breadth-first tree from frame 0 (a frame's sign is no
+ * change of projective frame, but the quadratic form sees it), then X (K x 16) the four
+ * eigenvectors of the smallest eigenvalues of sum_e w_e ‖X_a - s_e H_e X_b‖² (the loops'
+ * errors spread over their links). TRN_ERR_DISCONNECTED when the links do not join every
+ * frame; TRN_ERR_DEGENERATE for a singular H or a bad end. */
+trn_status trn_net_register_graph(size_t K, size_t E, const int *ends, const double *H, const double *w, double *X);
+
 /* CDKS Eq. 15-16: G with alpha_v XA_v ~ XB_v G over k nodes two registrations share,
  * minimising sum_v w_v² ‖alpha_v XA_v / ‖XA_v‖ - XB_v G / ‖XB_v‖‖² subject to ‖G‖² +
  * ‖alpha‖² = 1 (each X scaled to unit norm first); G unit norm. Each X is rows x 4 (row-major,

@@ -131,3 +131,87 @@ out:
     free(A), free(sv), free(vt), free(superb);
     return st;
 }
+
+trn_status trn_net_register_graph(size_t K, size_t E, const int *ends, const double *Hin, const double *w, double *X)
+{
+    const size_t N = 4 * K;
+    double *H = malloc((16 * E + 1) * sizeof(double)), *Xc = calloc(16 * K + 1, sizeof(double));
+    size_t *queue = malloc((K + 1) * sizeof(size_t));
+    unsigned char *seen = calloc(K + 1, 1);
+    double *A = calloc(N * N, sizeof(double)), *wv = malloc(N * sizeof(double)), *Z = malloc(N * 4 * sizeof(double));
+    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int));
+    trn_status st = H && Xc && queue && seen && A && wv && Z && isuppz ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t e = 0; e < E && st == TRN_OK; ++e) { /* |det| = 1 */
+        const double d = trn_la_det4(Hin + 16 * e);
+        if (!(fabs(d) > 0.0) || !isfinite(d) || ends[2 * e] < 0 || ends[2 * e + 1] < 0 ||
+            (size_t)ends[2 * e] >= K || (size_t)ends[2 * e + 1] >= K) {
+            st = TRN_ERR_DEGENERATE;
+            break;
+        }
+        const double sc = pow(fabs(d), -0.25);
+        for (int i = 0; i < 16; ++i)
+            H[16 * e + i] = Hin[16 * e + i] * sc;
+    }
+    /* the frames chained along a breadth-first tree from frame 0: X_a ~ H X_b */
+    size_t head = 0, tail = 0;
+    if (st == TRN_OK && K > 0) {
+        static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        memcpy(Xc, eye, sizeof eye);
+        seen[0] = 1, queue[tail++] = 0;
+    }
+    while (st == TRN_OK && head < tail) {
+        const size_t f = queue[head++];
+        for (size_t e = 0; e < E && st == TRN_OK; ++e) {
+            const size_t a = (size_t)ends[2 * e], b = (size_t)ends[2 * e + 1];
+            if ((a == f && !seen[b]) || (b == f && !seen[a])) {
+                double Hi[16], *to = Xc + 16 * (a == f ? b : a);
+                if (a == f) { /* X_b = H^-1 X_a */
+                    if (trn_la_inverse(4, H + 16 * e, Hi) != 0) {
+                        st = TRN_ERR_DEGENERATE;
+                        break;
+                    }
+                    trn_la_matmul(4, 4, 4, Hi, Xc + 16 * a, to);
+                } else {
+                    trn_la_matmul(4, 4, 4, H + 16 * e, Xc + 16 * b, to);
+                }
+                trn_normalize(to, 16, to);
+                const size_t nxt = a == f ? b : a;
+                seen[nxt] = 1, queue[tail++] = nxt;
+            }
+        }
+    }
+    if (st == TRN_OK && tail < K)
+        st = TRN_ERR_DISCONNECTED;
+    /* each link signed to agree with the chained frames, then sum_e w_e ‖X_a - s_e H_e X_b‖² */
+    for (size_t e = 0; e < E && st == TRN_OK; ++e) {
+        const size_t a = (size_t)ends[2 * e], b = (size_t)ends[2 * e + 1];
+        double *He = H + 16 * e, HX[16];
+        trn_la_matmul(4, 4, 4, He, Xc + 16 * b, HX);
+        double ip = 0.0;
+        for (int i = 0; i < 16; ++i)
+            ip += Xc[16 * a + (size_t)i] * HX[i];
+        const double sgn = ip < 0.0 ? -1.0 : 1.0, wt = w[e];
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) {
+                double hth = 0.0;
+                for (int k = 0; k < 4; ++k)
+                    hth += He[4 * k + r] * He[4 * k + c];
+                A[(4 * a + r) * N + 4 * a + c] += wt * (r == c ? 1.0 : 0.0);
+                A[(4 * a + r) * N + 4 * b + c] += -wt * sgn * He[4 * r + c];
+                A[(4 * b + r) * N + 4 * a + c] += -wt * sgn * He[4 * c + r];
+                A[(4 * b + r) * N + 4 * b + c] += wt * hth;
+            }
+    }
+    lapack_int found = 0;
+    if (st == TRN_OK &&
+        (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4, 0.0, &found,
+                        wv, Z, 4, isuppz) != 0 ||
+         found != 4))
+        st = TRN_ERR_LAPACK;
+    for (size_t v = 0; v < K && st == TRN_OK; ++v)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
+    free(H), free(Xc), free(queue), free(seen), free(A), free(wv), free(Z), free(isuppz);
+    return st;
+}

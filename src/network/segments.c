@@ -1,15 +1,19 @@
-/* A large ring by overlapping segments (docs/network.md, "At scale"). The ring pipeline as
- * one (sequence.c) stops scaling past a hundred-odd views: Algorithm 1's iterations grow like
- * the square of the views, its four-node systems become degenerate on a turntable's coplanar
- * centres, and registration drifts around the ring further than the final bundle adjustment
- * undoes in its iterations. Here the ring is cut into K segments of L consecutive views, each
- * sharing L - s with the next (s = L / 2, the last wrapping onto the first); each segment is
- * an open sequence, calibrated by sequence.c and bundle adjusted to its minimum, all in
- * parallel; consecutive segments are related by the change of frame their shared cameras
- * give (Eq. 15-16 on cameras), the K frames registered around the ring by Prop. 2 / Eq. 14
- * (the loop's error spread over its links); each view's camera is Eq. 18 over the segments
- * that hold it; then the pipeline's finish (wrong matches, the bundle adjustment of the
- * whole ring). */
+/* Large problems by overlapping clusters of views (docs/network.md, "At scale"). The ring
+ * pipeline as one (sequence.c) stops scaling past a hundred-odd views: Algorithm 1's
+ * iterations grow like the square of the views, its four-node systems become degenerate on a
+ * turntable's coplanar centres, and registration drifts further than the final bundle
+ * adjustment undoes; the graph pipeline's registration along a spanning tree drifts the same
+ * way. Here the views are cut into K clusters that overlap: for a ring, segments of L
+ * consecutive views (a new one every L / 2, the last wrapping onto the first; on every d-th
+ * view when consecutive views are too close); for a graph, balls of L views around seeds
+ * taken in breadth-first order. Each cluster is calibrated alone (a ring's segment as an open
+ * sequence by sequence.c, a graph's ball by the graph pipeline) and bundle adjusted to its
+ * minimum, all in parallel; two clusters sharing cameras are related by the change of frame
+ * those cameras give (Eq. 15-16 on cameras); the K frames are registered all at once (Prop. 2 /
+ * Eq. 14 around a ring, its generalisation to the graph of clusters otherwise: the loops'
+ * errors spread over their links); each view's camera is Eq. 18 over the clusters that hold
+ * it, a view in none resected; then the pipeline's finish (wrong matches, the bundle
+ * adjustment of everything). */
 #include "network/internal.h"
 #include "common/linalg.h"
 #include "common/parallel.h"
@@ -20,36 +24,45 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct segs {
-    const trn_network_options *o;
-    size_t m, n, K, L, step;
-    size_t d, M;        /* the segments' stride: views 0, d, 2d, ..., (M - 1) d of the ring */
-    const double *tracks;
-    double *C;          /* K x L x 12: each segment's pixel cameras, then normalised and whitened */
-    double *sigma;      /* K: each segment's RMSE after its BA (px) */
-    int *iterations;    /* K: its BA's iterations */
-    trn_status *status; /* K */
-} segs;
+typedef struct segs segs;
+/* Calibrates cluster k from its tracks sub (ns x size x 2, its views in order) into C
+ * (size x 12 pixel cameras; zero for a view it leaves out); rep for sigma and iterations. */
+typedef trn_status (*cluster_fn)(const segs *g, size_t k, size_t ns, const double *sub, double *C,
+                                 trn_network_report *rep);
 
-static size_t seg_view(const segs *g, size_t k, size_t i)
+struct segs {
+    size_t m, n, K;
+    size_t capK, capN;     /* room for so many clusters and entries */
+    const double *tracks;
+    size_t *first, *views; /* K + 1; cluster k's views: views[first[k] .. first[k + 1]) */
+    double *C;             /* first[K] x 12: each cluster's pixel cameras, then normalised and whitened */
+    double *sigma;         /* K: each cluster's RMSE after its BA (px) */
+    int *iterations;       /* K: its BA's iterations */
+    trn_status *status;    /* K */
+    cluster_fn calibrate;
+    const void *options;   /* the calibrate function's */
+    int final_ba;          /* its bundle adjustments' iterations at most */
+};
+
+static size_t cluster_size(const segs *g, size_t k)
 {
-    return g->d * ((k * g->step + i) % g->M);
+    return g->first[k + 1] - g->first[k];
 }
 
-/* 1 when segment k sees track t twice or more */
+/* 1 when cluster k sees track t twice or more */
 static int seen_twice(const segs *g, size_t k, size_t t)
 {
     int seen = 0;
-    for (size_t i = 0; i < g->L && seen < 2; ++i)
-        seen += trn_net_seen(g->tracks + 2 * (t * g->m + seg_view(g, k, i)));
+    for (size_t i = g->first[k]; i < g->first[k + 1] && seen < 2; ++i)
+        seen += trn_net_seen(g->tracks + 2 * (t * g->m + g->views[i]));
     return seen >= 2;
 }
 
-/* Segment k: its tracks (seen by two or more of its views) as an open sequence. */
-static void calibrate_segment(void *ctx, size_t k)
+/* Cluster k: its tracks (seen by two or more of its views), calibrated by g->calibrate. */
+static void calibrate_cluster(void *ctx, size_t k)
 {
     segs *g = (segs *)ctx;
-    const size_t m = g->m, n = g->n, L = g->L;
+    const size_t m = g->m, n = g->n, L = cluster_size(g, k), *vk = g->views + g->first[k];
     size_t ns = 0;
     for (size_t t = 0; t < n; ++t)
         ns += (size_t)seen_twice(g, k, t);
@@ -63,45 +76,49 @@ static void calibrate_segment(void *ctx, size_t k)
         if (!seen_twice(g, k, t))
             continue;
         for (size_t i = 0; i < L; ++i)
-            memcpy(sub + 2 * (r * L + i), g->tracks + 2 * (t * m + seg_view(g, k, i)), 2 * sizeof(double));
+            memcpy(sub + 2 * (r * L + i), g->tracks + 2 * (t * m + vk[i]), 2 * sizeof(double));
         ++r;
     }
-    trn_network_options oo = *g->o;
-    oo.closed = 0;
-    oo.final_ba = oo.final_ba > TRN_NETWORK_SEGMENT_BA_ITERATIONS ? oo.final_ba : TRN_NETWORK_SEGMENT_BA_ITERATIONS;
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
-    g->status[k] = trn_net_calibrate_ordered(oo, L, ns, sub, g->C + 12 * L * k, &rep);
-    g->sigma[k] = rep.rmse_ba;
+    g->status[k] = g->calibrate(g, k, ns, sub, g->C + 12 * g->first[k], &rep);
+    g->sigma[k] = rep.rmse_ba > 0.0 ? rep.rmse_ba : 1.0;
     g->iterations[k] = rep.ba_iterations;
     free(sub);
 }
 
-/* calibrate_segment on segment 1 + k (segment 0 is calibrated first, choosing the stride) */
-static void calibrate_later_segment(void *ctx, size_t k)
+/* calibrate_cluster on cluster 1 + k (cluster 0 is calibrated first: a ring's stride) */
+static void calibrate_later_cluster(void *ctx, size_t k)
 {
-    calibrate_segment(ctx, k + 1);
+    calibrate_cluster(ctx, k + 1);
 }
 
-/* Segment k's cameras in the views' normalised coordinates (S), each of unit norm, then its
- * frame whitened (C W with W = V diag(1/s) from the SVD of the stacked 3L x 4 cameras) so that
- * the changes of frame are measured in a frame of balanced scale. */
-static trn_status normalise_segment(segs *g, size_t k, const double *S)
+/* Cluster k's cameras in the views' normalised coordinates (S), each of unit norm (zero ones
+ * left out), then its frame whitened (C W with W = V diag(1/s) from the SVD of the stacked
+ * cameras) so that the changes of frame are measured in a frame of balanced scale. */
+static trn_status normalise_cluster(segs *g, size_t k, const double *S)
 {
-    const size_t L = g->L;
-    double *C = g->C + 12 * L * k, Pn[12];
-    for (size_t i = 0; i < L; ++i) {
-        trn_la_matmul(3, 3, 4, S + 9 * seg_view(g, k, i), C + 12 * i, Pn);
-        if (!(trn_normalize(Pn, 12, C + 12 * i) > 0.0))
-            return TRN_ERR_DEGENERATE;
-    }
-    double *A = malloc(12 * L * sizeof(double)), s[4], vt[16], superb[3];
+    const size_t L = cluster_size(g, k), *vk = g->views + g->first[k];
+    double *C = g->C + 12 * g->first[k], Pn[12];
+    double *A = malloc((12 * L + 16) * sizeof(double)), s[4], vt[16], superb[3];
     if (!A)
         return TRN_ERR_NO_MEMORY;
-    memcpy(A, C, 12 * L * sizeof(double));
-    const lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', (lapack_int)(3 * L), 4, A, 4, s, NULL, 1, vt,
-                                           4, superb);
+    size_t used = 0;
+    for (size_t i = 0; i < L; ++i) {
+        if (!(trn_max_abs(C + 12 * i, 12) > 0.0))
+            continue;
+        trn_la_matmul(3, 3, 4, S + 9 * vk[i], C + 12 * i, Pn);
+        if (!(trn_normalize(Pn, 12, C + 12 * i) > 0.0)) {
+            free(A);
+            return TRN_ERR_DEGENERATE;
+        }
+        memcpy(A + 12 * used++, C + 12 * i, 12 * sizeof(double));
+    }
+    const lapack_int info = used < 2 ? -1 : LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', (lapack_int)(3 * used), 4, A,
+                                                           4, s, NULL, 1, vt, 4, superb);
     free(A);
+    if (used < 2)
+        return TRN_ERR_DEGENERATE;
     if (info != 0)
         return TRN_ERR_LAPACK;
     if (!(s[3] > 1e-12 * s[0]))
@@ -111,66 +128,141 @@ static trn_status normalise_segment(segs *g, size_t k, const double *S)
         for (int c = 0; c < 4; ++c)
             W[4 * r + c] = vt[4 * c + r] / s[c];
     for (size_t i = 0; i < L; ++i) {
+        if (!(trn_max_abs(C + 12 * i, 12) > 0.0))
+            continue;
         trn_la_matmul(3, 4, 4, C + 12 * i, W, Pn);
         trn_normalize(Pn, 12, C + 12 * i);
     }
     return TRN_OK;
 }
 
-/* The change of frame H_k with C_k H_k ~ C_{k+1} on the views segments k and k + 1 (mod K)
- * share (Eq. 15-16 on cameras). */
-static trn_status link_segments(const segs *g, size_t k, double H[16])
+/* The views clusters a and b both calibrated: *count of them, their entries in ia, ib. */
+static size_t shared_views(const segs *g, size_t a, size_t b, size_t *ia, size_t *ib)
 {
-    const size_t L = g->L, K = g->K, b = (k + 1) % K;
-    const size_t offset = k + 1 < K ? g->step : g->M - (K - 1) * g->step; /* b's first view in k */
-    const size_t shared = L - offset;
-    double *XA = malloc((24 * shared + 1) * sizeof(double)), *XB = XA + 12 * shared, w[1000];
-    if (!XA)
-        return TRN_ERR_NO_MEMORY;
-    for (size_t j = 0; j < shared; ++j) {
-        memcpy(XA + 12 * j, g->C + 12 * (L * b + j), 12 * sizeof(double));
-        memcpy(XB + 12 * j, g->C + 12 * (L * k + offset + j), 12 * sizeof(double));
+    size_t k = 0;
+    for (size_t i = g->first[a]; i < g->first[a + 1]; ++i) {
+        if (!(trn_max_abs(g->C + 12 * i, 12) > 0.0))
+            continue;
+        for (size_t j = g->first[b]; j < g->first[b + 1]; ++j)
+            if (g->views[j] == g->views[i] && trn_max_abs(g->C + 12 * j, 12) > 0.0) {
+                ia[k] = i, ib[k] = j, ++k;
+                break;
+            }
+    }
+    return k;
+}
+
+/* The change of frame H with C_a H ~ C_b on the views clusters a and b share (Eq. 15-16 on
+ * cameras); TRN_ERR_TOO_FEW_POINTS below `least` shared cameras. */
+static trn_status link_clusters(const segs *g, size_t a, size_t b, size_t least, double H[16])
+{
+    const size_t L = cluster_size(g, a);
+    size_t *ia = malloc(2 * (L + 1) * sizeof(size_t)), *ib = ia ? ia + L + 1 : NULL;
+    double *XA = malloc((24 * L + 1) * sizeof(double)), *XB = XA ? XA + 12 * L : NULL;
+    double *w = malloc((L + 1) * sizeof(double));
+    trn_status st = ia && XA && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    const size_t k = st == TRN_OK ? shared_views(g, a, b, ia, ib) : 0;
+    if (st == TRN_OK && (k < least || k < 2))
+        st = TRN_ERR_TOO_FEW_POINTS;
+    for (size_t j = 0; j < k && st == TRN_OK; ++j) {
+        memcpy(XA + 12 * j, g->C + 12 * ib[j], 12 * sizeof(double));
+        memcpy(XB + 12 * j, g->C + 12 * ia[j], 12 * sizeof(double));
         w[j] = 1.0;
     }
-    const trn_status st = trn_net_register_pair(shared, 3, XA, XB, w, H);
-    free(XA);
+    if (st == TRN_OK)
+        st = trn_net_register_pair(k, 3, XA, XB, w, H);
+    free(ia), free(XA), free(w);
     return st;
 }
 
-/* Eq. 18 for every view of the stride over the segments that hold it, in the registered
- * frames X; the views between get zero cameras. */
+/* Eq. 18 for every view over the clusters that hold it, in the registered frames X; the views
+ * in none get zero cameras. */
 static trn_status view_cameras(const segs *g, const double *X, double *Pn)
 {
-    const size_t m = g->m, L = g->L, E = L / g->step + 2;
-    double *Q = malloc(12 * E * m * sizeof(double)), *w = malloc(E * m * sizeof(double));
-    int *count = calloc(m, sizeof(int));
-    trn_status st = TRN_OK;
-    if (!Q || !w || !count)
-        st = TRN_ERR_NO_MEMORY;
+    const size_t m = g->m, N = g->first[g->K];
+    size_t *count = calloc(m + 1, sizeof(size_t)), *at = malloc((m + 1) * sizeof(size_t));
+    double *Q = malloc((12 * N + 1) * sizeof(double)), *w = malloc((N + 1) * sizeof(double));
+    trn_status st = count && at && Q && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t i = 0; i < N && st == TRN_OK; ++i)
+        count[g->views[i]] += trn_max_abs(g->C + 12 * i, 12) > 0.0;
+    for (size_t v = 0, acc = 0; v < m && st == TRN_OK; ++v)
+        at[v] = acc, acc += count[v], count[v] = 0;
     for (size_t k = 0; k < g->K && st == TRN_OK; ++k)
-        for (size_t i = 0; i < L && st == TRN_OK; ++i) {
-            const size_t v = seg_view(g, k, i), e = E * v + (size_t)count[v];
-            if ((size_t)count[v] >= E)
+        for (size_t i = g->first[k]; i < g->first[k + 1] && st == TRN_OK; ++i) {
+            if (!(trn_max_abs(g->C + 12 * i, 12) > 0.0))
                 continue;
-            trn_la_matmul(3, 4, 4, g->C + 12 * (L * k + i), X + 16 * k, Q + 12 * e);
+            const size_t v = g->views[i], e = at[v] + count[v]++;
+            trn_la_matmul(3, 4, 4, g->C + 12 * i, X + 16 * k, Q + 12 * e);
             if (!(trn_normalize(Q + 12 * e, 12, Q + 12 * e) > 0.0))
                 st = TRN_ERR_DEGENERATE;
             w[e] = 1.0 / g->sigma[k];
-            ++count[v];
         }
     for (size_t v = 0; v < m && st == TRN_OK; ++v) {
-        if (v % g->d)
-            memset(Pn + 12 * v, 0, 12 * sizeof(double)); /* between the stride's views: resected later */
+        if (count[v])
+            st = trn_net_camera_from_estimates((int)count[v], Q + 12 * at[v], w + at[v], Pn + 12 * v);
         else
-            st = count[v] ? trn_net_camera_from_estimates(count[v], Q + 12 * E * v, w + E * v, Pn + 12 * v)
-                          : TRN_ERR_DEGENERATE;
+            memset(Pn + 12 * v, 0, 12 * sizeof(double)); /* resected later */
     }
-    free(Q), free(w), free(count);
+    free(count), free(at), free(Q), free(w);
     return st;
 }
 
-/* The views between the stride's (d > 1): each resected from the points the stride's cameras
- * triangulate (DLT on the normalised coordinates u: 2 rows per point, the null vector of the
+/* The registration of the clusters' frames X (K x 16). A ring (ring = 1: cluster k overlaps
+ * k + 1 mod K): Prop. 2 / Eq. 14 on the K links. Otherwise every pair of clusters sharing at
+ * least 3 cameras is a link, and the frames are trn_net_register_graph's. */
+static trn_status register_clusters(const segs *g, int ring, double *X)
+{
+    const size_t K = g->K;
+    if (ring) {
+        double *H = malloc(16 * K * sizeof(double));
+        trn_status st = H ? TRN_OK : TRN_ERR_NO_MEMORY;
+        for (size_t k = 0; k < K && st == TRN_OK; ++k)
+            st = link_clusters(g, k, (k + 1) % K, 2, H + 16 * k);
+        if (st == TRN_OK)
+            st = trn_net_register_loop(K, H, g->sigma, 1, X);
+        free(H);
+        return st;
+    }
+    size_t cap = 4 * K, E = 0;
+    int *ends = malloc(2 * cap * sizeof(int));
+    double *H = malloc(16 * cap * sizeof(double)), *w = malloc(cap * sizeof(double));
+    trn_status st = ends && H && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t a = 0; a < K && st == TRN_OK; ++a)
+        for (size_t b = a + 1; b < K && st == TRN_OK; ++b) {
+            if (E == cap) {
+                cap *= 2;
+                int *e2 = realloc(ends, 2 * cap * sizeof(int));
+                double *h2 = e2 ? realloc(H, 16 * cap * sizeof(double)) : NULL;
+                double *w2 = h2 ? realloc(w, cap * sizeof(double)) : NULL;
+                if (e2)
+                    ends = e2;
+                if (h2)
+                    H = h2;
+                if (w2)
+                    w = w2;
+                if (!w2) {
+                    st = TRN_ERR_NO_MEMORY;
+                    break;
+                }
+            }
+            const trn_status sl = link_clusters(g, a, b, 3, H + 16 * E);
+            if (sl == TRN_ERR_TOO_FEW_POINTS || sl == TRN_ERR_DEGENERATE)
+                continue;
+            st = sl;
+            if (st == TRN_OK) {
+                ends[2 * E] = (int)a, ends[2 * E + 1] = (int)b;
+                w[E] = 1.0 / fmax(g->sigma[a] * g->sigma[a], g->sigma[b] * g->sigma[b]);
+                ++E;
+            }
+        }
+    if (st == TRN_OK)
+        st = trn_net_register_graph(K, E, ends, H, w, X);
+    free(ends), free(H), free(w);
+    return st;
+}
+
+/* The views without a camera (between a ring's stride, or in no cluster of a graph) that see
+ * points: each resected from the points the other cameras triangulate (DLT on the normalised coordinates u: 2 rows per point, the null vector of the
  * 12 x 12 normal matrix), refitted once on the points within 3 times the median residual
  * (wrong matches). TRN_ERR_TOO_FEW_POINTS for a view with fewer than 6 such points. */
 static trn_status resect_between(const segs *g, const double *u, double *Pn)
@@ -180,10 +272,15 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
     double *res = malloc((n + 1) * sizeof(double)), *sorted = malloc((n + 1) * sizeof(double));
     char *ok = calloc(n + 1, 1);
     trn_status st = X && A && res && sorted && ok ? TRN_OK : TRN_ERR_NO_MEMORY;
-    for (size_t t = 0; t < n && st == TRN_OK; ++t) /* Pn is zero between the stride's views */
+    unsigned char *todo = calloc(m + 1, 1);
+    if (!todo)
+        st = TRN_ERR_NO_MEMORY;
+    for (size_t v = 0; v < m && st == TRN_OK; ++v)
+        todo[v] = !(trn_max_abs(Pn + 12 * v, 12) > 0.0);
+    for (size_t t = 0; t < n && st == TRN_OK; ++t) /* the views to resect have zero cameras: not used */
         ok[t] = trn_net_triangulate(m, u + 2 * t * m, Pn, A, X + 4 * t) >= 2;
     for (size_t v = 0; v < m && st == TRN_OK; ++v) {
-        if (v % g->d == 0)
+        if (!todo[v])
             continue;
         double limit = INFINITY, P[12];
         for (int pass = 0; pass < 2 && st == TRN_OK; ++pass) {
@@ -229,31 +326,32 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
         }
         memcpy(Pn + 12 * v, P, sizeof P);
     }
-    free(X), free(A), free(res), free(sorted), free(ok);
+    free(X), free(A), free(res), free(sorted), free(ok), free(todo);
     return st;
 }
 
-/* The segments, once calibrated: normalised, linked, registered around the ring, the views'
- * cameras (normalised Pn, pixels P), then the finish. */
-static trn_status register_and_finish(segs *g, trn_network_report *rep, double *Pout)
+/* The clusters, once calibrated: normalised, linked, registered, the views' cameras
+ * (normalised Pn, pixels P; the views in no cluster resected), then the finish. */
+static trn_status register_and_finish(segs *g, int ring, double outlier_threshold, trn_network_report *rep,
+                                      double *Pout)
 {
     const size_t m = g->m, n = g->n, K = g->K;
     double *S = malloc(9 * m * sizeof(double)), *u = malloc((2 * n * m + 1) * sizeof(double));
-    double *H = malloc(16 * K * sizeof(double)), *X = malloc(16 * K * sizeof(double));
-    double *Pn = malloc(12 * m * sizeof(double));
-    trn_status st = S && u && H && X && Pn ? TRN_OK : TRN_ERR_NO_MEMORY;
+    double *X = malloc(16 * K * sizeof(double)), *Pn = malloc(12 * m * sizeof(double));
+    trn_status st = S && u && X && Pn ? TRN_OK : TRN_ERR_NO_MEMORY;
     const double t0 = trn_net_seconds();
     if (st == TRN_OK)
-        st = trn_net_normalise_views(m, n, g->tracks, S, u, 0);
+        st = trn_net_normalise_views(m, n, g->tracks, S, u, !ring);
     for (size_t k = 0; k < K && st == TRN_OK; ++k)
-        st = normalise_segment(g, k, S);
-    for (size_t k = 0; k < K && st == TRN_OK; ++k)
-        st = link_segments(g, k, H + 16 * k);
+        st = normalise_cluster(g, k, S);
     if (st == TRN_OK)
-        st = trn_net_register_loop(K, H, g->sigma, 1, X);
+        st = register_clusters(g, ring, X);
     if (st == TRN_OK)
         st = view_cameras(g, X, Pn);
-    if (st == TRN_OK && g->d > 1)
+    int missing = 0;
+    for (size_t v = 0; v < m && st == TRN_OK; ++v)
+        missing |= !(trn_max_abs(Pn + 12 * v, 12) > 0.0);
+    if (st == TRN_OK && missing)
         st = resect_between(g, u, Pn);
     if (st == TRN_OK) {
         for (size_t v = 0; v < m; ++v)
@@ -263,20 +361,58 @@ static trn_status register_and_finish(segs *g, trn_network_report *rep, double *
     }
     rep->seconds_registration = trn_net_seconds() - t0;
     if (st == TRN_OK)
-        st = trn_net_finish(m, n, g->tracks, u, S, Pn, Pout, g->o->final_ba, g->o->outlier_threshold, rep);
-    free(S), free(u), free(H), free(X), free(Pn);
+        st = trn_net_finish(m, n, g->tracks, u, S, Pn, Pout, g->final_ba, outlier_threshold, rep);
+    free(S), free(u), free(X), free(Pn);
     return st;
 }
 
-/* The stride's layout: M views 0, d, ..., (M - 1) d; K segments of L of them, a new one
- * every L / 2. 0 when the ring is too short for three segments. */
-static int layout(segs *g, size_t d)
+static void segs_free(segs *g)
 {
-    g->d = d, g->M = (g->m + d - 1) / d;
-    g->L = (size_t)g->o->segment_views < g->M / 2 ? (size_t)g->o->segment_views : g->M / 2;
-    g->step = g->L / 2;
-    g->K = g->step ? (g->M + g->step - 1) / g->step : 0;
-    return g->L >= 4 && g->K >= 3;
+    free(g->first), free(g->views), free(g->C), free(g->sigma), free(g->iterations), free(g->status);
+}
+
+/* Room for K clusters of N views in all. */
+static trn_status segs_alloc(segs *g, size_t K, size_t N)
+{
+    g->K = K, g->capK = K, g->capN = N;
+    g->first = calloc(K + 1, sizeof(size_t));
+    g->views = malloc((N + 1) * sizeof(size_t));
+    g->C = calloc(12 * N + 1, sizeof(double));
+    g->sigma = malloc((K + 1) * sizeof(double));
+    g->iterations = calloc(K + 1, sizeof(int));
+    g->status = malloc((K + 1) * sizeof(trn_status));
+    return g->first && g->views && g->C && g->sigma && g->iterations && g->status ? TRN_OK : TRN_ERR_NO_MEMORY;
+}
+
+/* ------------------------------------------------------------------- a ring's segments */
+
+/* A segment as an open sequence (sequence.c), bundle adjusted to its minimum. */
+static trn_status ring_segment(const segs *g, size_t k, size_t ns, const double *sub, double *C,
+                               trn_network_report *rep)
+{
+    trn_network_options oo = *(const trn_network_options *)g->options;
+    oo.closed = 0;
+    oo.final_ba = g->final_ba;
+    return trn_net_calibrate_ordered(oo, cluster_size(g, k), ns, sub, C, rep);
+}
+
+/* The ring's segments on every d-th view: M views 0, d, ..., (M - 1) d; segments of L of them,
+ * a new one every L / 2. 0 when the ring is too short for three segments. */
+static int ring_layout(segs *g, size_t d, size_t views)
+{
+    const size_t M = (g->m + d - 1) / d, L = views < M / 2 ? views : M / 2, step = L / 2;
+    const size_t K = step ? (M + step - 1) / step : 0;
+    if (L < 4 || K < 3 || K > g->capK || K * L > g->capN)
+        return 0;
+    for (size_t k = 0; k < K; ++k) {
+        g->first[k] = k * L;
+        for (size_t i = 0; i < L; ++i)
+            g->views[k * L + i] = d * ((k * step + i) % M);
+    }
+    g->first[K] = K * L;
+    memset(g->C, 0, 12 * K * L * sizeof(double));
+    g->K = K;
+    return 1;
 }
 
 trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, size_t n, const double *tracks,
@@ -284,39 +420,37 @@ trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, si
 {
     segs g;
     memset(&g, 0, sizeof g);
-    g.o = o, g.m = m, g.n = n, g.tracks = tracks;
-    if (!layout(&g, 1))
-        return trn_net_calibrate_ordered(*o, m, n, tracks, P, report);
-    size_t K1 = g.K, L1 = g.L; /* the most of both over the strides */
-    for (size_t d = 2; d <= TRN_NETWORK_MAX_STRIDE; ++d)
-        if (layout(&g, d))
-            K1 = g.K > K1 ? g.K : K1, L1 = g.L > L1 ? g.L : L1;
-    layout(&g, 1);
-    g.C = malloc(12 * L1 * K1 * sizeof(double));
-    g.sigma = malloc(K1 * sizeof(double));
-    g.iterations = calloc(K1, sizeof(int));
-    g.status = malloc(K1 * sizeof(trn_status));
+    g.m = m, g.n = n, g.tracks = tracks, g.calibrate = ring_segment, g.options = o;
+    g.final_ba = o->final_ba > TRN_NETWORK_SEGMENT_BA_ITERATIONS ? o->final_ba : TRN_NETWORK_SEGMENT_BA_ITERATIONS;
+    const size_t L = (size_t)o->segment_views, Kmax = 2 * m / (L / 2 ? L / 2 : 1) + 8;
     double *Pout = malloc(12 * m * sizeof(double));
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
-    trn_status st = g.C && g.sigma && g.iterations && g.status && Pout ? TRN_OK : TRN_ERR_NO_MEMORY;
+    trn_status st = segs_alloc(&g, Kmax, Kmax * L) == TRN_OK && Pout ? TRN_OK : TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK && !ring_layout(&g, 1, L)) {
+        segs_free(&g), free(Pout);
+        return trn_net_calibrate_ordered(*o, m, n, tracks, P, report);
+    }
     const double t0 = trn_net_seconds();
     /* the stride: the first that calibrates segment 0 (views too close together make its
      * triplets degenerate: a 1000-view turntable needs 2) */
     size_t d = 1;
-    for (; st == TRN_OK && d <= TRN_NETWORK_MAX_STRIDE && layout(&g, d); ++d) {
-        calibrate_segment(&g, 0);
+    int laid = st == TRN_OK;
+    for (; st == TRN_OK && d <= TRN_NETWORK_MAX_STRIDE; ++d) {
+        if (!(laid = ring_layout(&g, d, L)))
+            break;
+        calibrate_cluster(&g, 0);
         rep.segment_ba_iterations += g.iterations[0];
         if (g.status[0] == TRN_ERR_NO_MEMORY)
             st = TRN_ERR_NO_MEMORY;
         if (g.status[0] == TRN_OK)
             break;
     }
-    if (st == TRN_OK && (d > TRN_NETWORK_MAX_STRIDE || !layout(&g, d)))
+    if (st == TRN_OK && (d > TRN_NETWORK_MAX_STRIDE || !laid))
         rep.segments_failed = 1;
     if (st == TRN_OK && !rep.segments_failed) {
         g.iterations[0] = 0; /* counted */
-        trn_parallel_for(g.K - 1, o->threads, calibrate_later_segment, &g);
+        trn_parallel_for(g.K - 1, o->threads, calibrate_later_cluster, &g);
         for (size_t k = 1; k < g.K; ++k) {
             rep.segments_failed += g.status[k] != TRN_OK;
             rep.segment_ba_iterations += g.iterations[k];
@@ -329,7 +463,7 @@ trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, si
     if (st == TRN_OK && !rep.segments_failed) {
         rep.segments = (int)g.K;
         rep.triplets = (int)m, rep.loops = 1;
-        st = register_and_finish(&g, &rep, Pout);
+        st = register_and_finish(&g, 1, o->outlier_threshold, &rep, Pout);
         if (st == TRN_OK)
             memcpy(P, Pout, 12 * m * sizeof(double));
         if (report && (st == TRN_OK || st == TRN_ERR_NO_CONSENSUS))
@@ -342,6 +476,6 @@ trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, si
         if (report && (st == TRN_OK || st == TRN_ERR_NO_CONSENSUS))
             *report = whole;
     }
-    free(g.C), free(g.sigma), free(g.iterations), free(g.status), free(Pout);
+    segs_free(&g), free(Pout);
     return st;
 }
