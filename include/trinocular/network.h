@@ -480,6 +480,8 @@ typedef struct trn_network_report {
     double seconds_segments; /**< wall time of the segments' calibrations */
     int segment_stride;      /**< the segments' views are every segment_stride-th view of the ring (1: all);
                                   the others resected */
+    int adjusted_first;      /**< 1 when the registered cameras were bundle adjusted on every observation
+                                  before the wrong-match removal (a graph's clusters) */
 } trn_network_report;
 
 /** @brief The calibration is refused (::TRN_ERR_NO_CONSENSUS) when the wrong-match removal
@@ -762,6 +764,10 @@ typedef struct trn_triplet_graph_options {
      *  published ones at RMSE 0.39 px after BA, 2505 observations removed as outliers;
      *  with 30: d_proj 0.006, RMSE 0.385 px, 122 removed. */
     int strong_triplet_tracks;
+    /* large graphs (::trn_network_calibrate_graph; docs/network.md, "At scale"): */
+    int cluster_views;     /**< views per cluster, >= 6; 20 */
+    int cluster_threshold; /**< a graph of more views than this is calibrated by overlapping clusters; 0 = never; 120 */
+    int threads;           /**< threads for the clusters, 0 = the online cores; the cameras do not depend on it; 0 */
 } trn_triplet_graph_options;
 
 /** @brief The defaults documented in ::trn_triplet_graph_options. */

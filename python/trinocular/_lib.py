@@ -549,6 +549,7 @@ class NetworkReport(ctypes.Structure):
         ("segment_ba_iterations", ctypes.c_int),
         ("seconds_segments", ctypes.c_double),
         ("segment_stride", ctypes.c_int),
+        ("adjusted_first", ctypes.c_int),
     ]
 
 
@@ -666,6 +667,9 @@ class TripletGraphOptions(ctypes.Structure):
         ("outlier_threshold", ctypes.c_double),
         ("fundamental", FundamentalOptions),
         ("strong_triplet_tracks", ctypes.c_int),
+        ("cluster_views", ctypes.c_int),
+        ("cluster_threshold", ctypes.c_int),
+        ("threads", ctypes.c_int),
     ]
 
 

@@ -372,12 +372,16 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
 def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
                     min_triplet_tracks: int = 8, noise: float = 0.5, registration_loops: int = 8,
                     gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0,
-                    strong_triplet_tracks: int = 30):
+                    strong_triplet_tracks: int = 30, cluster_views: int | None = None,
+                    cluster_threshold: int | None = None, threads: int | None = None):
     """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
     triplets (``trn_network_calibrate_graph``): no view order needed; the graph is built
     from triplets of ``strong_triplet_tracks`` common tracks first (``min_triplet_tracks``
     where that leaves more components; trinocular/network.h); ``registration_loops``
-    loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only. Returns
+    loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only.
+    A connected graph of more than ``cluster_threshold`` views (None: the C default, 120; 0:
+    never) goes by overlapping clusters of ``cluster_views`` (20) on ``threads`` threads
+    (None: the cores), registered all at once (report: ``segments``). Returns
     ``(cameras, report, view_component)``; views outside the calibrated component have
     zero cameras and component -1."""
     t = _real_array(tracks, "tracks")
@@ -388,6 +392,10 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)
     o.outlier_threshold = float(outlier_threshold)
     o.strong_triplet_tracks = int_arg(strong_triplet_tracks, "strong_triplet_tracks")
+    for name, value in (("cluster_views", cluster_views), ("cluster_threshold", cluster_threshold),
+                        ("threads", threads)):
+        if value is not None:
+            setattr(o, name, int_arg(value, name))
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

@@ -183,6 +183,9 @@ void trn_triplet_graph_options_init(trn_triplet_graph_options *o)
     o->outlier_threshold = 4.0;
     trn_fundamental_options_init(&o->fundamental);
     o->strong_triplet_tracks = 30;
+    o->cluster_views = 20;
+    o->cluster_threshold = 120;
+    o->threads = 0;
 }
 
 void trn_triplet_graph_free(trn_triplet_graph *g)

@@ -173,6 +173,19 @@ trn_status trn_net_calibrate_ordered(trn_network_options o, size_t m, size_t n, 
 trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, size_t n, const double *tracks,
                                       double *P, trn_network_report *report);
 
+/* trn_network_calibrate_graph on the whole graph at once (calibrate_graph.c). */
+trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
+                                         size_t n, const double *tracks, double *P, trn_network_report *report,
+                                         int *view_component);
+
+/* trn_network_calibrate_graph by overlapping clusters (segments.c): balls of cluster_views
+ * views around seeds in breadth-first order over the views sharing min_pair_tracks tracks,
+ * each calibrated by trn_net_calibrate_graph_whole, registered by trn_net_register_graph.
+ * TRN_ERR_DISCONNECTED when the views do not form one connected graph, a cluster's status
+ * when one cannot be calibrated (the caller then calibrates the graph whole). */
+trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
+                                            const double *tracks, double *P, trn_network_report *report);
+
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);
 

@@ -39,9 +39,12 @@ struct segs {
     double *sigma;         /* K: each cluster's RMSE after its BA (px) */
     int *iterations;       /* K: its BA's iterations */
     trn_status *status;    /* K */
+    unsigned char *inner;  /* first[K] (NULL: all): 1 where the view is in the inner half of its cluster;
+                              a view's camera comes from those entries when it has any */
     cluster_fn calibrate;
     const void *options;   /* the calibrate function's */
     int final_ba;          /* its bundle adjustments' iterations at most */
+    int finish_ba;         /* the final bundle adjustment's (the caller's final_ba) */
 };
 
 static size_t cluster_size(const segs *g, size_t k)
@@ -181,17 +184,22 @@ static trn_status view_cameras(const segs *g, const double *X, double *Pn)
 {
     const size_t m = g->m, N = g->first[g->K];
     size_t *count = calloc(m + 1, sizeof(size_t)), *at = malloc((m + 1) * sizeof(size_t));
+    unsigned char *has_inner = calloc(m + 1, 1);
     double *Q = malloc((12 * N + 1) * sizeof(double)), *w = malloc((N + 1) * sizeof(double));
-    trn_status st = count && at && Q && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    trn_status st = count && at && has_inner && Q && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t i = 0; i < N && st == TRN_OK; ++i)
+        if (trn_max_abs(g->C + 12 * i, 12) > 0.0)
+            has_inner[g->views[i]] |= !g->inner || g->inner[i];
     for (size_t i = 0; i < N && st == TRN_OK; ++i)
         count[g->views[i]] += trn_max_abs(g->C + 12 * i, 12) > 0.0;
     for (size_t v = 0, acc = 0; v < m && st == TRN_OK; ++v)
         at[v] = acc, acc += count[v], count[v] = 0;
     for (size_t k = 0; k < g->K && st == TRN_OK; ++k)
         for (size_t i = g->first[k]; i < g->first[k + 1] && st == TRN_OK; ++i) {
-            if (!(trn_max_abs(g->C + 12 * i, 12) > 0.0))
-                continue;
-            const size_t v = g->views[i], e = at[v] + count[v]++;
+            const size_t v = g->views[i];
+            if (!(trn_max_abs(g->C + 12 * i, 12) > 0.0) || (has_inner[v] && g->inner && !g->inner[i]))
+                continue; /* a view's estimates from the clusters it is inner to, when there are */
+            const size_t e = at[v] + count[v]++;
             trn_la_matmul(3, 4, 4, g->C + 12 * i, X + 16 * k, Q + 12 * e);
             if (!(trn_normalize(Q + 12 * e, 12, Q + 12 * e) > 0.0))
                 st = TRN_ERR_DEGENERATE;
@@ -203,7 +211,7 @@ static trn_status view_cameras(const segs *g, const double *X, double *Pn)
         else
             memset(Pn + 12 * v, 0, 12 * sizeof(double)); /* resected later */
     }
-    free(count), free(at), free(Q), free(w);
+    free(count), free(at), free(has_inner), free(Q), free(w);
     return st;
 }
 
@@ -257,6 +265,40 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
         }
     if (st == TRN_OK)
         st = trn_net_register_graph(K, E, ends, H, w, X);
+    /* a link that disagrees with the registration (a cluster at a wrong minimum for some of its
+     * cameras: measured at 500 views, 35 px before BA) is dropped, and the rest registered
+     * again: twice at most, each time the links off by more than 5x the median */
+    double *r = st == TRN_OK ? malloc((E + 1) * sizeof(double)) : NULL, *sorted = r ? malloc((E + 1) * sizeof(double)) : NULL;
+    for (int round = 0; round < 2 && st == TRN_OK && r && sorted && E > 0; ++round) {
+        for (size_t e = 0; e < E; ++e) {
+            double HX[16], xa[16] = {0};
+            trn_la_matmul(4, 4, 4, H + 16 * e, X + 16 * (size_t)ends[2 * e + 1], HX);
+            trn_normalize(HX, 16, HX);
+            trn_normalize(X + 16 * (size_t)ends[2 * e], 16, xa);
+            double dp = 0.0, dm = 0.0;
+            for (int i = 0; i < 16; ++i)
+                dp += (xa[i] - HX[i]) * (xa[i] - HX[i]), dm += (xa[i] + HX[i]) * (xa[i] + HX[i]);
+            sorted[e] = r[e] = sqrt(fmin(dp, dm));
+        }
+        const double limit = fmax(5.0 * trn_median(sorted, E), 1e-6);
+        size_t kept = 0;
+        for (size_t e = 0; e < E; ++e)
+            if (r[e] <= limit) {
+                memmove(ends + 2 * kept, ends + 2 * e, 2 * sizeof(int));
+                memmove(H + 16 * kept, H + 16 * e, 16 * sizeof(double));
+                w[kept++] = w[e];
+            }
+        if (kept == E)
+            break;
+        double *X2 = malloc(16 * K * sizeof(double));
+        const trn_status s2 = X2 ? trn_net_register_graph(K, kept, ends, H, w, X2) : TRN_ERR_NO_MEMORY;
+        if (s2 == TRN_OK)
+            memcpy(X, X2, 16 * K * sizeof(double)), E = kept;
+        free(X2);
+        if (s2 != TRN_OK) /* the rest does not join every cluster: keep what all of them gave */
+            break;
+    }
+    free(r), free(sorted);
     free(ends), free(H), free(w);
     return st;
 }
@@ -360,15 +402,26 @@ static trn_status register_and_finish(segs *g, int ring, double outlier_threshol
             st = TRN_ERR_DEGENERATE;
     }
     rep->seconds_registration = trn_net_seconds() - t0;
+    /* a graph's clusters register some views a few px off (measured at 500 views: 2.6 px RMSE,
+     * a view 92% beyond the removal's 4 px): adjusted on every observation first, the removal
+     * then made from the adjusted cameras */
+    if (st == TRN_OK && !ring && g->finish_ba > 0 && outlier_threshold > 0.0) {
+        trn_network_ba_report br;
+        st = trn_network_bundle_adjust(m, n, g->tracks, Pout, NULL, g->finish_ba, &br);
+        for (size_t v = 0; v < m && st == TRN_OK; ++v)
+            trn_la_matmul(3, 3, 4, S + 9 * v, Pout + 12 * v, Pn + 12 * v);
+        if (st == TRN_OK)
+            rep->adjusted_first = 1, rep->ba_iterations = br.iterations;
+    }
     if (st == TRN_OK)
-        st = trn_net_finish(m, n, g->tracks, u, S, Pn, Pout, g->final_ba, outlier_threshold, rep);
+        st = trn_net_finish(m, n, g->tracks, u, S, Pn, Pout, g->finish_ba, outlier_threshold, rep);
     free(S), free(u), free(X), free(Pn);
     return st;
 }
 
 static void segs_free(segs *g)
 {
-    free(g->first), free(g->views), free(g->C), free(g->sigma), free(g->iterations), free(g->status);
+    free(g->first), free(g->views), free(g->C), free(g->sigma), free(g->iterations), free(g->status), free(g->inner);
 }
 
 /* Room for K clusters of N views in all. */
@@ -422,6 +475,7 @@ trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, si
     memset(&g, 0, sizeof g);
     g.m = m, g.n = n, g.tracks = tracks, g.calibrate = ring_segment, g.options = o;
     g.final_ba = o->final_ba > TRN_NETWORK_SEGMENT_BA_ITERATIONS ? o->final_ba : TRN_NETWORK_SEGMENT_BA_ITERATIONS;
+    g.finish_ba = o->final_ba;
     const size_t L = (size_t)o->segment_views, Kmax = 2 * m / (L / 2 ? L / 2 : 1) + 8;
     double *Pout = malloc(12 * m * sizeof(double));
     trn_network_report rep;
@@ -477,5 +531,161 @@ trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, si
             *report = whole;
     }
     segs_free(&g), free(Pout);
+    return st;
+}
+
+/* ------------------------------------------------------------------- a graph's clusters */
+
+/* A ball of the graph as a graph of its own (calibrate_graph.c), bundle adjusted to its
+ * minimum; its largest calibrated component kept (each component has its own frame), the
+ * views outside it left zero. */
+static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double *sub, double *C,
+                                trn_network_report *rep)
+{
+    const size_t L = cluster_size(g, k);
+    int *comp = malloc((L + 1) * sizeof(int)), *size = calloc(L + 1, sizeof(int));
+    if (!comp || !size) {
+        free(comp), free(size);
+        return TRN_ERR_NO_MEMORY;
+    }
+    trn_status st = trn_net_calibrate_graph_whole((const trn_triplet_graph_options *)g->options, g->final_ba, L, ns,
+                                                  sub, C, rep, comp);
+    if (st == TRN_ERR_DISCONNECTED) /* a partial result: the views it calibrated */
+        st = TRN_OK;
+    int best = -1;
+    for (size_t i = 0; i < L && st == TRN_OK; ++i)
+        if (comp[i] >= 0 && (size_t)comp[i] < L && ++size[comp[i]] > (best < 0 ? 0 : size[best]))
+            best = comp[i];
+    for (size_t i = 0; i < L && st == TRN_OK; ++i)
+        if (comp[i] != best)
+            memset(C + 12 * i, 0, 12 * sizeof(double));
+    if (st == TRN_OK && (best < 0 || size[best] < 4))
+        st = TRN_ERR_DEGENERATE;
+    free(comp), free(size);
+    return st;
+}
+
+/* The views' adjacency: adj[v] .. the views sharing at least `least` tracks with v, ascending
+ * (CSR: start (m + 1), list); one pass over the tracks, pairs counted in an m x m table. */
+static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int least, size_t **start, size_t **list)
+{
+    unsigned *count = calloc(m * m, sizeof(unsigned));
+    size_t *seen = malloc((m + 1) * sizeof(size_t)), *st = calloc(m + 1, sizeof(size_t)), *ls = NULL;
+    if (!count || !seen || !st) {
+        free(count), free(seen), free(st);
+        return TRN_ERR_NO_MEMORY;
+    }
+    for (size_t t = 0; t < n; ++t) {
+        size_t k = 0;
+        for (size_t v = 0; v < m; ++v)
+            if (trn_net_seen(tracks + 2 * (t * m + v)))
+                seen[k++] = v;
+        for (size_t a = 0; a < k; ++a)
+            for (size_t b = a + 1; b < k; ++b)
+                ++count[seen[a] * m + seen[b]];
+    }
+    for (size_t a = 0; a < m; ++a)
+        for (size_t b = a + 1; b < m; ++b)
+            if (count[a * m + b] >= (unsigned)least)
+                ++st[a + 1], ++st[b + 1];
+    for (size_t v = 0; v < m; ++v)
+        st[v + 1] += st[v];
+    ls = malloc((st[m] + 1) * sizeof(size_t));
+    if (!ls) {
+        free(count), free(seen), free(st);
+        return TRN_ERR_NO_MEMORY;
+    }
+    memcpy(seen, st, (m + 1) * sizeof(size_t)); /* fill positions */
+    for (size_t a = 0; a < m; ++a)
+        for (size_t b = 0; b < m; ++b)
+            if (a != b && count[(a < b ? a : b) * m + (a < b ? b : a)] >= (unsigned)least)
+                ls[seen[a]++] = b;
+    free(count), free(seen);
+    *start = st, *list = ls;
+    return TRN_OK;
+}
+
+/* Breadth-first from `from` over the adjacency: the first `most` views reached into out (their
+ * count returned); stamp (m) marks the visited with `mark`. */
+static size_t bfs_views(const size_t *start, const size_t *list, size_t from, size_t most, unsigned *stamp,
+                        unsigned mark, size_t *out)
+{
+    size_t head = 0, tail = 0;
+    out[tail++] = from, stamp[from] = mark;
+    while (head < tail && tail < most) {
+        const size_t v = out[head++];
+        for (size_t i = start[v]; i < start[v + 1] && tail < most; ++i)
+            if (stamp[list[i]] != mark)
+                stamp[list[i]] = mark, out[tail++] = list[i];
+    }
+    return tail;
+}
+
+trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
+                                            const double *tracks, double *P, trn_network_report *report)
+{
+    size_t *start = NULL, *list = NULL;
+    trn_status st = view_adjacency(m, n, tracks, go->min_pair_tracks, &start, &list);
+    if (st != TRN_OK)
+        return st;
+    const size_t L = (size_t)go->cluster_views;
+    unsigned *stamp = calloc(m + 1, sizeof(unsigned));
+    size_t *order = malloc((m + 1) * sizeof(size_t)), *ball = malloc((L + 1) * sizeof(size_t));
+    unsigned char *covered = calloc(m + 1, 1);
+    segs g;
+    memset(&g, 0, sizeof g);
+    g.m = m, g.n = n, g.tracks = tracks, g.calibrate = graph_cluster, g.options = go;
+    g.final_ba = final_ba > TRN_NETWORK_SEGMENT_BA_ITERATIONS ? final_ba : TRN_NETWORK_SEGMENT_BA_ITERATIONS;
+    g.finish_ba = final_ba;
+    if (!stamp || !order || !ball || !covered || segs_alloc(&g, m, m * L) != TRN_OK ||
+        !(g.inner = malloc(m * L + 1)))
+        st = TRN_ERR_NO_MEMORY;
+    /* one connected graph, or the caller's pipeline (components) */
+    if (st == TRN_OK && bfs_views(start, list, 0, m, stamp, 1, order) < m)
+        st = TRN_ERR_DISCONNECTED;
+    /* a ball of L views around each view not yet covered, in breadth-first order */
+    size_t K = 0, N = 0;
+    for (size_t i = 0; i < m && st == TRN_OK; ++i) {
+        const size_t v = order[i];
+        if (covered[v])
+            continue;
+        const size_t b = bfs_views(start, list, v, L, stamp, (unsigned)(2 + i), ball);
+        if (b < 6) { /* too small to calibrate alone: grown from its neighbours' side */
+            covered[v] = 1;
+            continue;
+        }
+        g.first[K] = N; /* its inner half covered: the next balls overlap it by about half */
+        for (size_t q = 0; q < b; ++q) {
+            g.inner[N] = q < (b + 1) / 2;
+            g.views[N++] = ball[q], covered[ball[q]] |= q < (b + 1) / 2;
+        }
+        g.first[++K] = N;
+    }
+    g.K = K;
+    trn_network_report rep;
+    memset(&rep, 0, sizeof rep);
+    double *Pout = malloc(12 * m * sizeof(double));
+    if (st == TRN_OK && (!Pout || K < 2))
+        st = Pout ? TRN_ERR_DISCONNECTED : TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK) {
+        const double t0 = trn_net_seconds();
+        trn_parallel_for(K, go->threads, calibrate_cluster, &g);
+        rep.seconds_segments = trn_net_seconds() - t0;
+        for (size_t k = 0; k < K && st == TRN_OK; ++k) {
+            rep.segment_ba_iterations += g.iterations[k];
+            st = g.status[k];
+        }
+    }
+    if (st == TRN_OK) {
+        rep.segments = (int)K, rep.segment_stride = 1, rep.components_calibrated = 1;
+        st = register_and_finish(&g, 0, go->outlier_threshold, &rep, Pout);
+    }
+    if (st == TRN_OK) {
+        memcpy(P, Pout, 12 * m * sizeof(double));
+        if (report)
+            *report = rep;
+    }
+    free(start), free(list), free(stamp), free(order), free(ball), free(covered), free(Pout);
+    segs_free(&g);
     return st;
 }

@@ -488,7 +488,7 @@ trn_status trn_net_finish(size_t m, size_t n, const double *tracks, const double
         st = trn_network_bundle_adjust(m, n, t, P, NULL, final_ba, &br);
         if (st == TRN_OK) {
             rep->rmse_ba = br.rmse_final;
-            rep->ba_iterations = br.iterations;
+            rep->ba_iterations += br.iterations;
         }
         /* the removal again from the adjusted cameras, on every observation: those the first
          * pass (from the cameras before BA) dropped wrongly come back, and BA runs once more

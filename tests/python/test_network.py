@@ -257,3 +257,20 @@ def test_ring_of_close_views_by_a_stride():
     Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=300)
     assert rep["rmse_ba"] <= 1.001 * ro["rmse_final"], (rep["rmse_ba"], ro["rmse_final"])
     assert t.dproj(C, P) <= 1.5 * t.dproj(Co, P), (t.dproj(C, P), t.dproj(Co, P))
+
+
+def test_graph_by_clusters_at_the_optimum():
+    """A 250-view ring (40 tracks per view) through the graph pipeline: by overlapping clusters
+    (more than 120 views), at the minimum BA reaches from the true cameras (measured: BA RMSE
+    equal to 1e-12, d_proj 0.017099 against 0.017100). The whole-graph registration ends at
+    another minimum here (d_proj 1.74, BA RMSE 0.622 against 0.602)."""
+    P, X, tr = t.ring_scene(250, 10000, seed=1)
+    C, rep, comp = t.calibrate_graph(tr)
+    assert rep["segments"] > 0 and (comp == 0).all()
+    Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=300)
+    assert abs(rep["rmse_ba"] - ro["rmse_final"]) <= 1e-6 * ro["rmse_final"], (rep["rmse_ba"], ro["rmse_final"])
+    assert t.dproj(C, P) <= 1.5 * t.dproj(Co, P)
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.calibrate_graph(tr[:, :20], cluster_views=5)
+    with pytest.raises(t.InputError, match="threads"):
+        t.calibrate_graph(tr[:, :20], threads=-1)
