@@ -851,6 +851,19 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  * view_component); per component, wrong matches are removed (outlier_threshold) and, unless
  * final_ba is 0, the component's views are bundle adjusted (::trn_network_bundle_adjust).
  * The loop constraints themselves are not enforced here (docs/network.md).
+ * **A connected graph of more than cluster_threshold views** (120) goes by overlapping
+ * clusters first (the registration above drifts at that size: on 250- and 300-view rings it
+ * ended at another minimum or was refused, docs/network.md): balls of cluster_views views (20)
+ * around seeds taken in breadth-first order over the views that share min_pair_tracks tracks,
+ * each ball's inner half covered so that the next overlap it; each ball calibrated as a graph
+ * of its own (its largest component kept) and bundle adjusted, on `threads` threads; every two
+ * balls sharing three or more cameras linked by the change of frame those give (CDKS
+ * Eq. 15-16 on cameras), the frames registered at once (Prop. 2 / Eq. 14 generalised to the
+ * graph of balls, links more than 5x the median off the registration dropped), each view's
+ * camera Eq. 18 over the balls it is inner to; then a bundle adjustment on every observation,
+ * the wrong-match removal and the final bundle adjustment (report->segments,
+ * report->adjusted_first). When a ball cannot be calibrated, or the views are not connected,
+ * the graph is calibrated whole as above.
  * @param graph_options NULL for the defaults (strong triplets first: see
  *        trn_triplet_graph_options::strong_triplet_tracks).
  * @param final_ba      max iterations of the final bundle adjustment (0: none).
@@ -860,7 +873,8 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  *                      observations), ba_iterations (the most of any component) and times.
  * @param view_component out (may be NULL): m, the component a view was calibrated in, -1 if none.
  * @return ::TRN_OK; the errors of ::trn_triplet_graph_build; ::TRN_ERR_TOO_FEW_POINTS (no
- *         valid triplet); ::TRN_ERR_INVALID_ARGUMENT (final_ba < 0); ::TRN_ERR_NO_MEMORY;
+ *         valid triplet); ::TRN_ERR_INVALID_ARGUMENT (final_ba < 0, cluster_views < 6 or
+ *         > 1000, cluster_threshold or threads < 0); ::TRN_ERR_NO_MEMORY;
  *         ::TRN_ERR_LAPACK; ::TRN_ERR_DEGENERATE; ::TRN_ERR_NO_CONSENSUS (as for
  *         ::trn_network_calibrate, per component); ::TRN_ERR_DISCONNECTED (the views fall in
  *         several components, or some in none: every output is written, each component's
