@@ -153,6 +153,31 @@ START_TEST(test_estimate_many)
 }
 END_TEST
 
+/* A ring by overlapping segments on two threads (trn_network_options.threads): the same
+ * cameras bitwise as on one (and, under TSan, no race). */
+START_TEST(test_network_segments_threads)
+{
+    const size_t m = 40, n = 1500;
+    double *P = malloc(12 * m * sizeof(double)), *X = malloc(4 * n * sizeof(double));
+    double *t = malloc(2 * n * m * sizeof(double)), *C1 = malloc(12 * m * sizeof(double));
+    double *C2 = malloc(12 * m * sizeof(double));
+    trn_ring_scene_options so;
+    trn_ring_scene_options_init(&so);
+    ck_assert_int_eq(trn_network_ring_scene(&so, 5, m, n, P, X, t), TRN_OK);
+    trn_network_options o;
+    trn_network_options_init(&o);
+    o.segment_threshold = 20, o.segment_views = 10, o.threads = 1;
+    trn_network_report r1, r2;
+    ck_assert_int_eq(trn_network_calibrate(&o, m, n, t, C1, &r1), TRN_OK);
+    o.threads = 2;
+    ck_assert_int_eq(trn_network_calibrate(&o, m, n, t, C2, &r2), TRN_OK);
+    ck_assert_int_eq(r1.segments, 8);
+    ck_assert_int_eq(r2.segments, 8);
+    ck_assert_int_eq(memcmp(C1, C2, 12 * m * sizeof(double)), 0);
+    free(P), free(X), free(t), free(C1), free(C2);
+}
+END_TEST
+
 int main(void)
 {
     Suite *s = suite_create("threads");
@@ -160,6 +185,7 @@ int main(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, test_concurrent_equals_sequential);
     tcase_add_test(tc, test_estimate_many);
+    tcase_add_test(tc, test_network_segments_threads);
     suite_add_tcase(s, tc);
     return tu_run(s);
 }
