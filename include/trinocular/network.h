@@ -490,8 +490,7 @@ typedef struct trn_network_report {
 #define TRN_NETWORK_MAX_REJECTED 0.5
 
 /** @brief Default ::trn_network_options.final_ba: the final bundle adjustment's iterations at
- *         most (it stops earlier on its tolerances; measured: 30 iterations from the true
- *         cameras on a 500-view ring, 57 from its segments' registration; docs/network.md). */
+ *         most (it stops earlier on its tolerances; docs/network.md, "At scale"). */
 #define TRN_NETWORK_FINAL_BA 200
 
 /** @brief Default views per segment of a large ring (::trn_network_options.segment_views):
@@ -674,8 +673,8 @@ typedef struct trn_network_ba_report {
  * each linearisation (its 4x4 block inverted; its contribution to the reduced camera system
  * has the Kronecker form M (x) X X^T on each pair of views that see it) and follows each
  * camera step by back-substitution, then one Gauss-Newton step of its own for the trial
- * cameras, kept when it lowers its cost (Ceres' inner iterations: 16 iterations instead of
- * 256 on a 1000-view ring from its true cameras, docs/network.md). The reduced camera system
+ * cameras, kept when it lowers its cost (Ceres' inner iterations; docs/network.md). The
+ * reduced camera system
  * is block-sparse on the pairs of views that share a point; it is factored densely (LAPACK
  * Cholesky) up to ::TRN_NETWORK_BA_DENSE_MAX_VIEWS views and by CHOLMOD's supernodal
  * Cholesky above (analysed once; dense when built without CHOLMOD; the environment variable
@@ -852,8 +851,8 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  * final_ba is 0, the component's views are bundle adjusted (::trn_network_bundle_adjust).
  * The loop constraints themselves are not enforced here (docs/network.md).
  * **A connected graph of more than cluster_threshold views** (120) goes by overlapping
- * clusters first (the registration above drifts at that size: on 250- and 300-view rings it
- * ended at another minimum or was refused, docs/network.md): balls of cluster_views views (20)
+ * clusters first (the registration above drifts at that size, docs/network.md): balls of
+ * cluster_views views (20)
  * around seeds taken in breadth-first order over the views that share min_pair_tracks tracks,
  * each ball's inner half covered so that the next overlap it; each ball calibrated as a graph
  * of its own (its largest component kept) and bundle adjusted, on `threads` threads; every two
