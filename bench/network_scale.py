@@ -13,6 +13,9 @@ size with ours over the optimum's; a table on stderr. Each run in its own proces
 so that one that does not end is recorded as such.
 
 usage: python3 bench/network_scale.py [--views 36,100,200,500,1000] [--limit S] [--methods network,graph]
+                                      [--scene ring|orbits]
+--scene orbits: two interleaved orbits (a ladder of views: loops beyond the ring), for the
+graph pipeline.
 """
 import argparse
 import json
@@ -29,10 +32,39 @@ import json, sys, time
 sys.path.insert(0, sys.argv[1])
 import numpy as np
 import trinocular as trn
-m, method = int(sys.argv[2]), sys.argv[3]
-n = 50 * m
-P, X, t = trn.ring_scene(m, n, seed=1)
-row = {"bench": "network_scale", "views": m, "tracks": n, "method": method}
+m, method, scene = int(sys.argv[2]), sys.argv[3], sys.argv[4]
+
+
+# Two interleaved orbits (views 2k and 2k + 1: orbit A at radius 4, orbit B at radius 5.5 and
+# height -0.8, the same azimuths): every track runs over 4-8 consecutive azimuths and is seen
+# from both orbits there, so the graph has loops beyond the ring (a ladder).
+def two_orbits(m, seed=1, noise=0.5):
+    M = m // 2
+    PA = trn.ring_scene(M, 1, seed=seed)[0]
+    PB = trn.ring_scene(M, 1, seed=seed, radius=5.5, height=-0.8)[0]
+    P = np.empty((2 * M, 3, 4))
+    P[0::2], P[1::2] = PA, PB
+    rng = np.random.default_rng(seed)
+    n = 25 * 2 * M
+    d = rng.normal(size=(n, 3))
+    X = np.c_[d / np.linalg.norm(d, axis=1)[:, None] * np.cbrt(rng.uniform(size=n))[:, None], np.ones(n)]
+    t = np.full((n, 2 * M, 2), np.nan)
+    for i in range(n):
+        start, length = rng.integers(M), rng.integers(4, 9)
+        for k in range(length):
+            for v in (2 * ((start + k) % M), 2 * ((start + k) % M) + 1):
+                q = P[v] @ X[i]
+                t[i, v] = q[:2] / q[2] + noise * rng.normal(size=2)
+    return P, X, t
+
+
+if scene == "orbits":
+    P, X, t = two_orbits(m)
+    m, n = P.shape[0], t.shape[0]
+else:
+    n = 50 * m
+    P, X, t = trn.ring_scene(m, n, seed=1)
+row = {"bench": "network_scale", "scene": scene, "views": m, "tracks": n, "method": method}
 t0 = time.perf_counter()
 try:
     if method == "network":
@@ -69,6 +101,7 @@ def main(argv):
     p.add_argument("--views", default="36,100,200,500,1000")
     p.add_argument("--limit", type=float, default=600.0)
     p.add_argument("--methods", default="network,graph,optimum,optimum_ceres")
+    p.add_argument("--scene", default="ring", choices=["ring", "orbits"])
     a = p.parse_args(argv)
     python_dir = str(HERE.parent / "python")
     rows = []
@@ -76,7 +109,7 @@ def main(argv):
         for method in a.methods.split(","):
             t0 = time.perf_counter()
             try:
-                out = subprocess.run([sys.executable, "-c", CHILD, python_dir, str(m), method], capture_output=True,
+                out = subprocess.run([sys.executable, "-c", CHILD, python_dir, str(m), method, a.scene], capture_output=True,
                                      text=True, timeout=a.limit, env=dict(os.environ))
                 line = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
                 row = json.loads(line[-1]) if line else {"bench": "network_scale", "views": m, "method": method,

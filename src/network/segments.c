@@ -654,10 +654,14 @@ trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go,
             covered[v] = 1;
             continue;
         }
-        g.first[K] = N; /* its inner half covered: the next balls overlap it by about half */
+        g.first[K] = N; /* half of it covered, its first uncovered views in breadth-first order: the
+                           next balls overlap it by about half */
+        size_t fresh = 0;
         for (size_t q = 0; q < b; ++q) {
-            g.inner[N] = q < (b + 1) / 2;
-            g.views[N++] = ball[q], covered[ball[q]] |= q < (b + 1) / 2;
+            const int in = !covered[ball[q]] && fresh < (b + 1) / 2;
+            fresh += (size_t)in;
+            g.inner[N] = (unsigned char)in;
+            g.views[N++] = ball[q], covered[ball[q]] |= in;
         }
         g.first[++K] = N;
     }
