@@ -9,22 +9,66 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* H scaled to |det| = 1 (out may be H); TRN_ERR_DEGENERATE for a singular or non-finite H. */
+static trn_status unit_det(const double H[16], double out[16])
+{
+    const double d = trn_la_det4(H);
+    if (!(fabs(d) > 0.0) || !isfinite(d))
+        return TRN_ERR_DEGENERATE;
+    const double sc = pow(fabs(d), -0.25);
+    for (int i = 0; i < 16; ++i)
+        out[i] = H[i] * sc;
+    return TRN_OK;
+}
+
+/* Adds wt ‖alpha X_a - H X_b‖² to the 4K x 4K quadratic form A (N = 4K, row-major): D = [alpha I
+ * at a, -H at b]; D^T D blocks (a,a) alpha² I, (a,b) -alpha H, (b,a) -alpha H^T, (b,b) H^T H. */
+static void add_link(double *A, size_t N, size_t a, size_t b, const double H[16], double wt, double alpha)
+{
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            double hth = 0.0;
+            for (int k = 0; k < 4; ++k)
+                hth += H[4 * k + r] * H[4 * k + c];
+            A[(4 * a + r) * N + 4 * a + c] += wt * (r == c ? alpha * alpha : 0.0);
+            A[(4 * a + r) * N + 4 * b + c] += -wt * alpha * H[4 * r + c];
+            A[(4 * b + r) * N + 4 * a + c] += -wt * alpha * H[4 * c + r];
+            A[(4 * b + r) * N + 4 * b + c] += wt * hth;
+        }
+}
+
+/* The K frames X (K x 16) of the quadratic form A (4K x 4K, overwritten): the four eigenvectors
+ * of its smallest eigenvalues, frame v's rows 4v .. 4v + 3. */
+static trn_status smallest_frames(double *A, size_t K, double *X)
+{
+    const size_t N = 4 * K;
+    double *wv = malloc(N * sizeof(double)), *Z = malloc(N * 4 * sizeof(double));
+    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int)), found = 0;
+    trn_status st = wv && Z && isuppz ? TRN_OK : TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK &&
+        (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4, 0.0, &found,
+                        wv, Z, 4, isuppz) != 0 ||
+         found != 4))
+        st = TRN_ERR_LAPACK;
+    for (size_t v = 0; v < K && st == TRN_OK; ++v)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
+    free(wv), free(Z), free(isuppz);
+    return st;
+}
+
 trn_status trn_net_register_loop(size_t T, const double *Hin, const double *sigma, int closed, double *X)
 {
     const size_t links = closed ? T : T - 1, N = 4 * T;
     double *H = malloc(16 * T * sizeof(double));
     if (!H)
         return TRN_ERR_NO_MEMORY;
-    for (size_t v = 0; v < links; ++v) { /* |det| = 1: the loop's product is then about +-I */
-        const double d = trn_la_det4(Hin + 16 * v);
-        if (!(fabs(d) > 0.0) || !isfinite(d)) {
+    for (size_t v = 0; v < links; ++v) /* |det| = 1: the loop's product is then about +-I */
+        if (unit_det(Hin + 16 * v, H + 16 * v) != TRN_OK) {
             free(H);
             return TRN_ERR_DEGENERATE;
         }
-        const double sc = pow(fabs(d), -0.25);
-        for (int i = 0; i < 16; ++i)
-            H[16 * v + i] = Hin[16 * v + i] * sc;
-    }
     if (!closed) { /* the chain from the last node */
         static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
         memcpy(X + 16 * (T - 1), eye, sizeof eye);
@@ -40,45 +84,17 @@ trn_status trn_net_register_loop(size_t T, const double *Hin, const double *sigm
         memcpy(Pr, tmp, sizeof tmp);
     }
     const double alpha = 0.25 * (Pr[0] + Pr[5] + Pr[10] + Pr[15]);
-    double *A = calloc(N * N, sizeof(double)), *wv = malloc(N * sizeof(double));
-    double *Z = malloc(N * 4 * sizeof(double));
-    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int));
-    trn_status st = TRN_OK;
-    if (!A || !wv || !Z || !isuppz) {
-        st = TRN_ERR_NO_MEMORY;
-        goto out;
-    }
+    double *A = calloc(N * N, sizeof(double));
+    trn_status st = A ? TRN_OK : TRN_ERR_NO_MEMORY;
     /* term v: ‖a X_v - H_v X_{v+1}‖² / max(sigma_v², sigma_{v+1}²), a = 1 except the last (alpha) */
-    for (size_t v = 0; v < T; ++v) {
+    for (size_t v = 0; v < T && st == TRN_OK; ++v) {
         const size_t b = (v + 1) % T;
-        const double a = v == T - 1 ? alpha : 1.0;
-        const double wt = 1.0 / fmax(sigma[v] * sigma[v], sigma[b] * sigma[b]);
-        const double *Hv = H + 16 * v;
-        /* D = [a I at v, -Hv at b]; D^T D blocks: (v,v) a² I, (v,b) -a Hv, (b,v) -a Hv^T, (b,b) Hv^T Hv */
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) {
-                double hth = 0.0;
-                for (int k = 0; k < 4; ++k)
-                    hth += Hv[4 * k + r] * Hv[4 * k + c];
-                A[(4 * v + r) * N + 4 * v + c] += wt * (r == c ? a * a : 0.0);
-                A[(4 * v + r) * N + 4 * b + c] += -wt * a * Hv[4 * r + c];
-                A[(4 * b + r) * N + 4 * v + c] += -wt * a * Hv[4 * c + r];
-                A[(4 * b + r) * N + 4 * b + c] += wt * hth;
-            }
+        add_link(A, N, v, b, H + 16 * v, 1.0 / fmax(sigma[v] * sigma[v], sigma[b] * sigma[b]),
+                 v == T - 1 ? alpha : 1.0);
     }
-    lapack_int found = 0;
-    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4, 0.0, &found,
-                       wv, Z, 4, isuppz) != 0 ||
-        found != 4) {
-        st = TRN_ERR_LAPACK;
-        goto out;
-    }
-    for (size_t v = 0; v < T; ++v)
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c)
-                X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
-out:
-    free(Z), free(isuppz), free(A), free(wv), free(H);
+    if (st == TRN_OK)
+        st = smallest_frames(A, T, X);
+    free(A), free(H);
     return st;
 }
 
@@ -138,20 +154,12 @@ trn_status trn_net_register_graph(size_t K, size_t E, const int *ends, const dou
     double *H = malloc((16 * E + 1) * sizeof(double)), *Xc = calloc(16 * K + 1, sizeof(double));
     size_t *queue = malloc((K + 1) * sizeof(size_t));
     unsigned char *seen = calloc(K + 1, 1);
-    double *A = calloc(N * N, sizeof(double)), *wv = malloc(N * sizeof(double)), *Z = malloc(N * 4 * sizeof(double));
-    lapack_int *isuppz = malloc(2 * N * sizeof(lapack_int));
-    trn_status st = H && Xc && queue && seen && A && wv && Z && isuppz ? TRN_OK : TRN_ERR_NO_MEMORY;
-    for (size_t e = 0; e < E && st == TRN_OK; ++e) { /* |det| = 1 */
-        const double d = trn_la_det4(Hin + 16 * e);
-        if (!(fabs(d) > 0.0) || !isfinite(d) || ends[2 * e] < 0 || ends[2 * e + 1] < 0 ||
-            (size_t)ends[2 * e] >= K || (size_t)ends[2 * e + 1] >= K) {
-            st = TRN_ERR_DEGENERATE;
-            break;
-        }
-        const double sc = pow(fabs(d), -0.25);
-        for (int i = 0; i < 16; ++i)
-            H[16 * e + i] = Hin[16 * e + i] * sc;
-    }
+    double *A = calloc(N * N, sizeof(double));
+    trn_status st = H && Xc && queue && seen && A ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t e = 0; e < E && st == TRN_OK; ++e) /* |det| = 1 */
+        st = ends[2 * e] < 0 || ends[2 * e + 1] < 0 || (size_t)ends[2 * e] >= K || (size_t)ends[2 * e + 1] >= K
+                 ? TRN_ERR_DEGENERATE
+                 : unit_det(Hin + 16 * e, H + 16 * e);
     /* the frames chained along a breadth-first tree from frame 0: X_a ~ H X_b */
     size_t head = 0, tail = 0;
     if (st == TRN_OK && K > 0) {
@@ -190,28 +198,10 @@ trn_status trn_net_register_graph(size_t K, size_t E, const int *ends, const dou
         double ip = 0.0;
         for (int i = 0; i < 16; ++i)
             ip += Xc[16 * a + (size_t)i] * HX[i];
-        const double sgn = ip < 0.0 ? -1.0 : 1.0, wt = w[e];
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) {
-                double hth = 0.0;
-                for (int k = 0; k < 4; ++k)
-                    hth += He[4 * k + r] * He[4 * k + c];
-                A[(4 * a + r) * N + 4 * a + c] += wt * (r == c ? 1.0 : 0.0);
-                A[(4 * a + r) * N + 4 * b + c] += -wt * sgn * He[4 * r + c];
-                A[(4 * b + r) * N + 4 * a + c] += -wt * sgn * He[4 * c + r];
-                A[(4 * b + r) * N + 4 * b + c] += wt * hth;
-            }
+        add_link(A, N, a, b, He, w[e], ip < 0.0 ? -1.0 : 1.0); /* ‖X_a - s H X_b‖ = ‖s X_a - H X_b‖ */
     }
-    lapack_int found = 0;
-    if (st == TRN_OK &&
-        (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)N, A, (lapack_int)N, 0.0, 0.0, 1, 4, 0.0, &found,
-                        wv, Z, 4, isuppz) != 0 ||
-         found != 4))
-        st = TRN_ERR_LAPACK;
-    for (size_t v = 0; v < K && st == TRN_OK; ++v)
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c)
-                X[16 * v + 4 * r + c] = Z[(4 * v + r) * 4 + c];
-    free(H), free(Xc), free(queue), free(seen), free(A), free(wv), free(Z), free(isuppz);
+    if (st == TRN_OK)
+        st = smallest_frames(A, K, X);
+    free(H), free(Xc), free(queue), free(seen), free(A);
     return st;
 }
