@@ -66,22 +66,20 @@ static void calibrate_cluster(void *ctx, size_t k)
 {
     segs *g = (segs *)ctx;
     const size_t m = g->m, n = g->n, L = cluster_size(g, k), *vk = g->views + g->first[k];
-    size_t ns = 0;
-    for (size_t t = 0; t < n; ++t)
-        ns += (size_t)seen_twice(g, k, t);
-    double *sub = malloc((2 * ns * L + 1) * sizeof(double));
+    size_t *keep = malloc((n + 1) * sizeof(size_t)), ns = 0; /* its tracks, found in one pass */
+    for (size_t t = 0; keep && t < n; ++t)
+        if (seen_twice(g, k, t))
+            keep[ns++] = t;
+    double *sub = keep ? malloc((2 * ns * L + 1) * sizeof(double)) : NULL;
     if (!sub) {
+        free(keep);
         g->status[k] = TRN_ERR_NO_MEMORY;
         return;
     }
-    size_t r = 0;
-    for (size_t t = 0; t < n && r < ns; ++t) {
-        if (!seen_twice(g, k, t))
-            continue;
+    for (size_t r = 0; r < ns; ++r)
         for (size_t i = 0; i < L; ++i)
-            memcpy(sub + 2 * (r * L + i), g->tracks + 2 * (t * m + vk[i]), 2 * sizeof(double));
-        ++r;
-    }
+            memcpy(sub + 2 * (r * L + i), g->tracks + 2 * (keep[r] * m + vk[i]), 2 * sizeof(double));
+    free(keep);
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
     g->status[k] = g->calibrate(g, k, ns, sub, g->C + 12 * g->first[k], &rep);
