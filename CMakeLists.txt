@@ -151,7 +151,7 @@ set(TRN_SOURCES
   src/estimate/triangulate.c
   src/estimate/ba.c
   src/estimate/many.c
-  kernels/api.c
+  src/residual/api.c
   kernels/dispatch.c
   kernels/residual_scalar.c)
 
@@ -163,23 +163,28 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   check_c_compiler_flag("-msse2" TRN_CC_SSE2)
   check_c_compiler_flag("-mavx2 -mfma" TRN_CC_AVX2)
   check_c_compiler_flag("-mavx512f" TRN_CC_AVX512)
+  # TRN_KERNEL_FLAGS_<isa>: the flags of every file written in that ISA's vocabulary
+  # (kernels/simd_<isa>.h), the kernels here and bench/'s probes
+  set(TRN_KERNEL_FLAGS_sse2 "-msse2")
+  set(TRN_KERNEL_FLAGS_avx2 "-mavx2;-mfma")
+  set(TRN_KERNEL_FLAGS_avx512 "-mavx512f")
   if(TRN_CC_SSE2)
     list(APPEND TRN_KERNEL_ISAS sse2)
-    set_source_files_properties(kernels/residual_sse2.c PROPERTIES COMPILE_OPTIONS "-msse2")
   endif()
   if(TRN_CC_AVX2)
     list(APPEND TRN_KERNEL_ISAS avx2)
-    set_source_files_properties(kernels/residual_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   endif()
   if(TRN_CC_AVX512)
     list(APPEND TRN_KERNEL_ISAS avx512)
-    set_source_files_properties(kernels/residual_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f")
   endif()
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
   list(APPEND TRN_KERNEL_ISAS neon)
 endif()
 foreach(isa ${TRN_KERNEL_ISAS})
   list(APPEND TRN_SOURCES kernels/residual_${isa}.c)
+  if(TRN_KERNEL_FLAGS_${isa})
+    set_source_files_properties(kernels/residual_${isa}.c PROPERTIES COMPILE_OPTIONS "${TRN_KERNEL_FLAGS_${isa}}")
+  endif()
   string(TOUPPER ${isa} ISA)
   list(APPEND TRN_KERNEL_DEFINES TRN_KERNEL_${ISA})
 endforeach()

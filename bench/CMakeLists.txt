@@ -11,7 +11,15 @@ target_link_libraries(bench_geometry PRIVATE trinocular_internal)
 
 find_path(TRN_CBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas x86_64-linux-gnu aarch64-linux-gnu)
 if(TRN_CBLAS_INCLUDE_DIR)
-  add_executable(bench_kernels bench_kernels.c flop_count.c)
+  # the FMA peak probe, one file per ISA compiled with the kernels' flags for it
+  set(TRN_PROBES fma_probe_scalar.c)
+  foreach(isa ${TRN_KERNEL_ISAS})
+    list(APPEND TRN_PROBES fma_probe_${isa}.c)
+    if(TRN_KERNEL_FLAGS_${isa})
+      set_source_files_properties(fma_probe_${isa}.c PROPERTIES COMPILE_OPTIONS "${TRN_KERNEL_FLAGS_${isa}}")
+    endif()
+  endforeach()
+  add_executable(bench_kernels bench_kernels.c flop_count.c ${TRN_PROBES})
   target_link_libraries(bench_kernels PRIVATE trinocular_internal ${LAPACK_LIBRARIES})
   target_include_directories(bench_kernels PRIVATE ${CMAKE_SOURCE_DIR}/kernels ${CMAKE_CURRENT_SOURCE_DIR}
                              ${TRN_CBLAS_INCLUDE_DIR})

@@ -11,6 +11,7 @@
  * JSON lines on stdout, a readable table on stderr.
  * usage: bench_kernels [--quick] */
 #define _POSIX_C_SOURCE 199309L
+#include "fma_probe.h"
 #include "kernel.h"
 #include "trinocular.h"
 
@@ -141,11 +142,14 @@ static double flops_per_triplet(int e, const trn_model *m, const double *t)
 
 static double probe_peak(const trn_kernel_table *t)
 {
+    const trn_bench_probe probe = trn_bench_fma_probe(t->name);
     double checksum, best = 0.0;
+    if (!probe)
+        return 0.0;
     for (int rep = 0; rep < 5; ++rep) {
         const long iters = 4000000;
         const double t0 = now();
-        const double flops = t->fma_probe(iters, &checksum);
+        const double flops = probe(iters, &checksum);
         const double dt = now() - t0;
         if (flops / dt > best)
             best = flops / dt;

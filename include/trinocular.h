@@ -15,6 +15,7 @@
 #include "trinocular/geometry.h"
 #include "trinocular/model.h"
 #include "trinocular/scene.h"
+#include "trinocular/isa.h"
 #include "trinocular/residual.h"
 #include "trinocular/lm.h"
 #include "trinocular/estimate.h"

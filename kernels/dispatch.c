@@ -2,7 +2,7 @@
  * overridable by the environment variable TRINOCULAR_ISA and by trn_kernel_force_isa. */
 #define _POSIX_C_SOURCE 200112L
 #include "kernel.h"
-#include "trinocular/residual.h"
+#include "trinocular/isa.h"
 
 #include <pthread.h>
 #include <stdio.h>

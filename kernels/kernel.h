@@ -1,4 +1,4 @@
-/* Internal interface between the public residual API (kernels/api.c) and the per-ISA
+/* Internal interface between the public residual API (src/residual/api.c) and the per-ISA
  * kernels (kernels/residual_<isa>.c, all compiled from kernels/residual_body.h).
  * Nothing here is public; nothing here knows more of the model than its 27 numbers. */
 #ifndef TRN_KERNEL_H
@@ -52,9 +52,6 @@ typedef struct trn_kernel_table {
     void (*normal)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, const double *mask,
                    double *acc);
     void (*residuals_f32)(const trn_kernel_args *a, size_t n, const float *soa, size_t ld, float *r);
-    /* Benchmark probe: `iters` rounds of 8 independent FMA chains on full vectors; returns
-     * the flops executed (2 per lane per FMA) and writes a checksum so nothing is elided. */
-    double (*fma_probe)(long iters, double *checksum);
     /* The Sampson residuals (3 arrays of length ld) and first-order corrected triplets
      * (6 arrays of length ld): TRN_ERROR_SAMPSON's args only */
     void (*sampson_correct)(const trn_kernel_args *a, size_t n, const double *soa, size_t ld, double *r,

@@ -50,12 +50,14 @@
  * line on stderr, the library's only message) until ::trn_kernel_force_isa succeeds.
  * Results of different ISAs agree to rounding (FMA contracts differently); the scalar
  * kernel is the reference. Work per call is split into blocks; stack use stays below
- * 48 KiB and nothing is allocated.
+ * 48 KiB and nothing is allocated. The functions that name and choose the ISA are in
+ * trinocular/isa.h (included here).
  */
 #ifndef TRINOCULAR_RESIDUAL_H
 #define TRINOCULAR_RESIDUAL_H
 
 #include "trinocular/common.h"
+#include "trinocular/isa.h"
 #include "trinocular/model.h"
 
 #ifdef __cplusplus
@@ -200,25 +202,6 @@ TRN_API trn_status trn_normal_cost(const trn_model *model, const trn_normal_opti
  */
 TRN_API trn_status trn_residuals_f32(const trn_model *model, int error, size_t n, const float *triplets,
                                      size_t stride, float *r, size_t r_stride);
-
-/** @brief Name of the ISA the kernels run on: "scalar", "sse2", "avx2", "avx512", "neon", or "none". */
-TRN_API const char *trn_kernel_isa(void);
-
-/** @brief The ISAs compiled into this build, space-separated. */
-TRN_API const char *trn_kernel_isa_list(void);
-
-/** @brief 1 if the named ISA is compiled in and this machine can run it, else 0. */
-TRN_API int trn_kernel_isa_available(const char *name);
-
-/** @brief Why TRINOCULAR_ISA was refused ("" when it was not). */
-TRN_API const char *trn_kernel_isa_error(void);
-
-/**
- * @brief Run the kernels on the named ISA from now on ("auto": the best available).
- * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_UNSUPPORTED if it is not compiled in
- *         or this machine cannot run it (the choice is then unchanged).
- */
-TRN_API trn_status trn_kernel_force_isa(const char *name);
 
 #ifdef __cplusplus
 }

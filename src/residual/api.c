@@ -1,6 +1,8 @@
-/* Public entry points of the residual kernels (trinocular/residual.h): argument checks,
- * the structure-of-arrays blocks with padded tails, and the dispatch to the ISA table. */
-#include "kernel.h"
+/* The residual layer (trinocular/residual.h), the floor above the kernels: the model turned
+ * into the kernels' 27 numbers (trn_model_to_params), argument checks, the
+ * structure-of-arrays blocks with padded tails, and the call into the active ISA table
+ * (kernels/kernel.h, the kernels' internal interface; kernels/ knows nothing of the model). */
+#include "../../kernels/kernel.h"
 #include "trinocular/residual.h"
 
 #include <math.h>
