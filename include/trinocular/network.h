@@ -849,7 +849,10 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  * calibrated, each in its own projective frame** (report->components_calibrated,
  * view_component); per component, wrong matches are removed (outlier_threshold) and, unless
  * final_ba is 0, the component's views are bundle adjusted (::trn_network_bundle_adjust).
- * The loop constraints themselves are not enforced here (docs/network.md).
+ * The loop constraints themselves are not enforced here (docs/network.md). When the
+ * wrong-match removal refuses a result registered with loops (::TRN_ERR_NO_CONSENSUS), the
+ * graph is calibrated again on the spanning forest alone (report->loops_registered is then 0):
+ * nearly degenerate loops (views a fraction of a degree apart) can place a view wrong.
  * **A connected graph of more than cluster_threshold views** (120) goes by overlapping
  * clusters first (the registration above drifts at that size, docs/network.md): balls of
  * cluster_views views (20)

@@ -353,9 +353,265 @@ trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_op
     return st;
 }
 
+static trn_status calibrate_graph_once(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
+                                       size_t n, const double *tracks, double *P, trn_network_report *report,
+                                       int *view_component);
+
+/* The graph as one; a refusal of the consensus check after loop registration is tried again on
+ * the spanning forest alone (registration_loops 0). Near-degenerate loops can place one view
+ * wrong where the tree's chain of pairs does not: measured on 20-view windows of a 1000-view
+ * ring (views 0.36 deg apart), 6 of 100 were refused with loops (one view losing 70-92% of its
+ * observations) and all 6 reached the optimum on the tree. */
 trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
                                          size_t n, const double *tracks, double *P, trn_network_report *report,
                                          int *view_component)
+{
+    trn_status st = calibrate_graph_once(graph_options, final_ba, m, n, tracks, P, report, view_component);
+    if (st != TRN_ERR_NO_CONSENSUS || (graph_options && graph_options->registration_loops == 0))
+        return st;
+    trn_triplet_graph_options tree;
+    if (graph_options)
+        tree = *graph_options;
+    else
+        trn_triplet_graph_options_init(&tree);
+    tree.registration_loops = 0;
+    trn_network_report r;
+    const trn_status again = calibrate_graph_once(&tree, final_ba, m, n, tracks, P, &r, view_component);
+    if (again == TRN_OK || again == TRN_ERR_DISCONNECTED) {
+        if (report)
+            *report = r;
+        return again;
+    }
+    return st; /* the first refusal and its report */
+}
+
+/* The working set of one whole-graph calibration: the graph of triplets and, per triplet, its
+ * views, component, F's in normalised coordinates, gamma and its fit, cameras and frame. */
+typedef struct gwork {
+    trn_triplet_graph *g;
+    size_t m, n, T, E, C, L;
+    double *S, *u;                   /* per view: normalisation (9 m); normalised tracks (2 n m) */
+    int *views, *comp;               /* 3 T; T */
+    double *Fs, *gam, *sig, *X, *PT; /* 18 T; 4 T; T; the frames, 16 T; the cameras, 36 T */
+    unsigned char *done, *usable;    /* T: framed; fitted */
+    trn_net_adjacency adj;           /* triplets sharing a pair of views */
+    double *Pn;                      /* 12 m: the cameras in normalised coordinates */
+    loop_reg lr;
+} gwork;
+
+static void gwork_free(gwork *w)
+{
+    loop_reg_free(&w->lr);
+    trn_net_adjacency_free(&w->adj);
+    trn_triplet_graph_free(w->g);
+    free(w->S), free(w->u), free(w->views), free(w->comp), free(w->Fs), free(w->gam), free(w->sig), free(w->X);
+    free(w->PT), free(w->done), free(w->usable), free(w->Pn);
+    memset(w, 0, sizeof *w);
+}
+
+static trn_status gwork_alloc(gwork *w)
+{
+    const size_t m = w->m, n = w->n, T = w->T;
+    w->S = malloc(9 * m * sizeof(double)), w->u = malloc((2 * n * m + 1) * sizeof(double));
+    w->views = malloc((3 * T + 1) * sizeof(int)), w->comp = malloc((T + 1) * sizeof(int));
+    w->Fs = malloc((18 * T + 1) * sizeof(double)), w->gam = malloc((4 * T + 1) * sizeof(double));
+    w->sig = malloc((T + 1) * sizeof(double)), w->X = malloc((16 * T + 1) * sizeof(double));
+    w->PT = malloc((36 * T + 1) * sizeof(double));
+    w->done = calloc(T + 1, 1), w->usable = calloc(T + 1, 1);
+    w->Pn = calloc(12 * m, sizeof(double));
+    return w->S && w->u && w->views && w->comp && w->Fs && w->gam && w->sig && w->X && w->PT && w->done &&
+                   w->usable && w->Pn
+               ? TRN_OK
+               : TRN_ERR_NO_MEMORY;
+}
+
+/* The graph of triplets: of strong triplets (strong_triplet_tracks common tracks) first,
+ * min_triplet_tracks only where the strong ones leave the views in more components. */
+static trn_status build_graph(const trn_triplet_graph_options *go, const double *tracks, gwork *w)
+{
+    const int strong = go->strong_triplet_tracks > go->min_triplet_tracks;
+    trn_triplet_graph_options gs = *go;
+    if (strong)
+        gs.min_triplet_tracks = go->strong_triplet_tracks;
+    trn_status st = trn_triplet_graph_build(&gs, w->m, w->n, tracks, &w->g);
+    if (st == TRN_OK)
+        trn_triplet_graph_counts(w->g, NULL, &w->T, &w->E, &w->C, &w->L);
+    if (strong && (st != TRN_OK || w->T == 0 || w->C > 1)) {
+        trn_triplet_graph *gw = NULL;
+        size_t T = 0, E = 0, C = 0, L = 0;
+        const trn_status sw = trn_triplet_graph_build(go, w->m, w->n, tracks, &gw);
+        if (sw == TRN_OK)
+            trn_triplet_graph_counts(gw, NULL, &T, &E, &C, &L);
+        if (sw == TRN_OK && T > 0 && (st != TRN_OK || w->T == 0 || C < w->C)) {
+            trn_triplet_graph_free(w->g);
+            w->g = gw, w->T = T, w->E = E, w->C = C, w->L = L, st = TRN_OK;
+        } else {
+            trn_triplet_graph_free(gw);
+        }
+    }
+    return st;
+}
+
+/* Per triplet: its F's in normalised coordinates, gamma (trn_net_triplet_fit) and its three
+ * cameras; a triplet that cannot be fitted is left out (usable 0, sigma infinite). */
+static trn_status fit_triplets(const trn_triplet_graph_options *go, gwork *w)
+{
+    trn_status st = TRN_OK;
+    for (size_t t = 0; t < w->T && st == TRN_OK; ++t) {
+        int *tv = w->views + 3 * t;
+        double *Ft = w->Fs + 18 * t;
+        trn_triplet_graph_triplet(w->g, t, tv, NULL, w->comp + t);
+        for (int r = 1; r < 3; ++r) {
+            double F[9];
+            trn_triplet_graph_fundamental(w->g, tv[0], tv[r], F);
+            trn_net_fundamental_to_normalised(w->S + 9 * tv[0], w->S + 9 * tv[r], F, Ft + 9 * (r - 1));
+        }
+        const size_t v3[3] = {(size_t)tv[0], (size_t)tv[1], (size_t)tv[2]};
+        st = trn_net_triplet_fit(w->m, w->n, w->u, v3, Ft, Ft + 9, 50, go->gamma_ransac_threshold * w->S[9 * v3[1]],
+                                 (uint64_t)t, w->gam + 4 * t, w->sig + t, NULL, NULL);
+        w->usable[t] = st == TRN_OK;
+        if (st == TRN_ERR_TOO_FEW_POINTS || st == TRN_ERR_DEGENERATE) { /* left out, not fatal */
+            st = TRN_OK;
+            w->sig[t] = INFINITY;
+            memset(w->PT + 36 * t, 0, 36 * sizeof(double));
+            continue;
+        }
+        if (st == TRN_OK)
+            st = trn_triplet_cameras(Ft, Ft + 9, w->gam + 4 * t, w->PT + 36 * t);
+    }
+    return st;
+}
+
+/* The triplets adjacent in the graph (sharing a pair of views). */
+static trn_status triplet_adjacency(gwork *w)
+{
+    int *ends = malloc((2 * w->E + 2) * sizeof(int));
+    if (!ends)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t e = 0; e < w->E; ++e)
+        trn_triplet_graph_edge(w->g, e, ends + 2 * e);
+    const trn_status st = trn_net_adjacency_make(w->T, w->E, ends, &w->adj);
+    free(ends);
+    return st;
+}
+
+/* Every triplet's frame X: the registered loops' first (CDKS §3.3.2), then every other triplet
+ * along a breadth-first forest from them, or from its component's best-fitting triplet when no
+ * loop of it is registered: X_b = G X_a with P_b G ~ P_a on the two shared views. */
+static trn_status chain_frames(gwork *w)
+{
+    const size_t T = w->T, C = w->C;
+    int *croot = malloc((C + 1) * sizeof(int)), *queue = malloc((T + 1) * sizeof(int));
+    unsigned char *seeded = calloc(C + 1, 1);
+    if (!croot || !queue || !seeded) {
+        free(croot), free(queue), free(seeded);
+        return TRN_ERR_NO_MEMORY;
+    }
+    for (size_t c = 0; c < C; ++c)
+        croot[c] = -1;
+    for (size_t t = 0; t < T; ++t)
+        if (w->usable[t] && (croot[w->comp[t]] < 0 || w->sig[t] < w->sig[croot[w->comp[t]]]))
+            croot[w->comp[t]] = (int)t;
+    const loop_reg *lr = &w->lr;
+    for (size_t i = lr->count ? lr->at[lr->count] : 0; i-- > 0;) { /* the first occurrence wins */
+        memcpy(w->X + 16 * (size_t)lr->node[i], lr->X + 16 * i, 16 * sizeof(double));
+        w->done[lr->node[i]] = 1;
+    }
+    size_t head = 0, tail = 0;
+    for (size_t t = 0; t < T; ++t)
+        if (w->done[t])
+            queue[tail++] = (int)t, seeded[w->comp[t]] = 1;
+    for (size_t c = 0; c < C; ++c) /* components without a registered loop: from their root */
+        if (!seeded[c] && croot[c] >= 0) {
+            static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+            memcpy(w->X + 16 * (size_t)croot[c], eye, sizeof eye);
+            w->done[croot[c]] = 1;
+            queue[tail++] = croot[c];
+        }
+    trn_status st = TRN_OK;
+    while (head < tail && st == TRN_OK) {
+        const size_t a = (size_t)queue[head++];
+        for (size_t k = w->adj.start[a]; k < w->adj.start[a + 1] && st == TRN_OK; ++k) {
+            const size_t b = (size_t)w->adj.to[k];
+            if (w->done[b] || !w->usable[b])
+                continue;
+            double G[16];
+            st = pair_change(w->views, w->PT, a, b, G);
+            if (st == TRN_ERR_DEGENERATE) {
+                st = TRN_OK; /* reach b through another neighbour */
+                continue;
+            }
+            if (st != TRN_OK)
+                break;
+            trn_la_matmul(4, 4, 4, G, w->X + 16 * a, w->X + 16 * b);
+            trn_normalize(w->X + 16 * b, 16, w->X + 16 * b);
+            w->done[b] = 1;
+            queue[tail++] = (int)b;
+        }
+    }
+    free(croot), free(queue), free(seeded);
+    return st;
+}
+
+/* One view's camera, Eq. 18 over its estimates from every framed triplet of component vc that
+ * holds it, once per loop the triplet lies in (Eq. 17); Q, W hold them. 0 when it has none. */
+static trn_status view_camera(const gwork *w, size_t c, int vc, const unsigned char *in_loop, double *Q, double *W,
+                              int *count)
+{
+    const loop_reg *lr = &w->lr;
+    const size_t T = w->T, n_loop_est = lr->count ? lr->at[lr->count] : 0;
+    int Sn = 0;
+    for (size_t e = 0; e < T + n_loop_est; ++e) {
+        const size_t t = e < T ? e : (size_t)lr->node[e - T];
+        if (!w->done[t] || (e < T && in_loop[t]) || w->comp[t] != vc)
+            continue;
+        const double *Xt = e < T ? w->X + 16 * t : lr->X + 16 * (e - T);
+        for (int r = 0; r < 3; ++r) {
+            if ((size_t)w->views[3 * t + r] != c)
+                continue;
+            trn_la_matmul(3, 4, 4, w->PT + 36 * t + 12 * r, Xt, Q + 12 * (size_t)Sn);
+            if (trn_normalize(Q + 12 * (size_t)Sn, 12, Q + 12 * (size_t)Sn) == 0.0)
+                continue;
+            W[Sn++] = 1.0 / w->sig[t];
+        }
+    }
+    *count = Sn;
+    return Sn ? trn_net_camera_from_estimates(Sn, Q, W, w->Pn + 12 * c) : TRN_OK;
+}
+
+/* Every view's camera (Pn) and component (vcomp: the largest component with a framed triplet
+ * holding it, -1 if none). */
+static trn_status view_cameras(gwork *w, int *vcomp)
+{
+    const size_t T = w->T, n_est = T + (w->lr.count ? w->lr.at[w->lr.count] : 0);
+    double *Q = malloc((12 * n_est + 12) * sizeof(double)), *W = malloc((n_est + 1) * sizeof(double));
+    unsigned char *in_loop = calloc(T + 1, 1);
+    size_t *votes = calloc(w->C + 1, sizeof(size_t));
+    trn_status st = Q && W && in_loop && votes ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t i = 0; st == TRN_OK && w->lr.count && i < w->lr.at[w->lr.count]; ++i)
+        in_loop[w->lr.node[i]] = 1;
+    for (size_t t = 0; t < T && st == TRN_OK; ++t) /* the framed triplets per component */
+        votes[w->comp[t]] += w->done[t];
+    for (size_t c = 0; c < w->m && st == TRN_OK; ++c) {
+        /* a view in triplets of several components is calibrated in the largest of them */
+        int vc = -1, count = 0;
+        for (size_t t = 0; t < T; ++t) {
+            const int *tv = w->views + 3 * t, k = w->comp[t];
+            if (w->done[t] && (tv[0] == (int)c || tv[1] == (int)c || tv[2] == (int)c) &&
+                (vc < 0 || votes[k] > votes[vc] || (votes[k] == votes[vc] && k < vc)))
+                vc = k;
+        }
+        if (vc >= 0)
+            st = view_camera(w, c, vc, in_loop, Q, W, &count);
+        vcomp[c] = count ? vc : -1;
+    }
+    free(Q), free(W), free(in_loop), free(votes);
+    return st;
+}
+
+static trn_status calibrate_graph_once(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
+                                       size_t n, const double *tracks, double *P, trn_network_report *report,
+                                       int *view_component)
 {
     if (!tracks || !P)
         return TRN_ERR_NULL_POINTER;
@@ -369,270 +625,62 @@ trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_
     else
         trn_triplet_graph_options_init(&go);
     const double t0 = trn_net_seconds();
-    trn_triplet_graph *g = NULL;
-    loop_reg lr;
-    memset(&lr, 0, sizeof lr);
-    /* strong triplets first (strong_triplet_tracks common tracks), min_triplet_tracks only
-     * where the strong ones leave the views in more components */
-    const int strong = go.strong_triplet_tracks > go.min_triplet_tracks;
-    trn_triplet_graph_options gs = go;
-    if (strong)
-        gs.min_triplet_tracks = go.strong_triplet_tracks;
-    trn_status st = trn_triplet_graph_build(&gs, m, n, tracks, &g);
-    size_t T = 0, E = 0, C = 0, L = 0;
-    if (st == TRN_OK)
-        trn_triplet_graph_counts(g, NULL, &T, &E, &C, &L);
-    if (strong && (st != TRN_OK || T == 0 || C > 1)) {
-        trn_triplet_graph *gw = NULL;
-        size_t Tw = 0, Ew = 0, Cw = 0, Lw = 0;
-        const trn_status sw = trn_triplet_graph_build(&go, m, n, tracks, &gw);
-        if (sw == TRN_OK)
-            trn_triplet_graph_counts(gw, NULL, &Tw, &Ew, &Cw, &Lw);
-        if (sw == TRN_OK && Tw > 0 && (st != TRN_OK || T == 0 || Cw < C)) {
-            trn_triplet_graph_free(g);
-            g = gw, T = Tw, E = Ew, C = Cw, L = Lw, st = TRN_OK;
-        } else {
-            trn_triplet_graph_free(gw);
-        }
-    }
-    if (st != TRN_OK)
+    gwork w;
+    memset(&w, 0, sizeof w);
+    w.m = m, w.n = n;
+    trn_status st = build_graph(&go, tracks, &w);
+    if (st != TRN_OK) {
+        gwork_free(&w);
         return st;
-    rep.triplets = (int)T;
-    rep.loops = (int)L;
-    double *S = malloc(9 * m * sizeof(double)), *u = malloc((2 * n * m + 1) * sizeof(double));
-    int *views = malloc((3 * T + 1) * sizeof(int)), *comp = malloc((T + 1) * sizeof(int));
-    double *Fs = malloc((18 * T + 1) * sizeof(double)), *gam = malloc((4 * T + 1) * sizeof(double));
-    double *sig = malloc((T + 1) * sizeof(double)), *X = malloc((16 * T + 1) * sizeof(double));
-    unsigned char *done = calloc(T + 1, 1), *usable = calloc(T + 1, 1);
-    int *queue = malloc((T + 1) * sizeof(int)), *ends = malloc((2 * E + 2) * sizeof(int));
-    size_t *first = calloc(T + 1, sizeof(size_t)), *adj = malloc((2 * E + 1) * sizeof(size_t));
-    double *Pn = calloc(12 * m, sizeof(double)), *Q = NULL, *W = NULL, *PT = malloc((36 * T + 1) * sizeof(double));
-    if (!S || !u || !views || !comp || !Fs || !gam || !sig || !X || !done || !queue || !ends || !first || !adj ||
-        !Pn || !PT || !usable) {
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
     }
-    if (T == 0) {
+    rep.triplets = (int)w.T, rep.loops = (int)w.L;
+    int *vcomp = malloc((m + 1) * sizeof(int));
+    st = vcomp ? gwork_alloc(&w) : TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK && w.T == 0)
         st = TRN_ERR_TOO_FEW_POINTS;
-        goto done;
-    }
-    st = trn_net_normalise_views(m, n, tracks, S, u, 1);
-    if (st != TRN_OK)
-        goto done;
-    /* per triplet: F's in normalised coordinates, gamma */
-    for (size_t t = 0; t < T && st == TRN_OK; ++t) {
-        trn_triplet_graph_triplet(g, t, views + 3 * t, NULL, comp + t);
-        for (int r = 1; r < 3 && st == TRN_OK; ++r) {
-            double F[9];
-            const int a = views[3 * t], b = views[3 * t + r];
-            trn_triplet_graph_fundamental(g, a, b, F);
-            trn_net_fundamental_to_normalised(S + 9 * a, S + 9 * b, F, Fs + 18 * t + 9 * (r - 1));
-        }
-        const size_t tv[3] = {(size_t)views[3 * t], (size_t)views[3 * t + 1], (size_t)views[3 * t + 2]};
-        if (st == TRN_OK)
-            st = trn_net_triplet_fit(m, n, u, tv, Fs + 18 * t, Fs + 18 * t + 9, 50,
-                                     go.gamma_ransac_threshold * S[9 * tv[1]], (uint64_t)t, gam + 4 * t, sig + t,
-                                     NULL, NULL);
-        usable[t] = st == TRN_OK;
-        if (st == TRN_ERR_TOO_FEW_POINTS || st == TRN_ERR_DEGENERATE) { /* left out, not fatal */
-            st = TRN_OK;
-            sig[t] = INFINITY;
-            memset(PT + 36 * t, 0, 36 * sizeof(double));
-            continue;
-        }
-        if (st == TRN_OK)
-            st = trn_triplet_cameras(Fs + 18 * t, Fs + 18 * t + 9, gam + 4 * t, PT + 36 * t);
-    }
+    if (st == TRN_OK)
+        st = trn_net_normalise_views(m, n, tracks, w.S, w.u, 1);
+    if (st == TRN_OK)
+        st = fit_triplets(&go, &w);
     const double t1 = trn_net_seconds();
     rep.seconds_fundamental = t1 - t0;
-    if (st != TRN_OK)
-        goto done;
-    /* per component, its best-fitting triplet: the root when no loop of it is registered */
-    int *croot = malloc((C + 1) * sizeof(int));
-    if (!croot) {
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
-    }
-    for (size_t c = 0; c < C; ++c)
-        croot[c] = -1;
-    for (size_t t = 0; t < T; ++t)
-        if (usable[t] && (croot[comp[t]] < 0 || sig[t] < sig[croot[comp[t]]]))
-            croot[comp[t]] = (int)t;
-    /* adjacency */
-    for (size_t e = 0; e < E; ++e) {
-        trn_triplet_graph_edge(g, e, ends + 2 * e);
-        ++first[ends[2 * e]];
-        ++first[ends[2 * e + 1]];
-    }
-    {
-        size_t acc = 0;
-        for (size_t t = 0; t <= T; ++t) {
-            const size_t c = t < T ? first[t] : 0;
-            first[t] = acc;
-            acc += c;
-        }
-        size_t *fill = malloc((T + 1) * sizeof(size_t));
-        if (!fill) {
-            st = TRN_ERR_NO_MEMORY;
-            goto done;
-        }
-        memcpy(fill, first, (T + 1) * sizeof(size_t));
-        for (size_t e = 0; e < E; ++e) {
-            adj[fill[ends[2 * e]]++] = (size_t)ends[2 * e + 1];
-            adj[fill[ends[2 * e + 1]]++] = (size_t)ends[2 * e];
-        }
-        free(fill);
-    }
-    /* the loops (CDKS §3.3.2), then every other triplet along a BFS forest from them (or
-     * from the root): X_b = G X_a with P_b G ~ P_a on the two shared views */
-    st = register_loops(g, T, L, comp, C, usable, views, PT, sig, go.registration_loops, &lr);
-    if (st != TRN_OK) {
-        free(croot);
-        goto done;
-    }
-    rep.loops_registered = (int)lr.count;
-    {
-        size_t head = 0, tail = 0;
-        for (size_t i = lr.count ? lr.at[lr.count] : 0; i-- > 0;) { /* the first occurrence wins */
-            memcpy(X + 16 * (size_t)lr.node[i], lr.X + 16 * i, 16 * sizeof(double));
-            done[lr.node[i]] = 1;
-        }
-        unsigned char *seeded = calloc(C + 1, 1);
-        if (!seeded) {
-            free(croot);
-            st = TRN_ERR_NO_MEMORY;
-            goto done;
-        }
-        for (size_t t = 0; t < T; ++t)
-            if (done[t]) {
-                queue[tail++] = (int)t;
-                seeded[comp[t]] = 1;
-            }
-        for (size_t c = 0; c < C; ++c) /* components without a registered loop: from their root */
-            if (!seeded[c] && croot[c] >= 0) {
-                static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-                memcpy(X + 16 * (size_t)croot[c], eye, sizeof eye);
-                done[croot[c]] = 1;
-                queue[tail++] = croot[c];
-            }
-        free(seeded);
-        free(croot);
-        while (head < tail && st == TRN_OK) {
-            const size_t a = (size_t)queue[head++];
-            for (size_t k = first[a]; k < first[a + 1] && st == TRN_OK; ++k) {
-                const size_t b = adj[k];
-                if (done[b] || !usable[b])
-                    continue;
-                double G[16];
-                st = pair_change(views, PT, a, b, G);
-                if (st == TRN_ERR_DEGENERATE) {
-                    st = TRN_OK; /* reach b through another neighbour */
-                    continue;
-                }
-                if (st != TRN_OK)
-                    break;
-                trn_la_matmul(4, 4, 4, G, X + 16 * a, X + 16 * b);
-                trn_normalize(X + 16 * b, 16, X + 16 * b);
-                done[b] = 1;
-                queue[tail++] = (int)b;
-            }
-        }
-    }
+    if (st == TRN_OK)
+        st = triplet_adjacency(&w);
+    if (st == TRN_OK)
+        st = register_loops(w.g, w.T, w.L, w.comp, w.C, w.usable, w.views, w.PT, w.sig, go.registration_loops, &w.lr);
+    rep.loops_registered = (int)w.lr.count;
+    if (st == TRN_OK)
+        st = chain_frames(&w);
     const double t2 = trn_net_seconds();
     rep.seconds_gamma = t2 - t1;
-    if (st != TRN_OK)
-        goto done;
-    /* Eq. 18 per view over the registered triplets that contain it */
-    const size_t n_est = T + (lr.count ? lr.at[lr.count] : 0);
-    Q = malloc((12 * n_est + 12) * sizeof(double));
-    W = malloc((n_est + 1) * sizeof(double));
-    unsigned char *in_loop = calloc(T + 1, 1);
-    if (in_loop)
-        for (size_t i = 0; lr.count && i < lr.at[lr.count]; ++i)
-            in_loop[lr.node[i]] = 1;
-    if (!Q || !W || !in_loop) {
-        free(in_loop);
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
-    }
-    /* Eq. 18: per view its estimates from every triplet, once per loop it lies in (Eq. 17) */
-    const size_t n_loop_est = lr.count ? lr.at[lr.count] : 0;
-    size_t *votes = calloc(C + 1, sizeof(size_t));
-    int *vcomp = malloc((m + 1) * sizeof(int));
-    if (!votes || !vcomp) {
-        free(votes), free(vcomp), free(in_loop);
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
-    }
-    for (size_t t = 0; t < T; ++t) /* the registered triplets per component */
-        votes[comp[t]] += done[t];
-    for (size_t c = 0; c < m && st == TRN_OK; ++c) {
-        /* a view in triplets of several components is calibrated in the largest of them */
-        int vc = -1;
-        for (size_t t = 0; t < T; ++t)
-            if (done[t] && (views[3 * t] == (int)c || views[3 * t + 1] == (int)c || views[3 * t + 2] == (int)c) &&
-                (vc < 0 || votes[comp[t]] > votes[vc] || (votes[comp[t]] == votes[vc] && comp[t] < vc)))
-                vc = comp[t];
-        vcomp[c] = vc;
-        int Sn = 0;
-        for (size_t e = 0; e < T + n_loop_est && vc >= 0; ++e) {
-            const size_t t = e < T ? e : (size_t)lr.node[e - T];
-            if (!done[t] || (e < T && in_loop[t]) || comp[t] != vc)
-                continue;
-            const double *Xt = e < T ? X + 16 * t : lr.X + 16 * (e - T);
-            for (int r = 0; r < 3; ++r) {
-                if ((size_t)views[3 * t + r] != c)
-                    continue;
-                trn_la_matmul(3, 4, 4, PT + 36 * t + 12 * r, Xt, Q + 12 * (size_t)Sn);
-                if (trn_normalize(Q + 12 * (size_t)Sn, 12, Q + 12 * (size_t)Sn) == 0.0)
-                    continue;
-                W[Sn++] = 1.0 / sig[t];
-            }
-        }
-        if (st != TRN_OK)
-            break;
-        if (Sn == 0) {
-            vcomp[c] = -1;
-            continue;
-        }
-        st = trn_net_camera_from_estimates(Sn, Q, W, Pn + 12 * c);
-    }
-    free(in_loop), free(votes);
-    if (st != TRN_OK) {
-        free(vcomp);
-        goto done;
-    }
+    if (st == TRN_OK)
+        st = view_cameras(&w, vcomp);
     int calibrated = 0;
-    for (size_t c = 0; c < m; ++c)
+    for (size_t c = 0; c < m && st == TRN_OK; ++c)
         calibrated += vcomp[c] >= 0;
-    if (calibrated == 0) { /* no triplet could be fitted */
-        free(vcomp);
+    if (st == TRN_OK && calibrated == 0) /* no triplet could be fitted */
         st = TRN_ERR_TOO_FEW_POINTS;
-        goto done;
+    if (st == TRN_OK) {
+        if (view_component)
+            memcpy(view_component, vcomp, m * sizeof(int));
+        /* back to pixels; views outside the calibrated component stay zero */
+        memset(P, 0, 12 * m * sizeof(double));
+        for (size_t c = 0; c < m; ++c)
+            if (trn_max_abs(w.Pn + 12 * c, 12) != 0.0)
+                trn_net_camera_to_pixels(w.S + 9 * c, w.Pn + 12 * c, P + 12 * c);
+        rep.seconds_registration = trn_net_seconds() - t2;
+        st = finish_components(m, n, tracks, w.u, w.S, w.Pn, P, vcomp, w.C, final_ba, go.outlier_threshold, &rep);
+        /* views in several components, or in none: the partial result is written (each
+         * component in its own frame), said so by the status */
+        int apart = 0;
+        for (size_t v = 0; v < m && !apart; ++v)
+            apart = vcomp[v] < 0 || vcomp[v] != vcomp[0];
+        if ((st == TRN_OK || st == TRN_ERR_NO_CONSENSUS) && report) /* a refusal says why */
+            *report = rep;
+        if (st == TRN_OK && apart)
+            st = TRN_ERR_DISCONNECTED;
     }
-    if (view_component)
-        memcpy(view_component, vcomp, m * sizeof(int));
-    /* back to pixels; views outside the calibrated component stay zero */
-    memset(P, 0, 12 * m * sizeof(double));
-    for (size_t c = 0; c < m; ++c)
-        if (trn_max_abs(Pn + 12 * c, 12) != 0.0)
-            trn_net_camera_to_pixels(S + 9 * c, Pn + 12 * c, P + 12 * c);
-    rep.seconds_registration = trn_net_seconds() - t2;
-    st = finish_components(m, n, tracks, u, S, Pn, P, vcomp, C, final_ba, go.outlier_threshold, &rep);
-    /* views in several components, or in none: the partial result is written (each
-     * component in its own frame), said so by the status */
-    int apart = 0;
-    for (size_t v = 0; v < m && !apart; ++v)
-        apart = vcomp[v] < 0 || vcomp[v] != vcomp[0];
     free(vcomp);
-    if ((st == TRN_OK || st == TRN_ERR_NO_CONSENSUS) && report) /* a refusal says why */
-        *report = rep;
-    if (st == TRN_OK && apart)
-        st = TRN_ERR_DISCONNECTED;
-done:
-    loop_reg_free(&lr);
-    trn_triplet_graph_free(g);
-    free(S), free(u), free(views), free(comp), free(Fs), free(gam), free(sig), free(X), free(done), free(queue);
-    free(ends), free(first), free(adj), free(Pn), free(Q), free(W), free(PT), free(usable);
+    gwork_free(&w);
     return st;
 }

@@ -12,28 +12,24 @@
 
 /* ---------------------------------------------------------------- cycle basis */
 
-typedef struct adjacency {
-    size_t *start; /* n + 1 */
-    int *to;       /* 2 e: neighbour */
-    int *edge;     /* 2 e: edge index */
-} adjacency;
-
-static int adjacency_make(size_t n, size_t e, const int *edges, adjacency *a)
+trn_status trn_net_adjacency_make(size_t n, size_t e, const int *edges, trn_net_adjacency *a)
 {
+    memset(a, 0, sizeof *a);
     a->start = calloc(n + 1, sizeof(size_t));
     a->to = malloc((2 * e + 1) * sizeof(int));
     a->edge = malloc((2 * e + 1) * sizeof(int));
-    if (!a->start || !a->to || !a->edge)
-        return -1;
+    size_t *fill = malloc((n + 1) * sizeof(size_t));
+    if (!a->start || !a->to || !a->edge || !fill) {
+        free(fill);
+        trn_net_adjacency_free(a);
+        return TRN_ERR_NO_MEMORY;
+    }
     for (size_t k = 0; k < e; ++k) {
         ++a->start[edges[2 * k] + 1];
         ++a->start[edges[2 * k + 1] + 1];
     }
     for (size_t v = 0; v < n; ++v)
         a->start[v + 1] += a->start[v];
-    size_t *fill = malloc((n + 1) * sizeof(size_t));
-    if (!fill)
-        return -1;
     memcpy(fill, a->start, (n + 1) * sizeof(size_t));
     for (size_t k = 0; k < e; ++k)
         for (int s = 0; s < 2; ++s) {
@@ -42,12 +38,13 @@ static int adjacency_make(size_t n, size_t e, const int *edges, adjacency *a)
             a->edge[fill[u]++] = (int)k;
         }
     free(fill);
-    return 0;
+    return TRN_OK;
 }
 
-static void adjacency_free(adjacency *a)
+void trn_net_adjacency_free(trn_net_adjacency *a)
 {
     free(a->start), free(a->to), free(a->edge);
+    memset(a, 0, sizeof *a);
 }
 
 trn_status trn_graph_cycle_basis(size_t n_nodes, size_t n_edges, const int *edges, int *component,
@@ -61,14 +58,14 @@ trn_status trn_graph_cycle_basis(size_t n_nodes, size_t n_edges, const int *edge
     for (size_t k = 0; k < 2 * n_edges; ++k)
         if (edges[k] < 0 || (size_t)edges[k] >= n_nodes)
             return TRN_ERR_INVALID_ARGUMENT;
-    adjacency a = {NULL, NULL, NULL};
+    trn_net_adjacency a = {NULL, NULL, NULL};
     int *comp = malloc((n_nodes + 1) * sizeof(int)), *parent = malloc((n_nodes + 1) * sizeof(int));
     int *parent_edge = malloc((n_nodes + 1) * sizeof(int)), *depth = malloc((n_nodes + 1) * sizeof(int));
     int *queue = malloc((n_nodes + 1) * sizeof(int));
     unsigned char *in_tree = calloc(n_edges + 1, 1);
     trn_status st = TRN_OK;
     if (!comp || !parent || !parent_edge || !depth || !queue || !in_tree ||
-        adjacency_make(n_nodes, n_edges, edges, &a) != 0) {
+        trn_net_adjacency_make(n_nodes, n_edges, edges, &a) != TRN_OK) {
         st = TRN_ERR_NO_MEMORY;
         goto done;
     }
@@ -151,7 +148,7 @@ trn_status trn_graph_cycle_basis(size_t n_nodes, size_t n_edges, const int *edge
     if (n_components)
         *n_components = (size_t)nc;
 done:
-    adjacency_free(&a);
+    trn_net_adjacency_free(&a);
     free(comp), free(parent), free(parent_edge), free(depth), free(queue), free(in_tree);
     return st;
 }

@@ -48,6 +48,17 @@ void trn_net_lp_free(trn_net_lp *lp);
 /* Monotonic time in seconds (the reports' phase times). */
 double trn_net_seconds(void);
 
+/* An undirected graph's adjacency (CSR) from its edge list (edges: 2 e node indices): node v's
+ * neighbours to[start[v] .. start[v + 1]) in the order of the edges, edge[] their edge index.
+ * The one adjacency of the layer: the cycle basis, the triplets' chaining, the views' balls. */
+typedef struct trn_net_adjacency {
+    size_t *start; /* n + 1 */
+    int *to;       /* 2 e */
+    int *edge;     /* 2 e */
+} trn_net_adjacency;
+trn_status trn_net_adjacency_make(size_t n, size_t e, const int *edges, trn_net_adjacency *a);
+void trn_net_adjacency_free(trn_net_adjacency *a);
+
 /* Tracks (n x m x 2, NaN pairs where missing). */
 static inline int trn_net_seen(const double *p)
 {

@@ -563,14 +563,14 @@ static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double
     return st;
 }
 
-/* The views' adjacency: adj[v] .. the views sharing at least `least` tracks with v, ascending
- * (CSR: start (m + 1), list); one pass over the tracks, pairs counted in an m x m table. */
-static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int least, size_t **start, size_t **list)
+/* The views' adjacency: the pairs of views sharing at least `least` tracks (one pass over the
+ * tracks, pairs counted in an m x m table), each view's neighbours ascending. */
+static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int least, trn_net_adjacency *adj)
 {
     unsigned *count = calloc(m * m, sizeof(unsigned));
-    size_t *seen = malloc((m + 1) * sizeof(size_t)), *st = calloc(m + 1, sizeof(size_t)), *ls = NULL;
-    if (!count || !seen || !st) {
-        free(count), free(seen), free(st);
+    size_t *seen = malloc((m + 1) * sizeof(size_t)), e = 0;
+    if (!count || !seen) {
+        free(count), free(seen);
         return TRN_ERR_NO_MEMORY;
     }
     for (size_t t = 0; t < n; ++t) {
@@ -582,39 +582,35 @@ static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int l
             for (size_t b = a + 1; b < k; ++b)
                 ++count[seen[a] * m + seen[b]];
     }
-    for (size_t a = 0; a < m; ++a)
+    for (size_t a = 0; a < m * m; ++a)
+        e += count[a] >= (unsigned)least;
+    int *ends = malloc((2 * e + 2) * sizeof(int));
+    trn_status st = ends ? TRN_OK : TRN_ERR_NO_MEMORY;
+    e = 0;
+    for (size_t a = 0; a < m && st == TRN_OK; ++a) /* (a, b), a < b, in order: ascending lists */
         for (size_t b = a + 1; b < m; ++b)
             if (count[a * m + b] >= (unsigned)least)
-                ++st[a + 1], ++st[b + 1];
-    for (size_t v = 0; v < m; ++v)
-        st[v + 1] += st[v];
-    ls = malloc((st[m] + 1) * sizeof(size_t));
-    if (!ls) {
-        free(count), free(seen), free(st);
-        return TRN_ERR_NO_MEMORY;
-    }
-    memcpy(seen, st, (m + 1) * sizeof(size_t)); /* fill positions */
-    for (size_t a = 0; a < m; ++a)
-        for (size_t b = 0; b < m; ++b)
-            if (a != b && count[(a < b ? a : b) * m + (a < b ? b : a)] >= (unsigned)least)
-                ls[seen[a]++] = b;
-    free(count), free(seen);
-    *start = st, *list = ls;
-    return TRN_OK;
+                ends[2 * e] = (int)a, ends[2 * e + 1] = (int)b, ++e;
+    if (st == TRN_OK)
+        st = trn_net_adjacency_make(m, e, ends, adj);
+    free(count), free(seen), free(ends);
+    return st;
 }
 
 /* Breadth-first from `from` over the adjacency: the first `most` views reached into out (their
  * count returned); stamp (m) marks the visited with `mark`. */
-static size_t bfs_views(const size_t *start, const size_t *list, size_t from, size_t most, unsigned *stamp,
-                        unsigned mark, size_t *out)
+static size_t bfs_views(const trn_net_adjacency *adj, size_t from, size_t most, unsigned *stamp, unsigned mark,
+                        size_t *out)
 {
     size_t head = 0, tail = 0;
     out[tail++] = from, stamp[from] = mark;
     while (head < tail && tail < most) {
         const size_t v = out[head++];
-        for (size_t i = start[v]; i < start[v + 1] && tail < most; ++i)
-            if (stamp[list[i]] != mark)
-                stamp[list[i]] = mark, out[tail++] = list[i];
+        for (size_t i = adj->start[v]; i < adj->start[v + 1] && tail < most; ++i) {
+            const size_t w = (size_t)adj->to[i];
+            if (stamp[w] != mark)
+                stamp[w] = mark, out[tail++] = w;
+        }
     }
     return tail;
 }
@@ -622,8 +618,8 @@ static size_t bfs_views(const size_t *start, const size_t *list, size_t from, si
 trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
                                             const double *tracks, double *P, trn_network_report *report)
 {
-    size_t *start = NULL, *list = NULL;
-    trn_status st = view_adjacency(m, n, tracks, go->min_pair_tracks, &start, &list);
+    trn_net_adjacency adj = {NULL, NULL, NULL};
+    trn_status st = view_adjacency(m, n, tracks, go->min_pair_tracks, &adj);
     if (st != TRN_OK)
         return st;
     const size_t L = (size_t)go->cluster_views;
@@ -639,7 +635,7 @@ trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go,
         !(g.inner = malloc(m * L + 1)))
         st = TRN_ERR_NO_MEMORY;
     /* one connected graph, or the caller's pipeline (components) */
-    if (st == TRN_OK && bfs_views(start, list, 0, m, stamp, 1, order) < m)
+    if (st == TRN_OK && bfs_views(&adj, 0, m, stamp, 1, order) < m)
         st = TRN_ERR_DISCONNECTED;
     /* a ball of L views around each view not yet covered, in breadth-first order */
     size_t K = 0, N = 0;
@@ -647,7 +643,7 @@ trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go,
         const size_t v = order[i];
         if (covered[v])
             continue;
-        const size_t b = bfs_views(start, list, v, L, stamp, (unsigned)(2 + i), ball);
+        const size_t b = bfs_views(&adj, v, L, stamp, (unsigned)(2 + i), ball);
         if (b < 6) { /* too small to calibrate alone: grown from its neighbours' side */
             covered[v] = 1;
             continue;
@@ -687,7 +683,8 @@ trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go,
         if (report)
             *report = rep;
     }
-    free(start), free(list), free(stamp), free(order), free(ball), free(covered), free(Pout);
+    trn_net_adjacency_free(&adj);
+    free(stamp), free(order), free(ball), free(covered), free(Pout);
     segs_free(&g);
     return st;
 }

@@ -204,15 +204,16 @@ def test_calibrate_disconnected_is_partial(tmp_path, case):
     check_parts(exc.value.partial[0])
 
 
-def test_dinosaur_weak_graph_is_refused(data_dir):
-    """The check that catches the old --graph result (triplets of 8 tracks: d_proj 1.68 at a
-    low RMSE): views that lose most of their observations to the wrong-match removal make
-    the calibration TRN_ERR_NO_CONSENSUS, naming the worst view (measured: view 23, 98.7%)."""
+def test_dinosaur_weak_graph_retried_on_the_tree(data_dir):
+    """The old --graph result (triplets of 8 tracks, loops registered: d_proj 1.68 at a low
+    RMSE) is refused by the consensus check (views losing most of their observations to the
+    wrong-match removal: view 23, 98.7%); the graph is then calibrated again on its spanning
+    forest alone, which gives the published cameras (measured: d_proj 0.0060, 0.386 px,
+    loops_registered 0, the sign of the second pass)."""
     a = np.loadtxt(data_dir / "vgg-dinosaur" / "viff.xy")
     tracks = a.reshape(len(a), a.shape[1] // 2, 2).copy()
     tracks[tracks < 0] = np.nan
-    with pytest.raises(trn.Error) as exc:
-        trn.calibrate_graph(tracks, strong_triplet_tracks=0)
-    rep = exc.value.report
-    assert exc.value.status == 13 and rep["inconsistent_views"] >= 1 and rep["worst_view_rejected"] > 0.9
-    assert 0 <= rep["worst_view"] < 36
+    published = np.loadtxt(data_dir / "vgg-dinosaur" / "dino_Ps.txt").reshape(36, 3, 4)
+    C, rep, comp = trn.calibrate_graph(tracks, strong_triplet_tracks=0)
+    assert rep["loops_registered"] == 0 and rep["loops"] > 0 and (comp == 0).all()
+    assert trn.dproj(C, published) <= 0.01 and rep["rmse_ba"] <= 0.40
