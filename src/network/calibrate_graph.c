@@ -44,6 +44,194 @@ static void loop_reg_free(loop_reg *r)
     memset(r, 0, sizeof *r);
 }
 
+/* The loops of the graph and what the cover has taken of them. */
+typedef struct loop_pool {
+    const trn_triplet_graph *g;
+    size_t L, longest;
+    size_t *len, *order;            /* L: lengths; longest first, ties by index */
+    unsigned char *tried, *covered; /* L; T */
+    unsigned char *started;         /* C + 1: a component with a kept loop */
+    int *nodes;                     /* longest + 1: the loop being read */
+} loop_pool;
+
+/* Greedy cover: the untried loop adding the most triplets not yet in a kept loop while meeting
+ * them (or a component's first), all its triplets fitted; L when none is left. */
+static size_t pick_loop(loop_pool *lp, const int *comp, const unsigned char *usable)
+{
+    size_t pick = lp->L, gain = 0;
+    for (size_t i = 0; i < lp->L; ++i) {
+        const size_t l = lp->order[i];
+        size_t k = lp->len[l];
+        if (lp->tried[l] || k < 3)
+            continue;
+        trn_triplet_graph_loop(lp->g, l, lp->nodes, lp->longest, &k);
+        size_t fresh = 0;
+        int meets = !lp->started[comp[lp->nodes[0]]], fitted = 1; /* a component's first loop, or one meeting */
+        for (size_t v = 0; v < k; ++v) {
+            fresh += !lp->covered[lp->nodes[v]];
+            meets |= lp->covered[lp->nodes[v]];
+            fitted &= usable[lp->nodes[v]];
+        }
+        if (meets && fitted && fresh > gain)
+            pick = l, gain = fresh;
+    }
+    return pick;
+}
+
+/* Up to max_loops loops chosen by the greedy cover, each registered by Prop. 2 (Eq. 14) on the
+ * changes of frame of its consecutive triplets; a loop with a link lacking a unique change of
+ * frame is passed over. */
+static trn_status cover_loops(loop_pool *lp, const int *comp, const unsigned char *usable, const int *views,
+                              const double *PT, const double *sig, int max_loops, loop_reg *out)
+{
+    double *H = malloc((16 * lp->longest + 1) * sizeof(double)), *sg = malloc((lp->longest + 1) * sizeof(double));
+    trn_status st = H && sg ? TRN_OK : TRN_ERR_NO_MEMORY;
+    out->at[0] = 0;
+    while (st == TRN_OK && out->count < (size_t)max_loops) {
+        const size_t pick = pick_loop(lp, comp, usable);
+        if (pick == lp->L)
+            break;
+        lp->tried[pick] = 1;
+        size_t k = lp->len[pick];
+        const int *nodes = lp->nodes;
+        trn_triplet_graph_loop(lp->g, pick, lp->nodes, lp->longest, &k);
+        /* X_{t_v} = H_v X_{t_{v+1}}: P_{t_v} H_v ~ P_{t_{v+1}} */
+        trn_status sl = TRN_OK;
+        for (size_t v = 0; v < k && sl == TRN_OK; ++v) {
+            sl = pair_change(views, PT, (size_t)nodes[(v + 1) % k], (size_t)nodes[v], H + 16 * v);
+            sg[v] = sig[nodes[v]];
+        }
+        const size_t base = out->at[out->count];
+        if (sl == TRN_OK)
+            sl = trn_net_register_loop(k, H, sg, 1, out->X + 16 * base);
+        if (sl == TRN_ERR_DEGENERATE)
+            continue; /* a link without a unique change of frame: another loop */
+        if (sl != TRN_OK) {
+            st = sl;
+            break;
+        }
+        memcpy(out->node + base, nodes, k * sizeof(int));
+        lp->started[comp[nodes[0]]] = 1;
+        for (size_t v = 0; v < k; ++v)
+            lp->covered[nodes[v]] = 1;
+        out->at[++out->count] = base + k;
+    }
+    free(H), free(sg);
+    return st;
+}
+
+/* Breadth-first over the kept loops' intersection graph meet (nl x nl) from r: depth per loop
+ * (-1 unreached), the visit order in queue; returns the eccentricity of r. */
+static int loops_bfs(const unsigned char *meet, size_t nl, size_t r, int *queue, int *depth)
+{
+    for (size_t a = 0; a < nl; ++a)
+        depth[a] = -1;
+    size_t head = 0, tail = 0;
+    depth[r] = 0;
+    queue[tail++] = (int)r;
+    int ecc = 0;
+    while (head < tail) {
+        const size_t a = (size_t)queue[head++];
+        ecc = depth[a] > ecc ? depth[a] : ecc;
+        for (size_t b = 0; b < nl; ++b)
+            if (meet[a * nl + b] && depth[b] < 0) {
+                depth[b] = depth[a] + 1;
+                queue[tail++] = (int)b;
+            }
+    }
+    return ecc;
+}
+
+/* Loop b brought into loop a's frame (Eq. 15-16): X_v <- X_v G over b's triplets, G from the
+ * triplets the two share (X_b G ~ X_a there, weighted by 1 / sigma). */
+static trn_status join_loop(loop_reg *out, size_t a, size_t b, const double *sig)
+{
+    size_t k = 0;
+    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
+        for (size_t i = out->at[a]; i < out->at[a + 1]; ++i)
+            if (out->node[i] == out->node[j]) {
+                ++k;
+                break;
+            }
+    double *XA = malloc((16 * k + 1) * sizeof(double)), *XB = malloc((16 * k + 1) * sizeof(double));
+    double *w = malloc((k + 1) * sizeof(double)), G[16], tmp[16];
+    trn_status st = XA && XB && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    k = 0;
+    for (size_t j = out->at[b]; j < out->at[b + 1] && st == TRN_OK; ++j)
+        for (size_t i = out->at[a]; i < out->at[a + 1]; ++i)
+            if (out->node[i] == out->node[j]) {
+                memcpy(XA + 16 * k, out->X + 16 * i, 16 * sizeof(double));
+                memcpy(XB + 16 * k, out->X + 16 * j, 16 * sizeof(double));
+                w[k++] = 1.0 / sig[out->node[j]];
+                break;
+            }
+    if (st == TRN_OK)
+        st = trn_net_register_pair(k, 4, XA, XB, w, G);
+    free(XA), free(XB), free(w);
+    for (size_t j = out->at[b]; j < out->at[b + 1] && st == TRN_OK; ++j) {
+        trn_la_matmul(4, 4, 4, out->X + 16 * j, G, tmp);
+        trn_normalize(tmp, 16, out->X + 16 * j);
+    }
+    return st;
+}
+
+/* The kept loops in one frame per connected part of their intersection graph (one part per
+ * component): from the root of least eccentricity, Eq. 15-16 down its breadth-first tree. */
+static trn_status join_loops(loop_reg *out, const double *sig)
+{
+    const size_t nl = out->count;
+    if (nl < 2)
+        return TRN_OK;
+    unsigned char *meet = calloc(nl * nl, 1);
+    int *queue = malloc(nl * sizeof(int)), *depth = malloc(nl * sizeof(int)), *part = malloc(nl * sizeof(int));
+    trn_status st = meet && queue && depth && part ? TRN_OK : TRN_ERR_NO_MEMORY;
+    for (size_t a = 0; a < nl && st == TRN_OK; ++a)
+        for (size_t b = a + 1; b < nl; ++b)
+            for (size_t i = out->at[a]; i < out->at[a + 1] && !meet[a * nl + b]; ++i)
+                for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
+                    if (out->node[i] == out->node[j]) {
+                        meet[a * nl + b] = meet[b * nl + a] = 1;
+                        break;
+                    }
+    for (size_t a = 0; a < nl && st == TRN_OK; ++a)
+        part[a] = -1;
+    for (size_t seed = 0; seed < nl && st == TRN_OK; ++seed) {
+        if (part[seed] >= 0)
+            continue;
+        loops_bfs(meet, nl, seed, queue, depth); /* the part of seed */
+        for (size_t a = 0; a < nl; ++a)
+            if (depth[a] >= 0)
+                part[a] = (int)seed;
+        size_t root = seed;
+        int best_ecc = -1;
+        for (size_t r = 0; r < nl; ++r) { /* BFS from each member: the loops are few */
+            if (part[r] != (int)seed)
+                continue;
+            const int ecc = loops_bfs(meet, nl, r, queue, depth);
+            if (best_ecc < 0 || ecc < best_ecc)
+                best_ecc = ecc, root = r;
+        }
+        loops_bfs(meet, nl, root, queue, depth);
+        size_t reached = 0;
+        for (size_t a = 0; a < nl; ++a)
+            reached += depth[a] >= 0;
+        /* in BFS order every loop after the root has its parent (one level up, meeting it)
+         * joined before it: the first such loop in BFS order, as the search found it */
+        for (size_t q = 1; q < reached && st == TRN_OK; ++q) {
+            const size_t b = (size_t)queue[q];
+            size_t a = 0;
+            for (size_t p = 0; p < q; ++p)
+                if (meet[(size_t)queue[p] * nl + b] && depth[queue[p]] == depth[b] - 1) {
+                    a = (size_t)queue[p];
+                    break;
+                }
+            st = join_loop(out, a, b, sig);
+        }
+    }
+    free(meet), free(queue), free(depth), free(part);
+    return st;
+}
+
 /* Choose up to max_loops loops of the component (greedy cover: each time the loop adding
  * the most triplets not yet in a kept loop while sharing one with them; ties to the
  * longest), register each by Prop. 2, and bring them into
@@ -55,197 +243,39 @@ static trn_status register_loops(const trn_triplet_graph *g, size_t T, size_t L,
     memset(out, 0, sizeof *out);
     if (max_loops <= 0 || L == 0)
         return TRN_OK;
-    size_t total = 0, longest = 0;
-    size_t *len = malloc(L * sizeof(size_t)), *order = malloc(L * sizeof(size_t));
-    unsigned char *covered = calloc(T, 1), *started = calloc(C + 1, 1);
-    trn_status st = len && order && covered && started ? TRN_OK : TRN_ERR_NO_MEMORY;
+    loop_pool lp;
+    memset(&lp, 0, sizeof lp);
+    lp.g = g, lp.L = L;
+    size_t total = 0;
+    lp.len = malloc(L * sizeof(size_t)), lp.order = malloc(L * sizeof(size_t));
+    lp.covered = calloc(T, 1), lp.started = calloc(C + 1, 1), lp.tried = calloc(L, 1);
+    trn_status st = lp.len && lp.order && lp.covered && lp.started && lp.tried ? TRN_OK : TRN_ERR_NO_MEMORY;
     for (size_t l = 0; l < L && st == TRN_OK; ++l) {
-        trn_triplet_graph_loop(g, l, NULL, 0, len + l);
-        total += len[l];
-        longest = len[l] > longest ? len[l] : longest;
-        order[l] = l;
+        trn_triplet_graph_loop(g, l, NULL, 0, lp.len + l);
+        total += lp.len[l];
+        lp.longest = lp.len[l] > lp.longest ? lp.len[l] : lp.longest;
+        lp.order[l] = l;
     }
-    int *nodes = NULL;
-    double *H = NULL, *sg = NULL;
     if (st == TRN_OK) {
         out->at = malloc(((size_t)max_loops + 1) * sizeof(size_t));
         out->node = malloc((total + 1) * sizeof(int));
         out->X = malloc((16 * total + 1) * sizeof(double));
-        nodes = malloc((longest + 1) * sizeof(int));
-        H = malloc((16 * longest + 1) * sizeof(double));
-        sg = malloc((longest + 1) * sizeof(double));
-        if (!out->at || !out->node || !out->X || !nodes || !H || !sg)
+        lp.nodes = malloc((lp.longest + 1) * sizeof(int));
+        if (!out->at || !out->node || !out->X || !lp.nodes)
             st = TRN_ERR_NO_MEMORY;
     }
-    if (st == TRN_OK) {
-        /* longest first, ties by index (insertion sort: a few thousand loops) */
-        for (size_t a = 1; a < L; ++a)
-            for (size_t b = a; b > 0 && len[order[b - 1]] < len[order[b]]; --b) {
-                const size_t t = order[b];
-                order[b] = order[b - 1];
-                order[b - 1] = t;
-            }
-        out->at[0] = 0;
-        unsigned char *tried = calloc(L, 1);
-        if (!tried)
-            st = TRN_ERR_NO_MEMORY;
-        while (st == TRN_OK && out->count < (size_t)max_loops) {
-            /* greedy cover: the loop adding the most triplets, meeting the kept ones */
-            size_t pick = L, gain = 0;
-            for (size_t i = 0; i < L; ++i) {
-                const size_t l = order[i];
-                size_t k = len[l];
-                if (tried[l] || k < 3)
-                    continue;
-                trn_triplet_graph_loop(g, l, nodes, longest, &k);
-                size_t fresh = 0;
-                int meets = !started[comp[nodes[0]]], fitted = 1; /* a component's first loop, or one meeting */
-                for (size_t v = 0; v < k; ++v) {
-                    fresh += !covered[nodes[v]];
-                    meets |= covered[nodes[v]];
-                    fitted &= usable[nodes[v]];
-                }
-                if (meets && fitted && fresh > gain)
-                    pick = l, gain = fresh;
-            }
-            if (pick == L)
-                break;
-            tried[pick] = 1;
-            size_t k = len[pick];
-            trn_triplet_graph_loop(g, pick, nodes, longest, &k);
-            /* X_{t_v} = H_v X_{t_{v+1}}: P_{t_v} H_v ~ P_{t_{v+1}} */
-            trn_status sl = TRN_OK;
-            for (size_t v = 0; v < k && sl == TRN_OK; ++v) {
-                sl = pair_change(views, PT, (size_t)nodes[(v + 1) % k], (size_t)nodes[v], H + 16 * v);
-                sg[v] = sig[nodes[v]];
-            }
-            const size_t base = out->at[out->count];
-            if (sl == TRN_OK)
-                sl = trn_net_register_loop(k, H, sg, 1, out->X + 16 * base);
-            if (sl == TRN_ERR_DEGENERATE)
-                continue; /* a link without a unique change of frame: another loop */
-            if (sl != TRN_OK) {
-                st = sl;
-                break;
-            }
-            memcpy(out->node + base, nodes, k * sizeof(int));
-            started[comp[nodes[0]]] = 1;
-            for (size_t v = 0; v < k; ++v)
-                covered[nodes[v]] = 1;
-            out->at[++out->count] = base + k;
+    /* longest first, ties by index (insertion sort: a few thousand loops) */
+    for (size_t a = 1; a < L && st == TRN_OK; ++a)
+        for (size_t b = a; b > 0 && lp.len[lp.order[b - 1]] < lp.len[lp.order[b]]; --b) {
+            const size_t t = lp.order[b];
+            lp.order[b] = lp.order[b - 1];
+            lp.order[b - 1] = t;
         }
-        free(tried);
-    }
-    /* the intersection graph of the kept loops; root of minimal eccentricity; BFS order */
-    const size_t nl = out->count;
-    unsigned char *meet = NULL;
-    int *queue = NULL, *depth = NULL;
-    if (st == TRN_OK && nl > 1) {
-        meet = calloc(nl * nl, 1);
-        queue = malloc(nl * sizeof(int));
-        depth = malloc(nl * sizeof(int));
-        if (!meet || !queue || !depth)
-            st = TRN_ERR_NO_MEMORY;
-        for (size_t a = 0; a < nl && st == TRN_OK; ++a)
-            for (size_t b = a + 1; b < nl; ++b)
-                for (size_t i = out->at[a]; i < out->at[a + 1] && !meet[a * nl + b]; ++i)
-                    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
-                        if (out->node[i] == out->node[j]) {
-                            meet[a * nl + b] = meet[b * nl + a] = 1;
-                            break;
-                        }
-        /* per connected part (one per component): the root of least eccentricity, then
-         * Eq. 15-16 down its BFS tree: child X_v <- X_v G with X_child G ~ X_parent */
-        int *part = malloc(nl * sizeof(int));
-        if (!part)
-            st = TRN_ERR_NO_MEMORY;
-        for (size_t a = 0; a < nl && st == TRN_OK; ++a)
-            part[a] = -1;
-        for (size_t seed = 0; seed < nl && st == TRN_OK; ++seed) {
-            if (part[seed] >= 0)
-                continue;
-            size_t head = 0, tail = 0; /* the part of seed */
-            part[seed] = (int)seed;
-            queue[tail++] = (int)seed;
-            while (head < tail) {
-                const size_t a = (size_t)queue[head++];
-                for (size_t b = 0; b < nl; ++b)
-                    if (meet[a * nl + b] && part[b] < 0) {
-                        part[b] = (int)seed;
-                        queue[tail++] = (int)b;
-                    }
-            }
-            size_t root = seed;
-            int best_ecc = -1;
-            for (size_t r = 0; r < nl; ++r) { /* BFS from each member: the loops are few */
-                if (part[r] != (int)seed)
-                    continue;
-                for (size_t a = 0; a < nl; ++a)
-                    depth[a] = -1;
-                head = tail = 0;
-                depth[r] = 0;
-                queue[tail++] = (int)r;
-                int ecc = 0;
-                while (head < tail) {
-                    const size_t a = (size_t)queue[head++];
-                    ecc = depth[a] > ecc ? depth[a] : ecc;
-                    for (size_t b = 0; b < nl; ++b)
-                        if (meet[a * nl + b] && depth[b] < 0) {
-                            depth[b] = depth[a] + 1;
-                            queue[tail++] = (int)b;
-                        }
-                }
-                if (best_ecc < 0 || ecc < best_ecc)
-                    best_ecc = ecc, root = r;
-            }
-            for (size_t a = 0; a < nl; ++a)
-                depth[a] = -1;
-            head = tail = 0;
-            depth[root] = 0;
-            queue[tail++] = (int)root;
-            while (head < tail && st == TRN_OK) {
-                const size_t a = (size_t)queue[head++];
-                for (size_t b = 0; b < nl && st == TRN_OK; ++b) {
-                    if (!meet[a * nl + b] || depth[b] >= 0)
-                        continue;
-                    depth[b] = depth[a] + 1;
-                    queue[tail++] = (int)b;
-                    size_t k = 0;
-                    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
-                        for (size_t i = out->at[a]; i < out->at[a + 1]; ++i)
-                            if (out->node[i] == out->node[j]) {
-                                ++k;
-                                break;
-                            }
-                    double *XA = malloc(16 * k * sizeof(double)), *XB = malloc(16 * k * sizeof(double));
-                    double *w = malloc(k * sizeof(double)), G[16], tmp[16];
-                    if (!XA || !XB || !w) {
-                        free(XA), free(XB), free(w);
-                        st = TRN_ERR_NO_MEMORY;
-                        break;
-                    }
-                    k = 0;
-                    for (size_t j = out->at[b]; j < out->at[b + 1]; ++j)
-                        for (size_t i = out->at[a]; i < out->at[a + 1]; ++i)
-                            if (out->node[i] == out->node[j]) {
-                                memcpy(XA + 16 * k, out->X + 16 * i, 16 * sizeof(double));
-                                memcpy(XB + 16 * k, out->X + 16 * j, 16 * sizeof(double));
-                                w[k++] = 1.0 / sig[out->node[j]];
-                                break;
-                            }
-                    st = trn_net_register_pair(k, 4, XA, XB, w, G);
-                    free(XA), free(XB), free(w);
-                    for (size_t j = out->at[b]; j < out->at[b + 1] && st == TRN_OK; ++j) {
-                        trn_la_matmul(4, 4, 4, out->X + 16 * j, G, tmp);
-                        trn_normalize(tmp, 16, out->X + 16 * j);
-                    }
-                }
-            }
-        }
-        free(part);
-    }
-    free(meet), free(queue), free(depth);
-    free(len), free(order), free(covered), free(started), free(nodes), free(H), free(sg);
+    if (st == TRN_OK)
+        st = cover_loops(&lp, comp, usable, views, PT, sig, max_loops, out);
+    if (st == TRN_OK)
+        st = join_loops(out, sig);
+    free(lp.len), free(lp.order), free(lp.covered), free(lp.started), free(lp.tried), free(lp.nodes);
     if (st != TRN_OK)
         loop_reg_free(out);
     return st;
