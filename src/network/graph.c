@@ -232,6 +232,202 @@ static size_t intersect(const size_t *x, size_t nx, const size_t *y, size_t ny, 
     return k;
 }
 
+/* The tracks each view sees, ascending: vt[vs[v] .. vs[v + 1]) (pairs and triplets of views
+ * are counted by intersecting these, not by a pass over every track); l2, l3 (n) and buf
+ * (4 n) the scratch of the intersections and of the pairs' points. */
+typedef struct view_tracks {
+    size_t *vs, *vt, *l2, *l3;
+    double *buf;
+} view_tracks;
+
+static void view_tracks_free(view_tracks *w)
+{
+    free(w->vs), free(w->vt), free(w->l2), free(w->l3), free(w->buf);
+}
+
+static trn_status view_tracks_make(size_t m, size_t n, const double *tracks, view_tracks *w)
+{
+    memset(w, 0, sizeof *w);
+    w->buf = malloc((4 * n + 4) * sizeof(double));
+    w->vs = calloc(m + 1, sizeof(size_t)), w->l2 = malloc((n + 1) * sizeof(size_t));
+    w->l3 = malloc((n + 1) * sizeof(size_t));
+    if (!w->buf || !w->vs || !w->l2 || !w->l3)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t t = 0; t < n; ++t)
+        for (size_t v = 0; v < m; ++v)
+            w->vs[v + 1] += trn_net_seen(tracks + 2 * (t * m + v));
+    for (size_t v = 0; v < m; ++v)
+        w->vs[v + 1] += w->vs[v];
+    w->vt = malloc((w->vs[m] + 1) * sizeof(size_t));
+    size_t *fill = malloc((m + 1) * sizeof(size_t));
+    if (!w->vt || !fill) {
+        free(fill);
+        return TRN_ERR_NO_MEMORY;
+    }
+    memcpy(fill, w->vs, (m + 1) * sizeof(size_t));
+    for (size_t t = 0; t < n; ++t)
+        for (size_t v = 0; v < m; ++v)
+            if (trn_net_seen(tracks + 2 * (t * m + v)))
+                w->vt[fill[v]++] = t;
+    free(fill);
+    return TRN_OK;
+}
+
+/* The tracks views a and b both see, into w->l2; their number. */
+static size_t pair_tracks(const view_tracks *w, size_t a, size_t b)
+{
+    const size_t *vs = w->vs, *vt = w->vt;
+    return intersect(vt + vs[a], vs[a + 1] - vs[a], vt + vs[b], vs[b + 1] - vs[b], w->l2);
+}
+
+/* The known pairs: min_pair_tracks common tracks and an F (RANSAC, then refined) with
+ * min_pair_inliers inliers among them. */
+static void known_pairs(trn_triplet_graph_options o, const double *tracks, const view_tracks *w,
+                        trn_triplet_graph *g)
+{
+    const size_t m = g->m;
+    for (size_t a = 0; a < m; ++a)
+        for (size_t b = a + 1; b < m; ++b) {
+            const size_t k = pair_tracks(w, a, b);
+            if (k < (size_t)o.min_pair_tracks)
+                continue;
+            gather_pair(tracks, m, w->l2, k, a, b, w->buf);
+            double F[9];
+            size_t inl = 0;
+            o.fundamental.seed = (uint64_t)(a * m + b);
+            if (trn_fundamental_estimate(&o.fundamental, k, w->buf, 4, w->buf + 2, 4, F, NULL, &inl, NULL) != TRN_OK ||
+                inl < (size_t)o.min_pair_inliers)
+                continue;
+            memcpy(g->F + 9 * (a * m + b), F, sizeof F);
+            trn_net_transpose3(F, g->F + 9 * (b * m + a));
+            g->known[a * m + b] = g->known[b * m + a] = 1;
+            ++g->pairs;
+        }
+}
+
+/* The triplet (a, b, c) with k common tracks (w->l3) and at least two known pairs: its base,
+ * the view of both pairs kept (of three known pairs, the one with the worst GRIC on the
+ * common tracks is dropped), then the other two, into tv. */
+static void triplet_views(const trn_triplet_graph *g, const double *tracks, const view_tracks *w, size_t k,
+                          double noise, const int all[3], int tv[3])
+{
+    const size_t m = g->m, a = (size_t)all[0], b = (size_t)all[1], c = (size_t)all[2];
+    const int kab = g->known[a * m + b], kac = g->known[a * m + c], kbc = g->known[b * m + c];
+    int drop; /* 0: ab, 1: ac, 2: bc */
+    if (kab + kac + kbc == 3) {
+        const double gab = triplet_gric(g, tracks, w->l3, k, all[0], all[1], noise, w->buf);
+        const double gac = triplet_gric(g, tracks, w->l3, k, all[0], all[2], noise, w->buf);
+        const double gbc = triplet_gric(g, tracks, w->l3, k, all[1], all[2], noise, w->buf);
+        drop = gab >= gac && gab >= gbc ? 0 : (gac >= gbc ? 1 : 2);
+    } else {
+        drop = !kab ? 0 : (!kac ? 1 : 2);
+    }
+    /* the base is the view opposite the dropped pair */
+    tv[0] = drop == 0 ? all[2] : (drop == 1 ? all[1] : all[0]);
+    int q = 1;
+    for (int i = 0; i < 3; ++i)
+        if (all[i] != tv[0])
+            tv[q++] = all[i];
+}
+
+/* The valid triplets: two or three known pairs and min_triplet_tracks common tracks. */
+static trn_status valid_triplets(const trn_triplet_graph_options *o, const double *tracks, const view_tracks *w,
+                                 trn_triplet_graph *g)
+{
+    const size_t m = g->m, *vs = w->vs, *vt = w->vt;
+    size_t cap = 64;
+    g->views = malloc(3 * cap * sizeof(int)), g->corr = malloc(cap * sizeof(size_t));
+    if (!g->views || !g->corr)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t a = 0; a < m; ++a)
+        for (size_t b = a + 1; b < m; ++b)
+            for (size_t c = b + 1; c < m; ++c) {
+                if (g->known[a * m + b] + g->known[a * m + c] + g->known[b * m + c] < 2)
+                    continue;
+                const size_t k = intersect(w->l2, pair_tracks(w, a, b), vt + vs[c], vs[c + 1] - vs[c], w->l3);
+                if (k < (size_t)o->min_triplet_tracks)
+                    continue;
+                if (g->T == cap) {
+                    cap *= 2;
+                    int *v = realloc(g->views, 3 * cap * sizeof(int));
+                    size_t *cr = v ? realloc(g->corr, cap * sizeof(size_t)) : NULL;
+                    if (v)
+                        g->views = v;
+                    if (cr)
+                        g->corr = cr;
+                    if (!v || !cr)
+                        return TRN_ERR_NO_MEMORY;
+                }
+                const int all[3] = {(int)a, (int)b, (int)c};
+                triplet_views(g, tracks, w, k, o->noise, all, g->views + 3 * g->T);
+                g->corr[g->T++] = k;
+            }
+    return TRN_OK;
+}
+
+/* The edges: triplets keeping the same pair (pairs (base, j) and (base, k) of each). */
+static trn_status triplet_edges(trn_triplet_graph *g)
+{
+    size_t ecap = 64, E = 0;
+    int *edges = malloc(2 * ecap * sizeof(int));
+    if (!edges)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t t = 0; t < g->T; ++t)
+        for (size_t u = t + 1; u < g->T; ++u) {
+            const int *x = g->views + 3 * t, *y = g->views + 3 * u;
+            int shared = 0;
+            for (int p = 1; p < 3; ++p)
+                for (int q = 1; q < 3; ++q) {
+                    const int xa = x[0] < x[p] ? x[0] : x[p], xb = x[0] < x[p] ? x[p] : x[0];
+                    const int ya = y[0] < y[q] ? y[0] : y[q], yb = y[0] < y[q] ? y[q] : y[0];
+                    shared |= xa == ya && xb == yb;
+                }
+            if (!shared)
+                continue;
+            if (E == ecap) {
+                ecap *= 2;
+                int *ne = realloc(edges, 2 * ecap * sizeof(int));
+                if (!ne) {
+                    g->edges = edges, g->E = E;
+                    return TRN_ERR_NO_MEMORY;
+                }
+                edges = ne;
+            }
+            edges[2 * E] = (int)t, edges[2 * E + 1] = (int)u;
+            ++E;
+        }
+    g->edges = edges, g->E = E;
+    return TRN_OK;
+}
+
+/* The components and loops of the graph of triplets (a cycle basis, CDKS §2.2.2). */
+static trn_status graph_loops(trn_triplet_graph *g)
+{
+    const size_t T = g->T;
+    size_t len = 0, L = 0;
+    g->component = malloc((T + 1) * sizeof(int));
+    if (!g->component)
+        return TRN_ERR_NO_MEMORY;
+    trn_status st = trn_graph_cycle_basis(T, g->E, g->edges, g->component, &g->C, NULL, 0, &len, &L);
+    if (st == TRN_OK) {
+        g->cycles = malloc((len + 1) * sizeof(int));
+        g->loop_at = malloc((L + 1) * sizeof(size_t));
+        if (!g->cycles || !g->loop_at)
+            st = TRN_ERR_NO_MEMORY;
+    }
+    if (st == TRN_OK)
+        st = trn_graph_cycle_basis(T, g->E, g->edges, NULL, NULL, g->cycles, len, &len, &L);
+    if (st == TRN_OK) {
+        g->L = L;
+        size_t l = 0;
+        g->loop_at[0] = 0;
+        for (size_t i = 0; i < len; ++i)
+            if (g->cycles[i] == -1)
+                g->loop_at[++l] = i + 1;
+    }
+    return st;
+}
+
 trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, size_t m, size_t n,
                                    const double *tracks, trn_triplet_graph **out)
 {
@@ -253,176 +449,31 @@ trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, siz
     trn_status st = trn_net_check_tracks(m, n, tracks);
     if (st != TRN_OK)
         return st;
-    trn_triplet_graph *g = calloc(1, sizeof *g);
-    double *buf = malloc((4 * n + 4) * sizeof(double));
-    /* the tracks each view sees, ascending: vt[vs[v] .. vs[v + 1]) (pairs and triplets of
-     * views are counted by intersecting these, not by a pass over every track) */
-    size_t *vs = calloc(m + 1, sizeof *vs), *vt = NULL, *l2 = malloc((n + 1) * sizeof *l2),
-           *l3 = malloc((n + 1) * sizeof *l3);
-    if (vs)
-        for (size_t t = 0; t < n; ++t)
-            for (size_t v = 0; v < m; ++v)
-                vs[v + 1] += trn_net_seen(tracks + 2 * (t * m + v));
-    for (size_t v = 0; vs && v < m; ++v)
-        vs[v + 1] += vs[v];
-    if (vs)
-        vt = malloc((vs[m] + 1) * sizeof *vt);
-    if (!g || !buf || !vs || !vt || !l2 || !l3) {
-        free(g), free(buf), free(vs), free(vt), free(l2), free(l3);
-        return TRN_ERR_NO_MEMORY;
+    view_tracks w;
+    st = view_tracks_make(m, n, tracks, &w);
+    trn_triplet_graph *g = st == TRN_OK ? calloc(1, sizeof *g) : NULL;
+    if (st == TRN_OK && g) {
+        g->m = m;
+        g->F = calloc(m * m * 9, sizeof(double));
+        g->known = calloc(m * m, 1);
     }
-    {
-        size_t *fill = malloc((m + 1) * sizeof *fill);
-        if (!fill) {
-            free(g), free(buf), free(vs), free(vt), free(l2), free(l3);
-            return TRN_ERR_NO_MEMORY;
-        }
-        memcpy(fill, vs, (m + 1) * sizeof *fill);
-        for (size_t t = 0; t < n; ++t)
-            for (size_t v = 0; v < m; ++v)
-                if (trn_net_seen(tracks + 2 * (t * m + v)))
-                    vt[fill[v]++] = t;
-        free(fill);
-    }
-    g->m = m;
-    g->F = calloc(m * m * 9, sizeof(double));
-    g->known = calloc(m * m, 1);
-    size_t cap = 64;
-    g->views = malloc(3 * cap * sizeof(int));
-    g->corr = malloc(cap * sizeof(size_t));
-    if (!g->F || !g->known || !g->views || !g->corr) {
+    if (st == TRN_OK && (!g || !g->F || !g->known))
         st = TRN_ERR_NO_MEMORY;
-        goto fail;
+    if (st == TRN_OK) {
+        known_pairs(o, tracks, &w, g);
+        st = valid_triplets(&o, tracks, &w, g);
     }
-    /* known pairs */
-    for (size_t a = 0; a < m; ++a)
-        for (size_t b = a + 1; b < m; ++b) {
-            const size_t k = intersect(vt + vs[a], vs[a + 1] - vs[a], vt + vs[b], vs[b + 1] - vs[b], l2);
-            if (k < (size_t)o.min_pair_tracks)
-                continue;
-            gather_pair(tracks, m, l2, k, a, b, buf);
-            double F[9];
-            size_t inl = 0;
-            o.fundamental.seed = (uint64_t)(a * m + b);
-            if (trn_fundamental_estimate(&o.fundamental, k, buf, 4, buf + 2, 4, F, NULL, &inl, NULL) != TRN_OK ||
-                inl < (size_t)o.min_pair_inliers)
-                continue;
-            memcpy(g->F + 9 * (a * m + b), F, sizeof F);
-            trn_net_transpose3(F, g->F + 9 * (b * m + a));
-            g->known[a * m + b] = g->known[b * m + a] = 1;
-            ++g->pairs;
-        }
-    /* valid triplets */
-    for (size_t a = 0; a < m; ++a)
-        for (size_t b = a + 1; b < m; ++b)
-            for (size_t c = b + 1; c < m; ++c) {
-                const int kab = g->known[a * m + b], kac = g->known[a * m + c], kbc = g->known[b * m + c];
-                if (kab + kac + kbc < 2)
-                    continue;
-                const size_t kab2 = intersect(vt + vs[a], vs[a + 1] - vs[a], vt + vs[b], vs[b + 1] - vs[b], l2);
-                const size_t k = intersect(l2, kab2, vt + vs[c], vs[c + 1] - vs[c], l3);
-                if (k < (size_t)o.min_triplet_tracks)
-                    continue;
-                int drop = -1; /* 0: ab, 1: ac, 2: bc */
-                if (kab + kac + kbc == 3) {
-                    const double gab = triplet_gric(g, tracks, l3, k, (int)a, (int)b, o.noise, buf);
-                    const double gac = triplet_gric(g, tracks, l3, k, (int)a, (int)c, o.noise, buf);
-                    const double gbc = triplet_gric(g, tracks, l3, k, (int)b, (int)c, o.noise, buf);
-                    drop = gab >= gac && gab >= gbc ? 0 : (gac >= gbc ? 1 : 2);
-                } else {
-                    drop = !kab ? 0 : (!kac ? 1 : 2);
-                }
-                /* the base is the view of both kept pairs: the one opposite the dropped pair */
-                const int base = drop == 0 ? (int)c : (drop == 1 ? (int)b : (int)a);
-                int others[2], q = 0;
-                const int all[3] = {(int)a, (int)b, (int)c};
-                for (int i = 0; i < 3; ++i)
-                    if (all[i] != base)
-                        others[q++] = all[i];
-                if (g->T == cap) {
-                    cap *= 2;
-                    int *v = realloc(g->views, 3 * cap * sizeof(int));
-                    size_t *cr = v ? realloc(g->corr, cap * sizeof(size_t)) : NULL;
-                    if (v)
-                        g->views = v;
-                    if (cr)
-                        g->corr = cr;
-                    if (!v || !cr) {
-                        st = TRN_ERR_NO_MEMORY;
-                        goto fail;
-                    }
-                }
-                g->views[3 * g->T] = base, g->views[3 * g->T + 1] = others[0], g->views[3 * g->T + 2] = others[1];
-                g->corr[g->T] = k;
-                ++g->T;
-            }
-    /* edges: triplets keeping the same pair (pairs (base, j) and (base, k) of each) */
-    {
-        const size_t T = g->T;
-        size_t ecap = 64, E = 0;
-        int *edges = malloc(2 * ecap * sizeof(int));
-        if (!edges) {
-            st = TRN_ERR_NO_MEMORY;
-            goto fail;
-        }
-        for (size_t t = 0; t < T && st == TRN_OK; ++t)
-            for (size_t u = t + 1; u < T && st == TRN_OK; ++u) {
-                const int *x = g->views + 3 * t, *y = g->views + 3 * u;
-                int shared = 0;
-                for (int p = 1; p < 3; ++p)
-                    for (int q = 1; q < 3; ++q) {
-                        const int xa = x[0] < x[p] ? x[0] : x[p], xb = x[0] < x[p] ? x[p] : x[0];
-                        const int ya = y[0] < y[q] ? y[0] : y[q], yb = y[0] < y[q] ? y[q] : y[0];
-                        shared |= xa == ya && xb == yb;
-                    }
-                if (!shared)
-                    continue;
-                if (E == ecap) {
-                    ecap *= 2;
-                    int *ne = realloc(edges, 2 * ecap * sizeof(int));
-                    if (!ne) {
-                        st = TRN_ERR_NO_MEMORY;
-                        break;
-                    }
-                    edges = ne;
-                }
-                edges[2 * E] = (int)t, edges[2 * E + 1] = (int)u;
-                ++E;
-            }
-        g->E = E;
-        g->component = malloc((T + 1) * sizeof(int));
-        size_t len = 0, L = 0;
-        if (st == TRN_OK && !g->component)
-            st = TRN_ERR_NO_MEMORY;
-        if (st == TRN_OK)
-            st = trn_graph_cycle_basis(T, E, edges, g->component, &g->C, NULL, 0, &len, &L);
-        if (st == TRN_OK) {
-            g->cycles = malloc((len + 1) * sizeof(int));
-            g->loop_at = malloc((L + 1) * sizeof(size_t));
-            if (!g->cycles || !g->loop_at)
-                st = TRN_ERR_NO_MEMORY;
-        }
-        if (st == TRN_OK)
-            st = trn_graph_cycle_basis(T, E, edges, NULL, NULL, g->cycles, len, &len, &L);
-        if (st == TRN_OK) {
-            g->L = L;
-            size_t l = 0;
-            g->loop_at[0] = 0;
-            for (size_t i = 0; i < len; ++i)
-                if (g->cycles[i] == -1)
-                    g->loop_at[++l] = i + 1;
-        }
-        g->edges = edges;
-        if (st != TRN_OK)
-            goto fail;
+    if (st == TRN_OK)
+        st = triplet_edges(g);
+    if (st == TRN_OK)
+        st = graph_loops(g);
+    view_tracks_free(&w);
+    if (st != TRN_OK) {
+        trn_triplet_graph_free(g);
+        return st;
     }
-    free(buf), free(vs), free(vt), free(l2), free(l3);
     *out = g;
     return TRN_OK;
-fail:
-    free(buf), free(vs), free(vt), free(l2), free(l3);
-    trn_triplet_graph_free(g);
-    return st;
 }
 
 trn_status trn_triplet_graph_counts(const trn_triplet_graph *g, size_t *known_pairs, size_t *triplets,
