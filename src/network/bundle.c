@@ -648,6 +648,99 @@ static void nba_free(nba *b)
 #endif
 }
 
+/* The points and their observations: every track seen twice or more, from its DLT point in
+ * the normalised coordinates u (cameras Pn; A: 8 m scratch). */
+static trn_status nba_points(nba *b, size_t n, const double *u, const double *S, const double *Pn, double *A)
+{
+    const size_t m = b->m;
+    b->o = malloc((n * m + 1) * sizeof *b->o);
+    b->first = malloc((n + 2) * sizeof *b->first);
+    b->track = malloc((n + 1) * sizeof *b->track);
+    b->X = malloc((4 * n + 1) * sizeof *b->X);
+    if (!b->o || !b->first || !b->track || !b->X)
+        return TRN_ERR_NO_MEMORY;
+    size_t np = 0, k = 0;
+    for (size_t t = 0; t < n; ++t) {
+        double X[4];
+        if (trn_net_triangulate(m, u + 2 * t * m, Pn, A, X) < 2)
+            continue;
+        b->first[np] = k;
+        b->track[np] = t;
+        memcpy(b->X + 4 * np, X, sizeof X);
+        for (size_t v = 0; v < m; ++v) {
+            const double *q = u + 2 * (t * m + v);
+            if (!trn_net_seen(q))
+                continue;
+            nba_obs *o = &b->o[k++];
+            o->view = v;
+            o->u[0] = q[0], o->u[1] = q[1];
+            o->scale = 1.0 / S[9 * v];
+        }
+        if (k - b->first[np] > b->maxk)
+            b->maxk = k - b->first[np];
+        ++np;
+    }
+    b->npts = np, b->nobs = k;
+    b->first[np] = k;
+    return np ? TRN_OK : TRN_ERR_TOO_FEW_POINTS;
+}
+
+/* The solver's working set: per point its trial and offsets, the pairs of views, and the
+ * reduced camera system (CHOLMOD's pattern, or two dense NP x NP matrices). */
+static trn_status nba_system(nba *b)
+{
+    const size_t np = b->npts, k = b->nobs, NP = 12 * b->m;
+    b->xtrial = malloc(NP * sizeof *b->xtrial);
+    b->Xt = malloc(4 * np * sizeof *b->Xt);
+    b->kofs = malloc(np * sizeof *b->kofs);
+    b->pofs = malloc(np * sizeof *b->pofs);
+    b->keep = malloc((4 * np + 12 * k) * sizeof *b->keep);
+    b->scratch = malloc((12 * b->maxk + 6 * b->maxk + 4 * (3 * b->maxk + 1)) * sizeof *b->scratch);
+    if (!b->xtrial || !b->Xt || !b->kofs || !b->pofs || !b->keep || !b->scratch)
+        return TRN_ERR_NO_MEMORY;
+    for (size_t p = 0; p < np; ++p)
+        b->kofs[p] = 4 * p + 12 * b->first[p];
+    trn_status st = build_pairs(b);
+    if (st != TRN_OK)
+        return st;
+    b->sparse = trn_net_ba_uses_sparse(b->m);
+#if TRN_HAVE_CHOLMOD
+    if (b->sparse)
+        return build_sparse(b);
+#endif
+    b->S = malloc(NP * NP * sizeof *b->S);
+    b->F = malloc(NP * NP * sizeof *b->F);
+    return b->S && b->F ? TRN_OK : TRN_ERR_NO_MEMORY;
+}
+
+/* Levenberg-Marquardt on the cameras Pn (the shared driver, with the points eliminated per
+ * point in nba_fused and the reduced system solved by nba_solve). */
+static trn_status nba_run(nba *b, double cost0, int max_iterations, double *Pn, trn_lm_report *rep)
+{
+    memset(rep, 0, sizeof *rep);
+    rep->initial_cost = rep->final_cost = cost0;
+    rep->termination = TRN_LM_MAX_ITERATIONS;
+    if (max_iterations == 0 || stop_exact(b, 0, Pn, cost0))
+        return TRN_OK;
+    const int NP = (int)(12 * b->m);
+    trn_lm_problem pr = {NP, 0, NULL, nba_fused, stop_exact, b, nba_plus, NP, nba_solve};
+    trn_lm_options o;
+    trn_lm_options_init(&o);
+    o.max_iterations = max_iterations;
+    o.function_tolerance = 1e-10;
+    o.gradient_tolerance = 0.0;
+    o.parameter_tolerance = 1e-12;
+    const size_t wsn = trn_lm_workspace_size(&pr);
+    double *ws = malloc((wsn ? wsn : 1) * sizeof *ws);
+    if (!ws)
+        return TRN_ERR_NO_MEMORY;
+    trn_status st = trn_lm_solve(&pr, &o, Pn, ws, wsn, rep);
+    free(ws);
+    if (st == TRN_OK && !isfinite(rep->initial_cost))
+        st = TRN_ERR_DEGENERATE; /* a point at infinity or not fixed by its rays at the start */
+    return st;
+}
+
 trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, double *P_io, double *Xout,
                                      int max_iterations, trn_network_ba_report *report)
 {
@@ -668,134 +761,46 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
     nba b;
     memset(&b, 0, sizeof b);
     b.m = m;
-    const size_t NP = 12 * m;
     double *S = malloc(9 * m * sizeof(double)), *u = malloc((2 * n * m + 1) * sizeof(double));
-    double *Pn = malloc(NP * sizeof(double)), *A = malloc(8 * m * sizeof(double)), *ws = NULL;
-    b.o = malloc((n * m + 1) * sizeof *b.o);
-    b.first = malloc((n + 2) * sizeof *b.first);
-    b.track = malloc((n + 1) * sizeof *b.track);
-    b.X = malloc((4 * n + 1) * sizeof *b.X);
-    b.xtrial = malloc(NP * sizeof *b.xtrial);
-    if (!S || !u || !Pn || !A || !b.o || !b.first || !b.track || !b.X || !b.xtrial) {
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
-    }
-    st = trn_net_normalise_views(m, n, tracks, S, u, 0);
+    double *Pn = malloc(12 * m * sizeof(double)), *A = malloc(8 * m * sizeof(double));
+    st = S && u && Pn && A ? trn_net_normalise_views(m, n, tracks, S, u, 0) : TRN_ERR_NO_MEMORY;
     if (st == TRN_ERR_TOO_FEW_POINTS)
         st = TRN_ERR_DEGENERATE;
-    if (st != TRN_OK)
-        goto done;
-    for (size_t v = 0; v < m; ++v) {
+    for (size_t v = 0; v < m && st == TRN_OK; ++v) {
         trn_la_matmul(3, 3, 4, S + 9 * v, P_io + 12 * v, Pn + 12 * v);
         trn_normalize(Pn + 12 * v, 12, Pn + 12 * v);
     }
-    /* the points: every track seen twice or more, from its DLT point */
-    size_t np = 0, k = 0;
-    for (size_t t = 0; t < n; ++t) {
-        double X[4];
-        if (trn_net_triangulate(m, u + 2 * t * m, Pn, A, X) < 2)
-            continue;
-        b.first[np] = k;
-        b.track[np] = t;
-        memcpy(b.X + 4 * np, X, sizeof X);
-        for (size_t v = 0; v < m; ++v) {
-            const double *q = u + 2 * (t * m + v);
-            if (!trn_net_seen(q))
-                continue;
-            nba_obs *o = &b.o[k++];
-            o->view = v;
-            o->u[0] = q[0], o->u[1] = q[1];
-            o->scale = 1.0 / S[9 * v];
-        }
-        if (k - b.first[np] > b.maxk)
-            b.maxk = k - b.first[np];
-        ++np;
-    }
-    b.npts = np, b.nobs = k;
-    b.first[np] = k;
-    if (b.npts == 0) {
-        st = TRN_ERR_TOO_FEW_POINTS;
-        goto done;
-    }
-    b.Xt = malloc(4 * np * sizeof *b.Xt);
-    b.kofs = malloc(np * sizeof *b.kofs);
-    b.pofs = malloc(np * sizeof *b.pofs);
-    b.keep = malloc((4 * np + 12 * k) * sizeof *b.keep);
-    b.scratch = malloc((12 * b.maxk + 6 * b.maxk + 4 * (3 * b.maxk + 1)) * sizeof *b.scratch);
-    if (!b.Xt || !b.kofs || !b.pofs || !b.keep || !b.scratch) {
-        st = TRN_ERR_NO_MEMORY;
-        goto done;
-    }
-    for (size_t p = 0; p < np; ++p)
-        b.kofs[p] = 4 * p + 12 * b.first[p];
-    st = build_pairs(&b);
-    if (st != TRN_OK)
-        goto done;
-    b.sparse = trn_net_ba_uses_sparse(m);
-#if TRN_HAVE_CHOLMOD
-    if (b.sparse && (st = build_sparse(&b)) != TRN_OK)
-        goto done;
-#endif
-    if (!b.sparse) {
-        b.S = malloc(NP * NP * sizeof *b.S);
-        b.F = malloc(NP * NP * sizeof *b.F);
-        if (!b.S || !b.F) {
-            st = TRN_ERR_NO_MEMORY;
-            goto done;
-        }
-    }
-    const double cost0 = total_cost(&b, Pn, b.X);
-    if (!isfinite(cost0)) {
+    if (st == TRN_OK)
+        st = nba_points(&b, n, u, S, Pn, A);
+    if (st == TRN_OK)
+        st = nba_system(&b);
+    const double cost0 = st == TRN_OK ? total_cost(&b, Pn, b.X) : NAN;
+    if (st == TRN_OK && !isfinite(cost0))
         st = TRN_ERR_DEGENERATE;
-        goto done;
-    }
     trn_lm_report rep;
-    memset(&rep, 0, sizeof rep);
-    rep.initial_cost = rep.final_cost = cost0;
-    rep.termination = TRN_LM_MAX_ITERATIONS;
-    if (max_iterations > 0 && !stop_exact(&b, 0, Pn, cost0)) {
-        trn_lm_problem pr = {(int)NP, 0, NULL, nba_fused, stop_exact, &b, nba_plus, (int)NP, nba_solve};
-        trn_lm_options o;
-        trn_lm_options_init(&o);
-        o.max_iterations = max_iterations;
-        o.function_tolerance = 1e-10;
-        o.gradient_tolerance = 0.0;
-        o.parameter_tolerance = 1e-12;
-        const size_t wsn = trn_lm_workspace_size(&pr);
-        ws = malloc((wsn ? wsn : 1) * sizeof *ws);
-        if (!ws) {
-            st = TRN_ERR_NO_MEMORY;
-            goto done;
+    if (st == TRN_OK)
+        st = nba_run(&b, cost0, max_iterations, Pn, &rep);
+    if (st == TRN_OK) {
+        /* the points that go with the returned cameras: an accepted trial's became b.X in nba_fused */
+        const double cost = total_cost(&b, Pn, b.X);
+        for (size_t v = 0; v < m; ++v)
+            trn_net_camera_to_pixels(S + 9 * v, Pn + 12 * v, P_io + 12 * v);
+        if (Xout) {
+            memset(Xout, 0, 4 * n * sizeof(double));
+            for (size_t p = 0; p < b.npts; ++p)
+                memcpy(Xout + 4 * b.track[p], b.X + 4 * p, 4 * sizeof(double));
         }
-        st = trn_lm_solve(&pr, &o, Pn, ws, wsn, &rep);
-        if (st != TRN_OK)
-            goto done;
-        if (!isfinite(rep.initial_cost)) {
-            st = TRN_ERR_DEGENERATE; /* a point at infinity or not fixed by its rays at the start */
-            goto done;
+        if (report) {
+            report->rmse_initial = sqrt(2.0 * cost0 / (double)b.nobs);
+            report->rmse_final = sqrt(2.0 * cost / (double)b.nobs);
+            report->iterations = rep.iterations;
+            report->observations = (int)b.nobs;
+            report->termination = max_iterations > 0 ? rep.termination : TRN_LM_MAX_ITERATIONS;
+            report->sparse = b.sparse;
+            report->points = (int)b.npts;
         }
     }
-    /* the points that go with the returned cameras: an accepted trial's became b.X in nba_fused */
-    const double *Xf = b.X;
-    const double cost = total_cost(&b, Pn, Xf);
-    for (size_t v = 0; v < m; ++v)
-        trn_net_camera_to_pixels(S + 9 * v, Pn + 12 * v, P_io + 12 * v);
-    if (Xout) {
-        memset(Xout, 0, 4 * n * sizeof(double));
-        for (size_t p = 0; p < b.npts; ++p)
-            memcpy(Xout + 4 * b.track[p], Xf + 4 * p, 4 * sizeof(double));
-    }
-    if (report) {
-        report->rmse_initial = sqrt(2.0 * cost0 / (double)b.nobs);
-        report->rmse_final = sqrt(2.0 * cost / (double)b.nobs);
-        report->iterations = rep.iterations;
-        report->observations = (int)b.nobs;
-        report->termination = max_iterations > 0 ? rep.termination : TRN_LM_MAX_ITERATIONS;
-        report->sparse = b.sparse;
-        report->points = (int)b.npts;
-    }
-done:
     nba_free(&b);
-    free(S), free(u), free(Pn), free(A), free(ws);
+    free(S), free(u), free(Pn), free(A);
     return st;
 }
