@@ -910,6 +910,220 @@ static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_mod
     return st;
 }
 
+/* One refinement's state, from the normalised triplets t (n, scale s, back to pixels by Si)
+ * and the start Pn to the fitted model (and, for GEOMETRIC or SAMPSON's fallback, the adjusted
+ * cameras Pb, returned as they are: their pinholes need not stay collinear; the model is built
+ * for the tables only). */
+typedef struct refine_state {
+    const trn_estimate_options *o;
+    size_t n;
+    const double *t;
+    double s;
+    const double (*Si)[9];
+    double Pn[36], Pb[36], xc[4], xm[4], x3m[4];
+    trn_model_options mo;
+    trn_model m0, start, fitted;
+    trn_lm_report rep;
+    int charts, unguarded; /* unguarded: SAMPSON's fit ran without the guard (fit_model) */
+    int at_infinity, matched, geometric, fallback;
+    fo_sample smp;         /* SAMPSON: the sample at the fitted cameras, NULL t when not made */
+} refine_state;
+
+/* The start: the linear cameras or Pstart, normalised, and its model m0 (x0 at the centre, at
+ * infinity for TRN_X0_INFINITY and TRI_EPI's TRN_X0_MATCHED; SAMPSON's TRN_X0_MATCHED with
+ * collinear pinholes: x0 and x3 matched to the data). */
+static trn_status refine_start(refine_state *f, int init, const double *Pstart, const double S[3][9])
+{
+    const trn_estimate_options *o = f->o;
+    trn_status st = TRN_OK;
+    if (init == TRN_INIT_LINEAR)
+        st = trn_linear_cameras(f->n, f->t, 6, f->Pn);
+    else
+        for (int j = 0; j < 3; ++j)
+            trn_la_matmul(3, 3, 4, S[j], Pstart + 12 * j, f->Pn + 12 * j);
+    trn_model_options_init(&f->mo);
+    f->mo.collinear = o->pinholes;
+    /* TRN_X0_MATCHED: TRI_EPI's x0 at infinity (the paper's, PHT §4.1) */
+    f->at_infinity = o->x0 == TRN_X0_INFINITY || (o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_TRI_EPI);
+    if (st == TRN_OK && !f->at_infinity && trn_estimate_centre_x0(f->Pn, f->xc) == TRN_OK)
+        f->mo.x0 = f->xc;
+    if (st == TRN_OK)
+        st = trn_model_from_cameras(f->Pn, &f->mo, &f->m0);
+    f->matched = o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_SAMPSON;
+    if (st == TRN_OK && f->matched && f->m0.collinear) {
+        fo_sample smp;
+        if (fo_sample_make(f->Pn, f->t, f->n, &smp) == 0) {
+            if (matched_x0_x3(f->Pn, &smp, NULL, NULL, f->xm, f->x3m, NULL, NULL) == 0) {
+                f->mo.collinear = 1;
+                f->mo.x0 = f->xm;
+                f->mo.x3 = f->x3m;
+                st = trn_model_from_cameras(f->Pn, &f->mo, &f->m0);
+            }
+            free(smp.t);
+        }
+    }
+    return st;
+}
+
+/* The fit on the chosen error after the start's status st: bundle adjustment (ba.h) in the
+ * normalised frame for GEOMETRIC, else fit_model, and for TRI_EPI with x0_motion auto the
+ * choice among x0 placements (tri_epi_x0_choice, which also answers a degenerate fit). */
+static trn_status refine_fit(refine_state *f, trn_status st)
+{
+    const trn_estimate_options *o = f->o;
+    if (f->geometric) {
+        if (st != TRN_OK)
+            return st;
+        f->start = f->m0;
+        st = trn_bundle_adjust(f->Pn, f->n, f->t, 6, &o->lm, f->Pb, NULL, NULL, &f->rep);
+        if (st == TRN_OK)
+            st = trn_model_from_cameras(f->Pb, &f->mo, &f->fitted);
+        return st;
+    }
+    if (st == TRN_OK)
+        st = fit_model(o, &f->m0, f->n, f->t, f->s, f->Si, 0, &f->start, &f->fitted, &f->rep, &f->charts,
+                       &f->unguarded);
+    if (o->error == TRN_ERROR_TRI_EPI && o->x0_motion == TRN_X0_MOTION_AUTO &&
+        (st == TRN_OK || st == TRN_ERR_DEGENERATE)) { /* trn_x0_motion: TRI_EPI's choice of x0 */
+        trn_model mc;
+        trn_model_options moc = f->mo;
+        moc.x0 = f->xc;
+        const int centre = o->x0 == TRN_X0_MATCHED && f->at_infinity && trn_estimate_centre_x0(f->Pn, f->xc) == TRN_OK &&
+                           trn_model_from_cameras(f->Pn, &moc, &mc) == TRN_OK;
+        st = tri_epi_x0_choice(o, &f->m0, centre ? &mc : NULL, f->n, f->t, f->s, f->Si, st, &f->start, &f->fitted,
+                               &f->rep, &f->charts);
+    }
+    return st;
+}
+
+/* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched at the
+ * start can end near the data's epipolar planes, where the first-order error is far from the
+ * geometric one; while the held pair's mismatch at the fitted cameras is large, they are
+ * placed anew there and the fit run again (at most MATCHED_ROUNDS fits). f->smp, the sample at
+ * the fitted cameras, serves the final mismatch check too. */
+static void refine_matched_rounds(refine_state *f)
+{
+    for (int round = 1; f->matched && f->m0.collinear && round < MATCHED_ROUNDS; ++round) {
+        double Pc[36], xa[4], xb[4], xo[4], x3o[4], best_score, cur_score;
+        trn_model mr, st_r, fit_r;
+        trn_lm_report rep_r;
+        int charts_r;
+        free(f->smp.t);
+        f->smp.t = NULL;
+        if (trn_model_cameras(&f->fitted, Pc) != TRN_OK || trn_model_x0(&f->fitted, xo, x3o) != TRN_OK ||
+            fo_sample_make(Pc, f->t, f->n, &f->smp) != 0)
+            break;
+        if (matched_x0_x3(Pc, &f->smp, xo, x3o, xa, xb, &best_score, &cur_score) != 0)
+            break;
+        /* the held placement still matches (first-order within 1% of geometric, or within
+         * twice the best candidate's mismatch), or the best is the same planes: done */
+        if (cur_score <= 0.01 || cur_score <= 2.0 * best_score || (sine_4(xa, xo) < 1e-6 && sine_4(xb, x3o) < 1e-6))
+            break;
+        trn_model_options mr_o;
+        trn_model_options_init(&mr_o);
+        mr_o.collinear = 1;
+        mr_o.x0 = xa;
+        mr_o.x3 = xb;
+        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK ||
+            fit_model(f->o, &mr, f->n, f->t, f->s, f->Si, 0, &st_r, &fit_r, &rep_r, &charts_r, &f->unguarded) != TRN_OK)
+            break;
+        free(f->smp.t); /* made at the cameras before this fit */
+        f->smp.t = NULL;
+        rep_r.initial_cost = f->rep.initial_cost;
+        rep_r.iterations += f->rep.iterations;
+        rep_r.evaluations += f->rep.evaluations;
+        rep_r.jacobian_evaluations += f->rep.jacobian_evaluations;
+        rep_r.accepted_steps += f->rep.accepted_steps;
+        f->rep = rep_r;
+        f->fitted = fit_r;
+        f->charts = charts_r;
+    }
+}
+
+/* SAMPSON: how far its distances are from the geometric ones at the fit; beyond
+ * TRN_SAMPSON_MISMATCH_MAX the first-order approximation has failed there (a minimum of the
+ * first-order cost where it underestimates: docs/estimate.md), and the result is the bundle
+ * adjustment from the same start instead. */
+static void refine_sampson_check(refine_state *f, int quick, trn_estimate_result *result)
+{
+    double Pc[36];
+    if (f->smp.t || (trn_model_cameras(&f->fitted, Pc) == TRN_OK && fo_sample_make(Pc, f->t, f->n, &f->smp) == 0))
+        result->first_order_mismatch = fo_mismatch(&f->fitted, &f->smp);
+    free(f->smp.t);
+    f->smp.t = NULL;
+    /* an unguarded fit that failed the check: the guarded one instead, if it does better */
+    trn_model fit_g, start_g;
+    trn_lm_report rep_g;
+    int charts_g;
+    if (f->unguarded && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX) &&
+        fit_model(f->o, &f->m0, f->n, f->t, f->s, f->Si, 1, &start_g, &fit_g, &rep_g, &charts_g, &f->unguarded) ==
+            TRN_OK &&
+        trn_model_cameras(&fit_g, Pc) == TRN_OK && fo_sample_make(Pc, f->t, f->n, &f->smp) == 0) {
+        const double mm = fo_mismatch(&fit_g, &f->smp);
+        free(f->smp.t);
+        f->smp.t = NULL;
+        if (!(mm >= result->first_order_mismatch)) {
+            report_after(&rep_g, &f->rep);
+            f->rep = rep_g, f->fitted = fit_g, f->start = start_g, f->charts = charts_g;
+            result->first_order_mismatch = mm;
+        }
+    }
+    /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
+    if (quick != 2 && !f->fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
+        trn_lm_report rep_b;
+        f->fallback = trn_bundle_adjust(f->Pn, f->n, f->t, 6, &f->o->lm, f->Pb, NULL, NULL, &rep_b) == TRN_OK &&
+                      trn_model_from_cameras(f->Pb, &f->mo, &f->fitted) == TRN_OK;
+        if (f->fallback) {
+            rep_b.iterations += f->rep.iterations;
+            f->rep = rep_b;
+            result->ba_fallback = 1;
+        }
+    }
+}
+
+/* The result in pixels: the cameras and models at the start and the fit, their tables (r:
+ * scratch) and RMS (GEOMETRIC and the fallback: the RMS of Eq. 15, the error minimised). */
+static trn_status refine_result(const refine_state *f, const double *triplets, size_t stride, double *r,
+                                trn_estimate_result *result)
+{
+    const trn_estimate_options *o = f->o;
+    double Pf[36], P0[36], Pm0[36];
+    trn_model pix_final, pix_initial;
+    trn_status st = trn_model_cameras(&f->fitted, Pf);
+    if (st == TRN_OK && (f->fallback || f->geometric))
+        memcpy(Pf, f->Pb, sizeof Pf);
+    if (st == TRN_OK)
+        st = trn_model_cameras(&f->m0, Pm0);
+    for (int j = 0; j < 3 && st == TRN_OK; ++j) { /* back to pixels */
+        trn_la_matmul(3, 3, 4, f->Si[j], Pf + 12 * j, result->cameras + 12 * j);
+        trn_la_matmul(3, 3, 4, f->Si[j], Pm0 + 12 * j, P0 + 12 * j);
+        trn_la_canonical_sign_unit(result->cameras + 12 * j, 12);
+        trn_la_canonical_sign_unit(P0 + 12 * j, 12);
+    }
+    if (st == TRN_OK)
+        st = pixel_model(result->cameras, &f->fitted, &pix_final);
+    if (st == TRN_OK)
+        st = pixel_model(P0, &f->start, &pix_initial); /* x0 where the fit starts: comparable tables */
+    if (st == TRN_OK)
+        st = tabulate(&pix_final, o->error, f->n, triplets, stride, r, result->table, &result->final_rms);
+    if (st == TRN_OK)
+        st = tabulate(&pix_initial, o->error, f->n, triplets, stride, r, result->initial_table, &result->initial_rms);
+    if (st == TRN_OK && (f->geometric || f->fallback)) { /* the RMS of the error minimised: Eq. 15 */
+        st = trn_geometric_error(result->cameras, f->n, triplets, stride, &result->final_rms, NULL);
+        if (st == TRN_OK)
+            st = trn_geometric_error(P0, f->n, triplets, stride, &result->initial_rms, NULL);
+    }
+    if (st == TRN_OK) {
+        memcpy(result->initial_cameras, P0, sizeof P0);
+        result->model = pix_final;
+        result->collinear = pix_final.collinear;
+        result->table_count = pix_final.collinear ? 12 : 9;
+        result->report = f->rep;
+        result->scale = f->s;
+    }
+    return st;
+}
+
 /* The refinement of n triplets from the start `init` says (linear, or the pixel cameras
  * Pstart): normalisation, model, LM on the chosen error, report in pixels. Every field of
  * result but inliers, inlier_count and ransac. */
@@ -925,188 +1139,28 @@ static trn_status refine(const trn_estimate_options *o, int init, const double *
         free(t), free(r);
         return TRN_ERR_NO_MEMORY;
     }
-    double S[3][9], Si[3][9], s;
-    if (trn_normalise_triplets(n, triplets, stride, t, S, Si, &s) != 0) {
+    double S[3][9], Si[3][9];
+    refine_state f;
+    memset(&f, 0, sizeof f);
+    f.o = o, f.n = n, f.t = t, f.Si = (const double(*)[9])Si;
+    f.geometric = o->error == TRN_ERROR_GEOMETRIC;
+    if (trn_normalise_triplets(n, triplets, stride, t, S, Si, &f.s) != 0) {
         free(t), free(r);
         return TRN_ERR_DEGENERATE; /* every image point the same */
     }
-    trn_status st = TRN_OK;
-    double P0[36], Pn[36];
-    if (init == TRN_INIT_LINEAR)
-        st = trn_linear_cameras(n, t, 6, Pn);
-    else
-        for (int j = 0; j < 3; ++j)
-            trn_la_matmul(3, 3, 4, S[j], Pstart + 12 * j, Pn + 12 * j);
-    trn_model m0, start;
-    trn_model_options mo;
-    trn_model_options_init(&mo);
-    mo.collinear = o->pinholes;
-    double xc[4], xm[4], x3m[4];
-    /* TRN_X0_MATCHED: TRI_EPI's x0 at infinity (the paper's, PHT §4.1) */
-    const int at_infinity = o->x0 == TRN_X0_INFINITY || (o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_TRI_EPI);
-    if (st == TRN_OK && !at_infinity && trn_estimate_centre_x0(Pn, xc) == TRN_OK)
-        mo.x0 = xc;
-    if (st == TRN_OK)
-        st = trn_model_from_cameras(Pn, &mo, &m0);
-    const int matched = o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_SAMPSON;
-    if (st == TRN_OK && matched && m0.collinear) {
-        fo_sample smp;
-        if (fo_sample_make(Pn, t, n, &smp) == 0) {
-            if (matched_x0_x3(Pn, &smp, NULL, NULL, xm, x3m, NULL, NULL) == 0) {
-                mo.collinear = 1;
-                mo.x0 = xm;
-                mo.x3 = x3m;
-                st = trn_model_from_cameras(Pn, &mo, &m0);
-            }
-            free(smp.t);
-        }
-    }
-    trn_lm_report rep;
-    trn_model fitted, pix_final, pix_initial;
-    const int geometric = o->error == TRN_ERROR_GEOMETRIC;
-    double Pb[36]; /* GEOMETRIC (and SAMPSON's fallback): the adjusted cameras, returned as they
-                    * are (their pinholes need not stay collinear; the model is built for the
-                    * tables only) */
-    const double(*Sic)[9] = (const double(*)[9])Si;
-    int unguarded = 0; /* SAMPSON's fit ran without the guard (fit_model) */
     result->charts = 0;
-    if (st == TRN_OK && geometric) { /* bundle adjustment (ba.h) in the normalised frame */
-        start = m0;
-        st = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep);
-        if (st == TRN_OK)
-            st = trn_model_from_cameras(Pb, &mo, &fitted);
-    }
-    if (st == TRN_OK && !geometric)
-        st = fit_model(o, &m0, n, t, s, Sic, 0, &start, &fitted, &rep, &result->charts, &unguarded);
-    if (!geometric && o->error == TRN_ERROR_TRI_EPI && o->x0_motion == TRN_X0_MOTION_AUTO &&
-        (st == TRN_OK || st == TRN_ERR_DEGENERATE)) { /* trn_x0_motion: TRI_EPI's choice of x0 */
-        trn_model mc;
-        trn_model_options moc = mo;
-        moc.x0 = xc;
-        const int centre = o->x0 == TRN_X0_MATCHED && at_infinity && trn_estimate_centre_x0(Pn, xc) == TRN_OK &&
-                           trn_model_from_cameras(Pn, &moc, &mc) == TRN_OK;
-        st = tri_epi_x0_choice(o, &m0, centre ? &mc : NULL, n, t, s, Sic, st, &start, &fitted,
-                               &rep, &result->charts);
-    }
-    /* SAMPSON with collinear pinholes and TRN_X0_MATCHED: x0 and x3 held where they matched
-     * at the start can end near the data's epipolar planes, where the first-order error is
-     * far from the geometric one; while the held pair's mismatch at the fitted cameras is
-     * large, they are placed anew there and the fit run again (at most MATCHED_ROUNDS fits).
-     * `smp`, the sample at the fitted cameras, serves the final mismatch check too. */
-    fo_sample smp = {0, NULL, NULL, NULL, 0.0};
-    for (int round = 1; st == TRN_OK && matched && m0.collinear && round < MATCHED_ROUNDS; ++round) {
-        double Pc[36], xa[4], xb[4], xo[4], x3o[4], best_score, cur_score;
-        trn_model mr, st_r, fit_r;
-        trn_lm_report rep_r;
-        int charts_r;
-        free(smp.t);
-        smp.t = NULL;
-        if (trn_model_cameras(&fitted, Pc) != TRN_OK || trn_model_x0(&fitted, xo, x3o) != TRN_OK ||
-            fo_sample_make(Pc, t, n, &smp) != 0)
-            break;
-        if (matched_x0_x3(Pc, &smp, xo, x3o, xa, xb, &best_score, &cur_score) != 0)
-            break;
-        /* the held placement still matches (first-order within 1% of geometric, or within
-         * twice the best candidate's mismatch), or the best is the same planes: done */
-        if (cur_score <= 0.01 || cur_score <= 2.0 * best_score || (sine_4(xa, xo) < 1e-6 && sine_4(xb, x3o) < 1e-6))
-            break;
-        trn_model_options mr_o;
-        trn_model_options_init(&mr_o);
-        mr_o.collinear = 1;
-        mr_o.x0 = xa;
-        mr_o.x3 = xb;
-        if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK ||
-            fit_model(o, &mr, n, t, s, Sic, 0, &st_r, &fit_r, &rep_r, &charts_r, &unguarded) != TRN_OK)
-            break;
-        free(smp.t); /* made at the cameras before this fit */
-        smp.t = NULL;
-        rep_r.initial_cost = rep.initial_cost;
-        rep_r.iterations += rep.iterations;
-        rep_r.evaluations += rep.evaluations;
-        rep_r.jacobian_evaluations += rep.jacobian_evaluations;
-        rep_r.accepted_steps += rep.accepted_steps;
-        rep = rep_r;
-        fitted = fit_r;
-        result->charts = charts_r;
-    }
-    /* SAMPSON: how far its distances are from the geometric ones at the fit; beyond
-     * TRN_SAMPSON_MISMATCH_MAX the first-order approximation has failed there (a minimum
-     * of the first-order cost where it underestimates: docs/estimate.md), and the result
-     * is the bundle adjustment from the same start instead */
     result->first_order_mismatch = -1.0;
     result->ba_fallback = 0;
-    int fallback = 0;
-    if (st == TRN_OK && o->error == TRN_ERROR_SAMPSON) {
-        double Pc[36];
-        if (smp.t || (trn_model_cameras(&fitted, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0))
-            result->first_order_mismatch = fo_mismatch(&fitted, &smp);
-        free(smp.t);
-        smp.t = NULL;
-        /* an unguarded fit that failed the check: the guarded one instead, if it does better */
-        trn_model fit_g, start_g;
-        trn_lm_report rep_g;
-        int charts_g;
-        if (unguarded && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX) &&
-            fit_model(o, &m0, n, t, s, Sic, 1, &start_g, &fit_g, &rep_g, &charts_g, &unguarded) == TRN_OK &&
-            trn_model_cameras(&fit_g, Pc) == TRN_OK && fo_sample_make(Pc, t, n, &smp) == 0) {
-            const double mm = fo_mismatch(&fit_g, &smp);
-            free(smp.t);
-            if (!(mm >= result->first_order_mismatch)) {
-                report_after(&rep_g, &rep);
-                rep = rep_g, fitted = fit_g, start = start_g, result->charts = charts_g;
-                result->first_order_mismatch = mm;
-            }
-        }
-        /* collinear pinholes: no fallback (the library's BA does not keep them collinear) */
-        if (quick != 2 && !fitted.collinear && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX)) {
-            trn_lm_report rep_b;
-            fallback = trn_bundle_adjust(Pn, n, t, 6, &o->lm, Pb, NULL, NULL, &rep_b) == TRN_OK &&
-                       trn_model_from_cameras(Pb, &mo, &fitted) == TRN_OK;
-            if (fallback) {
-                rep_b.iterations += rep.iterations;
-                rep = rep_b;
-                result->ba_fallback = 1;
-            }
-        }
-    }
-    double Pf[36];
+    trn_status st = refine_start(&f, init, Pstart, (const double(*)[9])S);
+    st = refine_fit(&f, st); /* TRI_EPI's x0 choice also after a degenerate start or fit */
     if (st == TRN_OK)
-        st = trn_model_cameras(&fitted, Pf);
-    if (st == TRN_OK && fallback)
-        memcpy(Pf, Pb, sizeof Pf);
-    if (st == TRN_OK && geometric)
-        memcpy(Pf, Pb, sizeof Pf);
-    if (st == TRN_OK) {
-        double Pm0[36];
-        st = trn_model_cameras(&m0, Pm0);
-        for (int j = 0; j < 3 && st == TRN_OK; ++j) { /* back to pixels */
-            trn_la_matmul(3, 3, 4, Si[j], Pf + 12 * j, result->cameras + 12 * j);
-            trn_la_matmul(3, 3, 4, Si[j], Pm0 + 12 * j, P0 + 12 * j);
-            trn_la_canonical_sign_unit(result->cameras + 12 * j, 12);
-            trn_la_canonical_sign_unit(P0 + 12 * j, 12);
-        }
-    }
+        refine_matched_rounds(&f);
+    if (st == TRN_OK && o->error == TRN_ERROR_SAMPSON)
+        refine_sampson_check(&f, quick, result);
+    free(f.smp.t);
+    result->charts = f.charts;
     if (st == TRN_OK)
-        st = pixel_model(result->cameras, &fitted, &pix_final);
-    if (st == TRN_OK)
-        st = pixel_model(P0, &start, &pix_initial); /* x0 where the fit starts: comparable tables */
-    if (st == TRN_OK)
-        st = tabulate(&pix_final, o->error, n, triplets, stride, r, result->table, &result->final_rms);
-    if (st == TRN_OK)
-        st = tabulate(&pix_initial, o->error, n, triplets, stride, r, result->initial_table, &result->initial_rms);
-    if (st == TRN_OK && (geometric || fallback)) { /* the RMS of the error minimised: Eq. 15 */
-        st = trn_geometric_error(result->cameras, n, triplets, stride, &result->final_rms, NULL);
-        if (st == TRN_OK)
-            st = trn_geometric_error(P0, n, triplets, stride, &result->initial_rms, NULL);
-    }
-    if (st == TRN_OK) {
-        memcpy(result->initial_cameras, P0, sizeof P0);
-        result->model = pix_final;
-        result->collinear = pix_final.collinear;
-        result->table_count = pix_final.collinear ? 12 : 9;
-        result->report = rep;
-        result->scale = s;
-    }
+        st = refine_result(&f, triplets, stride, r, result);
     free(t), free(r);
     return st;
 }
