@@ -159,17 +159,11 @@ static double det3(const double *M)
     return trn_dot3(M, c);
 }
 
-trn_status trn_six_point(const double *triplets, size_t stride, double cameras[108], double points[72], int *count)
+/* Per view the similarity N (centroid 0, mean distance sqrt 2: conditioning), its inverse Ni,
+ * and the six normalised points u. TRN_ERR_DEGENERATE when a view's points coincide. */
+static trn_status six_normalise(const double *triplets, size_t stride, double N[3][9], double Ni[3][9],
+                                double u[3][6][3])
 {
-    if (!triplets || !cameras || !count)
-        return TRN_ERR_NULL_POINTER;
-    if (stride < 6)
-        return TRN_ERR_BAD_STRIDE;
-    for (int k = 0; k < 6; ++k)
-        if (!trn_all_finite(triplets + (size_t)k * stride, 6))
-            return TRN_ERR_NONFINITE;
-    /* per-view normalisation (centroid 0, mean distance sqrt 2) for conditioning */
-    double N[3][9], Ni[3][9], u[3][6][3];
     for (int j = 0; j < 3; ++j) {
         double cx = 0.0, cy = 0.0, d = 0.0;
         for (int k = 0; k < 6; ++k)
@@ -187,14 +181,19 @@ trn_status trn_six_point(const double *triplets, size_t stride, double cameras[1
             apply3(N[j], h, u[j][k]);
         }
     }
-    /* three collinear image points, in any view */
+    return TRN_OK;
+}
+
+/* The configurations with no unique solution: three collinear image points in any view, or
+ * four coplanar scene points (any of the 15 quadruples, by their parallax). */
+static int six_degenerate(double u[3][6][3])
+{
     for (int j = 0; j < 3; ++j)
         for (int a = 0; a < 6; ++a)
             for (int b = a + 1; b < 6; ++b)
                 for (int c = b + 1; c < 6; ++c)
                     if (collinearity(u[j][a], u[j][b], u[j][c]) <= COLLINEAR_RTOL)
-                        return TRN_ERR_DEGENERATE;
-    /* four coplanar scene points: any of the 15 quadruples */
+                        return 1;
     for (int m = 0; m < 64; ++m) {
         int S[4], O[2], ns = 0, no = 0;
         for (int k = 0; k < 6; ++k) {
@@ -207,17 +206,17 @@ trn_status trn_six_point(const double *triplets, size_t stride, double cameras[1
             }
         }
         if (ns == 4 && parallax_score(u, S, O) <= COPLANAR_RTOL)
-            return TRN_ERR_DEGENERATE;
+            return 1;
     }
-    /* images of points 5, 6 in the basis of points 1..4 */
-    double T[3][9], Ti[3][9], x5[3][3], x6[3][3];
-    for (int j = 0; j < 3; ++j) {
-        if (basis_transform(u[j], T[j]) != 0 || trn_la_inverse(3, T[j], Ti[j]) != 0)
-            return TRN_ERR_DEGENERATE;
-        apply3(T[j], u[j][4], x5[j]);
-        apply3(T[j], u[j][5], x6[j]);
-    }
-    /* x5_j^T F x6_j = 0 (j = 1..3) and sum of the off-diagonal entries = 0 */
+    return 0;
+}
+
+/* The candidate dual fundamental matrices: x5_j^T F x6_j = 0 (j = 1..3) with the off-diagonal
+ * entries summing to 0 leave the pencil F1 + x F2; det = 0 is a cubic (from four samples,
+ * Newton's divided differences), whose real roots (and the root at infinity, F2) give up to
+ * four candidates. Returns their number, or -1 (LAPACK) / -2 (degenerate). */
+static int six_candidates(double x5[3][3], double x6[3][3], double cand[4][9])
+{
     static const int idx[6][2] = {{0, 1}, {0, 2}, {1, 0}, {1, 2}, {2, 0}, {2, 1}};
     double A[24], s[6], vt[36];
     for (int j = 0; j < 3; ++j)
@@ -226,13 +225,12 @@ trn_status trn_six_point(const double *triplets, size_t stride, double cameras[1
     for (int e = 0; e < 6; ++e)
         A[18 + e] = 1.0;
     if (trn_la_svd(4, 6, A, s, vt) != 0)
-        return TRN_ERR_LAPACK;
+        return -1;
     if (!(s[3] > NULLSPACE_RTOL * s[0]))
-        return TRN_ERR_DEGENERATE;
+        return -2;
     double F1[9], F2[9];
     dual_F(vt + 30, F1);
     dual_F(vt + 24, F2);
-    /* det(F1 + x F2), a cubic, from four samples */
     double dv[4], coef[4];
     static const double xs[4] = {-1.0, 0.0, 1.0, 2.0};
     for (int k = 0; k < 4; ++k) {
@@ -251,71 +249,109 @@ trn_status trn_six_point(const double *triplets, size_t stride, double cameras[1
     coef[0] = dv[0] + d01;
     double roots[3];
     const int nr = real_cubic_roots(coef, roots);
-    double cand[4][9];
     int nc = 0;
     for (int k = 0; k < nr; ++k)
         for (int i = 0; i < 9; ++i)
             cand[nc][i] = F1[i] + roots[k] * F2[i], nc += (i == 8);
     if (fabs(coef[3]) <= 1e-12 * fmax(fabs(coef[0]), fmax(fabs(coef[1]), fabs(coef[2]))))
         memcpy(cand[nc++], F2, sizeof F2); /* the root at infinity */
+    return nc;
+}
+
+/* One candidate's cameras (pixels, Pout) and sixth point X6 (the first five are the basis and
+ * (1, 1, 1, 1)): sigma_i = kappa e_i / ep_i = rho4 + lambda e_i from its epipoles, then each
+ * camera from [x]x M(X) (a, b, c, d) = 0 for X5 and X6. */
+static trn_status six_cameras(const double F[9], double x5[3][3], double x6[3][3], double Ni[3][9], double Ti[3][9],
+                              double Pout[36], double X6[4])
+{
+    double e[3], ep[3], Ft[9], ratio;
+    for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q)
+            Ft[3 * r + q] = F[3 * q + r];
+    if (trn_la_null_vector(3, 3, F, e, &ratio) != 0 || trn_la_null_vector(3, 3, Ft, ep, &ratio) != 0)
+        return TRN_ERR_LAPACK;
+    double M[9], sol[3];
+    for (int i = 0; i < 3; ++i) {
+        if (ep[i] == 0.0)
+            return TRN_ERR_DEGENERATE;
+        M[3 * i] = e[i] / ep[i], M[3 * i + 1] = -1.0, M[3 * i + 2] = -e[i];
+    }
+    if (trn_la_null_vector(3, 3, M, sol, &ratio) != 0)
+        return TRN_ERR_LAPACK;
+    static const double X5[4] = {1.0, 1.0, 1.0, 1.0};
+    X6[0] = sol[0] * e[0] / ep[0], X6[1] = sol[0] * e[1] / ep[1], X6[2] = sol[0] * e[2] / ep[2], X6[3] = sol[1];
+    if (!trn_all_finite(X6, 4))
+        return TRN_ERR_DEGENERATE;
+    for (int j = 0; j < 3; ++j) {
+        double B[24], abcd[4];
+        const double *X[2] = {X5, X6}, *x[2] = {x5[j], x6[j]};
+        for (int w = 0; w < 2; ++w) {
+            const double Mx[12] = {X[w][0], 0, 0, X[w][3], 0, X[w][1], 0, X[w][3], 0, 0, X[w][2], X[w][3]};
+            const double *y = x[w];
+            const double S[9] = {0, -y[2], y[1], y[2], 0, -y[0], -y[1], y[0], 0};
+            trn_la_matmul(3, 3, 4, S, Mx, B + 12 * w);
+        }
+        if (trn_la_null_vector(6, 4, B, abcd, &ratio) != 0)
+            return TRN_ERR_LAPACK;
+        const double Ph[12] = {abcd[0], 0, 0, abcd[3], 0, abcd[1], 0, abcd[3], 0, 0, abcd[2], abcd[3]};
+        double Pn[12], W[9];
+        trn_la_matmul(3, 3, 3, Ni[j], Ti[j], W); /* pixels from the basis */
+        trn_la_matmul(3, 3, 4, W, Ph, Pn);
+        trn_la_canonical_sign_unit(Pn, 12);
+        memcpy(Pout + 12 * j, Pn, sizeof Pn);
+    }
+    return TRN_OK;
+}
+
+/* The largest distance (normalised images) at which the cameras reproject the six points Xs. */
+static double six_reprojection(const double Pout[36], double Xs[6][4], double N[3][9], double u[3][6][3])
+{
+    double worst = 0.0;
+    for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 6; ++k) {
+            double y[3], yn[3];
+            for (int r = 0; r < 3; ++r)
+                y[r] = trn_dot4(Pout + 12 * j + 4 * r, Xs[k]);
+            apply3(N[j], y, yn); /* compare in the normalised image */
+            if (!(fabs(yn[2]) > 0.0))
+                return INFINITY;
+            worst = fmax(worst, hypot(yn[0] / yn[2] - u[j][k][0], yn[1] / yn[2] - u[j][k][1]));
+        }
+    return worst;
+}
+
+trn_status trn_six_point(const double *triplets, size_t stride, double cameras[108], double points[72], int *count)
+{
+    if (!triplets || !cameras || !count)
+        return TRN_ERR_NULL_POINTER;
+    if (stride < 6)
+        return TRN_ERR_BAD_STRIDE;
+    for (int k = 0; k < 6; ++k)
+        if (!trn_all_finite(triplets + (size_t)k * stride, 6))
+            return TRN_ERR_NONFINITE;
+    double N[3][9], Ni[3][9], u[3][6][3];
+    if (six_normalise(triplets, stride, N, Ni, u) != TRN_OK || six_degenerate(u))
+        return TRN_ERR_DEGENERATE;
+    /* images of points 5, 6 in the basis of points 1..4 */
+    double T[3][9], Ti[3][9], x5[3][3], x6[3][3];
+    for (int j = 0; j < 3; ++j) {
+        if (basis_transform(u[j], T[j]) != 0 || trn_la_inverse(3, T[j], Ti[j]) != 0)
+            return TRN_ERR_DEGENERATE;
+        apply3(T[j], u[j][4], x5[j]);
+        apply3(T[j], u[j][5], x6[j]);
+    }
+    double cand[4][9];
+    const int nc = six_candidates(x5, x6, cand);
+    if (nc < 0)
+        return nc == -1 ? TRN_ERR_LAPACK : TRN_ERR_DEGENERATE;
     int found = 0;
     for (int c = 0; c < nc && found < 3; ++c) {
-        double e[3], ep[3], Ft[9], ratio;
-        for (int r = 0; r < 3; ++r)
-            for (int q = 0; q < 3; ++q)
-                Ft[3 * r + q] = cand[c][3 * q + r];
-        if (trn_la_null_vector(3, 3, cand[c], e, &ratio) != 0 || trn_la_null_vector(3, 3, Ft, ep, &ratio) != 0)
-            return TRN_ERR_LAPACK;
-        /* sigma_i = kappa e_i / ep_i = rho4 + lambda e_i: X6 = sigma with X5 = (1, 1, 1, 1) */
-        double M[9], sol[3];
-        for (int i = 0; i < 3; ++i) {
-            if (ep[i] == 0.0)
-                return TRN_ERR_DEGENERATE;
-            M[3 * i] = e[i] / ep[i], M[3 * i + 1] = -1.0, M[3 * i + 2] = -e[i];
-        }
-        if (trn_la_null_vector(3, 3, M, sol, &ratio) != 0)
-            return TRN_ERR_LAPACK;
-        const double X5[4] = {1.0, 1.0, 1.0, 1.0};
-        const double X6[4] = {sol[0] * e[0] / ep[0], sol[0] * e[1] / ep[1], sol[0] * e[2] / ep[2], sol[1]};
-        if (!trn_all_finite(X6, 4))
-            return TRN_ERR_DEGENERATE;
-        /* each camera (a, b, c, d): [x]x M(X) (a, b, c, d) = 0 for X5 and X6 */
-        double Pout[36];
-        for (int j = 0; j < 3; ++j) {
-            double B[24], abcd[4];
-            const double *X[2] = {X5, X6}, *x[2] = {x5[j], x6[j]};
-            for (int w = 0; w < 2; ++w) {
-                const double Mx[12] = {X[w][0], 0, 0, X[w][3], 0, X[w][1], 0, X[w][3], 0, 0, X[w][2], X[w][3]};
-                const double *y = x[w];
-                const double S[9] = {0, -y[2], y[1], y[2], 0, -y[0], -y[1], y[0], 0};
-                trn_la_matmul(3, 3, 4, S, Mx, B + 12 * w);
-            }
-            if (trn_la_null_vector(6, 4, B, abcd, &ratio) != 0)
-                return TRN_ERR_LAPACK;
-            const double Ph[12] = {abcd[0], 0, 0, abcd[3], 0, abcd[1], 0, abcd[3], 0, 0, abcd[2], abcd[3]};
-            double Pn[12], W[9];
-            trn_la_matmul(3, 3, 3, Ni[j], Ti[j], W); /* pixels from the basis */
-            trn_la_matmul(3, 3, 4, W, Ph, Pn);
-            trn_la_canonical_sign_unit(Pn, 12);
-            memcpy(Pout + 12 * j, Pn, sizeof Pn);
-        }
+        double Pout[36], Xs[6][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {1, 1, 1, 1}};
+        const trn_status st = six_cameras(cand[c], x5, x6, Ni, Ti, Pout, Xs[5]);
+        if (st != TRN_OK)
+            return st;
         /* the solution must reproduce the six triplets (a minimal problem: exactly) */
-        double Xs[6][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {1, 1, 1, 1}};
-        memcpy(Xs[5], X6, sizeof X6);
-        double worst = 0.0;
-        for (int j = 0; j < 3; ++j)
-            for (int k = 0; k < 6; ++k) {
-                double y[3], yn[3];
-                for (int r = 0; r < 3; ++r)
-                    y[r] = trn_dot4(Pout + 12 * j + 4 * r, Xs[k]);
-                apply3(N[j], y, yn); /* compare in the normalised image */
-                if (!(fabs(yn[2]) > 0.0)) {
-                    worst = INFINITY;
-                    continue;
-                }
-                worst = fmax(worst, hypot(yn[0] / yn[2] - u[j][k][0], yn[1] / yn[2] - u[j][k][1]));
-            }
-        if (!(worst <= REPROJECT_RTOL))
+        if (!(six_reprojection(Pout, Xs, N, u) <= REPROJECT_RTOL))
             return TRN_ERR_DEGENERATE;
         memcpy(cameras + 36 * found, Pout, sizeof Pout);
         if (points)
