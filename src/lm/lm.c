@@ -231,6 +231,102 @@ static int solve_step(size_t n, const double *A, const double *D, double mu, con
     return all_finite(delta, n) ? 1 : -1;
 }
 
+/* The driver's working arrays in the caller's workspace (trn_lm_workspace_size). */
+typedef struct lm_arrays {
+    double *A, *M, *g, *D, *delta, *xn, *w, *eigwork;
+} lm_arrays;
+
+/* The damped step (A + mu D) delta = -g, D = diag(A) clamped (or I): through the problem's own
+ * solve (own: then dAd is its delta^T A delta) or solve_step. Returns 0 solved, 1 solved by the
+ * eigen fallback, -1 not solved (more damping), -2 the problem's solve failed. */
+static int lm_damped_step(const trn_lm_problem *problem, const trn_lm_options *o, size_t n, int own, double mu,
+                          lm_arrays *a, double *dAd)
+{
+    for (size_t i = 0; i < n; ++i)
+        a->D[i] = o->diagonal_scaling ? clamp(a->A[own ? i : i * n + i], o->min_diagonal, o->max_diagonal) : 1.0;
+    *dAd = 0.0;
+    if (!own)
+        return solve_step(n, a->A, a->D, mu, a->g, a->M, a->w, a->eigwork, a->delta);
+    const int r = problem->solve(problem->user, mu, a->D, a->g, a->delta, dAd);
+    if (r < 0)
+        return -2;
+    return r == 0 && all_finite(a->delta, n) && isfinite(*dAd) ? 0 : -1;
+}
+
+/* The decrease the quadratic model predicts: -(g.delta + 1/2 delta^T A delta) (own: dAd given). */
+static double lm_predicted(size_t n, int own, const lm_arrays *a, double dAd)
+{
+    double gd = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        gd += a->g[i] * a->delta[i];
+        if (own)
+            continue;
+        double Ad = 0.0;
+        for (size_t b = 0; b < n; ++b)
+            Ad += a->A[i * n + b] * a->delta[b];
+        dAd += a->delta[i] * Ad;
+    }
+    return -(gd + 0.5 * dAd);
+}
+
+/* The damping and the run's state between iterations. */
+typedef struct lm_run {
+    double mu, nu, cost;
+    int term; /* TRN_LM_MAX_ITERATIONS while running */
+} lm_run;
+
+/* An accepted step to xn (cost cost_new, gain ratio rho): x moves, A and g are evaluated there,
+ * the damping falls; 1 when the run ends here (term set). */
+static int lm_accept(lm_state *s, const trn_lm_options *o, int it, double rho, double cost_new, double *x,
+                     lm_arrays *a, lm_run *run, trn_lm_report *rep)
+{
+    const trn_lm_problem *problem = s->p;
+    const double decrease = run->cost - cost_new, old = run->cost;
+    memcpy(x, a->xn, ambient(problem) * sizeof(double));
+    if (!evaluate(s, x, &run->cost, a->A, a->g)) {
+        run->term = TRN_LM_NUMERICAL_FAILURE; /* x is finite: it had a finite cost */
+        run->cost = cost_new;
+        return 1;
+    }
+    ++rep->accepted_steps;
+    const double q = 2.0 * rho - 1.0, f = 1.0 - q * q * q;
+    run->mu *= fmax(1.0 / 3.0, f);
+    run->nu = 2.0;
+    if (problem->iteration && problem->iteration(problem->user, it + 1, x, run->cost)) {
+        run->term = TRN_LM_ABORTED;
+        return 1;
+    }
+    if (decrease <= o->function_tolerance * old) {
+        run->term = TRN_LM_CONVERGED_FUNCTION;
+        return 1;
+    }
+    return 0;
+}
+
+/* A rejected step (ok: its cost was evaluated; predicted: the model's decrease): the damping
+ * rises; 1 when the run ends here (term set). */
+static int lm_reject(const trn_lm_problem *problem, const trn_lm_options *o, int it, int ok, double predicted,
+                     const double *x, lm_run *run)
+{
+    /* the model promised less than the function tolerance: a step it accepts cannot gain more
+     * than about that (MINPACK's predicted-reduction test; the cost's rounding noise is then
+     * what rejected it) */
+    if (ok && predicted >= 0.0 && predicted <= o->function_tolerance * run->cost) {
+        run->term = TRN_LM_CONVERGED_FUNCTION;
+        return 1;
+    }
+    run->mu *= run->nu, run->nu *= 2.0;
+    if (problem->iteration && problem->iteration(problem->user, it + 1, x, run->cost)) {
+        run->term = TRN_LM_ABORTED;
+        return 1;
+    }
+    if (!(run->mu < 1e32)) {
+        run->term = TRN_LM_NUMERICAL_FAILURE;
+        return 1;
+    }
+    return 0;
+}
+
 trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *options, double *x, double *workspace,
                         size_t workspace_size, trn_lm_report *report)
 {
@@ -249,15 +345,16 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
 
     lm_state s = {problem, n, problem->evaluate ? (size_t)problem->n_residuals : 0, NULL, NULL, 0, 0};
     const int own = problem->solve != NULL; /* the problem solves; A is diag(J^T J) */
-    double *A = workspace, *M = A + (own ? n : n * n), *g = M + (own ? 0 : n * n), *D = g + n, *delta = D + n;
-    double *xn = delta + n, *w = xn + na, *eigwork = w + n; /* dsyev: 3n */
-    s.r = eigwork + 3 * n;
+    lm_arrays a;
+    a.A = workspace, a.M = a.A + (own ? n : n * n), a.g = a.M + (own ? 0 : n * n), a.D = a.g + n;
+    a.delta = a.D + n, a.xn = a.delta + n, a.w = a.xn + na, a.eigwork = a.w + n; /* dsyev: 3n */
+    s.r = a.eigwork + 3 * n;
     s.J = s.r + s.m;
 
     trn_lm_report rep;
     memset(&rep, 0, sizeof rep);
-    double cost;
-    if (!evaluate(&s, x, &cost, A, g)) {
+    lm_run run = {o->initial_damping, 2.0, 0.0, TRN_LM_MAX_ITERATIONS};
+    if (!evaluate(&s, x, &run.cost, a.A, a.g)) {
         rep.termination = TRN_LM_NUMERICAL_FAILURE;
         rep.initial_cost = rep.final_cost = NAN;
         rep.evaluations = s.evaluations;
@@ -265,114 +362,54 @@ trn_status trn_lm_solve(const trn_lm_problem *problem, const trn_lm_options *opt
         *report = rep;
         return TRN_OK;
     }
-    rep.initial_cost = cost;
-    double mu = o->initial_damping, nu = 2.0;
-    int term = TRN_LM_MAX_ITERATIONS;
+    rep.initial_cost = run.cost;
     int it = 0;
     for (; it < o->max_iterations; ++it) {
-        if (trn_max_abs(g, (int)n) <= o->gradient_tolerance) {
-            term = TRN_LM_CONVERGED_GRADIENT;
+        if (trn_max_abs(a.g, (int)n) <= o->gradient_tolerance) {
+            run.term = TRN_LM_CONVERGED_GRADIENT;
             break;
         }
-        for (size_t i = 0; i < n; ++i)
-            D[i] = o->diagonal_scaling ? clamp(A[own ? i : i * n + i], o->min_diagonal, o->max_diagonal) : 1.0;
-        double dAd = 0.0;
-        int solved;
-        if (own) {
-            const int r = problem->solve(problem->user, mu, D, g, delta, &dAd);
-            solved = r == 0 && all_finite(delta, n) && isfinite(dAd) ? 0 : -1;
-            if (r < 0) {
-                term = TRN_LM_NUMERICAL_FAILURE;
-                break;
-            }
-        } else {
-            solved = solve_step(n, A, D, mu, g, M, w, eigwork, delta);
+        double dAd;
+        const int solved = lm_damped_step(problem, o, n, own, run.mu, &a, &dAd);
+        if (solved == -2) {
+            run.term = TRN_LM_NUMERICAL_FAILURE;
+            break;
         }
         if (solved < 0) {
-            mu *= nu, nu *= 2.0;
-            if (!(mu < 1e32)) {
-                term = TRN_LM_NUMERICAL_FAILURE;
+            run.mu *= run.nu, run.nu *= 2.0;
+            if (!(run.mu < 1e32)) {
+                run.term = TRN_LM_NUMERICAL_FAILURE;
                 break;
             }
             continue;
         }
         rep.eigen_fallbacks += solved;
-        if (norm2(delta, n) <= o->parameter_tolerance * (norm2(x, na) + o->parameter_tolerance)) {
-            term = TRN_LM_CONVERGED_PARAMETER;
+        if (norm2(a.delta, n) <= o->parameter_tolerance * (norm2(x, na) + o->parameter_tolerance)) {
+            run.term = TRN_LM_CONVERGED_PARAMETER;
             break;
         }
         int stepped = 1;
         if (problem->plus)
-            stepped = problem->plus(problem->user, x, delta, xn) == TRN_OK;
+            stepped = problem->plus(problem->user, x, a.delta, a.xn) == TRN_OK;
         else
             for (size_t i = 0; i < n; ++i)
-                xn[i] = x[i] + delta[i];
-        /* predicted decrease of the quadratic model: -(g.delta + 1/2 delta^T A delta) */
-        double gd = 0.0;
-        for (size_t a = 0; a < n; ++a) {
-            gd += g[a] * delta[a];
-            if (own)
-                continue;
-            double Ad = 0.0;
-            for (size_t b = 0; b < n; ++b)
-                Ad += A[a * n + b] * delta[b];
-            dAd += delta[a] * Ad;
-        }
-        const double predicted = -(gd + 0.5 * dAd);
+                a.xn[i] = x[i] + a.delta[i];
+        const double predicted = lm_predicted(n, own, &a, dAd);
         double cost_new;
-        const int ok = stepped && all_finite(xn, na) && evaluate(&s, xn, &cost_new, NULL, NULL);
-        const double rho = ok && predicted > 0.0 ? (cost - cost_new) / predicted : -1.0;
-        if (ok && rho > 1e-3) {
-            const double decrease = cost - cost_new;
-            memcpy(x, xn, na * sizeof(double));
-            const double old = cost;
-            if (!evaluate(&s, x, &cost, A, g)) {
-                term = TRN_LM_NUMERICAL_FAILURE; /* x is finite: it had a finite cost */
-                cost = cost_new;
-                ++it;
-                break;
-            }
-            ++rep.accepted_steps;
-            const double q = 2.0 * rho - 1.0, f = 1.0 - q * q * q;
-            mu *= fmax(1.0 / 3.0, f);
-            nu = 2.0;
-            if (problem->iteration && problem->iteration(problem->user, it + 1, x, cost)) {
-                term = TRN_LM_ABORTED;
-                ++it;
-                break;
-            }
-            if (decrease <= o->function_tolerance * old) {
-                term = TRN_LM_CONVERGED_FUNCTION;
-                ++it;
-                break;
-            }
-        } else {
-            /* rejected, and the model promised less than the function tolerance: a step it
-             * accepts cannot gain more than about that (MINPACK's predicted-reduction test;
-             * the cost's rounding noise is then what rejected it) */
-            if (ok && predicted >= 0.0 && predicted <= o->function_tolerance * cost) {
-                term = TRN_LM_CONVERGED_FUNCTION;
-                ++it;
-                break;
-            }
-            mu *= nu, nu *= 2.0;
-            if (problem->iteration && problem->iteration(problem->user, it + 1, x, cost)) {
-                term = TRN_LM_ABORTED;
-                ++it;
-                break;
-            }
-            if (!(mu < 1e32)) {
-                term = TRN_LM_NUMERICAL_FAILURE;
-                ++it;
-                break;
-            }
+        const int ok = stepped && all_finite(a.xn, na) && evaluate(&s, a.xn, &cost_new, NULL, NULL);
+        const double rho = ok && predicted > 0.0 ? (run.cost - cost_new) / predicted : -1.0;
+        const int done = ok && rho > 1e-3 ? lm_accept(&s, o, it, rho, cost_new, x, &a, &run, &rep)
+                                          : lm_reject(problem, o, it, ok, predicted, x, &run);
+        if (done) {
+            ++it;
+            break;
         }
     }
     rep.iterations = it;
-    rep.final_cost = cost;
-    rep.gradient_max_norm = trn_max_abs(g, (int)n);
-    rep.final_damping = mu;
-    rep.termination = term;
+    rep.final_cost = run.cost;
+    rep.gradient_max_norm = trn_max_abs(a.g, (int)n);
+    rep.final_damping = run.mu;
+    rep.termination = run.term;
     rep.evaluations = s.evaluations;
     rep.jacobian_evaluations = s.jacobian_evaluations;
     *report = rep;
