@@ -114,6 +114,111 @@ static void sort_pool(model *pool, int count)
         }
 }
 
+/* One run's state: the scoring subset, the pool of models (sorted by cost; the last entry is
+ * the candidate), the threshold (following the noise unless fixed) and the samples needed. */
+typedef struct ransac_run {
+    const trn_ransac_options *o;
+    int keep, fixed, count_pool;
+    scorer sc;
+    unsigned char *masks;
+    model pool[TRN_EST_POOL + 1];
+    double thr, sigma, needed;
+    trn_ransac_report rep;
+} ransac_run;
+
+static void ransac_free(ransac_run *r)
+{
+    free(r->sc.sub), free(r->sc.s), free(r->sc.mask), free(r->sc.work), free(r->masks);
+}
+
+/* The scorer on a seeded subset of at most SCORE_SUBSET triplets, and the empty pool. */
+static trn_status ransac_make(size_t n, const double *triplets, size_t stride, ransac_run *r)
+{
+    scorer *sc = &r->sc;
+    sc->m = n < SCORE_SUBSET ? n : SCORE_SUBSET;
+    const size_t big = n > sc->m ? n : sc->m;
+    sc->sub = malloc(6 * sc->m * sizeof *sc->sub);
+    sc->s = malloc(big * sizeof *sc->s);
+    sc->mask = malloc(big);
+    sc->work = malloc(6 * sc->m * sizeof *sc->work);
+    r->masks = malloc((TRN_EST_POOL + 1) * sc->m);
+    size_t *idx = malloc(sc->m * sizeof *idx);
+    if (!sc->sub || !sc->s || !sc->mask || !sc->work || !r->masks || !idx) {
+        free(idx);
+        return TRN_ERR_NO_MEMORY;
+    }
+    for (int q = 0; q <= TRN_EST_POOL; ++q)
+        r->pool[q].mask = r->masks + q * sc->m, r->pool[q].cost = INFINITY, r->pool[q].good = 0;
+    trn_est_subset(n, sc->m, r->o->seed, idx);
+    for (size_t k = 0; k < sc->m; ++k)
+        memcpy(sc->sub + 6 * k, triplets + idx[k] * stride, 6 * sizeof(double));
+    free(idx);
+    return TRN_OK;
+}
+
+/* A new best model: the threshold follows the noise of its inliers (it only shrinks; a
+ * least-squares refit of at least twice the sample, not the sample's exact fit, whose own six
+ * residuals vanish), the pool scored again at it so that the comparison stays fair. */
+static void follow_noise(ransac_run *r)
+{
+    scorer *sc = &r->sc;
+    rescore(sc, r->thr * r->thr, &r->pool[0]);
+    const double sg = trn_est_noise(sc->m, sc->s, r->pool[0].mask, 18);
+    if (!(sg > 0.0))
+        return;
+    r->sigma = sg;
+    const double t2 = trn_est_threshold(sg, r->o->max_threshold);
+    if (t2 < r->thr) {
+        r->thr = t2;
+        for (int q = 0; q < r->count_pool; ++q)
+            rescore(sc, r->thr * r->thr, &r->pool[q]);
+        sort_pool(r->pool, r->count_pool);
+    }
+}
+
+/* A hypothesis C scored, locally optimised and entered into the pool: the best model, and
+ * (keep > 1) the next distinct consensus sets within TRN_EST_AMBIGUOUS of its cost. */
+static void offer(ransac_run *r, const double C[36])
+{
+    scorer *sc = &r->sc;
+    model *pool = r->pool, *cand = &pool[TRN_EST_POOL];
+    const int keep = r->keep;
+    cand->cost = score(sc, C, r->thr * r->thr, &cand->good);
+    if (cand->cost < 0.0)
+        return;
+    ++r->rep.models;
+    const double best_cost = r->count_pool ? pool[0].cost : INFINITY;
+    const int full = r->count_pool == keep;
+    if (!(cand->cost < best_cost) &&
+        (keep == 1 || !(cand->cost < TRN_EST_AMBIGUOUS * best_cost) || (full && !(cand->cost < pool[keep - 1].cost))))
+        return;
+    memcpy(cand->C, C, sizeof cand->C);
+    memcpy(cand->mask, sc->mask, sc->m);
+    const int refit = local_opt(sc, r->thr * r->thr, cand);
+    r->rep.local_optimisations += refit;
+    int slot = full ? keep - 1 : r->count_pool; /* where it goes: the worst, or a new entry */
+    for (int q = 0; q < r->count_pool; ++q)
+        if (same_set(cand->mask, cand->good, pool[q].mask, pool[q].good, sc->m)) {
+            slot = q;
+            break;
+        }
+    if (!(cand->cost < pool[slot].cost) && slot < r->count_pool)
+        return;
+    const int new_best = cand->cost < best_cost;
+    if (slot == r->count_pool)
+        ++r->count_pool;
+    unsigned char *keep_mask = pool[slot].mask;
+    pool[slot] = *cand;
+    cand->mask = keep_mask;
+    sort_pool(pool, r->count_pool);
+    if (!new_best)
+        return;
+    if (!r->fixed && refit && pool[0].good >= 12)
+        follow_noise(r);
+    r->needed = fmin((double)r->o->max_iterations,
+                     trn_ransac_samples_needed((double)pool[0].good / (double)sc->m, 6, r->o->confidence));
+}
+
 trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const trn_ransac_options *o, int keep,
                           double *cameras, int *kept, unsigned char *inliers, trn_ransac_report *report)
 {
@@ -126,138 +231,61 @@ trn_status trn_est_ransac(size_t n, const double *triplets, size_t stride, const
         return checked;
     if (n < 6)
         return TRN_ERR_TOO_FEW_POINTS;
-    scorer sc;
-    sc.m = n < SCORE_SUBSET ? n : SCORE_SUBSET;
-    const size_t big = n > sc.m ? n : sc.m;
-    sc.sub = malloc(6 * sc.m * sizeof *sc.sub);
-    sc.s = malloc(big * sizeof *sc.s);
-    sc.mask = malloc(big);
-    sc.work = malloc(6 * sc.m * sizeof *sc.work);
-    unsigned char *masks = malloc((TRN_EST_POOL + 1) * sc.m);
-    if (!sc.sub || !sc.s || !sc.mask || !sc.work || !masks) {
-        free(sc.sub), free(sc.s), free(sc.mask), free(sc.work), free(masks);
+    ransac_run r;
+    memset(&r, 0, sizeof r);
+    r.o = o, r.keep = keep;
+    if (ransac_make(n, triplets, stride, &r) != TRN_OK) {
+        ransac_free(&r);
         return TRN_ERR_NO_MEMORY;
     }
-    model pool[TRN_EST_POOL + 1]; /* sorted by cost; the last entry is the candidate */
-    for (int q = 0; q <= TRN_EST_POOL; ++q)
-        pool[q].mask = masks + q * sc.m, pool[q].cost = INFINITY, pool[q].good = 0;
-    int count_pool = 0;
+    scorer *sc = &r.sc;
     trn_rng rng;
     trn_rng_seed(&rng, o->seed);
-    {
-        size_t *idx = malloc(sc.m * sizeof *idx);
-        if (!idx) {
-            free(sc.sub), free(sc.s), free(sc.mask), free(sc.work), free(masks);
-            return TRN_ERR_NO_MEMORY;
-        }
-        trn_est_subset(n, sc.m, o->seed, idx);
-        for (size_t k = 0; k < sc.m; ++k)
-            memcpy(sc.sub + 6 * k, triplets + idx[k] * stride, 6 * sizeof(double));
-        free(idx);
-    }
-    const double min_dist = 1e-3 * trn_est_extent(n, triplets, stride, sc.s);
-    trn_ransac_report rep;
-    memset(&rep, 0, sizeof rep);
-    const int fixed = o->threshold > 0.0;
-    double thr = fixed ? o->threshold : o->max_threshold, sigma = -1.0;
-    double needed = (double)o->max_iterations;
-    for (int it = 0; it < o->max_iterations && (double)it < needed; ++it) {
-        ++rep.iterations;
+    const double min_dist = 1e-3 * trn_est_extent(n, triplets, stride, sc->s);
+    r.fixed = o->threshold > 0.0;
+    r.thr = r.fixed ? o->threshold : o->max_threshold, r.sigma = -1.0;
+    r.needed = (double)o->max_iterations;
+    for (int it = 0; it < o->max_iterations && (double)it < r.needed; ++it) {
+        ++r.rep.iterations;
         size_t pick[6];
-        double sample[36];
+        double sample[36], C[108];
         trn_rng_distinct(&rng, n, 6, pick);
         for (int a = 0; a < 6; ++a)
             memcpy(sample + 6 * a, triplets + pick[a] * stride, 6 * sizeof(double));
-        double C[108];
         int count = 0;
-        const double plane_px = count_pool || it < SAMPLE_PLANE_GIVE_UP ? 1.5 * fmin(thr, SAMPLE_PLANE_PX) : 0.0;
-        if (!trn_est_sample_ok(sample, min_dist, plane_px) ||
-            trn_six_point(sample, 6, C, NULL, &count) != TRN_OK) {
-            ++rep.degenerate;
+        const double plane_px = r.count_pool || it < SAMPLE_PLANE_GIVE_UP ? 1.5 * fmin(r.thr, SAMPLE_PLANE_PX) : 0.0;
+        if (!trn_est_sample_ok(sample, min_dist, plane_px) || trn_six_point(sample, 6, C, NULL, &count) != TRN_OK) {
+            ++r.rep.degenerate;
             continue;
         }
-        for (int h = 0; h < count; ++h) {
-            model *cand = &pool[TRN_EST_POOL];
-            cand->cost = score(&sc, C + 36 * h, thr * thr, &cand->good);
-            if (cand->cost < 0.0)
-                continue;
-            ++rep.models;
-            /* the pool: the best model, and (keep > 1) the next distinct consensus sets
-             * within TRN_EST_AMBIGUOUS of its cost */
-            const double best_cost = count_pool ? pool[0].cost : INFINITY;
-            const int full = count_pool == keep;
-            if (!(cand->cost < best_cost) &&
-                (keep == 1 || !(cand->cost < TRN_EST_AMBIGUOUS * best_cost) ||
-                 (full && !(cand->cost < pool[keep - 1].cost))))
-                continue;
-            memcpy(cand->C, C + 36 * h, sizeof cand->C);
-            memcpy(cand->mask, sc.mask, sc.m);
-            const int refit = local_opt(&sc, thr * thr, cand);
-            rep.local_optimisations += refit;
-            int slot = full ? keep - 1 : count_pool; /* where it goes: the worst, or a new entry */
-            for (int q = 0; q < count_pool; ++q)
-                if (same_set(cand->mask, cand->good, pool[q].mask, pool[q].good, sc.m)) {
-                    slot = q;
-                    break;
-                }
-            if (!(cand->cost < pool[slot].cost) && slot < count_pool)
-                continue;
-            const int new_best = cand->cost < best_cost;
-            if (slot == count_pool)
-                ++count_pool;
-            unsigned char *keep_mask = pool[slot].mask;
-            pool[slot] = *cand;
-            cand->mask = keep_mask;
-            sort_pool(pool, count_pool);
-            if (!new_best)
-                continue;
-            /* the threshold follows the noise of the best model's inliers (it only shrinks;
-             * a least-squares refit of at least twice the sample, not the sample's exact
-             * fit, whose own six residuals vanish); the pool is scored again at it so that
-             * the comparison stays fair */
-            if (!fixed && refit && pool[0].good >= 12) {
-                rescore(&sc, thr * thr, &pool[0]);
-                const double sg = trn_est_noise(sc.m, sc.s, pool[0].mask, 18);
-                if (sg > 0.0) {
-                    sigma = sg;
-                    const double t2 = trn_est_threshold(sg, o->max_threshold);
-                    if (t2 < thr) {
-                        thr = t2;
-                        for (int q = 0; q < count_pool; ++q)
-                            rescore(&sc, thr * thr, &pool[q]);
-                        sort_pool(pool, count_pool);
-                    }
-                }
-            }
-            needed = fmin((double)o->max_iterations,
-                          trn_ransac_samples_needed((double)pool[0].good / (double)sc.m, 6, o->confidence));
-        }
+        for (int h = 0; h < count; ++h)
+            offer(&r, C + 36 * h);
     }
     trn_status st = TRN_OK;
     size_t all = 0;
-    if (!count_pool || !(pool[0].cost < INFINITY) ||
-        trn_est_sampson_sq(pool[0].C, n, triplets, stride, sc.s) != TRN_OK) {
+    if (!r.count_pool || !(r.pool[0].cost < INFINITY) ||
+        trn_est_sampson_sq(r.pool[0].C, n, triplets, stride, sc->s) != TRN_OK) {
         st = TRN_ERR_DEGENERATE;
     } else {
-        all = trn_est_msac(n, sc.s, thr * thr, sc.mask, NULL);
+        all = trn_est_msac(n, sc->s, r.thr * r.thr, sc->mask, NULL);
         if (all < 6)
             st = TRN_ERR_DEGENERATE;
     }
-    rep.inliers = all;
-    rep.sampled_inliers = all;
-    rep.threshold = thr;
-    rep.noise = sigma;
+    r.rep.inliers = all;
+    r.rep.sampled_inliers = all;
+    r.rep.threshold = r.thr;
+    r.rep.noise = r.sigma;
     *kept = 0;
     if (st == TRN_OK) {
-        for (int q = 0; q < count_pool; ++q)
-            if (pool[q].cost < INFINITY && (q == 0 || pool[q].cost <= TRN_EST_AMBIGUOUS * pool[0].cost))
-                memcpy(cameras + 36 * (*kept)++, pool[q].C, sizeof pool[q].C);
+        for (int q = 0; q < r.count_pool; ++q)
+            if (r.pool[q].cost < INFINITY && (q == 0 || r.pool[q].cost <= TRN_EST_AMBIGUOUS * r.pool[0].cost))
+                memcpy(cameras + 36 * (*kept)++, r.pool[q].C, sizeof r.pool[q].C);
         if (inliers)
-            memcpy(inliers, sc.mask, n);
+            memcpy(inliers, sc->mask, n);
     }
     if (report)
-        *report = rep;
-    free(sc.sub), free(sc.s), free(sc.mask), free(sc.work), free(masks);
+        *report = r.rep;
+    ransac_free(&r);
     return st;
 }
 
