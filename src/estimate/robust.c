@@ -283,6 +283,69 @@ static int choose(robust *R, const cand *c, int count_c)
     return win;
 }
 
+/* Stage: local optimisation and re-growth of every candidate, each in its own slot (bounded by
+ * the best cost so far); *first the first candidate's status. */
+static trn_status regrow_all(robust *R, cand *c, int count_c, trn_status *first)
+{
+    double bound = INFINITY;
+    *first = TRN_OK;
+    for (int q = 0; q < count_c; ++q) {
+        const trn_status sq = regrow(R, q, &c[q], 1, REGROWTH_MAX, bound);
+        if (sq == TRN_OK)
+            bound = fmin(bound, c[q].cost);
+        if (sq == TRN_ERR_NO_MEMORY)
+            return sq;
+        c[q].ok = sq == TRN_OK;
+        if (!q)
+            *first = sq;
+    }
+    return TRN_OK;
+}
+
+/* Stage: the threshold ladder from the winner so far (4 and 16 times its threshold), each rung
+ * a candidate of its own, re-grown. */
+static trn_status threshold_ladder(robust *R, cand *c, int *count_c)
+{
+    static const double rungs[2] = {4.0, 16.0};
+    const int win = choose(R, c, *count_c);
+    for (int q = 0; q < 2 && win >= 0 && *count_c < TRN_EST_SLOTS; ++q)
+        if (ladder(R, &c[win], rungs[q], &c[*count_c])) {
+            c[*count_c].kind = c[win].kind;
+            const trn_status sq = regrow(R, *count_c, &c[*count_c], 1, REGROWTH_MAX, INFINITY);
+            if (sq == TRN_ERR_NO_MEMORY)
+                return sq;
+            c[(*count_c)++].ok = sq == TRN_OK;
+        }
+    return TRN_OK;
+}
+
+/* Stage: the consensus check of the winner w. Too few inliers: no model. Every inlier on one
+ * plane: Torr's GRIC prefers a homography pair to the cameras (a 2-manifold of 16 parameters
+ * in the 6 coordinates against a 3-manifold of 18: the plane is chosen when its squared errors
+ * in units of the noise exceed the cameras' by less than m ln 6, the 18 - 16 parameters' term
+ * being negligible), so nothing fixes the cameras off the plane. *sigma: the noise of w's
+ * inliers (-1 when unknown). */
+static trn_status consensus(robust *R, const cand *w, double *sigma)
+{
+    const size_t n = R->n;
+    const double need = fmax((double)TRN_ROBUST_MIN_INLIERS, R->o->min_inlier_ratio * (double)n);
+    trn_status st = (double)w->inliers >= need ? TRN_OK : TRN_ERR_NO_CONSENSUS;
+    *sigma = -1.0;
+    if (trn_est_sampson_sq(w->C, n, R->t, R->stride, R->s) == TRN_OK)
+        *sigma = trn_est_noise(n, R->s, w->mask, 18);
+    if (st == TRN_OK && *sigma > 0.0) {
+        const double m = (double)w->inliers, sp = trn_est_plane_noise(n, R->t, R->stride, w->mask);
+        const double plane = sp * sp / (*sigma * *sigma) * (4.0 * m - 16.0); /* sum e' / sigma^2 */
+        const double cams = TRN_CHI2_3_TRUNCATED * (3.0 * m - 18.0);         /* sum s / sigma^2 */
+        /* refused only when the plane wins by two standard deviations of its own term
+         * (sqrt(2 (4m - 16))): a near-planar scene fitted with a poorer error (TRI_EPI on 20
+         * collinear-pinhole triplets) is not refused for the error's fault */
+        if (sp >= 0.0 && plane - cams < log(6.0) * m - 2.0 * sqrt(2.0 * (4.0 * m - 16.0)))
+            st = TRN_ERR_NO_CONSENSUS;
+    }
+    return st;
+}
+
 trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const trn_ransac_options *o,
                           trn_est_refine_fn refine, void *user, double cameras[36], unsigned char *mask,
                           int *slot, trn_ransac_report *report)
@@ -296,7 +359,7 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     double *starts = malloc(TRN_EST_POOL * 36 * sizeof *starts);
     R.s = malloc(n * sizeof *R.s);
     R.next = malloc(n), R.prev = malloc(n), R.fit = malloc(n);
-    trn_status st = TRN_ERR_NO_MEMORY;
+    trn_status st = TRN_ERR_NO_MEMORY, first = TRN_OK;
     if (!masks || !plane || !starts || !R.s || !R.next || !R.prev || !R.fit)
         goto done;
     for (int q = 0; q < TRN_EST_SLOTS; ++q)
@@ -326,36 +389,13 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
     /* Stage: the non-robust candidate */
     if (count_c < TRN_EST_SLOTS && linear_start(&R, sampled, c[0].thr, &c[count_c]))
         c[count_c++].kind = TRN_CANDIDATE_LINEAR;
-    /* Stage: local optimisation and re-growth of every candidate, each in its own slot */
-    trn_status first = TRN_OK;
-    double bound = INFINITY;
-    for (int q = 0; q < count_c; ++q) {
-        const trn_status sq = regrow(&R, q, &c[q], 1, REGROWTH_MAX, bound);
-        if (sq == TRN_OK)
-            bound = fmin(bound, c[q].cost);
-        if (sq == TRN_ERR_NO_MEMORY) {
-            st = sq;
-            goto done;
-        }
-        c[q].ok = sq == TRN_OK;
-        if (!q)
-            first = sq;
-    }
-    /* Stage: the threshold ladder from the winner so far */
-    int win = choose(&R, c, count_c);
-    static const double rungs[2] = {4.0, 16.0};
-    for (int q = 0; q < 2 && win >= 0 && count_c < TRN_EST_SLOTS; ++q)
-        if (ladder(&R, &c[win], rungs[q], &c[count_c])) {
-            c[count_c].kind = c[win].kind;
-            const trn_status sq = regrow(&R, count_c, &c[count_c], 1, REGROWTH_MAX, INFINITY);
-            if (sq == TRN_ERR_NO_MEMORY) {
-                st = sq;
-                goto done;
-            }
-            c[count_c++].ok = sq == TRN_OK;
-        }
+    st = regrow_all(&R, c, count_c, &first);
+    if (st == TRN_OK)
+        st = threshold_ladder(&R, c, &count_c);
+    if (st != TRN_OK)
+        goto done;
     rep.candidates = count_c;
-    win = choose(&R, c, count_c);
+    const int win = choose(&R, c, count_c);
     if (win < 0) {
         st = first != TRN_OK ? first : TRN_ERR_NO_CONSENSUS;
         goto done;
@@ -373,28 +413,9 @@ trn_status trn_est_robust(const double *triplets, size_t n, size_t stride, const
          * cameras) leaves the candidate's last refit, which its slot still holds */
         w->rounds += rounds;
     }
-    /* Stage: the consensus check. Too few inliers: no model */
     w->inliers = count(w->mask, n);
-    const double need = fmax((double)TRN_ROBUST_MIN_INLIERS, o->min_inlier_ratio * (double)n);
-    st = (double)w->inliers >= need ? TRN_OK : TRN_ERR_NO_CONSENSUS;
-    /* every inlier on one plane: Torr's GRIC prefers a homography pair to the cameras (a
-     * 2-manifold of 16 parameters in the 6 coordinates against a 3-manifold of 18: the
-     * plane is chosen when its squared errors in units of the noise exceed the cameras'
-     * by less than m ln 6, the 18 - 16 parameters' term being negligible), so nothing fixes
-     * the cameras off the plane */
-    double sigma = -1.0;
-    if (trn_est_sampson_sq(w->C, n, triplets, stride, R.s) == TRN_OK)
-        sigma = trn_est_noise(n, R.s, w->mask, 18);
-    if (st == TRN_OK && sigma > 0.0) {
-        const double m = (double)w->inliers, sp = trn_est_plane_noise(n, triplets, stride, w->mask);
-        const double plane = sp * sp / (sigma * sigma) * (4.0 * m - 16.0); /* sum e' / sigma^2 */
-        const double cams = TRN_CHI2_3_TRUNCATED * (3.0 * m - 18.0);       /* sum s / sigma^2 */
-        /* refused only when the plane wins by two standard deviations of its own term
-         * (sqrt(2 (4m - 16))): a near-planar scene fitted with a poorer error (TRI_EPI on 20
-         * collinear-pinhole triplets) is not refused for the error's fault */
-        if (sp >= 0.0 && plane - cams < log(6.0) * m - 2.0 * sqrt(2.0 * (4.0 * m - 16.0)))
-            st = TRN_ERR_NO_CONSENSUS;
-    }
+    double sigma;
+    st = consensus(&R, w, &sigma);
     rep.inliers = w->inliers;
     rep.sampled_inliers = sampled;
     rep.threshold = w->thr;
