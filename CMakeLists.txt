@@ -131,6 +131,9 @@ set(TRN_SOURCES
   src/network/dproj.c
   src/network/scene.c
   src/network/views.c
+  src/network/frames.c
+  src/network/triplet_fit.c
+  src/network/finish.c
   src/network/bundle.c
   src/network/graph.c
   src/network/calibrate_graph.c
@@ -146,6 +149,7 @@ set(TRN_SOURCES
   src/estimate/robust_score.c
   src/estimate/robust_sample.c
   src/estimate/robust_plane.c
+  src/estimate/normalise.c
   src/estimate/estimate.c
   src/estimate/atlas.c
   src/estimate/triangulate.c
@@ -264,7 +268,7 @@ target_include_directories(trinocular_internal INTERFACE
   ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/src ${TRN_LAPACKE_INCLUDE_DIR})
 
 # ---------------------------------------------------------------- command-line tool
-add_executable(trinocular_cli src/cli/main.c src/cli/demo.c src/cli/estimate.c src/cli/experiment.c src/cli/triplets.c src/cli/calibrate.c)
+add_executable(trinocular_cli src/cli/main.c src/cli/progress.c src/cli/demo.c src/cli/estimate.c src/cli/experiment.c src/cli/triplets.c src/cli/calibrate.c)
 set_target_properties(trinocular_cli PROPERTIES OUTPUT_NAME trinocular)
 target_link_libraries(trinocular_cli PRIVATE trinocular_internal)
 

@@ -5,34 +5,10 @@
 #include "trinocular.h"
 
 #include <errno.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
-#include <time.h>
-#include <unistd.h>
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_OUTPUT = 4 };
-
-int trn_cli_progress_mode = 1;
-
-double trn_cli_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-void trn_cli_progress(const char *cmd, const char *fmt, ...)
-{
-    if (trn_cli_progress_mode == 0 || (trn_cli_progress_mode == 1 && !isatty(fileno(stderr))))
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "[%s] ", cmd);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
-    va_end(ap);
-}
 
 static void usage(FILE *f)
 {

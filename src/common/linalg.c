@@ -349,3 +349,24 @@ double trn_median(double *a, size_t m)
     const double hi = select_kth(a, m, m / 2);
     return m % 2 ? hi : 0.5 * (hi + select_kth(a, m, m / 2 - 1));
 }
+
+int trn_la_hartley(size_t n, const double *x, size_t stride, double T[9], double Ti[9])
+{
+    double cx = 0.0, cy = 0.0, d = 0.0;
+    for (size_t p = 0; p < n; ++p)
+        cx += x[p * stride], cy += x[p * stride + 1];
+    cx /= (double)n, cy /= (double)n;
+    for (size_t p = 0; p < n; ++p)
+        d += hypot(x[p * stride] - cx, x[p * stride + 1] - cy);
+    d /= (double)n;
+    if (!(d > 0.0))
+        return -1;
+    const double s = sqrt(2.0) / d;
+    const double M[9] = {s, 0.0, -s * cx, 0.0, s, -s * cy, 0.0, 0.0, 1.0};
+    memcpy(T, M, sizeof M);
+    if (Ti) {
+        const double Mi[9] = {1.0 / s, 0.0, cx, 0.0, 1.0 / s, cy, 0.0, 0.0, 1.0};
+        memcpy(Ti, Mi, sizeof Mi);
+    }
+    return 0;
+}

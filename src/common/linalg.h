@@ -45,6 +45,14 @@ double trn_la_det4(const double a[16]);
 /* Scale v (n entries) to unit norm with its largest-magnitude entry positive. */
 void trn_la_canonical_sign_unit(double *v, int n);
 
+/* Hartley's normalising similarity of n image points (x[p * stride], x[p * stride + 1]): T
+ * (row-major 3x3) maps them to centroid 0 and mean distance sqrt 2 from it; Ti (may be NULL)
+ * is its inverse. Returns 0, or -1 when the points coincide (T and Ti untouched). The one
+ * such helper of the library (the two-view, linear and six-point solvers); the network's
+ * per-view pass over tracks with missing points and the estimator's one common scale for
+ * three images are their own (trn_net_normalise_views, trn_normalise_triplets). */
+int trn_la_hartley(size_t n, const double *x, size_t stride, double T[9], double Ti[9]);
+
 /* The median of a[0..m-1] (a is reordered: Wirth's selection; NaN for m = 0). */
 double trn_median(double *a, size_t m);
 

@@ -8,23 +8,6 @@
 #include <math.h>
 #include <string.h>
 
-/* Per-image similarity: centroid to the origin, mean distance sqrt(2). */
-static void normalising_similarity(size_t n, const double *t, size_t stride, int j, double T[9])
-{
-    double cx = 0.0, cy = 0.0, d = 0.0;
-    for (size_t k = 0; k < n; ++k) {
-        cx += t[k * stride + 2 * j];
-        cy += t[k * stride + 2 * j + 1];
-    }
-    cx /= (double)n, cy /= (double)n;
-    for (size_t k = 0; k < n; ++k)
-        d += hypot(t[k * stride + 2 * j] - cx, t[k * stride + 2 * j + 1] - cy);
-    d /= (double)n;
-    const double s = d > 0.0 ? sqrt(2.0) / d : 1.0;
-    const double M[9] = {s, 0.0, -s * cx, 0.0, s, -s * cy, 0.0, 0.0, 1.0};
-    memcpy(T, M, sizeof M);
-}
-
 static void skew(const double *v, double S[9])
 {
     S[0] = 0.0, S[1] = -v[2], S[2] = v[1];
@@ -48,8 +31,10 @@ trn_status trn_linear_cameras(size_t n, const double *triplets, size_t stride, d
     if (n < 7)
         return TRN_ERR_TOO_FEW_POINTS;
     double Tn[3][9];
-    for (int j = 0; j < 3; ++j)
-        normalising_similarity(n, triplets, stride, j, Tn[j]);
+    static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    for (int j = 0; j < 3; ++j) /* Hartley's; an image whose points coincide is left as it is */
+        if (trn_la_hartley(n, triplets + 2 * j, stride, Tn[j], NULL) != 0)
+            memcpy(Tn[j], eye, sizeof eye);
     /* A^T A of the 9 equations [x']x (sum_i x_i T_i) [x'']x = 0 per triplet */
     double AtA[27 * 27];
     memset(AtA, 0, sizeof AtA);

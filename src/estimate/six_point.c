@@ -165,17 +165,8 @@ static trn_status six_normalise(const double *triplets, size_t stride, double N[
                                 double u[3][6][3])
 {
     for (int j = 0; j < 3; ++j) {
-        double cx = 0.0, cy = 0.0, d = 0.0;
-        for (int k = 0; k < 6; ++k)
-            cx += triplets[k * stride + 2 * j] / 6.0, cy += triplets[k * stride + 2 * j + 1] / 6.0;
-        for (int k = 0; k < 6; ++k)
-            d += hypot(triplets[k * stride + 2 * j] - cx, triplets[k * stride + 2 * j + 1] - cy) / 6.0;
-        if (!(d > 0.0))
+        if (trn_la_hartley(6, triplets + 2 * j, stride, N[j], Ni[j]) != 0)
             return TRN_ERR_DEGENERATE;
-        const double s = sqrt(2.0) / d;
-        const double M[9] = {s, 0, -s * cx, 0, s, -s * cy, 0, 0, 1}, Mi[9] = {1 / s, 0, cx, 0, 1 / s, cy, 0, 0, 1};
-        memcpy(N[j], M, sizeof M);
-        memcpy(Ni[j], Mi, sizeof Mi);
         for (int k = 0; k < 6; ++k) {
             const double h[3] = {triplets[k * stride + 2 * j], triplets[k * stride + 2 * j + 1], 1.0};
             apply3(N[j], h, u[j][k]);

@@ -5,17 +5,6 @@
 
 #include <math.h>
 
-double trn_geometry_sine6(const double l[6], const double m[6])
-{
-    double s = 0.0;
-    for (int i = 0; i < 6; ++i)
-        for (int j = i + 1; j < 6; ++j) {
-            const double w = l[i] * m[j] - l[j] * m[i];
-            s += w * w;
-        }
-    return sqrt(s);
-}
-
 static const char *const config_names[7] = {
     "lines not distinct",
     "not all coplanar, meeting in exactly one point",

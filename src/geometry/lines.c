@@ -14,6 +14,17 @@ double trn_geometry_bilinear(const double l[6], const double m[6])
     return trn_dot3(l, m + 3) + trn_dot3(l + 3, m);
 }
 
+double trn_geometry_sine6(const double l[6], const double m[6])
+{
+    double s = 0.0;
+    for (int i = 0; i < 6; ++i)
+        for (int j = i + 1; j < 6; ++j) {
+            const double w = l[i] * m[j] - l[j] * m[i];
+            s += w * w;
+        }
+    return sqrt(s);
+}
+
 void trn_geometry_join(const double xi[6], double J[16])
 {
     const double *u = xi, *v = xi + 3;

@@ -3,7 +3,6 @@
  * chained along a breadth-first forest from them, the cameras of CDKS Eq. 17-18 over every
  * triplet (and loop) that sees a view, then the projective bundle adjustment. */
 #include "network/internal.h"
-#include "common/blas_threads.h"
 #include "common/linalg.h"
 #include "common/vec.h"
 
@@ -352,36 +351,6 @@ static trn_status finish_components(size_t m, size_t n, const double *tracks, co
     return st;
 }
 
-
-trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
-                                       size_t n, const double *tracks, double *P, trn_network_report *report,
-                                       int *view_component)
-{
-    trn_triplet_graph_options go;
-    if (graph_options)
-        go = *graph_options;
-    else
-        trn_triplet_graph_options_init(&go);
-    if (go.cluster_views < 6 || go.cluster_views > 1000 || go.cluster_threshold < 0 || go.threads < 0)
-        return TRN_ERR_INVALID_ARGUMENT;
-    const int blas = trn_blas_single_begin(); /* small LAPACK calls: no OpenBLAS threads (blas_threads.h) */
-    trn_status st = TRN_ERR_DISCONNECTED;
-    if (tracks && P && final_ba >= 0 && go.cluster_threshold > 0 && m > (size_t)go.cluster_threshold &&
-        m <= 4096 && trn_net_check_tracks(m, n, tracks) == TRN_OK) {
-        trn_network_report cr;
-        memset(&cr, 0, sizeof cr);
-        st = trn_net_calibrate_graph_clusters(&go, final_ba, m, n, tracks, P, &cr);
-        if (st == TRN_OK && report)
-            *report = cr;
-        if (st == TRN_OK && view_component)
-            for (size_t v = 0; v < m; ++v)
-                view_component[v] = trn_max_abs(P + 12 * v, 12) > 0.0 ? 0 : -1;
-    }
-    if (st != TRN_OK && st != TRN_ERR_NO_MEMORY) /* small, or a cluster refused: the graph as one */
-        st = trn_net_calibrate_graph_whole(&go, final_ba, m, n, tracks, P, report, view_component);
-    trn_blas_single_end(blas);
-    return st;
-}
 
 static trn_status calibrate_graph_once(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
                                        size_t n, const double *tracks, double *P, trn_network_report *report,

@@ -28,28 +28,6 @@ void trn_net_transpose3(const double a[9], double t[9])
             t[3 * c + r] = a[3 * r + c];
 }
 
-/* Similarity T (3x3) with T x centred on the mean and at mean distance sqrt(2). */
-static int hartley(size_t n, const double *x, size_t stride, double T[9])
-{
-    double cx = 0.0, cy = 0.0;
-    for (size_t p = 0; p < n; ++p) {
-        cx += x[p * stride];
-        cy += x[p * stride + 1];
-    }
-    cx /= (double)n;
-    cy /= (double)n;
-    double d = 0.0;
-    for (size_t p = 0; p < n; ++p)
-        d += hypot(x[p * stride] - cx, x[p * stride + 1] - cy);
-    d /= (double)n;
-    if (!(d > 0.0))
-        return -1;
-    const double s = sqrt(2.0) / d;
-    const double m[9] = {s, 0, -s * cx, 0, s, -s * cy, 0, 0, 1};
-    memcpy(T, m, sizeof m);
-    return 0;
-}
-
 static int points_finite(size_t n, const double *x, size_t stride)
 {
     for (size_t p = 0; p < n; ++p)
@@ -75,7 +53,7 @@ trn_status trn_fundamental_8point(size_t n, const double *xa, size_t stride_a,
     if (!points_finite(n, xa, stride_a) || !points_finite(n, xb, stride_b))
         return TRN_ERR_NONFINITE;
     double Ta[9], Tb[9];
-    if (hartley(n, xa, stride_a, Ta) != 0 || hartley(n, xb, stride_b, Tb) != 0)
+    if (trn_la_hartley(n, xa, stride_a, Ta, NULL) != 0 || trn_la_hartley(n, xb, stride_b, Tb, NULL) != 0)
         return TRN_ERR_DEGENERATE;
     /* A^T A (9x9) accumulated: x_a^T F x_b = sum_rc xa_r xb_c F_rc */
     double AtA[81] = {0};
