@@ -180,7 +180,7 @@ int main(int argc, char **argv)
                 memset(&er, 0, sizeof er);
                 memset(&r, 0, sizeof r);
                 const double t0 = now();
-                r.status = trn_estimate(u, n, 6, &o, &er);
+                r.status = trn_estimate(n, u, 6, &o, &er);
                 r.seconds = now() - t0;
                 r.iterations = er.report.iterations;
                 r.initial_cost = er.report.initial_cost, r.final_cost = er.report.final_cost;

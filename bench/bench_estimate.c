@@ -55,7 +55,7 @@ static void run_trinocular(size_t n, const double *t, const double *P0, int para
     trn_estimate_result r;
     memset(&r, 0, sizeof r);
     const double t0 = now();
-    out->status = trn_estimate(t, n, 6, &o, &r);
+    out->status = trn_estimate(n, t, 6, &o, &r);
     out->seconds = now() - t0;
     out->initial_cost = r.report.initial_cost;
     out->final_cost = r.report.final_cost;

@@ -33,7 +33,7 @@ static void *run_half(void *arg)
 {
     half *h = (half *)arg;
     for (size_t i = h->first; i < h->sets; i += h->step)
-        h->r[i].status = trn_estimate(h->t[i], h->ns[i], 6, NULL, &h->r[i]);
+        h->r[i].status = trn_estimate(h->ns[i], h->t[i], 6, NULL, &h->r[i]);
     return NULL;
 }
 

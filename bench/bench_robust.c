@@ -26,7 +26,7 @@ static double run(const double *t, size_t n, int init, trn_estimate_result *r, i
     o.init = init;
     memset(r, 0, sizeof *r);
     const double t0 = now();
-    *status = trn_estimate(t, n, 6, &o, r);
+    *status = trn_estimate(n, t, 6, &o, r);
     return now() - t0;
 }
 

@@ -55,7 +55,7 @@ int main(int argc, char **argv)
         trn_estimate_result r;
         memset(&r, 0, sizeof r);
         t0 = now();
-        st = trn_estimate(u, n, 6, &o, &r);
+        st = trn_estimate(n, u, 6, &o, &r);
         dt = now() - t0;
         printf("{\"bench\":\"scaling\",\"solver\":\"fit\",\"n\":%zu,\"status\":%d,\"seconds\":%.6g,\"iterations\":%d,"
                "\"ns_per_iteration_triplet\":%.4g}\n",

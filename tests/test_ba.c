@@ -63,7 +63,7 @@ START_TEST(test_noisy_scenes)
         o.pinholes = collinear;
         trn_estimate_result r;
         r.inliers = NULL;
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
         trn_lm_report rep;
         ck_assert_int_eq(trn_bundle_adjust(r.initial_cameras, N, t, 6, NULL, C, NULL, &g, &rep), TRN_OK);
         ck_assert_int_le(rep.termination, TRN_LM_CONVERGED_PARAMETER);

@@ -352,7 +352,7 @@ START_TEST(test_estimate_noiseless)
             o.pinholes = collinear;
             trn_estimate_result r;
             r.inliers = NULL;
-            ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+            ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
             ck_assert_int_eq(r.collinear, collinear);
             ck_assert_int_eq(r.table_count, collinear ? 12 : 9);
             /* the recovered cameras (with the default x0: the distances of the minimal fit's own
@@ -375,7 +375,7 @@ START_TEST(test_estimate_noisy_minimal)
         o.params = TRN_PARAMS_MINIMAL;
         trn_estimate_result r;
         r.inliers = NULL;
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
         ck_assert_double_le(r.report.final_cost, r.report.initial_cost);
         ck_assert_msg(r.final_rms <= r.initial_rms, "seed %d: %g -> %g px", (int)seed, r.initial_rms, r.final_rms);
         ck_assert_int_ne(r.report.termination, TRN_LM_NUMERICAL_FAILURE);
@@ -409,7 +409,7 @@ START_TEST(test_estimate_epi_full_equals_minimal)
             o.lm.max_iterations = 1000;
             trn_estimate_result r;
             r.inliers = NULL;
-            ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+            ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
             cost[params] = r.report.final_cost;
             term[params] = r.report.termination;
             ck_assert_int_eq(r.collinear, collinear);
@@ -452,7 +452,7 @@ START_TEST(test_estimate_minimal_keeps_x0)
                 o.x0_motion = TRN_X0_HELD; /* one fit from that x0 (AUTO's FULL also tries others) */
                 o.lm.max_iterations = 1; /* the start is what is compared */
                 r[params].inliers = NULL;
-                ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r[params]), TRN_OK);
+                ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r[params]), TRN_OK);
             }
             ck_assert_int_eq(r[1].charts, 1);
             const double c0 = r[0].report.initial_cost, c1 = r[1].report.initial_cost;
@@ -481,7 +481,7 @@ START_TEST(test_estimate_full_tri_epi)
             o.pinholes = collinear;
             trn_estimate_result r;
             r.inliers = NULL;
-            const trn_status st = trn_estimate(t, N, 6, &o, &r);
+            const trn_status st = trn_estimate(N, t, 6, &o, &r);
             if (st == TRN_ERR_DEGENERATE) {
                 ++refused;
                 continue;
@@ -533,8 +533,8 @@ START_TEST(test_estimate_deterministic_across_isas)
         ck_assert_int_eq(trn_kernel_force_isa(names[k]), TRN_OK);
         trn_estimate_result a, b;
         a.inliers = b.inliers = NULL;
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &a), TRN_OK);
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &b), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &a), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &b), TRN_OK);
         ck_assert_msg(memcmp(a.cameras, b.cameras, sizeof a.cameras) == 0, "%s: two runs differ", names[k]);
         ck_assert_int_eq(a.report.iterations, b.report.iterations);
         double F[3][9];
@@ -578,7 +578,7 @@ START_TEST(test_estimate_geometric_error)
         ck_assert_int_eq(o.params, TRN_PARAMS_FULL); /* the default */
         trn_estimate_result r;
         r.inliers = NULL;
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
         ck_assert_int_eq(trn_geometric_error(r.initial_cameras, N, t, 6, &g0, NULL), TRN_OK);
         ck_assert_int_eq(trn_geometric_error(r.cameras, N, t, 6, &g, NULL), TRN_OK);
         if (seed < 18) {
@@ -609,7 +609,7 @@ START_TEST(test_estimate_geometric)
             o.error = e == 0 ? TRN_ERROR_GEOMETRIC : e == 1 ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
             trn_estimate_result r;
             r.inliers = NULL;
-            ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+            ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
             ck_assert_int_eq(trn_geometric_error(r.cameras, N, t, 6, &g[e], NULL), TRN_OK);
             if (e == 0) {
                 ck_assert_double_eq_tol(r.final_rms, g[0], 1e-9 * g[0]);
@@ -627,7 +627,7 @@ START_TEST(test_estimate_geometric)
     o.loss = TRN_LOSS_HUBER;
     trn_estimate_result r;
     r.inliers = NULL;
-    ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
 }
 END_TEST
 
@@ -691,9 +691,9 @@ START_TEST(test_estimate_collinear_epi_vs_tri)
         o.params = params;
         trn_estimate_result tri, epi;
         tri.inliers = epi.inliers = NULL;
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &tri), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &tri), TRN_OK);
         o.error = TRN_ERROR_EPI;
-        ck_assert_int_eq(trn_estimate(t, N, 6, &o, &epi), TRN_OK);
+        ck_assert_int_eq(trn_estimate(N, t, 6, &o, &epi), TRN_OK);
         ck_assert_int_eq(tri.collinear, 1);
         ck_assert_double_lt(mean_trinocular(&tri), 4.0);
         ck_assert_msg(mean_trinocular(&epi) > 1.05 * mean_trinocular(&tri), "seed %d: EPI %g px, TRI_EPI %g px",
@@ -751,7 +751,7 @@ START_TEST(test_estimate_ransac_and_bad_input)
     unsigned char in[M];
     trn_estimate_result r;
     r.inliers = in;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_OK);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_OK);
     int out_in = 0, count = 0;
     for (int k = 0; k < M; ++k) {
         out_in += (k % 5 == 0) && in[k];
@@ -763,36 +763,36 @@ START_TEST(test_estimate_ransac_and_bad_input)
     ck_assert_double_le(r.report.final_cost, r.report.initial_cost);
     /* bad input */
     r.inliers = NULL;
-    ck_assert_int_eq(trn_estimate(NULL, M, 6, &o, &r), TRN_ERR_NULL_POINTER);
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, NULL), TRN_ERR_NULL_POINTER);
-    ck_assert_int_eq(trn_estimate(t, 5, 6, &o, &r), TRN_ERR_TOO_FEW_POINTS);
-    ck_assert_int_eq(trn_estimate(t, M, 5, &o, &r), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(trn_estimate(M, NULL, 6, &o, &r), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_estimate(5, t, 6, &o, &r), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_estimate(M, t, 5, &o, &r), TRN_ERR_BAD_STRIDE);
     o.init = TRN_INIT_GIVEN;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     trn_estimate_options_init(&o);
     o.error = 9;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     trn_estimate_options_init(&o);
     o.x0 = 3;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     /* x0_motion: -1..1; FREE needs FULL (MINIMAL's normal form fixes x0) */
     const int bad_motions[2] = {-2, 2};
     for (int k = 0; k < 2; ++k) {
         trn_estimate_options_init(&o);
         o.x0_motion = bad_motions[k];
-        ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+        ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     }
     trn_estimate_options_init(&o);
     o.x0_motion = TRN_X0_FREE;
     o.params = TRN_PARAMS_MINIMAL;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     /* a loss needs a finite scale > 0 (was accepted, ending in a numerical failure) */
     const double bad_scales[3] = {-1.0, 0.0, NAN};
     for (int k = 0; k < 3; ++k) {
         trn_estimate_options_init(&o);
         o.loss = k == 2 ? TRN_LOSS_CAUCHY : TRN_LOSS_HUBER;
         o.loss_scale = bad_scales[k];
-        ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+        ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
     }
     double Pnan[36];
     for (int i = 0; i < 36; ++i)
@@ -801,21 +801,21 @@ START_TEST(test_estimate_ransac_and_bad_input)
     trn_estimate_options_init(&o);
     o.init = TRN_INIT_GIVEN;
     o.cameras = Pnan;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_NONFINITE);
     trn_estimate_options_init(&o);
     t[17] = NAN;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_NONFINITE);
     /* all image points on one line: RANSAC finds no model */
     for (int k = 0; k < M; ++k)
         for (int j = 0; j < 3; ++j)
             t[6 * k + 2 * j] = 3.0 * k, t[6 * k + 2 * j + 1] = 2.0 * k + 7.0 * j;
     o.ransac.max_iterations = 50;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_DEGENERATE);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_DEGENERATE);
     /* duplicated triplets: the linear start is not fixed */
     for (int k = 0; k < M; ++k)
         memcpy(t + 6 * k, t, 6 * sizeof(double));
     o.init = TRN_INIT_LINEAR;
-    ck_assert_int_eq(trn_estimate(t, M, 6, &o, &r), TRN_ERR_DEGENERATE);
+    ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_DEGENERATE);
     ck_assert_str_eq(trn_table_column_name(0, 2), "Tr1");
     ck_assert_str_eq(trn_table_column_name(1, 3), "Tr1B");
     ck_assert_str_eq(trn_table_column_name(0, 9), "");

@@ -223,7 +223,7 @@ static trn_status estimate_default(size_t n, const double *t, double C[36], unsi
     trn_estimate_result r;
     memset(&r, 0, sizeof r);
     r.inliers = mask;
-    const trn_status st = trn_estimate(t, n, 6, NULL, &r);
+    const trn_status st = trn_estimate(n, t, 6, NULL, &r);
     if (st == TRN_OK) {
         memcpy(C, r.cameras, 36 * sizeof(double));
         ck_assert_uint_eq(r.inlier_count, r.ransac.inliers);
@@ -351,11 +351,11 @@ START_TEST(test_default_honest_failures)
         memset(&r, 0, sizeof r);
         r.cameras[0] = 12345.0;
         r.inliers = mask;
-        ck_assert_int_eq(trn_estimate(t, N, 6, NULL, &r), TRN_ERR_NO_CONSENSUS);
+        ck_assert_int_eq(trn_estimate(N, t, 6, NULL, &r), TRN_ERR_NO_CONSENSUS);
         ck_assert_double_eq(r.cameras[0], 12345.0);
         for (int k = 0; k < 6 * N; ++k)
             t[k] = 500.0 * trn_rng_uniform(&rng);
-        ck_assert_int_eq(trn_estimate(t, N, 6, NULL, &r), TRN_ERR_NO_CONSENSUS);
+        ck_assert_int_eq(trn_estimate(N, t, 6, NULL, &r), TRN_ERR_NO_CONSENSUS);
         ck_assert_double_eq(r.cameras[0], 12345.0);
     }
     /* too few points after rejection: 12 good triplets among 188 random ones */
@@ -370,11 +370,11 @@ START_TEST(test_default_honest_failures)
         for (int c = 0; c < 6; ++c)
             t[6 * k + c] = 500.0 * trn_rng_uniform(&rng);
     memset(&r, 0, sizeof r);
-    ck_assert_int_eq(trn_estimate(t, N, 6, NULL, &r), TRN_ERR_NO_CONSENSUS);
+    ck_assert_int_eq(trn_estimate(N, t, 6, NULL, &r), TRN_ERR_NO_CONSENSUS);
     trn_estimate_options o;
     trn_estimate_options_init(&o);
     o.ransac.min_inlier_ratio = -0.1;
-    ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_ERR_INVALID_ARGUMENT);
 }
 END_TEST
 
@@ -397,7 +397,7 @@ START_TEST(test_default_fixed_threshold)
     trn_estimate_result r;
     memset(&r, 0, sizeof r);
     r.inliers = mask;
-    ck_assert_int_eq(trn_estimate(t, N, 6, &o, &r), TRN_OK);
+    ck_assert_int_eq(trn_estimate(N, t, 6, &o, &r), TRN_OK);
     ck_assert_double_eq(r.ransac.threshold, 2.5);
     ck_assert_int_eq(trn_est_sampson_sq(r.cameras, N, t, 6, s), TRN_OK);
     int off = 0;

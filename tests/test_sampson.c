@@ -304,11 +304,11 @@ START_TEST(test_estimate_iterations)
     o.cameras = P0;
     trn_estimate_result res, rb;
     memset(&res, 0, sizeof res), memset(&rb, 0, sizeof rb);
-    ck_assert_int_eq(trn_estimate(g_t, n, 6, &o, &res), TRN_OK);
+    ck_assert_int_eq(trn_estimate(n, g_t, 6, &o, &res), TRN_OK);
     ck_assert_int_eq(res.ba_fallback, 0);
     ck_assert_msg(res.report.jacobian_evaluations <= 8, "%d linearisations", res.report.jacobian_evaluations);
     o.error = TRN_ERROR_GEOMETRIC;
-    ck_assert_int_eq(trn_estimate(g_t, n, 6, &o, &rb), TRN_OK);
+    ck_assert_int_eq(trn_estimate(n, g_t, 6, &o, &rb), TRN_OK);
     double gs, gb;
     ck_assert_int_eq(trn_geometric_error(res.cameras, n, g_t, 6, &gs, NULL), TRN_OK);
     ck_assert_int_eq(trn_geometric_error(rb.cameras, n, g_t, 6, &gb, NULL), TRN_OK);
@@ -426,13 +426,13 @@ START_TEST(test_estimate_against_ba)
             trn_estimate_result rs, rb;
             memset(&rs, 0, sizeof rs), memset(&rb, 0, sizeof rb);
             o.error = TRN_ERROR_SAMPSON;
-            ck_assert_int_eq(trn_estimate(g_t, 20, 6, &o, &rs), TRN_OK);
+            ck_assert_int_eq(trn_estimate(20, g_t, 6, &o, &rs), TRN_OK);
             double gs, gb;
             if (cases[c].collinear) {
                 ck_assert_int_eq(trn_geometric_error(s.P, 20, g_t, 6, &gb, NULL), TRN_OK);
             } else {
                 o.error = TRN_ERROR_GEOMETRIC;
-                ck_assert_int_eq(trn_estimate(g_t, 20, 6, &o, &rb), TRN_OK);
+                ck_assert_int_eq(trn_estimate(20, g_t, 6, &o, &rb), TRN_OK);
                 ck_assert_int_eq(trn_geometric_error(rb.cameras, 20, g_t, 6, &gb, NULL), TRN_OK);
             }
             ck_assert_int_eq(trn_geometric_error(rs.cameras, 20, g_t, 6, &gs, NULL), TRN_OK);
@@ -468,9 +468,9 @@ START_TEST(test_mismatch_and_fallback)
         o.pinholes = TRN_PINHOLES_NONCOLLINEAR;
         trn_estimate_result rs, rb;
         memset(&rs, 0, sizeof rs), memset(&rb, 0, sizeof rb);
-        ck_assert_int_eq(trn_estimate(g_t, 20, 6, &o, &rs), TRN_OK);
+        ck_assert_int_eq(trn_estimate(20, g_t, 6, &o, &rs), TRN_OK);
         o.error = TRN_ERROR_GEOMETRIC;
-        ck_assert_int_eq(trn_estimate(g_t, 20, 6, &o, &rb), TRN_OK);
+        ck_assert_int_eq(trn_estimate(20, g_t, 6, &o, &rb), TRN_OK);
         ck_assert_double_eq(rb.first_order_mismatch, -1.0);
         ck_assert_int_eq(rb.ba_fallback, 0);
         double gs, gb;
@@ -538,7 +538,7 @@ START_TEST(test_bad_input)
     trn_estimate_result res;
     memset(&res, 0, sizeof res);
     make(0, -1.0, 2, 50, 1.0, &s);
-    ck_assert_int_eq(trn_estimate(g_t, 50, 6, &eo, &res), TRN_OK);
+    ck_assert_int_eq(trn_estimate(50, g_t, 6, &eo, &res), TRN_OK);
     ck_assert(res.final_rms > 0.3 && res.final_rms < 2.0);
 }
 END_TEST

@@ -30,7 +30,7 @@ static void *work(void *arg)
     trn_estimate_options_init(&o);
     trn_estimate_result r;
     r.inliers = NULL;
-    j->st[0] = trn_estimate(t, N, 6, &o, &r);
+    j->st[0] = trn_estimate(N, t, 6, &o, &r);
     memcpy(j->cameras, r.cameras, sizeof j->cameras);
     trn_model m;
     j->st[1] = trn_model_from_cameras(P, NULL, &m);
@@ -101,7 +101,7 @@ START_TEST(test_estimate_many)
     if (blas)
         openblas_set_num_threads(1);
     for (int i = 0; i < SETS; ++i)
-        alone[i].status = trn_estimate(t[i], n[i], 6, NULL, &alone[i]);
+        alone[i].status = trn_estimate(n[i], t[i], 6, NULL, &alone[i]);
     if (blas)
         openblas_set_num_threads(blas);
     ck_assert_int_eq(alone[4].status, TRN_ERR_TOO_FEW_POINTS);

@@ -21,7 +21,7 @@ int main(void)
     trn_estimate_options_init(&eo); /* six-point RANSAC, then the trinocular-epipolar error */
     trn_estimate_result r;
     r.inliers = NULL;
-    trn_status st = trn_estimate(t, N, 6, &eo, &r);
+    trn_status st = trn_estimate(N, t, 6, &eo, &r);
     if (st != TRN_OK) {
         fprintf(stderr, "estimate: %s\n", trn_status_string(st));
         return 1;

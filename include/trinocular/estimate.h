@@ -397,7 +397,7 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  *         the robust default refuses, only trn_estimate_result::ransac is written (what
  *         each stage found: the counts say why).
  */
-TRN_API trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
+TRN_API trn_status trn_estimate(size_t n, const double *triplets, size_t stride, const trn_estimate_options *options,
                                 trn_estimate_result *result);
 
 /**

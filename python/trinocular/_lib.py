@@ -416,7 +416,7 @@ class EstimateResult(ctypes.Structure):
 _declare("trn_ransac_options_init", None, ctypes.POINTER(RansacOptions))
 _declare("trn_candidate_name", ctypes.c_char_p, _i)
 _declare("trn_estimate_options_init", None, ctypes.POINTER(EstimateOptions))
-_declare("trn_estimate", _i, _arr(), _sz, _sz, ctypes.POINTER(EstimateOptions), ctypes.POINTER(EstimateResult))
+_declare("trn_estimate", _i, _sz, _arr(), _sz, ctypes.POINTER(EstimateOptions), ctypes.POINTER(EstimateResult))
 _declare("trn_estimate_many", _i, _sz, ctypes.POINTER(ctypes.POINTER(ctypes.c_double)), ctypes.POINTER(_sz), _sz,
          ctypes.POINTER(EstimateOptions), _i, ctypes.POINTER(EstimateResult))
 _declare("trn_table_column_name", ctypes.c_char_p, _i, _i)

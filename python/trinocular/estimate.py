@@ -117,7 +117,7 @@ def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: s
     mask = np.zeros(t.shape[0], dtype=np.uint8)
     res = _lib.EstimateResult()
     res.inliers = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
-    check(lib.trn_estimate(t.reshape(-1), t.shape[0], 6, ctypes.byref(o), ctypes.byref(res)), "estimate")
+    check(lib.trn_estimate(t.shape[0], t.reshape(-1), 6, ctypes.byref(o), ctypes.byref(res)), "estimate")
     del keep
     return _estimate_result(res, mask, init)
 

@@ -215,7 +215,7 @@ int trn_cli_estimate(int argc, char **argv, FILE *out)
     trn_estimate_result r;
     memset(&r, 0, sizeof r);
     r.inliers = mask;
-    const trn_status st = mask ? trn_estimate(t, n, 6, &o, &r) : TRN_ERR_NO_MEMORY;
+    const trn_status st = mask ? trn_estimate(n, t, 6, &o, &r) : TRN_ERR_NO_MEMORY;
     double geo = NAN;
     if (st == TRN_OK) {
         /* the geometric error (Eq. 15) over the triplets the fit used */

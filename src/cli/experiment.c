@@ -74,7 +74,7 @@ static trn_status one_run(const setting *st, uint64_t seed, double outliers, dou
         trn_estimate_result r;
         memset(&r, 0, sizeof r);
         const double t1 = now();
-        s = trn_estimate(t, POINTS, 6, &o, &r);
+        s = trn_estimate(POINTS, t, 6, &o, &r);
         sec[f] = now() - t1;
         if (s == TRN_OK)
             s = trn_geometric_error(r.cameras, (size_t)m, clean, 6, &g[f], NULL);

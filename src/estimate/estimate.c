@@ -1215,7 +1215,7 @@ static trn_status refine_slot(void *user, int slot, int quick, const unsigned ch
     return st;
 }
 
-trn_status trn_estimate(const double *triplets, size_t n, size_t stride, const trn_estimate_options *options,
+trn_status trn_estimate(size_t n, const double *triplets, size_t stride, const trn_estimate_options *options,
                         trn_estimate_result *result)
 {
     if (!triplets || !result)

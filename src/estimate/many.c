@@ -18,7 +18,7 @@ static void run_one(void *ctx, size_t i)
 {
     const many_job *job = (const many_job *)ctx;
     trn_estimate_result *r = &job->results[i];
-    r->status = trn_estimate(job->triplets[i], job->n[i], job->stride, job->options, r);
+    r->status = trn_estimate(job->n[i], job->triplets[i], job->stride, job->options, r);
 }
 
 trn_status trn_estimate_many(size_t count, const double *const *triplets, const size_t *n, size_t stride,

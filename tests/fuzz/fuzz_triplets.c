@@ -38,7 +38,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (int e = 0; e < 4; ++e) {
         o.error = e % 2 ? TRN_ERROR_EPI : TRN_ERROR_TRI_EPI;
         o.params = e < 2 ? TRN_PARAMS_FULL : TRN_PARAMS_MINIMAL;
-        if (trn_estimate(t, n, 6, &o, &r) == TRN_OK) {
+        if (trn_estimate(n, t, 6, &o, &r) == TRN_OK) {
             if (o.params == TRN_PARAMS_MINIMAL ? r.charts < 1 : r.charts != 0)
                 abort();
             fuzz_check_finite(r.cameras, 36);

@@ -34,7 +34,7 @@ def test_loss_scale_refused_in_c(scene):
     o.loss, o.loss_scale, o.init = 1, -1.0, 0  # huber, linear start
     res = _lib.EstimateResult()
     tt = np.ascontiguousarray(t)
-    st = trn._clib.trn_estimate(tt.reshape(-1), len(t), 6, ctypes.byref(o), ctypes.byref(res))
+    st = trn._clib.trn_estimate(len(t), tt.reshape(-1), 6, ctypes.byref(o), ctypes.byref(res))
     assert st == 2  # TRN_ERR_INVALID_ARGUMENT
 
 
