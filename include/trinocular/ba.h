@@ -26,12 +26,18 @@ extern "C" {
 #endif
 
 /**
+ * @brief The LM options ::trn_bundle_adjust, ::trn_bundle_adjust_points and
+ *        ::trn_bundle_adjust_ceres use when given NULL: ::trn_lm_options_init with
+ *        max_iterations 100 and function_tolerance 1e-10.
+ */
+TRN_API void trn_bundle_adjust_options_init(trn_lm_options *o);
+
+/**
  * @brief Refine cameras by bundle adjustment on n pixel triplets (PHT Eq. 15 minimised over
  *        the three cameras and the n points), the points started at their linear (DLT)
  *        triangulation in the normalised frame.
  * @param cameras_in  36 doubles, the start (three row-major 3x4, rank 3).
- * @param lm          LM options (NULL: ::trn_lm_options_init with max_iterations 100 and
- *                    function_tolerance 1e-10).
+ * @param lm          LM options (NULL: ::trn_bundle_adjust_options_init's).
  * @param cameras_out out: 36 doubles, each camera unit Frobenius norm, largest entry
  *                    positive (may be cameras_in).
  * @param points      out (may be NULL): 4n doubles, the adjusted points (unit, largest entry

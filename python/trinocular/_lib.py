@@ -346,6 +346,7 @@ class LMProblem(ctypes.Structure):
 
 _declare("trn_lm_termination_string", ctypes.c_char_p, _i)
 _declare("trn_lm_options_init", None, ctypes.POINTER(LMOptions))
+_declare("trn_bundle_adjust_options_init", None, ctypes.POINTER(LMOptions))
 _declare("trn_lm_workspace_size", _sz, ctypes.POINTER(LMProblem))
 _declare("trn_lm_solve", _i, ctypes.POINTER(LMProblem), ctypes.POINTER(LMOptions), _arr(), _arr(), _sz,
          ctypes.POINTER(LMReport))

@@ -126,7 +126,7 @@ def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_thres
                       function_tolerance, max_threshold, min_inlier_ratio, where, x0_motion="auto"):
     """The C options of estimate()'s keywords, and the array the options point into (keep
     it alive while they are used)."""
-    from .model import _ERRORS, _KINDS, _LOSSES
+    from .model import _ERRORS, _KINDS, _loss_arg
 
     o = _lib.EstimateOptions()
     lib.trn_estimate_options_init(ctypes.byref(o))
@@ -146,12 +146,7 @@ def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_thres
             raise InputError(f"{where}: cameras must have shape (3, 3, 4)")
         o.cameras = keep.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
     if loss is not None:
-        try:
-            name, scale = loss
-            o.loss = _LOSSES[name]
-        except (KeyError, TypeError, ValueError):
-            raise InputError(f"{where}: loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
-        o.loss_scale = positive_arg(scale, f"{where}: the loss scale")
+        o.loss, o.loss_scale = _loss_arg(loss, f"{where}: ")
     _ransac_options(o.ransac, ransac_threshold, max_threshold, min_inlier_ratio, where)
     o.ransac.seed = seed_arg(seed, f"{where}: seed")
     o.lm.max_iterations = int_arg(max_iterations, f"{where}: max_iterations")

@@ -27,6 +27,16 @@ _ERRORS = {"tri-epi": 0, "epi": 1, "sampson": 3}
 _LOSSES = {"huber": 1, "cauchy": 2}
 
 
+def _loss_arg(loss, where: str):
+    """(trn_loss code, scale) of a ``('huber' | 'cauchy', scale)`` pair; InputError otherwise."""
+    try:
+        name, scale = loss
+        code = _LOSSES[name]
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"{where}loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
+    return code, positive_arg(scale, f"{where}the loss scale")
+
+
 def _error(kind: str) -> int:
     try:
         return _ERRORS[kind]
@@ -440,12 +450,7 @@ class Model:
         if ch is not None:
             opts.chart[:] = ch[:]
         if loss is not None:
-            try:
-                name, scale = loss
-                opts.loss = _LOSSES[name]
-            except (KeyError, TypeError, ValueError):
-                raise InputError(f"loss must be None, ('huber', s) or ('cauchy', s), got {loss!r}") from None
-            opts.loss_scale = positive_arg(scale, "the loss scale")
+            opts.loss, opts.loss_scale = _loss_arg(loss, "")
         t = _triplets(triplets)
         if cost_only:
             cost = ctypes.c_double()

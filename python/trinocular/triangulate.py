@@ -51,14 +51,15 @@ def geometric_error(cameras, triplets, per_view: bool = False):
     return (rms.value, pv) if per_view else rms.value
 
 
-def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int = 100, points=None):
+def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int | None = None, points=None):
     """Projective bundle adjustment (trinocular/ba.h) from cameras (3, 3, 4) on pixel
     triplets (n, 6): returns (cameras (3, 3, 4), points (n, 4), report dict with the final
     geometric error 'rms' in px). backend: 'own' (the joint problem with the points
     eliminated in closed form, on the LM driver) or 'ceres' (the same problem through
     Ceres, libtrinocular_ceres: built when Ceres is found; the same minimum to 1e-8
     relative cost). points: (n, 4) start points (own backend only; None: the linear ones,
-    triangulate(method='linear'))."""
+    triangulate(method='linear')). max_iterations: None for the C default
+    (trn_bundle_adjust_options_init: 100, function tolerance 1e-10)."""
     fn = _lib.backend_function("trn_bundle_adjust", backend, "bundle_adjust")
     C, t = _cameras(cameras, "bundle_adjust"), _triplets(triplets)
     X0 = None
@@ -69,8 +70,9 @@ def bundle_adjust(cameras, triplets, backend: str = "own", max_iterations: int =
         if X0.shape != (t.shape[0], 4):
             raise InputError(f"bundle_adjust: points must have shape ({t.shape[0]}, 4), got {X0.shape}")
     o = _lib.LMOptions()
-    lib.trn_lm_options_init(ctypes.byref(o))
-    o.max_iterations, o.function_tolerance = int_arg(max_iterations, "max_iterations"), 1e-10
+    lib.trn_bundle_adjust_options_init(ctypes.byref(o))
+    if max_iterations is not None:
+        o.max_iterations = int_arg(max_iterations, "max_iterations")
     out, X, rms, rep = np.empty(36), np.empty(4 * t.shape[0]), ctypes.c_double(), _lib.LMReport()
     if X0 is not None:
         check(lib.trn_bundle_adjust_points(C, X0.reshape(-1), t.shape[0], t.reshape(-1), 6, ctypes.byref(o), out, X,

@@ -85,13 +85,10 @@ trn_status adjust(const double cameras_in[36], size_t n, const double *triplets,
     if (!cameras_out)
         return TRN_ERR_NULL_POINTER;
     trn_lm_options o;
-    if (lm) {
+    if (lm)
         o = *lm;
-    } else {
-        trn_lm_options_init(&o);
-        o.max_iterations = 100;
-        o.function_tolerance = 1e-10;
-    }
+    else
+        trn_bundle_adjust_options_init(&o);
     if (o.max_iterations < 0 || !(o.function_tolerance >= 0.0) || !(o.gradient_tolerance >= 0.0) ||
         !(o.parameter_tolerance >= 0.0))
         return TRN_ERR_INVALID_ARGUMENT;

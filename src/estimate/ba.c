@@ -268,6 +268,15 @@ static trn_status ba_plus(void *user, const double *x, const double *delta, doub
     return TRN_OK;
 }
 
+void trn_bundle_adjust_options_init(trn_lm_options *o)
+{
+    if (!o)
+        return;
+    trn_lm_options_init(o);
+    o->max_iterations = 100;
+    o->function_tolerance = 1e-10;
+}
+
 trn_status trn_bundle_adjust_points(const double cameras_in[36], const double *points_in, size_t n,
                                     const double *triplets, size_t stride, const trn_lm_options *lm,
                                     double cameras_out[36], double *points, double *rms, trn_lm_report *report)
@@ -283,13 +292,10 @@ trn_status trn_bundle_adjust_points(const double cameras_in[36], const double *p
         if (!isfinite(points_in[i]))
             return TRN_ERR_NONFINITE;
     trn_lm_options o;
-    if (lm) {
+    if (lm)
         o = *lm;
-    } else {
-        trn_lm_options_init(&o);
-        o.max_iterations = 100;
-        o.function_tolerance = 1e-10;
-    }
+    else
+        trn_bundle_adjust_options_init(&o);
     ba_problem bp;
     memset(&bp, 0, sizeof bp);
     bp.n = n, bp.u = triplets, bp.stride = stride;
