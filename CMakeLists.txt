@@ -118,8 +118,8 @@ set(TRN_SOURCES
   src/geometry/configuration.c
   src/geometry/join_system.c
   src/geometry/ambiguity.c
-  src/network/two_view.c
-  src/network/fundamental.c
+  src/two_view/two_view.c
+  src/two_view/fundamental.c
   src/network/triplet.c
   src/network/loop.c
   src/network/alternating.c

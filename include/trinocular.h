@@ -21,6 +21,7 @@
 #include "trinocular/estimate.h"
 #include "trinocular/triangulate.h"
 #include "trinocular/ba.h"
+#include "trinocular/two_view.h"
 #include "trinocular/network.h"
 
 #endif

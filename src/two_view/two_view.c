@@ -1,6 +1,6 @@
-/* Two-view geometry for the network layer: the normalised eight-point algorithm, the
+/* Two-view geometry (trinocular/two_view.h): the normalised eight-point algorithm, the
  * epipoles and the Sampson distance. */
-#include "network/internal.h"
+#include "two_view/internal.h"
 #include "common/linalg.h"
 #include "common/vec.h"
 

@@ -1,6 +1,6 @@
 /* Robust fundamental matrices: the eight-point algorithm inside RANSAC, LM on the Sampson
  * error, and Torr's GRIC. */
-#include "network/internal.h"
+#include "two_view/internal.h"
 #include "trinocular/lm.h"
 #include "common/linalg.h"
 #include "common/rng.h"
