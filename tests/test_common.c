@@ -23,12 +23,33 @@ START_TEST(test_status_strings_distinct)
             ck_assert_str_ne(str, trn_status_string(t));
     }
     ck_assert_int_eq(TRN_OK, 0);
-    ck_assert_str_eq(trn_status_string(-1), "unknown status");
-    ck_assert_str_eq(trn_status_string(TRN_STATUS_COUNT), "unknown status");
-    ck_assert_str_eq(trn_status_string(1 << 30), "unknown status");
+    ck_assert_str_eq(trn_status_string(-1), "unknown");
+    ck_assert_str_eq(trn_status_string(TRN_STATUS_COUNT), "unknown");
+    ck_assert_str_eq(trn_status_string(1 << 30), "unknown");
     /* the string names its own enumerator */
     ck_assert_ptr_nonnull(strstr(trn_status_string(TRN_ERR_NOT_A_LINE), "TRN_ERR_NOT_A_LINE"));
     ck_assert_ptr_nonnull(strstr(trn_status_string(TRN_ERR_LAPACK), "TRN_ERR_LAPACK"));
+}
+END_TEST
+
+/* Every *_string and *_name function answers a value out of its range the same way. */
+START_TEST(test_names_out_of_range)
+{
+    static const int bad[3] = {-1, 1 << 20, -(1 << 30)};
+    for (int i = 0; i < 3; ++i) {
+        const int v = bad[i];
+        ck_assert_str_eq(trn_status_string(v), "unknown");
+        ck_assert_str_eq(trn_lm_termination_string(v), "unknown");
+        ck_assert_str_eq(trn_candidate_name(v), "unknown");
+        ck_assert_str_eq(trn_table_column_name(0, v), "unknown");
+        ck_assert_str_eq(trn_table_column_name(1, v), "unknown");
+        ck_assert_str_eq(trn_line_config_string(v), "unknown");
+        ck_assert_str_eq(trn_transversal_family_string(v), "unknown");
+        ck_assert_str_eq(trn_convergence_string(v), "unknown");
+    }
+    ck_assert_str_ne(trn_candidate_name(0), "unknown");
+    ck_assert_str_ne(trn_table_column_name(1, 11), "unknown");
+    ck_assert_str_eq(trn_table_column_name(0, 9), "unknown");
 }
 END_TEST
 
@@ -219,6 +240,7 @@ int main(void)
     Suite *s = suite_create("common");
     TCase *t = tcase_create("common");
     tcase_add_test(t, test_status_strings_distinct);
+    tcase_add_test(t, test_names_out_of_range);
     tcase_add_test(t, test_version_matches_macros);
     tcase_add_test(t, test_build_features);
     tcase_add_test(t, test_row_complement);

@@ -818,7 +818,7 @@ START_TEST(test_estimate_ransac_and_bad_input)
     ck_assert_int_eq(trn_estimate(M, t, 6, &o, &r), TRN_ERR_DEGENERATE);
     ck_assert_str_eq(trn_table_column_name(0, 2), "Tr1");
     ck_assert_str_eq(trn_table_column_name(1, 3), "Tr1B");
-    ck_assert_str_eq(trn_table_column_name(0, 9), "");
+    ck_assert_str_eq(trn_table_column_name(0, 9), "unknown");
 }
 END_TEST
 

@@ -427,8 +427,8 @@ START_TEST(test_config_strings)
         }
     }
     ck_assert_str_eq(trn_transversal_family_string(1), "a bundle of lines");
-    ck_assert_str_eq(trn_line_config_string(7), "unknown configuration");
-    ck_assert_str_eq(trn_transversal_family_string(-1), "unknown configuration");
+    ck_assert_str_eq(trn_line_config_string(7), "unknown");
+    ck_assert_str_eq(trn_transversal_family_string(-1), "unknown");
 }
 END_TEST
 

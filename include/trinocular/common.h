@@ -72,7 +72,7 @@ typedef enum trn_status {
 
 /**
  * @brief Name and one-line meaning of a status code.
- * @param status any integer; values outside the enum give "unknown status".
+ * @param status any integer; values outside the enum give "unknown" (as every *_string and *_name function of the library answers a value out of its range).
  * @return a static NUL-terminated string, never NULL.
  */
 TRN_API const char *trn_status_string(int status);

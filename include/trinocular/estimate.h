@@ -93,7 +93,7 @@ typedef enum trn_candidate {
     TRN_CANDIDATE_LINEAR = 2          /**< ::trn_linear_cameras on every triplet, refined */
 } trn_candidate;
 
-/** @brief "sampled", "plane-and-parallax" or "linear" for a ::trn_candidate; "" otherwise. */
+/** @brief "sampled", "plane-and-parallax" or "linear" for a ::trn_candidate; "unknown" otherwise. */
 TRN_API const char *trn_candidate_name(int candidate);
 
 /** @brief What ::trn_ransac_six_point (the first fields) and the estimator's robust default
@@ -299,7 +299,7 @@ typedef struct trn_estimate_result {
 /**
  * @brief Name of table column k: non-collinear Epi12 Epi13 Tr1 Epi23 Epi21 Tr2 Epi31 Epi32 Tr3
  *        (Table 1); collinear Epi12 Epi13 Tr1A Tr1B Epi23 Epi21 Tr2A Tr2B Epi31 Epi32 Tr3A Tr3B
- *        (Table 3). "" out of range.
+ *        (Table 3). "unknown" out of range.
  */
 TRN_API const char *trn_table_column_name(int collinear, int k);
 

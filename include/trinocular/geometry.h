@@ -176,7 +176,7 @@ typedef enum trn_line_config {
     TRN_LINES_PAIRWISE_SKEW = 6        /**< (6) pairwise skew */
 } trn_line_config;
 
-/** @brief Short description of a ::trn_line_config (Lemma 1); "unknown configuration" out of range. */
+/** @brief Short description of a ::trn_line_config (Lemma 1); "unknown" out of range. */
 TRN_API const char *trn_line_config_string(int config);
 
 /** @brief The family of transversals of a ::trn_line_config (Lemma 2), e.g. "a bundle of lines". */

@@ -21,6 +21,6 @@ static const char *const status_names[TRN_STATUS_COUNT] = {
 const char *trn_status_string(int status)
 {
     if (status < 0 || status >= TRN_STATUS_COUNT)
-        return "unknown status";
+        return "unknown";
     return status_names[status];
 }

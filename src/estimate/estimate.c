@@ -49,7 +49,7 @@ static const int table_index_co[12] = {0, 1, 6, 7, 2, 3, 8, 9, 4, 5, 10, 11};
 const char *trn_table_column_name(int collinear, int k)
 {
     if (k < 0 || k >= (collinear ? 12 : 9))
-        return "";
+        return "unknown";
     return collinear ? table_co[k] : table_nc[k];
 }
 

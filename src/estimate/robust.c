@@ -28,7 +28,7 @@
 const char *trn_candidate_name(int candidate)
 {
     static const char *const names[3] = {"sampled", "plane-and-parallax", "linear"};
-    return candidate >= 0 && candidate < 3 ? names[candidate] : "";
+    return candidate >= 0 && candidate < 3 ? names[candidate] : "unknown";
 }
 
 typedef struct robust {

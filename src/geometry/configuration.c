@@ -28,14 +28,14 @@ static const char *const family_names[7] = {
 const char *trn_line_config_string(int config)
 {
     if (config < 0 || config > 6)
-        return "unknown configuration";
+        return "unknown";
     return config_names[config];
 }
 
 const char *trn_transversal_family_string(int config)
 {
     if (config < 0 || config > 6)
-        return "unknown configuration";
+        return "unknown";
     return family_names[config];
 }
 

@@ -213,7 +213,7 @@ def test_error_type_and_messages():
     assert err.value.status == 7
     assert "TRN_ERR_DEGENERATE" in str(err.value) and "plucker" in str(err.value)
     assert t.status_string(0).startswith("TRN_OK")
-    assert t.status_string(999) == "unknown status"
+    assert t.status_string(999) == "unknown"
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
