@@ -156,6 +156,7 @@ set(TRN_SOURCES
   src/estimate/ba.c
   src/estimate/many.c
   src/residual/api.c
+  src/abi/abi.c
   kernels/dispatch.c
   kernels/residual_scalar.c)
 

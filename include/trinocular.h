@@ -23,5 +23,6 @@
 #include "trinocular/ba.h"
 #include "trinocular/two_view.h"
 #include "trinocular/network.h"
+#include "trinocular/abi.h"
 
 #endif

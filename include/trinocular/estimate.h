@@ -86,6 +86,14 @@ typedef struct trn_ransac_options {
 /** @brief The defaults documented in ::trn_ransac_options. */
 TRN_API void trn_ransac_options_init(trn_ransac_options *options);
 
+/** @brief The estimator's own error (trn_estimate_options::error), beside those of
+ *         ::trn_error_kind. */
+typedef enum trn_estimate_error {
+    /** the geometric distance of Eq. 15, minimised by bundle adjustment (trinocular/ba.h);
+     *  the residual kernels refuse it */
+    TRN_ERROR_GEOMETRIC = 2
+} trn_estimate_error;
+
 /** @brief Which start won the estimator's robust default (trn_ransac_report::winner). */
 typedef enum trn_candidate {
     TRN_CANDIDATE_SAMPLED = 0,        /**< a six-point sample, locally optimised and re-grown */

@@ -68,9 +68,7 @@ extern "C" {
 typedef enum trn_error_kind {
     TRN_ERROR_TRI_EPI = 0, /**< trinocular-epipolar, Eq. 17 / Eq. 18 */
     TRN_ERROR_EPI = 1,     /**< epipolar only, Eq. 16 */
-    /** the geometric distance of Eq. 15: the estimator only (bundle adjustment,
-     *  trinocular/ba.h); the residual kernels refuse it */
-    TRN_ERROR_GEOMETRIC = 2,
+    /* 2 is ::TRN_ERROR_GEOMETRIC, which only the estimator accepts (trinocular/estimate.h) */
     /** first-order (Sampson) geometric error of the epipolar and trilinear constraints
      *  (Eq. 7 / Eq. 13 and the epipolar constraints behind Eq. 16): 3 residuals per
      *  triplet, @ref res_sampson. Not a PHT error: issue 9's better-conditioned variant. */

@@ -14,6 +14,7 @@ import ctypes
 import math
 import ctypes.util
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -62,9 +63,13 @@ class OutOfMemoryError(Error, MemoryError):
     """An allocation failed: NO_MEMORY (also a MemoryError)."""
 
 
-_FAMILY = {1: InputError, 2: InputError, 3: InputError, 4: InputError, 5: InputError, 6: InputError,
-           7: DegenerateError, 8: NumericalError, 9: NumericalError, 10: UnsupportedError, 11: InputError,
-           12: OutOfMemoryError, 13: DegenerateError, 14: DegenerateError}
+# the Error subclass of each status, by its C name (the values come from the library: enum())
+_FAMILY_NAMES = {"NULL_POINTER": InputError, "INVALID_ARGUMENT": InputError, "BAD_STRIDE": InputError,
+                 "NONFINITE": InputError, "ZERO_VECTOR": InputError, "NOT_A_LINE": InputError,
+                 "DEGENERATE": DegenerateError, "RANGE": NumericalError, "LAPACK": NumericalError,
+                 "UNSUPPORTED": UnsupportedError, "TOO_FEW_POINTS": InputError, "NO_MEMORY": OutOfMemoryError,
+                 "NO_CONSENSUS": DegenerateError, "DISCONNECTED": DegenerateError}
+_FAMILY: dict = {}
 
 
 INT_MAX = 2**31 - 1
@@ -690,3 +695,59 @@ _declare("trn_network_calibrate_graph", _i, ctypes.POINTER(TripletGraphOptions),
          ctypes.POINTER(NetworkReport), _ip_)
 _declare("trn_triplet_gamma_ransac", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _d, _d, _i, ctypes.c_uint64, _arr(4),
          ctypes.POINTER(ctypes.c_ubyte), _szp, _dp)
+
+
+# ---- the ABI as data (trinocular/abi.h): the enums come from the library, and every mirror
+# above is checked against the library's own layout when the package loads it.
+_declare("trn_abi_enum", _i, ctypes.c_char_p, _ip)
+_declare("trn_abi_struct", _i, ctypes.c_char_p, _szp, _szp)
+_declare("trn_abi_field", _i, ctypes.c_char_p, _sz, ctypes.POINTER(ctypes.c_char_p), _szp, _szp)
+
+
+def enum(name: str) -> int:
+    """The value of the public C enum constant ``name`` (``trn_abi_enum``), e.g. ``enum("TRN_X0_MATCHED")``."""
+    v = ctypes.c_int()
+    if lib.trn_abi_enum(name.encode(), ctypes.byref(v)) != 0:
+        raise KeyError(f"{name} is not a public enum constant of {library_path}")
+    return v.value
+
+
+def mirrors():
+    """(C struct name, ctypes class) of every mirror in this module."""
+    for obj in list(globals().values()):
+        if isinstance(obj, type) and issubclass(obj, ctypes.Structure) and obj is not ctypes.Structure:
+            m = re.search(r"Mirror of the C struct (trn_\w+)", obj.__doc__ or "")
+            if m:
+                yield m.group(1), obj
+
+
+def abi_mismatches() -> list:
+    """How the ctypes mirrors differ from the loaded library's structs (empty: they agree):
+    size, field names and order, offsets and sizes (``trn_abi_struct``, ``trn_abi_field``)."""
+    out = []
+    for cname, cls in mirrors():
+        size, count = ctypes.c_size_t(), ctypes.c_size_t()
+        if lib.trn_abi_struct(cname.encode(), ctypes.byref(size), ctypes.byref(count)) != 0:
+            out.append(f"{cname}: not a struct of the library")
+            continue
+        if size.value != ctypes.sizeof(cls):
+            out.append(f"{cname}: {size.value} bytes in C, {ctypes.sizeof(cls)} in the mirror")
+        if count.value != len(cls._fields_):
+            out.append(f"{cname}: {count.value} fields in C, {len(cls._fields_)} in the mirror")
+        for k, (fname, ftype, *_) in enumerate(cls._fields_[: count.value]):
+            name, off, fsize = ctypes.c_char_p(), ctypes.c_size_t(), ctypes.c_size_t()
+            lib.trn_abi_field(cname.encode(), k, ctypes.byref(name), ctypes.byref(off), ctypes.byref(fsize))
+            mine = getattr(cls, fname)
+            if name.value.decode() != fname or off.value != mine.offset or fsize.value != mine.size:
+                out.append(f"{cname}.{fname}: C has {name.value.decode()} at {off.value} ({fsize.value} bytes), "
+                           f"the mirror at {mine.offset} ({mine.size} bytes)")
+    return out
+
+
+_FAMILY.update({enum("TRN_ERR_" + k): v for k, v in _FAMILY_NAMES.items()})
+NO_CONSENSUS, DISCONNECTED = enum("TRN_ERR_NO_CONSENSUS"), enum("TRN_ERR_DISCONNECTED")
+
+_mismatch = abi_mismatches()
+if _mismatch:
+    raise ImportError(f"{library_path} does not match this trinocular package (rebuild one or the other): "
+                      + "; ".join(_mismatch))

@@ -66,10 +66,15 @@ def ransac(triplets, threshold=None, confidence: float = 0.999, max_iterations: 
     return C.reshape(3, 3, 4), mask.astype(bool), {name: getattr(rep, name) for name, _ in rep._fields_}
 
 
-_INITS = {"six-point": 0, "linear": 1, "given": 2}
-_PINHOLES = {"auto": -1, "noncollinear": 0, "collinear": 1}
-_X0 = {"centre": 0, "infinity": 1, "matched": 2}
-_X0_MOTION = {"auto": -1, "held": 0, "free": 1}
+# the Python names of the C enums; the values are the library's (trn_abi_enum)
+_INITS = {k: _lib.enum(c) for k, c in (("six-point", "TRN_INIT_SIX_POINT_RANSAC"), ("linear", "TRN_INIT_LINEAR"),
+                                       ("given", "TRN_INIT_GIVEN"))}
+_PINHOLES = {k: _lib.enum(c) for k, c in (("auto", "TRN_PINHOLES_AUTO"), ("noncollinear", "TRN_PINHOLES_NONCOLLINEAR"),
+                                          ("collinear", "TRN_PINHOLES_COLLINEAR"))}
+_X0 = {k: _lib.enum(c) for k, c in (("centre", "TRN_X0_CENTRE"), ("infinity", "TRN_X0_INFINITY"),
+                                    ("matched", "TRN_X0_MATCHED"))}
+_X0_MOTION = {k: _lib.enum(c) for k, c in (("auto", "TRN_X0_MOTION_AUTO"), ("held", "TRN_X0_HELD"),
+                                           ("free", "TRN_X0_FREE"))}
 
 
 class Estimate:
@@ -131,7 +136,7 @@ def _estimate_options(error, params, pinholes, init, cameras, loss, ransac_thres
     o = _lib.EstimateOptions()
     lib.trn_estimate_options_init(ctypes.byref(o))
     try:
-        o.error, o.params = {**_ERRORS, "geometric": 2}[error], _KINDS[params]
+        o.error, o.params = {**_ERRORS, "geometric": _lib.enum("TRN_ERROR_GEOMETRIC")}[error], _KINDS[params]
         o.pinholes, o.init = _PINHOLES[pinholes], _INITS[init]
         o.x0 = _X0[x0]
         o.x0_motion = _X0_MOTION[x0_motion]

@@ -22,9 +22,11 @@ from .geometry import DEFAULT_TOLERANCE, _real_array, _tolerance, _vector
 __all__ = ["Model", "Params", "Convergence", "param_count", "param_map", "point_line_distance", "kernel_isa",
            "kernel_isa_list", "kernel_isa_available", "force_isa"]
 
-_KINDS = {"full": 0, "minimal": 1}
-_ERRORS = {"tri-epi": 0, "epi": 1, "sampson": 3}
-_LOSSES = {"huber": 1, "cauchy": 2}
+# the Python names of the C enums; the values are the library's (trn_abi_enum)
+_KINDS = {"full": _lib.enum("TRN_PARAMS_FULL"), "minimal": _lib.enum("TRN_PARAMS_MINIMAL")}
+_ERRORS = {"tri-epi": _lib.enum("TRN_ERROR_TRI_EPI"), "epi": _lib.enum("TRN_ERROR_EPI"),
+           "sampson": _lib.enum("TRN_ERROR_SAMPSON")}
+_LOSSES = {"huber": _lib.enum("TRN_LOSS_HUBER"), "cauchy": _lib.enum("TRN_LOSS_CAUCHY")}
 
 
 def _loss_arg(loss, where: str):

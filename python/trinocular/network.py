@@ -11,6 +11,7 @@ import ctypes
 
 import numpy as np
 
+from . import _lib
 from ._lib import status_string
 from ._lib import Error, InputError, int_arg, seed_arg, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
 from .geometry import _real_array
@@ -18,7 +19,7 @@ from .geometry import _real_array
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
            "triplet_graph", "calibrate_graph"]
 
-_APPROACHES = {"none": 0, "lp": 1, "alternating": 2}
+_APPROACHES = {k: _lib.enum("TRN_NETWORK_" + k.upper()) for k in ("none", "lp", "alternating")}
 
 
 def _points2(x, name: str) -> np.ndarray:
@@ -95,9 +96,9 @@ def _check_partial(status, what, partial, report):
     (13: refused) an Error that carries what the C call wrote: ``err.partial`` (the
     function's return value for the part it calibrated; None when refused) and
     ``err.report``."""
-    if status in (13, 14):
+    if status in (_lib.NO_CONSENSUS, _lib.DISCONNECTED):
         err = Error(f"{what}: {status_string(status)}", status)
-        err.partial = partial if status == 14 else None
+        err.partial = partial if status == _lib.DISCONNECTED else None
         err.report = report
         raise err
     check(status, what)
