@@ -178,8 +178,7 @@ typedef enum trn_pinholes {
  *         not see x0. */
 typedef enum trn_x0_placement {
     /** The point the initial cameras see at the centroid of every image's points
-     *  (triangulated): in the middle of the scene. Measured on 20-point scenes with 1 px
-     *  noise, it removed the bad tails of TRI_EPI: docs/estimate.md. When that point lies
+     *  (triangulated): in the middle of the scene (why: docs/estimate.md). When that point lies
      *  within a sine of 0.05 of the trifocal plane (a scene in a slab around it; seen: at
      *  a pinhole), the default place is taken instead. */
     TRN_X0_CENTRE = 0,
@@ -192,15 +191,12 @@ typedef enum trn_x0_placement {
      *  apart, the pair minimising sum |s_k - delta_k| / sum delta_k (s_k the squared norm of
      *  the ::TRN_ERROR_SAMPSON residuals, delta_k the Eq. 15 term of the optimal
      *  triangulation). The planes of x0 and x3 then avoid the data's epipolar planes,
-     *  near which the trilinear constraints of Eq. 13 curve strongly (measured: first-order
-     *  over geometric ratios from 0.1 to 2 for some triplets when they do not, within 0.3%
-     *  when they do; docs/estimate.md). After each fit the mismatch of the held placement
+     *  near which the trilinear constraints of Eq. 13 curve strongly (docs/estimate.md).
+     *  After each fit the mismatch of the held placement
      *  is measured again at the fitted cameras; while it exceeds 1% and twice the best
      *  candidate's, x0 and x3 are placed anew and the fit repeated (at most 4 fits). Only for
-     *  ::TRN_ERROR_SAMPSON: ::TRN_ERROR_TRI_EPI takes ::TRN_X0_INFINITY (the paper's; with x0
-     *  free, measured best of the placements on the paper's settings and on real triplets,
-     *  docs/estimate.md), EPI and non-collinear SAMPSON ::TRN_X0_CENTRE (the matched
-     *  placement made collinear TRI_EPI fits 5-15% worse). */
+     *  ::TRN_ERROR_SAMPSON: ::TRN_ERROR_TRI_EPI takes ::TRN_X0_INFINITY (the paper's), EPI and
+     *  non-collinear SAMPSON ::TRN_X0_CENTRE (the choices: docs/estimate.md). */
     TRN_X0_MATCHED = 2
 } trn_x0_placement;
 
@@ -213,10 +209,8 @@ typedef enum trn_x0_motion {
      *  ::TRN_X0_CENTRE accepts it); the result is the one whose cameras have the lowest
      *  geometric error (Eq. 15, optimal triangulation) on an evenly spaced sample of at
      *  most 128 of the fitted triplets; its report's costs are that fit's own (each x0 makes
-     *  its own cost function), its counts (iterations, evaluations) those of every run. None alone is
-     *  reliable: measured (docs/estimate.md) each ended 1.5-5x above bundle adjustment on
-     *  some scene of the paper's settings or of the real sets where another stayed within
-     *  1-10%. ::TRN_PARAMS_MINIMAL (whose normal form fixes x0): three MINIMAL fits, x0 held
+     *  its own cost function), its counts (iterations, evaluations) those of every run (none of the
+     *  three alone is reliable: docs/estimate.md). ::TRN_PARAMS_MINIMAL (whose normal form fixes x0): three MINIMAL fits, x0 held
      *  where ::trn_x0_placement puts it, at the centre, and where a FULL fit with x0 free
      *  from the same start left it, chosen the same way. The centre is tried only for
      *  ::TRN_X0_MATCHED (the default placement). ::TRN_X0_HELD for every other error. */
@@ -279,17 +273,15 @@ typedef struct trn_estimate_result {
     double scale;                 /**< px per normalised unit */
     /** ::TRN_ERROR_SAMPSON: sum_k | |r_k|^2 - delta_k | / sum_k delta_k at its fit, over a
      *  sample of at most 128 inliers (delta_k the Eq. 15 term of the optimal triangulation):
-     *  how far the first-order distances are from the geometric ones. Measured 0.000-0.003
-     *  where the fit matched BA, 0.21-0.87 where it did not (docs/estimate.md). -1 for the
-     *  other errors. */
+     *  how far the first-order distances are from the geometric ones (docs/estimate.md).
+     *  -1 for the other errors. */
     double first_order_mismatch;
     /** 1 when, with non-collinear pinholes, first_order_mismatch exceeded
      *  ::TRN_SAMPSON_MISMATCH_MAX (or could not be measured) and the cameras are those of
      *  the bundle adjustment (::trn_bundle_adjust) from the same start; report is then BA's
      *  (iterations: both fits'), and initial_rms / final_rms are the geometric error of
      *  Eq. 15 as for ::TRN_ERROR_GEOMETRIC. Collinear pinholes never fall back (that BA
-     *  frees them); their mismatch is reported (measured up to 0.18 at 1.5 px, where the
-     *  fits were 0.6-3.5% above a BA that keeps the pinholes collinear). */
+     *  frees them); their mismatch is reported. */
     int ba_fallback;
     /** The charts the fit went through: 0 for ::TRN_PARAMS_FULL and the bundle adjustment;
      *  ::TRN_PARAMS_MINIMAL: 1, more when, with ::TRN_ERROR_EPI, LM left a degrading chart
@@ -345,13 +337,8 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * With ::TRN_ERROR_TRI_EPI every refit of stages 4-6 is by ::TRN_ERROR_SAMPSON (FULL, the
  * default x0), and the winner's inliers are then fitted by TRI_EPI once from its cameras
  * (TRI_EPI refits there let x0 drift round after round: docs/estimate.md).
- * trn_estimate_result::ransac reports each stage. Measured (docs/estimate.md, through this
- * default): within 0.5% of bundle adjustment from the true cameras on clean synthetic
- * scenes of the paper's settings at n = 100 (within 2% at n = 20 but for 2 of 80 scenes),
- * within 3% with 20% and 40% wrong matches at n = 100; on every triple of the VGG sets with
- * published cameras within 0.25% of bundle adjustment from them on its inliers, clean and
- * with 25% wrong matches (none kept); random triplets: ::TRN_ERR_NO_CONSENSUS. The robust
- * stages cost less than the refinement itself from n = 1000 on (bench/bench_robust.c).
+ * trn_estimate_result::ransac reports each stage (what it reaches, clean and with wrong
+ * matches: docs/estimate.md; its cost: bench/bench_robust.c).
  *
  * Inside, each image is centred and all are scaled by one common factor, so that the
  * minimiser is the pixels' one; cameras and tables come back in pixels.
@@ -369,28 +356,22 @@ TRN_API const char *trn_table_column_name(int collinear, int k);
  * that MINIMAL starts with x0 where options->x0 put it, as FULL does; collinear TRI_EPI
  * keeps its first chart, whose normal form moves x0 and x3. ::TRN_ERROR_SAMPSON sees x0
  * only through the trilinear constraints it keeps and FULL moves it along its orbits as
- * for EPI: MINIMAL takes the best chart of the whole atlas and keeps it (with x0 held at
- * the centre it ended 15% above BA in one of the paper's settings). With the normalised frame's
- * 27 column charts alone MINIMAL crawled (hundreds of iterations, Ceres alike; on EPI
- * 0.2-37% above FULL's minimum on 8 of 20 scenes); over the atlas EPI MINIMAL reaches
- * FULL's cost to 5e-14 on 100 of 100 scenes (docs/estimate.md). ::TRN_PARAMS_FULL runs on the 27 entries of the
+ * for EPI: MINIMAL takes the best chart of the whole atlas and keeps it (why the atlas and these
+ * charts: docs/estimate.md). ::TRN_PARAMS_FULL runs on the 27 entries of the
  * model (x0 placed by options->x0) as a manifold: each step lies in the tangent space orthogonal
  * to the gauge (block scales, diagonal homographies) and to the directions that move x0
  * (Eq. 33 / 42) at the current point, 18 / 16 variables, and the new point is moved back
  * along the gauge (and, for EPI, along the x0 orbits) to a balanced representative.
- * Measured on 20-point scenes with 1 px noise: EPI FULL converged on 80 / 80 in about 8
- * iterations; TRI_EPI FULL refused 5 / 40 non-collinear scenes with ::TRN_ERR_DEGENERATE
- * (the iterate drifting to degenerate cameras) and none collinear (docs/estimate.md).
+ * TRI_EPI FULL can end in ::TRN_ERR_DEGENERATE (the iterate drifting to degenerate
+ * cameras; docs/estimate.md).
  * ::TRN_ERROR_SAMPSON (the default) runs the same machinery on the first-order error of
  * residual.h (x0 held, as for EPI); with collinear pinholes and ::TRN_X0_MATCHED, x0 and
  * x3 are placed, and re-placed between fits, where its distances match the geometric
  * ones. After the fit its mismatch with the geometric distances is measured
  * (trn_estimate_result::first_order_mismatch); a non-collinear fit beyond
  * ::TRN_SAMPSON_MISMATCH_MAX returns the bundle adjustment from the same start instead.
- * Measured (docs/estimate.md): 0.0-0.5% above bundle adjustment on average in the paper's
- * synthetic settings (collinear: of a BA that keeps the pinholes collinear), 149 of 150
- * scenes within 2%; 0.0-1.1% on the Model House triples; 12x faster than BA at
- * n = 1000. A FULL SAMPSON step into cameras whose pixel model cannot be built is
+ * How close to bundle adjustment and how much faster: docs/estimate.md, docs/speed.md.
+ * A FULL SAMPSON step into cameras whose pixel model cannot be built is
  * rejected.
  * Error ::TRN_ERROR_GEOMETRIC runs ::trn_bundle_adjust from the same start in the same
  * normalised frame (no robust loss: ::TRN_ERR_INVALID_ARGUMENT otherwise); params is then
@@ -421,8 +402,8 @@ TRN_API trn_status trn_estimate(size_t n, const double *triplets, size_t stride,
  * OpenBLAS (when the library is linked to it) is held to one thread, so that the small
  * LAPACK calls inside each fit do not oversubscribe the cores; its previous setting is
  * restored at the end (a process-wide setting: a BLAS call of another of the caller's
- * threads during this call runs single-threaded too). Measured on 2 cores, 24 sets of 300
- * triplets: bench/bench_many.c.
+ * threads during this call runs single-threaded too). Its speed-up: bench/bench_many.c,
+ * docs/parallel.md.
  * @param options one set of options for every set (NULL: the defaults). With
  *                ::TRN_INIT_GIVEN, options->cameras is every set's start.
  * @return ::TRN_OK when every set succeeded; ::TRN_ERR_NULL_POINTER (triplets, n or

@@ -88,8 +88,7 @@ TRN_API trn_status trn_triplet_gamma(const double F_ij[9], const double F_ik[9],
  * Eq. 9 with the axis lines (::trn_triplet_system) mixes one informative equation with
  * three that, on a turntable where the epipoles lie near the horizon, are close to
  * epipolar constraints: their coefficients of g vanish while their noise does not, and
- * they bias gamma (measured: on a 52-view ring with 0.5 px noise one triplet's residual
- * RMS was 20x the others'). This function uses, for each correspondence, the lines
+ * they bias gamma (docs/network.md). This function uses, for each correspondence, the lines
  * through x_j and x_k perpendicular to their epipolar lines (through e^{ij}, e^{ik}): the
  * only pair whose equation is not implied by F^{ij}, F^{ik}. With gamma_w given, each row
  * is divided by the third coordinate at gamma_w of the point transferred into view j,
@@ -236,7 +235,7 @@ TRN_API trn_status trn_loop_linear_system(size_t n, const double *F, const doubl
 
 /** @brief Options of ::trn_loop_alternating; ::trn_loop_alternating_options_init sets the defaults. */
 typedef struct trn_loop_alternating_options {
-    double K;           /**< the step divisor of Algorithm 1, in (1, 20); 19 (measured: 10 leaves 0.71-0.87 px before the final BA on the 36 and 52 rings, 19 0.66-0.74, LP 0.66) */
+    double K;           /**< the step divisor of Algorithm 1, in (1, 20); 19 (the choice: docs/network.md) */
     int max_iterations; /**< at most; 20000 */
 } trn_loop_alternating_options;
 
@@ -563,9 +562,8 @@ typedef struct trn_network_ba_report {
 } trn_network_ba_report;
 
 /** @brief Up to this many views ::trn_network_bundle_adjust factors its reduced camera
- *         system densely (LAPACK); above, with CHOLMOD (when built with it). Measured
- *         (docs/speed.md): on rings of 100 and 200 views CHOLMOD is 3x faster than the dense
- *         factorisation, on the 36- and 49-view real problems the two are within 10%. */
+ *         system densely (LAPACK); above, with CHOLMOD (when built with it; the crossover:
+ *         docs/speed.md). */
 #define TRN_NETWORK_BA_DENSE_MAX_VIEWS 64
 
 /**
