@@ -39,35 +39,24 @@ static void usage(FILE *f)
             "malformed input, 4 the output could not be written (full disk, closed pipe)\n");
 }
 
-static void demo_usage(FILE *f)
-{
-    fprintf(f, "usage: trinocular demo [--seed N]\n"
-               "Walks through rays, the minors T0..T3, the six configurations of three lines (PHT\n"
-               "Lemma 1) and convergence (Prop. 2) on data generated from seed N (default 2015).\n"
-               "exit: 0, or 2 for a bad option.\n");
-}
-
-static void experiment_usage(FILE *f)
-{
-    fprintf(f, "usage: trinocular experiment [--runs N] [--outliers F] [--json]\n"
-               "The paper's synthetic experiments (Fig. 7, 8, 10): geometric error and time of Initial,\n"
-               "Epi, Tri-Epi and bundle adjustment over N runs (default 10, at most 100) per setting,\n"
-               "with a fraction F in [0, 0.5] of wrong matches injected (default 0).\n"
-               "exit: 0, 1 a fit failed, or 2 for a bad option.\n");
-}
-
-static void isa_usage(FILE *f)
-{
-    fprintf(f, "usage: trinocular isa [--available]\n"
-               "The instruction set the kernels run on (TRINOCULAR_ISA chooses it), or with --available\n"
-               "every compiled one this machine can run.\n"
-               "exit: 0, 1 when no kernel runs, 2 for a bad option.\n");
-}
-
-static void version_usage(FILE *f)
-{
-    fprintf(f, "usage: trinocular version\nThe library version, build features and kernels.\n");
-}
+/* The usage texts of the subcommands that main runs itself. */
+static const char demo_usage[] =
+    "usage: trinocular demo [--seed N]\n"
+    "Walks through rays, the minors T0..T3, the six configurations of three lines (PHT\n"
+    "Lemma 1) and convergence (Prop. 2) on data generated from seed N (default 2015).\n"
+    "exit: 0, or 2 for a bad option.\n";
+static const char experiment_usage[] =
+    "usage: trinocular experiment [--runs N] [--outliers F] [--json]\n"
+    "The paper's synthetic experiments (Fig. 7, 8, 10): geometric error and time of Initial,\n"
+    "Epi, Tri-Epi and bundle adjustment over N runs (default 10, at most 100) per setting,\n"
+    "with a fraction F in [0, 0.5] of wrong matches injected (default 0).\n"
+    "exit: 0, 1 a fit failed, or 2 for a bad option.\n";
+static const char isa_usage[] =
+    "usage: trinocular isa [--available]\n"
+    "The instruction set the kernels run on (TRINOCULAR_ISA chooses it), or with --available\n"
+    "every compiled one this machine can run.\n"
+    "exit: 0, 1 when no kernel runs, 2 for a bad option.\n";
+static const char version_usage[] = "usage: trinocular version\nThe library version, build features and kernels.\n";
 
 static int print_version(void)
 {
@@ -81,7 +70,7 @@ static int isa(int argc, char **argv)
     for (int a = 0; a < argc; ++a)
         if (a > 0 || strcmp(argv[a], "--available") != 0) {
             fprintf(stderr, "trinocular isa: unknown option '%s'\n", argv[a]);
-            isa_usage(stderr);
+            fputs(isa_usage, stderr);
             return EXIT_USAGE;
         }
     if (argc == 1) {
@@ -139,7 +128,7 @@ int main(int argc, char **argv)
         return finish(print_version());
     if (strcmp(cmd, "demo") == 0) {
         if (help) {
-            demo_usage(stdout);
+            fputs(demo_usage, stdout);
             return finish(EXIT_OK);
         }
         return finish(trn_cli_demo(n, args, stdout));
@@ -150,14 +139,14 @@ int main(int argc, char **argv)
         return finish(trn_cli_calibrate(n, args, stdout));
     if (strcmp(cmd, "experiment") == 0) {
         if (help) {
-            experiment_usage(stdout);
+            fputs(experiment_usage, stdout);
             return finish(EXIT_OK);
         }
         return finish(trn_cli_experiment(n, args, stdout));
     }
     if (strcmp(cmd, "version") == 0) {
         if (help) {
-            version_usage(stdout);
+            fputs(version_usage, stdout);
             return finish(EXIT_OK);
         }
         if (n) {
@@ -168,7 +157,7 @@ int main(int argc, char **argv)
     }
     if (strcmp(cmd, "isa") == 0) {
         if (help) {
-            isa_usage(stdout);
+            fputs(isa_usage, stdout);
             return finish(EXIT_OK);
         }
         return finish(isa(n, args));

@@ -105,9 +105,9 @@ static void correspondence_rows(const trn_net_frame *t, const double *x, double 
 /* The argument checks of the correspondence systems (NULL, stride, finite F's, optional
  * gamma and correspondences, in that order), then the triplet's frame. */
 static trn_status system_frame(const double *F_ij, const double *F_ik, size_t n, const double *x, size_t stride,
-                               const double *gamma, trn_net_frame *t)
+                               const double *gamma, int present, trn_net_frame *t)
 {
-    if (!F_ij || !F_ik || !x)
+    if (!F_ij || !F_ik || !x || !present) /* present: the caller's outputs are all given */
         return TRN_ERR_NULL_POINTER;
     if (stride < 6)
         return TRN_ERR_BAD_STRIDE;
@@ -122,10 +122,8 @@ static trn_status system_frame(const double *F_ij, const double *F_ik, size_t n,
 trn_status trn_triplet_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
                               size_t stride, double *M, double *m)
 {
-    if (!M || !m)
-        return TRN_ERR_NULL_POINTER;
     trn_net_frame t;
-    const trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, &t);
+    const trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, M && m, &t);
     if (st != TRN_OK)
         return st;
     for (size_t p = 0; p < n; ++p)
@@ -303,10 +301,8 @@ static int transfer_row_scaled(const trn_net_frame *t, const double *xp, const d
 trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
                                        size_t stride, const double *gamma_w, double *M, double *m)
 {
-    if (!M || !m)
-        return TRN_ERR_NULL_POINTER;
     trn_net_frame t;
-    const trn_status st = system_frame(F_ij, F_ik, n, x, stride, gamma_w, &t);
+    const trn_status st = system_frame(F_ij, F_ik, n, x, stride, gamma_w, M && m, &t);
     if (st != TRN_OK)
         return st;
     for (size_t p = 0; p < n; ++p)
@@ -393,7 +389,7 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
     if (!(threshold > 0.0) || !isfinite(threshold) || !(confidence > 0.0 && confidence < 1.0) || max_iterations < 1)
         return TRN_ERR_INVALID_ARGUMENT;
     trn_net_frame t;
-    trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, &t);
+    trn_status st = system_frame(F_ij, F_ik, n, x, stride, NULL, 1, &t);
     if (st != TRN_OK)
         return st;
     if (n < 4)

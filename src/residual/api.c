@@ -53,8 +53,12 @@ static int residual_image(int collinear, int t)
     return collinear ? co[t] : nc[t];
 }
 
-static trn_status make_args(const trn_model *model, int error, trn_kernel_args *a)
+/* The kernels' arguments for the model and error; present: the call's other pointers are
+ * all given (TRN_ERR_NULL_POINTER otherwise, as for a NULL model). */
+static trn_status make_args(const trn_model *model, int error, int present, trn_kernel_args *a)
 {
+    if (!model || !present)
+        return TRN_ERR_NULL_POINTER;
     const int k = trn_residual_count(model, error);
     if (k < 0)
         return model ? TRN_ERR_INVALID_ARGUMENT : TRN_ERR_NULL_POINTER;
@@ -121,7 +125,7 @@ trn_status trn_triplets_to_soa(size_t n, const double *triplets, size_t stride, 
 static trn_status rows_setup(const trn_model *model, int error, size_t n, const double *triplets, size_t stride,
                              size_t out_stride, size_t out_min, trn_kernel_args *a, const trn_kernel_table **t)
 {
-    trn_status st = make_args(model, error, a);
+    trn_status st = make_args(model, error, 1, a);
     if (st != TRN_OK)
         return st;
     if (out_stride < (out_min ? out_min : (size_t)a->nres))
@@ -188,10 +192,8 @@ trn_status trn_sampson_correct(const trn_model *model, size_t n, const double *t
 trn_status trn_residuals_soa(const trn_model *model, int error, size_t n, const double *soa_in, size_t ld,
                              double *r, size_t ldr)
 {
-    if (!model || !soa_in || !r)
-        return TRN_ERR_NULL_POINTER;
     trn_kernel_args a;
-    trn_status st = make_args(model, error, &a);
+    trn_status st = make_args(model, error, soa_in && r, &a);
     if (st != TRN_OK)
         return st;
     if (ld < n || ldr < n)
@@ -239,10 +241,8 @@ trn_status trn_residuals_soa(const trn_model *model, int error, size_t n, const 
 trn_status trn_residuals_jacobian(const trn_model *model, int error, int params, const int chart[3], size_t n,
                                   const double *triplets, size_t stride, double *r, double *J)
 {
-    if (!model || !triplets || !r || !J)
-        return TRN_ERR_NULL_POINTER;
     trn_kernel_args a;
-    trn_status st = make_args(model, error, &a);
+    trn_status st = make_args(model, error, triplets && r && J, &a);
     if (st != TRN_OK)
         return st;
     int map[TRN_K_NPARAM];
@@ -301,7 +301,7 @@ static trn_status normal_setup(const trn_model *model, const trn_normal_options 
         *opt = defaults;
     }
     const trn_normal_options *o = *opt;
-    trn_status st = make_args(model, o->error, a);
+    trn_status st = make_args(model, o->error, 1, a);
     if (st != TRN_OK)
         return st;
     if (o->loss < TRN_LOSS_NONE || o->loss > TRN_LOSS_CAUCHY ||
@@ -447,10 +447,8 @@ trn_status trn_normal_cost(const trn_model *model, const trn_normal_options *opt
 trn_status trn_residuals_f32(const trn_model *model, int error, size_t n, const float *triplets, size_t stride,
                              float *r, size_t r_stride)
 {
-    if (!model || !triplets || !r)
-        return TRN_ERR_NULL_POINTER;
     trn_kernel_args a;
-    trn_status st = make_args(model, error, &a);
+    trn_status st = make_args(model, error, triplets && r, &a);
     if (st != TRN_OK)
         return st;
     if (a.sampson) /* a ranking error: the point-line distances are what RANSAC scores */
