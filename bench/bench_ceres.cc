@@ -55,7 +55,7 @@ int main(int argc, char **argv)
         problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost_c, nullptr, &grad, &J);
         best_ceres = std::min(best_ceres, seconds() - t0);
         t0 = seconds();
-        if (trn_normal_equations(&m, nullptr, n, t.data(), 6, &cost_o, JtJ.data(), Jtr.data()) != TRN_OK)
+        if (trn_normal_equations(&m, n, t.data(), 6, nullptr, &cost_o, JtJ.data(), Jtr.data()) != TRN_OK)
             return 1;
         best_ours = std::min(best_ours, seconds() - t0);
     }

@@ -55,7 +55,7 @@ static int run(int e, const ctx *c)
         trn_normal_options no;
         trn_normal_options_init(&no);
         no.error = TRN_ERROR_SAMPSON;
-        return trn_normal_equations(&c->m, &no, c->n, c->t, 6, &cost, c->JtJ, c->Jtr);
+        return trn_normal_equations(&c->m, c->n, c->t, 6, &no, &cost, c->JtJ, c->Jtr);
     }
     case E_RES:
         return trn_residuals(&c->m, 0, c->n, c->t, 6, c->r, 9);
@@ -66,7 +66,7 @@ static int run(int e, const ctx *c)
     case E_JAC:
         return trn_residuals_jacobian(&c->m, 0, TRN_PARAMS_FULL, NULL, c->n, c->t, 6, c->r, c->J);
     case E_NORMAL:
-        return trn_normal_equations(&c->m, NULL, c->n, c->t, 6, &cost, c->JtJ, c->Jtr);
+        return trn_normal_equations(&c->m, c->n, c->t, 6, NULL, &cost, c->JtJ, c->Jtr);
     default: { /* the peer: J from our kernel, then BLAS */
         const int st = trn_residuals_jacobian(&c->m, 0, TRN_PARAMS_FULL, NULL, c->n, c->t, 6, c->r, c->J);
         const int rows = (int)(c->n * 9);

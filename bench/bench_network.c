@@ -44,12 +44,12 @@ int main(int argc, char **argv)
                 memset(&r, 0, sizeof r);
                 double d = -1.0, d0 = -1.0;
                 o.final_ba = 0; /* the cameras of Eq. 18 first, for d_proj before BA */
-                trn_status st = trn_network_calibrate(&o, m, n, t, E, &r);
+                trn_status st = trn_network_calibrate(m, n, t, &o, E, &r);
                 if (st == TRN_OK)
                     trn_network_dproj(m, E, P, &d0);
                 o.final_ba = 50;
                 if (st == TRN_OK)
-                    st = trn_network_calibrate(&o, m, n, t, E, &r);
+                    st = trn_network_calibrate(m, n, t, &o, E, &r);
                 if (st == TRN_OK)
                     trn_network_dproj(m, E, P, &d);
                 printf("{\"views\": %zu, \"tracks\": %zu, \"seed\": %d, \"approach\": \"%s\", \"status\": %d, "

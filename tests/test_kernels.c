@@ -367,7 +367,7 @@ START_TEST(test_normal_equations_match_materialised)
                     double one[27 * 27], g1[27], c1;
                     memset(ref, 0, sizeof ref);
                     for (size_t t = 0; t < n; ++t) {
-                        ck_assert_int_eq(trn_normal_equations(&s.m, &o, 1, g_t + 6 * t, 6, &c1, one, g1), TRN_OK);
+                        ck_assert_int_eq(trn_normal_equations(&s.m, 1, g_t + 6 * t, 6, &o, &c1, one, g1), TRN_OK);
                         for (int a = 0; a < 27 * 27; ++a)
                             ref[a] += one[a];
                     }
@@ -377,7 +377,7 @@ START_TEST(test_normal_equations_match_materialised)
                 for (int i = 0; i < ni; ++i) {
                     tu_force(names[i]);
                     double cost = -1.0;
-                    ck_assert_int_eq(trn_normal_equations(&s.m, &o, n, g_t, 6, &cost, JtJ, Jtr), TRN_OK);
+                    ck_assert_int_eq(trn_normal_equations(&s.m, n, g_t, 6, &o, &cost, JtJ, Jtr), TRN_OK);
                     ck_assert_double_eq_tol(cost, refc, 1e-12 * refc); /* sums in another order: 1e-12 */
                     double ej = 0.0, et = 0.0;
                     int sym = 1;
@@ -406,11 +406,11 @@ START_TEST(test_normal_equations_minimal_and_sparsity)
     double cf, cm;
     trn_normal_options o;
     trn_normal_options_init(&o);
-    ck_assert_int_eq(trn_normal_equations(&s.m, &o, n, g_t, 6, &cf, JtJf, Jtrf), TRN_OK);
+    ck_assert_int_eq(trn_normal_equations(&s.m, n, g_t, 6, &o, &cf, JtJf, Jtrf), TRN_OK);
     int map[27];
     const int p = trn_param_map(TRN_PARAMS_MINIMAL, 0, o.chart, map);
     o.params = TRN_PARAMS_MINIMAL;
-    ck_assert_int_eq(trn_normal_equations(&s.m, &o, n, g_t, 6, &cm, JtJm, Jtrm), TRN_OK);
+    ck_assert_int_eq(trn_normal_equations(&s.m, n, g_t, 6, &o, &cm, JtJm, Jtrm), TRN_OK);
     ck_assert_double_eq(cm, cf);
     for (int a = 0; a < p; ++a) {
         ck_assert_double_eq(Jtrm[a], Jtrf[map[a]]);
@@ -421,7 +421,7 @@ START_TEST(test_normal_equations_minimal_and_sparsity)
      * only through Epi13/Epi23 and the trinocular terms; with EPI the (pi21, pi32) block is 0 */
     o.params = TRN_PARAMS_FULL;
     o.error = TRN_ERROR_EPI;
-    ck_assert_int_eq(trn_normal_equations(&s.m, &o, n, g_t, 6, &cf, JtJf, Jtrf), TRN_OK);
+    ck_assert_int_eq(trn_normal_equations(&s.m, n, g_t, 6, &o, &cf, JtJf, Jtrf), TRN_OK);
     for (int a = 0; a < 3; ++a)
         for (int b = 12; b < 15; ++b) /* row 0 (pi21) x row 4 (pi32): no epipolar residual uses both */
             ck_assert_double_eq(JtJf[a * 27 + b], 0.0);
@@ -496,7 +496,7 @@ START_TEST(test_bad_input)
     ck_assert_int_eq(trn_residuals(&s.m, 0, 10, g_t, 6, r, 9), TRN_ERR_NONFINITE);
     ck_assert_double_eq(r[0], 12345.0); /* checked before anything is written */
     ck_assert_int_eq(trn_residuals_jacobian(&s.m, 0, 0, NULL, 10, g_t, 6, r, J), TRN_ERR_NONFINITE);
-    ck_assert_int_eq(trn_normal_equations(&s.m, NULL, 10, g_t, 6, &cost, JtJ, Jtr), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_normal_equations(&s.m, 10, g_t, 6, NULL, &cost, JtJ, Jtr), TRN_ERR_NONFINITE);
     g_t[33] = INFINITY;
     ck_assert_int_eq(trn_residuals(&s.m, 0, 10, g_t, 6, r, 9), TRN_ERR_NONFINITE);
     g_t[33] = save;
@@ -518,12 +518,12 @@ START_TEST(test_bad_input)
     trn_normal_options_init(&o);
     o.loss = TRN_LOSS_HUBER;
     o.loss_scale = 0.0;
-    ck_assert_int_eq(trn_normal_equations(&s.m, &o, 10, g_t, 6, &cost, JtJ, Jtr), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_normal_equations(&s.m, 10, g_t, 6, &o, &cost, JtJ, Jtr), TRN_ERR_INVALID_ARGUMENT);
     o.loss = 9;
     o.loss_scale = 1.0;
-    ck_assert_int_eq(trn_normal_equations(&s.m, &o, 10, g_t, 6, &cost, JtJ, Jtr), TRN_ERR_INVALID_ARGUMENT);
-    ck_assert_int_eq(trn_normal_equations(&s.m, NULL, 10, g_t, 6, NULL, JtJ, Jtr), TRN_ERR_NULL_POINTER);
-    ck_assert_int_eq(trn_normal_equations(&s.m, NULL, 0, g_t, 6, &cost, JtJ, Jtr), TRN_OK);
+    ck_assert_int_eq(trn_normal_equations(&s.m, 10, g_t, 6, &o, &cost, JtJ, Jtr), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_normal_equations(&s.m, 10, g_t, 6, NULL, NULL, JtJ, Jtr), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_normal_equations(&s.m, 0, g_t, 6, NULL, &cost, JtJ, Jtr), TRN_OK);
     ck_assert_double_eq(cost, 0.0);
     /* strides of the SoA form */
     ck_assert_int_eq(trn_triplets_to_soa(10, g_t, 6, g_ref, 9), TRN_ERR_BAD_STRIDE);

@@ -218,7 +218,7 @@ START_TEST(test_fundamental_robust)
     trn_fundamental_options_init(&o);
     double F[9], F8[9], rms = -1.0, Ftrue[9];
     size_t count = 0;
-    ck_assert_int_eq(trn_fundamental_estimate(&o, N, xa, 2, xb, 2, F, in, &count, &rms), TRN_OK);
+    ck_assert_int_eq(trn_fundamental_estimate(N, xa, 2, xb, 2, &o, F, in, &count, &rms), TRN_OK);
     int missed = 0, kept = 0;
     for (int p = 0; p < N; ++p) {
         missed += !outlier[p] && !in[p];
@@ -272,16 +272,16 @@ START_TEST(test_fundamental_robust)
     /* bad input */
     trn_fundamental_options bad = o;
     bad.threshold = 0.0;
-    ck_assert_int_eq(trn_fundamental_estimate(&bad, N, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_fundamental_estimate(N, xa, 2, xb, 2, &bad, F, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.confidence = 1.0;
-    ck_assert_int_eq(trn_fundamental_estimate(&bad, N, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
-    ck_assert_int_eq(trn_fundamental_estimate(&o, 7, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
-    ck_assert_int_eq(trn_fundamental_estimate(&o, N, xa, 1, xb, 2, F, NULL, NULL, NULL), TRN_ERR_BAD_STRIDE);
+    ck_assert_int_eq(trn_fundamental_estimate(N, xa, 2, xb, 2, &bad, F, NULL, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_fundamental_estimate(7, xa, 2, xb, 2, &o, F, NULL, NULL, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_fundamental_estimate(N, xa, 1, xb, 2, &o, F, NULL, NULL, NULL), TRN_ERR_BAD_STRIDE);
     ck_assert_int_eq(trn_fundamental_gric(F, N, xa, 2, xb, 2, 0.0, &g_est), TRN_ERR_INVALID_ARGUMENT);
     ck_assert_int_eq(trn_fundamental_gric(F, 0, xa, 2, xb, 2, 0.5, &g_est), TRN_ERR_INVALID_ARGUMENT);
     xa[7] = NAN;
-    ck_assert_int_eq(trn_fundamental_estimate(&o, N, xa, 2, xb, 2, F, NULL, NULL, NULL), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_fundamental_estimate(N, xa, 2, xb, 2, &o, F, NULL, NULL, NULL), TRN_ERR_NONFINITE);
 }
 END_TEST
 
@@ -752,7 +752,7 @@ START_TEST(test_loop_alternating)
     trn_loop_alternating_options_init(&o);
     ck_assert_double_eq(o.K, 19.0);
     trn_loop_alternating_report rep;
-    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, &rep), TRN_OK);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, NULL, &o, g, &rep), TRN_OK);
     ck_assert_int_eq(rep.converged, 1);
     ck_assert_int_ge(rep.iterations, 2);
     ck_assert_double_gt(rep.closure_initial, 1e-3);
@@ -764,28 +764,28 @@ START_TEST(test_loop_alternating)
     /* max_iterations 0: nothing moves */
     o.max_iterations = 0;
     memcpy(g, g0, sizeof g);
-    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, &rep), TRN_OK);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, NULL, &o, g, &rep), TRN_OK);
     ck_assert_int_eq(rep.iterations, 0);
     ck_assert_int_eq(rep.converged, 0);
     ck_assert_mem_eq(g, g0, sizeof g);
     /* bad input leaves gamma as it was */
     trn_loop_alternating_options_init(&o);
     o.K = 20.0;
-    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, NULL, &o, g, NULL), TRN_ERR_INVALID_ARGUMENT);
     o.K = 1.0;
-    ck_assert_int_eq(trn_loop_alternating(&o, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
-    ck_assert_int_eq(trn_loop_alternating(NULL, 3, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
-    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, NULL, Mr, mr, NULL, g, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, NULL, &o, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_alternating(3, F, M * NP, node, Mr, mr, NULL, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, NULL, Mr, mr, NULL, NULL, g, NULL), TRN_ERR_NULL_POINTER);
     node[5] = M;
-    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, NULL, NULL, g, NULL), TRN_ERR_INVALID_ARGUMENT);
     node[5] = 0;
     double w[M * NP];
     for (int i = 0; i < M * NP; ++i)
         w[i] = 1.0;
     w[7] = -1.0;
-    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, node, Mr, mr, w, g, NULL), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, w, NULL, g, NULL), TRN_ERR_NONFINITE);
     mr[3] = NAN;
-    ck_assert_int_eq(trn_loop_alternating(NULL, M, F, M * NP, node, Mr, mr, NULL, g, NULL), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_loop_alternating(M, F, M * NP, node, Mr, mr, NULL, NULL, g, NULL), TRN_ERR_NONFINITE);
     ck_assert_mem_eq(g, g0, sizeof g);
     ring_free(&r);
     /* coplanar centres (the 4-view test ring): every choice is degenerate */
@@ -795,7 +795,7 @@ START_TEST(test_loop_alternating)
     double Fq[36], gq[16], Mq[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, mq[4] = {0, 0, 0, 0};
     const int nq[4] = {0, 1, 2, 3};
     ring_loop(&q, Fq, gq);
-    ck_assert_int_eq(trn_loop_alternating(NULL, 4, Fq, 4, nq, Mq, mq, NULL, gq, NULL), TRN_ERR_DEGENERATE);
+    ck_assert_int_eq(trn_loop_alternating(4, Fq, 4, nq, Mq, mq, NULL, NULL, gq, NULL), TRN_ERR_DEGENERATE);
     ring_free(&q);
 }
 END_TEST
@@ -963,7 +963,7 @@ START_TEST(test_calibrate_noiseless)
             o.closed = closed;
             o.approach = approach;
             trn_network_report rep;
-            ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+            ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
             double d = -1.0;
             ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
             ck_assert_double_le(d, 1e-18);
@@ -988,7 +988,7 @@ START_TEST(test_calibrate_noisy_ring)
     trn_network_options_init(&o);
     ck_assert_int_eq(o.approach, TRN_NETWORK_ALTERNATING);
     trn_network_report rep;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_double_gt(rep.closure_initial, 1e-2);
     ck_assert_double_le(rep.closure_final, 1e-9);
     ck_assert_int_eq(rep.alt_converged, 1);
@@ -1000,7 +1000,7 @@ START_TEST(test_calibrate_noisy_ring)
     ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d_alt), TRN_OK);
     ck_assert_double_le(d_alt, 1e-4);
     o.approach = TRN_NETWORK_LP;
-    const trn_status st = trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep);
+    const trn_status st = trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep);
 #if TRN_HAVE_GLPK
     ck_assert_int_eq(st, TRN_OK);
     ck_assert_double_gt(rep.closure_initial, 1e-2);
@@ -1017,17 +1017,17 @@ START_TEST(test_calibrate_noisy_ring)
 #endif
     o.approach = TRN_NETWORK_NONE;
     o.final_ba = 0; /* the figures before BA only, from here on */
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_double_le(rep.rmse, 0.8);
     ck_assert_double_eq(rep.closure_final, rep.closure_initial);
     /* the naive chain leaves the loop's error at its end: the drift of Fig. 1 (measured
      * 1.07 px against 0.64 px before BA on this ring size) */
     const double svd_rmse = rep.rmse;
     o.registration = TRN_REGISTRATION_CHAIN;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_double_gt(rep.rmse, 1.2 * svd_rmse);
     o.registration = 2;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_ERR_INVALID_ARGUMENT);
     scene_free(&s);
 }
 END_TEST
@@ -1040,12 +1040,12 @@ START_TEST(test_calibrate_small_noisy_ring)
     trn_network_options_init(&o);
     o.final_ba = 5;
     trn_network_report rep;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK); /* alternating */
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK); /* alternating */
     ck_assert_int_eq(rep.alt_converged, 1);
     ck_assert_double_le(rep.closure_final, 1e-9);
     ck_assert_double_le(rep.rmse_ba, 0.75);
     o.approach = TRN_NETWORK_LP;
-    const trn_status st = trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep);
+    const trn_status st = trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep);
 #if TRN_HAVE_GLPK
     ck_assert_int_eq(st, TRN_OK);
     ck_assert_int_ge(rep.lp_iterations, 1);
@@ -1079,7 +1079,7 @@ START_TEST(test_calibrate_outliers)
     ck_assert_double_eq(o.outlier_threshold, 4.0);
     o.final_ba = 10;
     trn_network_report rep;
-    ck_assert_int_eq(trn_network_calibrate(&o, m, n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(m, n, s.t, &o, s.Pe, &rep), TRN_OK);
     double d = -1.0;
     ck_assert_int_eq(trn_network_dproj(m, s.Pe, s.P, &d), TRN_OK);
     ck_assert_int_ge(rep.outliers, (int)(0.1 * (double)seen)); /* most of the ~20% */
@@ -1090,13 +1090,13 @@ START_TEST(test_calibrate_outliers)
     o.gamma_ransac_threshold = 0.0;
     o.outlier_threshold = 0.0;
     o.final_ba = 5;
-    ck_assert_int_eq(trn_network_calibrate(&o, m, n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(m, n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_int_eq(rep.outliers, 0);
     ck_assert_double_gt(rep.rmse_ba, 10.0);
     /* the same through the graph of triplets */
     trn_triplet_graph_options go;
     trn_triplet_graph_options_init(&go);
-    ck_assert_int_eq(trn_network_calibrate_graph(&go, 10, m, n, s.t, s.Pe, &rep, NULL), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(m, n, s.t, &go, 10, s.Pe, &rep, NULL), TRN_OK);
     ck_assert_int_ge(rep.outliers, (int)(0.1 * (double)seen));
     ck_assert_int_le(rep.outliers, (int)(0.3 * (double)seen));
     ck_assert_double_le(rep.rmse_ba, 0.75);
@@ -1156,7 +1156,7 @@ START_TEST(test_calibrate_segments_noiseless)
     o.segment_views = 10;
     o.threads = 1;
     trn_network_report rep;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_int_eq(rep.segments, 8); /* 40 views, a new segment every 5 */
     ck_assert_int_eq(rep.segments_failed, 0);
     double d = -1.0;
@@ -1165,7 +1165,7 @@ START_TEST(test_calibrate_segments_noiseless)
     ck_assert_double_le(rep.rmse, 1e-6);
     double *P2 = malloc(12 * s.m * sizeof(double));
     o.threads = 2;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, P2, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, P2, &rep), TRN_OK);
     ck_assert_int_eq(memcmp(P2, s.Pe, 12 * s.m * sizeof(double)), 0);
     free(P2);
     scene_free(&s);
@@ -1182,7 +1182,7 @@ START_TEST(test_calibrate_segments_noisy)
     o.segment_threshold = 40;
     o.segment_views = 12;
     trn_network_report rep;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_int_eq(rep.segments, 10);
     double *Po = malloc(12 * s.m * sizeof(double));
     memcpy(Po, s.P, 12 * s.m * sizeof(double));
@@ -1204,67 +1204,67 @@ START_TEST(test_calibrate_bad_input)
     trn_network_options o;
     trn_network_options_init(&o);
     o.approach = TRN_NETWORK_NONE;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, NULL, s.Pe, NULL), TRN_ERR_NULL_POINTER);
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, NULL, NULL), TRN_ERR_NULL_POINTER);
-    ck_assert_int_eq(trn_network_calibrate(&o, 3, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, NULL, &o, s.Pe, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, NULL, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_calibrate(3, s.n, s.t, &o, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     trn_network_options bad = o;
     bad.approach = 7;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.alt_k = 20.0;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.alt_k = NAN;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.outlier_threshold = -1.0;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.gamma_ransac_threshold = NAN;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.alt_max_iterations = -1;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.lp_epsilon = 0.0;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.lp_step_bound = NAN;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.segment_views = 3;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.segment_threshold = -1;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     bad = o;
     bad.threads = -1;
-    ck_assert_int_eq(trn_network_calibrate(&bad, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &bad, s.Pe, NULL), TRN_ERR_INVALID_ARGUMENT);
     /* a NaN paired with a number, an Inf */
     double keep = s.t[1];
     for (size_t i = 0; i < 2 * s.n * s.m; i += 2)
         if (!isnan(s.t[i])) {
             keep = s.t[i + 1];
             s.t[i + 1] = NAN;
-            ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_NONFINITE);
+            ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, NULL), TRN_ERR_NONFINITE);
             s.t[i + 1] = INFINITY;
-            ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_NONFINITE);
+            ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, NULL), TRN_ERR_NONFINITE);
             s.t[i + 1] = keep;
             break;
         }
     /* too few tracks for the pairs */
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, 5, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_network_calibrate(s.m, 5, s.t, &o, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
     /* a view that sees nothing: an open sequence cannot skip it; a ring does not close
      * there and its longest chain (the other m - 1 views) is calibrated, said so */
     for (size_t t = 0; t < s.n; ++t)
         s.t[2 * (t * s.m + 3)] = s.t[2 * (t * s.m + 3) + 1] = NAN;
     trn_network_options oo = o;
     oo.closed = 0;
-    ck_assert_int_eq(trn_network_calibrate(&oo, s.m, s.n, s.t, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &oo, s.Pe, NULL), TRN_ERR_TOO_FEW_POINTS);
     if (o.closed) {
         trn_network_report rr;
         /* a partial result, said so: the chain's cameras and the report written */
-        ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rr), TRN_ERR_DISCONNECTED);
+        ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rr), TRN_ERR_DISCONNECTED);
         ck_assert_int_eq(rr.ring_open, 1);
         ck_assert_int_eq(rr.weak_triplets, 3); /* (1 2 3), (2 3 4), (3 4 5) */
         ck_assert_int_eq(rr.first_weak_triplet, 1);
@@ -1288,7 +1288,7 @@ START_TEST(test_calibrate_bad_input)
         trn_network_report rr;
         trn_network_options ro = o;
         ro.closed = 0;
-        ck_assert_int_eq(trn_network_calibrate(&ro, RM, RN, rt, rp, &rr), TRN_ERR_NO_CONSENSUS);
+        ck_assert_int_eq(trn_network_calibrate(RM, RN, rt, &ro, rp, &rr), TRN_ERR_NO_CONSENSUS);
         ck_assert_double_gt(rr.rejected_share, TRN_NETWORK_MAX_REJECTED);
         ck_assert_int_gt(rr.inconsistent_views, 0);
         ck_assert(rr.worst_view >= 0 && rr.worst_view < RM);
@@ -1420,7 +1420,7 @@ START_TEST(test_bundle_adjust_reaches_truth_optimum)
     o.approach = TRN_NETWORK_NONE;
     o.final_ba = 0;
     trn_network_report rep;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_double_eq(rep.rmse_ba, rep.rmse);
     trn_network_ba_report a, b;
     double *X = malloc(4 * s.n * sizeof(double));
@@ -1444,7 +1444,7 @@ START_TEST(test_bundle_adjust_reaches_truth_optimum)
     ck_assert_uint_gt(seen_twice, s.n / 2);
     /* the pipeline with its final adjustment gives the same */
     o.final_ba = 50;
-    ck_assert_int_eq(trn_network_calibrate(&o, s.m, s.n, s.t, s.Pe, &rep), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, &o, s.Pe, &rep), TRN_OK);
     ck_assert_double_eq_tol(rep.rmse_ba, b.rmse_final, 1e-6 * b.rmse_final);
     ck_assert_int_ge(rep.ba_iterations, 1);
     /* bad input */
@@ -1611,7 +1611,7 @@ START_TEST(test_triplet_graph_ring)
     so.max_length = 5;
     ck_assert_int_eq(trn_network_ring_scene(&so, 219, s.m, s.n, s.P, s.X, s.t), TRN_OK);
     trn_triplet_graph *g = NULL;
-    ck_assert_int_eq(trn_triplet_graph_build(NULL, s.m, s.n, s.t, &g), TRN_OK);
+    ck_assert_int_eq(trn_triplet_graph_build(s.m, s.n, s.t, NULL, &g), TRN_OK);
     size_t pairs, T, E, C, L;
     ck_assert_int_eq(trn_triplet_graph_counts(g, &pairs, &T, &E, &C, &L), TRN_OK);
     ck_assert_uint_eq(C, 1);
@@ -1660,10 +1660,10 @@ START_TEST(test_triplet_graph_ring)
     trn_triplet_graph_options o;
     trn_triplet_graph_options_init(&o);
     o.min_triplet_tracks = 3;
-    ck_assert_int_eq(trn_triplet_graph_build(&o, s.m, s.n, s.t, &g), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_graph_build(s.m, s.n, s.t, &o, &g), TRN_ERR_INVALID_ARGUMENT);
     ck_assert_ptr_null(g);
-    ck_assert_int_eq(trn_triplet_graph_build(NULL, 2, s.n, s.t, &g), TRN_ERR_INVALID_ARGUMENT);
-    ck_assert_int_eq(trn_triplet_graph_build(NULL, s.m, s.n, NULL, &g), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_triplet_graph_build(2, s.n, s.t, NULL, &g), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_triplet_graph_build(s.m, s.n, NULL, NULL, &g), TRN_ERR_NULL_POINTER);
     scene_free(&s);
 }
 END_TEST
@@ -1677,7 +1677,7 @@ START_TEST(test_calibrate_graph)
     scene s = scene_make(220, 12, 720, 0.0, 1);
     trn_network_report rep;
     int comp[24];
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, s.m, s.n, s.t, s.Pe, &rep, comp), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, NULL, 50, s.Pe, &rep, comp), TRN_OK);
     double d = -1.0;
     ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
     ck_assert_double_le(d, 1e-18);
@@ -1692,18 +1692,18 @@ START_TEST(test_calibrate_graph)
         trn_triplet_graph_options go;
         trn_triplet_graph_options_init(&go);
         go.registration_loops = 0;
-        ck_assert_int_eq(trn_network_calibrate_graph(&go, 0, s.m, s.n, s.t, s.Pe, &rep, NULL), TRN_OK);
+        ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, &go, 0, s.Pe, &rep, NULL), TRN_OK);
         ck_assert_int_eq(rep.loops_registered, 0);
         ck_assert_int_eq(trn_network_dproj(s.m, s.Pe, s.P, &d), TRN_OK);
         ck_assert_double_le(d, 1e-18);
         go.registration_loops = -1;
-        ck_assert_int_eq(trn_network_calibrate_graph(&go, 0, s.m, s.n, s.t, s.Pe, &rep, NULL),
+        ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, &go, 0, s.Pe, &rep, NULL),
                          TRN_ERR_INVALID_ARGUMENT);
     }
     scene_free(&s);
 
     s = scene_make(221, 12, 720, 0.5, 1);
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 50, s.m, s.n, s.t, s.Pe, &rep, NULL), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, NULL, 50, s.Pe, &rep, NULL), TRN_OK);
     ck_assert_double_le(rep.rmse, 0.8);
     trn_network_ba_report b;
     double *Pt = malloc(12 * s.m * sizeof(double));
@@ -1724,7 +1724,7 @@ START_TEST(test_calibrate_graph)
     for (size_t k = 0; k < r2.n; ++k)
         memcpy(t + 2 * ((s.n + k) * M + 12), r2.t + 2 * k * r2.m, 2 * r2.m * sizeof(double));
     /* a partial result, said so: every output written */
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 10, M, N, t, P, &rep, comp), TRN_ERR_DISCONNECTED);
+    ck_assert_int_eq(trn_network_calibrate_graph(M, N, t, NULL, 10, P, &rep, comp), TRN_ERR_DISCONNECTED);
     ck_assert_int_eq(rep.components_calibrated, 2); /* each ring in its own frame */
     for (size_t v = 0; v < 12; ++v)
         ck_assert_int_eq(comp[v], comp[0]);
@@ -1742,13 +1742,13 @@ START_TEST(test_calibrate_graph)
     /* one view that sees nothing: left at zero, component -1 */
     for (size_t k = 0; k < N; ++k)
         t[2 * (k * M + 19)] = t[2 * (k * M + 19) + 1] = NAN;
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, t, P, &rep, comp), TRN_ERR_DISCONNECTED);
+    ck_assert_int_eq(trn_network_calibrate_graph(M, N, t, NULL, 5, P, &rep, comp), TRN_ERR_DISCONNECTED);
     ck_assert_int_eq(comp[19], -1);
     for (int i = 0; i < 12; ++i)
         ck_assert_double_eq(P[12 * 19 + (size_t)i], 0.0);
     ck_assert_int_ge(comp[12], 0);
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, -1, M, N, t, P, &rep, comp), TRN_ERR_INVALID_ARGUMENT);
-    ck_assert_int_eq(trn_network_calibrate_graph(NULL, 5, M, N, NULL, P, &rep, comp), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_network_calibrate_graph(M, N, t, NULL, -1, P, &rep, comp), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_network_calibrate_graph(M, N, NULL, NULL, 5, P, &rep, comp), TRN_ERR_NULL_POINTER);
     free(t), free(P);
     scene_free(&r2);
     scene_free(&s);

@@ -218,7 +218,7 @@ START_TEST(test_normal_equations_projected)
             for (int noisy = 0; noisy <= 1; ++noisy) {
                 const double *u = (noisy ? g_t : g_t0) + 6 * k;
                 double cost;
-                ck_assert_int_eq(trn_normal_equations(&s.m, &o, 1, u, 6, &cost, H, g), TRN_OK);
+                ck_assert_int_eq(trn_normal_equations(&s.m, 1, u, 6, &o, &cost, H, g), TRN_OK);
                 ck_assert_int_eq(trn_residuals_jacobian(&s.m, TRN_ERROR_SAMPSON, TRN_PARAMS_FULL, NULL, 1, u, 6, r, J),
                                  TRN_OK);
                 double jmax = 0.0, hmax = 0.0, eg = 0.0, eh = 0.0;
@@ -526,7 +526,7 @@ START_TEST(test_bad_input)
     trn_normal_options o;
     trn_normal_options_init(&o);
     o.error = TRN_ERROR_SAMPSON;
-    ck_assert_int_eq(trn_normal_equations(&z, &o, 10, g_t, 6, &cost, JtJ, Jtr), TRN_ERR_DEGENERATE);
+    ck_assert_int_eq(trn_normal_equations(&z, 10, g_t, 6, &o, &cost, JtJ, Jtr), TRN_ERR_DEGENERATE);
     ck_assert_int_eq(trn_residuals_jacobian(&z, TRN_ERROR_SAMPSON, TRN_PARAMS_FULL, NULL, 10, g_t, 6, r, J),
                      TRN_ERR_DEGENERATE);
     /* the estimator refuses nothing new: SAMPSON with a loss is accepted */

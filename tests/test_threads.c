@@ -35,7 +35,7 @@ static void *work(void *arg)
     trn_model m;
     j->st[1] = trn_model_from_cameras(P, NULL, &m);
     if (j->st[1] == TRN_OK)
-        j->st[1] = trn_normal_equations(&m, NULL, N, t, 6, &j->cost, j->JtJ, j->Jtr);
+        j->st[1] = trn_normal_equations(&m, N, t, 6, NULL, &j->cost, j->JtJ, j->Jtr);
     double g;
     j->st[2] = trn_bundle_adjust(r.cameras, N, t, 6, NULL, j->ba, NULL, &g, NULL);
     return NULL;
@@ -168,9 +168,9 @@ START_TEST(test_network_segments_threads)
     trn_network_options_init(&o);
     o.segment_threshold = 20, o.segment_views = 10, o.threads = 1;
     trn_network_report r1, r2;
-    ck_assert_int_eq(trn_network_calibrate(&o, m, n, t, C1, &r1), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(m, n, t, &o, C1, &r1), TRN_OK);
     o.threads = 2;
-    ck_assert_int_eq(trn_network_calibrate(&o, m, n, t, C2, &r2), TRN_OK);
+    ck_assert_int_eq(trn_network_calibrate(m, n, t, &o, C2, &r2), TRN_OK);
     ck_assert_int_eq(r1.segments, 8);
     ck_assert_int_eq(r2.segments, 8);
     ck_assert_int_eq(memcmp(C1, C2, 12 * m * sizeof(double)), 0);

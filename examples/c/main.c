@@ -41,10 +41,10 @@ int main(void)
     trn_network_options no;
     trn_network_options_init(&no); /* sequential LP when the library has GLPK */
     trn_network_report nr;
-    st = trn_network_calibrate(&no, M, T, tracks, Pe, &nr);
+    st = trn_network_calibrate(M, T, tracks, &no, Pe, &nr);
     if (st == TRN_ERR_UNSUPPORTED) {
         no.approach = TRN_NETWORK_NONE;
-        st = trn_network_calibrate(&no, M, T, tracks, Pe, &nr);
+        st = trn_network_calibrate(M, T, tracks, &no, Pe, &nr);
     }
     double d = 1.0;
     if (st != TRN_OK || trn_network_dproj(M, Pe, Pt, &d) != TRN_OK || !(nr.rmse_ba < 0.75) || !(d < 1e-3)) {

@@ -276,9 +276,10 @@ typedef struct trn_loop_alternating_report {
  *         negative weight); the errors of ::trn_loop_linear_system when no choice of four
  *         nodes gives a system; ::TRN_ERR_NO_MEMORY.
  */
-TRN_API trn_status trn_loop_alternating(const trn_loop_alternating_options *options, size_t n, const double *F,
-                                        size_t R, const int *node, const double *M, const double *m,
-                                        const double *w, double *gamma, trn_loop_alternating_report *report);
+TRN_API trn_status trn_loop_alternating(size_t n, const double *F, size_t R,
+                                        const int *node, const double *M, const double *m, const double *w,
+                                        const trn_loop_alternating_options *options, double *gamma,
+                                        trn_loop_alternating_report *report);
 
 /* ------------------------------------------------------------------------------------
  * The pipeline on an ordered sequence of views (CDKS §3)
@@ -478,8 +479,8 @@ typedef struct trn_network_report {
  *         ::TRN_ERR_DISCONNECTED (a ring calibrated as a chain that leaves views out: the
  *         chain's cameras and the report are written).
  */
-TRN_API trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
-                                         const double *tracks, double *P, trn_network_report *report);
+TRN_API trn_status trn_network_calibrate(size_t m, size_t n, const double *tracks,
+                                         const trn_network_options *options, double *P, trn_network_report *report);
 
 /**
  * @brief d_proj of CDKS Eq. 23: inf over scales a_j and a homography H of sum_j ‖a_j P_j H - P*_j‖²_F.
@@ -695,8 +696,8 @@ typedef struct trn_triplet_graph trn_triplet_graph;
  *         ::TRN_ERR_INVALID_ARGUMENT (m < 3, bad options); ::TRN_ERR_NONFINITE;
  *         ::TRN_ERR_NO_MEMORY.
  */
-TRN_API trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, size_t m, size_t n,
-                                           const double *tracks, trn_triplet_graph **graph);
+TRN_API trn_status trn_triplet_graph_build(size_t m, size_t n, const double *tracks,
+                                           const trn_triplet_graph_options *options, trn_triplet_graph **graph);
 
 /** @brief Release a graph of ::trn_triplet_graph_build (NULL is allowed). */
 TRN_API void trn_triplet_graph_free(trn_triplet_graph *graph);
@@ -785,8 +786,9 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  *         several components, or some in none: every output is written, each component's
  *         cameras in its own frame, the others zero).
  */
-TRN_API trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba,
-                                               size_t m, size_t n, const double *tracks, double *P,
+TRN_API trn_status trn_network_calibrate_graph(size_t m, size_t n,
+                                               const double *tracks, const trn_triplet_graph_options *graph_options,
+                                               int final_ba, double *P,
                                                trn_network_report *report, int *view_component);
 
 #ifdef __cplusplus

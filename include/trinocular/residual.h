@@ -170,8 +170,8 @@ TRN_API void trn_normal_options_init(trn_normal_options *options);
  *         ::TRN_ERR_DEGENERATE and the outputs are untouched); ::TRN_ERR_INVALID_ARGUMENT for
  *         bad options (loss_scale <= 0 with a loss, a bad kind or chart).
  */
-TRN_API trn_status trn_normal_equations(const trn_model *model, const trn_normal_options *options, size_t n,
-                                        const double *triplets, size_t stride, double *cost, double *JtJ,
+TRN_API trn_status trn_normal_equations(const trn_model *model, size_t n, const double *triplets,
+                                        size_t stride, const trn_normal_options *options, double *cost, double *JtJ,
                                         double *Jtr);
 
 /**
@@ -180,8 +180,8 @@ TRN_API trn_status trn_normal_equations(const trn_model *model, const trn_normal
  *        Levenberg–Marquardt trial point needs.
  * @return as ::trn_normal_equations.
  */
-TRN_API trn_status trn_normal_cost(const trn_model *model, const trn_normal_options *options, size_t n,
-                                   const double *triplets, size_t stride, double *cost);
+TRN_API trn_status trn_normal_cost(const trn_model *model, size_t n, const double *triplets,
+                                   size_t stride, const trn_normal_options *options, double *cost);
 
 /**
  * @brief Float32 residuals for scoring many candidate models (RANSAC).

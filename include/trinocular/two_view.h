@@ -95,8 +95,9 @@ TRN_API void trn_fundamental_options_init(trn_fundamental_options *options);
  * @return as ::trn_fundamental_8point; ::TRN_ERR_INVALID_ARGUMENT for bad options;
  *         ::TRN_ERR_DEGENERATE when no sample gives a model with 8 inliers.
  */
-TRN_API trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size_t n, const double *xa,
-                                            size_t stride_a, const double *xb, size_t stride_b, double F[9],
+TRN_API trn_status trn_fundamental_estimate(size_t n, const double *xa, size_t stride_a,
+                                            const double *xb, size_t stride_b, const trn_fundamental_options *options,
+                                            double F[9],
                                             unsigned char *inliers, size_t *inlier_count, double *rms);
 
 /**

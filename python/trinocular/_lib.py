@@ -285,8 +285,8 @@ _declare("trn_sampson_correct", _i, _mp, _sz, _arr(), _sz, _arr(), _sz)
 _declare("trn_triplets_to_soa", _i, _sz, _arr(), _sz, _arr(), _sz)
 _declare("trn_residuals_jacobian", _i, _mp, _i, _i, _i3p, _sz, _arr(), _sz, _arr(), _arr())
 _declare("trn_normal_options_init", None, ctypes.POINTER(NormalOptions))
-_declare("trn_normal_equations", _i, _mp, ctypes.POINTER(NormalOptions), _sz, _arr(), _sz, _dp, _arr(), _arr())
-_declare("trn_normal_cost", _i, _mp, ctypes.POINTER(NormalOptions), _sz, _arr(), _sz, _dp)
+_declare("trn_normal_equations", _i, _mp, _sz, _arr(), _sz, ctypes.POINTER(NormalOptions), _dp, _arr(), _arr())
+_declare("trn_normal_cost", _i, _mp, _sz, _arr(), _sz, ctypes.POINTER(NormalOptions), _dp)
 _declare("trn_residuals_f32", _i, _mp, _i, _sz, _f32, _sz, _f32, _sz)
 _declare("trn_kernel_isa", ctypes.c_char_p)
 _declare("trn_kernel_isa_list", ctypes.c_char_p)
@@ -590,7 +590,7 @@ class FundamentalOptions(ctypes.Structure):
 
 
 _declare("trn_fundamental_options_init", None, ctypes.POINTER(FundamentalOptions))
-_declare("trn_fundamental_estimate", _i, ctypes.POINTER(FundamentalOptions), _sz, _arr(), _sz, _arr(), _sz,
+_declare("trn_fundamental_estimate", _i, _sz, _arr(), _sz, _arr(), _sz, ctypes.POINTER(FundamentalOptions),
          _arr(9), ctypes.POINTER(ctypes.c_ubyte), ctypes.POINTER(ctypes.c_size_t), _dp)
 _declare("trn_fundamental_gric", _i, _arr(9), _sz, _arr(), _sz, _arr(), _sz, _d, _dp)
 _declare("trn_fundamental_epipoles", _i, _arr(9), _arr(3), _arr(3))
@@ -627,12 +627,12 @@ class LoopAlternatingReport(ctypes.Structure):
 
 
 _declare("trn_loop_alternating_options_init", None, ctypes.POINTER(LoopAlternatingOptions))
-_declare("trn_loop_alternating", _i, ctypes.POINTER(LoopAlternatingOptions), _sz, _arr(), _sz,
-         ctypes.POINTER(ctypes.c_int), _arr(), _arr(), _dp, _arr(), ctypes.POINTER(LoopAlternatingReport))
+_declare("trn_loop_alternating", _i, _sz, _arr(), _sz, ctypes.POINTER(ctypes.c_int),
+         _arr(), _arr(), _dp, ctypes.POINTER(LoopAlternatingOptions), _arr(), ctypes.POINTER(LoopAlternatingReport))
 _declare("trn_loop_linear_system", _i, _sz, _arr(), _arr(), ctypes.POINTER(ctypes.c_int), _arr(240), _arr(15),
          _arr(16), _arr(16))
 _declare("trn_network_options_init", None, ctypes.POINTER(NetworkOptions))
-_declare("trn_network_calibrate", _i, ctypes.POINTER(NetworkOptions), _sz, _sz, _arr(), _arr(),
+_declare("trn_network_calibrate", _i, _sz, _sz, _arr(), ctypes.POINTER(NetworkOptions), _arr(),
          ctypes.POINTER(NetworkReport))
 _declare("trn_network_dproj", _i, _sz, _arr(), _arr(), _dp)
 _declare("trn_network_rmse", _i, _sz, _sz, _arr(), _arr(), _sz, ctypes.POINTER(ctypes.c_int), _dp,
@@ -683,7 +683,7 @@ _ip_ = ctypes.POINTER(ctypes.c_int)
 _szp = ctypes.POINTER(ctypes.c_size_t)
 _declare("trn_graph_cycle_basis", _i, _sz, _sz, _ip_, _ip_, _szp, _ip_, _sz, _szp, _szp)
 _declare("trn_triplet_graph_options_init", None, ctypes.POINTER(TripletGraphOptions))
-_declare("trn_triplet_graph_build", _i, ctypes.POINTER(TripletGraphOptions), _sz, _sz, _arr(),
+_declare("trn_triplet_graph_build", _i, _sz, _sz, _arr(), ctypes.POINTER(TripletGraphOptions),
          ctypes.POINTER(ctypes.c_void_p))
 _declare("trn_triplet_graph_free", None, ctypes.c_void_p)
 _declare("trn_triplet_graph_counts", _i, ctypes.c_void_p, _szp, _szp, _szp, _szp, _szp)
@@ -691,7 +691,7 @@ _declare("trn_triplet_graph_triplet", _i, ctypes.c_void_p, _sz, _ip_, _szp, _ip_
 _declare("trn_triplet_graph_loop", _i, ctypes.c_void_p, _sz, _ip_, _sz, _szp)
 _declare("trn_triplet_graph_fundamental", _i, ctypes.c_void_p, _i, _i, _arr(9))
 _declare("trn_triplet_graph_edge", _i, ctypes.c_void_p, _sz, _ip_)
-_declare("trn_network_calibrate_graph", _i, ctypes.POINTER(TripletGraphOptions), _i, _sz, _sz, _arr(), _arr(),
+_declare("trn_network_calibrate_graph", _i, _sz, _sz, _arr(), ctypes.POINTER(TripletGraphOptions), _i, _arr(),
          ctypes.POINTER(NetworkReport), _ip_)
 _declare("trn_triplet_gamma_ransac", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _d, _d, _i, ctypes.c_uint64, _arr(4),
          ctypes.POINTER(ctypes.c_ubyte), _szp, _dp)

@@ -456,12 +456,12 @@ class Model:
         t = _triplets(triplets)
         if cost_only:
             cost = ctypes.c_double()
-            check(lib.trn_normal_cost(ctypes.byref(self._m), ctypes.byref(opts), t.shape[0], t.reshape(-1), 6,
+            check(lib.trn_normal_cost(ctypes.byref(self._m), t.shape[0], t.reshape(-1), 6, ctypes.byref(opts),
                                       ctypes.byref(cost)), "Model.normal_equations")
             return cost.value
         p = lib.trn_param_count(pk, self._m.collinear)
         cost, JtJ, Jtr = ctypes.c_double(), np.empty((p, p)), np.empty(p)
-        check(lib.trn_normal_equations(ctypes.byref(self._m), ctypes.byref(opts), t.shape[0], t.reshape(-1), 6,
+        check(lib.trn_normal_equations(ctypes.byref(self._m), t.shape[0], t.reshape(-1), 6, ctypes.byref(opts),
                                        ctypes.byref(cost), JtJ.reshape(-1), Jtr), "Model.normal_equations")
         return cost.value, JtJ, Jtr
 

@@ -53,8 +53,9 @@ def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = Tru
     F = np.empty(9)
     flags = (ctypes.c_ubyte * max(n, 1))()
     count = ctypes.c_size_t()
-    check(lib.trn_fundamental_estimate(ctypes.byref(o), n, a.reshape(-1) if a.size else np.empty(1), 2,
-                                       b.reshape(-1) if b.size else np.empty(1), 2, F, flags,
+    check(lib.trn_fundamental_estimate(n, a.reshape(-1) if a.size else np.empty(1), 2,
+                                       b.reshape(-1) if b.size else np.empty(1),
+                                       2, ctypes.byref(o), F, flags,
                                        ctypes.byref(count), None), "fundamental")
     F = F.reshape(3, 3)
     if return_inliers:
@@ -170,7 +171,7 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
     tt = np.ascontiguousarray(t).reshape(-1)
-    st = lib.trn_network_calibrate(ctypes.byref(o), m, n, tt if tt.size else np.empty(1), P.reshape(-1),
+    st = lib.trn_network_calibrate(m, n, tt if tt.size else np.empty(1), ctypes.byref(o), P.reshape(-1),
                                    ctypes.byref(rep))
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
     _check_partial(st, "calibrate_network", (P, report), report)
@@ -271,10 +272,11 @@ def loop_alternating(F, gamma, node, M, m, w=None, K: float = 19.0, max_iteratio
     o.max_iterations = int_arg(max_iterations, "max_iterations")
     out = g.copy()
     rep = LoopAlternatingReport()
-    check(lib.trn_loop_alternating(ctypes.byref(o), Fa.shape[0], Fa.reshape(-1), R,
-                                   nd.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                   Ma.reshape(-1) if R else np.empty(1), ma if R else np.empty(1),
+    check(lib.trn_loop_alternating(Fa.shape[0], Fa.reshape(-1), R, nd.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
+                                   Ma.reshape(-1) if R else np.empty(1),
+                                   ma if R else np.empty(1),
                                    None if wa is None else wa.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+                                   ctypes.byref(o),
                                    out.reshape(-1), ctypes.byref(rep)), "loop_alternating")
     return out, {name: getattr(rep, name) for name, _ in LoopAlternatingReport._fields_}
 
@@ -344,7 +346,7 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     g = ctypes.c_void_p()
     tt = np.ascontiguousarray(t).reshape(-1)
-    check(lib.trn_triplet_graph_build(ctypes.byref(o), t.shape[1], t.shape[0], tt if tt.size else np.empty(1),
+    check(lib.trn_triplet_graph_build(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), ctypes.byref(o),
                                       ctypes.byref(g)), "triplet_graph")
     try:
         c = [ctypes.c_size_t() for _ in range(5)]
@@ -403,8 +405,8 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     comp = (ctypes.c_int * max(m, 1))()
     tt = np.ascontiguousarray(t).reshape(-1)
     fb = _default_final_ba() if final_ba is True else 0 if final_ba is False else int_arg(final_ba, "final_ba")
-    st = lib.trn_network_calibrate_graph(ctypes.byref(o), fb, m, n,
-                                         tt if tt.size else np.empty(1), P.reshape(-1), ctypes.byref(rep), comp)
+    st = lib.trn_network_calibrate_graph(m, n, tt if tt.size else np.empty(1), ctypes.byref(o),
+                                         fb, P.reshape(-1), ctypes.byref(rep), comp)
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
     result = (P, report, np.frombuffer(comp, dtype=np.int32)[:m].astype(np.int64))
     _check_partial(st, "calibrate_graph", result, report)

@@ -250,8 +250,8 @@ int trn_cli_calibrate(int argc, char **argv, FILE *out)
         trn_cli_progress("calibrate", "%zu views, %zu tracks: %s...", m, n,
                          c.graph ? "graph of triplets, registration, bundle adjustment"
                                  : "F, gammas, loop constraints, registration, bundle adjustment");
-    const trn_status st = c.graph ? trn_network_calibrate_graph(NULL, c.o.final_ba, m, n, tracks, P, &r, NULL)
-                                  : trn_network_calibrate(&c.o, m, n, tracks, P, &r);
+    const trn_status st = c.graph ? trn_network_calibrate_graph(m, n, tracks, NULL, c.o.final_ba, P, &r, NULL)
+                                  : trn_network_calibrate(m, n, tracks, &c.o, P, &r);
     if (trn_cli_now() - t0 > 1.0)
         trn_cli_progress("calibrate", "done in %.1f s: %s", trn_cli_now() - t0, trn_status_string(st));
     const int partial = st == TRN_ERR_DISCONNECTED; /* cameras written for part of the views */

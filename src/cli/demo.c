@@ -247,7 +247,7 @@ static int demo_network(FILE *out, uint64_t seed)
     double d = -1.0;
     trn_status st = trn_network_ring_scene(NULL, seed, M, N, P, NULL, t);
     if (st == TRN_OK) {
-        st = trn_network_calibrate(&o, M, N, t, E, &r); /* the alternating approach: no GLPK needed */
+        st = trn_network_calibrate(M, N, t, &o, E, &r); /* the alternating approach: no GLPK needed */
     }
     if (st == TRN_OK)
         st = trn_network_dproj(M, E, P, &d);

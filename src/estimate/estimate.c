@@ -417,7 +417,7 @@ static trn_status fused(void *user, const double *x, double *cost, double *JtJ, 
      * hysteresis, trn_normal_options) */
     f->nopt.sampson_hysteresis = JtJ ? SAMPSON_HYSTERESIS : INFINITY;
     if (!JtJ) {
-        st = trn_normal_cost(&m, &f->nopt, f->n, f->t, 6, cost);
+        st = trn_normal_cost(&m, f->n, f->t, 6, &f->nopt, cost);
         /* the guard, on the trial points LM could accept (below the cost it was linearised
          * at) only: the others are rejected whatever it says */
         if (st == TRN_OK && f->Si && f->kind == TRN_PARAMS_FULL && *cost < f->lin_cost)
@@ -425,8 +425,8 @@ static trn_status fused(void *user, const double *x, double *cost, double *JtJ, 
         return st;
     }
     if (f->kind != TRN_PARAMS_FULL)
-        return trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, JtJ, Jtr);
-    st = trn_normal_equations(&m, &f->nopt, f->n, f->t, 6, cost, f->A, f->g);
+        return trn_normal_equations(&m, f->n, f->t, 6, &f->nopt, cost, JtJ, Jtr);
+    st = trn_normal_equations(&m, f->n, f->t, 6, &f->nopt, cost, f->A, f->g);
     if (st != TRN_OK)
         return st;
     f->lin_cost = *cost;

@@ -578,8 +578,9 @@ static void choose4(const size_t *order, int alt, size_t s[4])
         }
 }
 
-trn_status trn_loop_alternating(const trn_loop_alternating_options *options, size_t n, const double *F, size_t R,
-                                const int *node, const double *M, const double *m, const double *w, double *gamma,
+trn_status trn_loop_alternating(size_t n, const double *F, size_t R, const int *node,
+                                const double *M, const double *m, const double *w,
+                                const trn_loop_alternating_options *options, double *gamma,
                                 trn_loop_alternating_report *report)
 {
     if (!F || !gamma || (R > 0 && (!node || !M || !m)))

@@ -149,8 +149,8 @@ static trn_status calibrate_ring_or_chain(const trn_network_options *o, size_t m
     return st == TRN_OK && views < m ? TRN_ERR_DISCONNECTED : st;
 }
 
-trn_status trn_network_calibrate(const trn_network_options *options, size_t m, size_t n,
-                                 const double *tracks, double *P, trn_network_report *report)
+trn_status trn_network_calibrate(size_t m, size_t n, const double *tracks,
+                                 const trn_network_options *options, double *P, trn_network_report *report)
 {
     if (!tracks || !P)
         return TRN_ERR_NULL_POINTER;
@@ -188,8 +188,9 @@ trn_status trn_network_calibrate(const trn_network_options *options, size_t m, s
 
 /* Any view graph: by overlapping clusters above cluster_threshold views (segments.c), else, or
  * when a cluster refuses, as one graph (calibrate_graph.c). */
-trn_status trn_network_calibrate_graph(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
-                                       size_t n, const double *tracks, double *P, trn_network_report *report,
+trn_status trn_network_calibrate_graph(size_t m, size_t n, const double *tracks,
+                                       const trn_triplet_graph_options *graph_options, int final_ba, double *P,
+                                       trn_network_report *report,
                                        int *view_component)
 {
     trn_triplet_graph_options go;

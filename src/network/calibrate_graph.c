@@ -432,13 +432,13 @@ static trn_status build_graph(const trn_triplet_graph_options *go, const double 
     trn_triplet_graph_options gs = *go;
     if (strong)
         gs.min_triplet_tracks = go->strong_triplet_tracks;
-    trn_status st = trn_triplet_graph_build(&gs, w->m, w->n, tracks, &w->g);
+    trn_status st = trn_triplet_graph_build(w->m, w->n, tracks, &gs, &w->g);
     if (st == TRN_OK)
         trn_triplet_graph_counts(w->g, NULL, &w->T, &w->E, &w->C, &w->L);
     if (strong && (st != TRN_OK || w->T == 0 || w->C > 1)) {
         trn_triplet_graph *gw = NULL;
         size_t T = 0, E = 0, C = 0, L = 0;
-        const trn_status sw = trn_triplet_graph_build(go, w->m, w->n, tracks, &gw);
+        const trn_status sw = trn_triplet_graph_build(w->m, w->n, tracks, go, &gw);
         if (sw == TRN_OK)
             trn_triplet_graph_counts(gw, NULL, &T, &E, &C, &L);
         if (sw == TRN_OK && T > 0 && (st != TRN_OK || w->T == 0 || C < w->C)) {

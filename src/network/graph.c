@@ -295,7 +295,7 @@ static void known_pairs(trn_triplet_graph_options o, const double *tracks, const
             double F[9];
             size_t inl = 0;
             o.fundamental.seed = (uint64_t)(a * m + b);
-            if (trn_fundamental_estimate(&o.fundamental, k, w->buf, 4, w->buf + 2, 4, F, NULL, &inl, NULL) != TRN_OK ||
+            if (trn_fundamental_estimate(k, w->buf, 4, w->buf + 2, 4, &o.fundamental, F, NULL, &inl, NULL) != TRN_OK ||
                 inl < (size_t)o.min_pair_inliers)
                 continue;
             memcpy(g->F + 9 * (a * m + b), F, sizeof F);
@@ -428,8 +428,8 @@ static trn_status graph_loops(trn_triplet_graph *g)
     return st;
 }
 
-trn_status trn_triplet_graph_build(const trn_triplet_graph_options *options, size_t m, size_t n,
-                                   const double *tracks, trn_triplet_graph **out)
+trn_status trn_triplet_graph_build(size_t m, size_t n, const double *tracks,
+                                   const trn_triplet_graph_options *options, trn_triplet_graph **out)
 {
     if (!tracks || !out)
         return TRN_ERR_NULL_POINTER;

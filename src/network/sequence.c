@@ -70,7 +70,7 @@ static trn_status pair_fundamentals(net *s, const double *tracks, const trn_netw
         }
         double F[9];
         fo.seed = (uint64_t)v;
-        st = trn_fundamental_estimate(&fo, k, a, 2, b, 2, F, NULL, NULL, NULL);
+        st = trn_fundamental_estimate(k, a, 2, b, 2, &fo, F, NULL, NULL, NULL);
         if (st != TRN_OK)
             break;
         trn_net_fundamental_to_normalised(s->S + 9 * v, s->S + 9 * w, F, s->Fpair + 9 * v);
@@ -333,7 +333,7 @@ trn_status trn_net_calibrate_ordered(trn_network_options o, size_t m, size_t n, 
     if (st == TRN_OK && o.closed && o.approach == TRN_NETWORK_ALTERNATING) {
         trn_loop_alternating_options ao = {o.alt_k, o.alt_max_iterations};
         trn_loop_alternating_report ar;
-        st = trn_loop_alternating(&ao, s.T, s.Fik, s.R, s.node, s.M, s.mm, s.w, s.gamma, &ar);
+        st = trn_loop_alternating(s.T, s.Fik, s.R, s.node, s.M, s.mm, s.w, &ao, s.gamma, &ar);
         if (st == TRN_OK) {
             rep.alt_iterations = ar.iterations;
             rep.alt_converged = ar.converged;

@@ -339,8 +339,9 @@ static void subset_out(unsigned char *sub, size_t k0, size_t m, const double *ch
         sub[k0 + k] = (unsigned char)(chosen[k] + 0.5);
 }
 
-trn_status trn_normal_equations(const trn_model *model, const trn_normal_options *options, size_t n,
-                                const double *triplets, size_t stride, double *cost, double *JtJ, double *Jtr)
+trn_status trn_normal_equations(const trn_model *model, size_t n, const double *triplets,
+                                size_t stride, const trn_normal_options *options, double *cost, double *JtJ,
+                                double *Jtr)
 {
     if (!model || !triplets || !cost || !JtJ || !Jtr)
         return TRN_ERR_NULL_POINTER;
@@ -402,8 +403,8 @@ static double loss_rho(int loss, double scale, double s)
     return s;
 }
 
-trn_status trn_normal_cost(const trn_model *model, const trn_normal_options *options, size_t n,
-                           const double *triplets, size_t stride, double *cost)
+trn_status trn_normal_cost(const trn_model *model, size_t n, const double *triplets,
+                           size_t stride, const trn_normal_options *options, double *cost)
 {
     if (!model || !triplets || !cost)
         return TRN_ERR_NULL_POINTER;

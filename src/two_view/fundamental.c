@@ -159,8 +159,9 @@ static trn_status refine_sampson(double F[9], size_t n, const double *xa, size_t
     return st;
 }
 
-trn_status trn_fundamental_estimate(const trn_fundamental_options *options, size_t n, const double *xa,
-                                    size_t stride_a, const double *xb, size_t stride_b, double F[9],
+trn_status trn_fundamental_estimate(size_t n, const double *xa, size_t stride_a,
+                                    const double *xb, size_t stride_b, const trn_fundamental_options *options,
+                                    double F[9],
                                     unsigned char *inliers, size_t *inlier_count, double *rms)
 {
     trn_fundamental_options o;

@@ -39,7 +39,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             o.closed = run > 0;
             o.approach = run == 2 ? TRN_NETWORK_ALTERNATING : TRN_NETWORK_NONE;
             trn_network_report r;
-            if (trn_network_calibrate(&o, m, n, t, P, &r) == TRN_OK) {
+            if (trn_network_calibrate(m, n, t, &o, P, &r) == TRN_OK) {
                 fuzz_check_finite(P, 12 * m);
                 trn_network_ba_report b;
                 if (trn_network_bundle_adjust(m, n, t, P, NULL, 3, &b) == TRN_OK) {
