@@ -258,7 +258,7 @@ int main(int argc, char **argv)
                     r->iterations, 1e9 * per / (double)n, r->final_cost, r->rms_px, r->geometric_px,
                     r->status == TRN_OK ? "" : "  (failed)");
         }
-        { /* issue 9's targets: time and geometric error of SAMPSON (FULL) against BA, one run */
+        { /* the targets: time and geometric error of SAMPSON (FULL) against BA, one run */
             const run *a = &best[6], *b = &best[3];
             printf("{\"bench\":\"estimate_sampson_vs_ba\",\"n\":%zu,\"ba_over_sampson_time\":%.3f,"
                    "\"sampson_over_ba_geometric\":%.6f}\n",

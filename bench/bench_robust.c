@@ -1,4 +1,4 @@
-/* The robust default's cost (issue 17): trn_estimate with trn_estimate_options_init's
+/* The robust default's cost: trn_estimate with trn_estimate_options_init's
  * defaults (the robust pipeline) against the refinement alone (init TRN_INIT_LINEAR: the
  * linear start on every triplet and the same LM fit, no robustness), on the same clean
  * scene (1 px noise), and the robust default on the scene with 20% wrong matches. Rounds

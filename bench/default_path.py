@@ -1,4 +1,4 @@
-"""Issue 17's measurement: what trinocular.estimate(triplets) gives with no options (the
+"""Measurement: what trinocular.estimate(triplets) gives with no options (the
 robust default), against bundle adjustment from the true cameras on the true inliers.
 
 Synthetic scenes of the paper's settings (PHT Fig. 7 noise levels, Fig. 8 slabs, Fig. 10

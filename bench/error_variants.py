@@ -1,4 +1,4 @@
-"""Issue 9's measurement: the geometric error (PHT Eq. 15, px) of every error variant of
+"""Measurement: the geometric error (PHT Eq. 15, px) of every error variant of
 trinocular.estimate against bundle adjustment, in the paper's synthetic settings (Fig. 7
 noise levels, Fig. 8 slabs, Fig. 10 collinear pinholes; 20 points, linear start, 10
 seeds each). Each cell: mean px (mean ratio to the reference - 1), and "Nfb" when N of

@@ -1,4 +1,4 @@
-"""MINIMAL over its atlas of charts against FULL (issue 5; docs/estimate.md): on EPI,
+"""MINIMAL over its atlas of charts against FULL (docs/estimate.md): on EPI,
 which does not see x0, both minimise the same function from the same linear start, so
 their final costs must agree; per scene the relative difference, iterations and MINIMAL's
 charts. Then TRI_EPI and SAMPSON: geometric error (Eq. 15) and iterations of both.

@@ -1,4 +1,4 @@
-"""Issue 18: CDKS's figures on the data we have, as plots beside the numbers.
+"""CDKS's figures on the data we have, as plots beside the numbers.
 
 - Fig. 6: the loop-closure error and the algebraic error ||M Gamma - m|| (the report's
   algebraic_final: its L1 norm per weighted row) against the iterations of the second

@@ -1,4 +1,4 @@
-"""Issue 7's robustness and registration measurements (docs/network.md):
+"""Robustness and registration measurements (docs/network.md):
 
 - wrong matches: a 36-view ring (seed 0, 0.5 px) with a fraction f of the observations
   replaced by uniform image points, both pipelines (the ring with the alternating approach,

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Network calibration at scale (issue 23): synthetic turntables (trinocular.ring_scene, 50
+"""Network calibration at scale: synthetic turntables (trinocular.ring_scene, 50
 tracks per view over runs of consecutive views, 0.5 px) of 36 to 1000 views, calibrated with
 the defaults (calibrate_network, calibrate_graph), against the optimum: the bundle adjustment
 started from the true cameras (own, and Ceres SPARSE_SCHUR through backend='ceres').

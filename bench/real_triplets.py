@@ -1,4 +1,4 @@
-"""Issue 17's real-data measurement: trinocular.estimate(triplets) with no options on every
+"""Real-data measurement: trinocular.estimate(triplets) with no options on every
 triple of consecutive views of the VGG sets with published cameras (Model House, Corridor,
 Merton College I, Wadham College, and Wadham's sparse triples (2, 3, 4) and (0, 2, 4)),
 clean and with 25 % of the triplets replaced by wrong matches (one image's point swapped

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 19's figures in one run: runs bench_ba, bench_network_ba, bench_many and
+"""Figures in one run: runs bench_ba, bench_network_ba, bench_many and
 bench_scaling of a build, passes their JSON lines through to stdout, and prints on stderr
 the ratios against the plain Ceres program (bench/ceres_ba.cc) next to the issue's targets,
 each marked met or NOT MET. docs/speed.md records a run.

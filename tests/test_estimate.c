@@ -495,7 +495,7 @@ START_TEST(test_estimate_full_tri_epi)
 }
 END_TEST
 
-/* Determinism (issue 8): with one ISA the same input and options give bit-identical
+/* Determinism: with one ISA the same input and options give bit-identical
  * results run after run. Across ISAs the kernels round differently (FMA, the order of the
  * fused sums) and the LM path changes by rounding; the cameras also move along the
  * projective gauge, which no error sees (measured: unit-norm cameras differ by 6e-6 -

@@ -1,4 +1,4 @@
-/* The estimator's robust default (issue 17): its stages (src/estimate/robust.h) against
+/* The estimator's robust default: its stages (src/estimate/robust.h) against
  * independent constructions, and trn_estimate with the defaults on clean, contaminated,
  * planar-dominant, planar and random data. */
 #include "test_util.h"

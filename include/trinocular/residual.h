@@ -71,7 +71,7 @@ typedef enum trn_error_kind {
     /* 2 is ::TRN_ERROR_GEOMETRIC, which only the estimator accepts (trinocular/estimate.h) */
     /** first-order (Sampson) geometric error of the epipolar and trilinear constraints
      *  (Eq. 7 / Eq. 13 and the epipolar constraints behind Eq. 16): 3 residuals per
-     *  triplet, @ref res_sampson. Not a PHT error: issue 9's better-conditioned variant. */
+     *  triplet, @ref res_sampson. Not a PHT error: a better-conditioned variant of it. */
     TRN_ERROR_SAMPSON = 3
 } trn_error_kind;
 

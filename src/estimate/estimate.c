@@ -21,7 +21,7 @@ void trn_estimate_options_init(trn_estimate_options *o)
     if (!o)
         return;
     /* the first-order error: within 1% of bundle adjustment where TRI_EPI is 20-130% above
-     * (docs/estimate.md, issue 9); TRN_ERROR_TRI_EPI is the paper's */
+     * (docs/estimate.md); TRN_ERROR_TRI_EPI is the paper's */
     o->error = TRN_ERROR_SAMPSON;
     o->params = TRN_PARAMS_FULL; /* fewer iterations than MINIMAL to convergence: docs/estimate.md */
     o->pinholes = TRN_PINHOLES_AUTO;

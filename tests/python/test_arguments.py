@@ -1,4 +1,4 @@
-"""Arguments checked in Python before C sees them (issue 22): a test per bad argument that
+"""Arguments checked in Python before C sees them: a test per bad argument that
 used to pass through (wrapped by ctypes, taken as numbers, or reported as the wrong thing),
 and the Error subclasses by status family."""
 import ctypes

@@ -121,7 +121,7 @@ def test_experiment_tables():
         # at 2 px noise was measured 2% above Epi)
         # (Epi may have failed every run of a Fig. 10 setting: no figure then)
         assert g["BA"] <= 1.05 * min(v for v in (g["Epi"], g["Tri-Epi"]) if v is not None), r
-        # issue 9: Sampson close to BA except in the thinnest slab (the start decides) and
+        # Sampson close to BA except in the thinnest slab (the start decides) and
         # for collinear pinholes (BA there has two more degrees of freedom)
         if r["experiment"] != "fig10" and r["setting"] != "slab 0.01":
             assert g["Sampson"] <= 1.02 * g["BA"], r

@@ -117,7 +117,7 @@ def test_calibrate_model_house_files(data_dir, tmp_path):
 
 @pytest.mark.parametrize("flags", [[], ["--graph"]], ids=["default", "graph"])
 def test_calibrate_dinosaur(data_dir, flags):
-    """Issue 18: `trinocular calibrate viff.xy` with no flags and with --graph gives the VGG
+    """`trinocular calibrate viff.xy` with no flags and with --graph gives the VGG
     Dinosaur's published cameras (d_proj <= 0.01, RMSE after BA <= 0.40 px). Its views 35 and
     0 share no track: the default says the ring does not close and calibrates the chain
     0..35 (measured d_proj 0.0052, 0.385 px); --graph builds its graph from triplets of 30
@@ -143,7 +143,7 @@ def _save(tr, path):
 
 @pytest.mark.parametrize("flags", [[], ["--open"], ["--graph"]], ids=["ring", "open", "graph"])
 def test_calibrate_garbage_fails(tmp_path, flags):
-    """Issue 18: random tracks give TRN_ERR_NO_CONSENSUS (the wrong-match removal takes ~90%
+    """Random tracks give TRN_ERR_NO_CONSENSUS (the wrong-match removal takes ~90%
     of the observations), never cameras; exit 1 and the reason on stderr."""
     tr = np.random.default_rng(1).uniform(0, 640, size=(500, 6, 2))
     _save(tr, tmp_path / "rand.xy")

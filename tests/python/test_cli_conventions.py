@@ -1,4 +1,4 @@
-"""The `trinocular` command's conventions (issue 22): --help on stdout with exit 0 and
+"""The `trinocular` command's conventions: --help on stdout with exit 0 and
 --version for every subcommand, failures on stderr, a failed write is an error exit,
 mutually exclusive flags refused, progress lines only where asked, NUL bytes refused."""
 import os

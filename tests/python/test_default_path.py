@@ -1,4 +1,4 @@
-"""Issue 17: what trinocular.estimate(triplets) gives with no options, on the real VGG sets
+"""What trinocular.estimate(triplets) gives with no options, on the real VGG sets
 with published cameras (clean, and with 25% of the triplets replaced by wrong matches),
 on garbage, and the same cameras through C, Python and the CLI."""
 import json

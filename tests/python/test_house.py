@@ -1,8 +1,8 @@
-"""The VGG Model House, every three consecutive views (issue 6 §3, real data): the robust
+"""The VGG Model House, every three consecutive views (real data): the robust
 default (Sampson), then Tri-Epi, Epi and bundle adjustment on its inliers from its
 cameras, compared by the geometric error (Eq. 15) there. Measured (docs/estimate.md): BA 0.18-0.41 px;
 Sampson within 0.0-1.1% of BA; Epi within 0.7-4.7%; Tri-Epi within 3-22% (the issue's 5%
-target holds on 3 of 8 triples for the paper's error, on all 8 for Sampson: issue 9)."""
+target holds on 3 of 8 triples for the paper's error, on all 8 for Sampson)."""
 import numpy as np
 import pytest
 
@@ -15,7 +15,7 @@ TRIPLES = [(a, a + 1, a + 2) for a in range(8)]
 def test_model_house_triple(data_dir, views):
     t = trn.model_house_triplets(data_dir / "vgg-model-house", views)
     assert t.shape[0] >= 40
-    # the robust default (issue 17) picks the triplets: it keeps 87.8-100% of them (the set
+    # the robust default picks the triplets: it keeps 87.8-100% of them (the set
     # has a few wrong matches, and real noise has heavier tails than the 3.58 sigma
     # threshold assumes); every error is then fitted on that set from its cameras
     d = trn.estimate(t)
@@ -27,11 +27,11 @@ def test_model_house_triple(data_dir, views):
     g = {k: trn.geometric_error(f.cameras, t[mask]) for k, f in fits.items()}
     assert g["geometric"] < 0.45
     assert g["geometric"] <= g["epi"] and g["geometric"] <= g["tri-epi"]
-    # from the default's cameras (issue 17; before, from the RANSAC start: Epi 0.7-4.7%,
+    # from the default's cameras (before, from the RANSAC start: Epi 0.7-4.7%,
     # Tri-Epi 3-22%): Epi 0.2-8.8%, Tri-Epi up to 25.3% above BA
     assert g["epi"] <= 1.10 * g["geometric"]
     assert g["tri-epi"] <= 1.30 * g["geometric"]
-    assert g["sampson"] <= 1.02 * g["geometric"]  # issue 9's target; measured <= 1.1%
+    assert g["sampson"] <= 1.02 * g["geometric"]  # the target; measured <= 1.1%
     # the Table 1 style distances of the Tri-Epi fit are sub-pixel on real data
     assert max(fits["tri-epi"].table.values()) < 1.0
 
