@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import ctypes
+import inspect
 
 import numpy as np
 
 from . import _lib
 from ._lib import Error, InputError, check, int_arg, lib, positive_arg, seed_arg
-from .model import _triplets
+from .model import _ERRORS, _KINDS, _triplets
 
 __all__ = ["six_point", "linear_cameras", "ransac", "estimate", "estimate_many", "Estimate"]
 
@@ -46,8 +47,20 @@ def _ransac_options(o, threshold, max_threshold, min_inlier_ratio, where):
         setattr(o, name, value)
 
 
-def ransac(triplets, threshold=None, confidence: float = 0.999, max_iterations: int = 2000, seed: int = 0,
-           max_threshold=None):
+def _c_defaults(cls, init):
+    """The C library's defaults of an options struct (its ``*_init``): the keyword defaults
+    below are read from these, never typed here."""
+    o = cls()
+    init(ctypes.byref(o))
+    return o
+
+
+_RANSAC = _c_defaults(_lib.RansacOptions, lib.trn_ransac_options_init)
+_EST = _c_defaults(_lib.EstimateOptions, lib.trn_estimate_options_init)
+
+
+def ransac(triplets, threshold=None, confidence: float = _RANSAC.confidence,
+           max_iterations: int = _RANSAC.max_iterations, seed: int = _RANSAC.seed, max_threshold=None):
     """RANSAC over the six-point solver (trinocular/estimate.h): MSAC on the first-order
     geometric distance of each triplet (px), degenerate samples refused, LO by the linear
     cameras. threshold None (or 0): from the data (3.58 sigma of the best model's noise,
@@ -92,10 +105,15 @@ class Estimate:
         return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
 
 
-def estimate(triplets, error: str = "sampson", params: str = "full", pinholes: str = "auto",
-             init: str = "six-point", cameras=None, loss=None, ransac_threshold=None, seed: int = 0,
-             max_iterations: int = 200, x0: str = "matched", function_tolerance=None, max_threshold=None,
-             min_inlier_ratio=None, x0_motion: str = "auto"):
+def _name_of(names: dict, value: int) -> str:
+    return next(k for k, v in names.items() if v == value)
+
+
+def estimate(triplets, error: str = _name_of(_ERRORS, _EST.error), params: str = _name_of(_KINDS, _EST.params),
+             pinholes: str = _name_of(_PINHOLES, _EST.pinholes), init: str = _name_of(_INITS, _EST.init),
+             cameras=None, loss=None, ransac_threshold=None, seed: int = _EST.ransac.seed,
+             max_iterations: int = _EST.lm.max_iterations, x0: str = _name_of(_X0, _EST.x0), function_tolerance=None,
+             max_threshold=None, min_inlier_ratio=None, x0_motion: str = _name_of(_X0_MOTION, _EST.x0_motion)):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
     error: 'sampson' (the default: the first-order geometric error, within 1% of bundle
     adjustment in the paper's settings, docs/estimate.md), 'tri-epi' (the paper's
@@ -204,9 +222,7 @@ def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimat
     sets = [_triplets(t) for t in triplet_sets]
     if not sets:
         return []
-    kw = {"error": "sampson", "params": "full", "pinholes": "auto", "init": "six-point", "cameras": None,
-          "loss": None, "ransac_threshold": None, "seed": 0, "max_iterations": 200, "x0": "matched",
-          "function_tolerance": None, "max_threshold": None, "min_inlier_ratio": None, "x0_motion": "auto"}
+    kw = {k: p.default for k, p in inspect.signature(estimate).parameters.items() if k != "triplets"}
     unknown = set(estimate_kwargs) - set(kw)
     if unknown:
         raise InputError(f"estimate_many: unknown keyword {sorted(unknown)[0]!r} (estimate's keywords only)")

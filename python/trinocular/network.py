@@ -22,6 +22,26 @@ __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adj
 _APPROACHES = {k: _lib.enum("TRN_NETWORK_" + k.upper()) for k in ("none", "lp", "alternating")}
 
 
+def _c_defaults(cls, init):
+    """The C library's defaults of an options struct (its ``*_init``): the keyword defaults
+    below are read from these, never typed here."""
+    o = cls()
+    init(ctypes.byref(o))
+    return o
+
+
+def _name_of(names: dict, value: int) -> str:
+    return next(k for k, v in names.items() if v == value)
+
+
+_NET = _c_defaults(NetworkOptions, lib.trn_network_options_init)
+_GRAPH = _c_defaults(TripletGraphOptions, lib.trn_triplet_graph_options_init)
+_FUND = _c_defaults(FundamentalOptions, lib.trn_fundamental_options_init)
+_RING = _c_defaults(RingSceneOptions, lib.trn_ring_scene_options_init)
+_ALT = _c_defaults(LoopAlternatingOptions, lib.trn_loop_alternating_options_init)
+_REGISTRATIONS = {"svd": _lib.enum("TRN_REGISTRATION_SVD"), "chain": _lib.enum("TRN_REGISTRATION_CHAIN")}
+
+
 def _points2(x, name: str) -> np.ndarray:
     a = _real_array(x, name)
     if a.ndim != 2 or a.shape[1] != 2:
@@ -29,7 +49,8 @@ def _points2(x, name: str) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = True, seed: int = 0,
+def fundamental(x1, x2, ransac_threshold: float | None = _FUND.threshold, refine: bool = bool(_FUND.refine),
+                seed: int = _FUND.seed,
                 return_inliers: bool = False):
     """F (3, 3) with x1^T F x2 = 0 from n >= 8 pixel pairs (n, 2) (``trn_fundamental_estimate``):
     the normalised eight-point algorithm inside RANSAC with the Sampson-distance threshold
@@ -63,7 +84,7 @@ def fundamental(x1, x2, ransac_threshold: float | None = 1.5, refine: bool = Tru
     return F
 
 
-def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = 0.5, closed: bool = True,
+def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = _RING.noise, closed: bool = bool(_RING.closed),
                **options):
     """A synthetic turntable: cameras (m, 3, 4) on a circle, points (n, 4) in the unit
     ball, tracks (n, m, 2) over runs of consecutive views (NaN elsewhere), noise in px.
@@ -112,11 +133,15 @@ def _default_final_ba() -> int:
     return o.final_ba
 
 
-def calibrate_network(tracks, approach: str = "alternating", closed: bool = True, max_correspondences: int = 50,
-                      lp_epsilon: float = 1e-6, lp_max_iterations: int = 20, lp_step_bound: float = 0.0,
-                      weighted: bool = True, final_ba: bool | int = True, fundamental_threshold: float = 1.5,
-                      registration: str = "svd", alt_k: float = 19.0, alt_max_iterations: int = 20000,
-                      gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0,
+def calibrate_network(tracks, approach: str = _name_of(_APPROACHES, _NET.approach), closed: bool = bool(_NET.closed),
+                      max_correspondences: int = _NET.max_correspondences, lp_epsilon: float = _NET.lp_epsilon,
+                      lp_max_iterations: int = _NET.lp_max_iterations, lp_step_bound: float = _NET.lp_step_bound,
+                      weighted: bool = bool(_NET.weighted), final_ba: bool | int = True,
+                      fundamental_threshold: float = _NET.fundamental_threshold,
+                      registration: str = _name_of(_REGISTRATIONS, _NET.registration), alt_k: float = _NET.alt_k,
+                      alt_max_iterations: int = _NET.alt_max_iterations,
+                      gamma_ransac_threshold: float = _NET.gamma_ransac_threshold,
+                      outlier_threshold: float = _NET.outlier_threshold,
                       segment_views: int | None = None, segment_threshold: int | None = None,
                       threads: int | None = None):
     """Cameras (m, 3, 4) of an ordered sequence (or ring, ``closed``) of views from tracks
@@ -154,9 +179,9 @@ def calibrate_network(tracks, approach: str = "alternating", closed: bool = True
     elif final_ba is not True:
         o.final_ba = int_arg(final_ba, "final_ba")
     o.fundamental_threshold = float(fundamental_threshold)
-    if registration not in ("svd", "chain"):
+    if registration not in _REGISTRATIONS:
         raise InputError(f"unknown value {registration!r} for registration; expected 'svd' or 'chain'")
-    o.registration = 0 if registration == "svd" else 1
+    o.registration = _REGISTRATIONS[registration]
     o.alt_k = float(alt_k)
     o.alt_max_iterations = int_arg(alt_max_iterations, "alt_max_iterations")
     o.gamma_ransac_threshold = float(gamma_ransac_threshold)
@@ -246,7 +271,7 @@ def loop_linear_system(F, gamma, nodes):
     return C.reshape(15, 16), d, sol, nul
 
 
-def loop_alternating(F, gamma, node, M, m, w=None, K: float = 19.0, max_iterations: int = 20000):
+def loop_alternating(F, gamma, node, M, m, w=None, K: float = _ALT.K, max_iterations: int = _ALT.max_iterations):
     """Alternating linear minimisation under the loop constraints (``trn_loop_alternating``,
     CDKS §4, Algorithm 1): F (n, 3, 3) and gamma (n, 4) of a loop as in ``loop_closure_error``;
     the triplets' rows M (R, 4), m (R,), their node (R,) and weights w (R,) or None. Returns
@@ -335,8 +360,9 @@ def cycle_basis(n_nodes: int, edges):
     return np.frombuffer(comp, dtype=np.int32)[:n].astype(np.int64), cycles
 
 
-def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16, min_triplet_tracks: int = 8,
-                  noise: float = 0.5):
+def triplet_graph(tracks, min_pair_tracks: int = _GRAPH.min_pair_tracks,
+                  min_pair_inliers: int = _GRAPH.min_pair_inliers,
+                  min_triplet_tracks: int = _GRAPH.min_triplet_tracks, noise: float = _GRAPH.noise):
     """The graph of triplets of tracks (t, m, 2) (``trn_triplet_graph_build``): a dict with
     ``pairs`` (known F's), ``triplets`` (T, 3) views (base, j, k), ``correspondences`` (T,),
     ``components`` (T,), ``edges`` (count), ``loops`` (list of triplet-index arrays)."""
@@ -372,10 +398,13 @@ def triplet_graph(tracks, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
             "n_components": C, "loops": loops}
 
 
-def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 16, min_pair_inliers: int = 16,
-                    min_triplet_tracks: int = 8, noise: float = 0.5, registration_loops: int = 8,
-                    gamma_ransac_threshold: float = 2.0, outlier_threshold: float = 4.0,
-                    strong_triplet_tracks: int = 30, cluster_views: int | None = None,
+def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = _GRAPH.min_pair_tracks,
+                    min_pair_inliers: int = _GRAPH.min_pair_inliers,
+                    min_triplet_tracks: int = _GRAPH.min_triplet_tracks, noise: float = _GRAPH.noise,
+                    registration_loops: int = _GRAPH.registration_loops,
+                    gamma_ransac_threshold: float = _GRAPH.gamma_ransac_threshold,
+                    outlier_threshold: float = _GRAPH.outlier_threshold,
+                    strong_triplet_tracks: int = _GRAPH.strong_triplet_tracks, cluster_views: int | None = None,
                     cluster_threshold: int | None = None, threads: int | None = None):
     """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
     triplets (``trn_network_calibrate_graph``): no view order needed; the graph is built

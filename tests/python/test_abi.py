@@ -115,3 +115,37 @@ def test_python_enums_are_the_library_values():
     assert model._ERRORS["sampson"] == _lib.enum("TRN_ERROR_SAMPSON")
     assert network._APPROACHES["alternating"] == _lib.enum("TRN_NETWORK_ALTERNATING")
     assert _lib.error_class(_lib.enum("TRN_ERR_DEGENERATE")) is trn.DegenerateError
+
+
+def test_python_defaults_are_the_library_defaults():
+    """The keyword defaults of the option-backed functions are read from the C *_init
+    functions (never typed in Python): each equals the C default it stands for."""
+    import importlib
+    import inspect
+    est, net = importlib.import_module("trinocular.estimate"), importlib.import_module("trinocular.network")
+
+    def c(cls, init):
+        o = cls()
+        getattr(_lib.lib, init)(ctypes.byref(o))
+        return o
+
+    N = c(_lib.NetworkOptions, "trn_network_options_init")
+    G = c(_lib.TripletGraphOptions, "trn_triplet_graph_options_init")
+    E = c(_lib.EstimateOptions, "trn_estimate_options_init")
+    d = {f: {k: p.default for k, p in inspect.signature(f).parameters.items()}
+         for f in (net.calibrate_network, net.calibrate_graph, est.estimate, est.ransac, net.loop_alternating)}
+    cn, cg, e = d[net.calibrate_network], d[net.calibrate_graph], d[est.estimate]
+    for name in ("max_correspondences", "lp_epsilon", "lp_max_iterations", "alt_k", "alt_max_iterations",
+                 "fundamental_threshold", "gamma_ransac_threshold", "outlier_threshold"):
+        assert cn[name] == getattr(N, name), name
+    assert _lib.enum("TRN_NETWORK_" + cn["approach"].upper()) == N.approach and cn["closed"] == bool(N.closed)
+    for name in ("min_pair_tracks", "min_pair_inliers", "min_triplet_tracks", "noise", "registration_loops",
+                 "strong_triplet_tracks", "outlier_threshold"):
+        assert cg[name] == getattr(G, name), name
+    assert e["max_iterations"] == E.lm.max_iterations and e["seed"] == E.ransac.seed
+    assert est._ERRORS[e["error"]] == E.error and est._X0[e["x0"]] == E.x0
+    assert est._X0_MOTION[e["x0_motion"]] == E.x0_motion and est._INITS[e["init"]] == E.init
+    assert d[est.ransac]["max_iterations"] == est._RANSAC.max_iterations
+    assert d[net.loop_alternating]["K"] == net._ALT.K
+    # estimate_many takes estimate's own defaults
+    assert e["error"] == "sampson" and e["x0"] == "matched" and e["max_iterations"] == 200
