@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(trinocular
-  VERSION 0.1.0
+  VERSION 0.2.0
   DESCRIPTION "Three-view geometry after Ponce, Hebert and Trager; network calibration after Courchay et al."
   LANGUAGES C)
 

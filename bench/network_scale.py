@@ -13,9 +13,10 @@ size with ours over the optimum's; a table on stderr. Each run in its own proces
 so that one that does not end is recorded as such.
 
 usage: python3 bench/network_scale.py [--views 36,100,200,500,1000] [--limit S] [--methods network,graph]
-                                      [--scene ring|orbits]
+                                      [--scene ring|orbits|grid]
 --scene orbits: two interleaved orbits (a ladder of views: loops beyond the ring), for the
-graph pipeline.
+graph pipeline; --scene grid: four orbits at four heights (a dome, a grid of views wrapped
+round the azimuths), for the graph pipeline.
 """
 import argparse
 import json
@@ -58,8 +59,37 @@ def two_orbits(m, seed=1, noise=0.5):
     return P, X, t
 
 
+# A grid of views (a dome): L = 4 orbits at heights -0.9 .. 1.2 and radii 4 .. 5.5 (views
+# L k + l: azimuth k, layer l); every track runs over 4-8 consecutive azimuths and 2-3
+# adjacent layers, so the view graph is a grid wrapped round the azimuths: loops in both
+# directions.
+def grid(m, seed=1, noise=0.5, L=4):
+    M = m // L
+    layers = [trn.ring_scene(M, 1, seed=seed, radius=4.0 + 0.5 * l, height=-0.9 + 0.7 * l)[0] for l in range(L)]
+    P = np.empty((L * M, 3, 4))
+    for l in range(L):
+        P[l::L] = layers[l]
+    rng = np.random.default_rng(seed)
+    n = 50 * L * M // 3  # about 50 observations of 3 views each per view... 50 tracks per view on average
+    d = rng.normal(size=(n, 3))
+    X = np.c_[d / np.linalg.norm(d, axis=1)[:, None] * np.cbrt(rng.uniform(size=n))[:, None], np.ones(n)]
+    t = np.full((n, L * M, 2), np.nan)
+    for i in range(n):
+        start, length = rng.integers(M), rng.integers(4, 9)
+        l0, depth = rng.integers(L - 1), rng.integers(2, 4)
+        for k in range(length):
+            for l in range(l0, min(L, l0 + depth)):
+                v = L * ((start + k) % M) + l
+                q = P[v] @ X[i]
+                t[i, v] = q[:2] / q[2] + noise * rng.normal(size=2)
+    return P, X, t
+
+
 if scene == "orbits":
     P, X, t = two_orbits(m)
+    m, n = P.shape[0], t.shape[0]
+elif scene == "grid":
+    P, X, t = grid(m)
     m, n = P.shape[0], t.shape[0]
 else:
     n = 50 * m
@@ -101,7 +131,7 @@ def main(argv):
     p.add_argument("--views", default="36,100,200,500,1000")
     p.add_argument("--limit", type=float, default=600.0)
     p.add_argument("--methods", default="network,graph,optimum,optimum_ceres")
-    p.add_argument("--scene", default="ring", choices=["ring", "orbits"])
+    p.add_argument("--scene", default="ring", choices=["ring", "orbits", "grid"])
     a = p.parse_args(argv)
     python_dir = str(HERE.parent / "python")
     rows = []

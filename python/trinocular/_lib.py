@@ -177,6 +177,14 @@ def _declare(name, restype, *argtypes):
 _declare("trn_status_string", ctypes.c_char_p, _i)
 _declare("trn_version_string", ctypes.c_char_p)
 _declare("trn_version_number", ctypes.c_uint)
+
+# The C API these bindings are written for: the same major and minor version (the argument
+# orders of 0.2 differ from 0.1's, which ctypes cannot see; a struct layout that differs is
+# caught below by abi_mismatches).
+API_VERSION = (0, 2)
+if divmod(lib.trn_version_number() // 100, 100) != API_VERSION:
+    raise ImportError(f"{library_path} is libtrinocular {lib.trn_version_string().decode()}; this package binds "
+                      f"{API_VERSION[0]}.{API_VERSION[1]}.x (rebuild one or the other)")
 _declare("trn_build_features", ctypes.c_char_p)
 _declare("trn_default_tolerance", _d)
 _declare("trn_line_config_string", ctypes.c_char_p, _i)

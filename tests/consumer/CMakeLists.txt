@@ -1,7 +1,7 @@
 # A tiny external project: finds the installed trinocular and links it.
 cmake_minimum_required(VERSION 3.25)
 project(trinocular_consumer LANGUAGES C)
-find_package(trinocular 0.1 REQUIRED CONFIG)
+find_package(trinocular 0.2 REQUIRED CONFIG)
 add_executable(consumer_shared main.c)
 target_link_libraries(consumer_shared PRIVATE trinocular::trinocular)
 add_executable(consumer_static main.c)
