@@ -720,6 +720,19 @@ def enum(name: str) -> int:
     return v.value
 
 
+def c_defaults(cls, init):
+    """The C library's defaults of an options struct (its ``*_init``): the packages' keyword
+    defaults are read from these, never typed in Python."""
+    o = cls()
+    init(ctypes.byref(o))
+    return o
+
+
+def name_of(names: dict, value: int) -> str:
+    """The Python name of a C enum value in a {name: value} table."""
+    return next(k for k, v in names.items() if v == value)
+
+
 def mirrors():
     """(C struct name, ctypes class) of every mirror in this module."""
     for obj in list(globals().values()):

@@ -47,16 +47,8 @@ def _ransac_options(o, threshold, max_threshold, min_inlier_ratio, where):
         setattr(o, name, value)
 
 
-def _c_defaults(cls, init):
-    """The C library's defaults of an options struct (its ``*_init``): the keyword defaults
-    below are read from these, never typed here."""
-    o = cls()
-    init(ctypes.byref(o))
-    return o
-
-
-_RANSAC = _c_defaults(_lib.RansacOptions, lib.trn_ransac_options_init)
-_EST = _c_defaults(_lib.EstimateOptions, lib.trn_estimate_options_init)
+_RANSAC = _lib.c_defaults(_lib.RansacOptions, lib.trn_ransac_options_init)
+_EST = _lib.c_defaults(_lib.EstimateOptions, lib.trn_estimate_options_init)
 
 
 def ransac(triplets, threshold=None, confidence: float = _RANSAC.confidence,
@@ -105,15 +97,12 @@ class Estimate:
         return f"Estimate(collinear={self.collinear}, final_rms={self.final_rms:.4g} px, inliers={self.inliers.sum()})"
 
 
-def _name_of(names: dict, value: int) -> str:
-    return next(k for k, v in names.items() if v == value)
-
-
-def estimate(triplets, error: str = _name_of(_ERRORS, _EST.error), params: str = _name_of(_KINDS, _EST.params),
-             pinholes: str = _name_of(_PINHOLES, _EST.pinholes), init: str = _name_of(_INITS, _EST.init),
-             cameras=None, loss=None, ransac_threshold=None, seed: int = _EST.ransac.seed,
-             max_iterations: int = _EST.lm.max_iterations, x0: str = _name_of(_X0, _EST.x0), function_tolerance=None,
-             max_threshold=None, min_inlier_ratio=None, x0_motion: str = _name_of(_X0_MOTION, _EST.x0_motion)):
+def estimate(triplets, error: str = _lib.name_of(_ERRORS, _EST.error),
+             params: str = _lib.name_of(_KINDS, _EST.params), pinholes: str = _lib.name_of(_PINHOLES, _EST.pinholes),
+             init: str = _lib.name_of(_INITS, _EST.init), cameras=None, loss=None, ransac_threshold=None,
+             seed: int = _EST.ransac.seed, max_iterations: int = _EST.lm.max_iterations,
+             x0: str = _lib.name_of(_X0, _EST.x0), function_tolerance=None, max_threshold=None,
+             min_inlier_ratio=None, x0_motion: str = _lib.name_of(_X0_MOTION, _EST.x0_motion)):
     """Estimate three cameras from pixel triplets (n, 6) (trinocular/estimate.h).
     error: 'sampson' (the default: the first-order geometric error, within 1% of bundle
     adjustment in the paper's settings, docs/estimate.md), 'tri-epi' (the paper's
@@ -204,6 +193,9 @@ def _estimate_result(res, mask, init) -> "Estimate":
     return out
 
 
+_ESTIMATE_DEFAULTS = {k: p.default for k, p in inspect.signature(estimate).parameters.items() if k != "triplets"}
+
+
 def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimate_kwargs) -> list:
     """estimate() on many independent sets of pixel triplets at once (trn_estimate_many): a
     list of Estimate, one per set, in order. The sets run on a pool of `threads` C threads
@@ -222,7 +214,7 @@ def estimate_many(triplet_sets, threads=None, on_error: str = "raise", **estimat
     sets = [_triplets(t) for t in triplet_sets]
     if not sets:
         return []
-    kw = {k: p.default for k, p in inspect.signature(estimate).parameters.items() if k != "triplets"}
+    kw = dict(_ESTIMATE_DEFAULTS)
     unknown = set(estimate_kwargs) - set(kw)
     if unknown:
         raise InputError(f"estimate_many: unknown keyword {sorted(unknown)[0]!r} (estimate's keywords only)")

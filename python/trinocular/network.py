@@ -22,23 +22,11 @@ __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adj
 _APPROACHES = {k: _lib.enum("TRN_NETWORK_" + k.upper()) for k in ("none", "lp", "alternating")}
 
 
-def _c_defaults(cls, init):
-    """The C library's defaults of an options struct (its ``*_init``): the keyword defaults
-    below are read from these, never typed here."""
-    o = cls()
-    init(ctypes.byref(o))
-    return o
-
-
-def _name_of(names: dict, value: int) -> str:
-    return next(k for k, v in names.items() if v == value)
-
-
-_NET = _c_defaults(NetworkOptions, lib.trn_network_options_init)
-_GRAPH = _c_defaults(TripletGraphOptions, lib.trn_triplet_graph_options_init)
-_FUND = _c_defaults(FundamentalOptions, lib.trn_fundamental_options_init)
-_RING = _c_defaults(RingSceneOptions, lib.trn_ring_scene_options_init)
-_ALT = _c_defaults(LoopAlternatingOptions, lib.trn_loop_alternating_options_init)
+_NET = _lib.c_defaults(NetworkOptions, lib.trn_network_options_init)
+_GRAPH = _lib.c_defaults(TripletGraphOptions, lib.trn_triplet_graph_options_init)
+_FUND = _lib.c_defaults(FundamentalOptions, lib.trn_fundamental_options_init)
+_RING = _lib.c_defaults(RingSceneOptions, lib.trn_ring_scene_options_init)
+_ALT = _lib.c_defaults(LoopAlternatingOptions, lib.trn_loop_alternating_options_init)
 _REGISTRATIONS = {"svd": _lib.enum("TRN_REGISTRATION_SVD"), "chain": _lib.enum("TRN_REGISTRATION_CHAIN")}
 
 
@@ -133,12 +121,13 @@ def _default_final_ba() -> int:
     return o.final_ba
 
 
-def calibrate_network(tracks, approach: str = _name_of(_APPROACHES, _NET.approach), closed: bool = bool(_NET.closed),
+def calibrate_network(tracks, approach: str = _lib.name_of(_APPROACHES, _NET.approach),
+                      closed: bool = bool(_NET.closed),
                       max_correspondences: int = _NET.max_correspondences, lp_epsilon: float = _NET.lp_epsilon,
                       lp_max_iterations: int = _NET.lp_max_iterations, lp_step_bound: float = _NET.lp_step_bound,
                       weighted: bool = bool(_NET.weighted), final_ba: bool | int = True,
                       fundamental_threshold: float = _NET.fundamental_threshold,
-                      registration: str = _name_of(_REGISTRATIONS, _NET.registration), alt_k: float = _NET.alt_k,
+                      registration: str = _lib.name_of(_REGISTRATIONS, _NET.registration), alt_k: float = _NET.alt_k,
                       alt_max_iterations: int = _NET.alt_max_iterations,
                       gamma_ransac_threshold: float = _NET.gamma_ransac_threshold,
                       outlier_threshold: float = _NET.outlier_threshold,
