@@ -352,38 +352,6 @@ static trn_status finish_components(size_t m, size_t n, const double *tracks, co
 }
 
 
-static trn_status calibrate_graph_once(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
-                                       size_t n, const double *tracks, double *P, trn_network_report *report,
-                                       int *view_component);
-
-/* The graph as one; a refusal of the consensus check after loop registration is tried again on
- * the spanning forest alone (registration_loops 0). Near-degenerate loops can place one view
- * wrong where the tree's chain of pairs does not: measured on 20-view windows of a 1000-view
- * ring (views 0.36 deg apart), 6 of 100 were refused with loops (one view losing 70-92% of its
- * observations) and all 6 reached the optimum on the tree. */
-trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
-                                         size_t n, const double *tracks, double *P, trn_network_report *report,
-                                         int *view_component)
-{
-    trn_status st = calibrate_graph_once(graph_options, final_ba, m, n, tracks, P, report, view_component);
-    if (st != TRN_ERR_NO_CONSENSUS || (graph_options && graph_options->registration_loops == 0))
-        return st;
-    trn_triplet_graph_options tree;
-    if (graph_options)
-        tree = *graph_options;
-    else
-        trn_triplet_graph_options_init(&tree);
-    tree.registration_loops = 0;
-    trn_network_report r;
-    const trn_status again = calibrate_graph_once(&tree, final_ba, m, n, tracks, P, &r, view_component);
-    if (again == TRN_OK || again == TRN_ERR_DISCONNECTED) {
-        if (report)
-            *report = r;
-        return again;
-    }
-    return st; /* the first refusal and its report */
-}
-
 /* The working set of one whole-graph calibration: the graph of triplets and, per triplet, its
  * views, component, F's in normalised coordinates, gamma and its fit, cameras and frame. */
 typedef struct gwork {
@@ -608,9 +576,59 @@ static trn_status view_cameras(gwork *w, int *vcomp)
     return st;
 }
 
-static trn_status calibrate_graph_once(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
-                                       size_t n, const double *tracks, double *P, trn_network_report *report,
-                                       int *view_component)
+/* The graph's frames, cameras and finish from the fitted triplets of w, with up to `loops`
+ * loops registered: register_loops, chain_frames, view_cameras (vcomp: m), back to pixels,
+ * the wrong-match removal and BA per component. A second call (fewer loops) starts from the
+ * same fitted triplets. */
+static trn_status register_and_finish(gwork *w, const trn_triplet_graph_options *go, int loops, int final_ba,
+                                      const double *tracks, double *P, int *vcomp, trn_network_report *rep,
+                                      int *view_component)
+{
+    const size_t m = w->m, n = w->n;
+    loop_reg_free(&w->lr);
+    memset(w->done, 0, w->T + 1);
+    memset(w->Pn, 0, 12 * m * sizeof(double));
+    const double t1 = trn_net_seconds();
+    trn_status st = register_loops(w->g, w->T, w->L, w->comp, w->C, w->usable, w->views, w->PT, w->sig, loops, &w->lr);
+    rep->loops_registered = (int)w->lr.count;
+    if (st == TRN_OK)
+        st = chain_frames(w);
+    const double t2 = trn_net_seconds();
+    rep->seconds_gamma += t2 - t1;
+    if (st == TRN_OK)
+        st = view_cameras(w, vcomp);
+    int calibrated = 0;
+    for (size_t c = 0; c < m && st == TRN_OK; ++c)
+        calibrated += vcomp[c] >= 0;
+    if (st == TRN_OK && calibrated == 0) /* no triplet could be fitted */
+        st = TRN_ERR_TOO_FEW_POINTS;
+    if (st != TRN_OK)
+        return st;
+    if (view_component)
+        memcpy(view_component, vcomp, m * sizeof(int));
+    /* back to pixels; views outside the calibrated component stay zero */
+    memset(P, 0, 12 * m * sizeof(double));
+    for (size_t c = 0; c < m; ++c)
+        if (trn_max_abs(w->Pn + 12 * c, 12) != 0.0)
+            trn_net_camera_to_pixels(w->S + 9 * c, w->Pn + 12 * c, P + 12 * c);
+    rep->seconds_registration = trn_net_seconds() - t2;
+    st = finish_components(m, n, tracks, w->u, w->S, w->Pn, P, vcomp, w->C, final_ba, go->outlier_threshold, rep);
+    /* views in several components, or in none: the partial result is written (each component
+     * in its own frame), said so by the status */
+    int apart = 0;
+    for (size_t v = 0; v < m && !apart; ++v)
+        apart = vcomp[v] < 0 || vcomp[v] != vcomp[0];
+    return st == TRN_OK && apart ? TRN_ERR_DISCONNECTED : st;
+}
+
+/* The graph as one. A refusal of the consensus check after loop registration is tried again
+ * on the spanning forest alone (registration_loops 0), from the same fitted triplets: nearly
+ * degenerate loops can place one view wrong where the tree's chain of pairs does not
+ * (measured on 20-view windows of a 1000-view ring, views 0.36 deg apart: 6 of 100 refused
+ * with loops, one view losing 70-92% of its observations; all 6 at the optimum on the tree). */
+trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_options, int final_ba, size_t m,
+                                         size_t n, const double *tracks, double *P, trn_network_report *report,
+                                         int *view_component)
 {
     if (!tracks || !P)
         return TRN_ERR_NULL_POINTER;
@@ -641,43 +659,22 @@ static trn_status calibrate_graph_once(const trn_triplet_graph_options *graph_op
         st = trn_net_normalise_views(m, n, tracks, w.S, w.u, 1);
     if (st == TRN_OK)
         st = fit_triplets(&go, &w);
-    const double t1 = trn_net_seconds();
-    rep.seconds_fundamental = t1 - t0;
+    rep.seconds_fundamental = trn_net_seconds() - t0;
     if (st == TRN_OK)
         st = triplet_adjacency(&w);
-    if (st == TRN_OK)
-        st = register_loops(w.g, w.T, w.L, w.comp, w.C, w.usable, w.views, w.PT, w.sig, go.registration_loops, &w.lr);
-    rep.loops_registered = (int)w.lr.count;
-    if (st == TRN_OK)
-        st = chain_frames(&w);
-    const double t2 = trn_net_seconds();
-    rep.seconds_gamma = t2 - t1;
-    if (st == TRN_OK)
-        st = view_cameras(&w, vcomp);
-    int calibrated = 0;
-    for (size_t c = 0; c < m && st == TRN_OK; ++c)
-        calibrated += vcomp[c] >= 0;
-    if (st == TRN_OK && calibrated == 0) /* no triplet could be fitted */
-        st = TRN_ERR_TOO_FEW_POINTS;
     if (st == TRN_OK) {
-        if (view_component)
-            memcpy(view_component, vcomp, m * sizeof(int));
-        /* back to pixels; views outside the calibrated component stay zero */
-        memset(P, 0, 12 * m * sizeof(double));
-        for (size_t c = 0; c < m; ++c)
-            if (trn_max_abs(w.Pn + 12 * c, 12) != 0.0)
-                trn_net_camera_to_pixels(w.S + 9 * c, w.Pn + 12 * c, P + 12 * c);
-        rep.seconds_registration = trn_net_seconds() - t2;
-        st = finish_components(m, n, tracks, w.u, w.S, w.Pn, P, vcomp, w.C, final_ba, go.outlier_threshold, &rep);
-        /* views in several components, or in none: the partial result is written (each
-         * component in its own frame), said so by the status */
-        int apart = 0;
-        for (size_t v = 0; v < m && !apart; ++v)
-            apart = vcomp[v] < 0 || vcomp[v] != vcomp[0];
-        if ((st == TRN_OK || st == TRN_ERR_NO_CONSENSUS) && report) /* a refusal says why */
-            *report = rep;
-        if (st == TRN_OK && apart)
-            st = TRN_ERR_DISCONNECTED;
+        trn_network_report first = rep;
+        st = register_and_finish(&w, &go, go.registration_loops, final_ba, tracks, P, vcomp, &first,
+                                 view_component);
+        if (st == TRN_ERR_NO_CONSENSUS && go.registration_loops > 0) {
+            trn_network_report tree = rep;
+            const trn_status again =
+                register_and_finish(&w, &go, 0, final_ba, tracks, P, vcomp, &tree, view_component);
+            if (again == TRN_OK || again == TRN_ERR_DISCONNECTED)
+                st = again, first = tree; /* else the first refusal and its report */
+        }
+        if ((st == TRN_OK || st == TRN_ERR_DISCONNECTED || st == TRN_ERR_NO_CONSENSUS) && report)
+            *report = first; /* a refusal says why */
     }
     free(vcomp);
     gwork_free(&w);
