@@ -582,8 +582,9 @@ static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int l
             for (size_t b = a + 1; b < k; ++b)
                 ++count[seen[a] * m + seen[b]];
     }
-    for (size_t a = 0; a < m * m; ++a)
-        e += count[a] >= (unsigned)least;
+    for (size_t a = 0; a < m; ++a) /* the pairs a < b (the table's upper triangle) */
+        for (size_t b = a + 1; b < m; ++b)
+            e += count[a * m + b] >= (unsigned)least;
     int *ends = malloc((2 * e + 2) * sizeof(int));
     trn_status st = ends ? TRN_OK : TRN_ERR_NO_MEMORY;
     e = 0;
