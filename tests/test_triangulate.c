@@ -4,6 +4,7 @@
  * and the chi-square expectation of the error at the true cameras. */
 #include "trinocular.h"
 #include "test_util.h"
+#include "estimate/triangulate_internal.h"
 
 #include <check.h>
 #include <math.h>
@@ -110,6 +111,37 @@ START_TEST(test_geometric_error_statistics)
 }
 END_TEST
 
+/* The first-order checks' sample triangulation (Gauss-Newton from the corrected start)
+ * against the optimal triangulation (two starts, LM to 1e-12): the same delta per point to
+ * 1e-6 relative (measured: 3e-8) and in sum to 1e-7, at the true cameras and at cameras
+ * 1e-3 off, both pinhole layouts, 1 px and 3 px of noise. */
+START_TEST(test_sample_matches_optimal)
+{
+    enum { N = 150 };
+    for (int collinear = 0; collinear <= 1; ++collinear)
+        for (int off = 0; off <= 1; ++off)
+            for (int noisy = 0; noisy <= 1; ++noisy) {
+                trn_scene_options so;
+                trn_scene_options_init(&so);
+                so.collinear = collinear;
+                so.noise = noisy ? 3.0 : 1.0;
+                double P[36], t[6 * N], X[4 * N], Xs[4 * N], d[N], ds[N], sa = 0.0, so_ = 0.0;
+                ck_assert_int_eq(trn_scene_generate(&so, 21 + (uint64_t)(4 * collinear + 2 * off + noisy), N, P, NULL, t),
+                                 TRN_OK);
+                for (int i = 0; off && i < 36; ++i)
+                    P[i] *= 1.0 + 1e-3 * sin(1.0 + 7.0 * i);
+                trn_tri_all(P, N, t, 6, X, d);
+                trn_tri_sample(P, N, t, 6, 1e-4, Xs, ds);
+                for (int k = 0; k < N; ++k) {
+                    ck_assert_double_eq_tol(ds[k], d[k], 1e-6 * d[k] + 1e-18);
+                    ck_assert_double_eq_tol(ds[k], reprojection(P, t + 6 * k, Xs + 4 * k), 1e-12 * (1.0 + ds[k]));
+                    sa += d[k], so_ += ds[k];
+                }
+                ck_assert_double_eq_tol(so_, sa, 1e-7 * sa);
+            }
+}
+END_TEST
+
 START_TEST(test_bad_input)
 {
     enum { N = 10 };
@@ -155,6 +187,7 @@ int main(void)
     tcase_add_test(tc, test_noiseless);
     tcase_add_test(tc, test_noisy_optimal);
     tcase_add_test(tc, test_geometric_error_statistics);
+    tcase_add_test(tc, test_sample_matches_optimal);
     tcase_add_test(tc, test_bad_input);
     suite_add_tcase(s, tc);
     return tu_run(s);

@@ -304,6 +304,38 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
     return nz;
 }
 
+int trn_la_spd_solve(int n, double *a, double *b)
+{
+    for (int j = 0; j < n; ++j) {
+        double d = a[j * n + j];
+        for (int k = 0; k < j; ++k)
+            d -= a[j * n + k] * a[j * n + k];
+        if (!(d > 0.0) || !isfinite(d))
+            return -1;
+        const double l = sqrt(d);
+        a[j * n + j] = l;
+        for (int i = j + 1; i < n; ++i) {
+            double v = a[i * n + j];
+            for (int k = 0; k < j; ++k)
+                v -= a[i * n + k] * a[j * n + k];
+            a[i * n + j] = v / l;
+        }
+    }
+    for (int i = 0; i < n; ++i) { /* L y = b */
+        double v = b[i];
+        for (int k = 0; k < i; ++k)
+            v -= a[i * n + k] * b[k];
+        b[i] = v / a[i * n + i];
+    }
+    for (int i = n; i-- > 0;) { /* L^T x = y */
+        double v = b[i];
+        for (int k = i + 1; k < n; ++k)
+            v -= a[k * n + i] * b[k];
+        b[i] = v / a[i * n + i];
+    }
+    return trn_all_finite(b, n) ? 0 : -1;
+}
+
 double trn_la_det4(const double A[16])
 {
     const double s0 = A[0] * A[5] - A[1] * A[4], s1 = A[0] * A[6] - A[2] * A[4];

@@ -24,6 +24,11 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
  * it is exactly singular or LAPACK fails. */
 int trn_la_inverse(int n, const double *a, double *inv);
 
+/* Solve a x = b in place (x into b) for a symmetric positive definite n x n a (n <= 32,
+ * row-major, the lower triangle read; a is overwritten by its Cholesky factor). Returns 0,
+ * or -1 when a is not numerically positive definite (b then undefined). */
+int trn_la_spd_solve(int n, double *a, double *b);
+
 /* c = a b for row-major a (m x k) and b (k x n); c must not alias a or b. */
 void trn_la_matmul(int m, int k, int n, const double *a, const double *b, double *c);
 

@@ -509,11 +509,10 @@ static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sam
         s->t = NULL; /* its callers free s->t whatever the outcome */
         return -1;
     }
-    /* the mismatch is a ratio judged at 0.05 (and the samples' sums are compared by TRI_EPI's
-     * choice of x0): each point's LM to a relative decrease of 1e-4 is plenty (measured
-     * against 1e-8 on 20 triplets: the same mismatch to 3 digits, 5% fewer instructions for
-     * the whole fit) */
-    trn_tri_starts(Pn, s->m, s->t, 6, 1, 1e-4, X, s->g);
+    /* the mismatch is a ratio judged at 0.05: each point by Gauss-Newton steps to a relative
+     * decrease of 1e-4 (trn_tri_sample: the optimal delta to 3e-8 measured, a sixth of the
+     * optimal triangulation's work) */
+    trn_tri_sample(Pn, s->m, s->t, 6, 1e-4, X, s->g);
     s->den = 0.0;
     for (size_t k = 0; k < s->m; ++k)
         s->den += s->g[k];

@@ -229,15 +229,70 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
 /* Triplets per chunk of the first-order corrections (stack only). */
 #define TRI_CHUNK 64
 
-void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta)
+/* One undamped Gauss-Newton step of the unit point X of triplet u: the 4-vector's normal
+ * equations with tau X X^T added (tau their mean eigenvalue; the scale direction, which
+ * changes no residual, gets a curvature and no step: the bundle adjustment's device, ba.c),
+ * the new point unit. Its delta in *dn (+INFINITY when it projects at infinity); 0 when no
+ * step can be made. */
+static int point_gauss_newton(const double *P, const double *u, const double X[4], double Xn[4], double *dn)
 {
-    trn_tri_starts(P, n, triplets, stride, 2, TRN_TRI_FTOL, X, delta);
+    double r[6], D[6][4], A[16] = {0}, b[4] = {0};
+    if (!trn_tri_reproject(P, u, X, r, D))
+        return 0;
+    for (int i = 0; i < 6; ++i)
+        for (int a = 0; a < 4; ++a) {
+            b[a] -= D[i][a] * r[i];
+            for (int c = a; c < 4; ++c)
+                A[4 * a + c] += D[i][a] * D[i][c];
+        }
+    const double tau = 0.25 * (A[0] + A[5] + A[10] + A[15]);
+    for (int a = 0; a < 4; ++a)
+        for (int c = a; c < 4; ++c)
+            A[4 * c + a] = A[4 * a + c] += tau * X[a] * X[c];
+    if (!(tau > 0.0) || trn_la_spd_solve(4, A, b) != 0)
+        return 0;
+    for (int a = 0; a < 4; ++a)
+        Xn[a] = X[a] + b[a];
+    if (trn_normalize(Xn, 4, Xn) == 0.0 || !trn_tri_reproject(P, u, Xn, r, NULL)) {
+        *dn = INFINITY;
+        return 1;
+    }
+    *dn = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+    return 1;
 }
 
-void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double ftol,
-                    double *X, double *delta)
+/* Gauss-Newton steps a sample point takes at most (measured on 20-triplet fits: 1-2). */
+#define SAMPLE_STEPS 5
+
+/* The sample's point of triplet u (trn_tri_sample) from the start S: Gauss-Newton steps while
+ * they lower its cost, until one lowers it by ftol relative or less. */
+static void sample_point(const double *P, const double *u, const double S[4], double ftol, double X[4], double *delta)
 {
-    /* A second start, from the DLT of the first-order corrected triplet (residual.h,
+    double d = INFINITY, r[6];
+    memcpy(X, S, 4 * sizeof(double));
+    if (trn_tri_reproject(P, u, X, r, NULL))
+        d = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+    for (int it = 0; it < SAMPLE_STEPS && isfinite(d); ++it) {
+        double Xn[4], dn;
+        if (!point_gauss_newton(P, u, X, Xn, &dn) || !(dn < d))
+            break;
+        const int small = d - dn <= ftol * d;
+        memcpy(X, Xn, sizeof Xn);
+        d = dn;
+        if (small)
+            break;
+    }
+    if (!isfinite(d)) /* the LM of the optimal triangulation instead */
+        trn_tri_refine(P, u, NULL, ftol, X, &d);
+    trn_la_canonical_sign_unit(X, 4);
+    *delta = d;
+}
+
+/* trn_tri_all (sample 0) and trn_tri_sample (sample 1, ftol its stop). */
+static void tri_points(const double *P, size_t n, const double *triplets, size_t stride, int sample, double ftol,
+                       double *X, double *delta)
+{
+    /* A start from the DLT of the first-order corrected triplet (residual.h,
      * trn_sampson_correct): it corresponds exactly to first order, so its DLT point does not
      * depend on the projective frame, while the raw DLT's can land beyond a focal plane
      * in a badly conditioned frame (seen: 2824 px for a triplet whose optimum is 1 px). */
@@ -250,21 +305,38 @@ void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t st
             have_model && trn_sampson_correct(&m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
         for (size_t l = 0; l < c; ++l) {
             const double *u = triplets + (k0 + l) * stride;
-            double *Xk = X + 4 * (k0 + l), d = INFINITY;
-            if (starts > 1 || !have_corr)
-                trn_tri_refine(P, u, NULL, ftol, Xk, &d);
-            if (have_corr) {
-                double S[4], X2[4], d2;
+            double *Xk = X + 4 * (k0 + l), d = INFINITY, S[4];
+            if (have_corr)
                 trn_tri_dlt_fast(P, corr + 6 * l, S);
-                trn_tri_refine(P, u, S, ftol, X2, &d2);
-                if (d2 < d || !isfinite(d)) {
-                    memcpy(Xk, X2, sizeof X2);
-                    d = d2;
+            if (sample) {
+                if (!have_corr)
+                    trn_tri_dlt_fast(P, u, S);
+                sample_point(P, u, S, ftol, Xk, &d);
+            } else {
+                trn_tri_refine(P, u, NULL, TRN_TRI_FTOL, Xk, &d);
+                double X2[4], d2;
+                if (have_corr) {
+                    trn_tri_refine(P, u, S, TRN_TRI_FTOL, X2, &d2);
+                    if (d2 < d || !isfinite(d)) {
+                        memcpy(Xk, X2, sizeof X2);
+                        d = d2;
+                    }
                 }
             }
             delta[k0 + l] = d;
         }
     }
+}
+
+void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta)
+{
+    tri_points(P, n, triplets, stride, 0, TRN_TRI_FTOL, X, delta);
+}
+
+void trn_tri_sample(const double *P, size_t n, const double *triplets, size_t stride, double ftol, double *X,
+                    double *delta)
+{
+    tri_points(P, n, triplets, stride, 1, ftol, X, delta);
 }
 
 trn_status trn_triangulate(const double cameras[36], size_t n, const double *triplets, size_t stride, double *points,

@@ -31,11 +31,16 @@ void trn_tri_all(const double *P, size_t n, const double *triplets, size_t strid
 /* The optimal triangulation's LM stop (relative decrease of a point's cost). */
 #define TRN_TRI_FTOL 1e-12
 
-/* trn_tri_all with starts = 2 and ftol TRN_TRI_FTOL; with starts = 1 only the corrected
- * triplet's start (the raw DLT's when no model of P exists): half the work, for checks on
- * a sample, which may stop earlier (ftol). */
-void trn_tri_starts(const double *P, size_t n, const double *triplets, size_t stride, int starts, double ftol,
-                    double *X, double *delta);
+/* The sample's triangulation of the first-order checks (estimate.c's fo_sample): each point
+ * from the DLT of its first-order corrected triplet (the second of trn_tri_all's starts), then
+ * undamped Gauss-Newton steps, each kept when it lowers the point's cost, until one lowers
+ * it by less than ftol relative (at most 5; the LM of trn_tri_refine when the start projects
+ * at infinity). Measured against trn_tri_all on 20-triplet
+ * fits: the same delta to 3e-8 relative, where the LM stopped at ftol = 1e-4 relative
+ * decrease had points 15-82% above their optimum (its damped first steps are short), for a
+ * sixth of the work. X 4n (unit, canonical sign), delta n. */
+void trn_tri_sample(const double *P, size_t n, const double *triplets, size_t stride, double ftol, double *X,
+                    double *delta);
 
 /* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
  * +INFINITY when X projects at infinity), refined by LM to a relative decrease ftol from a
