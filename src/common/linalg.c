@@ -312,13 +312,13 @@ int trn_la_spd_solve(int n, double *a, double *b)
             d -= a[j * n + k] * a[j * n + k];
         if (!(d > 0.0) || !isfinite(d))
             return -1;
-        const double l = sqrt(d);
+        const double l = sqrt(d), il = 1.0 / l;
         a[j * n + j] = l;
         for (int i = j + 1; i < n; ++i) {
             double v = a[i * n + j];
             for (int k = 0; k < j; ++k)
                 v -= a[i * n + k] * a[j * n + k];
-            a[i * n + j] = v / l;
+            a[i * n + j] = v * il;
         }
     }
     for (int i = 0; i < n; ++i) { /* L y = b */

@@ -24,9 +24,10 @@ int trn_la_row_complement(int m, int n, const double *a, double rtol, double *ba
  * it is exactly singular or LAPACK fails. */
 int trn_la_inverse(int n, const double *a, double *inv);
 
-/* Solve a x = b in place (x into b) for a symmetric positive definite n x n a (n <= 32,
- * row-major, the lower triangle read; a is overwritten by its Cholesky factor). Returns 0,
- * or -1 when a is not numerically positive definite (b then undefined). */
+/* Solve a x = b in place (x into b) for a symmetric positive definite n x n a (row-major,
+ * the lower triangle read; a is overwritten by its Cholesky factor L, lower). Returns 0, or
+ * -1 when a is not numerically positive definite or x is not finite (b then undefined).
+ * The LM driver's small systems and the sample triangulation's 4 x 4 ones. */
 int trn_la_spd_solve(int n, double *a, double *b);
 
 /* c = a b for row-major a (m x k) and b (k x n); c must not alias a or b. */

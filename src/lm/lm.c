@@ -1,5 +1,6 @@
 /* Dense Levenberg–Marquardt on callbacks (see trinocular/lm.h). Knows nothing about geometry. */
 #include "trinocular/lm.h"
+#include "common/linalg.h"
 #include "common/vec.h"
 
 #include <lapacke.h>
@@ -147,40 +148,6 @@ static double norm2(const double *v, size_t n)
  * threads), and the fit runs on one thread whatever OpenBLAS is set to. */
 #define LM_OWN_CHOLESKY_MAX 128
 
-/* M (n x n, symmetric, the lower triangle used) = L L^T in place (lower triangle, row-major),
- * then delta = -(L L^T)^-1 g. 0, or -1 when M is not numerically positive definite. */
-static int own_cholesky_solve(size_t n, double *M, const double *g, double *delta)
-{
-    for (size_t j = 0; j < n; ++j) {
-        double d = M[j * n + j];
-        for (size_t k = 0; k < j; ++k)
-            d -= M[j * n + k] * M[j * n + k];
-        if (!(d > 0.0) || !isfinite(d))
-            return -1;
-        const double l = sqrt(d), il = 1.0 / l;
-        M[j * n + j] = l;
-        for (size_t i = j + 1; i < n; ++i) {
-            double v = M[i * n + j];
-            for (size_t k = 0; k < j; ++k)
-                v -= M[i * n + k] * M[j * n + k];
-            M[i * n + j] = v * il;
-        }
-    }
-    for (size_t i = 0; i < n; ++i) { /* L y = -g */
-        double v = -g[i];
-        for (size_t k = 0; k < i; ++k)
-            v -= M[i * n + k] * delta[k];
-        delta[i] = v / M[i * n + i];
-    }
-    for (size_t i = n; i-- > 0;) { /* L^T delta = y */
-        double v = delta[i];
-        for (size_t k = i + 1; k < n; ++k)
-            v -= M[k * n + i] * delta[k];
-        delta[i] = v / M[i * n + i];
-    }
-    return 0;
-}
-
 /* v within [lo, hi], lo for a NaN v (fmin(fmax(v, lo), hi) without the calls: the loops
  * of small problems, the per-point triangulations' among them, spent a tenth of LM's own
  * time in them). */
@@ -200,7 +167,9 @@ static int solve_step(size_t n, const double *A, const double *D, double mu, con
     for (size_t i = 0; i < n; ++i)
         M[i * n + i] += mu * D[i];
     if (n <= LM_OWN_CHOLESKY_MAX) {
-        if (own_cholesky_solve(n, M, g, delta) == 0 && all_finite(delta, n))
+        for (size_t i = 0; i < n; ++i)
+            delta[i] = -g[i];
+        if (trn_la_spd_solve((int)n, M, delta) == 0)
             return 0;
     } else if (LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', N, M, N) == 0) {
         /* symmetric: row- and column-major are the same matrix; column-major needs no copy */
