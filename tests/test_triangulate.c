@@ -131,7 +131,15 @@ START_TEST(test_sample_matches_optimal)
                 for (int i = 0; off && i < 36; ++i)
                     P[i] *= 1.0 + 1e-3 * sin(1.0 + 7.0 * i);
                 trn_tri_all(P, N, t, 6, X, d);
-                trn_tri_sample(P, N, t, 6, 1e-4, Xs, ds);
+                /* the corrections from a model of P with x0 elsewhere than the default */
+                trn_model m;
+                trn_model_options mo;
+                trn_model_options_init(&mo);
+                const double x0[4] = {0.3, -0.2, 0.5, 1.0};
+                mo.x0 = x0;
+                mo.collinear = collinear;
+                ck_assert_int_eq(trn_model_from_cameras(P, &mo, &m), TRN_OK);
+                trn_tri_sample(P, (off + noisy) % 2 ? &m : NULL, N, t, 6, 1e-4, Xs, ds);
                 for (int k = 0; k < N; ++k) {
                     ck_assert_double_eq_tol(ds[k], d[k], 1e-6 * d[k] + 1e-18);
                     ck_assert_double_eq_tol(ds[k], reprojection(P, t + 6 * k, Xs + 4 * k), 1e-12 * (1.0 + ds[k]));

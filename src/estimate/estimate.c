@@ -485,14 +485,14 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
 }
 
 /* A sample of at most 128 of n normalised triplets t and their Eq. 15 terms g (optimal
- * triangulation from the first-order corrected start only) at cameras Pn: what the
- * first-order distances are compared with. */
+ * triangulation from the first-order corrected start only) at cameras Pn (m: a model of
+ * them): what the first-order distances are compared with. */
 typedef struct fo_sample {
     size_t m;
     double *t, *g, *r, den; /* den = sum g */
 } fo_sample;
 
-static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sample *s)
+static int fo_sample_make(const double Pn[36], const trn_model *m, const double *t, size_t n, fo_sample *s)
 {
     enum { NS = 128 };
     s->m = n < NS ? n : NS;
@@ -512,7 +512,7 @@ static int fo_sample_make(const double Pn[36], const double *t, size_t n, fo_sam
     /* the mismatch is a ratio judged at 0.05: each point by Gauss-Newton steps to a relative
      * decrease of 1e-4 (trn_tri_sample: the optimal delta to 3e-8 measured, a sixth of the
      * optimal triangulation's work) */
-    trn_tri_sample(Pn, s->m, s->t, 6, 1e-4, X, s->g);
+    trn_tri_sample(Pn, m, s->m, s->t, 6, 1e-4, X, s->g);
     s->den = 0.0;
     for (size_t k = 0; k < s->m; ++k)
         s->den += s->g[k];
@@ -850,7 +850,7 @@ static double sample_geometric(const trn_model *m, size_t n, const double *t)
 {
     double P[36];
     fo_sample smp = {0, NULL, NULL, NULL, 0.0};
-    const double cost = trn_model_cameras(m, P) == TRN_OK && fo_sample_make(P, t, n, &smp) == 0 ? smp.den : INFINITY;
+    const double cost = trn_model_cameras(m, P) == TRN_OK && fo_sample_make(P, m, t, n, &smp) == 0 ? smp.den : INFINITY;
     free(smp.t);
     return isfinite(cost) ? cost : INFINITY;
 }
@@ -951,7 +951,7 @@ static trn_status refine_start(refine_state *f, int init, const double *Pstart, 
     f->matched = o->x0 == TRN_X0_MATCHED && o->error == TRN_ERROR_SAMPSON;
     if (st == TRN_OK && f->matched && f->m0.collinear) {
         fo_sample smp;
-        if (fo_sample_make(f->Pn, f->t, f->n, &smp) == 0) {
+        if (fo_sample_make(f->Pn, &f->m0, f->t, f->n, &smp) == 0) {
             if (matched_x0_x3(f->Pn, &smp, NULL, NULL, f->xm, f->x3m, NULL, NULL) == 0) {
                 f->mo.collinear = 1;
                 f->mo.x0 = f->xm;
@@ -1010,7 +1010,7 @@ static void refine_matched_rounds(refine_state *f)
         free(f->smp.t);
         f->smp.t = NULL;
         if (trn_model_cameras(&f->fitted, Pc) != TRN_OK || trn_model_x0(&f->fitted, xo, x3o) != TRN_OK ||
-            fo_sample_make(Pc, f->t, f->n, &f->smp) != 0)
+            fo_sample_make(Pc, &f->fitted, f->t, f->n, &f->smp) != 0)
             break;
         if (matched_x0_x3(Pc, &f->smp, xo, x3o, xa, xb, &best_score, &cur_score) != 0)
             break;
@@ -1046,7 +1046,7 @@ static void refine_matched_rounds(refine_state *f)
 static void refine_sampson_check(refine_state *f, int quick, trn_estimate_result *result)
 {
     double Pc[36];
-    if (f->smp.t || (trn_model_cameras(&f->fitted, Pc) == TRN_OK && fo_sample_make(Pc, f->t, f->n, &f->smp) == 0))
+    if (f->smp.t || (trn_model_cameras(&f->fitted, Pc) == TRN_OK && fo_sample_make(Pc, &f->fitted, f->t, f->n, &f->smp) == 0))
         result->first_order_mismatch = fo_mismatch(&f->fitted, &f->smp);
     free(f->smp.t);
     f->smp.t = NULL;
@@ -1057,7 +1057,7 @@ static void refine_sampson_check(refine_state *f, int quick, trn_estimate_result
     if (f->unguarded && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX) &&
         fit_model(f->o, &f->m0, f->n, f->t, f->s, f->Si, 1, &start_g, &fit_g, &rep_g, &charts_g, &f->unguarded) ==
             TRN_OK &&
-        trn_model_cameras(&fit_g, Pc) == TRN_OK && fo_sample_make(Pc, f->t, f->n, &f->smp) == 0) {
+        trn_model_cameras(&fit_g, Pc) == TRN_OK && fo_sample_make(Pc, &fit_g, f->t, f->n, &f->smp) == 0) {
         const double mm = fo_mismatch(&fit_g, &f->smp);
         free(f->smp.t);
         f->smp.t = NULL;

@@ -288,21 +288,23 @@ static void sample_point(const double *P, const double *u, const double S[4], do
     *delta = d;
 }
 
-/* trn_tri_all (sample 0) and trn_tri_sample (sample 1, ftol its stop). */
-static void tri_points(const double *P, size_t n, const double *triplets, size_t stride, int sample, double ftol,
-                       double *X, double *delta)
+/* trn_tri_all (sample 0) and trn_tri_sample (sample 1, ftol its stop); model: one of P's
+ * (NULL: built here). */
+static void tri_points(const double *P, const trn_model *model, size_t n, const double *triplets, size_t stride,
+                       int sample, double ftol, double *X, double *delta)
 {
     /* A start from the DLT of the first-order corrected triplet (residual.h,
      * trn_sampson_correct): it corresponds exactly to first order, so its DLT point does not
      * depend on the projective frame, while the raw DLT's can land beyond a focal plane
      * in a badly conditioned frame (seen: 2824 px for a triplet whose optimum is 1 px). */
-    trn_model m;
-    const int have_model = trn_model_from_cameras(P, NULL, &m) == TRN_OK;
+    trn_model built;
+    const int have_model = model || trn_model_from_cameras(P, NULL, &built) == TRN_OK;
+    const trn_model *m = model ? model : &built;
     double corr[6 * TRI_CHUNK];
     for (size_t k0 = 0; k0 < n; k0 += TRI_CHUNK) {
         const size_t c = n - k0 < TRI_CHUNK ? n - k0 : TRI_CHUNK;
         const int have_corr =
-            have_model && trn_sampson_correct(&m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
+            have_model && trn_sampson_correct(m, c, triplets + k0 * stride, stride, corr, 6) == TRN_OK;
         for (size_t l = 0; l < c; ++l) {
             const double *u = triplets + (k0 + l) * stride;
             double *Xk = X + 4 * (k0 + l), d = INFINITY, S[4];
@@ -330,13 +332,13 @@ static void tri_points(const double *P, size_t n, const double *triplets, size_t
 
 void trn_tri_all(const double *P, size_t n, const double *triplets, size_t stride, double *X, double *delta)
 {
-    tri_points(P, n, triplets, stride, 0, TRN_TRI_FTOL, X, delta);
+    tri_points(P, NULL, n, triplets, stride, 0, TRN_TRI_FTOL, X, delta);
 }
 
-void trn_tri_sample(const double *P, size_t n, const double *triplets, size_t stride, double ftol, double *X,
-                    double *delta)
+void trn_tri_sample(const double *P, const trn_model *model, size_t n, const double *triplets, size_t stride,
+                    double ftol, double *X, double *delta)
 {
-    tri_points(P, n, triplets, stride, 1, ftol, X, delta);
+    tri_points(P, model, n, triplets, stride, 1, ftol, X, delta);
 }
 
 trn_status trn_triangulate(const double cameras[36], size_t n, const double *triplets, size_t stride, double *points,

@@ -3,6 +3,7 @@
 #define TRN_TRIANGULATE_INTERNAL_H
 
 #include "trinocular/common.h"
+#include "trinocular/model.h"
 
 #include <stddef.h>
 
@@ -38,9 +39,10 @@ void trn_tri_all(const double *P, size_t n, const double *triplets, size_t strid
  * at infinity). Measured against trn_tri_all on 20-triplet
  * fits: the same delta to 3e-8 relative, where the LM stopped at ftol = 1e-4 relative
  * decrease had points 15-82% above their optimum (its damped first steps are short), for a
- * sixth of the work. X 4n (unit, canonical sign), delta n. */
-void trn_tri_sample(const double *P, size_t n, const double *triplets, size_t stride, double ftol, double *X,
-                    double *delta);
+ * sixth of the work. model: a model of P for the corrections (its x0 is any: the steps end
+ * at the same optimum), NULL: one built here. X 4n (unit, canonical sign), delta n. */
+void trn_tri_sample(const double *P, const trn_model *model, size_t n, const double *triplets, size_t stride,
+                    double ftol, double *X, double *delta);
 
 /* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
  * +INFINITY when X projects at infinity), refined by LM to a relative decrease ftol from a
