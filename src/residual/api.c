@@ -339,6 +339,32 @@ static void subset_out(unsigned char *sub, size_t k0, size_t m, const double *ch
         sub[k0 + k] = (unsigned char)(chosen[k] + 0.5);
 }
 
+/* sum[e] = the kernel's lanes of accumulator e added in lane order (acc: e-major, `lanes`
+ * each); the common widths unrolled, the same additions in the same order. */
+static void lane_sums(const double *acc, size_t lanes, double *sum)
+{
+    if (lanes == 4) {
+        for (int e = 0; e < TRN_K_NACC; ++e) {
+            const double *a = acc + 4 * e;
+            sum[e] = (((0.0 + a[0]) + a[1]) + a[2]) + a[3];
+        }
+        return;
+    }
+    if (lanes == 8) {
+        for (int e = 0; e < TRN_K_NACC; ++e) {
+            const double *a = acc + 8 * e;
+            sum[e] = (((((((0.0 + a[0]) + a[1]) + a[2]) + a[3]) + a[4]) + a[5]) + a[6]) + a[7];
+        }
+        return;
+    }
+    for (int e = 0; e < TRN_K_NACC; ++e) {
+        double s = 0.0;
+        for (size_t l = 0; l < lanes; ++l)
+            s += acc[(size_t)e * lanes + l];
+        sum[e] = s;
+    }
+}
+
 trn_status trn_normal_equations(const trn_model *model, size_t n, const double *triplets,
                                 size_t stride, const trn_normal_options *options, double *cost, double *JtJ,
                                 double *Jtr)
@@ -371,16 +397,20 @@ trn_status trn_normal_equations(const trn_model *model, size_t n, const double *
             subset_out(sub, k0, m, chosen);
     }
     double sum[TRN_K_NACC];
-    for (int e = 0; e < TRN_K_NACC; ++e) {
-        double s = 0.0;
-        for (size_t l = 0; l < lanes; ++l)
-            s += acc[(size_t)e * lanes + l];
-        sum[e] = s;
-    }
+    lane_sums(acc, lanes, sum);
     if (!finite_n(sum, TRN_K_NACC))
         return TRN_ERR_DEGENERATE;
+    int identity = p == TRN_K_NPARAM;
+    for (int i = 0; i < p && identity; ++i)
+        identity = map[i] == i;
     for (int i = 0; i < p; ++i) {
         Jtr[i] = sum[TRN_K_NPACK + map[i]];
+        if (identity) { /* FULL: row i of the packed upper triangle, contiguous */
+            const double *row = sum + i * (2 * TRN_K_NPARAM - i - 1) / 2;
+            for (int j = i; j < p; ++j)
+                JtJ[i * p + j] = JtJ[j * p + i] = row[j];
+            continue;
+        }
         for (int j = i; j < p; ++j) {
             const int a0 = map[i] < map[j] ? map[i] : map[j], b0 = map[i] < map[j] ? map[j] : map[i];
             const double v = sum[a0 * (2 * TRN_K_NPARAM - a0 - 1) / 2 + b0];
