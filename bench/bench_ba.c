@@ -36,6 +36,27 @@ typedef struct run {
     int iterations, status;
 } run;
 
+/* Rounds kept for the paired ratios (every round's solvers run back to back). */
+#define MAX_ROUNDS 64
+
+/* The median of the per-round ratios a[i] / b[i] over the rounds where both ran (> 0);
+ * NAN when none did. Paired ratios cancel this shared machine's slow phases, which move
+ * both sides of a round alike and the best-of-rounds of each side apart. */
+static double median_ratio(const double *a, const double *b, int rounds)
+{
+    double q[MAX_ROUNDS];
+    int m = 0;
+    for (int i = 0; i < rounds; ++i)
+        if (a[i] > 0.0 && b[i] > 0.0)
+            q[m++] = a[i] / b[i];
+    for (int i = 1; i < m; ++i) /* insertion sort: a few dozen values */
+        for (int j = i; j > 0 && q[j - 1] > q[j]; --j) {
+            const double t = q[j];
+            q[j] = q[j - 1], q[j - 1] = t;
+        }
+    return m == 0 ? NAN : (m % 2 ? q[m / 2] : 0.5 * (q[m / 2 - 1] + q[m / 2]));
+}
+
 static void keep(run *best, const run *r)
 {
     if (r->status == 0 && (best->status != 0 || r->seconds < best->seconds))
@@ -138,7 +159,9 @@ int main(int argc, char **argv)
         run best[SOLVERS];
         for (int k = 0; k < SOLVERS; ++k)
             memset(&best[k], 0, sizeof best[k]), best[k].status = -1;
-        const int R = n >= 100000 ? (rounds < 2 ? rounds : 2) : rounds;
+        const int R = n >= 100000 ? (rounds < 2 ? rounds : 2) : (rounds < MAX_ROUNDS ? rounds : MAX_ROUNDS);
+        double per[SOLVERS][MAX_ROUNDS]; /* each round's seconds (0: failed) */
+        memset(per, 0, sizeof per);
         for (int round = 0; round < R; ++round) {
             run r;
             double C[36];
@@ -150,17 +173,20 @@ int main(int argc, char **argv)
                 r.seconds = now() - t0;
                 r.iterations = rep.iterations, r.initial_cost = rep.initial_cost, r.final_cost = rep.final_cost;
                 keep(&best[OWN], &r);
+                per[OWN][round] = r.status == 0 ? r.seconds : 0.0;
             }
             if (have_ceres) { /* B, C: the plain Ceres program */
                 memset(&r, 0, sizeof r);
                 if (run_ceres(exe, scene, 1e-10, 100, &r) == 0) {
                     r.geometric_px = sqrt(2.0 * r.final_cost / (3.0 * (double)n));
                     keep(&best[CERES], &r);
+                    per[CERES][round] = r.seconds;
                 }
                 memset(&r, 0, sizeof r);
                 if (run_ceres(exe, scene, 0.0, 0, &r) == 0) {
                     r.geometric_px = sqrt(2.0 * r.final_cost / (3.0 * (double)n));
                     keep(&best[CERES_D], &r);
+                    per[CERES_D][round] = r.seconds;
                 }
 #ifdef TRN_BENCH_CERES
                 memset(&r, 0, sizeof r); /* D: the backend */
@@ -169,6 +195,7 @@ int main(int argc, char **argv)
                 r.seconds = now() - t0;
                 r.iterations = rep.iterations, r.initial_cost = rep.initial_cost, r.final_cost = rep.final_cost;
                 keep(&best[BACKEND], &r);
+                per[BACKEND][round] = r.status == 0 ? r.seconds : 0.0;
 #endif
             }
             { /* E: the point-free fit with the defaults from the same cameras */
@@ -187,6 +214,7 @@ int main(int argc, char **argv)
                 if (r.status == TRN_OK && trn_geometric_error(er.cameras, n, u, 6, &r.geometric_px, NULL) != TRN_OK)
                     r.status = -1;
                 keep(&best[FIT], &r);
+                per[FIT][round] = r.status == 0 ? r.seconds : 0.0;
             }
         }
         for (int k = 0; k < SOLVERS; ++k) {
@@ -202,26 +230,33 @@ int main(int argc, char **argv)
         const run *own = &best[OWN], *ce = &best[CERES], *cd = &best[CERES_D], *be = &best[BACKEND],
                   *fit = &best[FIT];
         if (own->status == 0 && ce->status == 0) {
-            printf("{\"bench\":\"ba_ratio\",\"n\":%zu,\"ceres_over_own\":%.3f,\"ceres_defaults_over_own\":%.3f,"
+            printf("{\"bench\":\"ba_ratio\",\"n\":%zu,\"ceres_over_own\":%.3f,\"ceres_over_own_paired\":%.3f,"
+                   "\"ceres_defaults_over_own\":%.3f,"
                    "\"final_cost_rel_diff\":%.3g,\"ceres_defaults_final_cost_rel_diff\":%.3g,"
                    "\"start_cost_rel_diff\":%.3g}\n",
-                   n, ce->seconds / own->seconds, cd->status == 0 ? cd->seconds / own->seconds : NAN,
+                   n, ce->seconds / own->seconds, median_ratio(per[CERES], per[OWN], R),
+                   cd->status == 0 ? cd->seconds / own->seconds : NAN,
                    (own->final_cost - ce->final_cost) / ce->final_cost,
                    cd->status == 0 ? (cd->final_cost - own->final_cost) / own->final_cost : NAN,
                    (own->initial_cost - ce->initial_cost) / ce->initial_cost);
-            fprintf(stderr, "%8zu Ceres DENSE_SCHUR / own BA: %.2fx (Ceres defaults: %.2fx); final costs differ by %.1e\n",
-                    n, ce->seconds / own->seconds, cd->status == 0 ? cd->seconds / own->seconds : NAN,
+            fprintf(stderr, "%8zu Ceres DENSE_SCHUR / own BA: %.2fx (paired median %.2fx; Ceres defaults: %.2fx); final costs differ by %.1e\n",
+                    n, ce->seconds / own->seconds, median_ratio(per[CERES], per[OWN], R), cd->status == 0 ? cd->seconds / own->seconds : NAN,
                     (own->final_cost - ce->final_cost) / ce->final_cost);
         }
         if (fit->status == 0 && ce->status == 0 && own->status == 0) {
-            printf("{\"bench\":\"fit_ratio\",\"n\":%zu,\"ceres_over_fit\":%.3f,\"geometric_rel_to_ba\":%.3g}\n", n,
-                   ce->seconds / fit->seconds, fit->geometric_px / own->geometric_px - 1.0);
-            fprintf(stderr, "%8zu Ceres BA / point-free fit: %.2fx, its geometric error %+.2f%% of BA's\n", n,
-                    ce->seconds / fit->seconds, 100.0 * (fit->geometric_px / own->geometric_px - 1.0));
+            printf("{\"bench\":\"fit_ratio\",\"n\":%zu,\"ceres_over_fit\":%.3f,\"ceres_over_fit_paired\":%.3f,"
+                   "\"geometric_rel_to_ba\":%.3g}\n",
+                   n, ce->seconds / fit->seconds, median_ratio(per[CERES], per[FIT], R),
+                   fit->geometric_px / own->geometric_px - 1.0);
+            fprintf(stderr, "%8zu Ceres BA / point-free fit: %.2fx (paired median %.2fx), its geometric error %+.2f%% of BA's\n",
+                    n, ce->seconds / fit->seconds, median_ratio(per[CERES], per[FIT], R),
+                    100.0 * (fit->geometric_px / own->geometric_px - 1.0));
         }
         if (be->status == 0 && ce->status == 0) {
-            printf("{\"bench\":\"backend_ratio\",\"n\":%zu,\"backend_over_ceres\":%.3f,\"final_cost_rel_diff\":%.3g}\n",
-                   n, be->seconds / ce->seconds, (be->final_cost - ce->final_cost) / ce->final_cost);
+            printf("{\"bench\":\"backend_ratio\",\"n\":%zu,\"backend_over_ceres\":%.3f,"
+                   "\"backend_over_ceres_paired\":%.3f,\"final_cost_rel_diff\":%.3g}\n",
+                   n, be->seconds / ce->seconds, median_ratio(per[BACKEND], per[CERES], R),
+                   (be->final_cost - ce->final_cost) / ce->final_cost);
             fprintf(stderr, "%8zu backend='ceres' / plain Ceres: %.2fx\n", n, be->seconds / ce->seconds);
         }
         if (have_ceres && !getenv("TRN_BENCH_KEEP_SCENE"))
