@@ -668,55 +668,6 @@ START_TEST(test_full_retraction_is_a_projection)
 }
 END_TEST
 
-/* FULL's tangent with x0 held by the retraction (TRN_EST_X0_SETTLED) is the tangent of the
- * slice the retraction settles onto: a step of size eps = 1e-5 along it is moved back by
- * O(eps^2) (measured at most 5.5e-6 eps), where the complement of the x0 directions
- * (TRN_EST_X0_TANGENT) is moved back by O(eps) (measured 0.15-0.55 eps), which the cost,
- * seeing x0, followed: SAMPSON's LM then rejected its tail's steps. Both hold x0: the same
- * dimension (18 non-collinear, 16 collinear, where two groups share one slice condition).
- * Random rows on the slice, both pinhole kinds, random tangent steps. */
-START_TEST(test_full_tangent_settled_is_the_slice)
-{
-    unsigned x = 777u;
-    for (int collinear = 0; collinear <= 1; ++collinear)
-        for (int trial = 0; trial < 20; ++trial) {
-            double p[27], B[27 * 27], b[27];
-            for (int i = 0; i < 27; ++i) {
-                x = x * 1103515245u + 12345u;
-                p[i] = ((double)(x >> 8) / 16777216.0 - 0.5) * (i < 9 ? 3.0 : 1.0);
-            }
-            ck_assert_int_eq(trn_est_full_retract(p, collinear, 1), TRN_OK);
-            double worst[2] = {0.0, 0.0};
-            for (int mode = 0; mode < 2; ++mode) {
-                const int nz = trn_est_full_tangent(p, collinear, mode ? TRN_EST_X0_SETTLED : TRN_EST_X0_TANGENT, B);
-                ck_assert_int_eq(nz, (collinear ? 16 : 18));
-                for (int k = 0; k < nz; ++k) {
-                    x = x * 1103515245u + 12345u;
-                    b[k] = (double)(x >> 8) / 16777216.0 - 0.5;
-                }
-                const double eps = 1e-5;
-                double q[27], r[27], moved = 0.0;
-                for (int i = 0; i < 27; ++i) {
-                    double acc = 0.0;
-                    for (int k = 0; k < nz; ++k)
-                        acc += B[27 * i + k] * b[k];
-                    q[i] = p[i] + eps * acc;
-                }
-                memcpy(r, q, sizeof r);
-                ck_assert_int_eq(trn_est_full_retract(r, collinear, 1), TRN_OK);
-                /* near the balanced gauge the retraction only settles x0: r - q is that move */
-                for (int i = 0; i < 27; ++i)
-                    moved = fmax(moved, fabs(r[i] - q[i]));
-                worst[mode] = moved / eps;
-            }
-            ck_assert_msg(worst[1] < 1e-3, "collinear %d trial %d: settled tangent moved back %g eps", collinear, trial,
-                          worst[1]);
-            ck_assert_msg(worst[0] > 100.0 * worst[1], "collinear %d trial %d: tangent %g eps, settled %g eps",
-                          collinear, trial, worst[0], worst[1]);
-        }
-}
-END_TEST
-
 START_TEST(test_estimate_collinear_epi_vs_tri)
 {
     /* collinear pinholes, 1 px noise: an epipolar fit leaves larger trinocular distances
@@ -893,7 +844,6 @@ int main(void)
     tcase_add_test(t, test_estimate_deterministic_across_isas);
     tcase_add_loop_test(t, test_estimate_collinear_epi_vs_tri, 0, 2);
     tcase_add_test(t, test_full_retraction_is_a_projection);
-    tcase_add_test(t, test_full_tangent_settled_is_the_slice);
     tcase_add_test(t, test_epi_blind_rows_collinear);
     tcase_add_test(t, test_estimate_ransac_and_bad_input);
     suite_add_tcase(s, t);

@@ -456,9 +456,7 @@ END_TEST
  * (0.03) whose SAMPSON fit from the linear start ended in a minimum of the first-order
  * cost where it underestimates (measured mismatch 0.75, geometric error 92% above BA's):
  * the result is BA's from the same start, to 1e-9. A general scene: no fallback, the
- * mismatch below 2.5% (measured 0.0198, geometric error 0.28% above BA's: the fit ends at
- * the first-order cost's minimum, 1.7% below where its LM stopped when the x0 retraction
- * undid its last steps: mismatch 0.003 and 0.03% there). */
+ * mismatch below 1% (measured 0.003). */
 START_TEST(test_mismatch_and_fallback)
 {
     for (int c = 0; c < 2; ++c) {
@@ -484,7 +482,7 @@ START_TEST(test_mismatch_and_fallback)
             ck_assert_double_eq_tol(gs, gb, 1e-9 * gb);
             ck_assert_double_eq_tol(rs.final_rms, gs, 1e-9 * gs); /* Eq. 15, as for GEOMETRIC */
         } else {
-            ck_assert_msg(rs.first_order_mismatch >= 0.0 && rs.first_order_mismatch < 0.025, "mismatch %g",
+            ck_assert_msg(rs.first_order_mismatch >= 0.0 && rs.first_order_mismatch < 0.01, "mismatch %g",
                           rs.first_order_mismatch);
             ck_assert_int_eq(rs.ba_fallback, 0);
             ck_assert_double_le(gs, 1.01 * gb);

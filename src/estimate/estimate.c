@@ -108,48 +108,17 @@ static const x0_move *x0_moves(int collinear, int *count)
     return collinear ? moves_co : moves_nc;
 }
 
-/* Rows of U (up to 16) for the x0 part of the FULL tangent. */
-enum { X0_ROWS_MAX = 16 };
-
-/* The tangent directions of those groups at p (the rows dst move by sign rows src): what a
- * step must leave out to hold x0 at first order. With settled (x0 held by x0_settle after
- * each step), the normals of the slice it settles onto instead, so that a step stays on it
- * to first order: each group's g = sum sign <p_dst, p_src> is 0 there, its gradient the
- * direction plus sign p_dst on the rows src; and, where the groups' g are dependent
- * (collinear: mu and nu have one g), the combinations of the directions tangent to the
- * slice, which would move x0 along it. Returns the rows written. */
-static int x0_directions(const double *p, int collinear, int settled, double U[X0_ROWS_MAX][27])
+/* The tangent directions of those groups at p; returns their number. */
+static int x0_directions(const double *p, int collinear, double U[12][27])
 {
-    memset(U, 0, X0_ROWS_MAX * 27 * sizeof(double));
+    memset(U, 0, 12 * 27 * sizeof(double));
     int count;
     const x0_move *mv = x0_moves(collinear, &count);
-    double O[6][27] = {{0}};
     for (int d = 0; d < count; ++d)
         for (int k = 0; k < mv[d].count; ++k)
-            for (int c = 0; c < 3; ++c) {
-                O[d][3 * mv[d].dst[k] + c] += mv[d].sign[k] * p[3 * mv[d].src[k] + c];
+            for (int c = 0; c < 3; ++c)
                 U[d][3 * mv[d].dst[k] + c] += mv[d].sign[k] * p[3 * mv[d].src[k] + c];
-                if (settled)
-                    U[d][3 * mv[d].src[k] + c] += mv[d].sign[k] * p[3 * mv[d].dst[k] + c];
-            }
-    if (!settled)
-        return count;
-    /* the directions sum_d a_d O_d normal to no g: a in the null space of M = N O^T */
-    double M[36], null[36];
-    for (int e = 0; e < count; ++e)
-        for (int d = 0; d < count; ++d) {
-            double s = 0.0;
-            for (int i = 0; i < 27; ++i)
-                s += U[e][i] * O[d][i];
-            M[count * e + d] = s;
-        }
-    int rank;
-    const int extra = trn_la_row_complement(count, count, M, 1e-10, null, &rank);
-    for (int k = 0; k < extra; ++k)
-        for (int d = 0; d < count; ++d)
-            for (int i = 0; i < 27; ++i)
-                U[count + k][i] += null[count * d + k] * O[d][i];
-    return count + extra;
+    return count;
 }
 
 /* Move p along those groups to (near) the smallest |p|: exact line minimisation along
@@ -213,10 +182,10 @@ static int gauge_directions(const double *p, int collinear, double U[][27])
     return d;
 }
 
-int trn_est_full_tangent(const double x[27], int collinear, int x0, double B[27 * 27])
+int trn_est_full_tangent(const double x[27], int collinear, int free_x0, double B[27 * 27])
 {
-    double U[X0_ROWS_MAX + 8][27];
-    int d = x0 == TRN_EST_X0_FREE ? 0 : x0_directions(x, collinear, x0 == TRN_EST_X0_SETTLED, U);
+    double U[12][27];
+    int d = free_x0 ? 0 : x0_directions(x, collinear, U);
     d += gauge_directions(x, collinear, U + d);
     int rank;
     return trn_la_row_complement(d, 27, &U[0][0], 1e-10, B, &rank);
@@ -243,8 +212,7 @@ static trn_status complement_basis(fit *f, const double *x)
 {
     if (f->have_B && max_moved(x, f->xb) <= TANGENT_REUSE * trn_max_abs(x, 27))
         return TRN_OK;
-    const int x0 = f->free_x0 ? TRN_EST_X0_FREE : f->hold_x0 ? TRN_EST_X0_SETTLED : TRN_EST_X0_TANGENT;
-    const int nz = trn_est_full_tangent(x, f->frame.collinear, x0, f->B);
+    const int nz = trn_est_full_tangent(x, f->frame.collinear, f->free_x0, f->B);
     if (f->have_B && nz != f->nz)
         return TRN_ERR_DEGENERATE; /* the gauge orbit lost dimension: a degenerate camera */
     f->nz = nz;
