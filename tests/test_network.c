@@ -1755,6 +1755,75 @@ START_TEST(test_calibrate_graph)
 }
 END_TEST
 
+/* The clusters' three public steps (trinocular/network.h: trn_graph_clusters_make,
+ * trn_graph_cluster_tracks and _calibrate, trn_graph_clusters_register), run one by one as a
+ * distributed caller runs them, give trn_network_calibrate_graph's cameras bitwise: a 130-view
+ * ring (more than cluster_threshold), 0.5 px. Bad input: exact statuses. */
+START_TEST(test_graph_clusters_steps)
+{
+    scene s = scene_make(233, 130, 4000, 0.5, 1);
+    trn_network_report rep, rs;
+    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, NULL, 50, s.Pe, &rep, NULL), TRN_OK);
+    ck_assert_int_gt(rep.segments, 1);
+    trn_graph_clusters c;
+    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, NULL, &c), TRN_OK);
+    ck_assert_int_eq((int)c.count, rep.segments);
+    double *C = calloc(12 * c.first[c.count], sizeof(double)), *rmse = calloc(c.count, sizeof(double));
+    int *its = calloc(c.count, sizeof(int)), sum = 0;
+    for (size_t k = 0; k < c.count; ++k) {
+        const size_t L = c.first[k + 1] - c.first[k];
+        size_t ns = 0, ns2 = 0;
+        ck_assert_int_eq(trn_graph_cluster_tracks(s.m, s.n, s.t, &c, k, &ns, NULL), TRN_OK);
+        ck_assert_uint_gt(ns, 0);
+        double *sub = malloc(2 * ns * L * sizeof(double));
+        ck_assert_int_eq(trn_graph_cluster_tracks(s.m, s.n, s.t, &c, k, &ns2, sub), TRN_OK);
+        ck_assert_uint_eq(ns, ns2);
+        ck_assert_int_eq(trn_graph_cluster_calibrate(L, ns, sub, NULL, 50, C + 12 * c.first[k], rmse + k, its + k),
+                         TRN_OK);
+        ck_assert_double_gt(rmse[k], 0.3);
+        ck_assert_double_lt(rmse[k], 0.7); /* 0.5 px of noise */
+        sum += its[k];
+        free(sub);
+    }
+    double *P = malloc(12 * s.m * sizeof(double));
+    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, C, rmse, its, NULL, 50, P, &rs), TRN_OK);
+    ck_assert_mem_eq(P, s.Pe, 12 * s.m * sizeof(double));
+    ck_assert_double_eq(rs.rmse_ba, rep.rmse_ba);
+    ck_assert_int_eq(rs.segment_ba_iterations, sum);
+    ck_assert_int_eq(rs.segment_ba_iterations, rep.segment_ba_iterations);
+    /* bad input */
+    size_t ns = 0;
+    ck_assert_int_eq(trn_graph_cluster_tracks(s.m, s.n, s.t, &c, c.count, &ns, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_graph_cluster_tracks(s.m, s.n, NULL, &c, 0, &ns, NULL), TRN_ERR_NULL_POINTER);
+    ck_assert_int_eq(trn_graph_cluster_tracks(s.m - 1, s.n, s.t, &c, 0, &ns, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, C, rmse, its, NULL, -1, P, &rs),
+                     TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, NULL, rmse, its, NULL, 50, P, &rs),
+                     TRN_ERR_NULL_POINTER);
+    C[5] = NAN;
+    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, C, rmse, its, NULL, 50, P, &rs), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_graph_cluster_calibrate(2, 10, s.t, NULL, 50, P, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_graph_cluster_calibrate(20, 10, s.t, NULL, -1, P, NULL, NULL), TRN_ERR_INVALID_ARGUMENT);
+    trn_graph_clusters_free(&c);
+    ck_assert_ptr_null(c.first);
+    trn_graph_clusters_free(&c); /* twice, and NULL: allowed */
+    trn_graph_clusters_free(NULL);
+    trn_triplet_graph_options go;
+    trn_triplet_graph_options_init(&go);
+    go.cluster_views = 5;
+    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, &go, &c), TRN_ERR_INVALID_ARGUMENT);
+    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, NULL, NULL, &c), TRN_ERR_NULL_POINTER);
+    for (size_t k = 0; k < s.n; ++k) /* a view that sees nothing: not one connected graph */
+        s.t[2 * (k * s.m + 77)] = s.t[2 * (k * s.m + 77) + 1] = NAN;
+    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, NULL, &c), TRN_ERR_DISCONNECTED);
+    ck_assert_ptr_null(c.first);
+    s.t[0] = INFINITY;
+    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, NULL, &c), TRN_ERR_NONFINITE);
+    free(C), free(rmse), free(its), free(P);
+    scene_free(&s);
+}
+END_TEST
+
 static Suite *network_suite(void)
 {
     Suite *s = suite_create("network");
@@ -1793,6 +1862,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_cycle_basis);
     tcase_add_test(t, test_triplet_graph_ring);
     tcase_add_test(t, test_calibrate_graph);
+    tcase_add_test(t, test_graph_clusters_steps);
     suite_add_tcase(s, t);
     /* the paper's Dinosaur size */
     t = tcase_create("dinosaur");

@@ -791,6 +791,97 @@ TRN_API trn_status trn_network_calibrate_graph(size_t m, size_t n,
                                                int final_ba, double *P,
                                                trn_network_report *report, int *view_component);
 
+/**
+ * @brief The overlapping clusters of a large graph, as ::trn_network_calibrate_graph makes and
+ * calibrates them (docs/network.md, "At scale"): the unit to distribute past one machine.
+ *
+ * Cluster k holds the views views[first[k] .. first[k + 1]) in breadth-first order; inner[i]
+ * is 1 where views[i] is in the inner half of cluster k (a view's camera is taken from the
+ * clusters it is inner to). ::trn_graph_clusters_make fills it, ::trn_graph_clusters_free
+ * releases its arrays. The three steps ::trn_network_calibrate_graph runs on them, each
+ * callable on its own (so that the middle one can run on other machines):
+ * ::trn_graph_cluster_tracks (a cluster's sub-problem), ::trn_graph_cluster_calibrate (one
+ * cluster, alone), ::trn_graph_clusters_register (every cluster's cameras into one frame,
+ * then the finish). Run so, with the same options, they give the cameras
+ * ::trn_network_calibrate_graph gives, bitwise.
+ */
+typedef struct trn_graph_clusters {
+    size_t count;         /**< K, the clusters */
+    size_t *first;        /**< K + 1 offsets into views and inner */
+    size_t *views;        /**< first[K] view indices */
+    unsigned char *inner; /**< first[K] flags */
+} trn_graph_clusters;
+
+/**
+ * @brief The clusters of ::trn_network_calibrate_graph: balls of cluster_views views around
+ * seeds taken in breadth-first order over the views sharing min_pair_tracks tracks, each
+ * ball's first uncovered half (in breadth-first order) its inner views, so that the next
+ * balls overlap it; a seed whose ball has fewer than 6 views is left to its neighbours'.
+ * @param options  NULL for the defaults; cluster_views and min_pair_tracks are used.
+ * @param clusters out: its arrays allocated here (zeroed on an error).
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 3 or > 4096,
+ *         cluster_views < 6 or > 1000); ::TRN_ERR_NONFINITE (a track coordinate infinite);
+ *         ::TRN_ERR_NO_MEMORY; ::TRN_ERR_DISCONNECTED (the views are not one connected graph,
+ *         or they make fewer than two clusters).
+ */
+TRN_API trn_status trn_graph_clusters_make(size_t m, size_t n, const double *tracks,
+                                           const trn_triplet_graph_options *options, trn_graph_clusters *clusters);
+
+/** @brief Release the arrays of ::trn_graph_clusters_make (NULL and a zeroed struct are allowed). */
+TRN_API void trn_graph_clusters_free(trn_graph_clusters *clusters);
+
+/**
+ * @brief Cluster k's sub-problem: the tracks that two or more of its views see, restricted to
+ * its views (in the cluster's order): count x L x 2, L = first[k + 1] - first[k].
+ * @param count out: the tracks.  @param sub out (may be NULL: count only): count x L x 2.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (k out of range, a view
+ *         of the clusters not below m).
+ */
+TRN_API trn_status trn_graph_cluster_tracks(size_t m, size_t n, const double *tracks, const trn_graph_clusters *clusters,
+                                            size_t k, size_t *count, double *sub);
+
+/**
+ * @brief One cluster calibrated alone, as ::trn_network_calibrate_graph calibrates each: its
+ * L views as a graph of their own (the whole-graph path of ::trn_network_calibrate_graph),
+ * its largest calibrated component kept (the other views' cameras zero), bundle adjusted to
+ * its minimum (at most max(final_ba, ::TRN_NETWORK_SEGMENT_BA_ITERATIONS) iterations).
+ * @param views  L, its views.  @param tracks n x L x 2 (::trn_graph_cluster_tracks).
+ * @param P      out: L x 12 pixel cameras in the cluster's own frame.
+ * @param rmse   out (may be NULL): its RMSE after its bundle adjustment, px (0 when none ran).
+ * @param iterations out (may be NULL): its bundle adjustment's iterations.
+ * @return ::TRN_OK; the errors of ::trn_network_calibrate_graph; ::TRN_ERR_DEGENERATE (fewer
+ *         than 4 views calibrated together).
+ */
+TRN_API trn_status trn_graph_cluster_calibrate(size_t views, size_t n, const double *tracks,
+                                               const trn_triplet_graph_options *options, int final_ba, double *P,
+                                               double *rmse, int *iterations);
+
+/**
+ * @brief Every cluster's cameras into one frame, then the finish (::trn_network_calibrate_graph's
+ * last steps): two clusters sharing three or more calibrated views linked by the change of frame
+ * those give (CDKS Eq. 15-16 on cameras, each cluster's frame whitened), the frames registered at
+ * once (Prop. 2 / Eq. 14 generalised to the graph of clusters, each link weighed by 1 / rmse,
+ * links more than 5x the median off dropped), each view's camera by Eq. 18 over the clusters it
+ * is inner to (else over those holding it); then, with final_ba > 0 and outlier_threshold > 0, a
+ * bundle adjustment on every observation, the wrong-match removal and the final bundle adjustment.
+ * @param cameras    first[K] x 12: cluster k's pixel cameras (::trn_graph_cluster_calibrate) at
+ *                   entries first[k] .. first[k + 1]; zero ones are views it left out.
+ * @param rmse       K: each cluster's RMSE (its links' weights; <= 0 counts as 1 px).
+ * @param iterations K (may be NULL): each cluster's bundle adjustment iterations, summed into
+ *                   report->segment_ba_iterations.
+ * @param options    NULL for the defaults; outlier_threshold is used.
+ * @param P          out: m x 12.  @param report out (may be NULL): as ::trn_network_calibrate_graph's.
+ * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (final_ba < 0, a view
+ *         not below m, fewer than two clusters); ::TRN_ERR_NONFINITE; ::TRN_ERR_NO_MEMORY;
+ *         ::TRN_ERR_LAPACK; ::TRN_ERR_DEGENERATE (a cluster with fewer than two cameras, clusters
+ *         not linked into one graph); ::TRN_ERR_NO_CONSENSUS (the wrong-match removal refuses).
+ */
+TRN_API trn_status trn_graph_clusters_register(size_t m, size_t n, const double *tracks,
+                                               const trn_graph_clusters *clusters, const double *cameras,
+                                               const double *rmse, const int *iterations,
+                                               const trn_triplet_graph_options *options, int final_ba, double *P,
+                                               trn_network_report *report);
+
 #ifdef __cplusplus
 }
 #endif

@@ -701,6 +701,27 @@ _declare("trn_triplet_graph_fundamental", _i, ctypes.c_void_p, _i, _i, _arr(9))
 _declare("trn_triplet_graph_edge", _i, ctypes.c_void_p, _sz, _ip_)
 _declare("trn_network_calibrate_graph", _i, _sz, _sz, _arr(), ctypes.POINTER(TripletGraphOptions), _i, _arr(),
          ctypes.POINTER(NetworkReport), _ip_)
+
+
+class GraphClusters(ctypes.Structure):
+    """Mirror of the C struct trn_graph_clusters (trinocular/network.h)."""
+
+    _fields_ = [
+        ("count", ctypes.c_size_t),
+        ("first", ctypes.POINTER(ctypes.c_size_t)),
+        ("views", ctypes.POINTER(ctypes.c_size_t)),
+        ("inner", ctypes.POINTER(ctypes.c_ubyte)),
+    ]
+
+
+_declare("trn_graph_clusters_make", _i, _sz, _sz, _arr(), ctypes.POINTER(TripletGraphOptions),
+         ctypes.POINTER(GraphClusters))
+_declare("trn_graph_clusters_free", None, ctypes.POINTER(GraphClusters))
+_declare("trn_graph_cluster_tracks", _i, _sz, _sz, _arr(), ctypes.POINTER(GraphClusters), _sz, _szp, _dp)
+_declare("trn_graph_cluster_calibrate", _i, _sz, _sz, _arr(), ctypes.POINTER(TripletGraphOptions), _i, _arr(), _dp,
+         _ip_)
+_declare("trn_graph_clusters_register", _i, _sz, _sz, _arr(), ctypes.POINTER(GraphClusters), _arr(), _arr(), _ip_,
+         ctypes.POINTER(TripletGraphOptions), _i, _arr(), ctypes.POINTER(NetworkReport))
 _declare("trn_triplet_gamma_ransac", _i, _arr(9), _arr(9), _sz, _arr(), _sz, _d, _d, _i, ctypes.c_uint64, _arr(4),
          ctypes.POINTER(ctypes.c_ubyte), _szp, _dp)
 

@@ -1,4 +1,5 @@
-"""Past one machine: many files of triplets estimated on a Dask cluster (docs/parallel.md).
+"""Past one machine (docs/parallel.md): many files of triplets estimated on a Dask cluster,
+and a large view graph calibrated by clusters on one (:func:`calibrate_graph_on`).
 
 Each file holds one set of pixel triplets in the text format of ``trinocular estimate
 FILE`` (six numbers a row, ``#`` comments). The files are cut into partitions of
@@ -15,7 +16,7 @@ import numpy as np
 
 from ._lib import Error, InputError
 
-__all__ = ["read_triplets", "estimate_files"]
+__all__ = ["read_triplets", "estimate_files", "calibrate_graph_on"]
 
 
 def read_triplets(path) -> np.ndarray:
@@ -79,3 +80,46 @@ def estimate_files(paths, client=None, files_per_task: int = 8, threads=None, **
     if client is not None:
         return list(client.compute(tasks).result())
     return list(tasks.compute())
+
+
+def _calibrate_clusters(subs, final_ba, options):
+    """One task: calibrate_cluster on each of its clusters' tracks."""
+    from .network import calibrate_cluster
+
+    return [calibrate_cluster(sub, final_ba=final_ba, **options) for sub in subs]
+
+
+def calibrate_graph_on(tracks, client=None, final_ba=True, clusters_per_task: int = 1, **graph_options):
+    """A large view graph calibrated by its overlapping clusters, the clusters on Dask: the
+    cameras ``calibrate_graph(tracks, **graph_options)`` gives by clusters, bitwise, and its report.
+
+    On the caller (the client): the clusters (:func:`trinocular.graph_clusters`) and each one's
+    sub-problem (``Clusters.tracks``, the only data a task receives: a few hundred tracks over
+    ``cluster_views`` views); on the workers: :func:`trinocular.calibrate_cluster`,
+    ``clusters_per_task`` clusters a task; back on the caller: the registration and the final
+    bundle adjustment on every observation (:func:`trinocular.register_clusters`, the library's
+    own BA: 22x faster than Ceres SPARSE_SCHUR on a 1000-view ring, docs/network.md).
+
+    client: a ``distributed.Client``, or None for Dask's default scheduler. graph_options:
+    ``calibrate_graph``'s keywords (``threads``, the C threads a cluster's calibration may
+    use, is left to the worker). Raises what ``calibrate_graph`` raises for the clusters path
+    (Error TRN_ERR_DISCONNECTED when the views do not make two clusters of one connected graph;
+    ``calibrate_graph`` then calibrates them whole)."""
+    try:
+        import dask.bag as db
+    except ImportError:
+        raise InputError('calibrate_graph_on needs Dask: pip install "dask[distributed]"') from None
+    from .network import graph_clusters, register_clusters, _tracks3
+
+    if isinstance(clusters_per_task, bool) or not isinstance(clusters_per_task, (int, np.integer)) or \
+            clusters_per_task < 1:
+        raise InputError(f"calibrate_graph_on: clusters_per_task must be a positive int, got {clusters_per_task!r}")
+    t = _tracks3(tracks)
+    options = dict(graph_options)
+    cl = graph_clusters(t, cluster_views=options.get("cluster_views"),
+                        **({"min_pair_tracks": options["min_pair_tracks"]} if "min_pair_tracks" in options else {}))
+    subs = [cl.tracks(k) for k in range(len(cl))]
+    bag = db.from_sequence(subs, partition_size=int(clusters_per_task))
+    tasks = bag.map_partitions(_calibrate_clusters, final_ba, options)
+    results = list(client.compute(tasks).result()) if client is not None else list(tasks.compute())
+    return register_clusters(t, cl, results, final_ba=final_ba, **options)

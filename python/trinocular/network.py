@@ -13,11 +13,11 @@ import numpy as np
 
 from . import _lib
 from ._lib import status_string
-from ._lib import Error, InputError, int_arg, seed_arg, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, check, lib
+from ._lib import Error, InputError, int_arg, seed_arg, FundamentalOptions, backend_function, TripletGraphOptions, NetworkBAReport, NetworkOptions, NetworkReport, RingSceneOptions, LoopAlternatingOptions, LoopAlternatingReport, GraphClusters, check, lib
 from .geometry import _real_array
 
 __all__ = ["fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis",
-           "triplet_graph", "calibrate_graph"]
+           "triplet_graph", "calibrate_graph", "graph_clusters", "calibrate_cluster", "register_clusters"]
 
 _APPROACHES = {k: _lib.enum("TRN_NETWORK_" + k.upper()) for k in ("none", "lp", "alternating")}
 
@@ -387,6 +387,37 @@ def triplet_graph(tracks, min_pair_tracks: int = _GRAPH.min_pair_tracks,
             "n_components": C, "loops": loops}
 
 
+def _graph_options_all(min_pair_tracks: int = _GRAPH.min_pair_tracks, min_pair_inliers: int = _GRAPH.min_pair_inliers,
+                       min_triplet_tracks: int = _GRAPH.min_triplet_tracks, noise: float = _GRAPH.noise,
+                       registration_loops: int = _GRAPH.registration_loops,
+                       gamma_ransac_threshold: float = _GRAPH.gamma_ransac_threshold,
+                       outlier_threshold: float = _GRAPH.outlier_threshold,
+                       strong_triplet_tracks: int = _GRAPH.strong_triplet_tracks, cluster_views: int | None = None,
+                       cluster_threshold: int | None = None, threads: int | None = None) -> TripletGraphOptions:
+    """calibrate_graph's keywords as the C options (None: the C default)."""
+    o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
+    o.registration_loops = int_arg(registration_loops, "registration_loops")
+    o.gamma_ransac_threshold = float(gamma_ransac_threshold)
+    o.outlier_threshold = float(outlier_threshold)
+    o.strong_triplet_tracks = int_arg(strong_triplet_tracks, "strong_triplet_tracks")
+    for name, value in (("cluster_views", cluster_views), ("cluster_threshold", cluster_threshold),
+                        ("threads", threads)):
+        if value is not None:
+            setattr(o, name, int_arg(value, name))
+    return o
+
+
+def _tracks3(tracks) -> np.ndarray:
+    t = _real_array(tracks, "tracks")
+    if t.ndim != 3 or t.shape[2] != 2:
+        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
+    return t
+
+
+def _final_ba(final_ba) -> int:
+    return _default_final_ba() if final_ba is True else 0 if final_ba is False else int_arg(final_ba, "final_ba")
+
+
 def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = _GRAPH.min_pair_tracks,
                     min_pair_inliers: int = _GRAPH.min_pair_inliers,
                     min_triplet_tracks: int = _GRAPH.min_triplet_tracks, noise: float = _GRAPH.noise,
@@ -402,30 +433,160 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only.
     A connected graph of more than ``cluster_threshold`` views (None: the C default, 120; 0:
     never) goes by overlapping clusters of ``cluster_views`` (20) on ``threads`` threads
-    (None: the cores), registered all at once (report: ``segments``). Returns
+    (None: the cores), registered all at once (report: ``segments``; the same steps one by one,
+    for other machines: :func:`graph_clusters`, :func:`calibrate_cluster`,
+    :func:`register_clusters`, and ``trinocular.cluster.calibrate_graph_on``). Returns
     ``(cameras, report, view_component)``; views outside the calibrated component have
     zero cameras and component -1."""
-    t = _real_array(tracks, "tracks")
-    if t.ndim != 3 or t.shape[2] != 2:
-        raise InputError(f"tracks must have shape (t, m, 2), got {t.shape}")
-    o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
-    o.registration_loops = int_arg(registration_loops, "registration_loops")
-    o.gamma_ransac_threshold = float(gamma_ransac_threshold)
-    o.outlier_threshold = float(outlier_threshold)
-    o.strong_triplet_tracks = int_arg(strong_triplet_tracks, "strong_triplet_tracks")
-    for name, value in (("cluster_views", cluster_views), ("cluster_threshold", cluster_threshold),
-                        ("threads", threads)):
-        if value is not None:
-            setattr(o, name, int_arg(value, name))
+    t = _tracks3(tracks)
+    o = _graph_options_all(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise, registration_loops,
+                           gamma_ransac_threshold, outlier_threshold, strong_triplet_tracks, cluster_views,
+                           cluster_threshold, threads)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()
     comp = (ctypes.c_int * max(m, 1))()
     tt = np.ascontiguousarray(t).reshape(-1)
-    fb = _default_final_ba() if final_ba is True else 0 if final_ba is False else int_arg(final_ba, "final_ba")
     st = lib.trn_network_calibrate_graph(m, n, tt if tt.size else np.empty(1), ctypes.byref(o),
-                                         fb, P.reshape(-1), ctypes.byref(rep), comp)
+                                         _final_ba(final_ba), P.reshape(-1), ctypes.byref(rep), comp)
     report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
     result = (P, report, np.frombuffer(comp, dtype=np.int32)[:m].astype(np.int64))
     _check_partial(st, "calibrate_graph", result, report)
     return result
+
+
+class Clusters:
+    """The overlapping clusters of a large graph (``trn_graph_clusters``, trinocular/network.h):
+    ``views[k]`` the views of cluster k (breadth-first order), ``inner[k]`` its inner-half flags,
+    ``tracks(k)`` its sub-problem. Plain arrays once made: picklable (a Dask client may keep it
+    and send only each cluster's ``tracks(k)`` to a worker)."""
+
+    def __init__(self, m: int, views, inner, source=None):
+        self.m = int(m)
+        self.views = [np.asarray(v, dtype=np.int64) for v in views]
+        self.inner = [np.asarray(f, dtype=bool) for f in inner]
+        self._tracks = source  # the tracks the clusters were made from (not pickled)
+
+    def __len__(self):
+        return len(self.views)
+
+    def __getstate__(self):
+        return {"m": self.m, "views": self.views, "inner": self.inner}
+
+    def __setstate__(self, state):
+        self.__init__(state["m"], state["views"], state["inner"])
+
+    def _struct(self):
+        """The C struct over arrays kept alive in the returned tuple."""
+        sizes = [len(v) for v in self.views]
+        first = np.concatenate([[0], np.cumsum(sizes)]).astype(np.uintp)
+        views = (np.concatenate(self.views) if self.views else np.empty(0)).astype(np.uintp)
+        inner = (np.concatenate(self.inner) if self.inner else np.empty(0)).astype(np.uint8)
+        views, inner = np.ascontiguousarray(views), np.ascontiguousarray(inner)
+        c = GraphClusters()
+        c.count = len(self.views)
+        c.first = first.ctypes.data_as(ctypes.POINTER(ctypes.c_size_t))
+        c.views = views.ctypes.data_as(ctypes.POINTER(ctypes.c_size_t))
+        c.inner = inner.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte))
+        return c, (first, views, inner)
+
+    def tracks(self, k: int, tracks=None) -> np.ndarray:
+        """Cluster k's sub-problem (``trn_graph_cluster_tracks``): the tracks two or more of its
+        views see, restricted to its views, (t_k, L, 2); ``tracks`` defaults to those the
+        clusters were made from."""
+        t = self._tracks if tracks is None else _tracks3(tracks)
+        if t is None:
+            raise InputError("Clusters.tracks: give the tracks (these clusters were unpickled)")
+        if t.shape[1] != self.m:
+            raise InputError(f"Clusters.tracks: tracks of {t.shape[1]} views for clusters of {self.m}")
+        k = int_arg(k, "k")
+        if not 0 <= k < len(self.views):
+            raise InputError(f"Clusters.tracks: cluster {k} of {len(self.views)}")
+        c, keep = self._struct()
+        tt = np.ascontiguousarray(t).reshape(-1)
+        count = ctypes.c_size_t()
+        check(lib.trn_graph_cluster_tracks(self.m, t.shape[0], tt if tt.size else np.empty(1), ctypes.byref(c), k,
+                                           ctypes.byref(count), None), "Clusters.tracks")
+        L = len(self.views[k])
+        sub = np.empty((count.value, L, 2))
+        check(lib.trn_graph_cluster_tracks(self.m, t.shape[0], tt if tt.size else np.empty(1), ctypes.byref(c), k,
+                                           ctypes.byref(count),
+                                           sub.ctypes.data_as(ctypes.POINTER(ctypes.c_double))), "Clusters.tracks")
+        return sub
+
+
+def graph_clusters(tracks, cluster_views: int | None = None, min_pair_tracks: int = _GRAPH.min_pair_tracks) -> Clusters:
+    """The overlapping clusters ``calibrate_graph`` makes of a large graph
+    (``trn_graph_clusters_make``): balls of ``cluster_views`` (None: 20) views over the views
+    sharing ``min_pair_tracks`` tracks. Error (TRN_ERR_DISCONNECTED) when the views are not one
+    connected graph or make fewer than two clusters."""
+    t = _tracks3(tracks)
+    o = _graph_options_all(min_pair_tracks=min_pair_tracks, cluster_views=cluster_views)
+    c = GraphClusters()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_graph_clusters_make(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), ctypes.byref(o),
+                                      ctypes.byref(c)), "graph_clusters")
+    try:
+        first = [c.first[k] for k in range(c.count + 1)]
+        views = [[c.views[i] for i in range(first[k], first[k + 1])] for k in range(c.count)]
+        inner = [[bool(c.inner[i]) for i in range(first[k], first[k + 1])] for k in range(c.count)]
+    finally:
+        lib.trn_graph_clusters_free(ctypes.byref(c))
+    return Clusters(t.shape[1], views, inner, source=t)
+
+
+def calibrate_cluster(sub_tracks, final_ba: bool | int = True, **graph_options):
+    """One cluster calibrated alone, as ``calibrate_graph`` calibrates each
+    (``trn_graph_cluster_calibrate``): its tracks (t_k, L, 2) (``Clusters.tracks``) as a graph of
+    their own, its largest component kept, bundle adjusted to its minimum. ``graph_options``:
+    ``calibrate_graph``'s. Returns ``(cameras (L, 3, 4) in the cluster's frame, zero for the views
+    it left out; rmse px; iterations)``: plain arrays, to send back from a worker."""
+    t = _tracks3(sub_tracks)
+    o = _graph_options_all(**graph_options)
+    n, L = t.shape[0], t.shape[1]
+    P = np.zeros((L, 3, 4))
+    rmse, it = ctypes.c_double(), ctypes.c_int()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    check(lib.trn_graph_cluster_calibrate(L, n, tt if tt.size else np.empty(1), ctypes.byref(o), _final_ba(final_ba),
+                                          P.reshape(-1), ctypes.byref(rmse), ctypes.byref(it)), "calibrate_cluster")
+    return P, rmse.value, it.value
+
+
+def register_clusters(tracks, clusters: Clusters, results, final_ba: bool | int = True, **graph_options):
+    """Every cluster's cameras into one frame, then the finish (``trn_graph_clusters_register``:
+    the links from shared views, the frames registered at once, each view's camera from the
+    clusters it is inner to; then the bundle adjustment, the wrong-match removal and the final
+    bundle adjustment). ``results[k]``: ``calibrate_cluster``'s for cluster k. With the options
+    ``calibrate_graph`` used, the cameras are its, bitwise. Returns ``(cameras (m, 3, 4), report)``."""
+    t = _tracks3(tracks)
+    if not isinstance(clusters, Clusters):
+        raise InputError("register_clusters: clusters must come from graph_clusters")
+    if t.shape[1] != clusters.m:
+        raise InputError(f"register_clusters: tracks of {t.shape[1]} views for clusters of {clusters.m}")
+    results = list(results)
+    if len(results) != len(clusters):
+        raise InputError(f"register_clusters: {len(results)} results for {len(clusters)} clusters")
+    cams, rmse, its = [], np.empty(len(results)), (ctypes.c_int * max(len(results), 1))()
+    for k, r in enumerate(results):
+        try:
+            P, e, i = r
+        except (TypeError, ValueError):
+            raise InputError(f"register_clusters: result {k} is not (cameras, rmse, iterations)") from None
+        P = np.asarray(P, dtype=np.float64)
+        if P.shape != (len(clusters.views[k]), 3, 4):
+            raise InputError(f"register_clusters: result {k} has cameras of shape {P.shape}, "
+                             f"expected ({len(clusters.views[k])}, 3, 4)")
+        cams.append(P.reshape(-1))
+        rmse[k], its[k] = float(e), int(i)
+    o = _graph_options_all(**graph_options)
+    c, keep = clusters._struct()
+    C = np.ascontiguousarray(np.concatenate(cams)) if cams else np.empty(1)
+    out = np.empty((clusters.m, 3, 4))
+    rep = NetworkReport()
+    tt = np.ascontiguousarray(t).reshape(-1)
+    st = lib.trn_graph_clusters_register(clusters.m, t.shape[0], tt if tt.size else np.empty(1), ctypes.byref(c), C,
+                                         rmse if rmse.size else np.empty(1), its, ctypes.byref(o), _final_ba(final_ba),
+                                         out.reshape(-1), ctypes.byref(rep))
+    report = {name: getattr(rep, name) for name, _ in NetworkReport._fields_}
+    _check_partial(st, "register_clusters", (out, report), report)
+    return out, report

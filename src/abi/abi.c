@@ -318,6 +318,12 @@ static const abi_field fields_trn_triplet_graph_options[] = {
     F(trn_triplet_graph_options, cluster_threshold),
     F(trn_triplet_graph_options, threads),
 };
+static const abi_field fields_trn_graph_clusters[] = {
+    F(trn_graph_clusters, count),
+    F(trn_graph_clusters, first),
+    F(trn_graph_clusters, views),
+    F(trn_graph_clusters, inner),
+};
 #undef F
 
 typedef struct abi_struct {
@@ -331,6 +337,7 @@ static const abi_struct structs[] = {
     S(trn_estimate_options),
     S(trn_estimate_result),
     S(trn_fundamental_options),
+    S(trn_graph_clusters),
     S(trn_lm_options),
     S(trn_lm_problem),
     S(trn_lm_report),

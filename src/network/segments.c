@@ -15,6 +15,7 @@
  * it, a view in none resected; then the pipeline's finish (wrong matches, the bundle
  * adjustment of everything). */
 #include "network/internal.h"
+#include "common/blas_threads.h"
 #include "common/linalg.h"
 #include "common/parallel.h"
 #include "common/vec.h"
@@ -535,19 +536,17 @@ trn_status trn_net_calibrate_segments(const trn_network_options *o, size_t m, si
 /* ------------------------------------------------------------------- a graph's clusters */
 
 /* A ball of the graph as a graph of its own (calibrate_graph.c), bundle adjusted to its
- * minimum; its largest calibrated component kept (each component has its own frame), the
- * views outside it left zero. */
-static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double *sub, double *C,
-                                trn_network_report *rep)
+ * minimum (at most ba iterations); its largest calibrated component kept (each component has
+ * its own frame), the views outside it left zero. */
+static trn_status graph_ball(const trn_triplet_graph_options *go, int ba, size_t L, size_t ns, const double *sub,
+                             double *C, trn_network_report *rep)
 {
-    const size_t L = cluster_size(g, k);
     int *comp = malloc((L + 1) * sizeof(int)), *size = calloc(L + 1, sizeof(int));
     if (!comp || !size) {
         free(comp), free(size);
         return TRN_ERR_NO_MEMORY;
     }
-    trn_status st = trn_net_calibrate_graph_whole((const trn_triplet_graph_options *)g->options, g->final_ba, L, ns,
-                                                  sub, C, rep, comp);
+    trn_status st = trn_net_calibrate_graph_whole(go, ba, L, ns, sub, C, rep, comp);
     if (st == TRN_ERR_DISCONNECTED) /* a partial result: the views it calibrated */
         st = TRN_OK;
     int best = -1;
@@ -561,6 +560,19 @@ static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double
         st = TRN_ERR_DEGENERATE;
     free(comp), free(size);
     return st;
+}
+
+/* The cluster bundle adjustments' cap: to their minimum whatever the final one's. */
+static int cluster_ba(int final_ba)
+{
+    return final_ba > TRN_NETWORK_SEGMENT_BA_ITERATIONS ? final_ba : TRN_NETWORK_SEGMENT_BA_ITERATIONS;
+}
+
+/* segs' cluster_fn for a graph's ball (g->options: the graph options). */
+static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double *sub, double *C,
+                                trn_network_report *rep)
+{
+    return graph_ball((const trn_triplet_graph_options *)g->options, g->final_ba, cluster_size(g, k), ns, sub, C, rep);
 }
 
 /* The views' adjacency: the pairs of views sharing at least `least` tracks (one pass over the
@@ -616,27 +628,26 @@ static size_t bfs_views(const trn_net_adjacency *adj, size_t from, size_t most, 
     return tail;
 }
 
-trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
-                                            const double *tracks, double *P, trn_network_report *report)
+void trn_graph_clusters_free(trn_graph_clusters *c)
 {
-    trn_net_adjacency adj = {NULL, NULL, NULL};
-    trn_status st = view_adjacency(m, n, tracks, go->min_pair_tracks, &adj);
-    if (st != TRN_OK)
-        return st;
-    const size_t L = (size_t)go->cluster_views;
+    if (!c)
+        return;
+    free(c->first), free(c->views), free(c->inner);
+    memset(c, 0, sizeof *c);
+}
+
+/* Balls of L views over the adjacency into c (its arrays allocated for m balls of L). */
+static trn_status make_balls(const trn_net_adjacency *adj, size_t m, size_t L, trn_graph_clusters *c)
+{
     unsigned *stamp = calloc(m + 1, sizeof(unsigned));
     size_t *order = malloc((m + 1) * sizeof(size_t)), *ball = malloc((L + 1) * sizeof(size_t));
     unsigned char *covered = calloc(m + 1, 1);
-    segs g;
-    memset(&g, 0, sizeof g);
-    g.m = m, g.n = n, g.tracks = tracks, g.calibrate = graph_cluster, g.options = go;
-    g.final_ba = final_ba > TRN_NETWORK_SEGMENT_BA_ITERATIONS ? final_ba : TRN_NETWORK_SEGMENT_BA_ITERATIONS;
-    g.finish_ba = final_ba;
-    if (!stamp || !order || !ball || !covered || segs_alloc(&g, m, m * L) != TRN_OK ||
-        !(g.inner = malloc(m * L + 1)))
-        st = TRN_ERR_NO_MEMORY;
+    c->first = calloc(m + 1, sizeof(size_t));
+    c->views = malloc((m * L + 1) * sizeof(size_t));
+    c->inner = malloc(m * L + 1);
+    trn_status st = stamp && order && ball && covered && c->first && c->views && c->inner ? TRN_OK : TRN_ERR_NO_MEMORY;
     /* one connected graph, or the caller's pipeline (components) */
-    if (st == TRN_OK && bfs_views(&adj, 0, m, stamp, 1, order) < m)
+    if (st == TRN_OK && bfs_views(adj, 0, m, stamp, 1, order) < m)
         st = TRN_ERR_DISCONNECTED;
     /* a ball of L views around each view not yet covered, in breadth-first order */
     size_t K = 0, N = 0;
@@ -644,48 +655,235 @@ trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go,
         const size_t v = order[i];
         if (covered[v])
             continue;
-        const size_t b = bfs_views(&adj, v, L, stamp, (unsigned)(2 + i), ball);
+        const size_t b = bfs_views(adj, v, L, stamp, (unsigned)(2 + i), ball);
         if (b < 6) { /* too small to calibrate alone: grown from its neighbours' side */
             covered[v] = 1;
             continue;
         }
-        g.first[K] = N; /* half of it covered, its first uncovered views in breadth-first order: the
-                           next balls overlap it by about half */
+        c->first[K] = N; /* half of it covered, its first uncovered views in breadth-first order: the
+                            next balls overlap it by about half */
         size_t fresh = 0;
         for (size_t q = 0; q < b; ++q) {
             const int in = !covered[ball[q]] && fresh < (b + 1) / 2;
             fresh += (size_t)in;
-            g.inner[N] = (unsigned char)in;
-            g.views[N++] = ball[q], covered[ball[q]] |= in;
+            c->inner[N] = (unsigned char)in;
+            c->views[N++] = ball[q], covered[ball[q]] |= in;
         }
-        g.first[++K] = N;
+        c->first[++K] = N;
     }
-    g.K = K;
+    c->count = K;
+    if (st == TRN_OK && K < 2)
+        st = TRN_ERR_DISCONNECTED;
+    free(stamp), free(order), free(ball), free(covered);
+    return st;
+}
+
+trn_status trn_graph_clusters_make(size_t m, size_t n, const double *tracks, const trn_triplet_graph_options *options,
+                                   trn_graph_clusters *clusters)
+{
+    if (!tracks || !clusters)
+        return TRN_ERR_NULL_POINTER;
+    memset(clusters, 0, sizeof *clusters);
+    trn_triplet_graph_options go;
+    if (options)
+        go = *options;
+    else
+        trn_triplet_graph_options_init(&go);
+    if (m < 3 || m > 4096 || go.cluster_views < 6 || go.cluster_views > 1000 || n > SIZE_MAX / (2 * m * sizeof(double)))
+        return TRN_ERR_INVALID_ARGUMENT;
+    trn_status st = trn_net_check_tracks(m, n, tracks);
+    if (st != TRN_OK)
+        return st;
+    trn_net_adjacency adj = {NULL, NULL, NULL};
+    st = view_adjacency(m, n, tracks, go.min_pair_tracks, &adj);
+    if (st == TRN_OK)
+        st = make_balls(&adj, m, (size_t)go.cluster_views, clusters);
+    trn_net_adjacency_free(&adj);
+    if (st != TRN_OK)
+        trn_graph_clusters_free(clusters);
+    return st;
+}
+
+/* 1 when c's views are all below m and its offsets ascend. */
+static int clusters_ok(const trn_graph_clusters *c, size_t m)
+{
+    if (!c->first || !c->views || (c->count && c->first[0] != 0))
+        return 0;
+    for (size_t k = 0; k < c->count; ++k)
+        if (c->first[k + 1] < c->first[k])
+            return 0;
+    for (size_t i = 0; i < (c->count ? c->first[c->count] : 0); ++i)
+        if (c->views[i] >= m)
+            return 0;
+    return 1;
+}
+
+trn_status trn_graph_cluster_tracks(size_t m, size_t n, const double *tracks, const trn_graph_clusters *clusters,
+                                    size_t k, size_t *count, double *sub)
+{
+    if (!tracks || !clusters || !count)
+        return TRN_ERR_NULL_POINTER;
+    if (k >= clusters->count || !clusters_ok(clusters, m))
+        return TRN_ERR_INVALID_ARGUMENT;
+    const size_t L = clusters->first[k + 1] - clusters->first[k], *vk = clusters->views + clusters->first[k];
+    size_t ns = 0;
+    for (size_t t = 0; t < n; ++t) {
+        int seen = 0;
+        for (size_t i = 0; i < L && seen < 2; ++i)
+            seen += trn_net_seen(tracks + 2 * (t * m + vk[i]));
+        if (seen < 2)
+            continue;
+        if (sub)
+            for (size_t i = 0; i < L; ++i)
+                memcpy(sub + 2 * (ns * L + i), tracks + 2 * (t * m + vk[i]), 2 * sizeof(double));
+        ++ns;
+    }
+    *count = ns;
+    return TRN_OK;
+}
+
+trn_status trn_graph_cluster_calibrate(size_t views, size_t n, const double *tracks,
+                                       const trn_triplet_graph_options *options, int final_ba, double *P, double *rmse,
+                                       int *iterations)
+{
+    if (!tracks || !P)
+        return TRN_ERR_NULL_POINTER;
+    trn_triplet_graph_options go;
+    if (options)
+        go = *options;
+    else
+        trn_triplet_graph_options_init(&go);
+    if (final_ba < 0 || views < 3)
+        return TRN_ERR_INVALID_ARGUMENT;
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
+    const int blas = trn_blas_single_begin(); /* as trn_network_calibrate_graph: the same cameras */
+    const trn_status st = graph_ball(&go, cluster_ba(final_ba), views, n, tracks, P, &rep);
+    trn_blas_single_end(blas);
+    if (rmse)
+        *rmse = st == TRN_OK ? rep.rmse_ba : 0.0;
+    if (iterations)
+        *iterations = st == TRN_OK ? rep.ba_iterations : 0;
+    return st;
+}
+
+trn_status trn_graph_clusters_register(size_t m, size_t n, const double *tracks, const trn_graph_clusters *clusters,
+                                       const double *cameras, const double *rmse, const int *iterations,
+                                       const trn_triplet_graph_options *options, int final_ba, double *P,
+                                       trn_network_report *report)
+{
+    if (!tracks || !clusters || !cameras || !rmse || !P)
+        return TRN_ERR_NULL_POINTER;
+    trn_triplet_graph_options go;
+    if (options)
+        go = *options;
+    else
+        trn_triplet_graph_options_init(&go);
+    const size_t K = clusters->count;
+    if (final_ba < 0 || K < 2 || m < 3 || m > 4096 || !clusters_ok(clusters, m) ||
+        n > SIZE_MAX / (2 * m * sizeof(double)))
+        return TRN_ERR_INVALID_ARGUMENT;
+    const size_t N = clusters->first[K];
+    trn_status st = trn_net_check_tracks(m, n, tracks);
+    if (st == TRN_OK && (!trn_all_finite(cameras, (int)(12 * N)) || !trn_all_finite(rmse, (int)K)))
+        st = TRN_ERR_NONFINITE;
+    if (st != TRN_OK)
+        return st;
+    segs g;
+    memset(&g, 0, sizeof g);
+    g.m = m, g.n = n, g.tracks = tracks, g.calibrate = graph_cluster, g.options = &go;
+    g.final_ba = cluster_ba(final_ba), g.finish_ba = final_ba;
     double *Pout = malloc(12 * m * sizeof(double));
-    if (st == TRN_OK && (!Pout || K < 2))
-        st = Pout ? TRN_ERR_DISCONNECTED : TRN_ERR_NO_MEMORY;
+    st = Pout && segs_alloc(&g, K, N) == TRN_OK && (g.inner = malloc(N + 1)) ? TRN_OK : TRN_ERR_NO_MEMORY;
+    trn_network_report rep;
+    memset(&rep, 0, sizeof rep);
     if (st == TRN_OK) {
-        const double t0 = trn_net_seconds();
-        trn_parallel_for(K, go->threads, calibrate_cluster, &g);
-        rep.seconds_segments = trn_net_seconds() - t0;
-        for (size_t k = 0; k < K && st == TRN_OK; ++k) {
+        memcpy(g.first, clusters->first, (K + 1) * sizeof(size_t));
+        memcpy(g.views, clusters->views, N * sizeof(size_t));
+        memcpy(g.C, cameras, 12 * N * sizeof(double));
+        for (size_t i = 0; i < N; ++i)
+            g.inner[i] = clusters->inner ? clusters->inner[i] : 1;
+        for (size_t k = 0; k < K; ++k) {
+            g.sigma[k] = rmse[k] > 0.0 ? rmse[k] : 1.0;
+            g.iterations[k] = iterations ? iterations[k] : 0;
+            g.status[k] = TRN_OK;
             rep.segment_ba_iterations += g.iterations[k];
-            st = g.status[k];
         }
-    }
-    if (st == TRN_OK) {
         rep.segments = (int)K, rep.segment_stride = 1, rep.components_calibrated = 1;
-        st = register_and_finish(&g, 0, go->outlier_threshold, &rep, Pout);
+        const int blas = trn_blas_single_begin(); /* as trn_network_calibrate_graph: the same cameras */
+        st = register_and_finish(&g, 0, go.outlier_threshold, &rep, Pout);
+        trn_blas_single_end(blas);
     }
     if (st == TRN_OK) {
         memcpy(P, Pout, 12 * m * sizeof(double));
         if (report)
             *report = rep;
     }
-    trn_net_adjacency_free(&adj);
-    free(stamp), free(order), free(ball), free(covered), free(Pout);
+    free(Pout);
     segs_free(&g);
+    return st;
+}
+
+/* One cluster of trn_net_calibrate_graph_clusters: its tracks, calibrated alone. */
+typedef struct cluster_job {
+    size_t m, n;
+    const double *tracks;
+    const trn_graph_clusters *c;
+    const trn_triplet_graph_options *go;
+    int final_ba;
+    double *C, *rmse;
+    int *iterations;
+    trn_status *status;
+} cluster_job;
+
+static void run_cluster(void *ctx, size_t k)
+{
+    const cluster_job *j = (const cluster_job *)ctx;
+    const size_t L = j->c->first[k + 1] - j->c->first[k];
+    size_t ns = 0;
+    trn_status st = trn_graph_cluster_tracks(j->m, j->n, j->tracks, j->c, k, &ns, NULL);
+    double *sub = st == TRN_OK ? malloc((2 * ns * L + 1) * sizeof(double)) : NULL;
+    if (st == TRN_OK && !sub)
+        st = TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK)
+        st = trn_graph_cluster_tracks(j->m, j->n, j->tracks, j->c, k, &ns, sub);
+    if (st == TRN_OK)
+        st = trn_graph_cluster_calibrate(L, ns, sub, j->go, j->final_ba, j->C + 12 * j->c->first[k], j->rmse + k,
+                                         j->iterations + k);
+    j->status[k] = st;
+    free(sub);
+}
+
+trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
+                                            const double *tracks, double *P, trn_network_report *report)
+{
+    trn_graph_clusters c;
+    trn_status st = trn_graph_clusters_make(m, n, tracks, go, &c);
+    if (st != TRN_OK)
+        return st;
+    const size_t K = c.count, N = c.first[K];
+    double *C = calloc(12 * N + 1, sizeof(double)), *rmse = calloc(K + 1, sizeof(double));
+    int *iterations = calloc(K + 1, sizeof(int));
+    trn_status *status = malloc((K + 1) * sizeof(trn_status));
+    st = C && rmse && iterations && status ? TRN_OK : TRN_ERR_NO_MEMORY;
+    double seconds = 0.0;
+    if (st == TRN_OK) {
+        cluster_job job = {m, n, tracks, &c, go, final_ba, C, rmse, iterations, status};
+        const double t0 = trn_net_seconds();
+        trn_parallel_for(K, go->threads, run_cluster, &job);
+        seconds = trn_net_seconds() - t0;
+        for (size_t k = 0; k < K && st == TRN_OK; ++k)
+            st = status[k];
+    }
+    trn_network_report rep;
+    memset(&rep, 0, sizeof rep);
+    if (st == TRN_OK)
+        st = trn_graph_clusters_register(m, n, tracks, &c, C, rmse, iterations, go, final_ba, P, &rep);
+    if (st == TRN_OK && report) {
+        rep.seconds_segments = seconds;
+        *report = rep;
+    }
+    free(C), free(rmse), free(iterations), free(status);
+    trn_graph_clusters_free(&c);
     return st;
 }

@@ -274,3 +274,54 @@ def test_graph_by_clusters_at_the_optimum():
         t.calibrate_graph(tr[:, :20], cluster_views=5)
     with pytest.raises(t.InputError, match="threads"):
         t.calibrate_graph(tr[:, :20], threads=-1)
+
+
+def test_graph_clusters_steps_and_dask():
+    """The clusters path of calibrate_graph run step by step (graph_clusters, Clusters.tracks,
+    calibrate_cluster, register_clusters) and through the Dask recipe on a LocalCluster of two
+    worker processes (calibrate_graph_on, the clusters pickled to the workers' tracks only):
+    calibrate_graph's cameras bitwise, on a 130-view ring. Bad input: exceptions with messages."""
+    import os
+    import pickle
+
+    from distributed import Client, LocalCluster
+
+    P, X, tr = t.ring_scene(130, 4000, seed=2)
+    C, rep, comp = t.calibrate_graph(tr)
+    assert rep["segments"] > 1
+    cl = t.graph_clusters(tr)
+    assert len(cl) == rep["segments"]
+    assert all(len(v) == 20 for v in cl.views) and all(f.sum() >= 1 for f in cl.inner)
+    res = [t.calibrate_cluster(cl.tracks(k)) for k in range(len(cl))]
+    assert all(0.3 < r[1] < 0.7 for r in res)  # 0.5 px of noise
+    Q, rq = t.register_clusters(tr, cl, res)
+    assert np.array_equal(Q, C) and rq["rmse_ba"] == rep["rmse_ba"]
+    back = pickle.loads(pickle.dumps(cl))
+    assert np.array_equal(back.tracks(3, tr), cl.tracks(3), equal_nan=True)
+    with pytest.raises(t.InputError, match="give the tracks"):
+        back.tracks(0)
+    environ = dict(os.environ)  # distributed sets OPENBLAS_NUM_THREADS=1 (and more) in this process
+    try:
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
+                Client(lc) as client:
+            R, rr = t.calibrate_graph_on(tr, client=client, clusters_per_task=3)
+    finally:
+        os.environ.clear()
+        os.environ.update(environ)
+    assert np.array_equal(R, C) and rr["segments"] == rep["segments"]
+    with pytest.raises(t.InputError, match="results for"):
+        t.register_clusters(tr, cl, res[:-1])
+    with pytest.raises(t.InputError, match="shape"):
+        t.register_clusters(tr, cl, [(np.zeros((3, 3, 4)), 1.0, 0)] + res[1:])
+    with pytest.raises(t.InputError, match="graph_clusters"):
+        t.register_clusters(tr, [1, 2], res)
+    with pytest.raises(t.InputError, match="cluster 99"):
+        cl.tracks(99)
+    with pytest.raises(t.InputError, match="clusters_per_task"):
+        t.calibrate_graph_on(tr, clusters_per_task=0)
+    blind = tr.copy()
+    blind[:, 50] = np.nan  # a view that sees nothing: not one connected graph
+    with pytest.raises(t.Error, match="TRN_ERR_DISCONNECTED"):
+        t.graph_clusters(blind)
+    with pytest.raises(t.Error, match="TRN_ERR_INVALID_ARGUMENT"):
+        t.graph_clusters(tr, cluster_views=5)
