@@ -893,7 +893,11 @@ static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_mod
         trn_model start_h, fit_h;
         trn_lm_report rep_h;
         int charts_h, unguarded;
-        if (!from[k] || fit_model(&oh, from[k], n, t, s, Si, 0, &start_h, &fit_h, &rep_h, &charts_h, &unguarded) != TRN_OK)
+        /* a held fit whose pixel cameras give no model with its x0 cannot be the result (its
+         * tables are not defined): seen on a Fig. 7 scene, the held fit 5% below the free one
+         * on the sample, then the whole estimate refused */
+        if (!from[k] || fit_model(&oh, from[k], n, t, s, Si, 0, &start_h, &fit_h, &rep_h, &charts_h, &unguarded) != TRN_OK ||
+            pixel_model_ok(&fit_h, Si) != TRN_OK)
             continue;
         const double g = sample_geometric(&fit_h, n, t);
         if (st == TRN_OK && !(g < best)) {
