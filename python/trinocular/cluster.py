@@ -119,7 +119,12 @@ def calibrate_graph_on(tracks, client=None, final_ba=True, clusters_per_task: in
     cl = graph_clusters(t, cluster_views=options.get("cluster_views"),
                         **({"min_pair_tracks": options["min_pair_tracks"]} if "min_pair_tracks" in options else {}))
     subs = [cl.tracks(k) for k in range(len(cl))]
-    bag = db.from_sequence(subs, partition_size=int(clusters_per_task))
-    tasks = bag.map_partitions(_calibrate_clusters, final_ba, options)
-    results = list(client.compute(tasks).result()) if client is not None else list(tasks.compute())
+    if client is not None:  # the sub-problems scattered, not embedded in the task graph
+        chunks = [subs[i:i + int(clusters_per_task)] for i in range(0, len(subs), int(clusters_per_task))]
+        futures = client.map(_calibrate_clusters, client.scatter(chunks), final_ba=final_ba, options=options,
+                             pure=False)
+        results = [r for part in client.gather(futures) for r in part]
+    else:
+        bag = db.from_sequence(subs, partition_size=int(clusters_per_task))
+        results = list(bag.map_partitions(_calibrate_clusters, final_ba, options).compute())
     return register_clusters(t, cl, results, final_ba=final_ba, **options)

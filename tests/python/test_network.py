@@ -309,6 +309,8 @@ def test_graph_clusters_steps_and_dask():
         os.environ.clear()
         os.environ.update(environ)
     assert np.array_equal(R, C) and rr["segments"] == rep["segments"]
+    R2, _ = t.calibrate_graph_on(tr)  # Dask's default scheduler, no client
+    assert np.array_equal(R2, C)
     with pytest.raises(t.InputError, match="results for"):
         t.register_clusters(tr, cl, res[:-1])
     with pytest.raises(t.InputError, match="shape"):
