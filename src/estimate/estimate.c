@@ -324,7 +324,14 @@ static trn_status pixel_model(const double *P, const trn_model *m, trn_model *ou
  * near-degenerate cameras (rank-deficient rows, near-collinear pinholes) where every
  * error but the geometric one is unreliable, and then fail when the result's model was
  * built. */
-static trn_status pixel_model_ok(const trn_model *m, const double Si[3][9])
+/* What pixel_model_ok built last for the model `of`: the result's pixel model when the fit ends
+ * there (refine_result), not built twice. */
+typedef struct pixel_memo {
+    trn_model of, pix;
+    int valid;
+} pixel_memo;
+
+static trn_status pixel_model_ok(const trn_model *m, const double Si[3][9], pixel_memo *memo)
 {
     trn_model pm;
     double Pc[36], Pp[36];
@@ -335,6 +342,8 @@ static trn_status pixel_model_ok(const trn_model *m, const double Si[3][9])
     }
     if (st == TRN_OK)
         st = pixel_model(Pp, m, &pm);
+    if (memo && st == TRN_OK)
+        memo->of = *m, memo->pix = pm, memo->valid = 1;
     return st == TRN_OK ? TRN_OK : TRN_ERR_DEGENERATE;
 }
 
@@ -382,7 +391,7 @@ static trn_status pixel_cameras_ok(const fit *f, const double *p)
             if (!(vs[j] >= X0_FREE_SINE_FRACTION * f->vs0[j]))
                 return TRN_ERR_DEGENERATE;
     }
-    return st == TRN_OK ? pixel_model_ok(&m, f->Si) : TRN_ERR_DEGENERATE;
+    return st == TRN_OK ? pixel_model_ok(&m, f->Si, NULL) : TRN_ERR_DEGENERATE;
 }
 
 static trn_status plus(void *user, const double *x, const double *delta, double *xn)
@@ -752,7 +761,7 @@ static trn_status fit_run(fit *fp, const trn_estimate_options *o, const trn_mode
  * the fitted model, the report and (MINIMAL) the charts used. */
 static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, size_t n, const double *t, double s,
                             const double Si[3][9], int guard_always, trn_model *start_out, trn_model *fitted,
-                            trn_lm_report *rep, int *charts, int *unguarded)
+                            trn_lm_report *rep, int *charts, int *unguarded, pixel_memo *memo)
 {
     fit f;
     memset(&f, 0, sizeof f);
@@ -793,7 +802,7 @@ static trn_status fit_model(const trn_estimate_options *o, const trn_model *m0, 
         f.Si = NULL;
     trn_status st = fit_run(&f, o, m0, start_out, fitted, rep, charts);
     *unguarded = guard && !f.Si;
-    if (guard && !f.Si && (st != TRN_OK || pixel_model_ok(fitted, guard) != TRN_OK)) {
+    if (guard && !f.Si && (st != TRN_OK || pixel_model_ok(fitted, guard, memo) != TRN_OK)) {
         *unguarded = 0;
         const trn_lm_report first = *rep;
         if (f.nopt.sampson_subset)
@@ -886,7 +895,7 @@ static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_mod
         of.params = TRN_PARAMS_FULL;
         trn_model sf;
         int cf, uf;
-        if (fit_model(&of, m0, n, t, s, Si, 0, &sf, &via_full, &rf, &cf, &uf) == TRN_OK)
+        if (fit_model(&of, m0, n, t, s, Si, 0, &sf, &via_full, &rf, &cf, &uf, NULL) == TRN_OK)
             from[2] = &via_full;
     }
     for (int k = 0; k < 3; ++k) {
@@ -896,8 +905,8 @@ static trn_status tri_epi_x0_choice(const trn_estimate_options *o, const trn_mod
         /* a held fit whose pixel cameras give no model with its x0 cannot be the result (its
          * tables are not defined): seen on a Fig. 7 scene, the held fit 5% below the free one
          * on the sample, then the whole estimate refused */
-        if (!from[k] || fit_model(&oh, from[k], n, t, s, Si, 0, &start_h, &fit_h, &rep_h, &charts_h, &unguarded) != TRN_OK ||
-            pixel_model_ok(&fit_h, Si) != TRN_OK)
+        if (!from[k] || fit_model(&oh, from[k], n, t, s, Si, 0, &start_h, &fit_h, &rep_h, &charts_h, &unguarded, NULL) != TRN_OK ||
+            pixel_model_ok(&fit_h, Si, NULL) != TRN_OK)
             continue;
         const double g = sample_geometric(&fit_h, n, t);
         if (st == TRN_OK && !(g < best)) {
@@ -930,6 +939,7 @@ typedef struct refine_state {
     int charts, unguarded; /* unguarded: SAMPSON's fit ran without the guard (fit_model) */
     int at_infinity, matched, geometric, fallback;
     fo_sample smp;         /* SAMPSON: the sample at the fitted cameras, NULL t when not made */
+    pixel_memo memo;       /* the main fit's guard: its result's pixel model */
 } refine_state;
 
 /* The start: the linear cameras or Pstart, normalised, and its model m0 (x0 at the centre, at
@@ -985,7 +995,7 @@ static trn_status refine_fit(refine_state *f, trn_status st)
     }
     if (st == TRN_OK)
         st = fit_model(o, &f->m0, f->n, f->t, f->s, f->Si, 0, &f->start, &f->fitted, &f->rep, &f->charts,
-                       &f->unguarded);
+                       &f->unguarded, &f->memo);
     if (o->error == TRN_ERROR_TRI_EPI && o->x0_motion == TRN_X0_MOTION_AUTO &&
         (st == TRN_OK || st == TRN_ERR_DEGENERATE)) { /* trn_x0_motion: TRI_EPI's choice of x0 */
         trn_model mc;
@@ -1028,7 +1038,7 @@ static void refine_matched_rounds(refine_state *f)
         mr_o.x0 = xa;
         mr_o.x3 = xb;
         if (trn_model_from_cameras(Pc, &mr_o, &mr) != TRN_OK ||
-            fit_model(f->o, &mr, f->n, f->t, f->s, f->Si, 0, &st_r, &fit_r, &rep_r, &charts_r, &f->unguarded) != TRN_OK)
+            fit_model(f->o, &mr, f->n, f->t, f->s, f->Si, 0, &st_r, &fit_r, &rep_r, &charts_r, &f->unguarded, NULL) != TRN_OK)
             break;
         free(f->smp.t); /* made at the cameras before this fit */
         f->smp.t = NULL;
@@ -1059,7 +1069,7 @@ static void refine_sampson_check(refine_state *f, int quick, trn_estimate_result
     trn_lm_report rep_g;
     int charts_g;
     if (f->unguarded && !(result->first_order_mismatch <= TRN_SAMPSON_MISMATCH_MAX) &&
-        fit_model(f->o, &f->m0, f->n, f->t, f->s, f->Si, 1, &start_g, &fit_g, &rep_g, &charts_g, &f->unguarded) ==
+        fit_model(f->o, &f->m0, f->n, f->t, f->s, f->Si, 1, &start_g, &fit_g, &rep_g, &charts_g, &f->unguarded, NULL) ==
             TRN_OK &&
         trn_model_cameras(&fit_g, Pc) == TRN_OK && fo_sample_make(Pc, &fit_g, f->t, f->n, &f->smp) == 0) {
         const double mm = fo_mismatch(&fit_g, &f->smp);
@@ -1103,7 +1113,10 @@ static trn_status refine_result(const refine_state *f, const double *triplets, s
         trn_la_canonical_sign_unit(result->cameras + 12 * j, 12);
         trn_la_canonical_sign_unit(P0 + 12 * j, 12);
     }
-    if (st == TRN_OK)
+    const int memo = !f->fallback && !f->geometric && f->memo.valid && memcmp(&f->memo.of, &f->fitted, sizeof f->fitted) == 0;
+    if (st == TRN_OK && memo) /* the same cameras, the same x0: the guard built it */
+        pix_final = f->memo.pix;
+    else if (st == TRN_OK)
         st = pixel_model(result->cameras, &f->fitted, &pix_final);
     if (st == TRN_OK)
         st = pixel_model(P0, &f->start, &pix_initial); /* x0 where the fit starts: comparable tables */
@@ -1305,13 +1318,14 @@ static double x0_sine(const double Pn[36], const double x0[4])
 
 trn_status trn_estimate_centre_x0(const double Pn[36], double x0[4])
 {
-    /* from the raw DLT only: the corrected start of trn_triangulate needs a model of Pn
-     * (four SVDs), and this point only says where x0 is held */
+    /* from the raw DLT only, by Gauss-Newton (the corrected start of trn_triangulate needs a
+     * model of Pn, four SVDs, and its LM ten times the work: this point only says where x0
+     * is held) */
     const double zero[6] = {0, 0, 0, 0, 0, 0};
     double d;
     if (!trn_all_finite(Pn, 36))
         return TRN_ERR_NONFINITE;
-    trn_tri_refine(Pn, zero, NULL, TRN_TRI_FTOL, x0, &d);
+    trn_tri_gauss_newton(Pn, zero, NULL, TRN_TRI_FTOL, x0, &d);
     if (!isfinite(d))
         return TRN_ERR_DEGENERATE;
     /* The centroids' rays can meet near the trifocal plane (a scene in a slab around it):

@@ -16,7 +16,8 @@ int trn_normalise_triplets(size_t n, const double *triplets, size_t stride, doub
                            double Si[3][9], double *s);
 
 /* TRN_X0_CENTRE's x0 for normalised cameras Pn (36): the point they see at the centroid
- * of every image (normalised coordinates 0), triangulated (LM from the DLT point). Returns
+ * of every image (normalised coordinates 0), triangulated (Gauss-Newton from the DLT point,
+ * trn_tri_gauss_newton). Returns
  * TRN_ERR_NONFINITE for non-finite cameras, or TRN_ERR_DEGENERATE when the point lies within a sine of
  * TRN_X0_CENTRE_MIN_SINE of the trifocal plane (collinear: of the baseline); the
  * estimator then takes the default place. */

@@ -264,12 +264,14 @@ static int point_gauss_newton(const double *P, const double *u, const double X[4
 /* Gauss-Newton steps a sample point takes at most (measured on 20-triplet fits: 1-2). */
 #define SAMPLE_STEPS 5
 
-/* The sample's point of triplet u (trn_tri_sample) from the start S: Gauss-Newton steps while
- * they lower its cost, until one lowers it by ftol relative or less. */
-static void sample_point(const double *P, const double *u, const double S[4], double ftol, double X[4], double *delta)
+void trn_tri_gauss_newton(const double *P, const double *u, const double *start, double ftol, double X[4],
+                          double *delta)
 {
     double d = INFINITY, r[6];
-    memcpy(X, S, 4 * sizeof(double));
+    if (start)
+        memcpy(X, start, 4 * sizeof(double));
+    else
+        trn_tri_dlt_fast(P, u, X);
     if (trn_tri_reproject(P, u, X, r, NULL))
         d = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
     for (int it = 0; it < SAMPLE_STEPS && isfinite(d); ++it) {
@@ -313,7 +315,7 @@ static void tri_points(const double *P, const trn_model *model, size_t n, const 
             if (sample) {
                 if (!have_corr)
                     trn_tri_dlt_fast(P, u, S);
-                sample_point(P, u, S, ftol, Xk, &d);
+                trn_tri_gauss_newton(P, u, S, ftol, Xk, &d);
             } else {
                 trn_tri_refine(P, u, NULL, TRN_TRI_FTOL, Xk, &d);
                 double X2[4], d2;

@@ -44,6 +44,14 @@ void trn_tri_all(const double *P, size_t n, const double *triplets, size_t strid
 void trn_tri_sample(const double *P, const trn_model *model, size_t n, const double *triplets, size_t stride,
                     double ftol, double *X, double *delta);
 
+/* One triplet's point by undamped Gauss-Newton steps from start (unit 4-vector; NULL: the DLT
+ * point), each kept while it lowers the point's cost, until one lowers it by ftol relative or
+ * less (at most 5; trn_tri_refine's LM when the start projects at infinity): X (unit,
+ * canonical sign) and its delta. The sample's per point (trn_tri_sample), and x0 at the
+ * centroids' rays. */
+void trn_tri_gauss_newton(const double *P, const double *u, const double *start, double ftol, double X[4],
+                          double *delta);
+
 /* One triplet: the optimal X (4, unit, canonical sign) and its Eq. 15 term delta (px^2,
  * +INFINITY when X projects at infinity), refined by LM to a relative decrease ftol from a
  * given start (unit 4-vector; NULL: the DLT point). X may not alias start. */
