@@ -193,11 +193,7 @@ trn_status trn_network_calibrate_graph(size_t m, size_t n, const double *tracks,
                                        trn_network_report *report,
                                        int *view_component)
 {
-    trn_triplet_graph_options go;
-    if (graph_options)
-        go = *graph_options;
-    else
-        trn_triplet_graph_options_init(&go);
+    trn_triplet_graph_options go = trn_net_graph_options(graph_options);
     if (go.cluster_views < 6 || go.cluster_views > 1000 || go.cluster_threshold < 0 || go.threads < 0)
         return TRN_ERR_INVALID_ARGUMENT;
     const int blas = trn_blas_single_begin(); /* small LAPACK calls: no OpenBLAS threads (blas_threads.h) */

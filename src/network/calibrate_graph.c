@@ -636,11 +636,7 @@ trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_
         return TRN_ERR_INVALID_ARGUMENT;
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
-    trn_triplet_graph_options go;
-    if (graph_options)
-        go = *graph_options;
-    else
-        trn_triplet_graph_options_init(&go);
+    trn_triplet_graph_options go = trn_net_graph_options(graph_options);
     const double t0 = trn_net_seconds();
     gwork w;
     memset(&w, 0, sizeof w);

@@ -434,11 +434,7 @@ trn_status trn_triplet_graph_build(size_t m, size_t n, const double *tracks,
     if (!tracks || !out)
         return TRN_ERR_NULL_POINTER;
     *out = NULL;
-    trn_triplet_graph_options o;
-    if (options)
-        o = *options;
-    else
-        trn_triplet_graph_options_init(&o);
+    trn_triplet_graph_options o = trn_net_graph_options(options);
     if (m < 3 || m > 4096 || o.min_pair_tracks < 8 || o.min_pair_inliers < 8 || o.min_triplet_tracks < 4 ||
         !(o.noise > 0.0) || !isfinite(o.noise) || o.registration_loops < 0 ||
         !(o.gamma_ransac_threshold >= 0.0) || !isfinite(o.gamma_ransac_threshold) ||

@@ -55,6 +55,17 @@ static inline int trn_net_seen(const double *p)
 {
     return p[0] == p[0]; /* not NaN */
 }
+/* The graph options given, or the defaults for NULL (every entry point's first step). */
+static inline trn_triplet_graph_options trn_net_graph_options(const trn_triplet_graph_options *options)
+{
+    trn_triplet_graph_options o;
+    if (options)
+        o = *options;
+    else
+        trn_triplet_graph_options_init(&o);
+    return o;
+}
+
 /* TRN_ERR_NONFINITE for an Inf or a NaN paired with a number. */
 trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks);
 /* Per view v the similarity S + 9v centring its points at sqrt(2) mean distance, and the

@@ -684,11 +684,7 @@ trn_status trn_graph_clusters_make(size_t m, size_t n, const double *tracks, con
     if (!tracks || !clusters)
         return TRN_ERR_NULL_POINTER;
     memset(clusters, 0, sizeof *clusters);
-    trn_triplet_graph_options go;
-    if (options)
-        go = *options;
-    else
-        trn_triplet_graph_options_init(&go);
+    trn_triplet_graph_options go = trn_net_graph_options(options);
     if (m < 3 || m > 4096 || go.cluster_views < 6 || go.cluster_views > 1000 || n > SIZE_MAX / (2 * m * sizeof(double)))
         return TRN_ERR_INVALID_ARGUMENT;
     trn_status st = trn_net_check_tracks(m, n, tracks);
@@ -748,11 +744,7 @@ trn_status trn_graph_cluster_calibrate(size_t views, size_t n, const double *tra
 {
     if (!tracks || !P)
         return TRN_ERR_NULL_POINTER;
-    trn_triplet_graph_options go;
-    if (options)
-        go = *options;
-    else
-        trn_triplet_graph_options_init(&go);
+    trn_triplet_graph_options go = trn_net_graph_options(options);
     if (final_ba < 0 || views < 3)
         return TRN_ERR_INVALID_ARGUMENT;
     trn_network_report rep;
@@ -774,11 +766,7 @@ trn_status trn_graph_clusters_register(size_t m, size_t n, const double *tracks,
 {
     if (!tracks || !clusters || !cameras || !rmse || !P)
         return TRN_ERR_NULL_POINTER;
-    trn_triplet_graph_options go;
-    if (options)
-        go = *options;
-    else
-        trn_triplet_graph_options_init(&go);
+    trn_triplet_graph_options go = trn_net_graph_options(options);
     const size_t K = clusters->count;
     if (final_ba < 0 || K < 2 || m < 3 || m > 4096 || !clusters_ok(clusters, m) ||
         n > SIZE_MAX / (2 * m * sizeof(double)))
