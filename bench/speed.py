@@ -46,9 +46,14 @@ def main(argv):
     for r in ba:
         if r["bench"] == "ba_ratio":
             check(f"own BA vs Ceres DENSE_SCHUR, n = {r['n']}", r["ceres_over_own"], 2.0)
+            if "ceres_over_own_paired" in r:
+                check(f"  the same, paired median of the rounds", r["ceres_over_own_paired"], 2.0)
             check(f"  final cost rel. difference, n = {r['n']}", abs(r["final_cost_rel_diff"]), 1e-9, False)
         elif r["bench"] == "fit_ratio":
             check(f"point-free fit vs Ceres BA, n = {r['n']}", r["ceres_over_fit"], 5.0 if r["n"] < 1000 else 10.0)
+            if "ceres_over_fit_paired" in r:
+                check(f"  the same, paired median of the rounds", r["ceres_over_fit_paired"],
+                      5.0 if r["n"] < 1000 else 10.0)
             check(f"  its geometric error over BA's - 1, n = {r['n']}", r["geometric_rel_to_ba"], 0.01, False)
         elif r["bench"] == "backend_ratio":
             check(f"backend='ceres' over plain Ceres, n = {r['n']}", r["backend_over_ceres"], 1.5, False)
