@@ -156,10 +156,11 @@ _dp = ctypes.POINTER(ctypes.c_double)
 
 
 def _arr(n: int | None = None):
-    """A C-contiguous float64 array argument, of n elements when n is given."""
+    """A C-contiguous, aligned float64 array argument, of n elements when n is given (an
+    unaligned one is refused here, never read by C: the functions copy theirs aligned first)."""
     if n is None:
-        return ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
-    return ndpointer(dtype=np.float64, shape=(n,), flags="C_CONTIGUOUS")
+        return ndpointer(dtype=np.float64, flags="C_CONTIGUOUS,ALIGNED")
+    return ndpointer(dtype=np.float64, shape=(n,), flags="C_CONTIGUOUS,ALIGNED")
 
 
 declared: dict = {}

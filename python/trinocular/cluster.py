@@ -121,9 +121,10 @@ def calibrate_graph_on(tracks, client=None, final_ba=True, clusters_per_task: in
     subs = [cl.tracks(k) for k in range(len(cl))]
     if client is not None:  # the sub-problems scattered, not embedded in the task graph
         chunks = [subs[i:i + int(clusters_per_task)] for i in range(0, len(subs), int(clusters_per_task))]
-        futures = client.map(_calibrate_clusters, client.scatter(chunks), final_ba=final_ba, options=options,
-                             pure=False)
+        data = client.scatter(chunks)  # held until gathered: a released scatter is forgotten mid-run
+        futures = client.map(_calibrate_clusters, data, final_ba=final_ba, options=options, pure=False)
         results = [r for part in client.gather(futures) for r in part]
+        del futures, data
     else:
         bag = db.from_sequence(subs, partition_size=int(clusters_per_task))
         results = list(bag.map_partitions(_calibrate_clusters, final_ba, options).compute())

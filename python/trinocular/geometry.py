@@ -69,7 +69,9 @@ def _real_array(x, name: str) -> np.ndarray:
     if a.dtype.kind not in "iuf":
         raise InputError(f"{name} must be real numbers, got dtype {a.dtype}"
                          + (" (bool arrays are refused: they are masks, not coordinates)" if a.dtype.kind == "b" else ""))
-    return a.astype(np.float64, copy=False)
+    # native float64 on 8-byte boundaries: an array unpickled from a buffer (a Dask worker's,
+    # np.frombuffer at an offset) can start anywhere, and C reads doubles aligned
+    return np.require(a, dtype=np.float64, requirements=["ALIGNED"])
 
 
 def _tolerance(tol) -> float:

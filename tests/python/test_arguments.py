@@ -127,3 +127,33 @@ def test_allocation_failure_is_ours(monkeypatch):
     with pytest.raises(trn.OutOfMemoryError) as exc:
         trn.ring_scene(12, 100)
     assert exc.value.status == 12 and isinstance(exc.value, MemoryError) and "ring_scene" in str(exc.value)
+
+
+def _misaligned(a):
+    """a's float64 values in a buffer that starts 4 bytes off an 8-byte boundary (what an
+    array unpickled from a Dask worker's buffer, or np.frombuffer at an offset, can be)."""
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    out = np.frombuffer(bytearray(a.nbytes + 4), dtype=np.float64, count=a.size, offset=4).reshape(a.shape)
+    out[...] = a
+    assert not out.flags.aligned
+    return out
+
+
+def test_misaligned_arrays_are_copied_aligned():
+    """An unaligned float64 array (UBSan's misaligned load in a Dask worker, which aborted it)
+    gives the results of the aligned one, through the common conversion; the declared
+    argument types refuse an unaligned one that bypasses it."""
+    import ctypes
+
+    P, X, tr = trn.synthetic_scene(n=30, seed=3, noise=1.0)
+    a = trn.estimate(tr)
+    b = trn.estimate(_misaligned(tr))
+    assert np.array_equal(a.cameras, b.cameras)
+    Pn, Xn, tracks = trn.ring_scene(24, 600, seed=2)
+    assert np.array_equal(trn.geometric_error(P, tr), trn.geometric_error(_misaligned(P), _misaligned(tr)))
+    r1 = trn.calibrate_cluster(tracks)
+    r2 = trn.calibrate_cluster(_misaligned(tracks))
+    assert np.array_equal(r1[0], r2[0]) and r1[1] == r2[1]
+    with pytest.raises(ctypes.ArgumentError, match="ALIGNED"):
+        trn._lib.lib.trn_geometric_error(_misaligned(P).reshape(-1), 30, np.ascontiguousarray(tr).reshape(-1), 6,
+                                          ctypes.byref(ctypes.c_double()), None)
