@@ -319,17 +319,18 @@ trn_status trn_est_full_retract(double x[27], int collinear, int hold_x0)
 /* FULL's manifold step: x_new = balance(x + B(x) delta). */
 static trn_status pixel_model(const double *P, const trn_model *m, trn_model *out);
 
-/* The pixel cameras of FULL parameters p still give a model with x0 (x3) where the frame
- * has them: else TRN_ERR_DEGENERATE. Fits were seen to creep, at a falling cost, into
- * near-degenerate cameras (rank-deficient rows, near-collinear pinholes) where every
- * error but the geometric one is unreliable, and then fail when the result's model was
- * built. */
 /* What pixel_model_ok built last for the model `of`: the result's pixel model when the fit ends
  * there (refine_result), not built twice. */
 typedef struct pixel_memo {
     trn_model of, pix;
     int valid;
 } pixel_memo;
+
+/* The pixel cameras of FULL parameters p still give a model with x0 (x3) where the frame
+ * has them: else TRN_ERR_DEGENERATE (memo, when not NULL, keeps the model built). Fits were
+ * seen to creep, at a falling cost, into near-degenerate cameras (rank-deficient rows,
+ * near-collinear pinholes) where every error but the geometric one is unreliable, and then
+ * fail when the result's model was built. */
 
 static trn_status pixel_model_ok(const trn_model *m, const double Si[3][9], pixel_memo *memo)
 {

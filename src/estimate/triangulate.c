@@ -45,6 +45,16 @@ int trn_tri_reproject(const double *P, const double *u, const double X[4], doubl
     return 1;
 }
 
+/* Eq. 15's term of X for triplet u: the sum of its six squared residuals (px^2), +INFINITY
+ * when X projects at infinity in a view. */
+static double point_delta(const double *P, const double *u, const double X[4])
+{
+    double r[6];
+    if (!trn_tri_reproject(P, u, X, r, NULL))
+        return INFINITY;
+    return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+}
+
 static trn_status point_eval(void *user, const double *X, double *r, double *J)
 {
     const point_problem *pp = (const point_problem *)user;
@@ -218,12 +228,7 @@ void trn_tri_refine(const double *P, const double *u, const double *start, doubl
     if (trn_lm_solve(&pr, &o, X, ws, sizeof ws / sizeof ws[0], &rep) != TRN_OK || !isfinite(rep.final_cost))
         memcpy(X, Xs, sizeof Xs); /* the start; its delta below says what it is worth */
     trn_la_canonical_sign_unit(X, 4);
-    double r[6];
-    if (!trn_tri_reproject(P, u, X, r, NULL)) {
-        *delta = INFINITY;
-        return;
-    }
-    *delta = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+    *delta = point_delta(P, u, X);
 }
 
 /* Triplets per chunk of the first-order corrections (stack only). */
@@ -253,11 +258,7 @@ static int point_gauss_newton(const double *P, const double *u, const double X[4
         return 0;
     for (int a = 0; a < 4; ++a)
         Xn[a] = X[a] + b[a];
-    if (trn_normalize(Xn, 4, Xn) == 0.0 || !trn_tri_reproject(P, u, Xn, r, NULL)) {
-        *dn = INFINITY;
-        return 1;
-    }
-    *dn = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+    *dn = trn_normalize(Xn, 4, Xn) == 0.0 ? INFINITY : point_delta(P, u, Xn);
     return 1;
 }
 
@@ -267,13 +268,11 @@ static int point_gauss_newton(const double *P, const double *u, const double X[4
 void trn_tri_gauss_newton(const double *P, const double *u, const double *start, double ftol, double X[4],
                           double *delta)
 {
-    double d = INFINITY, r[6];
     if (start)
         memcpy(X, start, 4 * sizeof(double));
     else
         trn_tri_dlt_fast(P, u, X);
-    if (trn_tri_reproject(P, u, X, r, NULL))
-        d = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+    double d = point_delta(P, u, X);
     for (int it = 0; it < SAMPLE_STEPS && isfinite(d); ++it) {
         double Xn[4], dn;
         if (!point_gauss_newton(P, u, X, Xn, &dn) || !(dn < d))
@@ -313,9 +312,7 @@ static void tri_points(const double *P, const trn_model *model, size_t n, const 
             if (have_corr)
                 trn_tri_dlt_fast(P, corr + 6 * l, S);
             if (sample) {
-                if (!have_corr)
-                    trn_tri_dlt_fast(P, u, S);
-                trn_tri_gauss_newton(P, u, S, ftol, Xk, &d);
+                trn_tri_gauss_newton(P, u, have_corr ? S : NULL, ftol, Xk, &d);
             } else {
                 trn_tri_refine(P, u, NULL, TRN_TRI_FTOL, Xk, &d);
                 double X2[4], d2;
