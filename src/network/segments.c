@@ -53,13 +53,29 @@ static size_t cluster_size(const segs *g, size_t k)
     return g->first[k + 1] - g->first[k];
 }
 
-/* 1 when cluster k sees track t twice or more */
-static int seen_twice(const segs *g, size_t k, size_t t)
+/* The tracks two or more of the L views vk see (one pass over the tracks): their indices
+ * into keep (NULL: counted only), their count returned. */
+static size_t cluster_rows(size_t m, size_t n, const double *tracks, const size_t *vk, size_t L, size_t *keep)
 {
-    int seen = 0;
-    for (size_t i = g->first[k]; i < g->first[k + 1] && seen < 2; ++i)
-        seen += trn_net_seen(g->tracks + 2 * (t * g->m + g->views[i]));
-    return seen >= 2;
+    size_t ns = 0;
+    for (size_t t = 0; t < n; ++t) {
+        int seen = 0;
+        for (size_t i = 0; i < L && seen < 2; ++i)
+            seen += trn_net_seen(tracks + 2 * (t * m + vk[i]));
+        if (seen >= 2 && keep)
+            keep[ns] = t;
+        ns += seen >= 2;
+    }
+    return ns;
+}
+
+/* Rows keep[0 .. ns) of the tracks, restricted to the L views vk, into sub (ns x L x 2). */
+static void cluster_copy(size_t m, const double *tracks, const size_t *vk, size_t L, const size_t *keep, size_t ns,
+                         double *sub)
+{
+    for (size_t r = 0; r < ns; ++r)
+        for (size_t i = 0; i < L; ++i)
+            memcpy(sub + 2 * (r * L + i), tracks + 2 * (keep[r] * m + vk[i]), 2 * sizeof(double));
 }
 
 /* Cluster k: its tracks (seen by two or more of its views), calibrated by g->calibrate. */
@@ -67,19 +83,16 @@ static void calibrate_cluster(void *ctx, size_t k)
 {
     segs *g = (segs *)ctx;
     const size_t m = g->m, n = g->n, L = cluster_size(g, k), *vk = g->views + g->first[k];
-    size_t *keep = malloc((n + 1) * sizeof(size_t)), ns = 0; /* its tracks, found in one pass */
-    for (size_t t = 0; keep && t < n; ++t)
-        if (seen_twice(g, k, t))
-            keep[ns++] = t;
+    size_t *keep = malloc((n + 1) * sizeof(size_t)), ns = 0;
+    if (keep)
+        ns = cluster_rows(m, n, g->tracks, vk, L, keep);
     double *sub = keep ? malloc((2 * ns * L + 1) * sizeof(double)) : NULL;
     if (!sub) {
         free(keep);
         g->status[k] = TRN_ERR_NO_MEMORY;
         return;
     }
-    for (size_t r = 0; r < ns; ++r)
-        for (size_t i = 0; i < L; ++i)
-            memcpy(sub + 2 * (r * L + i), g->tracks + 2 * (keep[r] * m + vk[i]), 2 * sizeof(double));
+    cluster_copy(m, g->tracks, vk, L, keep, ns, sub);
     free(keep);
     trn_network_report rep;
     memset(&rep, 0, sizeof rep);
@@ -722,19 +735,16 @@ trn_status trn_graph_cluster_tracks(size_t m, size_t n, const double *tracks, co
     if (k >= clusters->count || !clusters_ok(clusters, m))
         return TRN_ERR_INVALID_ARGUMENT;
     const size_t L = clusters->first[k + 1] - clusters->first[k], *vk = clusters->views + clusters->first[k];
-    size_t ns = 0;
-    for (size_t t = 0; t < n; ++t) {
-        int seen = 0;
-        for (size_t i = 0; i < L && seen < 2; ++i)
-            seen += trn_net_seen(tracks + 2 * (t * m + vk[i]));
-        if (seen < 2)
-            continue;
-        if (sub)
-            for (size_t i = 0; i < L; ++i)
-                memcpy(sub + 2 * (ns * L + i), tracks + 2 * (t * m + vk[i]), 2 * sizeof(double));
-        ++ns;
+    if (!sub) {
+        *count = cluster_rows(m, n, tracks, vk, L, NULL);
+        return TRN_OK;
     }
-    *count = ns;
+    size_t *keep = malloc((n + 1) * sizeof(size_t));
+    if (!keep)
+        return TRN_ERR_NO_MEMORY;
+    *count = cluster_rows(m, n, tracks, vk, L, keep);
+    cluster_copy(m, tracks, vk, L, keep, *count, sub);
+    free(keep);
     return TRN_OK;
 }
 
@@ -827,19 +837,19 @@ typedef struct cluster_job {
 static void run_cluster(void *ctx, size_t k)
 {
     const cluster_job *j = (const cluster_job *)ctx;
-    const size_t L = j->c->first[k + 1] - j->c->first[k];
-    size_t ns = 0;
-    trn_status st = trn_graph_cluster_tracks(j->m, j->n, j->tracks, j->c, k, &ns, NULL);
-    double *sub = st == TRN_OK ? malloc((2 * ns * L + 1) * sizeof(double)) : NULL;
-    if (st == TRN_OK && !sub)
-        st = TRN_ERR_NO_MEMORY;
-    if (st == TRN_OK)
-        st = trn_graph_cluster_tracks(j->m, j->n, j->tracks, j->c, k, &ns, sub);
-    if (st == TRN_OK)
+    const size_t L = j->c->first[k + 1] - j->c->first[k], *vk = j->c->views + j->c->first[k];
+    size_t *keep = malloc((j->n + 1) * sizeof(size_t)), ns = 0; /* its tracks, found in one pass */
+    if (keep)
+        ns = cluster_rows(j->m, j->n, j->tracks, vk, L, keep);
+    double *sub = keep ? malloc((2 * ns * L + 1) * sizeof(double)) : NULL;
+    trn_status st = sub ? TRN_OK : TRN_ERR_NO_MEMORY;
+    if (st == TRN_OK) {
+        cluster_copy(j->m, j->tracks, vk, L, keep, ns, sub);
         st = trn_graph_cluster_calibrate(L, ns, sub, j->go, j->final_ba, j->C + 12 * j->c->first[k], j->rmse + k,
                                          j->iterations + k);
+    }
     j->status[k] = st;
-    free(sub);
+    free(keep), free(sub);
 }
 
 trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
