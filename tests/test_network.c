@@ -1757,16 +1757,20 @@ END_TEST
 
 /* The clusters' three public steps (trinocular/network.h: trn_graph_clusters_make,
  * trn_graph_cluster_tracks and _calibrate, trn_graph_clusters_register), run one by one as a
- * distributed caller runs them, give trn_network_calibrate_graph's cameras bitwise: a 130-view
- * ring (more than cluster_threshold), 0.5 px. Bad input: exact statuses. */
+ * distributed caller runs them, give trn_network_calibrate_graph's cameras bitwise: a 48-view
+ * ring, 0.5 px, cluster_threshold lowered to 30 so that it goes by clusters (small enough
+ * for valgrind). Bad input: exact statuses. */
 START_TEST(test_graph_clusters_steps)
 {
-    scene s = scene_make(233, 130, 4000, 0.5, 1);
+    scene s = scene_make(233, 48, 1500, 0.5, 1);
     trn_network_report rep, rs;
-    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, NULL, 50, s.Pe, &rep, NULL), TRN_OK);
+    trn_triplet_graph_options lo;
+    trn_triplet_graph_options_init(&lo);
+    lo.cluster_threshold = 30;
+    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, &lo, 50, s.Pe, &rep, NULL), TRN_OK);
     ck_assert_int_gt(rep.segments, 1);
     trn_graph_clusters c;
-    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, NULL, &c), TRN_OK);
+    ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, &lo, &c), TRN_OK);
     ck_assert_int_eq((int)c.count, rep.segments);
     double *C = calloc(12 * c.first[c.count], sizeof(double)), *rmse = calloc(c.count, sizeof(double));
     int *its = calloc(c.count, sizeof(int)), sum = 0;
@@ -1778,7 +1782,7 @@ START_TEST(test_graph_clusters_steps)
         double *sub = malloc(2 * ns * L * sizeof(double));
         ck_assert_int_eq(trn_graph_cluster_tracks(s.m, s.n, s.t, &c, k, &ns2, sub), TRN_OK);
         ck_assert_uint_eq(ns, ns2);
-        ck_assert_int_eq(trn_graph_cluster_calibrate(L, ns, sub, NULL, 50, C + 12 * c.first[k], rmse + k, its + k),
+        ck_assert_int_eq(trn_graph_cluster_calibrate(L, ns, sub, &lo, 50, C + 12 * c.first[k], rmse + k, its + k),
                          TRN_OK);
         ck_assert_double_gt(rmse[k], 0.3);
         ck_assert_double_lt(rmse[k], 0.7); /* 0.5 px of noise */
@@ -1786,7 +1790,7 @@ START_TEST(test_graph_clusters_steps)
         free(sub);
     }
     double *P = malloc(12 * s.m * sizeof(double));
-    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, C, rmse, its, NULL, 50, P, &rs), TRN_OK);
+    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, C, rmse, its, &lo, 50, P, &rs), TRN_OK);
     ck_assert_mem_eq(P, s.Pe, 12 * s.m * sizeof(double));
     ck_assert_double_eq(rs.rmse_ba, rep.rmse_ba);
     ck_assert_int_eq(rs.segment_ba_iterations, sum);
@@ -1814,7 +1818,7 @@ START_TEST(test_graph_clusters_steps)
     ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, &go, &c), TRN_ERR_INVALID_ARGUMENT);
     ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, NULL, NULL, &c), TRN_ERR_NULL_POINTER);
     for (size_t k = 0; k < s.n; ++k) /* a view that sees nothing: not one connected graph */
-        s.t[2 * (k * s.m + 77)] = s.t[2 * (k * s.m + 77) + 1] = NAN;
+        s.t[2 * (k * s.m + 27)] = s.t[2 * (k * s.m + 27) + 1] = NAN;
     ck_assert_int_eq(trn_graph_clusters_make(s.m, s.n, s.t, NULL, &c), TRN_ERR_DISCONNECTED);
     ck_assert_ptr_null(c.first);
     s.t[0] = INFINITY;

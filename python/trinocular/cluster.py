@@ -116,8 +116,7 @@ def calibrate_graph_on(tracks, client=None, final_ba=True, clusters_per_task: in
         raise InputError(f"calibrate_graph_on: clusters_per_task must be a positive int, got {clusters_per_task!r}")
     t = _tracks3(tracks)
     options = dict(graph_options)
-    cl = graph_clusters(t, cluster_views=options.get("cluster_views"),
-                        **({"min_pair_tracks": options["min_pair_tracks"]} if "min_pair_tracks" in options else {}))
+    cl = graph_clusters(t, **options)
     subs = [cl.tracks(k) for k in range(len(cl))]
     if client is not None:  # the sub-problems scattered, not embedded in the task graph
         chunks = [subs[i:i + int(clusters_per_task)] for i in range(0, len(subs), int(clusters_per_task))]

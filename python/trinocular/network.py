@@ -515,24 +515,26 @@ class Clusters:
         return sub
 
 
-def graph_clusters(tracks, cluster_views: int | None = None, min_pair_tracks: int = _GRAPH.min_pair_tracks) -> Clusters:
+def graph_clusters(tracks, cluster_views: int | None = None, min_pair_tracks: int = _GRAPH.min_pair_tracks,
+                   **graph_options) -> Clusters:
     """The overlapping clusters ``calibrate_graph`` makes of a large graph
     (``trn_graph_clusters_make``): balls of ``cluster_views`` (None: 20) views over the views
-    sharing ``min_pair_tracks`` tracks. Error (TRN_ERR_DISCONNECTED) when the views are not one
-    connected graph or make fewer than two clusters."""
+    sharing ``min_pair_tracks`` tracks (``calibrate_graph``'s other keywords are accepted and
+    not used). Error (TRN_ERR_DISCONNECTED) when the views are not one connected graph or make
+    fewer than two clusters."""
     t = _tracks3(tracks)
-    o = _graph_options_all(min_pair_tracks=min_pair_tracks, cluster_views=cluster_views)
+    o = _graph_options_all(min_pair_tracks=min_pair_tracks, cluster_views=cluster_views, **graph_options)
     c = GraphClusters()
     tt = np.ascontiguousarray(t).reshape(-1)
     check(lib.trn_graph_clusters_make(t.shape[1], t.shape[0], tt if tt.size else np.empty(1), ctypes.byref(o),
                                       ctypes.byref(c)), "graph_clusters")
     try:
-        first = [c.first[k] for k in range(c.count + 1)]
-        views = [[c.views[i] for i in range(first[k], first[k + 1])] for k in range(c.count)]
-        inner = [[bool(c.inner[i]) for i in range(first[k], first[k + 1])] for k in range(c.count)]
+        first = np.ctypeslib.as_array(c.first, shape=(c.count + 1,)).astype(np.int64)
+        views = np.ctypeslib.as_array(c.views, shape=(int(first[-1]),)).astype(np.int64)
+        inner = np.ctypeslib.as_array(c.inner, shape=(int(first[-1]),)).astype(bool)
     finally:
         lib.trn_graph_clusters_free(ctypes.byref(c))
-    return Clusters(t.shape[1], views, inner, source=t)
+    return Clusters(t.shape[1], np.split(views, first[1:-1]), np.split(inner, first[1:-1]), source=t)
 
 
 def calibrate_cluster(sub_tracks, final_ba: bool | int = True, **graph_options):
