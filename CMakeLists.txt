@@ -128,6 +128,7 @@ set(TRN_SOURCES
   src/network/calibrate.c
   src/network/sequence.c
   src/network/segments.c
+  src/network/order.c
   src/network/dproj.c
   src/network/scene.c
   src/network/views.c

@@ -1755,11 +1755,48 @@ START_TEST(test_calibrate_graph)
 }
 END_TEST
 
+/* A graph whose views form a closed band, given in a scrambled order (a 48-view ring, views
+ * v -> 7 v + 3 mod 48; cluster_threshold lowered to 30): calibrated as a ring in the order the
+ * view graph's Laplacian gives (report ring_order 1), at the minimum trn_network_calibrate
+ * reaches on the ordered ring (BA RMSE to 1e-6 relative). An open sequence is no band: the
+ * clusters take it (ring_order 0). A ring_order other than 0 or 1: TRN_ERR_INVALID_ARGUMENT. */
+START_TEST(test_graph_band_as_a_ring)
+{
+    scene s = scene_make(233, 48, 1500, 0.5, 1);
+    double *t = malloc(2 * s.n * s.m * sizeof(double));
+    for (size_t r = 0; r < s.n; ++r)
+        for (size_t v = 0; v < s.m; ++v)
+            memcpy(t + 2 * (r * s.m + (7 * v + 3) % s.m), s.t + 2 * (r * s.m + v), 2 * sizeof(double));
+    trn_triplet_graph_options lo;
+    trn_triplet_graph_options_init(&lo);
+    lo.cluster_threshold = 30;
+    trn_network_report rep, ring;
+    int comp[48];
+    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, t, &lo, 50, s.Pe, &rep, comp), TRN_OK);
+    ck_assert_int_eq(rep.ring_order, 1);
+    for (size_t v = 0; v < s.m; ++v) {
+        ck_assert_int_eq(comp[v], 0);
+        ck_assert_double_gt(fabs(s.Pe[12 * v]) + fabs(s.Pe[12 * v + 5]) + fabs(s.Pe[12 * v + 10]), 0.0);
+    }
+    double *Pr = malloc(12 * s.m * sizeof(double));
+    ck_assert_int_eq(trn_network_calibrate(s.m, s.n, s.t, NULL, Pr, &ring), TRN_OK);
+    ck_assert_double_le(fabs(rep.rmse_ba - ring.rmse_ba), 1e-6 * ring.rmse_ba);
+    lo.ring_order = 2;
+    ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, t, &lo, 50, s.Pe, &rep, comp), TRN_ERR_INVALID_ARGUMENT);
+    lo.ring_order = 1;
+    scene o = scene_make(234, 48, 1500, 0.5, 0);
+    ck_assert_int_eq(trn_network_calibrate_graph(o.m, o.n, o.t, &lo, 50, o.Pe, &rep, comp), TRN_OK);
+    ck_assert_int_eq(rep.ring_order, 0);
+    free(t), free(Pr);
+    scene_free(&s), scene_free(&o);
+}
+END_TEST
+
 /* The clusters' three public steps (trinocular/network.h: trn_graph_clusters_make,
  * trn_graph_cluster_tracks and _calibrate, trn_graph_clusters_register), run one by one as a
  * distributed caller runs them, give trn_network_calibrate_graph's cameras bitwise: a 48-view
- * ring, 0.5 px, cluster_threshold lowered to 30 so that it goes by clusters (small enough
- * for valgrind). Bad input: exact statuses. */
+ * ring, 0.5 px, cluster_threshold lowered to 30 and ring_order off so that it goes by
+ * clusters (small enough for valgrind). Bad input: exact statuses. */
 START_TEST(test_graph_clusters_steps)
 {
     scene s = scene_make(233, 48, 1500, 0.5, 1);
@@ -1767,6 +1804,7 @@ START_TEST(test_graph_clusters_steps)
     trn_triplet_graph_options lo;
     trn_triplet_graph_options_init(&lo);
     lo.cluster_threshold = 30;
+    lo.ring_order = 0;
     ck_assert_int_eq(trn_network_calibrate_graph(s.m, s.n, s.t, &lo, 50, s.Pe, &rep, NULL), TRN_OK);
     ck_assert_int_gt(rep.segments, 1);
     trn_graph_clusters c;
@@ -1867,6 +1905,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_triplet_graph_ring);
     tcase_add_test(t, test_calibrate_graph);
     tcase_add_test(t, test_graph_clusters_steps);
+    tcase_add_test(t, test_graph_band_as_a_ring);
     suite_add_tcase(s, t);
     /* the paper's Dinosaur size */
     t = tcase_create("dinosaur");

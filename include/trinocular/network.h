@@ -387,6 +387,9 @@ typedef struct trn_network_report {
                                   the others resected */
     int adjusted_first;      /**< 1 when the registered cameras were bundle adjusted on every observation
                                   before the wrong-match removal (a graph's clusters) */
+    int ring_order;          /**< 1 when ::trn_network_calibrate_graph found its views in a closed band and
+                                  calibrated them as a ring in that order (the ring's fields above are then
+                                  in the band's order) */
 } trn_network_report;
 
 /** @brief The calibration is refused (::TRN_ERR_NO_CONSENSUS) when the wrong-match removal
@@ -671,6 +674,10 @@ typedef struct trn_triplet_graph_options {
     int cluster_views;     /**< views per cluster, >= 6; 20 */
     int cluster_threshold; /**< a graph of more views than this is calibrated by overlapping clusters; 0 = never; 120 */
     int threads;           /**< threads for the clusters, 0 = the online cores; the cameras do not depend on it; 0 */
+    int ring_order;        /**< 1: a graph of more than cluster_threshold views that forms a closed band (a
+                                turntable or interleaved orbits in any order; found from the view graph's
+                                Laplacian) is calibrated as a ring in the band's order (::trn_network_calibrate),
+                                before the clusters are tried; 0 = never; 1 */
 } trn_triplet_graph_options;
 
 /** @brief The defaults documented in ::trn_triplet_graph_options. */

@@ -565,6 +565,7 @@ class NetworkReport(ctypes.Structure):
         ("seconds_segments", ctypes.c_double),
         ("segment_stride", ctypes.c_int),
         ("adjusted_first", ctypes.c_int),
+        ("ring_order", ctypes.c_int),
     ]
 
 
@@ -685,6 +686,7 @@ class TripletGraphOptions(ctypes.Structure):
         ("cluster_views", ctypes.c_int),
         ("cluster_threshold", ctypes.c_int),
         ("threads", ctypes.c_int),
+        ("ring_order", ctypes.c_int),
     ]
 
 

@@ -393,7 +393,8 @@ def _graph_options_all(min_pair_tracks: int = _GRAPH.min_pair_tracks, min_pair_i
                        gamma_ransac_threshold: float = _GRAPH.gamma_ransac_threshold,
                        outlier_threshold: float = _GRAPH.outlier_threshold,
                        strong_triplet_tracks: int = _GRAPH.strong_triplet_tracks, cluster_views: int | None = None,
-                       cluster_threshold: int | None = None, threads: int | None = None) -> TripletGraphOptions:
+                       cluster_threshold: int | None = None, threads: int | None = None,
+                       ring_order: bool | None = None) -> TripletGraphOptions:
     """calibrate_graph's keywords as the C options (None: the C default)."""
     o = _graph_options(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise)
     o.registration_loops = int_arg(registration_loops, "registration_loops")
@@ -404,6 +405,10 @@ def _graph_options_all(min_pair_tracks: int = _GRAPH.min_pair_tracks, min_pair_i
                         ("threads", threads)):
         if value is not None:
             setattr(o, name, int_arg(value, name))
+    if ring_order is not None:
+        if not isinstance(ring_order, (bool, np.bool_)) and ring_order not in (0, 1):
+            raise InputError(f"ring_order must be True or False, got {ring_order!r}")
+        o.ring_order = int(bool(ring_order))
     return o
 
 
@@ -425,14 +430,17 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
                     gamma_ransac_threshold: float = _GRAPH.gamma_ransac_threshold,
                     outlier_threshold: float = _GRAPH.outlier_threshold,
                     strong_triplet_tracks: int = _GRAPH.strong_triplet_tracks, cluster_views: int | None = None,
-                    cluster_threshold: int | None = None, threads: int | None = None):
+                    cluster_threshold: int | None = None, threads: int | None = None,
+                    ring_order: bool | None = None):
     """Cameras (m, 3, 4) of any set of views from tracks (t, m, 2) through the graph of
     triplets (``trn_network_calibrate_graph``): no view order needed; the graph is built
     from triplets of ``strong_triplet_tracks`` common tracks first (``min_triplet_tracks``
     where that leaves more components; trinocular/network.h); ``registration_loops``
     loops are registered (CDKS Prop. 2, joined by Eq. 15-16), 0 for the spanning tree only.
     A connected graph of more than ``cluster_threshold`` views (None: the C default, 120; 0:
-    never) goes by overlapping clusters of ``cluster_views`` (20) on ``threads`` threads
+    never) whose views form a closed band (a turntable or interleaved orbits, in any order) is
+    calibrated as a ring in the band's order (``ring_order``, None: the C default, True; report:
+    ``ring_order`` 1, the ring's ``segments``); otherwise it goes by overlapping clusters of ``cluster_views`` (20) on ``threads`` threads
     (None: the cores), registered all at once (report: ``segments``; the same steps one by one,
     for other machines: :func:`graph_clusters`, :func:`calibrate_cluster`,
     :func:`register_clusters`, and ``trinocular.cluster.calibrate_graph_on``). Returns
@@ -441,7 +449,7 @@ def calibrate_graph(tracks, final_ba: bool | int = True, min_pair_tracks: int = 
     t = _tracks3(tracks)
     o = _graph_options_all(min_pair_tracks, min_pair_inliers, min_triplet_tracks, noise, registration_loops,
                            gamma_ransac_threshold, outlier_threshold, strong_triplet_tracks, cluster_views,
-                           cluster_threshold, threads)
+                           cluster_threshold, threads, ring_order)
     n, m = t.shape[0], t.shape[1]
     P = np.empty((m, 3, 4))
     rep = NetworkReport()

@@ -248,6 +248,7 @@ static const abi_field fields_trn_network_report[] = {
     F(trn_network_report, seconds_segments),
     F(trn_network_report, segment_stride),
     F(trn_network_report, adjusted_first),
+    F(trn_network_report, ring_order),
 };
 static const abi_field fields_trn_normal_options[] = {
     F(trn_normal_options, error),
@@ -317,6 +318,7 @@ static const abi_field fields_trn_triplet_graph_options[] = {
     F(trn_triplet_graph_options, cluster_views),
     F(trn_triplet_graph_options, cluster_threshold),
     F(trn_triplet_graph_options, threads),
+    F(trn_triplet_graph_options, ring_order),
 };
 static const abi_field fields_trn_graph_clusters[] = {
     F(trn_graph_clusters, count),

@@ -186,29 +186,35 @@ trn_status trn_network_calibrate(size_t m, size_t n, const double *tracks,
     return st;
 }
 
-/* Any view graph: by overlapping clusters above cluster_threshold views (segments.c), else, or
- * when a cluster refuses, as one graph (calibrate_graph.c). */
+/* Any view graph: above cluster_threshold views as a ring when its views form a closed band
+ * (order.c), else by overlapping clusters (segments.c); else, or when a cluster refuses, as one
+ * graph (calibrate_graph.c). */
 trn_status trn_network_calibrate_graph(size_t m, size_t n, const double *tracks,
                                        const trn_triplet_graph_options *graph_options, int final_ba, double *P,
                                        trn_network_report *report,
                                        int *view_component)
 {
     trn_triplet_graph_options go = trn_net_graph_options(graph_options);
-    if (go.cluster_views < 6 || go.cluster_views > 1000 || go.cluster_threshold < 0 || go.threads < 0)
+    if (go.cluster_views < 6 || go.cluster_views > 1000 || go.cluster_threshold < 0 || go.threads < 0 ||
+        (go.ring_order != 0 && go.ring_order != 1))
         return TRN_ERR_INVALID_ARGUMENT;
     const int blas = trn_blas_single_begin(); /* small LAPACK calls: no OpenBLAS threads (blas_threads.h) */
     trn_status st = TRN_ERR_DISCONNECTED;
-    if (tracks && P && final_ba >= 0 && go.cluster_threshold > 0 && m > (size_t)go.cluster_threshold &&
-        m <= 4096 && trn_net_check_tracks(m, n, tracks) == TRN_OK) {
-        trn_network_report cr;
-        memset(&cr, 0, sizeof cr);
-        st = trn_net_calibrate_graph_clusters(&go, final_ba, m, n, tracks, P, &cr);
-        if (st == TRN_OK && report)
-            *report = cr;
-        if (st == TRN_OK && view_component)
-            for (size_t v = 0; v < m; ++v)
-                view_component[v] = trn_max_abs(P + 12 * v, 12) > 0.0 ? 0 : -1;
+    const int large = tracks && P && final_ba >= 0 && go.cluster_threshold > 0 && m > (size_t)go.cluster_threshold &&
+                      m <= 4096 && n <= SIZE_MAX / (2 * m * sizeof(double)) && trn_net_check_tracks(m, n, tracks) == TRN_OK;
+    trn_network_report lr; /* the large graph's paths': a band as a ring, else the clusters */
+    memset(&lr, 0, sizeof lr);
+    if (large && go.ring_order)
+        st = trn_net_calibrate_graph_ring(&go, final_ba, m, n, tracks, P, &lr);
+    if (large && st != TRN_OK && st != TRN_ERR_NO_MEMORY) {
+        memset(&lr, 0, sizeof lr);
+        st = trn_net_calibrate_graph_clusters(&go, final_ba, m, n, tracks, P, &lr);
     }
+    if (st == TRN_OK && report)
+        *report = lr;
+    if (st == TRN_OK && view_component)
+        for (size_t v = 0; v < m; ++v)
+            view_component[v] = trn_max_abs(P + 12 * v, 12) > 0.0 ? 0 : -1;
     if (st != TRN_OK && st != TRN_ERR_NO_MEMORY) /* small, or a cluster refused: the graph as one */
         st = trn_net_calibrate_graph_whole(&go, final_ba, m, n, tracks, P, report, view_component);
     trn_blas_single_end(blas);

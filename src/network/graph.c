@@ -183,6 +183,7 @@ void trn_triplet_graph_options_init(trn_triplet_graph_options *o)
     o->cluster_views = 20;
     o->cluster_threshold = 120;
     o->threads = 0;
+    o->ring_order = 1;
 }
 
 void trn_triplet_graph_free(trn_triplet_graph *g)

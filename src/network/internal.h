@@ -199,6 +199,31 @@ trn_status trn_net_calibrate_graph_whole(const trn_triplet_graph_options *graph_
 trn_status trn_net_calibrate_graph_clusters(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
                                             const double *tracks, double *P, trn_network_report *report);
 
+/* The tracks each pair of the m views shares: count (m x m, the upper triangle a < b filled,
+ * the rest zero), one pass over the tracks. */
+trn_status trn_net_view_pair_counts(size_t m, size_t n, const double *tracks, unsigned *count);
+
+/* Views beyond this are not ordered (the dense eigenproblem's cost: O(m^3)). */
+#define TRN_NET_RING_ORDER_MAX_VIEWS 2048
+/* A band's pairs of views sharing tracks lie within m / this places of each other. */
+#define TRN_NET_RING_SPAN_DIVISOR 8
+
+/* The order of the m views along a closed band (order.c): the angles of the views in the plane
+ * of the second and third eigenvectors of the view graph's Laplacian (pairs sharing `least`
+ * tracks or more, weighted by their count; count as trn_net_view_pair_counts), sorted. 1 when
+ * that order is a closed band (every such pair within m / TRN_NET_RING_SPAN_DIVISOR places
+ * round the circle, every gap between consecutive places crossed by two pairs or more), 0 when
+ * not (or m outside 8 .. TRN_NET_RING_ORDER_MAX_VIEWS), -1 out of memory. */
+int trn_net_ring_order(size_t m, const unsigned *count, unsigned least, size_t *order);
+
+/* trn_network_calibrate_graph of a graph whose views form a closed band (trn_net_ring_order):
+ * trn_network_calibrate on the tracks in the band's order (the graph options' thresholds and
+ * threads, final_ba), the cameras back in the views' order, report->ring_order 1.
+ * TRN_ERR_DISCONNECTED when the views are not a band or the ring calibrates as a chain only
+ * (the caller then takes its other paths). */
+trn_status trn_net_calibrate_graph_ring(const trn_triplet_graph_options *go, int final_ba, size_t m, size_t n,
+                                        const double *tracks, double *P, trn_network_report *report);
+
 /* 1 when trn_net_lp_create has a solver (GLPK) in this build. */
 int trn_net_lp_available(void);
 

@@ -592,20 +592,12 @@ static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double
  * tracks, pairs counted in an m x m table), each view's neighbours ascending. */
 static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int least, trn_net_adjacency *adj)
 {
-    unsigned *count = calloc(m * m, sizeof(unsigned));
-    size_t *seen = malloc((m + 1) * sizeof(size_t)), e = 0;
-    if (!count || !seen) {
-        free(count), free(seen);
-        return TRN_ERR_NO_MEMORY;
-    }
-    for (size_t t = 0; t < n; ++t) {
-        size_t k = 0;
-        for (size_t v = 0; v < m; ++v)
-            if (trn_net_seen(tracks + 2 * (t * m + v)))
-                seen[k++] = v;
-        for (size_t a = 0; a < k; ++a)
-            for (size_t b = a + 1; b < k; ++b)
-                ++count[seen[a] * m + seen[b]];
+    unsigned *count = malloc(m * m * sizeof(unsigned));
+    size_t e = 0;
+    trn_status st0 = count ? trn_net_view_pair_counts(m, n, tracks, count) : TRN_ERR_NO_MEMORY;
+    if (st0 != TRN_OK) {
+        free(count);
+        return st0;
     }
     for (size_t a = 0; a < m; ++a) /* the pairs a < b (the table's upper triangle) */
         for (size_t b = a + 1; b < m; ++b)
@@ -619,7 +611,7 @@ static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int l
                 ends[2 * e] = (int)a, ends[2 * e + 1] = (int)b, ++e;
     if (st == TRN_OK)
         st = trn_net_adjacency_make(m, e, ends, adj);
-    free(count), free(seen), free(ends);
+    free(count), free(ends);
     return st;
 }
 

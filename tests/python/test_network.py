@@ -260,13 +260,13 @@ def test_ring_of_close_views_by_a_stride():
 
 
 def test_graph_by_clusters_at_the_optimum():
-    """A 250-view ring (40 tracks per view) through the graph pipeline: by overlapping clusters
-    (more than 120 views), at the minimum BA reaches from the true cameras (measured: BA RMSE
+    """A 250-view ring (40 tracks per view) through the graph pipeline's clusters (more than 120
+    views, ring_order off): at the minimum BA reaches from the true cameras (measured: BA RMSE
     equal to 1e-12, d_proj 0.017099 against 0.017100). The whole-graph registration ends at
     another minimum here (d_proj 1.74, BA RMSE 0.622 against 0.602)."""
     P, X, tr = t.ring_scene(250, 10000, seed=1)
-    C, rep, comp = t.calibrate_graph(tr)
-    assert rep["segments"] > 0 and (comp == 0).all()
+    C, rep, comp = t.calibrate_graph(tr, ring_order=False)
+    assert rep["segments"] > 0 and (comp == 0).all() and rep["ring_order"] == 0 and rep["adjusted_first"] == 1
     Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=300)
     assert abs(rep["rmse_ba"] - ro["rmse_final"]) <= 1e-6 * ro["rmse_final"], (rep["rmse_ba"], ro["rmse_final"])
     assert t.dproj(C, P) <= 1.5 * t.dproj(Co, P)
@@ -274,6 +274,28 @@ def test_graph_by_clusters_at_the_optimum():
         t.calibrate_graph(tr[:, :20], cluster_views=5)
     with pytest.raises(t.InputError, match="threads"):
         t.calibrate_graph(tr[:, :20], threads=-1)
+
+
+def test_graph_band_as_a_ring():
+    """A 250-view ring given in a random order (40 tracks per view): calibrate_graph's default
+    finds the band (the view graph's Laplacian) and calibrates it as a ring in that order, at
+    the minimum BA reaches from the true cameras (BA RMSE to 1e-6, d_proj within 1.5x;
+    measured equal to 1e-6 and 4 digits). With its wrap-around tracks removed the same views
+    are a path, not a band: the clusters take it."""
+    P, X, tr = t.ring_scene(250, 10000, seed=1)
+    perm = np.random.default_rng(3).permutation(250)
+    C, rep, comp = t.calibrate_graph(tr[:, perm])
+    assert rep["ring_order"] == 1 and rep["segments"] > 0 and (comp == 0).all()
+    Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=300)
+    assert abs(rep["rmse_ba"] - ro["rmse_final"]) <= 1e-6 * ro["rmse_final"], (rep["rmse_ba"], ro["rmse_final"])
+    assert t.dproj(C, P[perm]) <= 1.5 * t.dproj(Co, P)
+    seen = ~np.isnan(tr[:, :, 0])
+    wraps = seen[:, :20].any(1) & seen[:, -20:].any(1)
+    path = tr[~wraps][:, perm]
+    Cp, rp, cp = t.calibrate_graph(path)
+    assert rp["ring_order"] == 0 and rp["segments"] > 0
+    with pytest.raises(t.InputError, match="ring_order"):
+        t.calibrate_graph(tr, ring_order=2)
 
 
 def test_graph_clusters_steps_and_dask():
@@ -287,7 +309,7 @@ def test_graph_clusters_steps_and_dask():
     from distributed import Client, LocalCluster
 
     P, X, tr = t.ring_scene(130, 4000, seed=2)
-    C, rep, comp = t.calibrate_graph(tr)
+    C, rep, comp = t.calibrate_graph(tr, ring_order=False)  # a band: the clusters path by choice
     assert rep["segments"] > 1
     cl = t.graph_clusters(tr)
     assert len(cl) == rep["segments"]
