@@ -117,7 +117,7 @@ try:
         for k, v in rep.items():
             if k.startswith("seconds") or k in ("alt_iterations", "ba_iterations", "iterations", "loops", "outliers",
                                                 "loops_registered", "termination", "segments", "segment_stride",
-                                                "segment_ba_iterations", "sparse"):
+                                                "segment_ba_iterations", "sparse", "ring_order", "adjusted_first"):
                 row[k] = v
 except trn.Error as exc:
     row["seconds"] = time.perf_counter() - t0

@@ -91,7 +91,9 @@ def _calibrate_clusters(subs, final_ba, options):
 
 def calibrate_graph_on(tracks, client=None, final_ba=True, clusters_per_task: int = 1, **graph_options):
     """A large view graph calibrated by its overlapping clusters, the clusters on Dask: the
-    cameras ``calibrate_graph(tracks, **graph_options)`` gives by clusters, bitwise, and its report.
+    cameras ``calibrate_graph(tracks, ring_order=False, **graph_options)`` gives by clusters,
+    bitwise, and its report (a graph whose views form a closed band, a turntable, is better
+    calibrated by ``calibrate_graph``'s default, as a ring on the caller: docs/network.md).
 
     On the caller (the client): the clusters (:func:`trinocular.graph_clusters`) and each one's
     sub-problem (``Clusters.tracks``, the only data a task receives: a few hundred tracks over
