@@ -168,8 +168,8 @@ static size_t shared_views(const segs *g, size_t a, size_t b, size_t *ia, size_t
 }
 
 /* The change of frame H with C_a H ~ C_b on the views clusters a and b share (Eq. 15-16 on
- * cameras); TRN_ERR_TOO_FEW_POINTS below `least` shared cameras. */
-static trn_status link_clusters(const segs *g, size_t a, size_t b, size_t least, double H[16])
+ * cameras; *shared of them, when not NULL); TRN_ERR_TOO_FEW_POINTS below `least` shared cameras. */
+static trn_status link_clusters(const segs *g, size_t a, size_t b, size_t least, double H[16], size_t *shared)
 {
     const size_t L = cluster_size(g, a);
     size_t *ia = malloc(2 * (L + 1) * sizeof(size_t)), *ib = ia ? ia + L + 1 : NULL;
@@ -177,6 +177,8 @@ static trn_status link_clusters(const segs *g, size_t a, size_t b, size_t least,
     double *w = malloc((L + 1) * sizeof(double));
     trn_status st = ia && XA && w ? TRN_OK : TRN_ERR_NO_MEMORY;
     const size_t k = st == TRN_OK ? shared_views(g, a, b, ia, ib) : 0;
+    if (shared)
+        *shared = k;
     if (st == TRN_OK && (k < least || k < 2))
         st = TRN_ERR_TOO_FEW_POINTS;
     for (size_t j = 0; j < k && st == TRN_OK; ++j) {
@@ -227,6 +229,34 @@ static trn_status view_cameras(const segs *g, const double *X, double *Pn)
     return st;
 }
 
+static size_t group_root(size_t *root, size_t a)
+{
+    while (root[a] != a) {
+        root[a] = root[root[a]]; /* halving */
+        a = root[a];
+    }
+    return a;
+}
+
+/* 1 when the links of `least` shared cameras or more (ends, shared: E) join all K clusters. */
+static int links_join(size_t K, size_t E, const int *ends, const size_t *shared, size_t least)
+{
+    size_t *root = malloc((K + 1) * sizeof(size_t)), groups = K;
+    if (!root)
+        return 0;
+    for (size_t c = 0; c < K; ++c)
+        root[c] = c;
+    for (size_t e = 0; e < E; ++e) {
+        if (shared[e] < least)
+            continue;
+        const size_t a = group_root(root, (size_t)ends[2 * e]), b = group_root(root, (size_t)ends[2 * e + 1]);
+        if (a != b)
+            root[a] = b, --groups;
+    }
+    free(root);
+    return groups == 1;
+}
+
 /* The registration of the clusters' frames X (K x 16). A ring (ring = 1: cluster k overlaps
  * k + 1 mod K): Prop. 2 / Eq. 14 on the K links. Otherwise every pair of clusters sharing at
  * least 3 cameras is a link, and the frames are trn_net_register_graph's. */
@@ -237,7 +267,7 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
         double *H = malloc(16 * K * sizeof(double));
         trn_status st = H ? TRN_OK : TRN_ERR_NO_MEMORY;
         for (size_t k = 0; k < K && st == TRN_OK; ++k)
-            st = link_clusters(g, k, (k + 1) % K, 2, H + 16 * k);
+            st = link_clusters(g, k, (k + 1) % K, 2, H + 16 * k, NULL);
         if (st == TRN_OK)
             st = trn_net_register_loop(K, H, g->sigma, 1, X);
         free(H);
@@ -246,7 +276,8 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
     size_t cap = 4 * K, E = 0;
     int *ends = malloc(2 * cap * sizeof(int));
     double *H = malloc(16 * cap * sizeof(double)), *w = malloc(cap * sizeof(double));
-    trn_status st = ends && H && w ? TRN_OK : TRN_ERR_NO_MEMORY;
+    size_t *shared = malloc(cap * sizeof(size_t));
+    trn_status st = ends && H && w && shared ? TRN_OK : TRN_ERR_NO_MEMORY;
     for (size_t a = 0; a < K && st == TRN_OK; ++a)
         for (size_t b = a + 1; b < K && st == TRN_OK; ++b) {
             if (E == cap) {
@@ -254,18 +285,21 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
                 int *e2 = realloc(ends, 2 * cap * sizeof(int));
                 double *h2 = e2 ? realloc(H, 16 * cap * sizeof(double)) : NULL;
                 double *w2 = h2 ? realloc(w, cap * sizeof(double)) : NULL;
+                size_t *s2 = w2 ? realloc(shared, cap * sizeof(size_t)) : NULL;
                 if (e2)
                     ends = e2;
                 if (h2)
                     H = h2;
                 if (w2)
                     w = w2;
-                if (!w2) {
+                if (s2)
+                    shared = s2;
+                if (!s2) {
                     st = TRN_ERR_NO_MEMORY;
                     break;
                 }
             }
-            const trn_status sl = link_clusters(g, a, b, 3, H + 16 * E);
+            const trn_status sl = link_clusters(g, a, b, 2, H + 16 * E, shared + E);
             if (sl == TRN_ERR_TOO_FEW_POINTS || sl == TRN_ERR_DEGENERATE)
                 continue;
             st = sl;
@@ -275,6 +309,20 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
                 ++E;
             }
         }
+    /* links of 3 shared cameras or more; those of 2 only when the others do not join every
+     * cluster (balls of a grid of 500 views: 13 clusters shared 2 calibrated views at most with
+     * the other 164, and the graph went whole, in more than 400 s) */
+    if (st == TRN_OK && links_join(K, E, ends, shared, 3)) {
+        size_t kept = 0;
+        for (size_t e = 0; e < E; ++e)
+            if (shared[e] >= 3) {
+                memmove(ends + 2 * kept, ends + 2 * e, 2 * sizeof(int));
+                memmove(H + 16 * kept, H + 16 * e, 16 * sizeof(double));
+                w[kept++] = w[e];
+            }
+        E = kept;
+    }
+    free(shared);
     if (st == TRN_OK)
         st = trn_net_register_graph(K, E, ends, H, w, X);
     /* a link that disagrees with the registration (a cluster at a wrong minimum for some of its
