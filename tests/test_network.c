@@ -1792,6 +1792,44 @@ START_TEST(test_graph_band_as_a_ring)
 }
 END_TEST
 
+/* Clusters that share two cameras only (48-view ring; A = views 0-19, B = 18-37, C = 36-47 and
+ * 0-1, each the true cameras in a frame of its own): the links of two shared cameras join them
+ * (three or more would leave every cluster alone: TRN_ERR_DISCONNECTED before), and the finish
+ * ends at the minimum the bundle adjustment reaches from the true cameras (BA RMSE to 1e-6). */
+START_TEST(test_graph_clusters_two_shared_views)
+{
+    scene s = scene_make(235, 48, 1500, 0.5, 1);
+    static const size_t first[4] = {0, 20, 40, 54};
+    size_t views[54];
+    unsigned char inner[54];
+    for (size_t i = 0; i < 20; ++i)
+        views[i] = i, views[20 + i] = 18 + i;
+    for (size_t i = 0; i < 14; ++i)
+        views[40 + i] = (36 + i) % 48;
+    memset(inner, 1, sizeof inner);
+    trn_graph_clusters c = {3, (size_t *)first, views, inner};
+    double C[54 * 12], rmse[3] = {0.5, 0.5, 0.5};
+    trn_rng rng;
+    trn_rng_seed(&rng, 99);
+    for (size_t k = 0; k < 3; ++k) {
+        double G[16];
+        for (int i = 0; i < 16; ++i)
+            G[i] = (i % 5 == 0 ? 1.0 : 0.0) + 0.3 * (2.0 * trn_rng_uniform(&rng) - 1.0);
+        for (size_t i = first[k]; i < first[k + 1]; ++i)
+            trn_la_matmul(3, 4, 4, s.P + 12 * views[i], G, C + 12 * i);
+    }
+    trn_network_report rep;
+    ck_assert_int_eq(trn_graph_clusters_register(s.m, s.n, s.t, &c, C, rmse, NULL, NULL, 100, s.Pe, &rep), TRN_OK);
+    double *Po = malloc(12 * s.m * sizeof(double));
+    memcpy(Po, s.P, 12 * s.m * sizeof(double));
+    trn_network_ba_report br;
+    ck_assert_int_eq(trn_network_bundle_adjust(s.m, s.n, s.t, Po, NULL, 200, &br), TRN_OK);
+    ck_assert_double_le(fabs(rep.rmse_ba - br.rmse_final), 1e-6 * br.rmse_final);
+    free(Po);
+    scene_free(&s);
+}
+END_TEST
+
 /* The clusters' three public steps (trinocular/network.h: trn_graph_clusters_make,
  * trn_graph_cluster_tracks and _calibrate, trn_graph_clusters_register), run one by one as a
  * distributed caller runs them, give trn_network_calibrate_graph's cameras bitwise: a 48-view
@@ -1906,6 +1944,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_calibrate_graph);
     tcase_add_test(t, test_graph_clusters_steps);
     tcase_add_test(t, test_graph_band_as_a_ring);
+    tcase_add_test(t, test_graph_clusters_two_shared_views);
     suite_add_tcase(s, t);
     /* the paper's Dinosaur size */
     t = tcase_create("dinosaur");
