@@ -257,9 +257,18 @@ static int links_join(size_t K, size_t E, const int *ends, const size_t *shared,
     return groups == 1;
 }
 
+/* Link e (its ends, change of frame and weight) moved to place k <= e of the arrays. */
+static void move_link(int *ends, double *H, double *w, size_t k, size_t e)
+{
+    memmove(ends + 2 * k, ends + 2 * e, 2 * sizeof(int));
+    memmove(H + 16 * k, H + 16 * e, 16 * sizeof(double));
+    w[k] = w[e];
+}
+
 /* The registration of the clusters' frames X (K x 16). A ring (ring = 1: cluster k overlaps
  * k + 1 mod K): Prop. 2 / Eq. 14 on the K links. Otherwise every pair of clusters sharing at
- * least 3 cameras is a link, and the frames are trn_net_register_graph's. */
+ * least 3 cameras is a link (2, when those of 3 do not join every cluster), and the frames are
+ * trn_net_register_graph's. */
 static trn_status register_clusters(const segs *g, int ring, double *X)
 {
     const size_t K = g->K;
@@ -315,11 +324,8 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
     if (st == TRN_OK && links_join(K, E, ends, shared, 3)) {
         size_t kept = 0;
         for (size_t e = 0; e < E; ++e)
-            if (shared[e] >= 3) {
-                memmove(ends + 2 * kept, ends + 2 * e, 2 * sizeof(int));
-                memmove(H + 16 * kept, H + 16 * e, 16 * sizeof(double));
-                w[kept++] = w[e];
-            }
+            if (shared[e] >= 3)
+                move_link(ends, H, w, kept++, e);
         E = kept;
     }
     free(shared);
@@ -343,11 +349,8 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
         const double limit = fmax(5.0 * trn_median(sorted, E), 1e-6);
         size_t kept = 0;
         for (size_t e = 0; e < E; ++e)
-            if (r[e] <= limit) {
-                memmove(ends + 2 * kept, ends + 2 * e, 2 * sizeof(int));
-                memmove(H + 16 * kept, H + 16 * e, 16 * sizeof(double));
-                w[kept++] = w[e];
-            }
+            if (r[e] <= limit)
+                move_link(ends, H, w, kept++, e);
         if (kept == E)
             break;
         double *X2 = malloc(16 * K * sizeof(double));
