@@ -767,8 +767,8 @@ TRN_API trn_status trn_triplet_graph_fundamental(const trn_triplet_graph *graph,
  * **A connected graph of more than cluster_threshold views** (120) goes by overlapping
  * clusters first (the registration above drifts at that size, docs/network.md): balls of
  * cluster_views views (20)
- * around seeds taken in breadth-first order over the views that share min_pair_tracks tracks,
- * each ball's inner half covered so that the next overlap it; each ball calibrated as a graph
+ * around seeds taken in breadth-first order over the views that share min_pair_tracks tracks
+ * (each view's strongest neighbours first), each ball's inner half covered so that the next overlap it; each ball calibrated as a graph
  * of its own (its largest component kept) and bundle adjusted, on `threads` threads; every two
  * balls sharing three or more cameras linked by the change of frame those give (CDKS
  * Eq. 15-16 on cameras), the frames registered at once (Prop. 2 / Eq. 14 generalised to the
@@ -821,9 +821,11 @@ typedef struct trn_graph_clusters {
 
 /**
  * @brief The clusters of ::trn_network_calibrate_graph: balls of cluster_views views around
- * seeds taken in breadth-first order over the views sharing min_pair_tracks tracks, each
- * ball's first uncovered half (in breadth-first order) its inner views, so that the next
- * balls overlap it; a seed whose ball has fewer than 6 views is left to its neighbours'.
+ * seeds taken in breadth-first order over the views sharing min_pair_tracks tracks (each
+ * view's neighbours taken by shared tracks, most first, so that a ball is the views nearest
+ * its seed), each ball's first uncovered half (in breadth-first order) its inner views, so
+ * that the next balls overlap it; a seed whose ball has fewer than 6 views is left to its
+ * neighbours'.
  * @param options  NULL for the defaults; cluster_views and min_pair_tracks are used.
  * @param clusters out: its arrays allocated here (zeroed on an error).
  * @return ::TRN_OK; ::TRN_ERR_NULL_POINTER; ::TRN_ERR_INVALID_ARGUMENT (m < 3 or > 4096,

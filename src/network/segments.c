@@ -639,8 +639,25 @@ static trn_status graph_cluster(const segs *g, size_t k, size_t ns, const double
     return graph_ball((const trn_triplet_graph_options *)g->options, g->final_ba, cluster_size(g, k), ns, sub, C, rep);
 }
 
+/* Pairs of views (a, b, shared tracks) ordered by shared tracks, most first (ties: a, then b). */
+typedef struct view_pair {
+    unsigned count;
+    int a, b;
+} view_pair;
+static int pair_stronger(const void *x, const void *y)
+{
+    const view_pair *p = (const view_pair *)x, *q = (const view_pair *)y;
+    if (p->count != q->count)
+        return p->count > q->count ? -1 : 1;
+    if (p->a != q->a)
+        return p->a < q->a ? -1 : 1;
+    return (p->b > q->b) - (p->b < q->b);
+}
+
 /* The views' adjacency: the pairs of views sharing at least `least` tracks (one pass over the
- * tracks, pairs counted in an m x m table), each view's neighbours ascending. */
+ * tracks, pairs counted in an m x m table), each view's neighbours by shared tracks, most first:
+ * a ball grown breadth-first from a view takes its strongest neighbours, the views nearest it,
+ * not those of lowest index (which on a grid of views all lay on one side of it). */
 static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int least, trn_net_adjacency *adj)
 {
     unsigned *count = malloc(m * m * sizeof(unsigned));
@@ -654,15 +671,20 @@ static trn_status view_adjacency(size_t m, size_t n, const double *tracks, int l
         for (size_t b = a + 1; b < m; ++b)
             e += count[a * m + b] >= (unsigned)least;
     int *ends = malloc((2 * e + 2) * sizeof(int));
-    trn_status st = ends ? TRN_OK : TRN_ERR_NO_MEMORY;
+    view_pair *pairs = malloc((e + 1) * sizeof(view_pair));
+    trn_status st = ends && pairs ? TRN_OK : TRN_ERR_NO_MEMORY;
     e = 0;
-    for (size_t a = 0; a < m && st == TRN_OK; ++a) /* (a, b), a < b, in order: ascending lists */
+    for (size_t a = 0; a < m && st == TRN_OK; ++a)
         for (size_t b = a + 1; b < m; ++b)
             if (count[a * m + b] >= (unsigned)least)
-                ends[2 * e] = (int)a, ends[2 * e + 1] = (int)b, ++e;
-    if (st == TRN_OK)
+                pairs[e].count = count[a * m + b], pairs[e].a = (int)a, pairs[e].b = (int)b, ++e;
+    if (st == TRN_OK) {
+        qsort(pairs, e, sizeof(view_pair), pair_stronger);
+        for (size_t i = 0; i < e; ++i)
+            ends[2 * i] = pairs[i].a, ends[2 * i + 1] = pairs[i].b;
         st = trn_net_adjacency_make(m, e, ends, adj);
-    free(count), free(ends);
+    }
+    free(count), free(ends), free(pairs);
     return st;
 }
 
