@@ -10,6 +10,8 @@
 #include "common/linalg.h"
 
 #include <check.h>
+#include <lapacke.h>
+#undef I /* complex.h's, through lapacke.h: the tests name a matrix I */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -870,6 +872,65 @@ START_TEST(test_register_loop_and_pair)
         ck_assert_double_le(direction_distance(Gh, G, 16), 1e-10);
     }
     ck_assert_int_eq(trn_net_register_pair(1, 3, CA, CB, w, Gh), TRN_ERR_DEGENERATE);
+}
+END_TEST
+
+/* CDKS Eq. 18 (trn_net_camera_from_estimates solves it through 12 x 12 Schur complements):
+ * the oracle is the last right singular vector of the dense 12 S x (12 + S) matrix of the rows
+ * w_s (alpha_s Q_s - P), by LAPACK; noiseless estimates give P itself. */
+static void eq18_dense(int S, const double *Q, const double *w, double P[12])
+{
+    const int rows = 12 * S, cols = 12 + S;
+    double *B = calloc((size_t)(rows * cols + 2 * cols + cols * cols), sizeof(double));
+    double *sv = B + rows * cols, *vt = sv + cols, *sup = vt + cols * cols;
+    for (int q = 0; q < S; ++q)
+        for (int i = 0; i < 12; ++i) {
+            B[(12 * q + i) * cols + i] = -w[q];
+            B[(12 * q + i) * cols + 12 + q] = w[q] * Q[12 * q + i];
+        }
+    ck_assert_int_eq(LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, cols, B, cols, sv, NULL, 1, vt, cols, sup), 0);
+    memcpy(P, vt + (cols - 1) * cols, 12 * sizeof(double));
+    free(B);
+}
+
+START_TEST(test_camera_from_estimates)
+{
+    trn_rng rng;
+    trn_rng_seed(&rng, 1818);
+    static const int sizes[] = {1, 2, 3, 7, 40, 300};
+    static const double noises[] = {0.0, 1e-6, 1e-3, 0.1, 0.5};
+    double Q[300 * 12], w[300], P0[12], P[12], Pd[12];
+    for (size_t a = 0; a < sizeof sizes / sizeof *sizes; ++a)
+        for (size_t b = 0; b < sizeof noises / sizeof *noises; ++b) {
+            const int S = sizes[a];
+            for (int i = 0; i < 12; ++i)
+                P0[i] = trn_rng_normal(&rng);
+            for (int q = 0; q < S; ++q) { /* unit estimates of either sign, weights 0.2 .. 5 */
+                const double sign = trn_rng_uniform(&rng) < 0.5 ? -1.0 : 1.0;
+                for (int i = 0; i < 12; ++i)
+                    Q[12 * q + i] = sign * P0[i] + noises[b] * trn_rng_normal(&rng);
+                const double nq = tu_norm(Q + 12 * q, 12);
+                for (int i = 0; i < 12; ++i)
+                    Q[12 * q + i] /= nq;
+                w[q] = exp(3.2 * (trn_rng_uniform(&rng) - 0.5));
+            }
+            ck_assert_int_eq(trn_net_camera_from_estimates(S, Q, w, P), TRN_OK);
+            eq18_dense(S, Q, w, Pd);
+            /* the same vector, scale included (|P|^2 + |alpha|^2 = 1), up to sign */
+            double dm = 0.0, dp = 0.0;
+            for (int i = 0; i < 12; ++i)
+                dm += (P[i] - Pd[i]) * (P[i] - Pd[i]), dp += (P[i] + Pd[i]) * (P[i] + Pd[i]);
+            ck_assert_double_le(sqrt(fmin(dm, dp)), 1e-12);
+            if (noises[b] == 0.0)
+                ck_assert_double_le(direction_distance(P, P0, 12), 1e-13);
+        }
+    /* bad estimates: a zero one, a non-finite weight, none */
+    for (int i = 0; i < 12; ++i)
+        Q[i] = 0.0;
+    ck_assert_int_eq(trn_net_camera_from_estimates(1, Q, w, P), TRN_ERR_DEGENERATE);
+    Q[0] = 1.0, w[0] = INFINITY;
+    ck_assert_int_eq(trn_net_camera_from_estimates(1, Q, w, P), TRN_ERR_NONFINITE);
+    ck_assert_int_eq(trn_net_camera_from_estimates(0, Q, w, P), TRN_ERR_TOO_FEW_POINTS);
 }
 END_TEST
 
@@ -1920,6 +1981,7 @@ static Suite *network_suite(void)
     tcase_add_test(t, test_loop_linear_system);
     tcase_add_test(t, test_loop_alternating);
     tcase_add_test(t, test_register_loop_and_pair);
+    tcase_add_test(t, test_camera_from_estimates);
     tcase_add_test(t, test_transfer_gamma_noiseless);
     tcase_add_test(t, test_triplet_gamma_ransac);
     suite_add_tcase(s, t);

@@ -119,6 +119,35 @@ static int svd_wide(int m, int n, const double *a, double *s, double *vt)
     return trn_all_finite(vt, n * n) ? 0 : -1;
 }
 
+void trn_la_qr_add_row(int n, double *R, double *row)
+{
+    for (int k = 0; k < n; ++k) {
+        const double a = R[k * n + k], b = row[k];
+        if (b == 0.0)
+            continue;
+        const double r = sqrt(a * a + b * b), c = a / r, sn = b / r; /* DLT rows: no overflow */
+        R[k * n + k] = r, row[k] = 0.0;
+        for (int j = k + 1; j < n; ++j) {
+            const double x = R[k * n + j], y = row[j];
+            R[k * n + j] = c * x + sn * y, row[j] = c * y - sn * x;
+        }
+    }
+}
+
+int trn_la_rank2(const double a[9], double out[9])
+{
+    double s[3], vt[9];
+    if (trn_la_svd(3, 3, a, s, vt) != 0)
+        return -1;
+    const double *v = vt + 6;
+    for (int r = 0; r < 3; ++r) {
+        const double av = a[3 * r] * v[0] + a[3 * r + 1] * v[1] + a[3 * r + 2] * v[2];
+        for (int c = 0; c < 3; ++c)
+            out[3 * r + c] = a[3 * r + c] - av * v[c];
+    }
+    return 0;
+}
+
 void trn_la_canonical_sign_unit(double *v, int n)
 {
     double u[32];

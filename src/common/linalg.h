@@ -14,6 +14,16 @@ int trn_la_svd(int m, int n, const double *a, double *s, double *vt);
  * matrix: nothing to trust). Returns 0, or -1 if LAPACK fails. */
 int trn_la_null_vector(int m, int n, const double *a, double *v, double *ratio);
 
+/* Add one row (n entries, overwritten) to the n x n upper-triangular R (row-major) by Givens
+ * rotations: R^T R gains row row^T, and R keeps the right singular vectors of every row added
+ * (start from R = 0). The network's triangulation: tracks of any length into a 4 x 4. */
+void trn_la_qr_add_row(int n, double *R, double *row);
+
+/* The nearest rank-2 matrix to the 3 x 3 a (Frobenius), a - (a v) v^T with v a's last right
+ * singular vector (trn_la_svd): U diag(s1, s2, 0) V^T without U. Returns 0, or -1 if the SVD
+ * fails. */
+int trn_la_rank2(const double a[9], double out[9]);
+
 /* Orthonormal basis of the orthogonal complement of the row space of the m x n matrix a
  * (m <= n <= 32): Householder QR with column pivoting of a^T; rank = the pivots above
  * rtol times the first. basis is n x n row-major, its columns 0 .. n-rank-1 the basis.

@@ -367,15 +367,34 @@ trn_status trn_triplet_gamma_transfer(const double F_ij[9], const double F_ik[9]
     return st;
 }
 
-/* |transfer distance| of each correspondence at gamma (rows weighted at gamma). */
-/* |transfer distance| of each correspondence at g in frame t; +inf where undefined (at an
- * epipole, or transferred to infinity): an outlier, not a failed sample. */
-static void transfer_distances(const trn_net_frame *t, size_t n, const double *x, size_t stride, const double g[4],
-                               double *d)
+/* Every correspondence's transfer row, right-hand side and y3 in frame t, which do not depend
+ * on gamma (10 doubles a point: row, rhs, y3; rhs NaN at an epipole): computed once per RANSAC,
+ * not once per sample (the rows were 18% of a 20-view cluster's time). */
+static void transfer_rows(const trn_net_frame *t, size_t n, const double *x, size_t stride, double *rows)
 {
     for (size_t p = 0; p < n; ++p) {
-        double row[4], rhs;
-        d[p] = transfer_row_scaled(t, x + p * stride, g, row, &rhs) == 0 ? fabs(trn_dot4(row, g) - rhs) : INFINITY;
+        double *r = rows + 10 * p;
+        if (transfer_row(t, x + p * stride, r, r + 4, r + 5) != 0)
+            r[4] = NAN;
+    }
+}
+
+/* |transfer distance| of each correspondence at g from its precomputed row (the arithmetic of
+ * transfer_row_scaled at gamma_w = g); +inf where undefined (at an epipole, or transferred to
+ * infinity): an outlier, not a failed sample. */
+static void transfer_distances(const double *rows, size_t n, const double g[4], double *d)
+{
+    for (size_t p = 0; p < n; ++p) {
+        const double *r = rows + 10 * p, *y3 = r + 5;
+        const double s = fabs(y3[0] + y3[1] * g[0] + y3[2] * g[1] + y3[3] * g[2] + y3[4] * g[3]);
+        if (r[4] != r[4] || !(s > 0.0) || !isfinite(1.0 / s)) {
+            d[p] = INFINITY;
+            continue;
+        }
+        double row[4];
+        for (int c = 0; c < 4; ++c)
+            row[c] = r[c] / s;
+        d[p] = fabs(trn_dot4(row, g) - r[4] / s);
     }
 }
 
@@ -394,13 +413,14 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
         return st;
     if (n < 4)
         return TRN_ERR_TOO_FEW_POINTS;
-    double *buf = malloc((7 * n + 24) * sizeof(double));
+    double *buf = malloc((17 * n + 24) * sizeof(double));
     unsigned char *best = malloc(n), *cur = malloc(n);
     if (!buf || !best || !cur) {
         free(buf), free(best), free(cur);
         return TRN_ERR_NO_MEMORY;
     }
-    double *M = buf, *m = M + 4 * n, *d = m + n, *c = d + n; /* c: 4 correspondences */
+    double *M = buf, *m = M + 4 * n, *d = m + n, *c = d + n, *rows = c + 24; /* c: 4 correspondences */
+    transfer_rows(&t, n, x, stride, rows);
     trn_rng rng;
     trn_rng_seed(&rng, seed);
     size_t best_count = 0;
@@ -416,7 +436,7 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
             ok = transfer_row_scaled(&t, c + 6 * k, NULL, A + 4 * k, b + k) == 0;
         if (!ok || solve_ls4(4, A, b, g) != TRN_OK)
             continue;
-        transfer_distances(&t, n, x, stride, g, d);
+        transfer_distances(rows, n, g, d);
         size_t count = 0;
         for (size_t p = 0; p < n; ++p)
             count += (cur[p] = (unsigned char)(d[p] <= threshold));
@@ -449,7 +469,7 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
         st = trn_triplet_gamma_transfer(F_ij, F_ik, q, xi, 6, g, NULL);
         if (st != TRN_OK)
             break;
-        transfer_distances(&t, n, x, stride, g, d);
+        transfer_distances(rows, n, g, d);
         int same = 1;
         k = 0;
         for (size_t p = 0; p < n; ++p) {

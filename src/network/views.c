@@ -86,8 +86,12 @@ trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, dou
     return st;
 }
 
-int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *A, double X[4])
+int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *work, double X[4])
 {
+    /* the DLT rows folded into a 4 x 4 triangle as they come (Givens), then its SVD: the same
+       right singular vectors as the 2k x 4 system's, without LAPACK's overhead on it */
+    (void)work;
+    double R[16] = {0};
     int rows = 0;
     for (size_t v = 0; v < m; ++v) {
         const double *u = u_track + 2 * v;
@@ -98,16 +102,19 @@ int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, doubl
         if (!(nv > 0.0)) /* a view without a camera */
             continue;
         const double sc = 1.0 / nv;
+        double r0[4], r1[4];
         for (int k = 0; k < 4; ++k) {
-            A[4 * rows + k] = sc * (u[0] * Pv[8 + k] - Pv[k]);
-            A[4 * (rows + 1) + k] = sc * (u[1] * Pv[8 + k] - Pv[4 + k]);
+            r0[k] = sc * (u[0] * Pv[8 + k] - Pv[k]);
+            r1[k] = sc * (u[1] * Pv[8 + k] - Pv[4 + k]);
         }
+        trn_la_qr_add_row(4, R, r0);
+        trn_la_qr_add_row(4, R, r1);
         rows += 2;
     }
     if (rows < 4)
         return rows / 2;
-    double sv[4], vt[16], superb[3];
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, 4, A, 4, sv, NULL, 1, vt, 4, superb) != 0)
+    double sv[4], vt[16];
+    if (trn_la_svd(4, 4, R, sv, vt) != 0)
         return 0;
     memcpy(X, vt + 12, 4 * sizeof(double));
     return rows / 2;

@@ -62,15 +62,9 @@ static double *gather_pairs(size_t n, const double *xa, size_t sa, const double 
 /* Rank 2, unit norm, canonical sign. */
 static int project_rank2(const double *in, double *F)
 {
-    double a[9], s[3], u[9], vt[9], superb[2];
-    memcpy(a, in, sizeof a);
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, a, 3, s, u, 3, vt, 3, superb) != 0)
+    double out[9];
+    if (trn_la_rank2(in, out) != 0)
         return -1;
-    double out[9] = {0};
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            for (int k = 0; k < 2; ++k)
-                out[3 * r + c] += u[3 * r + k] * s[k] * vt[3 * k + c];
     if (trn_normalize(out, 9, out) == 0.0)
         return -1;
     trn_la_canonical_sign_unit(out, 9);

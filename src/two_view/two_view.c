@@ -75,19 +75,12 @@ trn_status trn_fundamental_8point(size_t n, const double *xa, size_t stride_a,
     /* eigenvalues ascending: a second (near-)zero one means a pencil of solutions */
     if (!(w[1] > 1e-12 * w[8]))
         return TRN_ERR_DEGENERATE;
-    double f[9], s[3], vt[9], u[9];
+    double f[9], f2[9];
     for (int i = 0; i < 9; ++i)
         f[i] = AtA[9 * i];
-    /* rank 2: SVD of f, zero the smallest singular value */
-    double tmp[9], superb[2];
-    memcpy(tmp, f, sizeof tmp);
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, tmp, 3, s, u, 3, vt, 3, superb) != 0)
+    /* rank 2: zero the smallest singular value */
+    if (trn_la_rank2(f, f2) != 0)
         return TRN_ERR_LAPACK;
-    double f2[9] = {0};
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            for (int k = 0; k < 2; ++k)
-                f2[3 * r + c] += u[3 * r + k] * s[k] * vt[3 * k + c];
     /* F = Ta^T f2 Tb */
     double TaT[9], t1[9], out[9];
     trn_net_transpose3(Ta, TaT);
@@ -102,9 +95,12 @@ trn_status trn_fundamental_8point(size_t n, const double *xa, size_t stride_a,
 
 trn_status trn_net_epipoles(const double F[9], double e_ab[3], double e_ba[3])
 {
-    double a[9], s[3], u[9], vt[9], superb[2];
-    memcpy(a, F, sizeof a);
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, a, 3, s, u, 3, vt, 3, superb) != 0)
+    /* F e_ab = 0 and F^T e_ba = 0: the last right singular vectors of F and F^T (trn_la_svd) */
+    double Ft[9], s[3], vt[9], sl[3], ut[9];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            Ft[3 * c + r] = F[3 * r + c];
+    if (trn_la_svd(3, 3, F, s, vt) != 0 || trn_la_svd(3, 3, Ft, sl, ut) != 0)
         return TRN_ERR_LAPACK;
     if (!(s[0] > 0.0))
         return TRN_ERR_ZERO_VECTOR;
@@ -112,7 +108,7 @@ trn_status trn_net_epipoles(const double F[9], double e_ab[3], double e_ba[3])
         return TRN_ERR_DEGENERATE;
     for (int i = 0; i < 3; ++i) {
         e_ab[i] = vt[6 + i];
-        e_ba[i] = u[3 * i + 2];
+        e_ba[i] = ut[6 + i];
     }
     canonical_scale(e_ab, 3);
     canonical_scale(e_ba, 3);
