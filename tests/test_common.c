@@ -202,6 +202,53 @@ END_TEST
 
 /* trn_la_congruence (BLAS) against the plain loops: c = b^T a b, h = b^T g, b with a row
  * stride larger than its columns (FULL's tangent basis: 27 x 17 in rows of 27). */
+/* trn_la_qr_add_row keeps R^T R = A^T A (rows of any count folded into n x n, upper
+ * triangular); trn_la_rank2 is U diag(s1, s2, 0) V^T of LAPACK's full SVD. */
+START_TEST(test_qr_rows_and_rank2)
+{
+    unsigned x = 4242u;
+    for (int rows = 1; rows <= 60; rows += 7) {
+        double R[16] = {0}, AtA[16] = {0}, row[4];
+        for (int r = 0; r < rows; ++r) {
+            for (int k = 0; k < 4; ++k) {
+                x = x * 1103515245u + 12345u;
+                row[k] = (double)(x >> 8) / 16777216.0 - 0.5;
+            }
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j)
+                    AtA[4 * i + j] += row[i] * row[j];
+            trn_la_qr_add_row(4, R, row);
+            for (int k = 0; k < 4; ++k)
+                ck_assert(row[k] == 0.0);
+        }
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) {
+                double g = 0.0;
+                for (int k = 0; k < 4; ++k)
+                    g += R[4 * k + i] * R[4 * k + j];
+                ck_assert_double_eq_tol(g, AtA[4 * i + j], 1e-13 * rows);
+                if (i > j)
+                    ck_assert(R[4 * i + j] == 0.0);
+            }
+    }
+    for (int c = 0; c < 5; ++c) {
+        double a[9], a2[9], s[3], u[9], vt[9], sup[2], out[9];
+        for (int i = 0; i < 9; ++i) {
+            x = x * 1103515245u + 12345u;
+            a[i] = (double)(x >> 8) / 16777216.0 - 0.5;
+        }
+        memcpy(a2, a, sizeof a);
+        ck_assert_int_eq(trn_la_rank2(a, out), 0);
+        ck_assert_int_eq(LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, a2, 3, s, u, 3, vt, 3, sup), 0);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) {
+                const double want = u[3 * r] * s[0] * vt[k] + u[3 * r + 1] * s[1] * vt[3 + k];
+                ck_assert_double_eq_tol(out[3 * r + k], want, 1e-13);
+            }
+    }
+}
+END_TEST
+
 START_TEST(test_congruence)
 {
     enum { N = 27, K = 17 };
@@ -245,6 +292,7 @@ int main(void)
     tcase_add_test(t, test_build_features);
     tcase_add_test(t, test_row_complement);
     tcase_add_test(t, test_svd_shapes);
+    tcase_add_test(t, test_qr_rows_and_rank2);
     tcase_add_test(t, test_congruence);
     tcase_add_test(t, test_ransac_samples_needed);
     tcase_add_test(t, test_det4);
