@@ -384,6 +384,22 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
         todo[v] = !(trn_max_abs(Pn + 12 * v, 12) > 0.0);
     for (size_t t = 0; t < n && st == TRN_OK; ++t) /* the views to resect have zero cameras: not used */
         ok[t] = trn_net_triangulate(m, u + 2 * t * m, Pn, A, X + 4 * t) >= 2;
+    /* each view to resect, its triangulated tracks (one pass over the tracks in memory order:
+       a pass per view strode n x m x 2 doubles, 1.2 of the 1.9 s of a 1000-view ring's registration) */
+    size_t *first = calloc(m + 2, sizeof(size_t)), *seen = NULL;
+    if (st == TRN_OK && !first)
+        st = TRN_ERR_NO_MEMORY;
+    for (size_t t = 0; t < n && st == TRN_OK; ++t)
+        for (size_t v = 0; v < m && ok[t]; ++v)
+            first[v + 2] += todo[v] && trn_net_seen(u + 2 * (t * m + v));
+    for (size_t v = 0; v < m && st == TRN_OK; ++v)
+        first[v + 2] += first[v + 1];
+    if (st == TRN_OK && !(seen = malloc((first[m + 1] + 1) * sizeof(size_t))))
+        st = TRN_ERR_NO_MEMORY;
+    for (size_t t = 0; t < n && st == TRN_OK; ++t)
+        for (size_t v = 0; v < m && ok[t]; ++v)
+            if (todo[v] && trn_net_seen(u + 2 * (t * m + v)))
+                seen[first[v + 1]++] = t; /* first[v] .. first[v + 1]: view v's, ascending */
     for (size_t v = 0; v < m && st == TRN_OK; ++v) {
         if (!todo[v])
             continue;
@@ -391,9 +407,10 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
         for (int pass = 0; pass < 2 && st == TRN_OK; ++pass) {
             double N[144] = {0};
             size_t count = 0;
-            for (size_t t = 0; t < n; ++t) {
+            for (size_t i = first[v]; i < first[v + 1]; ++i) {
+                const size_t t = seen[i];
                 const double *x = u + 2 * (t * m + v), *Xt = X + 4 * t;
-                if (!ok[t] || !trn_net_seen(x) || (pass > 0 && !(res[t] <= limit)))
+                if (pass > 0 && !(res[t] <= limit))
                     continue;
                 double r[2][12] = {{0}};
                 for (int k = 0; k < 4; ++k) {
@@ -416,11 +433,10 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
                 break;
             }
             size_t k = 0; /* residuals (normalised image units) of the view's points */
-            for (size_t t = 0; t < n; ++t) {
+            for (size_t i = first[v]; i < first[v + 1]; ++i) {
+                const size_t t = seen[i];
                 const double *x = u + 2 * (t * m + v), *Xt = X + 4 * t;
                 res[t] = INFINITY;
-                if (!ok[t] || !trn_net_seen(x))
-                    continue;
                 double p[3];
                 trn_la_matmul(3, 4, 1, P, Xt, p);
                 if (p[2] != 0.0)
@@ -431,7 +447,7 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
         }
         memcpy(Pn + 12 * v, P, sizeof P);
     }
-    free(X), free(A), free(res), free(sorted), free(ok), free(todo);
+    free(X), free(A), free(res), free(sorted), free(ok), free(todo), free(first), free(seen);
     return st;
 }
 
