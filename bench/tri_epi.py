@@ -8,13 +8,17 @@ each one's cameras on the triplets both kept as inliers.
                          largest ratio per setting
   real [x0_motion]       12 real triplets (Corridor, Merton College I, Wadham College, Model
                          House): the ratio per triplet
+  optimum                Tri-Epi started at the optimum: from BA's own cameras on BA's inliers
+                         (init='given'), the geometric error of where it stops over BA's, per
+                         family (20 scenes) and per real triplet: no start can do better than
+                         the Tri-Epi minimum nearest BA, so this bounds what any start reaches
   house | corridor [init=linear]
                          the Table 2 / Table 4 stand-ins: per triple of views, Tri-Epi and Epi
                          with the model pinholes='auto' picks and with collinear pinholes,
                          Sampson and BA, RMS px on BA's inliers (init=linear: all triplets)
 
 JSON lines on stdout, a table on stderr.
-usage: PYTHONPATH=python python3 bench/tri_epi.py families|real|house|corridor [option=value] [data folder]"""
+usage: PYTHONPATH=python python3 bench/tri_epi.py families|real|optimum|house|corridor [option=value] [data folder]"""
 import json
 import os
 import sys
@@ -90,8 +94,27 @@ def table(root, which, kw):
     print("| mean / BA | | " + " | ".join(f"{v:.3f}" for v in over) + " |", file=sys.stderr)
 
 
+def from_optimum(root, kw):
+    def one(t):
+        ba = trn.estimate(t, error="geometric")
+        keep = ba.inliers
+        tri = trn.estimate(t[keep], error="tri-epi", init="given", cameras=ba.cameras, **kw)
+        return trn.geometric_error(tri.cameras, t[keep]) / trn.geometric_error(ba.cameras, t[keep])
+
+    for family in ("fig7", "fig10", "slab0.3", "slab0.1"):
+        r = np.array([one(scene(family, seed)) for seed in range(20)])
+        print(json.dumps({"start": "optimum", "family": family, "scenes": len(r), "mean": r.mean(),
+                          "median": float(np.median(r)), "max": r.max(), **kw}), flush=True)
+        print(f"{family:8s} from the optimum: mean {r.mean():.4f} median {np.median(r):.4f} max {r.max():.3f}",
+              file=sys.stderr)
+    for name, views in REAL:
+        r = one(trn.vgg_triplets(root / name, views)[0])
+        print(json.dumps({"start": "optimum", "set": name, "views": views, "ratio": r, **kw}), flush=True)
+        print(f"{name:22s} {views} from the optimum: {r:.3f}", file=sys.stderr)
+
+
 def main(argv):
-    if not argv or argv[0] not in ("families", "real", "house", "corridor"):
+    if not argv or argv[0] not in ("families", "real", "optimum", "house", "corridor"):
         print(__doc__, file=sys.stderr)
         return 2
     kw = dict(a.split("=", 1) for a in argv[1:] if "=" in a)
@@ -101,6 +124,8 @@ def main(argv):
         families(kw)
     elif argv[0] == "real":
         real(root, kw)
+    elif argv[0] == "optimum":
+        from_optimum(root, kw)
     else:
         table(root, argv[0], kw)
     return 0
