@@ -59,37 +59,11 @@ def two_orbits(m, seed=1, noise=0.5):
     return P, X, t
 
 
-# A grid of views (a dome): L = 4 orbits at heights -0.9 .. 1.2 and radii 4 .. 5.5 (views
-# L k + l: azimuth k, layer l); every track runs over 4-8 consecutive azimuths and 2-3
-# adjacent layers, so the view graph is a grid wrapped round the azimuths: loops in both
-# directions.
-def grid(m, seed=1, noise=0.5, L=4):
-    M = m // L
-    layers = [trn.ring_scene(M, 1, seed=seed, radius=4.0 + 0.5 * l, height=-0.9 + 0.7 * l)[0] for l in range(L)]
-    P = np.empty((L * M, 3, 4))
-    for l in range(L):
-        P[l::L] = layers[l]
-    rng = np.random.default_rng(seed)
-    n = 50 * L * M // 3  # about 50 observations of 3 views each per view... 50 tracks per view on average
-    d = rng.normal(size=(n, 3))
-    X = np.c_[d / np.linalg.norm(d, axis=1)[:, None] * np.cbrt(rng.uniform(size=n))[:, None], np.ones(n)]
-    t = np.full((n, L * M, 2), np.nan)
-    for i in range(n):
-        start, length = rng.integers(M), rng.integers(4, 9)
-        l0, depth = rng.integers(L - 1), rng.integers(2, 4)
-        for k in range(length):
-            for l in range(l0, min(L, l0 + depth)):
-                v = L * ((start + k) % M) + l
-                q = P[v] @ X[i]
-                t[i, v] = q[:2] / q[2] + noise * rng.normal(size=2)
-    return P, X, t
-
-
 if scene == "orbits":
     P, X, t = two_orbits(m)
     m, n = P.shape[0], t.shape[0]
-elif scene == "grid":
-    P, X, t = grid(m)
+elif scene == "grid":  # a dome of four orbits (trinocular.grid_scene): a grid of views
+    P, X, t = trn.grid_scene(m // 4)
     m, n = P.shape[0], t.shape[0]
 else:
     n = 50 * m

@@ -17,7 +17,7 @@ from .triangulate import triangulate, geometric_error, bundle_adjust
 from .io import read_vgg, read_tracks, write_tracks, read_bal, BALProblem, read_colmap, write_colmap
 from .data import model_house, model_house_triplets, model_house_tracks, vgg_dataset, vgg_triplets
 from .opencv import triplets_from_matches, opencv_cameras, estimate_from_opencv
-from .network import fundamental, ring_scene, calibrate_network, network_bundle_adjust, dproj, cycle_basis, triplet_graph, calibrate_graph, graph_clusters, calibrate_cluster, register_clusters, Clusters, loop_linear_system, loop_closure_error, loop_alternating, network_rmse
+from .network import fundamental, ring_scene, grid_scene, calibrate_network, network_bundle_adjust, dproj, cycle_basis, triplet_graph, calibrate_graph, graph_clusters, calibrate_cluster, register_clusters, Clusters, loop_linear_system, loop_closure_error, loop_alternating, network_rmse
 
 
 def version() -> str:
@@ -31,7 +31,7 @@ def build_features() -> str:
 
 
 __version__ = version()
-__all__ = ["Error", "InputError", "DegenerateError", "NumericalError", "UnsupportedError", "OutOfMemoryError", "read_vgg", "read_tracks", "write_tracks", "read_bal", "BALProblem", "read_colmap", "write_colmap", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "estimate_many", "Estimate", "read_triplets", "estimate_files", "calibrate_graph_on", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "graph_clusters", "calibrate_cluster", "register_clusters", "Clusters", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]
+__all__ = ["Error", "InputError", "DegenerateError", "NumericalError", "UnsupportedError", "OutOfMemoryError", "read_vgg", "read_tracks", "write_tracks", "read_bal", "BALProblem", "read_colmap", "write_colmap", "version", "build_features", "library_path", "status_string", *_geometry_all, *_model_all, "synthetic_scene", "lm_solve", "linear_cameras", "six_point", "ransac", "estimate", "estimate_many", "Estimate", "read_triplets", "estimate_files", "calibrate_graph_on", "triangulate", "geometric_error", "bundle_adjust", "model_house", "model_house_triplets", "model_house_tracks", "vgg_dataset", "vgg_triplets", "fundamental", "ring_scene", "grid_scene", "calibrate_network", "network_bundle_adjust", "dproj", "cycle_basis", "triplet_graph", "calibrate_graph", "graph_clusters", "calibrate_cluster", "register_clusters", "Clusters", "loop_linear_system", "loop_closure_error", "loop_alternating", "network_rmse", "triplets_from_matches", "opencv_cameras", "estimate_from_opencv"]
 
 
 def _out_of_memory_as_ours(fn):

@@ -101,6 +101,37 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = _RING.n
     return P, X, t
 
 
+
+def grid_scene(M: int = 50, layers: int = 4, seed: int = 1, noise: float = 0.5, tracks_per_view: int = 50):
+    """A synthetic dome: ``layers`` orbits of M views each (``ring_scene`` cameras at radii
+    4 + 0.5 l and heights -0.9 + 0.7 l), view ``layers * k + l`` at azimuth k on layer l;
+    every track runs over 4-8 consecutive azimuths (wrapping round) and 2-3 adjacent layers,
+    so the view graph is a grid wrapped round the azimuths, with loops in both directions
+    (not a band: docs/network.md, "At scale"). About ``tracks_per_view`` observations of 3-24
+    views per view. Returns (cameras (layers M, 3, 4), points (n, 4), tracks (n, layers M, 2)),
+    noise in px, NaN where a track is not seen."""
+    M, L = int_arg(M, "M", 0, 2**31), int_arg(layers, "layers", 0, 64)
+    if M < 3 or L < 2:
+        raise InputError(f"grid_scene needs M >= 3 views per orbit and layers >= 2, got M = {M}, layers = {L}")
+    rows = [ring_scene(M, 1, seed=seed, radius=4.0 + 0.5 * l, height=-0.9 + 0.7 * l)[0] for l in range(L)]
+    P = np.empty((L * M, 3, 4))
+    for l in range(L):
+        P[l::L] = rows[l]
+    rng = np.random.default_rng(seed)
+    n = max(1, int(tracks_per_view) * L * M // 3)
+    d = rng.normal(size=(n, 3))
+    X = np.c_[d / np.linalg.norm(d, axis=1)[:, None] * np.cbrt(rng.uniform(size=n))[:, None], np.ones(n)]
+    t = np.full((n, L * M, 2), np.nan)
+    for i in range(n):
+        start, length = rng.integers(M), rng.integers(4, 9)
+        l0, depth = rng.integers(L - 1), rng.integers(2, 4)
+        for k in range(length):
+            for l in range(l0, min(L, l0 + depth)):
+                v = L * ((start + k) % M) + l
+                q = P[v] @ X[i]
+                t[i, v] = q[:2] / q[2] + noise * rng.normal(size=2)
+    return P, X, t
+
 def _check_partial(status, what, partial, report):
     """check(), and for TRN_ERR_DISCONNECTED (14: a partial result) or TRN_ERR_NO_CONSENSUS
     (13: refused) an Error that carries what the C call wrote: ``err.partial`` (the

@@ -276,42 +276,21 @@ def test_graph_by_clusters_at_the_optimum():
         t.calibrate_graph(tr[:, :20], threads=-1)
 
 
-def _grid_of_views(M, L=4, seed=1, noise=0.5):
-    """A dome of L orbits of M views (view L k + l: azimuth k, layer l; bench/network_scale.py's
-    grid): every track over 4-8 consecutive azimuths and 2-3 adjacent layers."""
-    layers = [t.ring_scene(M, 1, seed=seed, radius=4.0 + 0.5 * l, height=-0.9 + 0.7 * l)[0] for l in range(L)]
-    P = np.empty((L * M, 3, 4))
-    for l in range(L):
-        P[l::L] = layers[l]
-    rng = np.random.default_rng(seed)
-    n = 50 * L * M // 3
-    d = rng.normal(size=(n, 3))
-    X = np.c_[d / np.linalg.norm(d, axis=1)[:, None] * np.cbrt(rng.uniform(size=n))[:, None], np.ones(n)]
-    tr = np.full((n, L * M, 2), np.nan)
-    for i in range(n):
-        start, length = rng.integers(M), rng.integers(4, 9)
-        l0, depth = rng.integers(L - 1), rng.integers(2, 4)
-        for k in range(length):
-            for l in range(l0, min(L, l0 + depth)):
-                v = L * ((start + k) % M) + l
-                q = P[v] @ X[i]
-                tr[i, v] = q[:2] / q[2] + noise * rng.normal(size=2)
-    return P, tr
-
-
 def test_graph_grid_200_views_at_the_optimum():
     """A grid of 200 views (four orbits of 50; not a ring) goes by the clusters and ends at the
     minimum BA reaches from the true cameras (measured: BA RMSE equal to 1e-15, d_proj equal
     to 6 digits). Its balls are the views nearest their seeds (each view's neighbours by
     shared tracks, most first): 24 balls, where neighbours taken by index made 68 (each ball's
     views mostly behind its seed, 2.8 new views a ball at 1000 views)."""
-    P, tr = _grid_of_views(50)
+    P, X, tr = t.grid_scene(50)
     assert len(t.graph_clusters(tr)) == 24
     C, rep, comp = t.calibrate_graph(tr)
     assert rep["ring_order"] == 0 and rep["segments"] == 24 and (comp == 0).all()
     Co, _, ro = t.network_bundle_adjust(tr, P, max_iterations=300)
     assert abs(rep["rmse_ba"] - ro["rmse_final"]) <= 1e-6 * ro["rmse_final"], (rep["rmse_ba"], ro["rmse_final"])
     assert t.dproj(C, P) <= 1.5 * t.dproj(Co, P), (t.dproj(C, P), t.dproj(Co, P))
+    with pytest.raises(t.InputError, match="layers >= 2"):
+        t.grid_scene(10, layers=1)
 
 
 def test_graph_band_as_a_ring():
