@@ -8,6 +8,7 @@
 #include "trn_config.h"
 #include "network/internal.h"
 #include "common/linalg.h"
+#include "common/blas_threads.h"
 
 #include <check.h>
 #include <lapacke.h>
@@ -888,7 +889,12 @@ static void eq18_dense(int S, const double *Q, const double *w, double P[12])
             B[(12 * q + i) * cols + i] = -w[q];
             B[(12 * q + i) * cols + 12 + q] = w[q] * Q[12 * q + i];
         }
-    ck_assert_int_eq(LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, cols, B, cols, sv, NULL, 1, vt, cols, sup), 0);
+    /* OpenBLAS at one thread: its thread pool in Check's forked test process hung once in CI
+       (TRINOCULAR_ISA=scalar pass, the test timed out) on the 3600 x 312 SVD */
+    const int blas = trn_blas_single_begin();
+    const lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, cols, B, cols, sv, NULL, 1, vt, cols, sup);
+    trn_blas_single_end(blas);
+    ck_assert_int_eq(info, 0);
     memcpy(P, vt + (cols - 1) * cols, 12 * sizeof(double));
     free(B);
 }
