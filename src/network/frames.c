@@ -4,6 +4,7 @@
 #include "common/linalg.h"
 #include "common/vec.h"
 
+#include <float.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -58,7 +59,7 @@ trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w
     double *u = malloc((13 * (size_t)S + 1) * sizeof(double)), *d2 = u ? u + 12 * (size_t)S : NULL;
     if (!u)
         return TRN_ERR_NO_MEMORY;
-    double G[144] = {0}, M[144], v[12], f = 0.0, lo = 0.0, hi = INFINITY;
+    double G[144] = {0}, M[144], v[12], f = 0.0, lo = 0.0, hi = INFINITY, scale = 0.0;
     trn_status st = TRN_OK;
     for (int s = 0; s < S && st == TRN_OK; ++s) {
         const double q = trn_norm(Q + 12 * s, 12);
@@ -72,6 +73,7 @@ trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w
                 us[i] = Q[12 * s + i] / q;
             d2[s] = w[s] * w[s] * q * q;
             hi = d2[s] < hi ? d2[s] : hi;
+            scale += d2[s];
             for (int i = 0; i < 12; ++i)
                 for (int j = 0; j < 12; ++j)
                     G[12 * i + j] += w[s] * w[s] * ((i == j) - us[i] * us[j]);
@@ -82,7 +84,10 @@ trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w
     memcpy(M, G, sizeof G);
     if (st == TRN_OK && smallest_eigenpair(M, &f, v) != 0)
         st = TRN_ERR_LAPACK;
-    for (int step = 0; step < EQ18_MAX_STEPS && st == TRN_OK && f != 0.0; ++step) {
+    /* |f| below the eigensolver's own rounding (a few eps of the normal matrix's trace): the
+       root is there (noiseless estimates give f(0) = 0 up to rounding) */
+    const double ftol = 8.0 * DBL_EPSILON * scale;
+    for (int step = 0; step < EQ18_MAX_STEPS && st == TRN_OK && fabs(f) > ftol; ++step) {
         if (f > 0.0) /* f(lambda) >= 0: the root is at or right of lambda */
             lo = lambda;
         else
