@@ -368,7 +368,8 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
 
 /* The views without a camera (between a ring's stride, or in no cluster of a graph) that see
  * points: each resected from the points the other cameras triangulate (DLT on the normalised coordinates u: 2 rows per point, the null vector of the
- * 12 x 12 normal matrix), refitted once on the points within 3 times the median residual
+ * 12 x 12 triangle of its rows folded by Givens: the normal matrix squared their condition,
+ * s_min / s_max down to 7e-14 on a ring of close views), refitted once on the points within 3 times the median residual
  * (wrong matches). TRN_ERR_TOO_FEW_POINTS for a view with fewer than 6 such points. */
 static trn_status resect_between(const segs *g, const double *u, double *Pn)
 {
@@ -405,7 +406,7 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
             continue;
         double limit = INFINITY, P[12];
         for (int pass = 0; pass < 2 && st == TRN_OK; ++pass) {
-            double N[144] = {0};
+            double R[144] = {0}; /* the DLT rows folded by Givens (trn_la_qr_add_row) */
             size_t count = 0;
             for (size_t i = first[v]; i < first[v + 1]; ++i) {
                 const size_t t = seen[i];
@@ -417,10 +418,8 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
                     r[0][k] = Xt[k], r[0][8 + k] = -x[0] * Xt[k];
                     r[1][4 + k] = Xt[k], r[1][8 + k] = -x[1] * Xt[k];
                 }
-                for (int e = 0; e < 2; ++e)
-                    for (int i = 0; i < 12; ++i)
-                        for (int j = 0; j < 12; ++j)
-                            N[12 * i + j] += r[e][i] * r[e][j];
+                trn_la_qr_add_row(12, R, r[0]);
+                trn_la_qr_add_row(12, R, r[1]);
                 ++count;
             }
             double ratio;
@@ -428,7 +427,7 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
                 st = TRN_ERR_TOO_FEW_POINTS;
                 break;
             }
-            if (trn_la_null_vector(12, 12, N, P, &ratio) != 0) {
+            if (trn_la_null_vector(12, 12, R, P, &ratio) != 0) {
                 st = TRN_ERR_LAPACK;
                 break;
             }
