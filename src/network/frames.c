@@ -116,9 +116,9 @@ trn_status trn_net_camera_from_estimates(int S, const double *Q, const double *w
             norm2 += alpha * alpha;
         }
         trn_la_canonical_sign_unit(v, 12);
-        const double scale = 1.0 / sqrt(norm2);
+        const double unit = 1.0 / sqrt(norm2); /* |(P, alpha)| = 1 */
         for (int i = 0; i < 12; ++i)
-            P[i] = v[i] * scale;
+            P[i] = v[i] * unit;
         if (!trn_all_finite(P, 12))
             st = TRN_ERR_DEGENERATE;
     }

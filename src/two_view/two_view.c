@@ -97,9 +97,7 @@ trn_status trn_net_epipoles(const double F[9], double e_ab[3], double e_ba[3])
 {
     /* F e_ab = 0 and F^T e_ba = 0: the last right singular vectors of F and F^T (trn_la_svd) */
     double Ft[9], s[3], vt[9], sl[3], ut[9];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            Ft[3 * c + r] = F[3 * r + c];
+    trn_net_transpose3(F, Ft);
     if (trn_la_svd(3, 3, F, s, vt) != 0 || trn_la_svd(3, 3, Ft, sl, ut) != 0)
         return TRN_ERR_LAPACK;
     if (!(s[0] > 0.0))
