@@ -279,14 +279,11 @@ static int transfer_row(const trn_net_frame *t, const double *x, double row[4], 
     return 0;
 }
 
-/* Row p of the transfer system in frame t (trn_triplet_transfer_system): 0, or -1 at an
- * epipole or for a transferred point at infinity. */
-static int transfer_row_scaled(const trn_net_frame *t, const double *xp, const double *gamma_w, double row[4],
-                               double *rhs)
+/* A transfer row and its right-hand side divided by |y3(gamma_w)| (the transfer distance's
+ * scale), or by the row's norm when gamma_w is NULL: 0, or -1 for a transferred point at
+ * infinity. */
+static int scale_row(const double y3[5], const double *gamma_w, double row[4], double *rhs)
 {
-    double y3[5];
-    if (transfer_row(t, xp, row, rhs, y3) != 0)
-        return -1;
     const double s = gamma_w ? fabs(y3[0] + y3[1] * gamma_w[0] + y3[2] * gamma_w[1] + y3[3] * gamma_w[2] +
                                     y3[4] * gamma_w[3])
                              : trn_norm(row, 4);
@@ -296,6 +293,17 @@ static int transfer_row_scaled(const trn_net_frame *t, const double *xp, const d
         row[c] /= s;
     *rhs /= s;
     return 0;
+}
+
+/* Row p of the transfer system in frame t (trn_triplet_transfer_system): 0, or -1 at an
+ * epipole or for a transferred point at infinity. */
+static int transfer_row_scaled(const trn_net_frame *t, const double *xp, const double *gamma_w, double row[4],
+                               double *rhs)
+{
+    double y3[5];
+    if (transfer_row(t, xp, row, rhs, y3) != 0)
+        return -1;
+    return scale_row(y3, gamma_w, row, rhs);
 }
 
 trn_status trn_triplet_transfer_system(const double F_ij[9], const double F_ik[9], size_t n, const double *x,
@@ -379,22 +387,25 @@ static void transfer_rows(const trn_net_frame *t, size_t n, const double *x, siz
     }
 }
 
-/* |transfer distance| of each correspondence at g from its precomputed row (the arithmetic of
- * transfer_row_scaled at gamma_w = g); +inf where undefined (at an epipole, or transferred to
- * infinity): an outlier, not a failed sample. */
+/* Correspondence p's precomputed row scaled as transfer_row_scaled scales it (gamma_w NULL:
+ * by its norm): 0, or -1 at an epipole or for a transferred point at infinity. */
+static int stored_row_scaled(const double *rows, size_t p, const double *gamma_w, double row[4], double *rhs)
+{
+    const double *r = rows + 10 * p;
+    if (r[4] != r[4])
+        return -1;
+    memcpy(row, r, 4 * sizeof(double));
+    *rhs = r[4];
+    return scale_row(r + 5, gamma_w, row, rhs);
+}
+
+/* |transfer distance| of each correspondence at g from its precomputed row; +inf where
+ * undefined (at an epipole, or transferred to infinity): an outlier, not a failed sample. */
 static void transfer_distances(const double *rows, size_t n, const double g[4], double *d)
 {
     for (size_t p = 0; p < n; ++p) {
-        const double *r = rows + 10 * p, *y3 = r + 5;
-        const double s = fabs(y3[0] + y3[1] * g[0] + y3[2] * g[1] + y3[3] * g[2] + y3[4] * g[3]);
-        if (r[4] != r[4] || !(s > 0.0) || !isfinite(1.0 / s)) {
-            d[p] = INFINITY;
-            continue;
-        }
-        double row[4];
-        for (int c = 0; c < 4; ++c)
-            row[c] = r[c] / s;
-        d[p] = fabs(trn_dot4(row, g) - r[4] / s);
+        double row[4], rhs;
+        d[p] = stored_row_scaled(rows, p, g, row, &rhs) == 0 ? fabs(trn_dot4(row, g) - rhs) : INFINITY;
     }
 }
 
@@ -413,13 +424,13 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
         return st;
     if (n < 4)
         return TRN_ERR_TOO_FEW_POINTS;
-    double *buf = malloc((17 * n + 24) * sizeof(double));
+    double *buf = malloc((11 * n + 1) * sizeof(double));
     unsigned char *best = malloc(n), *cur = malloc(n);
     if (!buf || !best || !cur) {
         free(buf), free(best), free(cur);
         return TRN_ERR_NO_MEMORY;
     }
-    double *M = buf, *m = M + 4 * n, *d = m + n, *c = d + n, *rows = c + 24; /* c: 4 correspondences */
+    double *d = buf, *rows = d + n; /* distances; the rows (transfer_rows) */
     transfer_rows(&t, n, x, stride, rows);
     trn_rng rng;
     trn_rng_seed(&rng, seed);
@@ -428,12 +439,10 @@ trn_status trn_triplet_gamma_ransac(const double F_ij[9], const double F_ik[9], 
     for (long it = 0; it < needed; ++it) {
         size_t pick[4];
         trn_rng_distinct(&rng, n, 4, pick);
-        for (int k = 0; k < 4; ++k)
-            memcpy(c + 6 * k, x + pick[k] * stride, 6 * sizeof(double));
         double g[4], A[16], b[4];
-        int ok = 1; /* the sample's four rows, in the frame computed once */
+        int ok = 1; /* the sample's four rows, from the rows computed once */
         for (int k = 0; k < 4 && ok; ++k)
-            ok = transfer_row_scaled(&t, c + 6 * k, NULL, A + 4 * k, b + k) == 0;
+            ok = stored_row_scaled(rows, pick[k], NULL, A + 4 * k, b + k) == 0;
         if (!ok || solve_ls4(4, A, b, g) != TRN_OK)
             continue;
         transfer_distances(rows, n, g, d);
