@@ -649,8 +649,8 @@ static void nba_free(nba *b)
 }
 
 /* The points and their observations: every track seen twice or more, from its DLT point in
- * the normalised coordinates u (cameras Pn; A: 8 m scratch). */
-static trn_status nba_points(nba *b, size_t n, const double *u, const double *S, const double *Pn, double *A)
+ * the normalised coordinates u (cameras Pn). */
+static trn_status nba_points(nba *b, size_t n, const double *u, const double *S, const double *Pn)
 {
     const size_t m = b->m;
     b->o = malloc((n * m + 1) * sizeof *b->o);
@@ -662,7 +662,7 @@ static trn_status nba_points(nba *b, size_t n, const double *u, const double *S,
     size_t np = 0, k = 0;
     for (size_t t = 0; t < n; ++t) {
         double X[4];
-        if (trn_net_triangulate(m, u + 2 * t * m, Pn, A, X) < 2)
+        if (trn_net_triangulate(m, u + 2 * t * m, Pn, X) < 2)
             continue;
         b->first[np] = k;
         b->track[np] = t;
@@ -762,8 +762,8 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
     memset(&b, 0, sizeof b);
     b.m = m;
     double *S = malloc(9 * m * sizeof(double)), *u = malloc((2 * n * m + 1) * sizeof(double));
-    double *Pn = malloc(12 * m * sizeof(double)), *A = malloc(8 * m * sizeof(double));
-    st = S && u && Pn && A ? trn_net_normalise_views(m, n, tracks, S, u, 0) : TRN_ERR_NO_MEMORY;
+    double *Pn = malloc(12 * m * sizeof(double));
+    st = S && u && Pn ? trn_net_normalise_views(m, n, tracks, S, u, 0) : TRN_ERR_NO_MEMORY;
     if (st == TRN_ERR_TOO_FEW_POINTS)
         st = TRN_ERR_DEGENERATE;
     for (size_t v = 0; v < m && st == TRN_OK; ++v) {
@@ -771,7 +771,7 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
         trn_normalize(Pn + 12 * v, 12, Pn + 12 * v);
     }
     if (st == TRN_OK)
-        st = nba_points(&b, n, u, S, Pn, A);
+        st = nba_points(&b, n, u, S, Pn);
     if (st == TRN_OK)
         st = nba_system(&b);
     const double cost0 = st == TRN_OK ? total_cost(&b, Pn, b.X) : NAN;
@@ -801,6 +801,6 @@ trn_status trn_network_bundle_adjust(size_t m, size_t n, const double *tracks, d
         }
     }
     nba_free(&b);
-    free(S), free(u), free(Pn), free(A);
+    free(S), free(u), free(Pn);
     return st;
 }

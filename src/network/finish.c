@@ -41,13 +41,13 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
 {
     /* each track in the compact space of its k observed views with a camera: their pixel and
      * normalised points and cameras gathered, so that a track costs O(k^2), not O(k m) */
-    double *A = malloc(8 * m * sizeof(double)), *sub = malloc(2 * m * sizeof(double));
+    double *sub = malloc(2 * m * sizeof(double));
     double *cu = malloc(2 * m * sizeof(double)), *ct = malloc(2 * m * sizeof(double));
     double *cP = malloc(12 * m * sizeof(double)), *cPn = malloc(12 * m * sizeof(double));
     unsigned char *in = malloc(m), *best = malloc(m);
     size_t *seen = malloc(m * sizeof(size_t));
     unsigned char *has = malloc(m);
-    trn_status st = A && sub && cu && ct && cP && cPn && in && best && seen && has ? TRN_OK : TRN_ERR_NO_MEMORY;
+    trn_status st = sub && cu && ct && cP && cPn && in && best && seen && has ? TRN_OK : TRN_ERR_NO_MEMORY;
     if (st == TRN_OK) {
         for (size_t v = 0; v < m; ++v)
             has[v] = trn_max_abs(P + 12 * v, 12) != 0.0;
@@ -78,7 +78,7 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
                 memcpy(sub + 2 * a, cu + 2 * a, 2 * sizeof(double));
                 memcpy(sub + 2 * b, cu + 2 * b, 2 * sizeof(double));
                 double X[4];
-                if (trn_net_triangulate(k, sub, cPn, A, X) < 2)
+                if (trn_net_triangulate(k, sub, cPn, X) < 2)
                     continue;
                 const int c = track_inliers(k, ct, cP, X, threshold, in);
                 if (c > nbest) {
@@ -92,7 +92,7 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
                 sub[2 * q + 1] = best[q] ? cu[2 * q + 1] : NAN;
             }
             double X[4];
-            if (trn_net_triangulate(k, sub, cPn, A, X) >= 2 && track_inliers(k, ct, cP, X, threshold, in) >= nbest)
+            if (trn_net_triangulate(k, sub, cPn, X) >= 2 && track_inliers(k, ct, cP, X, threshold, in) >= nbest)
                 memcpy(best, in, k);
         } else {
             memset(best, 0, k);
@@ -106,7 +106,7 @@ trn_status trn_net_reject_outliers(size_t m, size_t n, const double *tracks, con
             ++count;
         }
     }
-    free(A), free(sub), free(cu), free(ct), free(cP), free(cPn), free(in), free(best), free(seen), free(has);
+    free(sub), free(cu), free(ct), free(cP), free(cPn), free(in), free(best), free(seen), free(has);
     *rejected = count;
     return st;
 }

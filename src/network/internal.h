@@ -75,7 +75,7 @@ trn_status trn_net_check_tracks(size_t m, size_t n, const double *tracks);
 trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, double *S, double *u, int allow_empty);
 /* DLT point (unit 4-vector) of track t from the normalised tracks u and cameras Pn; returns
  * the number of views used (< 2: X untouched). */
-int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *work, double X[4]);
+int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double X[4]);
 /* Reprojection RMSE (px) of every track seen twice or more, triangulated (DLT) with Pn in
  * normalised coordinates, measured with P in pixels; X (n x 4, may be NULL) receives the
  * points (zeros when not triangulated). NaN when no track is seen twice. */

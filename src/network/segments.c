@@ -374,17 +374,17 @@ static trn_status register_clusters(const segs *g, int ring, double *X)
 static trn_status resect_between(const segs *g, const double *u, double *Pn)
 {
     const size_t m = g->m, n = g->n;
-    double *X = calloc(4 * n + 1, sizeof(double)), *A = malloc(8 * m * sizeof(double));
+    double *X = calloc(4 * n + 1, sizeof(double));
     double *res = malloc((n + 1) * sizeof(double)), *sorted = malloc((n + 1) * sizeof(double));
     char *ok = calloc(n + 1, 1);
-    trn_status st = X && A && res && sorted && ok ? TRN_OK : TRN_ERR_NO_MEMORY;
+    trn_status st = X && res && sorted && ok ? TRN_OK : TRN_ERR_NO_MEMORY;
     unsigned char *todo = calloc(m + 1, 1);
     if (!todo)
         st = TRN_ERR_NO_MEMORY;
     for (size_t v = 0; v < m && st == TRN_OK; ++v)
         todo[v] = !(trn_max_abs(Pn + 12 * v, 12) > 0.0);
     for (size_t t = 0; t < n && st == TRN_OK; ++t) /* the views to resect have zero cameras: not used */
-        ok[t] = trn_net_triangulate(m, u + 2 * t * m, Pn, A, X + 4 * t) >= 2;
+        ok[t] = trn_net_triangulate(m, u + 2 * t * m, Pn, X + 4 * t) >= 2;
     /* each view to resect, its triangulated tracks (one pass over the tracks in memory order:
        a pass per view strode n x m x 2 doubles, 1.2 of the 1.9 s of a 1000-view ring's registration) */
     size_t *first = calloc(m + 2, sizeof(size_t)), *seen = NULL;
@@ -446,7 +446,7 @@ static trn_status resect_between(const segs *g, const double *u, double *Pn)
         }
         memcpy(Pn + 12 * v, P, sizeof P);
     }
-    free(X), free(A), free(res), free(sorted), free(ok), free(todo), free(first), free(seen);
+    free(X), free(res), free(sorted), free(ok), free(todo), free(first), free(seen);
     return st;
 }
 

@@ -86,11 +86,10 @@ trn_status trn_net_normalise_views(size_t m, size_t n, const double *tracks, dou
     return st;
 }
 
-int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double *work, double X[4])
+int trn_net_triangulate(size_t m, const double *u_track, const double *Pn, double X[4])
 {
     /* the DLT rows folded into a 4 x 4 triangle as they come (Givens), then its SVD: the same
        right singular vectors as the 2k x 4 system's, without LAPACK's overhead on it */
-    (void)work;
     double R[16] = {0};
     int rows = 0;
     for (size_t v = 0; v < m; ++v) {
@@ -125,12 +124,9 @@ double trn_net_rmse(size_t m, size_t n, const double *tracks, const double *u, c
 {
     double ss = 0.0;
     size_t count = 0;
-    double *A = malloc(8 * m * sizeof(double));
-    if (!A)
-        return NAN;
     for (size_t t = 0; t < n; ++t) {
         double X[4] = {0, 0, 0, 0};
-        const int views = trn_net_triangulate(m, u + 2 * t * m, Pn, A, X);
+        const int views = trn_net_triangulate(m, u + 2 * t * m, Pn, X);
         if (Xout)
             memcpy(Xout + 4 * t, X, sizeof X);
         if (views < 2)
@@ -148,7 +144,6 @@ double trn_net_rmse(size_t m, size_t n, const double *tracks, const double *u, c
             ++count;
         }
     }
-    free(A);
     return count ? sqrt(ss / (double)count) : NAN;
 }
 
