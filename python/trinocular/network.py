@@ -101,7 +101,6 @@ def ring_scene(m: int = 36, n: int = 2000, seed: int = 0, noise: float = _RING.n
     return P, X, t
 
 
-
 def grid_scene(M: int = 50, layers: int = 4, seed: int = 1, noise: float = 0.5, tracks_per_view: int = 50):
     """A synthetic dome: ``layers`` orbits of M views each (``ring_scene`` cameras at radii
     4 + 0.5 l and heights -0.9 + 0.7 l), view ``layers * k + l`` at azimuth k on layer l;
@@ -131,6 +130,7 @@ def grid_scene(M: int = 50, layers: int = 4, seed: int = 1, noise: float = 0.5, 
                 q = P[v] @ X[i]
                 t[i, v] = q[:2] / q[2] + noise * rng.normal(size=2)
     return P, X, t
+
 
 def _check_partial(status, what, partial, report):
     """check(), and for TRN_ERR_DISCONNECTED (14: a partial result) or TRN_ERR_NO_CONSENSUS
